@@ -1,0 +1,28 @@
+#include "engine/closed_loop.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace roasweep {
+
+void ClosedLoop::jacobian(const double*, double*) const {
+  throw std::logic_error("ClosedLoop::jacobian called on a model without a Jacobian");
+}
+
+double ClosedLoop::settling_norm(const double* x) const {
+  double s = 0.0;
+  for (int i = 0; i < dim(); ++i) s += x[i] * x[i];
+  return std::sqrt(s);
+}
+
+void ClosedLoop::abs_tol_scale(double* scale) const {
+  for (int i = 0; i < dim(); ++i) scale[i] = 1.0;
+}
+
+std::vector<std::string> ClosedLoop::state_names() const {
+  std::vector<std::string> names;
+  for (int i = 0; i < dim(); ++i) names.push_back("x" + std::to_string(i));
+  return names;
+}
+
+}  // namespace roasweep

@@ -1,0 +1,294 @@
+#include "engine/integrator.h"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace roasweep {
+
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::automatic: return "auto";
+    case Method::bdf: return "bdf";
+    case Method::adams: return "adams";
+  }
+  return "?";
+}
+
+namespace {
+
+void check_flag(int flag, const char* fn) {
+  if (flag < 0) {
+    throw std::runtime_error(std::string("CVODE: ") + fn + " failed with flag " +
+                             std::to_string(flag) + " (" + CVodeGetReturnFlagName(flag) + ")");
+  }
+}
+
+}  // namespace
+
+struct Integrator::Impl {
+  SUNContext ctx = nullptr;
+  // Current CVODE instance (recreated only when dimension or method change).
+  void* mem = nullptr;
+  N_Vector y = nullptr;
+  N_Vector atol = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  int dim = -1;
+  Method method = Method::bdf;
+  bool has_jac = false;
+
+  // Per-run data seen by the trampolines.
+  const ClosedLoop* loop = nullptr;
+  std::exception_ptr pending;
+  std::string last_error;
+  std::vector<double> g_scratch;
+  std::vector<int> root_info;
+
+  Impl() {
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+  }
+  ~Impl() {
+    free_solver();
+    SUNContext_Free(&ctx);
+  }
+  void free_solver() {
+    if (mem) CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (y) N_VDestroy(y);
+    if (atol) N_VDestroy(atol);
+    mem = nullptr;
+    LS = nullptr;
+    A = nullptr;
+    y = nullptr;
+    atol = nullptr;
+    dim = -1;
+  }
+
+  static int rhs_cb(sunrealtype, N_Vector y, N_Vector ydot, void* ud) {
+    auto* self = static_cast<Impl*>(ud);
+    try {
+      self->loop->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+      return 0;
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
+    }
+  }
+  static int jac_cb(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector,
+                    N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(ud);
+    try {
+      // SUNDenseMatrix stores columns contiguously: column-major, leading dimension = rows.
+      self->loop->jacobian(N_VGetArrayPointer(y), SM_DATA_D(J));
+      return 0;
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
+    }
+  }
+  static int root_cb(sunrealtype, N_Vector y, sunrealtype* g, void* ud) {
+    auto* self = static_cast<Impl*>(ud);
+    try {
+      self->loop->event_functions(N_VGetArrayPointer(y), g);
+      return 0;
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
+    }
+  }
+  static void err_cb(int error_code, const char* module, const char* function, char* msg,
+                     void* ud) {
+    auto* self = static_cast<Impl*>(ud);
+    self->last_error = std::string(module ? module : "CVODE") + "::" +
+                       (function ? function : "?") + " (" + std::to_string(error_code) +
+                       "): " + (msg ? msg : "");
+  }
+
+  // Create or re-initialise CVODE for `loop` starting at x0.
+  long prepare(const ClosedLoop& l, const double* x0, Method m, const IntegratorOptions& opt) {
+    long created = 0;
+    const int n = l.dim();
+    const bool jac = l.has_jacobian();
+    if (mem == nullptr || n != dim || m != method) {
+      free_solver();
+      y = N_VNew_Serial(n, ctx);
+      atol = N_VNew_Serial(n, ctx);
+      std::copy(x0, x0 + n, N_VGetArrayPointer(y));
+      mem = CVodeCreate(m == Method::adams ? CV_ADAMS : CV_BDF, ctx);
+      if (!mem) throw std::runtime_error("CVodeCreate failed");
+      check_flag(CVodeSetErrHandlerFn(mem, err_cb, this), "CVodeSetErrHandlerFn");
+      check_flag(CVodeInit(mem, rhs_cb, 0.0, y), "CVodeInit");
+      A = SUNDenseMatrix(n, n, ctx);
+      LS = SUNLinSol_Dense(y, A, ctx);
+      check_flag(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
+      check_flag(CVodeSetUserData(mem, this), "CVodeSetUserData");
+      dim = n;
+      method = m;
+      has_jac = false;
+      created = 1;
+    } else {
+      std::copy(x0, x0 + n, N_VGetArrayPointer(y));
+      check_flag(CVodeReInit(mem, 0.0, y), "CVodeReInit");
+    }
+    if (jac != has_jac || created) {
+      check_flag(CVodeSetJacFn(mem, jac ? jac_cb : nullptr), "CVodeSetJacFn");
+      has_jac = jac;
+    }
+    l.abs_tol_scale(N_VGetArrayPointer(atol));
+    N_VScale(opt.atol, atol, atol);
+    check_flag(CVodeSVtolerances(mem, opt.rtol, atol), "CVodeSVtolerances");
+    check_flag(CVodeSetMaxNumSteps(mem, opt.max_steps), "CVodeSetMaxNumSteps");
+    check_flag(CVodeSetMaxStep(mem, opt.max_step_s), "CVodeSetMaxStep");
+    check_flag(CVodeSetStopTime(mem, opt.horizon_s), "CVodeSetStopTime");
+    check_flag(CVodeSetMaxHnilWarns(mem, -1), "CVodeSetMaxHnilWarns");
+    const int nev = static_cast<int>(l.events().size());
+    check_flag(CVodeRootInit(mem, nev, nev > 0 ? root_cb : nullptr), "CVodeRootInit");
+    if (nev > 0) {
+      std::vector<int> dirs(nev);
+      for (int i = 0; i < nev; ++i) dirs[i] = l.events()[i].direction;
+      check_flag(CVodeSetRootDirection(mem, dirs.data()), "CVodeSetRootDirection");
+    }
+    root_info.assign(nev, 0);
+    loop = &l;
+    pending = nullptr;
+    last_error.clear();
+    return created;
+  }
+};
+
+Integrator::Integrator() : impl_(std::make_unique<Impl>()) {}
+Integrator::~Integrator() = default;
+
+Method Integrator::choose_method(const ClosedLoop& loop, const IntegratorOptions& opt) {
+  if (opt.method != Method::automatic) return opt.method;
+  return loop.stiffness_hint() > opt.stiff_threshold_per_s ? Method::bdf : Method::adams;
+}
+
+RunResult Integrator::run_displacement(const ClosedLoop& loop, double displacement,
+                                       const IntegratorOptions& opt,
+                                       const SampleObserver* observer) {
+  double x0[64];
+  if (loop.dim() > 64) throw std::logic_error("state dimension above 64");
+  loop.initial_state(displacement, x0);
+  return run(loop, x0, opt, observer);
+}
+
+RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
+                          const SampleObserver* observer) {
+  Impl& s = *impl_;
+  RunResult r;
+  r.method = choose_method(loop, opt);
+  creations_ += s.prepare(loop, x0, r.method, opt);
+  const int n = loop.dim();
+  const auto events = loop.events();
+  double* yv = N_VGetArrayPointer(s.y);
+
+  N_Vector dky = nullptr;
+  double next_sample = 0.0;
+  if (observer) {
+    dky = N_VNew_Serial(n, s.ctx);
+    observer->on_sample(0.0, x0);
+    next_sample = observer->dt;
+  }
+  auto emit_samples = [&](double t_now) {
+    if (!observer) return;
+    while (next_sample <= t_now) {
+      if (CVodeGetDky(s.mem, next_sample, 0, dky) == CV_SUCCESS)
+        observer->on_sample(next_sample, N_VGetArrayPointer(dky));
+      next_sample += observer->dt;
+    }
+  };
+
+  long acc_steps = 0, acc_rhs = 0, acc_jac = 0;
+  auto bank_counters = [&] {
+    long v = 0;
+    CVodeGetNumSteps(s.mem, &v);
+    acc_steps += v;
+    CVodeGetNumRhsEvals(s.mem, &v);
+    acc_rhs += v;
+    CVodeGetNumJacEvals(s.mem, &v);
+    acc_jac += v;
+  };
+
+  if (opt.early_stop && loop.converged(x0)) {
+    r.outcome = Outcome::converged;
+  } else {
+    double t = 0.0;
+    bool done = false;
+    while (!done) {
+      const int flag = CVode(s.mem, opt.horizon_s, s.y, &t, CV_ONE_STEP);
+      if (s.pending) {
+        if (dky) N_VDestroy(dky);
+        std::rethrow_exception(s.pending);
+      }
+      if (flag < 0) {
+        r.outcome = Outcome::solver_failure;
+        r.message = std::string(CVodeGetReturnFlagName(flag)) + ": " + s.last_error;
+        break;
+      }
+      bool finite = true;
+      for (int i = 0; i < n; ++i) finite = finite && std::isfinite(yv[i]);
+      if (!finite) {
+        r.outcome = Outcome::diverged;
+        r.event = "non-finite state";
+        break;
+      }
+      emit_samples(t);
+      if (flag == CV_ROOT_RETURN) {
+        CVodeGetRootInfo(s.mem, s.root_info.data());
+        bool restart = false;
+        for (std::size_t i = 0; i < events.size(); ++i) {
+          if (s.root_info[i] == 0) continue;
+          const EventSpec& ev = events[i];
+          if (ev.direction != 0 && ev.direction != s.root_info[i]) continue;
+          if (ev.action == EventSpec::Action::stop) {
+            r.outcome = ev.outcome;
+            r.event = ev.name;
+            done = true;
+            break;
+          }
+          restart = true;
+        }
+        if (done) break;
+        if (restart && opt.use_restart_events) {
+          // The kink is located to CVODE's root tolerance; restart the multistep history so
+          // no step straddles the corner of f.
+          // CVodeReInit resets CVODE's counters: bank them first.
+          bank_counters();
+          check_flag(CVodeReInit(s.mem, t, s.y), "CVodeReInit");
+          ++r.restarts;
+        }
+      }
+      if (opt.early_stop && loop.converged(yv)) {
+        r.outcome = Outcome::converged;
+        break;
+      }
+      if (flag == CV_TSTOP_RETURN || t >= opt.horizon_s) {
+        r.outcome = loop.converged(yv) ? Outcome::converged : Outcome::undecided;
+        break;
+      }
+    }
+    r.t_end = t;
+  }
+  r.x_end.assign(yv, yv + n);
+  if (observer) {
+    observer->on_sample(r.t_end, yv);
+    N_VDestroy(dky);
+  }
+  bank_counters();
+  r.steps = acc_steps;
+  r.rhs_evals = acc_rhs;
+  r.jac_evals = acc_jac;
+  return r;
+}
+
+}  // namespace roasweep

@@ -1,0 +1,87 @@
+// SUNDIALS CVODE behind one RAII class (STYLE.md: Cantera CVodesIntegrator, SUNDIALS
+// cv_kpr). One Integrator per thread; it owns the SUNContext, the state vector, the dense
+// matrix, the linear solver and cvode_mem, and re-initialises them with CVodeReInit for
+// every run of the same size and method — ROA bisection runs thousands of short
+// simulations, so nothing is allocated per run.
+//
+// Callbacks are extern "C"-style trampolines that never let an exception cross into C:
+// an exception from the model is stored and rethrown after CVode returns.
+#pragma once
+#include <exception>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/closed_loop.h"
+#include "engine/outcome.h"
+
+namespace roasweep {
+
+enum class Method {
+  automatic,  // BDF + Newton + dense LU when the loop is stiff, else Adams (see choose_method)
+  bdf,        // variable-order BDF (1..5), Newton iteration, dense LU, model Jacobian if any
+  adams,      // variable-order Adams–Moulton (1..12), Newton iteration, dense LU
+};
+const char* method_name(Method m);
+
+struct IntegratorOptions {
+  double rtol = 1e-6;          // relative tolerance
+  double atol = 1e-9;          // absolute tolerance (SI units), times the loop's abs_tol_scale
+  double horizon_s = 10.0;     // undecided when reached without converging
+  long max_steps = 500000;     // internal steps per run before solver_failure
+  double max_step_s = 0.0;     // 0: no limit
+  Method method = Method::automatic;
+  // automatic: BDF when stiffness_hint() × horizon-independent time scale exceeds this.
+  double stiff_threshold_per_s = 400.0;
+  bool early_stop = true;      // end as converged as soon as converged(x) holds
+  bool use_restart_events = true;  // honour EventSpec::Action::restart (kinks)
+};
+
+struct RunResult {
+  Outcome outcome = Outcome::undecided;
+  double t_end = 0.0;
+  std::vector<double> x_end;
+  long steps = 0;
+  long rhs_evals = 0;
+  long jac_evals = 0;
+  long restarts = 0;          // restarts at kinks
+  std::string event;          // name of the stop event, if one ended the run
+  std::string message;        // CVODE flag and message on solver_failure
+  Method method = Method::bdf;
+};
+
+// Called at uniformly spaced sample times t = 0, dt, 2dt, … ≤ t_end (dense output from
+// CVODE's interpolant), and once more at t_end.
+struct SampleObserver {
+  double dt = 1e-3;
+  std::function<void(double t, const double* x)> on_sample;
+};
+
+class Integrator {
+ public:
+  Integrator();
+  ~Integrator();
+  Integrator(const Integrator&) = delete;
+  Integrator& operator=(const Integrator&) = delete;
+
+  // One simulation from the initial state x0 (dim() values).
+  RunResult run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
+                const SampleObserver* observer = nullptr);
+  // One simulation from loop.initial_state(displacement).
+  RunResult run_displacement(const ClosedLoop& loop, double displacement,
+                             const IntegratorOptions& opt,
+                             const SampleObserver* observer = nullptr);
+
+  static Method choose_method(const ClosedLoop& loop, const IntegratorOptions& opt);
+
+  // Number of times CVODE memory was (re)created, for tests of the reuse contract.
+  long creations() const { return creations_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  long creations_ = 0;
+};
+
+}  // namespace roasweep

@@ -1,0 +1,45 @@
+// How one closed-loop simulation ended (ARCHITECTURE.md, "Outcomes"). Every run ends in
+// exactly one of these; only `converged` counts as inside the region of attraction.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace roasweep {
+
+enum class Outcome : std::uint8_t {
+  converged = 0,   // entered the model's certified neighbourhood of the equilibrium
+  captured,        // hit / fell into the actuator (e.g. w below the capture distance)
+  escaped,         // left the valid range away from the actuator
+  diverged,        // state blew up (non-finite, or beyond the model's divergence bounds)
+  undecided,       // horizon reached without converging
+  solver_failure,  // CVODE returned an error flag
+};
+inline constexpr int kNumOutcomes = 6;
+
+constexpr std::string_view outcome_name(Outcome o) {
+  constexpr std::array<std::string_view, kNumOutcomes> names = {
+      "converged", "captured", "escaped", "diverged", "undecided", "solver_failure"};
+  return names[static_cast<int>(o)];
+}
+
+std::optional<Outcome> outcome_from_name(std::string_view name);
+
+// Number of simulations ending in each Outcome.
+struct OutcomeCounts {
+  std::array<long, kNumOutcomes> n{};
+  void add(Outcome o) { ++n[static_cast<int>(o)]; }
+  long operator[](Outcome o) const { return n[static_cast<int>(o)]; }
+  long total() const {
+    long s = 0;
+    for (long v : n) s += v;
+    return s;
+  }
+  OutcomeCounts& operator+=(const OutcomeCounts& o) {
+    for (int i = 0; i < kNumOutcomes; ++i) n[i] += o.n[i];
+    return *this;
+  }
+};
+
+}  // namespace roasweep

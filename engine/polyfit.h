@@ -1,0 +1,38 @@
+// Least-squares polynomial fits on a scaled abscissa, with analytic derivatives.
+//
+// The fit is done in s = (w − center)/half_width ∈ [−1, 1] by Householder QR of the
+// Vandermonde matrix in s: the raw Vandermonde matrix in w (metres, powers up to 5) has a
+// condition number near 1e20 and would lose every digit.
+#pragma once
+#include <span>
+#include <vector>
+
+namespace roasweep {
+
+class ScaledPolynomial {
+ public:
+  ScaledPolynomial() = default;
+  // Fits p of degree `order` to (w_i, y_i) in the least-squares sense. Requires at least
+  // order+1 distinct abscissae.
+  static ScaledPolynomial fit(std::span<const double> w, std::span<const double> y, int order);
+
+  int order() const { return static_cast<int>(c_.size()) - 1; }
+  double center() const { return center_; }
+  double half_width() const { return half_; }
+  const std::vector<double>& coefficients_scaled() const { return c_; }  // in s, ascending
+  // Condition number (2-norm) of the scaled Vandermonde matrix used in the fit.
+  double vandermonde_condition() const { return cond_; }
+
+  double operator()(double w) const { return eval(w, 0); }
+  // k-th derivative with respect to w at w (k = 0..order).
+  double eval(double w, int k) const;
+  // p, p′, …, p^(count−1) at w in one Horner pass (count ≤ 8).
+  void eval_derivs(double w, double* out, int count) const;
+
+ private:
+  std::vector<double> c_;  // ascending powers of s
+  double center_ = 0.0, half_ = 1.0;
+  double cond_ = 0.0;
+};
+
+}  // namespace roasweep

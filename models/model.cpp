@@ -1,0 +1,83 @@
+#include "models/model.h"
+
+#include <cerrno>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "engine/error.h"
+
+namespace roasweep {
+
+std::string ParamSpec::cli_flag() const {
+  std::string f = "--" + name;
+  for (char& c : f)
+    if (c == '_') c = '-';
+  return f;
+}
+
+static std::string fmt(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+std::string ParamSpec::range_text() const {
+  std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt(min);
+  std::string hi = std::isinf(max) ? "inf)" : fmt(max) + "]";
+  return lo + ", " + hi + (unit.empty() ? "" : " " + unit);
+}
+
+bool ParamSpec::in_range(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (min_exclusive ? !(v > min) : !(v >= min)) return false;
+  return v <= max;
+}
+
+void ParamValues::set_number(const std::string& name, double si_value, bool explicit_set) {
+  num_[name] = si_value;
+  if (explicit_set) explicit_.insert(name); else explicit_.erase(name);
+}
+void ParamValues::set_text(const std::string& name, const std::string& value, bool explicit_set) {
+  text_[name] = value;
+  if (explicit_set) explicit_.insert(name); else explicit_.erase(name);
+}
+double ParamValues::number(const std::string& name) const { return num_.at(name); }
+const std::string& ParamValues::text(const std::string& name) const { return text_.at(name); }
+bool ParamValues::has(const std::string& name) const {
+  return num_.count(name) > 0 || text_.count(name) > 0;
+}
+
+int Table::column(const std::string& name) const {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  throw InputError(path + ":1: missing column '" + name + "' in the header");
+}
+
+std::string Table::where(std::size_t row) const {
+  return path + ":" + std::to_string(row < lines.size() ? lines[row] : 0);
+}
+
+double Table::number(std::size_t row, int col) const {
+  const std::string& cell = rows.at(row).at(static_cast<std::size_t>(col));
+  const std::string colname = header.at(static_cast<std::size_t>(col));
+  if (cell.empty())
+    throw InputError(where(row) + ": column '" + colname + "' is empty");
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(cell.c_str(), &end);
+  if (end == cell.c_str() || *end != '\0')
+    throw InputError(where(row) + ": column '" + colname + "': '" + cell + "' is not a number");
+  if (!std::isfinite(v) || errno == ERANGE)
+    throw InputError(where(row) + ": column '" + colname + "': '" + cell +
+                     "' is not a finite number");
+  return v;
+}
+
+const ParamSpec* ModelSpec::find(const std::string& param_name) const {
+  for (const auto& p : params)
+    if (p.name == param_name) return &p;
+  return nullptr;
+}
+
+}  // namespace roasweep

@@ -1,0 +1,140 @@
+// What a model is to the rest of roasweep: a named family of closed loops with typed,
+// unit-bearing parameters. A new plant or controller is a new file in models/ that
+// defines a ModelSpec, plus one line in registry.cpp; the CLI, the sweep configs, the HDF5
+// writer and the scheduler handle every model through these types only.
+//
+// Units: every ParamSpec states the unit users type (config files, CLI) and its factor to
+// SI; ParamValues hold SI values. Models never touch files: tabular data (field samples,
+// media) is asked of a DataSource that the caller provides.
+#pragma once
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "engine/closed_loop.h"
+
+namespace roasweep {
+
+struct ParamSpec {
+  enum class Kind { number, text };
+  std::string name;            // identifier, e.g. "slew_rate"
+  Kind kind = Kind::number;
+  std::string unit;            // user unit, e.g. "mm/s"; "" for dimensionless
+  std::string key_suffix;      // appended to the config key: "mm_per_s" → slew_rate_mm_per_s
+  std::string si_unit;         // e.g. "m/s"
+  double si_per_unit = 1.0;    // SI value = user value × si_per_unit
+  double default_value = std::numeric_limits<double>::quiet_NaN();  // user units; NaN: unset
+  double min = -std::numeric_limits<double>::infinity();           // user units
+  double max = std::numeric_limits<double>::infinity();
+  bool min_exclusive = false;
+  std::string default_text;    // for text parameters
+  std::string help;
+  bool sweepable = true;
+
+  std::string config_key() const { return key_suffix.empty() ? name : name + "_" + key_suffix; }
+  std::string cli_flag() const;  // "--slew-rate"
+  std::string range_text() const;  // "(0, 1000] mm/s"
+  bool in_range(double user_value) const;
+};
+
+// A parameter set in SI units, with the knowledge of which were set explicitly.
+class ParamValues {
+ public:
+  void set_number(const std::string& name, double si_value, bool explicit_set = true);
+  void set_text(const std::string& name, const std::string& value, bool explicit_set = true);
+  double number(const std::string& name) const;       // throws std::out_of_range if absent
+  const std::string& text(const std::string& name) const;
+  bool has(const std::string& name) const;
+  bool is_explicit(const std::string& name) const { return explicit_.count(name) > 0; }
+  const std::map<std::string, double>& numbers() const { return num_; }
+  const std::map<std::string, std::string>& texts() const { return text_; }
+
+ private:
+  std::map<std::string, double> num_;
+  std::map<std::string, std::string> text_;
+  std::set<std::string> explicit_;
+};
+
+// Tabular input data: a CSV file split into cells, with the line number of every row, so
+// a model can say exactly where a bad value is.
+struct Table {
+  std::string path;                              // as resolved, for messages
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<int> lines;                        // 1-based line of each row
+  int column(const std::string& name) const;     // throws InputError if missing
+  double number(std::size_t row, int col) const; // throws InputError if not a finite number
+  std::string where(std::size_t row) const;      // "path:line"
+};
+
+class DataSource {
+ public:
+  virtual ~DataSource() = default;
+  // `path` may start with "data:" for the project's shipped data directory.
+  virtual const Table& table(const std::string& path) const = 0;
+};
+
+// A derived scalar reported with results (e.g. the equilibrium distance d).
+struct Quantity {
+  std::string name;          // e.g. "d"
+  double value = 0;          // SI
+  std::string unit;          // SI unit
+  std::string help;
+  std::string key;           // report key with the display unit, e.g. "d_mm"
+  double display_scale = 1;  // display value = value × display_scale
+  std::string display_unit;  // e.g. "mm"
+};
+
+// A value quoted by the model's seed for the current parameters, to print beside results.
+struct PaperRoa {
+  double x_L = 0, x_H = 0;  // SI, both positive
+  std::string source;
+};
+
+// The scalar tuning parameter of a controller family (β for seed 000).
+struct TuningSpec {
+  std::string name = "beta";
+  double default_lo = 1e-10, default_hi = 1e-2;  // search bounds
+  double default_fixed = 1e-6;                   // when fixed by the user
+  double min = 0.0;                              // exclusive lower limit
+  std::string help;
+};
+
+// A configured plant with its controller family.
+class System {
+ public:
+  virtual ~System() = default;
+  virtual std::vector<Quantity> derived() const = 0;
+  virtual std::optional<TuningSpec> tuning() const = 0;
+  // The closed loop for a tuning value (ignored when tuning() is empty). Throws
+  // InputError if that controller cannot be built (e.g. no stabilising LQR solution).
+  virtual std::shared_ptr<const ClosedLoop> close(double tuning) const = 0;
+  // Controller parameters for reports (e.g. the LQR gains k1..k4).
+  virtual std::vector<double> gains(double tuning) const = 0;
+  // The coordinate along which ROA' is measured and the unit users read it in.
+  virtual std::optional<PaperRoa> paper_roa() const { return std::nullopt; }
+  virtual std::string line_name() const { return "x"; }
+  virtual std::string line_unit() const { return "mm"; }
+  virtual double line_unit_per_si() const { return 1e3; }
+};
+
+struct ModelSpec {
+  std::string name;      // e.g. "pm_levitation"
+  std::string summary;   // one line
+  std::string source;    // seed and equations
+  std::vector<ParamSpec> params;
+  // Builds the system; throws InputError naming the parameter and value when invalid.
+  std::unique_ptr<System> (*build)(const ParamValues&, const DataSource&) = nullptr;
+  // ROA' search defaults suited to the model's scale (SI).
+  double default_scan_step = 2.5e-4;
+  double default_scan_max = 0.05;
+  double default_tol = 1e-5;
+  const ParamSpec* find(const std::string& param_name) const;
+};
+
+}  // namespace roasweep

@@ -1,0 +1,464 @@
+#include "models/pm_levitation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine/care.h"
+#include "engine/dual.h"
+#include "engine/error.h"
+#include "engine/roots.h"
+
+namespace roasweep::pm {
+
+namespace {
+
+// Lifts p^(k)(w) to the scalar type of w: for a Dual, the derivative is p^(k+1)(w)·dw.
+inline double lift(double, double pk, double) { return pk; }
+template <int N>
+Dual<N> lift(const Dual<N>& w, double pk, double pk1) {
+  Dual<N> r(pk);
+  for (int i = 0; i < N; ++i) r.d[i] = pk1 * w.d[i];
+  return r;
+}
+
+std::string mm(double m) {
+  std::ostringstream os;
+  os.precision(6);
+  os << m * 1e3;
+  return os.str();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------- magnet --
+
+MagnetModel::MagnetModel(const std::vector<double>& distance_m,
+                         const std::vector<double>& field_t, const Params& p) {
+  std::vector<double> inv_b2(field_t.size());
+  for (std::size_t i = 0; i < field_t.size(); ++i) inv_b2[i] = 1.0 / (field_t[i] * field_t[i]);
+  poly_ = ScaledPolynomial::fit(distance_m, inv_b2, p.fit_order);
+  const double chi = p.susceptibility;
+  coef_ = p.magnet_scale * chi / (1.0 + chi / 3.0) / (2.0 * p.density_kg_per_m3 * p.mu0);
+  wmin_ = distance_m.front();
+  wmax_ = distance_m.back();
+}
+
+template <class T>
+void MagnetModel::accel_t(const T& w, T out[3]) const {
+  // F/m = kC p′/p²;  with q = 1/p:  (p′/p²)′ = p″/p² − 2p′²/p³,
+  // (p′/p²)″ = p‴/p² − 6p′p″/p³ + 6p′³/p⁴.
+  double pv[5];
+  poly_.eval_derivs(value(w), pv, 5);
+  const T p0 = lift(w, pv[0], pv[1]);
+  const T p1 = lift(w, pv[1], pv[2]);
+  const T p2 = lift(w, pv[2], pv[3]);
+  const T p3 = lift(w, pv[3], pv[4]);
+  const T q = 1.0 / p0;
+  const T q2 = q * q;
+  out[0] = coef_ * (p1 * q2);
+  out[1] = coef_ * (p2 * q2 - 2.0 * p1 * p1 * q2 * q);
+  out[2] = coef_ * (p3 * q2 - 6.0 * p1 * p2 * q2 * q + 6.0 * p1 * p1 * p1 * q2 * q2);
+}
+
+void MagnetModel::accel(double w, double out[4]) const {
+  double pv[5];
+  poly_.eval_derivs(w, pv, 5);
+  Dual<1> wd = Dual<1>::variable(w, 0);
+  Dual<1> f[3];
+  accel_t(wd, f);
+  out[0] = f[0].v;
+  out[1] = f[1].v;
+  out[2] = f[2].v;
+  out[3] = f[2].d[0];
+}
+
+double MagnetModel::accel(double w) const {
+  double f[3];
+  accel_t(w, f);
+  return f[0];
+}
+
+double MagnetModel::field(double w) const { return 1.0 / std::sqrt(poly_(w)); }
+
+// ----------------------------------------------------------------------------- plant --
+
+void Plant::a_derivs(double z, double out[4]) const {
+  double f[4];
+  magnet->accel(z + d, f);
+  out[0] = p.g_m_per_s2 - f[0];
+  out[1] = -f[1];
+  out[2] = -f[2];
+  out[3] = -f[3];
+}
+
+Plant make_plant(const Params& p, std::shared_ptr<const MagnetModel> magnet) {
+  Plant pl;
+  pl.p = p;
+  pl.magnet = std::move(magnet);
+  const MagnetModel& m = *pl.magnet;
+  auto excess = [&](double w) { return m.accel(w) - p.g_m_per_s2; };
+  const auto root = first_root_in(excess, m.w_min(), m.w_max(), 400, 1e-12);
+  if (!root) {
+    std::ostringstream os;
+    os << "magnet_scale k = " << p.magnet_scale << ": no equilibrium F_m(d)/m = g = "
+       << p.g_m_per_s2 << " m/s^2 for d in the field data range [" << mm(m.w_min()) << ", "
+       << mm(m.w_max()) << "] mm (F_m/m there runs from " << m.accel(m.w_min()) << " to "
+       << m.accel(m.w_max()) << " m/s^2)";
+    throw InputError(os.str());
+  }
+  pl.d = *root;
+  double a[4];
+  pl.a_derivs(0.0, a);
+  pl.a1 = a[1];
+  if (!(pl.a1 > 0))
+    throw InputError("the fitted magnet force does not decrease with distance at d = " +
+                     mm(pl.d) + " mm (a'(0) = " + std::to_string(pl.a1) +
+                     "): no levitation equilibrium to stabilise");
+  pl.sigma = 4.5 * p.viscosity_pa_s / (p.density_kg_per_m3 * p.radius_m * p.radius_m);
+  return pl;
+}
+
+Linearization linearize(const Plant& plant) {
+  const Params& p = plant.p;
+  const double wn = p.omega_n_per_s, z = p.zeta;
+  Linearization L;
+  L.A << 0, 1, 0, 0,                           // (6a)
+      plant.a1, -plant.sigma, -plant.a1, 0,    // (6b)
+      0, 0, 0, 1,                              // (6c)
+      0, 0, -wn * wn, -2 * z * wn;             // (6d)
+  L.B << 0, 0, 0, wn * wn;
+  return L;
+}
+
+RowVec4 lqr_gains(double a1, double sigma, const Params& p, double beta, double* residual) {
+  const double wn = p.omega_n_per_s, z = p.zeta, al = p.alpha_per_s;
+  Mat A(4, 4), B(4, 1), Q(4, 4), R(1, 1), N(4, 1);
+  A << 0, 1, 0, 0, a1, -sigma, -a1, 0, 0, 0, 0, 1, 0, 0, -wn * wn, -2 * z * wn;
+  B << 0, 0, 0, wn * wn;
+  // Cost (8): x² + β ξ², ξ = c·s + ω_n² u, c = (0, 0, −ω_n², −(2ζω_n − α)).
+  Vec c(4);
+  c << 0, 0, -wn * wn, -(2 * z * wn - al);
+  Q = Mat::Zero(4, 4);
+  Q(0, 0) = 1.0;
+  Q += beta * c * c.transpose();
+  R(0, 0) = beta * wn * wn * wn * wn;
+  N = beta * wn * wn * c;
+  const LqrResult r = lqr(A, B, Q, R, N);
+  if (residual) *residual = r.residual;
+  return r.K;
+}
+
+// ------------------------------------------------------------------------ closed loop --
+
+PmClosedLoop::PmClosedLoop(const Plant& plant, const RowVec4& K, bool printed_sign_of_eq10)
+    : plant_(plant), K_(K), printed_sign_(printed_sign_of_eq10) {
+  const Params& p = plant_.p;
+  sat_limit_ = p.alpha_per_s * p.slew_rate_m_per_s;
+  using A = EventSpec::Action;
+  events_ = {EventSpec{"captured: w < capture distance", A::stop, Outcome::captured, -1},
+             EventSpec{"escaped: w > escape distance", A::stop, Outcome::escaped, +1},
+             EventSpec{"saturation corner xi = +alpha S", A::restart, Outcome::diverged, 0},
+             EventSpec{"saturation corner xi = -alpha S", A::restart, Outcome::diverged, 0},
+             EventSpec{"servo travel y > +limit", A::stop, Outcome::diverged, +1},
+             EventSpec{"servo travel y < -limit", A::stop, Outcome::diverged, +1}};
+
+  // Certified neighbourhood: in the coordinates ζ = (x, v_x, ỹ, ṽ_y) the unsaturated loop
+  // is exactly ζ̇ = (A − BK)ζ, so every sublevel set of V = ζᵀPζ, (A−BK)ᵀP + P(A−BK) = −I,
+  // is invariant while it stays unsaturated. The level is the largest for which, on the
+  // ellipsoid, the linearised saturation argument ℓ·ζ (ℓ = c − ω_n²K) is at most half the
+  // limit αS, and |x|, |ỹ| ≤ 50 µm (where the linearisation of ξ is accurate).
+  const Mat4 Acl = closed_loop_matrix();
+  lyap_P_ = lyapunov(Acl, Mat4::Identity());
+  const Mat4 Pinv = lyap_P_.inverse();
+  const double wn = p.omega_n_per_s;
+  RowVec4 ell;
+  ell << 0, 0, -wn * wn, -(2 * p.zeta * wn - p.alpha_per_s);
+  ell -= wn * wn * K_;
+  const double half = 0.5 * sat_limit_;
+  const double lim = 50e-6;
+  lyap_level_ = std::min({half * half / (ell * Pinv * ell.transpose())(0, 0),
+                          lim * lim / Pinv(0, 0), lim * lim / Pinv(2, 2)});
+  const auto ev = Acl.eigenvalues();
+  stiffness_ = std::max({ev.cwiseAbs().maxCoeff(), plant_.sigma, p.alpha_per_s});
+}
+
+Mat4 PmClosedLoop::closed_loop_matrix() const {
+  const Linearization L = linearize(plant_);
+  return L.A - L.B * K_;
+}
+
+template <class T>
+T PmClosedLoop::control_t(const T* s, T& xi) const {
+  const Params& p = plant_.p;
+  const double wn = p.omega_n_per_s, wn2 = wn * wn, a1 = plant_.a1;
+  const T& x = s[0];
+  const T& vx = s[1];
+  const T& y = s[2];
+  const T& vy = s[3];
+  T f[3];
+  plant_.magnet->accel_t(x - y + plant_.d, f);
+  const T A0 = p.g_m_per_s2 - f[0];  // a(x − y)
+  const T A1 = -f[1];                // a′(x − y)
+  const T A2 = -f[2];                // a″(x − y)
+  const T q = vx - vy;
+  const T yt = x - A0 / a1;           // (9a)
+  const T vyt = vx - A1 * q / a1;     // (9b)
+  const T ut = -(K_(0) * x + K_(1) * vx + K_(2) * yt + K_(3) * vyt);
+  const T r = a1 / A1;
+  const double sgn = printed_sign_ ? -1.0 : 1.0;
+  const T u = r * ut + y - r * yt - (r - 1.0) * (A0 - (plant_.sigma - 2 * p.zeta * wn) * vx) / wn2 +
+              sgn * (A2 / A1) * q * q / wn2;  // (10), last sign corrected (see header)
+  xi = -(2 * p.zeta * wn - p.alpha_per_s) * vy - wn2 * y + wn2 * u;
+  return u;
+}
+
+template <class T>
+void PmClosedLoop::rhs_t(const T* s, T* ds) const {
+  const Params& p = plant_.p;
+  T xi;
+  control_t(s, xi);
+  T f[3];
+  plant_.magnet->accel_t(s[0] - s[2] + plant_.d, f);
+  const T sat = xi > sat_limit_ ? T(sat_limit_) : (xi < -sat_limit_ ? T(-sat_limit_) : xi);
+  ds[0] = s[1];                                              // (5a)
+  ds[1] = -plant_.sigma * s[1] + (p.g_m_per_s2 - f[0]);      // (5b)
+  ds[2] = s[3];                                              // (5c)
+  ds[3] = -p.alpha_per_s * s[3] + sat;                       // (5d)
+}
+
+void PmClosedLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
+
+void PmClosedLoop::jacobian(const double* s, double* J) const {
+  Dual<4> sd[4], dd[4];
+  for (int i = 0; i < 4; ++i) sd[i] = Dual<4>::variable(s[i], i);
+  rhs_t(sd, dd);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) J[i + 4 * j] = dd[i].d[j];
+}
+
+double PmClosedLoop::control(const double* s) const {
+  double xi;
+  return control_t(s, xi);
+}
+
+double PmClosedLoop::saturation_argument(const double* s) const {
+  double xi;
+  control_t(s, xi);
+  return xi;
+}
+
+void PmClosedLoop::event_functions(const double* s, double* g) const {
+  const Params& p = plant_.p;
+  const double w = s[0] - s[2] + plant_.d;
+  const double xi = saturation_argument(s);
+  g[0] = w - p.capture_distance_m;
+  g[1] = w - p.escape_distance_m;
+  g[2] = xi - sat_limit_;
+  g[3] = xi + sat_limit_;
+  g[4] = s[2] - p.servo_travel_m;
+  g[5] = -s[2] - p.servo_travel_m;
+}
+
+Vec4 PmClosedLoop::fl_coordinates(const double* s) const {
+  double a[4];
+  plant_.a_derivs(s[0] - s[2], a);
+  Vec4 z;
+  z << s[0], s[1], s[0] - a[0] / plant_.a1, s[1] - a[1] * (s[1] - s[3]) / plant_.a1;
+  return z;
+}
+
+bool PmClosedLoop::converged(const double* s) const {
+  const Vec4 z = fl_coordinates(s);
+  return z.dot(lyap_P_ * z) <= lyap_level_;
+}
+
+std::string PmClosedLoop::describe_convergence() const {
+  std::ostringstream os;
+  os << "zeta^T P zeta <= " << lyap_level_
+     << " with zeta = (x, v_x, y~, v~_y) of eq. (9) and (A-BK)^T P + P (A-BK) = -I: an "
+        "invariant ellipsoid of the exactly linear closed loop on which |xi| <= alpha S / 2 "
+        "and |x|, |y~| <= 50 um";
+  return os.str();
+}
+
+void PmClosedLoop::initial_state(double x0, double* s) const {
+  s[0] = x0;
+  s[1] = s[2] = s[3] = 0.0;
+}
+
+void PmClosedLoop::signals(const double* s, double* out) const {
+  double xi;
+  out[0] = control_t(s, xi);
+  out[1] = s[0] - s[2] + plant_.d;
+  out[2] = xi;
+}
+
+// ------------------------------------------------------------------------ registry --
+
+namespace {
+
+class PmSystem final : public System {
+ public:
+  explicit PmSystem(Plant plant) : plant_(std::move(plant)) {}
+  std::vector<Quantity> derived() const override {
+    return {{"d", plant_.d, "m", "equilibrium distance from the magnet face, F_m(d)/m = g",
+             "d_mm", 1e3, "mm"},
+            {"a1", plant_.a1, "1/s^2", "a'(0), slope of the magnetic acceleration, eq. (6b)",
+             "a1_per_s2", 1.0, "1/s^2"},
+            {"sigma", plant_.sigma, "1/s", "Stokes drag rate sigma = 9 eta / (2 rho r^2), eq. (4)",
+             "sigma_per_s", 1.0, "1/s"},
+            {"viscosity", plant_.p.viscosity_pa_s, "Pa*s", "dynamic viscosity of the medium",
+             "viscosity_pa_s", 1.0, "Pa*s"}};
+  }
+  std::optional<PaperRoa> paper_roa() const override {
+    // Seed 000 §IV quotes ROA' at S = 81.62 mm/s, r = 0.5 mm, k = 1 (beta optimised).
+    const Params& p = plant_.p;
+    auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::abs(b); };
+    if (!near(p.slew_rate_m_per_s, 81.62e-3) || !near(p.radius_m, 0.5e-3) ||
+        !near(p.magnet_scale, 1.0))
+      return std::nullopt;
+    const std::string src = "seed 000 section IV, S = 81.62 mm/s";
+    if (p.viscosity_pa_s == 0.0) return PaperRoa{1.3e-3, 1.4e-3, src + ", vacuum"};
+    if (near(p.viscosity_pa_s, 25e-3)) return PaperRoa{3.0e-3, 4.7e-3, src + ", soybean oil"};
+    if (near(p.viscosity_pa_s, 1.3806)) return PaperRoa{6.5e-3, 15.2e-3, src + ", corn syrup"};
+    return std::nullopt;
+  }
+  std::optional<TuningSpec> tuning() const override {
+    TuningSpec t;
+    t.name = "beta";
+    t.help = "weight of the saturation argument in the LQR cost (8)";
+    return t;
+  }
+  std::shared_ptr<const ClosedLoop> close(double beta) const override {
+    return std::make_shared<PmClosedLoop>(plant_, lqr_gains(plant_.a1, plant_.sigma, plant_.p, beta));
+  }
+  std::vector<double> gains(double beta) const override {
+    const RowVec4 K = lqr_gains(plant_.a1, plant_.sigma, plant_.p, beta);
+    return {K(0), K(1), K(2), K(3)};
+  }
+
+ private:
+  Plant plant_;
+};
+
+std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
+  Params p;
+  p.slew_rate_m_per_s = v.number("slew_rate");
+  p.radius_m = v.number("radius");
+  p.magnet_scale = v.number("magnet_scale");
+  p.omega_n_per_s = v.number("omega_n");
+  p.zeta = v.number("zeta");
+  p.alpha_per_s = v.number("alpha");
+  p.density_kg_per_m3 = v.number("density");
+  p.susceptibility = v.number("susceptibility");
+  p.capture_distance_m = v.number("capture_distance");
+  p.escape_distance_m = v.number("escape_distance");
+  p.fit_order = static_cast<int>(std::lround(v.number("fit_order")));
+  if (p.capture_distance_m >= p.escape_distance_m)
+    throw InputError("capture_distance (" + mm(p.capture_distance_m) +
+                     " mm) must be below escape_distance (" + mm(p.escape_distance_m) + " mm)");
+
+  // Viscosity: explicit value, or the medium's from the media table.
+  const bool explicit_visc = v.is_explicit("viscosity");
+  if (explicit_visc && v.is_explicit("medium"))
+    throw InputError("give either medium ('" + v.text("medium") + "') or viscosity, not both");
+  if (explicit_visc) {
+    p.viscosity_pa_s = v.number("viscosity");
+  } else {
+    const Table& media = data.table("data:media.csv");
+    const int cn = media.column("name"), cv = media.column("viscosity_pa_s");
+    const std::string& want = v.text("medium");
+    bool found = false;
+    std::string names;
+    for (std::size_t i = 0; i < media.rows.size(); ++i) {
+      names += (names.empty() ? "" : ", ") + media.rows[i][cn];
+      if (media.rows[i][cn] == want) {
+        p.viscosity_pa_s = media.number(i, cv);
+        found = true;
+      }
+    }
+    if (!found)
+      throw InputError("unknown medium '" + want + "' (known: " + names + "; or give a viscosity)");
+  }
+
+  // Field samples: distance_mm, field_T; strictly increasing distances, positive fields.
+  const Table& t = data.table(v.text("field_data"));
+  const int cd = t.column("distance_mm"), cb = t.column("field_T");
+  std::vector<double> w, b;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const double wi = t.number(i, cd) * 1e-3, bi = t.number(i, cb);
+    if (!(wi > 0))
+      throw InputError(t.where(i) + ": distance_mm = " + t.rows[i][cd] + " must be > 0");
+    if (!(bi > 0))
+      throw InputError(t.where(i) + ": field_T = " + t.rows[i][cb] +
+                       " must be > 0 (the fit is of 1/B^2)");
+    if (!w.empty() && !(wi > w.back()))
+      throw InputError(t.where(i) + ": distance_mm = " + t.rows[i][cd] +
+                       (wi == w.back() ? " repeats the previous distance"
+                                       : " is below the previous distance (must increase)"));
+    w.push_back(wi);
+    b.push_back(bi);
+  }
+  if (static_cast<int>(w.size()) < p.fit_order + 2)
+    throw InputError(t.path + ": " + std::to_string(w.size()) + " samples; a fit of order " +
+                     std::to_string(p.fit_order) + " needs at least " +
+                     std::to_string(p.fit_order + 2));
+  auto magnet = std::make_shared<const MagnetModel>(w, b, p);
+  return std::make_unique<PmSystem>(make_plant(p, std::move(magnet)));
+}
+
+ModelSpec make_spec() {
+  using K = ParamSpec::Kind;
+  const double inf = std::numeric_limits<double>::infinity();
+  ModelSpec s;
+  s.name = "pm_levitation";
+  s.summary = "permanent magnet on a slew-rate-limited linear servo, LQR + feedback linearisation";
+  s.source = "seed 000 (Shariatmadari & Komaee), eqs. (1)-(11)";
+  s.build = &build;
+  s.params = {
+      {"medium", K::text, "", "", "", 1, NAN, -inf, inf, false, "vacuum",
+       "medium around the ball, a name from data/media.csv (vacuum, blood, soybean_oil, "
+       "olive_oil, corn_syrup)"},
+      {"viscosity", K::number, "Pa*s", "pa_s", "Pa*s", 1.0, NAN, 0.0, 1e3, false, "",
+       "dynamic viscosity eta; overrides the medium's"},
+      {"slew_rate", K::number, "mm/s", "mm_per_s", "m/s", 1e-3, 81.62, 0.0, 1e5, true, "",
+       "servo slew rate S, eq. (2b)"},
+      {"radius", K::number, "mm", "mm", "m", 1e-3, 0.5, 0.0, 100.0, true, "",
+       "ball radius r, eq. (4)"},
+      {"magnet_scale", K::number, "", "", "", 1.0, 1.0, 0.0, 1e3, true, "",
+       "magnet strength factor k scaling F_m (Fig. 7)"},
+      {"field_data", K::text, "", "", "", 1, NAN, -inf, inf, false,
+       "data:magnet_axial_field.csv",
+       "CSV of the magnet's axial field (columns distance_mm, field_T); 'data:' = shipped data",
+       false},
+      {"fit_order", K::number, "", "", "", 1.0, 5, 1, 9, false, "",
+       "order of the polynomial fitted to 1/B^2(w)", false},
+      {"omega_n", K::number, "1/s", "per_s", "1/s", 1.0, 39.8, 0.0, 1e5, true, "",
+       "servo natural frequency omega_n, eq. (2)"},
+      {"zeta", K::number, "", "", "", 1.0, 0.7, 0.0, 100, true, "", "servo damping ratio zeta"},
+      {"alpha", K::number, "1/s", "per_s", "1/s", 1.0, 67.0, 0.0, 1e5, true, "",
+       "servo saturation rate alpha, eq. (2b)"},
+      {"density", K::number, "kg/m^3", "kg_per_m3", "kg/m^3", 1.0, 7800, 0.0, 1e5, true, "",
+       "ball density rho = rho_m"},
+      {"susceptibility", K::number, "", "", "", 1.0, 1e3, 0.0, 1e9, true, "",
+       "magnetic susceptibility chi of the ball"},
+      {"capture_distance", K::number, "mm", "mm", "m", 1e-3, 10.0, 0.0, 1e4, true, "",
+       "w below this ends a run as captured (fitted force invalid)"},
+      {"escape_distance", K::number, "mm", "mm", "m", 1e-3, 150.0, 0.0, 1e4, true, "",
+       "w above this ends a run as escaped"},
+  };
+  s.default_scan_step = 2.5e-4;
+  s.default_scan_max = 0.05;
+  s.default_tol = 1e-5;
+  return s;
+}
+
+}  // namespace
+
+const ModelSpec& spec() {
+  static const ModelSpec s = make_spec();
+  return s;
+}
+
+}  // namespace roasweep::pm

@@ -1,0 +1,152 @@
+// Seed 000 (Shariatmadari & Komaee): a magnetic ball levitated under a permanent magnet
+// that a slew-rate-limited linear servomotor moves along its axis, stabilised by LQR on
+// the approximate linearisation plus exact feedback linearisation.
+//
+// State s = (x, v_x, y, v_y) [m, m/s, m, m/s]: x ball displacement from the equilibrium
+// (positive away from the magnet), y servo rod position (positive towards the ball).
+//   (5a) ẋ = v_x
+//   (5b) v̇_x = −σ v_x + a(x − y)
+//   (5c) ẏ = v_y
+//   (5d) v̇_y = −α v_y + sat(ξ; αS),   ξ = −(2ζω_n − α) v_y − ω_n² y + ω_n² u
+// with (4) a(z) = g − F_m(z + d)/m, σ = (9/2) η/(ρ_m r²), and (1)
+//   F_m(w)/m = k · χ/(1+χ/3) · 1/(2ρμ0) · (−d B²/dw),  1/B²(w) ≈ polynomial p(w),
+// so F_m/m = k C p′/p² with C = χ/(1+χ/3)/(2ρμ0); d solves F_m(d)/m = g.
+//
+// Controller: u = μ(s) of (9)–(11): ũ = −K (x, v_x, ỹ, ṽ_y) with K the cross-term LQR gain
+// for the linearisation (6) and cost (8); ỹ, ṽ_y from (9a)–(9b); u from (10).
+// NOTE on (10): the last term of (10) as printed, −(1/ω_n²)(a″/a′)(v_x − v_y)², has the
+// wrong sign; differentiating (9b) along (5) gives +(1/ω_n²)(a″/a′)(v_x − v_y)². Only with
+// the + sign is the feedback-linearised dynamics exactly (6) (tests/test_pm_model.cpp checks
+// both: the printed sign leaves an O((v_x−v_y)²) error). We implement the corrected law.
+#pragma once
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/closed_loop.h"
+#include "engine/linalg.h"
+#include "engine/polyfit.h"
+#include "models/model.h"
+
+namespace roasweep::pm {
+
+// Physical constants and parameters, SI units.
+struct Params {
+  // Magnet and ball material, eq. (1) and §II-A.
+  double density_kg_per_m3 = 7800.0;   // ρ = ρ_m = 7.8 g/cm³
+  double susceptibility = 1e3;         // χ
+  double mu0 = 4e-7 * 3.14159265358979323846;  // H/m
+  double g_m_per_s2 = 9.806;           // Fig. 3 caption
+  double magnet_scale = 1.0;           // k (Fig. 7)
+  int fit_order = 5;                   // polynomial order for 1/B²
+  // Servo, eq. (2), §II-B.
+  double omega_n_per_s = 39.8;
+  double zeta = 0.7;
+  double alpha_per_s = 67.0;
+  double slew_rate_m_per_s = 81.62e-3;
+  // Ball and medium, eqs. (3)–(4).
+  double radius_m = 0.5e-3;
+  double viscosity_pa_s = 0.0;
+  // Validity of the fitted force model.
+  double capture_distance_m = 10e-3;   // w below: captured (fit invalid there)
+  double escape_distance_m = 150e-3;   // w above: escaped
+  double servo_travel_m = 1.0;         // |y| above: diverged
+};
+
+// The fitted magnet: F_m/m and its derivatives as functions of the distance w.
+class MagnetModel {
+ public:
+  // distance_m strictly increasing, field_t > 0 (checked by the caller), fit of 1/B².
+  MagnetModel(const std::vector<double>& distance_m, const std::vector<double>& field_t,
+              const Params& p);
+  // F_m(w)/m and its first three w-derivatives.
+  void accel(double w, double out[4]) const;
+  double accel(double w) const;
+  // B(w) of the fit, tesla.
+  double field(double w) const;
+  double w_min() const { return wmin_; }
+  double w_max() const { return wmax_; }
+  const ScaledPolynomial& inv_b2() const { return poly_; }
+  double coefficient() const { return coef_; }  // k C  [m²/s² per (1/T²)/m … see header]
+
+  template <class T>
+  void accel_t(const T& w, T out[3]) const;  // F_m/m, d/dw, d²/dw² on any scalar type
+
+ private:
+  ScaledPolynomial poly_;
+  double coef_ = 0.0;  // k χ/(1+χ/3)/(2ρμ0)
+  double wmin_ = 0.0, wmax_ = 0.0;
+};
+
+// Plant with its equilibrium: a(z), a′(0), σ, d.
+struct Plant {
+  Params p;
+  std::shared_ptr<const MagnetModel> magnet;
+  double d = 0.0;       // equilibrium distance (m)
+  double a1 = 0.0;      // a′(0) (1/s²)
+  double sigma = 0.0;   // σ (1/s)
+  // a(z), a′(z), a″(z), a‴(z)
+  void a_derivs(double z, double out[4]) const;
+};
+
+// Throws InputError when there is no equilibrium in the data range.
+Plant make_plant(const Params& p, std::shared_ptr<const MagnetModel> magnet);
+
+// Linearisation (6): A, B; the cost (8) as Q, R, N.
+struct Linearization {
+  Mat4 A;
+  Vec4 B;
+};
+Linearization linearize(const Plant& plant);
+// Cross-term LQR gains for (6) with cost (8); residual out if non-null.
+RowVec4 lqr_gains(double a1, double sigma, const Params& p, double beta,
+                  double* residual = nullptr);
+
+class PmClosedLoop final : public ClosedLoop {
+ public:
+  PmClosedLoop(const Plant& plant, const RowVec4& K, bool printed_sign_of_eq10 = false);
+
+  int dim() const override { return 4; }
+  void rhs(const double* s, double* ds) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian(const double* s, double* J) const override;
+  std::span<const EventSpec> events() const override { return events_; }
+  void event_functions(const double* s, double* g) const override;
+  bool converged(const double* s) const override;
+  std::string describe_convergence() const override;
+  void initial_state(double x0, double* s) const override;
+  double stiffness_hint() const override { return stiffness_; }
+  std::vector<std::string> state_names() const override { return {"x", "v_x", "y", "v_y"}; }
+  std::vector<std::string> signal_names() const override { return {"u", "w", "xi"}; }
+  void signals(const double* s, double* out) const override;
+
+  // Feedback-linearising coordinates (9): (x, v_x, ỹ, ṽ_y).
+  Vec4 fl_coordinates(const double* s) const;
+  double control(const double* s) const;           // u of (10)
+  double saturation_argument(const double* s) const;  // ξ
+  const Plant& plant() const { return plant_; }
+  const RowVec4& gains() const { return K_; }
+  Mat4 closed_loop_matrix() const;  // A − BK of (6)
+
+  template <class T>
+  void rhs_t(const T* s, T* ds) const;
+
+ private:
+  template <class T>
+  T control_t(const T* s, T& xi) const;
+
+  Plant plant_;
+  RowVec4 K_;
+  bool printed_sign_;
+  double sat_limit_;  // αS
+  std::array<EventSpec, 6> events_;
+  Mat4 lyap_P_;       // Lyapunov matrix of A − BK, for the convergence neighbourhood
+  double lyap_level_ = 0.0;
+  double stiffness_ = 0.0;
+};
+
+// Registry entry.
+const ModelSpec& spec();
+
+}  // namespace roasweep::pm

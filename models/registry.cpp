@@ -1,0 +1,35 @@
+#include "models/registry.h"
+
+#include "engine/error.h"
+#include "models/pm_levitation.h"
+
+namespace roasweep {
+
+const std::vector<const ModelSpec*>& models() {
+  static const std::vector<const ModelSpec*> all = {
+      &pm::spec(),
+  };
+  return all;
+}
+
+const ModelSpec& find_model(const std::string& name) {
+  std::string names;
+  for (const ModelSpec* m : models()) {
+    if (m->name == name) return *m;
+    names += (names.empty() ? "" : ", ") + m->name;
+  }
+  throw InputError("unknown model '" + name + "' (known: " + names + ")");
+}
+
+ParamValues default_params(const ModelSpec& spec) {
+  ParamValues v;
+  for (const ParamSpec& p : spec.params) {
+    if (p.kind == ParamSpec::Kind::text)
+      v.set_text(p.name, p.default_text, false);
+    else if (!std::isnan(p.default_value))
+      v.set_number(p.name, p.default_value * p.si_per_unit, false);
+  }
+  return v;
+}
+
+}  // namespace roasweep

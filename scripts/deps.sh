@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs the Debian packages roasweep needs, only those missing. Sourced or run by
+# test.sh, reproduce.sh, nightly.sh. Needs root (or sudo) when something is missing.
+set -euo pipefail
+ROASWEEP_PACKAGES=(
+  g++ cmake make pkg-config git
+  libeigen3-dev libsundials-dev libhdf5-dev hdf5-tools
+  googletest libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
+  python3 python3-h5py python3-matplotlib python3-numpy
+)
+missing=()
+for p in "${ROASWEEP_PACKAGES[@]}" ${ROASWEEP_EXTRA_PACKAGES:-}; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "deps: installing ${missing[*]}" >&2
+  SUDO=""
+  if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q >&2
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}" >&2
+fi

@@ -1,0 +1,10 @@
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/sweeps/version.h @ONLY)
+add_library(roasweep_sweeps STATIC data_files.cpp point.cpp cli_common.cpp cmd_roa.cpp)
+target_include_directories(roasweep_sweeps PUBLIC ${PROJECT_BINARY_DIR}/generated)
+target_compile_definitions(roasweep_sweeps PRIVATE
+  ROASWEEP_DEFAULT_DATA_DIR="${ROASWEEP_DATA_DIR}")
+target_link_libraries(roasweep_sweeps PUBLIC roasweep_models roasweep_outputs CLI11::CLI11
+  tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
+
+add_executable(roasweep main.cpp)
+target_link_libraries(roasweep PRIVATE roasweep_sweeps)

@@ -1,0 +1,47 @@
+// roasweep: region-of-attraction estimates and parameter sweeps for magnetic levitation
+// control systems. See README.md.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <functional>
+#include <iostream>
+
+#include "engine/error.h"
+#include "sweeps/commands.h"
+#include "sweeps/version.h"
+
+int main(int argc, char** argv) {
+  using namespace roasweep;
+  CLI::App app{"roasweep " + std::string(kVersion) +
+               ": regions of attraction (ROA' = [-x_L, x_H]) of magnetic levitation control "
+               "systems by simulation, and sweeps of them over system parameters."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
+  app.footer("Run 'roasweep SUBCOMMAND --help' for the flags of each subcommand.\n"
+             "Exit status: 0 ok, 1 results with failures, 2 bad input, 3 internal error.");
+  std::function<int()> action;
+  add_roa_command(app, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "roasweep: error: " << e.what() << "\n";
+    return 2;
+  } catch (const InputError& e) {
+    std::cerr << "roasweep: error: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    return action ? action() : 2;
+  } catch (const InputError& e) {
+    std::cerr << "roasweep: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "roasweep: internal error: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -1,0 +1,59 @@
+// One point of a sweep (or one `roasweep roa` call): build the model, optionally optimise
+// its tuning parameter, find ROA', and collect everything a report needs.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/integrator.h"
+#include "engine/roa_search.h"
+#include "engine/tuning.h"
+#include "models/model.h"
+
+namespace roasweep {
+
+struct SolveSettings {
+  IntegratorOptions integ;
+  RoaOptions roa;
+  TuningOptions tuning;
+  bool optimize = true;      // optimise the tuning parameter (β) when the model has one
+  double fixed_tuning = 0;   // used when !optimize (0: the model's default)
+};
+
+// Status bits of a point (0 = ok), as written to results files.
+enum StatusBits : int {
+  kStatusOk = 0,
+  kStatusSettlingInfeasible = 1,  // no tuning in the bounds met the settling constraint
+  kStatusNotInterval = 2,         // converging set along the line is not an interval
+  kStatusScanLimit = 4,           // a side converged up to scan_max (boundary is a lower bound)
+  kStatusSolverFailure = 8,       // some simulations ended in solver_failure
+  kStatusError = 16,              // the point could not be evaluated (message says why)
+};
+std::string status_text(int status);
+
+struct PointResult {
+  std::vector<Quantity> derived;
+  bool tunable = false;
+  double tuning = 0.0;
+  bool feasible = true;
+  double settling_s = 0.0;
+  std::vector<double> gains;
+  RoaResult roa;
+  OutcomeCounts counts;
+  double wall_s = 0.0;
+  std::optional<PaperRoa> paper;
+  std::string convergence;
+  std::string solver_message;  // first solver_failure message, if any
+  std::string error;           // when kStatusError
+  int status = kStatusOk;
+};
+
+// Throws InputError for parameters the model rejects; solver problems are recorded in the
+// result, not thrown.
+PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
+                        const SolveSettings& settings, Integrator& integ);
+
+// SolveSettings with the model's ROA' defaults.
+SolveSettings default_settings(const ModelSpec& spec);
+
+}  // namespace roasweep
