@@ -224,7 +224,16 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
   } else {
     double t = 0.0;
     bool done = false;
+    long calls = 0;
     while (!done) {
+      if (++calls > opt.max_steps) {
+        // In CV_ONE_STEP mode CVODE's own mxstep applies per call; the per-run budget is
+        // enforced here, reported under CVODE's flag name for the same condition.
+        r.outcome = Outcome::solver_failure;
+        r.message = "CV_TOO_MUCH_WORK: step budget of " + std::to_string(opt.max_steps) +
+                    " internal steps used up at t = " + std::to_string(t) + " s";
+        break;
+      }
       const int flag = CVode(s.mem, opt.horizon_s, s.y, &t, CV_ONE_STEP);
       if (s.pending) {
         if (dky) N_VDestroy(dky);

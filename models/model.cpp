@@ -34,8 +34,8 @@ bool ParamSpec::in_range(double v) const {
   return v <= max;
 }
 
-void ParamValues::set_number(const std::string& name, double si_value, bool explicit_set) {
-  num_[name] = si_value;
+void ParamValues::set_number(const std::string& name, double value_si, bool explicit_set) {
+  num_[name] = value_si;
   if (explicit_set) explicit_.insert(name); else explicit_.erase(name);
 }
 void ParamValues::set_text(const std::string& name, const std::string& value, bool explicit_set) {

@@ -45,7 +45,7 @@ struct ParamSpec {
 // A parameter set in SI units, with the knowledge of which were set explicitly.
 class ParamValues {
  public:
-  void set_number(const std::string& name, double si_value, bool explicit_set = true);
+  void set_number(const std::string& name, double value_si, bool explicit_set = true);
   void set_text(const std::string& name, const std::string& value, bool explicit_set = true);
   double number(const std::string& name) const;       // throws std::out_of_range if absent
   const std::string& text(const std::string& name) const;

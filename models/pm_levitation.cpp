@@ -217,14 +217,13 @@ template <class T>
 void PmClosedLoop::rhs_t(const T* s, T* ds) const {
   const Params& p = plant_.p;
   T xi;
-  control_t(s, xi);
+  const T u = control_t(s, xi);
   T f[3];
   plant_.magnet->accel_t(s[0] - s[2] + plant_.d, f);
-  const T sat = xi > sat_limit_ ? T(sat_limit_) : (xi < -sat_limit_ ? T(-sat_limit_) : xi);
   ds[0] = s[1];                                              // (5a)
   ds[1] = -plant_.sigma * s[1] + (p.g_m_per_s2 - f[0]);      // (5b)
   ds[2] = s[3];                                              // (5c)
-  ds[3] = -p.alpha_per_s * s[3] + sat;                       // (5d)
+  ds[3] = servo_accel(p, s[2], s[3], u);                     // (5d)
 }
 
 void PmClosedLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }

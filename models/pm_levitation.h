@@ -93,6 +93,15 @@ struct Plant {
 // Throws InputError when there is no equilibrium in the data range.
 Plant make_plant(const Params& p, std::shared_ptr<const MagnetModel> magnet);
 
+// Servo acceleration of (2b)/(5d): −α v_y + sat(−(2ζω_n − α) v_y − ω_n² y + ω_n² u; αS).
+template <class T>
+T servo_accel(const Params& p, const T& y, const T& vy, const T& u) {
+  const double wn = p.omega_n_per_s, lim = p.alpha_per_s * p.slew_rate_m_per_s;
+  const T xi = -(2 * p.zeta * wn - p.alpha_per_s) * vy - wn * wn * y + wn * wn * u;
+  const T sat = xi > lim ? T(lim) : (xi < -lim ? T(-lim) : xi);
+  return -p.alpha_per_s * vy + sat;
+}
+
 // Linearisation (6): A, B; the cost (8) as Q, R, N.
 struct Linearization {
   Mat4 A;

@@ -9,3 +9,8 @@ function(roasweep_test name)
   add_dependencies(${name} roasweep)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
+
+roasweep_test(test_care test_care.cpp)
+roasweep_test(test_pm_model test_pm_model.cpp)
+roasweep_test(test_engine test_engine.cpp)
+roasweep_test(test_cli_roa test_cli_roa.cpp)

@@ -1,0 +1,218 @@
+// Engine numerics on constructed closed loops and on the seed 000 loop: every Outcome,
+// solver reuse, the ROA' line search (plain vs hinted, interval check), polynomial fits and
+// root finding.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/integrator.h"
+#include "engine/polyfit.h"
+#include "engine/roa_search.h"
+#include "engine/roots.h"
+#include "test_support.h"
+
+using namespace roasweep;
+using roasweep::testing::pm_plant;
+
+namespace {
+
+std::shared_ptr<const pm::PmClosedLoop> pm_loop(double beta = 1e-6, pm::Params p = {}) {
+  const pm::Plant plant = pm_plant(p);
+  return std::make_shared<pm::PmClosedLoop>(plant,
+                                            pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta));
+}
+
+// ẋ = λx along a line with initial state (d, sign): converges to 0 when sign(d-dependent)
+// selects a decaying mode. `pattern` returns +1 (decay) or −1 (growth) for a displacement,
+// so the converging set along the line can be made a non-interval on purpose.
+class PatternLoop final : public ClosedLoop {
+ public:
+  explicit PatternLoop(double (*pattern)(double)) : pattern_(pattern) {
+    events_ = {EventSpec{"|x| > 1", EventSpec::Action::stop, Outcome::diverged, +1}};
+  }
+  int dim() const override { return 2; }
+  void rhs(const double* x, double* dx) const override {
+    dx[0] = -x[1] * 5.0 * x[0];
+    dx[1] = 0.0;
+  }
+  std::span<const EventSpec> events() const override { return events_; }
+  void event_functions(const double* x, double* g) const override { g[0] = std::abs(x[0]) - 1.0; }
+  bool converged(const double* x) const override { return std::abs(x[0]) < 1e-4; }
+  std::string describe_convergence() const override { return "|x| < 1e-4"; }
+  void initial_state(double d, double* x) const override {
+    x[0] = d;
+    x[1] = pattern_(d);
+  }
+  double stiffness_hint() const override { return 5.0; }
+
+ private:
+  double (*pattern_)(double);
+  std::vector<EventSpec> events_;
+};
+
+double interval_pattern(double d) { return std::abs(d) < 0.3 ? 1.0 : -1.0; }
+double gap_pattern(double d) {
+  const double a = std::abs(d);
+  return (a < 0.3 || (a > 0.45 && a < 0.5)) ? 1.0 : -1.0;
+}
+
+}  // namespace
+
+TEST(Outcomes, ConvergedCapturedEscaped) {
+  const auto loop = pm_loop();
+  Integrator integ;
+  IntegratorOptions o;
+  EXPECT_EQ(integ.run_displacement(*loop, 0.5e-3, o).outcome, Outcome::converged);
+  // 3 mm towards the magnet (x < 0): the ball is pulled up into it (ROA' ≈ [−1.3, 1.5] mm).
+  const RunResult cap = integ.run_displacement(*loop, -3e-3, o);
+  EXPECT_EQ(cap.outcome, Outcome::captured) << cap.event;
+  // 3 mm away from it: the ball falls away.
+  const RunResult esc = integ.run_displacement(*loop, 3e-3, o);
+  EXPECT_EQ(esc.outcome, Outcome::escaped) << esc.event;
+}
+
+TEST(Outcomes, UndecidedAtHorizon) {
+  const auto loop = pm_loop();
+  Integrator integ;
+  IntegratorOptions o;
+  o.horizon_s = 0.02;  // far shorter than the ≈0.5 s settling time
+  EXPECT_EQ(integ.run_displacement(*loop, 1e-3, o).outcome, Outcome::undecided);
+}
+
+TEST(Outcomes, SolverFailureCarriesCvodeMessage) {
+  const auto loop = pm_loop();
+  Integrator integ;
+  IntegratorOptions o;
+  o.max_steps = 3;
+  const RunResult r = integ.run_displacement(*loop, 1e-3, o);
+  EXPECT_EQ(r.outcome, Outcome::solver_failure);
+  EXPECT_NE(r.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.message;
+}
+
+TEST(Outcomes, DivergedByEvent) {
+  PatternLoop loop(&interval_pattern);
+  Integrator integ;
+  IntegratorOptions o;
+  const RunResult r = integ.run_displacement(loop, 0.5, o);  // grows as e^{5t}
+  EXPECT_EQ(r.outcome, Outcome::diverged);
+  EXPECT_NEAR(r.t_end, std::log(2.0) / 5.0, 1e-4);  // |x| = 1 at t = ln 2 / 5
+}
+
+TEST(Integrator, ReusesCvodeMemoryAcrossRuns) {
+  const auto a = pm_loop(1e-6);
+  const auto b = pm_loop(1e-5);
+  Integrator integ;
+  IntegratorOptions o;
+  o.method = Method::bdf;
+  for (int i = 0; i < 10; ++i) integ.run_displacement(i % 2 ? *a : *b, 1e-4 * (i + 1), o);
+  EXPECT_EQ(integ.creations(), 1);  // created once, CVodeReInit afterwards
+}
+
+// Restarting at saturation corners must not change outcomes or the boundary (it only
+// makes the corner exact); the ROA' with and without restarts agrees to the tolerance.
+TEST(Integrator, SaturationRestartsAgreeWithPlainIntegration) {
+  const auto loop = pm_loop();
+  Integrator integ;
+  IntegratorOptions with, without;
+  without.use_restart_events = false;
+  with.rtol = without.rtol = 1e-8;
+  with.atol = without.atol = 1e-12;
+  RoaOptions ro;
+  ro.check_interval = false;
+  const RoaResult a = find_roa(*loop, integ, with, ro);
+  const RoaResult b = find_roa(*loop, integ, without, ro);
+  EXPECT_NEAR(a.low.boundary, b.low.boundary, 2 * ro.tol);
+  EXPECT_NEAR(a.high.boundary, b.high.boundary, 2 * ro.tol);
+  const RunResult r = integ.run_displacement(*loop, 1.2e-3, with);
+  EXPECT_GT(r.restarts, 0);  // 1.2 mm saturates the servo
+}
+
+TEST(RoaSearch, FindsAnalyticBoundaryOfConstructedLoop) {
+  PatternLoop loop(&interval_pattern);
+  Integrator integ;
+  IntegratorOptions o;
+  RoaOptions ro;
+  ro.tol = 1e-4;
+  ro.scan_step = 0.05;
+  ro.scan_max = 2.0;
+  const RoaResult r = find_roa(loop, integ, o, ro);
+  EXPECT_NEAR(r.low.boundary, 0.3, ro.tol);  // pattern switches at |d| = 0.3
+  EXPECT_NEAR(r.high.boundary, 0.3, ro.tol);
+  ASSERT_TRUE(r.high.interval.has_value());
+  EXPECT_TRUE(*r.high.interval);
+}
+
+TEST(RoaSearch, ReportsNonInterval) {
+  PatternLoop loop(&gap_pattern);
+  Integrator integ;
+  IntegratorOptions o;
+  RoaOptions ro;
+  ro.tol = 1e-4;
+  ro.scan_step = 0.02;
+  ro.scan_max = 2.0;
+  const RoaResult r = find_roa(loop, integ, o, ro);
+  EXPECT_NEAR(r.high.boundary, 0.3, ro.tol);
+  ASSERT_TRUE(r.high.interval.has_value());
+  EXPECT_FALSE(*r.high.interval);  // 0.46, 0.48 converge beyond the boundary
+  EXPECT_GT(r.high.first_gap, 0.45);
+  EXPECT_LT(r.high.first_gap, 0.5);
+}
+
+// Fast path (hinted bracket) against the plain scan, seed 000 loops in vacuum and soybean
+// oil, hints off by ±20 %.
+TEST(RoaSearch, HintedSearchAgreesWithPlainScan) {
+  for (double visc : {0.0, 0.025}) {
+    pm::Params p;
+    p.viscosity_pa_s = visc;
+    const auto loop = pm_loop(3e-6, p);
+    Integrator integ;
+    IntegratorOptions o;
+    RoaOptions ro;
+    ro.check_interval = false;
+    const RoaResult plain = find_roa(*loop, integ, o, ro);
+    for (double f : {0.8, 1.0, 1.2}) {
+      const RoaHint h{plain.low.boundary * f, plain.high.boundary * f};
+      const RoaResult fast = find_roa(*loop, integ, o, ro, &h);
+      EXPECT_NEAR(fast.low.boundary, plain.low.boundary, ro.tol) << "visc " << visc << " f " << f;
+      EXPECT_NEAR(fast.high.boundary, plain.high.boundary, ro.tol) << "visc " << visc << " f " << f;
+    }
+  }
+}
+
+TEST(PolyFit, RecoversExactPolynomialOnWideScaledRange) {
+  // p(w) = 3 − 2w + 0.5w² − 0.01w³ sampled on [100, 300]: an unscaled fit would be hopeless.
+  std::vector<double> w, y;
+  auto p = [](double x) { return 3 - 2 * x + 0.5 * x * x - 0.01 * x * x * x; };
+  for (int i = 0; i <= 40; ++i) {
+    w.push_back(100 + 5.0 * i);
+    y.push_back(p(w.back()));
+  }
+  const ScaledPolynomial f = ScaledPolynomial::fit(w, y, 3);
+  for (double x : {100.0, 170.5, 300.0}) {
+    EXPECT_NEAR(f(x), p(x), 1e-9 * std::abs(p(x)));
+    EXPECT_NEAR(f.eval(x, 1), -2 + x - 0.03 * x * x, 1e-9 * std::abs(-2 + x - 0.03 * x * x));
+    double d[4];
+    f.eval_derivs(x, d, 4);
+    EXPECT_NEAR(d[2], 1 - 0.06 * x, 1e-8 * std::abs(1 - 0.06 * x) + 1e-9);
+    EXPECT_NEAR(d[3], -0.06, 1e-9);
+  }
+}
+
+TEST(Roots, BrentFindsCubeRoot) {
+  const double r = brent_root([](double x) { return x * x * x - 2.0; }, 0.0, 2.0, 1e-14);
+  EXPECT_NEAR(r, std::cbrt(2.0), 1e-13);
+  EXPECT_FALSE(first_root_in([](double x) { return x * x + 1; }, -1, 1, 10, 1e-12).has_value());
+}
+
+TEST(Outcomes, SolverFailureFromCvodeItself) {
+  const auto loop = pm_loop();
+  Integrator integ;
+  IntegratorOptions o;
+  o.rtol = 1e-30;  // below unit roundoff: CVODE refuses ("too much accuracy requested")
+  o.atol = 1e-40;
+  const RunResult r = integ.run_displacement(*loop, 1e-3, o);
+  EXPECT_EQ(r.outcome, Outcome::solver_failure);
+  EXPECT_NE(r.message.find("CV_"), std::string::npos) << r.message;
+  // The integrator stays usable afterwards.
+  EXPECT_EQ(integ.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
+}

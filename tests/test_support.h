@@ -1,0 +1,67 @@
+// Shared helpers for tests: building the seed 000 system, running the CLI.
+#pragma once
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "models/pm_levitation.h"
+#include "models/registry.h"
+#include "sweeps/data_files.h"
+
+namespace roasweep::testing {
+
+// The default seed 000 parameters, optionally modified.
+inline ParamValues pm_params() { return default_params(pm::spec()); }
+
+inline std::unique_ptr<System> pm_system(const ParamValues& v) {
+  static FileDataSource data;
+  return pm::spec().build(v, data);
+}
+
+// Builds the default plant directly (shipped field data).
+inline pm::Plant pm_plant(pm::Params p = {}) {
+  const Table t = read_csv("data:magnet_axial_field.csv");
+  std::vector<double> w, b;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    w.push_back(t.number(i, 0) * 1e-3);
+    b.push_back(t.number(i, 1));
+  }
+  return pm::make_plant(p, std::make_shared<const pm::MagnetModel>(w, b, p));
+}
+
+struct CommandResult {
+  int status = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+// Runs a shell command, capturing stdout and stderr separately.
+inline CommandResult run_command(const std::string& cmd) {
+  static int counter = 0;
+  const std::string errfile =
+      ::testing::TempDir() + "/roasweep_stderr_" + std::to_string(::getpid()) + "_" +
+      std::to_string(counter++);
+  CommandResult r;
+  FILE* p = ::popen((cmd + " 2>" + errfile).c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (FILE* e = std::fopen(errfile.c_str(), "r")) {
+    while ((n = std::fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
+    std::fclose(e);
+  }
+  std::remove(errfile.c_str());
+  return r;
+}
+
+inline std::string roasweep_cmd(const std::string& args) {
+  return std::string(ROASWEEP_BINARY) + " " + args;
+}
+
+}  // namespace roasweep::testing
