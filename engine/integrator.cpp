@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -24,10 +25,18 @@ const char* method_name(Method m) {
 
 namespace {
 
+// CVodeGetReturnFlagName returns a malloc'd string that the caller must free.
+std::string flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string s = name ? name : "?";
+  std::free(name);
+  return s;
+}
+
 void check_flag(int flag, const char* fn) {
   if (flag < 0) {
     throw std::runtime_error(std::string("CVODE: ") + fn + " failed with flag " +
-                             std::to_string(flag) + " (" + CVodeGetReturnFlagName(flag) + ")");
+                             std::to_string(flag) + " (" + flag_name(flag) + ")");
   }
 }
 
@@ -241,7 +250,7 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
       }
       if (flag < 0) {
         r.outcome = Outcome::solver_failure;
-        r.message = std::string(CVodeGetReturnFlagName(flag)) + ": " + s.last_error;
+        r.message = flag_name(flag) + ": " + s.last_error;
         break;
       }
       bool finite = true;

@@ -3,7 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <regex>
+#include <cmath>
+#include <cstdlib>
 
 #include "test_support.h"
 
@@ -12,11 +13,12 @@ using roasweep::testing::run_command;
 
 namespace {
 
+// Value of a top-level numeric key in the CLI's JSON (keys are unique, one per line).
 double json_number(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re)) return NAN;
-  return std::stod(m[1]);
+  const std::string k = "\"" + key + "\": ";
+  const auto pos = json.find(k);
+  if (pos == std::string::npos) return NAN;
+  return std::strtod(json.c_str() + pos + k.size(), nullptr);
 }
 
 std::string write_file(const std::string& name, const std::string& text) {
