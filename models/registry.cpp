@@ -1,6 +1,8 @@
 #include "models/registry.h"
 
 #include "engine/error.h"
+#include "models/em1d.h"
+#include "models/em2d.h"
 #include "models/pm_levitation.h"
 
 namespace roasweep {
@@ -8,6 +10,9 @@ namespace roasweep {
 const std::vector<const ModelSpec*>& models() {
   static const std::vector<const ModelSpec*> all = {
       &pm::spec(),
+      &em1d::spec(),
+      &em2d::vertical_spec(),
+      &em2d::horizontal_spec(),
   };
   return all;
 }

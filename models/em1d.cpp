@@ -1,0 +1,84 @@
+#include "models/em1d.h"
+
+#include <cmath>
+#include <limits>
+
+#include "engine/error.h"
+
+namespace roasweep::em1d {
+
+em::Plant make_plant(const Params& p) {
+  if (!(p.capture_gap_m < p.escape_gap_m))
+    throw InputError("capture_gap must be below escape_gap");
+  em::Plant pl;
+  pl.s0_m_per_s2 = p.g_m_per_s2;
+  pl.cB_m3_per_s2_a2 = -p.coil_constant_n_m2_per_a2 / p.mass_kg;
+  pl.pB_m = 0.0;
+  pl.resistance_ohm = p.resistance_ohm;
+  pl.inductance_h = p.inductance_h;
+  pl.set_point_m = p.set_point_m;
+  pl.x_low_m = p.capture_gap_m;
+  pl.x_high_m = p.escape_gap_m;
+  pl.low_name = "captured: gap < capture_gap";
+  pl.high_name = "escaped: gap > escape_gap";
+  pl.equilibrate("em1d");
+  return pl;
+}
+
+namespace {
+
+std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
+  Params p;
+  p.set_point_m = v.number("set_point");
+  p.mass_kg = v.number("mass");
+  p.coil_constant_n_m2_per_a2 = v.number("coil_constant");
+  p.resistance_ohm = v.number("resistance");
+  p.inductance_h = v.number("inductance");
+  p.g_m_per_s2 = v.number("gravity");
+  p.capture_gap_m = v.number("capture_gap");
+  p.escape_gap_m = v.number("escape_gap");
+  return em::make_system(make_plant(p), em::read_lead(v), em::read_drive(v));
+}
+
+ModelSpec make_spec() {
+  using K = ParamSpec::Kind;
+  ModelSpec s;
+  s.name = "em1d";
+  s.summary = "electromagnet levitating a ball (1-D), lead compensator on the nonlinear plant";
+  s.source = "seed 002 (Sorour) section 2.3, eqs. (2.6)-(2.19); compensator of section 4.3.1 rescaled";
+  s.build = &build;
+  s.params = {
+      {"set_point", K::number, "mm", "mm", "m", 1e-3, 10.0, 0.0, 1e3, true, "",
+       "equilibrium gap x_e between magnet and ball (seed: 10 mm)"},
+      {"mass", K::number, "g", "g", "kg", 1e-3, 8.4, 0.0, 1e6, true, "", "ball mass m (seed: 8.4 g)"},
+      {"coil_constant", K::number, "N*m^2/A^2", "n_m2_per_a2", "N*m^2/A^2", 1.0, 68.823e-6, 0.0,
+       1.0, true, "", "coil constant K_c of f_m = K_c i^2/x^2, eq. (2.2) (seed: 68.823e-6)"},
+      {"resistance", K::number, "ohm", "ohm", "ohm", 1.0, 3.5, 0.0, 1e6, true, "",
+       "coil resistance R (seed: 3.5 ohm)"},
+      {"inductance", K::number, "H", "h", "H", 1.0, 0.01, 0.0, 1e3, true, "",
+       "coil inductance L (seed: 0.01 H)"},
+      {"gravity", K::number, "m/s^2", "m_per_s2", "m/s^2", 1.0, 9.81, 0.0, 1e3, true, "",
+       "gravitational acceleration g (seed: 9.81)"},
+      {"capture_gap", K::number, "mm", "mm", "m", 1e-3, 1.0, 0.0, 1e3, true, "",
+       "gap below which a run ends as captured (ASSUMED; the seed gives no geometry)"},
+      {"escape_gap", K::number, "mm", "mm", "m", 1e-3, 30.0, 0.0, 1e4, true, "",
+       "gap above which a run ends as escaped (ASSUMED)"},
+  };
+  for (auto& q : em::lead_params(4690.0 / std::sqrt(2.0), 34.71, 354.44,
+                                 "default: seed 002 (4.3.1) gain 4690 scaled by 1/sqrt(2), RECONSTRUCTED"))
+    s.params.push_back(q);
+  for (auto& q : em::drive_params()) s.params.push_back(q);
+  s.default_scan_step = 1e-4;
+  s.default_scan_max = 25e-3;
+  s.default_tol = 1e-5;
+  return s;
+}
+
+}  // namespace
+
+const ModelSpec& spec() {
+  static const ModelSpec s = make_spec();
+  return s;
+}
+
+}  // namespace roasweep::em1d

@@ -1,0 +1,340 @@
+#include "models/em_lead.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine/care.h"
+#include "engine/dual.h"
+#include "engine/error.h"
+
+namespace roasweep::em {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+// ----------------------------------------------------------------------------- plant --
+
+void Plant::equilibrate(const std::string& what) {
+  const double x = set_point_m;
+  if (!(x > x_low_m && x < x_high_m))
+    throw InputError(what + ": set point " + num(x * 1e3) + " mm is outside the valid range (" +
+                     num(x_low_m * 1e3) + ", " + num(x_high_m * 1e3) + ") mm");
+  const double dA = x - pA_m, dB = x - pB_m;
+  // 0 = s0 + sA/dA² + cB i²/dB²  →  i² = −(s0 + sA/dA²) dB²/cB
+  const double rest = s0_m_per_s2 + (sA_m3_per_s2 != 0.0 ? sA_m3_per_s2 / (dA * dA) : 0.0);
+  const double i2 = -rest * dB * dB / cB_m3_per_s2_a2;
+  if (!(i2 > 0) || !std::isfinite(i2))
+    throw InputError(what + ": no equilibrium at the set point " + num(x * 1e3) +
+                     " mm: the driven coil cannot balance an acceleration of " + num(rest) +
+                     " m/s^2 there (it pulls the other way)");
+  i_e = std::sqrt(i2);
+  v_e = resistance_ohm * i_e;
+  a1 = -2.0 * (sA_m3_per_s2 != 0.0 ? sA_m3_per_s2 / (dA * dA * dA) : 0.0) -
+       2.0 * cB_m3_per_s2_a2 * i2 / (dB * dB * dB);
+  a3 = 2.0 * cB_m3_per_s2_a2 * i_e / (dB * dB);
+}
+
+Mat3 Plant::A() const {
+  Mat3 A;
+  A << 0, 1, 0, a1, 0, a3, 0, 0, -resistance_ohm / inductance_h;
+  return A;
+}
+
+Vec3 Plant::B() const { return Vec3(0, 0, 1.0 / inductance_h); }
+
+// ------------------------------------------------------------------------ closed loop --
+
+LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
+    : plant_(plant), lead_(lead), drive_(drive) {
+  const Plant& P = plant_;
+  if (!(drive_.v_min_v < P.v_e && P.v_e < drive_.v_max_v))
+    throw InputError("drive limits [" + num(drive_.v_min_v) + ", " + num(drive_.v_max_v) +
+                     "] V do not contain the equilibrium voltage v_e = " + num(P.v_e) + " V");
+  sign_ = P.a3 < 0 ? -1.0 : 1.0;
+  using A = EventSpec::Action;
+  events_ = {EventSpec{P.low_name, A::stop, P.low_outcome, -1},
+             EventSpec{P.high_name, A::stop, P.high_outcome, +1}};
+  if (std::isfinite(drive_.v_max_v))
+    events_.push_back(EventSpec{"saturation corner v = v_max", A::restart, Outcome::diverged, 0});
+  if (std::isfinite(drive_.v_min_v))
+    events_.push_back(EventSpec{"saturation corner v = v_min", A::restart, Outcome::diverged, 0});
+
+  // Certified neighbourhood. Scaled state z = S⁻¹δ (S: 1 mm and the matching velocity,
+  // current and compensator-state scales); P solves ÃᵀP + PÃ = −I for Ã = S⁻¹(A_cl)S.
+  // Only ẍ is nonlinear (inside the set the drive is unsaturated), with remainder
+  // |r| ≤ ½ H (z1² + z3²), H = ‖S₁₃ ∇²a S₁₃‖_F bounded entrywise on the box the
+  // ellipsoid spans, so on zᵀPz ≤ c
+  //   V̇ ≤ −|z|² + ‖P e₂‖ H/s₂ |z|³ < 0   when  |z| < s₂/(‖P e₂‖ H).
+  // The level c is the largest (bisection in log c) for which that holds with a factor 2
+  // to spare, the box stays within half the distance to the capture/escape bounds and the
+  // coil singularities, and the linear drive voltage stays within half its margin to the
+  // limits. Such a sublevel set is invariant and every solution in it tends to the
+  // equilibrium (V̇ < 0 except at 0).
+  const Mat4 Acl = closed_loop_matrix();
+  const auto ev = Acl.eigenvalues();
+  stiffness_ = ev.cwiseAbs().maxCoeff();
+  if (ev.real().maxCoeff() >= 0) {
+    level_ = -1.0;  // no certificate: converged() is never true, ROA' = 0
+    return;
+  }
+  const double sx = 1e-3;
+  const double a1 = std::abs(P.a1) > 0 ? std::abs(P.a1) : 1.0;
+  scale_ << sx, sx * std::sqrt(a1), sx * a1 / std::abs(P.a3), sx / lead_.pole_per_s;
+  const Mat4 S = scale_.asDiagonal();
+  const Mat4 Sinv = scale_.cwiseInverse().asDiagonal();
+  const Mat4 At = Sinv * Acl * S;
+  P_ = lyapunov(At, Mat4::Identity());
+  const Mat4 Pinv = P_.inverse();
+  const double lam_min = Eigen::SelfAdjointEigenSolver<Mat4>(P_).eigenvalues().minCoeff();
+  const double pe2 = P_.col(1).norm();
+  const double room_x = 0.5 * std::min({P.set_point_m - P.x_low_m, P.x_high_m - P.set_point_m,
+                                        std::abs(P.set_point_m - P.pB_m),
+                                        P.sA_m3_per_s2 != 0 ? std::abs(P.set_point_m - P.pA_m)
+                                                            : std::numeric_limits<double>::infinity()});
+  Eigen::Matrix<double, 1, 4> ell;  // δv = ell · δ (linear, unsaturated)
+  ell << -sign_ * lead_.gain_v_per_m, 0, 0, -sign_ * lead_.gain_v_per_m * (lead_.zero_per_s - lead_.pole_per_s);
+  const Eigen::Matrix<double, 1, 4> ell_t = ell * S;
+  const double v_margin = std::min(drive_.v_max_v - P.v_e, P.v_e - drive_.v_min_v);
+  auto feasible = [&](double c) {
+    const double rx = scale_(0) * std::sqrt(c * Pinv(0, 0));
+    const double ri = scale_(2) * std::sqrt(c * Pinv(2, 2));
+    if (!(rx <= room_x)) return false;
+    if (std::isfinite(v_margin) &&
+        !(std::sqrt(c * (ell_t * Pinv * ell_t.transpose())(0, 0)) <= 0.5 * v_margin))
+      return false;
+    const double dB = std::abs(P.set_point_m - P.pB_m) - rx;
+    const double imax = P.i_e + ri;
+    const double cB = std::abs(P.cB_m3_per_s2_a2);
+    double hxx = 6.0 * cB * imax * imax / std::pow(dB, 4);
+    if (P.sA_m3_per_s2 != 0.0) {
+      const double dA = std::abs(P.set_point_m - P.pA_m) - rx;
+      hxx += 6.0 * std::abs(P.sA_m3_per_s2) / std::pow(dA, 4);
+    }
+    const double hxi = 4.0 * cB * imax / std::pow(dB, 3);
+    const double hii = 2.0 * cB / (dB * dB);
+    // Hessian in the scaled coordinates (z1, z3): entries times s1², s1 s3, s3².
+    const double s1 = scale_(0), s3 = scale_(2);
+    const double H = std::hypot(hxx * s1 * s1, std::sqrt(2.0) * hxi * s1 * s3, hii * s3 * s3);
+    const double zmax = std::sqrt(c / lam_min);
+    return zmax <= 0.5 * scale_(1) / (pe2 * H);
+  };
+  double lo = std::log(1e-24), hi = std::log(1e4);
+  if (feasible(std::exp(hi))) {
+    level_ = std::exp(hi);
+  } else if (!feasible(std::exp(lo))) {
+    level_ = -1.0;
+  } else {
+    for (int k = 0; k < 80; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (feasible(std::exp(mid)) ? lo : hi) = mid;
+    }
+    level_ = std::exp(lo);
+  }
+}
+
+Mat4 LeadLoop::closed_loop_matrix() const {
+  const Plant& P = plant_;
+  const double k = lead_.gain_v_per_m, z = lead_.zero_per_s, p = lead_.pole_per_s;
+  const double L = P.inductance_h, R = P.resistance_ohm;
+  // δv = −sign k (δx + (z − p) ξ)
+  Mat4 A;
+  A << 0, 1, 0, 0,                                                   //
+      P.a1, 0, P.a3, 0,                                              //
+      -sign_ * k / L, 0, -R / L, -sign_ * k * (z - p) / L,           //
+      1, 0, 0, -p;
+  return A;
+}
+
+template <class T>
+T LeadLoop::voltage_t(const T* s) const {
+  const T e = s[0] - plant_.set_point_m;
+  const T yc = lead_.gain_v_per_m * ((lead_.zero_per_s - lead_.pole_per_s) * s[3] + e);
+  const T v = plant_.v_e - sign_ * yc;
+  if (v > drive_.v_max_v) return T(drive_.v_max_v);
+  if (v < drive_.v_min_v) return T(drive_.v_min_v);
+  return v;
+}
+
+template <class T>
+void LeadLoop::rhs_t(const T* s, T* ds) const {
+  const T v = voltage_t(s);
+  ds[0] = s[1];
+  ds[1] = plant_.accel(s[0], s[2]);
+  ds[2] = (v - plant_.resistance_ohm * s[2]) / plant_.inductance_h;
+  ds[3] = -lead_.pole_per_s * s[3] + (s[0] - plant_.set_point_m);
+}
+
+void LeadLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
+
+void LeadLoop::jacobian(const double* s, double* J) const {
+  Dual<4> sd[4], dd[4];
+  for (int i = 0; i < 4; ++i) sd[i] = Dual<4>::variable(s[i], i);
+  rhs_t(sd, dd);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) J[i + 4 * j] = dd[i].d[j];
+}
+
+double LeadLoop::voltage(const double* s) const { return voltage_t(s); }
+
+void LeadLoop::event_functions(const double* s, double* g) const {
+  g[0] = s[0] - plant_.x_low_m;
+  g[1] = s[0] - plant_.x_high_m;
+  int k = 2;
+  if (std::isfinite(drive_.v_max_v) || std::isfinite(drive_.v_min_v)) {
+    const double e = s[0] - plant_.set_point_m;
+    const double v = plant_.v_e - sign_ * lead_.gain_v_per_m *
+                                      ((lead_.zero_per_s - lead_.pole_per_s) * s[3] + e);
+    if (std::isfinite(drive_.v_max_v)) g[k++] = v - drive_.v_max_v;
+    if (std::isfinite(drive_.v_min_v)) g[k++] = v - drive_.v_min_v;
+  }
+}
+
+Vec4 LeadLoop::scaled_deviation(const double* s) const {
+  Vec4 z;
+  z << (s[0] - plant_.set_point_m) / scale_(0), s[1] / scale_(1), (s[2] - plant_.i_e) / scale_(2),
+      s[3] / scale_(3);
+  return z;
+}
+
+double LeadLoop::lyapunov_value(const double* s) const {
+  const Vec4 z = scaled_deviation(s);
+  return z.dot(P_ * z);
+}
+
+double LeadLoop::lyapunov_derivative(const double* s) const {
+  double f[4];
+  rhs(s, f);
+  const Vec4 fz = Eigen::Map<const Vec4>(f).cwiseQuotient(scale_);
+  return 2.0 * scaled_deviation(s).dot(P_ * fz);
+}
+
+bool LeadLoop::converged(const double* s) const {
+  if (level_ <= 0) return false;
+  return lyapunov_value(s) <= level_;
+}
+
+std::string LeadLoop::describe_convergence() const {
+  std::ostringstream os;
+  if (level_ <= 0) {
+    os << "none: the linearised closed loop is not asymptotically stable (max Re lambda = "
+       << closed_loop_matrix().eigenvalues().real().maxCoeff() << " 1/s), no run converges";
+    return os.str();
+  }
+  os << "z^T P z <= " << level_ << " with z = ((x-x_e)/" << scale_(0) << " m, v/" << scale_(1)
+     << " m/s, (i-i_e)/" << scale_(2) << " A, xi/" << scale_(3)
+     << " m s) and A~^T P + P A~ = -I: an invariant ellipsoid on which V decreases along the "
+        "nonlinear loop (Hessian bound of the ball acceleration, drive unsaturated)";
+  return os.str();
+}
+
+void LeadLoop::initial_state(double d, double* s) const {
+  s[0] = plant_.set_point_m + d;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+  s[3] = 0.0;
+}
+
+double LeadLoop::settling_norm(const double* s) const { return std::abs(s[0] - plant_.set_point_m); }
+
+void LeadLoop::abs_tol_scale(double* scale) const {
+  scale[0] = scale[1] = scale[2] = 1.0;
+  scale[3] = 1e-3;
+}
+
+void LeadLoop::signals(const double* s, double* out) const {
+  out[0] = voltage(s);
+  out[1] = s[0] - plant_.set_point_m;
+}
+
+// ----------------------------------------------------------------------------- system --
+
+namespace {
+
+class LeadSystem final : public System {
+ public:
+  LeadSystem(const Plant& p, const Lead& l, const Drive& d) : plant_(p), lead_(l), drive_(d) {
+    loop_ = std::make_shared<LeadLoop>(plant_, lead_, drive_);  // validates the drive limits
+  }
+  std::vector<Quantity> derived() const override {
+    const double abscissa = loop_->closed_loop_matrix().eigenvalues().real().maxCoeff();
+    return {{"x_e", plant_.set_point_m, "m", "set point", "x_e_mm", 1e3, "mm"},
+            {"i_e", plant_.i_e, "A", "equilibrium coil current", "i_e_a", 1.0, "A"},
+            {"v_e", plant_.v_e, "V", "equilibrium drive voltage", "v_e_v", 1.0, "V"},
+            {"a1", plant_.a1, "1/s^2", "d(xddot)/dx at the equilibrium", "a1_per_s2", 1.0, "1/s^2"},
+            {"a3", plant_.a3, "m/(s^2*A)", "d(xddot)/di at the equilibrium", "a3_m_per_s2_a", 1.0,
+             "m/(s^2*A)"},
+            {"spectral_abscissa", abscissa, "1/s",
+             "largest real part of the linearised closed-loop poles", "spectral_abscissa_per_s",
+             1.0, "1/s"}};
+  }
+  std::optional<TuningSpec> tuning() const override { return std::nullopt; }
+  std::shared_ptr<const ClosedLoop> close(double) const override { return loop_; }
+  std::vector<double> gains(double) const override {
+    return {lead_.gain_v_per_m, lead_.zero_per_s, lead_.pole_per_s};
+  }
+
+ private:
+  Plant plant_;
+  Lead lead_;
+  Drive drive_;
+  std::shared_ptr<const LeadLoop> loop_;
+};
+
+}  // namespace
+
+std::unique_ptr<System> make_system(const Plant& plant, const Lead& lead, const Drive& drive) {
+  return std::make_unique<LeadSystem>(plant, lead, drive);
+}
+
+Drive read_drive(const ParamValues& v) {
+  Drive d;
+  if (v.has("v_max")) d.v_max_v = v.number("v_max");
+  if (v.has("v_min")) d.v_min_v = v.number("v_min");
+  if (!(d.v_min_v < d.v_max_v))
+    throw InputError("v_min (" + num(d.v_min_v) + " V) must be below v_max (" + num(d.v_max_v) +
+                     " V)");
+  return d;
+}
+
+Lead read_lead(const ParamValues& v) {
+  Lead l;
+  l.gain_v_per_m = v.number("lead_gain");
+  l.zero_per_s = v.number("lead_zero");
+  l.pole_per_s = v.number("lead_pole");
+  return l;
+}
+
+std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, double pole_per_s,
+                                   const std::string& source) {
+  using K = ParamSpec::Kind;
+  return {
+      {"lead_gain", K::number, "V/m", "v_per_m", "V/m", 1.0, gain_v_per_m, 0.0, 1e9, true, "",
+       "lead compensator gain k of C(s) = k (s+z)/(s+p) (" + source + ")"},
+      {"lead_zero", K::number, "1/s", "per_s", "1/s", 1.0, zero_per_s, 0.0, 1e7, true, "",
+       "lead compensator zero z (" + source + ")"},
+      {"lead_pole", K::number, "1/s", "per_s", "1/s", 1.0, pole_per_s, 0.0, 1e7, true, "",
+       "lead compensator pole p (" + source + ")"},
+  };
+}
+
+std::vector<ParamSpec> drive_params() {
+  using K = ParamSpec::Kind;
+  const double inf = std::numeric_limits<double>::infinity();
+  return {
+      {"v_max", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
+       "upper drive-voltage limit (saturation); unset: unlimited (the seed gives none)"},
+      {"v_min", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
+       "lower drive-voltage limit (saturation); unset: unlimited"},
+  };
+}
+
+}  // namespace roasweep::em

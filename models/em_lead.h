@@ -1,0 +1,141 @@
+// Seed 002 (Sorour, MSc thesis IUG 2015): electromagnet ball levitation with a lead
+// compensator acting on the NONLINEAR plant. Shared by em1d (§2.3) and the two components
+// of the two-solenoid system em2d-vertical (§2.4.1) and em2d-horizontal (§2.4.2).
+//
+// Every one of the seed's plants has the form (x the ball coordinate along the controlled
+// axis, i the driven coil current, v the drive voltage):
+//   ẍ   = s0 + sA/(x − pA)² + cB i²/(x − pB)²          ball, (2.6) / (2.31) / (2.60)
+//   di/dt = (v − R i)/L                                 driven coil, (2.7) / (2.33) / (2.61)
+// em1d:       s0 = g, sA = 0,            cB = −K_c/m,  pB = 0  (x = gap below the magnet)
+// vertical:   s0 = g, sA = 0,            cB = −(K_c1+K_c2)/m, R = R1+R2, L = L1+L2
+// horizontal: s0 = 0, sA = −K_c1 I_hc²/m, pA = 0, cB = +K_c2/m, pB = b  (x from coil 1;
+//             both coils ATTRACT the ball: see docs/models.md on the seed's sign slip)
+//
+// Controller: the seed's lead compensator C(s) = k (s + z)/(s + p) on the position error
+// e = x − x_e, in the state-space form
+//   ξ̇ = −p ξ + e,   y_c = k((z − p) ξ + e),   v = sat(v_e − sgn(a3) y_c; v_min, v_max)
+// with the equilibrium voltage v_e as feed-forward. sgn(a3) (a3 = ∂ẍ/∂i at the equilibrium)
+// makes the loop negative feedback: the seed's appendix scripts close unity feedback around
+// −G(s) when the printed G(s) has a negative numerator, i.e. v − v_e = +C(s) e for a3 < 0.
+//
+// Closed-loop state s = (x, ẋ, i, ξ) [m, m/s, A, m·s].
+#pragma once
+#include <array>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/closed_loop.h"
+#include "engine/linalg.h"
+#include "models/model.h"
+
+namespace roasweep::em {
+
+using Mat3 = Eigen::Matrix<double, 3, 3>;
+using Vec3 = Eigen::Matrix<double, 3, 1>;
+
+// The plant in the unified form above, SI units.
+struct Plant {
+  double s0_m_per_s2 = 0.0;      // constant acceleration (gravity along the axis)
+  double sA_m3_per_s2 = 0.0;     // fixed-current coil: sA/(x − pA)²
+  double pA_m = 0.0;
+  double cB_m3_per_s2_a2 = 0.0;  // driven coil: cB i²/(x − pB)²
+  double pB_m = 0.0;
+  double resistance_ohm = 0.0;   // of the driven circuit
+  double inductance_h = 0.0;
+  double set_point_m = 0.0;      // x_e
+  double x_low_m = 0.0;          // x below: run ends with low_outcome
+  double x_high_m = 0.0;         // x above: run ends with high_outcome
+  Outcome low_outcome = Outcome::captured;
+  Outcome high_outcome = Outcome::escaped;
+  std::string low_name = "captured by the magnet", high_name = "escaped (fell away)";
+  // Equilibrium, filled by equilibrate().
+  double i_e = 0.0, v_e = 0.0;
+  double a1 = 0.0, a3 = 0.0;     // ∂ẍ/∂x, ∂ẍ/∂i at the equilibrium
+
+  template <class T>
+  T accel(const T& x, const T& i) const {
+    const T dA = x - pA_m, dB = x - pB_m;
+    return s0_m_per_s2 + sA_m3_per_s2 / (dA * dA) + cB_m3_per_s2_a2 * i * i / (dB * dB);
+  }
+  // Solves for i_e > 0 and v_e; throws InputError (with `what` naming the model's
+  // parameters) when the set point admits no equilibrium.
+  void equilibrate(const std::string& what);
+  // A, B of the linearisation in (δx, δẋ, δi), input δv: (2.18) / (2.45) / (2.74).
+  Mat3 A() const;
+  Vec3 B() const;
+};
+
+struct Lead {
+  double gain_v_per_m = 0.0;  // k
+  double zero_per_s = 0.0;    // z
+  double pole_per_s = 0.0;    // p
+};
+
+struct Drive {
+  double v_min_v = -std::numeric_limits<double>::infinity();
+  double v_max_v = std::numeric_limits<double>::infinity();
+};
+
+class LeadLoop final : public ClosedLoop {
+ public:
+  // Throws InputError when the drive limits exclude v_e or the linear loop is unstable.
+  LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive);
+
+  int dim() const override { return 4; }
+  void rhs(const double* s, double* ds) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian(const double* s, double* J) const override;
+  std::span<const EventSpec> events() const override { return events_; }
+  void event_functions(const double* s, double* g) const override;
+  bool converged(const double* s) const override;
+  std::string describe_convergence() const override;
+  void initial_state(double displacement, double* s) const override;
+  double settling_norm(const double* s) const override;
+  void abs_tol_scale(double* scale) const override;
+  double stiffness_hint() const override { return stiffness_; }
+  std::vector<std::string> state_names() const override { return {"x", "v", "i", "xi"}; }
+  std::vector<std::string> signal_names() const override { return {"voltage", "error"}; }
+  void signals(const double* s, double* out) const override;
+
+  // Linearisation of the closed loop at the equilibrium, state (δx, δẋ, δi, ξ).
+  Mat4 closed_loop_matrix() const;
+  double voltage(const double* s) const;  // saturated drive voltage
+  const Plant& plant() const { return plant_; }
+  double lyapunov_level() const { return level_; }
+  // V(s) = zᵀPz of the certificate and its derivative along the nonlinear rhs.
+  double lyapunov_value(const double* s) const;
+  double lyapunov_derivative(const double* s) const;
+
+  template <class T>
+  void rhs_t(const T* s, T* ds) const;
+
+ private:
+  template <class T>
+  T voltage_t(const T* s) const;
+  Vec4 scaled_deviation(const double* s) const;
+
+  Plant plant_;
+  Lead lead_;
+  Drive drive_;
+  double sign_ = 1.0;              // v − v_e = −sign_ · y_c, sign_ = sgn(a3)
+  std::vector<EventSpec> events_;  // low, high, then saturation corners if finite
+  Vec4 scale_;                     // state scaling for the Lyapunov certificate
+  Mat4 P_;                         // Lyapunov matrix of the scaled closed-loop matrix
+  double level_ = 0.0;
+  double stiffness_ = 0.0;
+};
+
+// The System of a lead-compensated plant (no tuning parameter: the seed's compensator is
+// fixed; sweep its gain, zero, pole as parameters).
+std::unique_ptr<System> make_system(const Plant& plant, const Lead& lead, const Drive& drive);
+
+// Parameter helpers shared by the em specs.
+Drive read_drive(const ParamValues& v);
+Lead read_lead(const ParamValues& v);
+std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, double pole_per_s,
+                                   const std::string& source);
+std::vector<ParamSpec> drive_params();
+
+}  // namespace roasweep::em
