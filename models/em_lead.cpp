@@ -61,8 +61,10 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
                      "] V do not contain the equilibrium voltage v_e = " + num(P.v_e) + " V");
   sign_ = P.a3 < 0 ? -1.0 : 1.0;
   using A = EventSpec::Action;
-  events_ = {EventSpec{P.low_name, A::stop, P.low_outcome, -1},
-             EventSpec{P.high_name, A::stop, P.high_outcome, +1}};
+  // Both directions: a displacement that starts beyond a bound and comes back across it
+  // passed through the magnet (or fell off) and must not count as converged.
+  events_ = {EventSpec{P.low_name, A::stop, P.low_outcome, 0},
+             EventSpec{P.high_name, A::stop, P.high_outcome, 0}};
   if (std::isfinite(drive_.v_max_v))
     events_.push_back(EventSpec{"saturation corner v = v_max", A::restart, Outcome::diverged, 0});
   if (std::isfinite(drive_.v_min_v))
@@ -237,6 +239,8 @@ std::string LeadLoop::describe_convergence() const {
 }
 
 void LeadLoop::initial_state(double d, double* s) const {
+  // Displacements beyond the capture/escape bounds start outside the valid range; the
+  // stop events (both directions) end such runs when they cross back.
   s[0] = plant_.set_point_m + d;
   s[1] = 0.0;
   s[2] = plant_.i_e;

@@ -1,6 +1,7 @@
 #include "models/registry.h"
 
 #include "engine/error.h"
+#include "models/ce152.h"
 #include "models/em1d.h"
 #include "models/em2d.h"
 #include "models/pm_levitation.h"
@@ -13,6 +14,7 @@ const std::vector<const ModelSpec*>& models() {
       &em1d::spec(),
       &em2d::vertical_spec(),
       &em2d::horizontal_spec(),
+      &ce152::spec(),
   };
   return all;
 }

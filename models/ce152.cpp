@@ -1,0 +1,355 @@
+#include "models/ce152.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "engine/care.h"
+#include "engine/dual.h"
+#include "engine/error.h"
+
+namespace roasweep::ce152 {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+Plant make_plant(const Params& p) {
+  if (!(p.coil_radius_m > 0) || !(p.coil_length_m > 0) || !(p.l0_h > 0))
+    throw InputError("ce152: l0, coil_length and coil_radius must be > 0");
+  const double x = p.set_point_m;
+  if (!(x > p.x_min_m && x < 0.0))
+    throw InputError("ce152: set point " + num(x * 1e3) + " mm is outside the device range (" +
+                     num(p.x_min_m * 1e3) + ", 0) mm (Table 1)");
+  Plant pl;
+  pl.p = p;
+  double c[3];
+  pl.c_derivs(x, c);
+  if (!(c[0] > 0))
+    throw InputError("ce152: the coil does not attract the ball at x = " + num(x * 1e3) +
+                     " mm (f f' = " + num(c[0] * p.mass_kg / p.l0_h) +
+                     " <= 0): no equilibrium; the model (25) needs x below l_c/2");
+  pl.i_e = std::sqrt(p.g_m_per_s2 / c[0]);  // (27a)
+  const double RL = p.load_resistance_ohm();
+  pl.u_e = RL * pl.i_e / p.amp_gain;
+  if (!(p.u_min_v < pl.u_e && pl.u_e < p.u_max_v))
+    throw InputError("ce152: amplifier limits [" + num(p.u_min_v) + ", " + num(p.u_max_v) +
+                     "] V do not contain the equilibrium control voltage u_e = " + num(pl.u_e) + " V");
+  double f[4];
+  f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
+  const double Lx = p.l1_h + p.l0_h * f[0] * f[0];
+  pl.a1 = c[1] * pl.i_e * pl.i_e;
+  pl.a3 = 2.0 * c[0] * pl.i_e;
+  pl.a23 = -2.0 * p.l0_h * f[0] * f[1] * pl.i_e / Lx;
+  pl.a33 = -RL / Lx;
+  pl.b3 = p.amp_gain / Lx;
+  return pl;
+}
+
+Mat3 Plant::A() const {
+  Mat3 A;
+  A << 0, 1, 0, a1, 0, a3, 0, a23, a33;
+  return A;
+}
+
+Vec3 Plant::B() const { return Vec3(0, 0, b3); }
+
+RowVec3 lqr_gain(const Plant& plant, double rho) {
+  if (!(rho > 0)) throw InputError("ce152: LQR weight rho must be > 0");
+  Mat A = plant.A(), B = plant.B();
+  Mat Q = Mat::Zero(3, 3), R(1, 1), N = Mat::Zero(3, 1);
+  Q(0, 0) = 1.0;
+  R(0, 0) = rho;
+  try {
+    const LqrResult r = lqr(A, B, Q, R, N);
+    return r.K;
+  } catch (const std::exception& e) {
+    throw InputError("ce152: no stabilising LQR gain for rho = " + num(rho) + ": " + e.what());
+  }
+}
+
+// ------------------------------------------------------------------------ closed loop --
+
+FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
+  const Params& p = plant_.p;
+  using A = EventSpec::Action;
+  // Smallest current the certified set can reach (c(x) i² ≥ g/2 there, see below), halved.
+  double cmax = 0;
+  for (int k = 0; k <= 400; ++k) {
+    double c[3];
+    plant_.c_derivs(p.x_min_m * (1.0 - k / 400.0), c);
+    cmax = std::max(cmax, c[0]);
+  }
+  i_floor_ = 0.5 * std::sqrt(0.5 * p.g_m_per_s2 / cmax);
+  // Both directions for the range bounds: a run that starts outside the device range (a
+  // displacement beyond the pad or the coil) ends when it crosses back.
+  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0},
+             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0},
+             EventSpec{"current below the FL floor (law undefined at i = 0)", A::stop,
+                       Outcome::diverged, -1}};
+  if (std::isfinite(p.u_max_v))
+    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
+  if (std::isfinite(p.u_min_v))
+    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
+
+  // Certificate in ζ, scaled z = S⁻¹ζ; ÃᵀP + PÃ = −I for Ã = S⁻¹(A − BK)S. Where the
+  // amplifier is unsaturated and i > 0, ζ̇ = (A − BK)ζ exactly, so every sublevel set of
+  // V = zᵀPz is invariant once it lies where (a) the ball stays within half the distance
+  // to the coil and to the pad, (b) c(x) i² = g + k_x/m v|v| + a1 ζ1 + a3 ζ3 ≥ g/2 (i > 0:
+  // |a1 ζ1 + a3 ζ3| ≤ g/4 and k_x/m v² ≤ g/4) and (c) if the amplifier is limited, the
+  // linearised control deviation |Kζ| stays within half its margin to the limits (as for
+  // seed 000, this last condition is linearised, not exact).
+  const Mat3 Acl = closed_loop_matrix();
+  const auto ev = Acl.eigenvalues();
+  stiffness_ = ev.cwiseAbs().maxCoeff();
+  const double sx = 1e-3;
+  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  const Mat3 S = scale_.asDiagonal();
+  const Mat3 At = scale_.cwiseInverse().asDiagonal() * Acl * S;
+  P_ = lyapunov(At, Mat3::Identity());
+  const Mat3 Pinv = P_.inverse();
+  auto level_for = [&](const RowVec3& ell_zeta, double lim) {
+    const RowVec3 l = ell_zeta * S;
+    return lim * lim / (l * Pinv * l.transpose())(0, 0);
+  };
+  const double room = 0.5 * std::min(p.set_point_m - p.x_min_m, -p.set_point_m);
+  double lvl = level_for(RowVec3(1, 0, 0), room);
+  lvl = std::min(lvl, level_for(RowVec3(plant_.a1, 0, plant_.a3), 0.25 * p.g_m_per_s2));
+  const double kappa = p.drag_kg_per_m / p.mass_kg;
+  if (kappa > 0)
+    lvl = std::min(lvl, level_for(RowVec3(0, 1, 0), std::sqrt(0.25 * p.g_m_per_s2 / kappa)));
+  const double margin = std::min(p.u_max_v - plant_.u_e, plant_.u_e - p.u_min_v);
+  if (std::isfinite(margin)) lvl = std::min(lvl, level_for(K_, 0.5 * margin));
+  level_ = ev.real().maxCoeff() < 0 ? lvl : -1.0;
+}
+
+Mat3 FlLqrLoop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
+
+template <class T>
+T FlLqrLoop::control_t(const T* s) const {
+  const Params& p = plant_.p;
+  const Plant& pl = plant_;
+  const T& x = s[0];
+  const T& v = s[1];
+  const T& i = s[2];
+  T c[3];
+  pl.c_derivs(x, c);
+  T f[4];
+  f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
+  const double kappa = p.drag_kg_per_m / p.mass_kg;
+  const T av = v < 0.0 ? -v : v;  // |v|
+  const T alpha = c[0] * i * i - p.g_m_per_s2 - kappa * v * av;  // (26b)
+  const T z1 = x - p.set_point_m;
+  const T z3 = (alpha - pl.a1 * z1) / pl.a3;
+  const T ut = -(K_(0) * z1 + K_(1) * v + K_(2) * z3);
+  const T nu = pl.a23 * v + pl.a33 * z3 + pl.b3 * ut;  // desired ζ̇3
+  // α̇ = c′ v i² + 2 c i di/dt − 2κ|v| α  must equal a1 v + a3 ν
+  const T didt = (pl.a1 * v + pl.a3 * nu - c[1] * v * i * i + 2.0 * kappa * av * alpha) / (2.0 * c[0] * i);
+  const T Lx = p.l1_h + p.l0_h * f[0] * f[0];
+  return (Lx * didt + (p.load_resistance_ohm() + 2.0 * p.mass_kg * c[0] * v) * i) / p.amp_gain;
+}
+
+template <class T>
+void FlLqrLoop::rhs_t(const T* s, T* ds) const {
+  const Params& p = plant_.p;
+  T u = control_t(s);
+  if (u > p.u_max_v) u = T(p.u_max_v);
+  if (u < p.u_min_v) u = T(p.u_min_v);
+  T c[3];
+  plant_.c_derivs(s[0], c);
+  T f[4];
+  f_derivs(s[0], p.coil_length_m, p.coil_radius_m, f);
+  const double kappa = p.drag_kg_per_m / p.mass_kg;
+  const T av = s[1] < 0.0 ? -s[1] : s[1];
+  ds[0] = s[1];                                                              // (26a)
+  ds[1] = c[0] * s[2] * s[2] - p.g_m_per_s2 - kappa * s[1] * av;             // (26b)
+  const T Lx = p.l1_h + p.l0_h * f[0] * f[0];                                // L(x)
+  ds[2] = (p.amp_gain * u - (p.load_resistance_ohm() + 2.0 * p.mass_kg * c[0] * s[1]) * s[2]) / Lx;  // (26c)
+}
+
+void FlLqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
+
+void FlLqrLoop::jacobian(const double* s, double* J) const {
+  Dual<3> sd[3], dd[3];
+  for (int i = 0; i < 3; ++i) sd[i] = Dual<3>::variable(s[i], i);
+  rhs_t(sd, dd);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) J[i + 3 * j] = dd[i].d[j];
+}
+
+double FlLqrLoop::control(const double* s) const { return control_t(s); }
+
+void FlLqrLoop::event_functions(const double* s, double* g) const {
+  const Params& p = plant_.p;
+  g[0] = s[0];
+  g[1] = s[0] - p.x_min_m;
+  g[2] = s[2] - i_floor_;
+  int k = 3;
+  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) {
+    const double u = control(s);
+    if (std::isfinite(p.u_max_v)) g[k++] = u - p.u_max_v;
+    if (std::isfinite(p.u_min_v)) g[k++] = u - p.u_min_v;
+  }
+}
+
+Vec3 FlLqrLoop::fl_coordinates(const double* s) const {
+  const Params& p = plant_.p;
+  double c[3];
+  plant_.c_derivs(s[0], c);
+  const double kappa = p.drag_kg_per_m / p.mass_kg;
+  const double alpha = c[0] * s[2] * s[2] - p.g_m_per_s2 - kappa * s[1] * std::abs(s[1]);
+  const double z1 = s[0] - p.set_point_m;
+  return Vec3(z1, s[1], (alpha - plant_.a1 * z1) / plant_.a3);
+}
+
+bool FlLqrLoop::converged(const double* s) const {
+  if (level_ <= 0 || s[2] <= 0) return false;
+  const Vec3 z = fl_coordinates(s).cwiseQuotient(scale_);
+  return z.dot(P_ * z) <= level_;
+}
+
+std::string FlLqrLoop::describe_convergence() const {
+  std::ostringstream os;
+  if (level_ <= 0) return "none: A - BK is not stable";
+  os << "z^T P z <= " << level_ << ", z = zeta ./ (" << scale_(0) << ", " << scale_(1) << ", "
+     << scale_(2) << ") with the FL coordinates zeta = (x - x_e, v, (vdot - a1 (x - x_e))/a3) and "
+        "A~^T P + P A~ = -I: an invariant ellipsoid of the exactly linear loop inside half the "
+        "device range, with c(x) i^2 >= g/2 (i > 0)"
+     << (std::isfinite(plant_.p.u_max_v) || std::isfinite(plant_.p.u_min_v)
+             ? " and the linearised control within half its margin to the amplifier limits"
+             : "");
+  return os.str();
+}
+
+void FlLqrLoop::initial_state(double d, double* s) const {
+  s[0] = plant_.p.set_point_m + d;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+}
+
+void FlLqrLoop::signals(const double* s, double* out) const {
+  const Params& p = plant_.p;
+  out[0] = std::clamp(control(s), p.u_min_v, p.u_max_v);
+  out[1] = p.sensor_gain_v_per_m * s[0] + p.sensor_offset_v;  // (26d)
+}
+
+// ----------------------------------------------------------------------------- system --
+
+namespace {
+
+class Ce152System final : public System {
+ public:
+  explicit Ce152System(Plant plant) : plant_(std::move(plant)) {}
+  std::vector<Quantity> derived() const override {
+    const Params& p = plant_.p;
+    return {{"x_e", p.set_point_m, "m", "set position (from the coil's lower edge, up positive)",
+             "x_e_mm", 1e3, "mm"},
+            {"y_e", p.sensor_gain_v_per_m * p.set_point_m + p.sensor_offset_v, "V",
+             "sensor voltage at the set position, (26d)", "y_e_v", 1.0, "V"},
+            {"i_e", plant_.i_e, "A", "equilibrium current, (27a)", "i_e_a", 1.0, "A"},
+            {"u_e", plant_.u_e, "V", "equilibrium control voltage R_L i_e/k_a", "u_e_v", 1.0, "V"},
+            {"R_L", p.load_resistance_ohm(), "ohm", "R + R_s (1 + k_a k_s), (21b)", "r_l_ohm", 1.0,
+             "ohm"},
+            {"a1", plant_.a1, "1/s^2", "d(vdot)/dx at the equilibrium", "a1_per_s2", 1.0, "1/s^2"}};
+  }
+  std::optional<TuningSpec> tuning() const override {
+    TuningSpec t;
+    t.name = "rho";
+    t.default_lo = 1e-10;
+    t.default_hi = 1e-2;
+    t.default_fixed = 1e-6;
+    t.help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]";
+    return t;
+  }
+  std::shared_ptr<const ClosedLoop> close(double rho) const override {
+    return std::make_shared<FlLqrLoop>(plant_, lqr_gain(plant_, rho));
+  }
+  std::vector<double> gains(double rho) const override {
+    const RowVec3 K = lqr_gain(plant_, rho);
+    return {K(0), K(1), K(2)};
+  }
+  std::string line_name() const override { return "x"; }
+
+ private:
+  Plant plant_;
+};
+
+std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
+  Params p;
+  p.set_point_m = v.number("set_position");
+  p.mass_kg = v.number("mass");
+  p.g_m_per_s2 = v.number("gravity");
+  p.l0_h = v.number("l0");
+  p.coil_length_m = v.number("coil_length");
+  p.coil_radius_m = v.number("coil_radius");
+  p.drag_kg_per_m = v.number("drag");
+  p.amp_gain = v.number("amp_gain");
+  p.loop_gain = v.number("amp_loop_gain");
+  p.sense_resistance_ohm = v.number("sense_resistance");
+  p.coil_resistance_ohm = v.number("coil_resistance");
+  p.l1_h = v.number("l1");
+  p.x_min_m = v.number("x_min");
+  if (v.has("u_max")) p.u_max_v = v.number("u_max");
+  if (v.has("u_min")) p.u_min_v = v.number("u_min");
+  if (!(p.u_min_v < p.u_max_v)) throw InputError("ce152: u_min must be below u_max");
+  return std::make_unique<Ce152System>(make_plant(p));
+}
+
+ModelSpec make_spec() {
+  using K = ParamSpec::Kind;
+  const double inf = std::numeric_limits<double>::infinity();
+  ModelSpec s;
+  s.name = "ce152";
+  s.summary = "CE152 solenoid levitation (first-principle model), LQR gain through exact feedback linearisation";
+  s.source = "seed 003 (Dusek et al. 2023), eqs. (21), (25)-(27), Tables 1-4 (MerStat00)";
+  s.build = &build;
+  s.params = {
+      {"set_position", K::number, "mm", "mm", "m", 1e-3, -2.85, -1e3, 0.0, false, "",
+       "set position x_e from the coil's lower edge, up positive, in (x_min, 0) (ASSUMED default: mid-range)"},
+      {"mass", K::number, "g", "g", "kg", 1e-3, 8.28, 0.0, 1e6, true, "", "ball mass m (Table 3: 8.28 g)"},
+      {"gravity", K::number, "m/s^2", "m_per_s2", "m/s^2", 1.0, 9.81, 0.0, 1e3, true, "",
+       "gravitational acceleration g (Table 3: 9.81)"},
+      {"l0", K::number, "mH", "mh", "H", 1e-3, 3.300, 0.0, 1e6, true, "",
+       "dynamic coil inductance L0 (Table 4 MerStat00: 3.300 mH)"},
+      {"coil_length", K::number, "mm", "mm", "m", 1e-3, 79.21, 0.0, 1e4, true, "",
+       "coil length l_c (Table 4 MerStat00: 79.21 mm)"},
+      {"coil_radius", K::number, "mm", "mm", "m", 1e-3, 5.973, 0.0, 1e4, true, "",
+       "coil radius r_c (Table 4 MerStat00: 5.973 mm)"},
+      {"drag", K::number, "kg/m", "kg_per_m", "kg/m", 1.0, 0.0, 0.0, 1e3, false, "",
+       "quadratic drag coefficient k_x of (26b) (not given in the paper: default 0)"},
+      {"amp_gain", K::number, "", "", "", 1.0, 100.0, 0.0, 1e6, true, "", "amplifier gain k_a (Table 2: 100)"},
+      {"amp_loop_gain", K::number, "", "", "", 1.0, 13.33, 0.0, 1e6, false, "",
+       "amplifier closed-loop gain k_s (Table 2: 13.33)"},
+      {"sense_resistance", K::number, "ohm", "ohm", "ohm", 1.0, 0.25, 0.0, 1e6, false, "",
+       "amplifier sense resistance R_s (Table 2: 0.25 ohm)"},
+      {"coil_resistance", K::number, "ohm", "ohm", "ohm", 1.0, 3.5, 0.0, 1e6, false, "",
+       "coil resistance R (Table 2: 3.5 ohm)"},
+      {"l1", K::number, "H", "h", "H", 1.0, 0.03, 0.0, 1e3, true, "",
+       "static coil inductance L1 = L_inf (Table 2: 0.03 H)"},
+      {"x_min", K::number, "mm", "mm", "m", 1e-3, -5.7, -1e3, 0.0, true, "",
+       "lowest ball position -(D - d): the ball on the pad (Table 1: -5.7 mm)"},
+      {"u_max", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
+       "upper limit of the amplifier control voltage; unset: unlimited (not given in the paper)"},
+      {"u_min", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
+       "lower limit of the amplifier control voltage; unset: unlimited"},
+  };
+  s.default_scan_step = 5e-5;
+  s.default_scan_max = 6e-3;
+  s.default_tol = 5e-6;
+  return s;
+}
+
+}  // namespace
+
+const ModelSpec& spec() {
+  static const ModelSpec s = make_spec();
+  return s;
+}
+
+}  // namespace roasweep::ce152

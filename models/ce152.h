@@ -1,0 +1,166 @@
+// Seed 003 (Dušek, Tuček, Novotný, Honc, JMMM 587 (2023) 171330): first-principle model of
+// the Humusoft CE152 magnetic levitation device ("ce152").
+//
+// x ≤ 0 is the ball position measured from the coil's lower edge (up positive), v = ẋ,
+// i the coil current, u the control voltage of the current amplifier:
+//   (25)  f(x) = x/√(x² + r_c²) − (x − l_c)/√((x − l_c)² + r_c²),   L(x) = L1 + L0 f²(x)
+//   (26a) ẋ = v
+//   (26b) v̇ = (L0/m) f(x) f′(x) i² − g − (k_x/m) v|v|
+//   (26c) [L1 + L0 f²(x)] di/dt = k_a u − (R_L + 2 L0 f(x) f′(x) v) i
+//   (21b) R_L = R + R_s (1 + k_a k_s)
+//   (26d) y = a x + b
+//   (27a) equilibrium current: g = (L0/m) f(x_e) f′(x_e) i_e²
+// Parameters: Table 1 (a = 842.4561 V/m, b = 4.830 V, range −0.0057 m ≤ x ≤ 0), Table 2
+// (k_a = 100, k_s = 13.33, R_s = 0.25 Ω, R = 3.5 Ω, L1 = 0.03 H), Table 3 (m = 8.28 g,
+// g = 9.81), Table 4 MerStat00 (L0 = 3.300e−3 H, l_c = 79.21 mm, r_c = 5.973 mm). k_x is
+// not given (default 0). SEED SLIPS: (27c) prints i_n = k_a u_n where (29c) and Table 2 mean
+// the DC gain k_A = k_a/R_L; Table 2 gives k_A = 0.297 (= 100/337.0) but Table 3 0.287;
+// Table 1 prints the lower limit as −(d − D) for −(D − d). We use k_A = k_a/R_L throughout.
+//
+// Controller (the paper specifies none): LQR gain K on the linearisation about the set
+// point, cost ∫ δx² + ρ δu² dt (ρ is the tuning parameter), applied through EXACT feedback
+// linearisation in the coordinates
+//   ζ = (δx, v, ζ3),  ζ3 = (α(x, v, i) − a1 δx)/a3,  α = v̇ of (26b),
+// which coincide with (δx, v, δi) to first order. The control solves ζ̇3 = A₃ζ + b₃(−Kζ)
+// for u, so that where the amplifier is unsaturated and i > 0 the closed loop is exactly
+// ζ̇ = (A − BK) ζ: the same linearisation as plain LQR, and a Lyapunov ellipsoid of A − BK
+// in ζ is an exact certificate.
+#pragma once
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "engine/closed_loop.h"
+#include "engine/linalg.h"
+#include "models/model.h"
+
+namespace roasweep::ce152 {
+
+using Mat3 = Eigen::Matrix<double, 3, 3>;
+using Vec3 = Eigen::Matrix<double, 3, 1>;
+using RowVec3 = Eigen::Matrix<double, 1, 3>;
+
+struct Params {
+  // Table 3
+  double mass_kg = 0.00828;
+  double g_m_per_s2 = 9.81;
+  // Table 2
+  double amp_gain = 100.0;          // k_a
+  double loop_gain = 13.33;         // k_s
+  double sense_resistance_ohm = 0.25;  // R_s
+  double coil_resistance_ohm = 3.5;    // R
+  double l1_h = 0.03;               // L1 = L_inf
+  // Table 4, MerStat00
+  double l0_h = 3.300e-3;
+  double coil_length_m = 79.21e-3;  // l_c
+  double coil_radius_m = 5.973e-3;  // r_c
+  double drag_kg_per_m = 0.0;       // k_x (not given in the paper)
+  // Table 1
+  double sensor_gain_v_per_m = 842.4561;  // a
+  double sensor_offset_v = 4.830;         // b
+  double x_min_m = -0.0057;               // −(D − d): the ball lies on the pad
+  // Controller and operating point
+  double set_point_m = -0.00285;    // ASSUMED default: middle of the range
+  double u_min_v = -std::numeric_limits<double>::infinity();
+  double u_max_v = std::numeric_limits<double>::infinity();
+
+  double load_resistance_ohm() const {  // (21b)
+    return coil_resistance_ohm + sense_resistance_ohm * (1.0 + amp_gain * loop_gain);
+  }
+  double dc_gain_a_per_v() const { return amp_gain / load_resistance_ohm(); }  // k_A
+};
+
+// f(x) of (25) and its first derivatives (k = 0..3) on any scalar type.
+template <class T>
+void f_derivs(const T& x, double l_c, double r_c, T out[4]) {
+  // φ(w) = w/√(w² + r²): φ′ = r²/(w²+r²)^{3/2}, φ″ = −3r² w/(w²+r²)^{5/2},
+  // φ‴ = 3r²(4w² − r²)/(w²+r²)^{7/2}
+  const double r2 = r_c * r_c;
+  auto phi = [&](const T& w, T o[4]) {
+    using std::sqrt;
+    const T q = w * w + r2;
+    const T sq = sqrt(q);
+    const T q32 = q * sq;
+    o[0] = w / sq;
+    o[1] = r2 / q32;
+    o[2] = -3.0 * r2 * w / (q32 * q);
+    o[3] = 3.0 * r2 * (4.0 * w * w - r2) / (q32 * q * q);
+  };
+  T a[4], b[4];
+  phi(x, a);
+  phi(x - l_c, b);
+  for (int k = 0; k < 4; ++k) out[k] = a[k] - b[k];
+}
+
+// Plant with its equilibrium at the set point.
+struct Plant {
+  Params p;
+  double i_e = 0, u_e = 0;
+  double a1 = 0, a3 = 0;      // ∂v̇/∂x, ∂v̇/∂i
+  double a23 = 0, a33 = 0, b3 = 0;  // current row of the linearisation
+  Mat3 A() const;
+  Vec3 B() const;
+  // c(x) = L0 f f′/m and its derivatives c′, c″
+  template <class T>
+  void c_derivs(const T& x, T out[3]) const {
+    T f[4];
+    f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
+    const double k = p.l0_h / p.mass_kg;
+    out[0] = k * f[0] * f[1];
+    out[1] = k * (f[1] * f[1] + f[0] * f[2]);
+    out[2] = k * (3.0 * f[1] * f[2] + f[0] * f[3]);
+  }
+};
+
+// Equilibrium current (27a) at the set point; throws InputError when there is none.
+Plant make_plant(const Params& p);
+
+// LQR gain for cost ∫ δx² + ρ δu² dt on (A, B).
+RowVec3 lqr_gain(const Plant& plant, double rho);
+
+class FlLqrLoop final : public ClosedLoop {
+ public:
+  FlLqrLoop(const Plant& plant, const RowVec3& K);
+
+  int dim() const override { return 3; }
+  void rhs(const double* s, double* ds) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian(const double* s, double* J) const override;
+  std::span<const EventSpec> events() const override { return events_; }
+  void event_functions(const double* s, double* g) const override;
+  bool converged(const double* s) const override;
+  std::string describe_convergence() const override;
+  void initial_state(double displacement, double* s) const override;
+  double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
+  double stiffness_hint() const override { return stiffness_; }
+  std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
+  std::vector<std::string> signal_names() const override { return {"u", "y"}; }
+  void signals(const double* s, double* out) const override;
+
+  Vec3 fl_coordinates(const double* s) const;
+  double control(const double* s) const;  // unsaturated u
+  Mat3 closed_loop_matrix() const;        // A − BK
+  double lyapunov_level() const { return level_; }
+
+  template <class T>
+  void rhs_t(const T* s, T* ds) const;
+
+ private:
+  template <class T>
+  T control_t(const T* s) const;
+
+  Plant plant_;
+  RowVec3 K_;
+  std::vector<EventSpec> events_;
+  Vec3 scale_;
+  Mat3 P_;
+  double level_ = 0;
+  double stiffness_ = 0;
+  double i_floor_ = 0;  // current below which the FL law is undefined (stop, diverged)
+};
+
+const ModelSpec& spec();
+
+}  // namespace roasweep::ce152
