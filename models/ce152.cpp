@@ -161,16 +161,7 @@ void FlLqrLoop::rhs_t(const T* s, T* ds) const {
   T u = control_t(s);
   if (u > p.u_max_v) u = T(p.u_max_v);
   if (u < p.u_min_v) u = T(p.u_min_v);
-  T c[3];
-  plant_.c_derivs(s[0], c);
-  T f[4];
-  f_derivs(s[0], p.coil_length_m, p.coil_radius_m, f);
-  const double kappa = p.drag_kg_per_m / p.mass_kg;
-  const T av = s[1] < 0.0 ? -s[1] : s[1];
-  ds[0] = s[1];                                                              // (26a)
-  ds[1] = c[0] * s[2] * s[2] - p.g_m_per_s2 - kappa * s[1] * av;             // (26b)
-  const T Lx = p.l1_h + p.l0_h * f[0] * f[0];                                // L(x)
-  ds[2] = (p.amp_gain * u - (p.load_resistance_ohm() + 2.0 * p.mass_kg * c[0] * s[1]) * s[2]) / Lx;  // (26c)
+  plant_rhs(plant_, s, u, ds);
 }
 
 void FlLqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
@@ -239,13 +230,176 @@ void FlLqrLoop::signals(const double* s, double* out) const {
   out[1] = p.sensor_gain_v_per_m * s[0] + p.sensor_offset_v;  // (26d)
 }
 
+
+// --------------------------------------------------------------------- plain LQR loop --
+
+LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
+  const Params& p = plant_.p;
+  using A = EventSpec::Action;
+  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0},
+             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0}};
+  if (std::isfinite(p.u_max_v))
+    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
+  if (std::isfinite(p.u_min_v))
+    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
+
+  const Mat3 Acl = closed_loop_matrix();
+  const auto ev = Acl.eigenvalues();
+  stiffness_ = ev.cwiseAbs().maxCoeff();
+  const double sx = 1e-3;
+  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  const Mat3 S = scale_.asDiagonal();
+  const Mat3 At = scale_.cwiseInverse().asDiagonal() * Acl * S;
+  if (ev.real().maxCoeff() >= 0) {
+    level_ = -1;
+    return;
+  }
+  P_ = lyapunov(At, Mat3::Identity());
+  const Mat3 Pinv = P_.inverse();
+  const double lam_min = Eigen::SelfAdjointEigenSolver<Mat3>(P_).eigenvalues().minCoeff();
+  const double pe2 = P_.col(1).norm(), pe3 = P_.col(2).norm();
+  const double room = 0.5 * std::min(p.set_point_m - p.x_min_m, -p.set_point_m);
+  const double margin = std::min(p.u_max_v - plant_.u_e, plant_.u_e - p.u_min_v);
+  const RowVec3 KS = K_ * S;
+  RowVec3 lam = -p.amp_gain * K_;
+  lam(2) -= p.load_resistance_ohm();
+  const double lamS = (lam * S).norm();
+  const double kappa = p.drag_kg_per_m / p.mass_kg;
+  const double m = p.mass_kg;
+  double fe[4];
+  f_derivs(p.set_point_m, p.coil_length_m, p.coil_radius_m, fe);
+  double ce[3];
+  plant_.c_derivs(p.set_point_m, ce);
+  const double e_e = 2.0 * m * ce[0] / (p.l1_h + p.l0_h * fe[0] * fe[0]);
+  auto feasible = [&](double c) {
+    const double rx = scale_(0) * std::sqrt(c * Pinv(0, 0));
+    const double ri = scale_(2) * std::sqrt(c * Pinv(2, 2));
+    if (!(rx <= room)) return false;
+    if (std::isfinite(margin) && !(std::sqrt(c * (KS * Pinv * KS.transpose())(0, 0)) <= 0.5 * margin))
+      return false;
+    // Sup of |c|, |c'|, |c''|, |q'| (q = 1/L), |e'| (e = 2mc/L) on [x_e − rx, x_e + rx].
+    const int n = std::max(201, static_cast<int>(std::ceil(2 * rx / (p.coil_radius_m / 1000))) + 1);
+    double C0 = 0, C1 = 0, C2 = 0, Q1 = 0, E1 = 0;
+    for (int k = 0; k < n; ++k) {
+      const double x = p.set_point_m - rx + 2 * rx * k / (n - 1);
+      double cc[3], f[4];
+      plant_.c_derivs(x, cc);
+      f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
+      const double L = p.l1_h + p.l0_h * f[0] * f[0];
+      const double dL = 2.0 * m * cc[0];  // L' = 2 L0 f f'
+      C0 = std::max(C0, std::abs(cc[0]));
+      C1 = std::max(C1, std::abs(cc[1]));
+      C2 = std::max(C2, std::abs(cc[2]));
+      Q1 = std::max(Q1, std::abs(dL / (L * L)));
+      E1 = std::max(E1, std::abs(2.0 * m * (cc[1] * L - cc[0] * dL) / (L * L)));
+    }
+    const double infl = 1.05;
+    C0 *= infl, C1 *= infl, C2 *= infl, Q1 *= infl, E1 *= infl;
+    const double imax = plant_.i_e + ri;
+    const double s1 = scale_(0), s2 = scale_(1), s3 = scale_(2);
+    // |r2| ≤ R2 |z|², |r3| ≤ R3 |z|²
+    const double R2 = 0.5 * (C2 * imax * imax * s1 * s1 + 4.0 * C1 * imax * s1 * s3 + 2.0 * C0 * s3 * s3) +
+                      kappa * s2 * s2;
+    const double R3 = Q1 * s1 * lamS + (E1 * imax * s1 + std::abs(e_e) * s3) * s2;
+    const double M = pe2 * R2 / s2 + pe3 * R3 / s3;
+    return std::sqrt(c / lam_min) <= 0.25 / M;
+  };
+  double lo = std::log(1e-24), hi = std::log(1e4);
+  if (feasible(std::exp(hi))) {
+    level_ = std::exp(hi);
+  } else if (!feasible(std::exp(lo))) {
+    level_ = -1;
+  } else {
+    for (int k = 0; k < 60; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (feasible(std::exp(mid)) ? lo : hi) = mid;
+    }
+    level_ = std::exp(lo);
+  }
+}
+
+Mat3 LqrLoop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
+
+double LqrLoop::control(const double* s) const {
+  const Params& p = plant_.p;
+  const double u = plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e));
+  return std::clamp(u, p.u_min_v, p.u_max_v);
+}
+
+template <class T>
+void LqrLoop::rhs_t(const T* s, T* ds) const {
+  const Params& p = plant_.p;
+  T u = plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e));
+  if (u > p.u_max_v) u = T(p.u_max_v);
+  if (u < p.u_min_v) u = T(p.u_min_v);
+  plant_rhs(plant_, s, u, ds);
+}
+
+void LqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
+
+void LqrLoop::jacobian(const double* s, double* J) const {
+  Dual<3> sd[3], dd[3];
+  for (int i = 0; i < 3; ++i) sd[i] = Dual<3>::variable(s[i], i);
+  rhs_t(sd, dd);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) J[i + 3 * j] = dd[i].d[j];
+}
+
+void LqrLoop::event_functions(const double* s, double* g) const {
+  const Params& p = plant_.p;
+  g[0] = s[0];
+  g[1] = s[0] - p.x_min_m;
+  int k = 2;
+  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) {
+    const double u = plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e));
+    if (std::isfinite(p.u_max_v)) g[k++] = u - p.u_max_v;
+    if (std::isfinite(p.u_min_v)) g[k++] = u - p.u_min_v;
+  }
+}
+
+double LqrLoop::lyapunov_value(const double* s) const {
+  const Vec3 z = Vec3(s[0] - plant_.p.set_point_m, s[1], s[2] - plant_.i_e).cwiseQuotient(scale_);
+  return z.dot(P_ * z);
+}
+
+double LqrLoop::lyapunov_derivative(const double* s) const {
+  double f[3];
+  rhs(s, f);
+  const Vec3 z = Vec3(s[0] - plant_.p.set_point_m, s[1], s[2] - plant_.i_e).cwiseQuotient(scale_);
+  return 2.0 * z.dot(P_ * Vec3(f[0], f[1], f[2]).cwiseQuotient(scale_));
+}
+
+bool LqrLoop::converged(const double* s) const { return level_ > 0 && lyapunov_value(s) <= level_; }
+
+std::string LqrLoop::describe_convergence() const {
+  if (level_ <= 0) return "none: A - BK is not stable";
+  std::ostringstream os;
+  os << "z^T P z <= " << level_ << ", z = (x - x_e, v, i - i_e) ./ (" << scale_(0) << ", " << scale_(1)
+     << ", " << scale_(2)
+     << ") and A~^T P + P A~ = -I: an invariant ellipsoid on which V decreases along the nonlinear "
+        "loop (second-order remainders bounded on the ellipsoid's box), inside half the device "
+        "range, amplifier unsaturated";
+  return os.str();
+}
+
+void LqrLoop::initial_state(double d, double* s) const {
+  s[0] = plant_.p.set_point_m + d;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+}
+
+void LqrLoop::signals(const double* s, double* out) const {
+  out[0] = control(s);
+  out[1] = plant_.p.sensor_gain_v_per_m * s[0] + plant_.p.sensor_offset_v;
+}
+
 // ----------------------------------------------------------------------------- system --
 
 namespace {
 
 class Ce152System final : public System {
  public:
-  explicit Ce152System(Plant plant) : plant_(std::move(plant)) {}
+  Ce152System(Plant plant, bool fl) : plant_(std::move(plant)), fl_(fl) {}
   std::vector<Quantity> derived() const override {
     const Params& p = plant_.p;
     return {{"x_e", p.set_point_m, "m", "set position (from the coil's lower edge, up positive)",
@@ -268,7 +422,8 @@ class Ce152System final : public System {
     return t;
   }
   std::shared_ptr<const ClosedLoop> close(double rho) const override {
-    return std::make_shared<FlLqrLoop>(plant_, lqr_gain(plant_, rho));
+    if (fl_) return std::make_shared<FlLqrLoop>(plant_, lqr_gain(plant_, rho));
+    return std::make_shared<LqrLoop>(plant_, lqr_gain(plant_, rho));
   }
   std::vector<double> gains(double rho) const override {
     const RowVec3 K = lqr_gain(plant_, rho);
@@ -278,6 +433,7 @@ class Ce152System final : public System {
 
  private:
   Plant plant_;
+  bool fl_ = false;
 };
 
 std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
@@ -298,7 +454,10 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
   if (v.has("u_max")) p.u_max_v = v.number("u_max");
   if (v.has("u_min")) p.u_min_v = v.number("u_min");
   if (!(p.u_min_v < p.u_max_v)) throw InputError("ce152: u_min must be below u_max");
-  return std::make_unique<Ce152System>(make_plant(p));
+  const std::string& ctl = v.text("controller");
+  if (ctl != "lqr" && ctl != "fl")
+    throw InputError("ce152: controller '" + ctl + "' is unknown (lqr: plain LQR; fl: LQR gain through exact feedback linearisation)");
+  return std::make_unique<Ce152System>(make_plant(p), ctl == "fl");
 }
 
 ModelSpec make_spec() {
@@ -306,10 +465,13 @@ ModelSpec make_spec() {
   const double inf = std::numeric_limits<double>::infinity();
   ModelSpec s;
   s.name = "ce152";
-  s.summary = "CE152 solenoid levitation (first-principle model), LQR gain through exact feedback linearisation";
+  s.summary = "CE152 solenoid levitation (first-principle model), LQR on the linearisation, optionally through exact feedback linearisation";
   s.source = "seed 003 (Dusek et al. 2023), eqs. (21), (25)-(27), Tables 1-4 (MerStat00)";
   s.build = &build;
   s.params = {
+      {"controller", K::text, "", "", "", 1, NAN, -inf, inf, false, "lqr",
+       "lqr: u = u_e - K dx (LQR on the linearisation); fl: the same LQR gain through exact feedback linearisation",
+       false},
       {"set_position", K::number, "mm", "mm", "m", 1e-3, -2.85, -1e3, 0.0, false, "",
        "set position x_e from the coil's lower edge, up positive, in (x_min, 0) (ASSUMED default: mid-range)"},
       {"mass", K::number, "g", "g", "kg", 1e-3, 8.28, 0.0, 1e6, true, "", "ball mass m (Table 3: 8.28 g)"},

@@ -17,9 +17,10 @@
 // the DC gain k_A = k_a/R_L; Table 2 gives k_A = 0.297 (= 100/337.0) but Table 3 0.287;
 // Table 1 prints the lower limit as −(d − D) for −(D − d). We use k_A = k_a/R_L throughout.
 //
-// Controller (the paper specifies none): LQR gain K on the linearisation about the set
-// point, cost ∫ δx² + ρ δu² dt (ρ is the tuning parameter), applied through EXACT feedback
-// linearisation in the coordinates
+// Controllers (the paper specifies none), `controller` = "lqr" (default) or "fl":
+// lqr: LQR gain K on the linearisation about the set point, cost ∫ δx² + ρ δu² dt (ρ is the
+// tuning parameter), u = u_e − K δ on the nonlinear plant (LqrLoop below).
+// fl: the same gain K applied through EXACT feedback linearisation in the coordinates
 //   ζ = (δx, v, ζ3),  ζ3 = (α(x, v, i) − a1 δx)/a3,  α = v̇ of (26b),
 // which coincide with (δx, v, δi) to first order. The control solves ζ̇3 = A₃ζ + b₃(−Kζ)
 // for u, so that where the amplifier is unsaturated and i > 0 the closed loop is exactly
@@ -160,6 +161,66 @@ class FlLqrLoop final : public ClosedLoop {
   double stiffness_ = 0;
   double i_floor_ = 0;  // current below which the FL law is undefined (stop, diverged)
 };
+
+// Plain LQR, u = sat(u_e − K δ), δ = (x − x_e, v, i − i_e), on the nonlinear plant.
+// Certificate: Lyapunov ellipsoid of A − BK (scaled), with the second-order remainders of
+// v̇ and di/dt bounded on the box the ellipsoid spans (sup of c, c′, c″, 1/L′, (2mc/L)′ over
+// the x-interval from a grid of spacing ≤ r_c/1000, inflated by 5 %) so that V̇ < 0 on it
+// with a factor 2 to spare; inside half the device range; drive unsaturated (exact: u is
+// linear in δ).
+class LqrLoop final : public ClosedLoop {
+ public:
+  LqrLoop(const Plant& plant, const RowVec3& K);
+
+  int dim() const override { return 3; }
+  void rhs(const double* s, double* ds) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian(const double* s, double* J) const override;
+  std::span<const EventSpec> events() const override { return events_; }
+  void event_functions(const double* s, double* g) const override;
+  bool converged(const double* s) const override;
+  std::string describe_convergence() const override;
+  void initial_state(double displacement, double* s) const override;
+  double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
+  double stiffness_hint() const override { return stiffness_; }
+  std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
+  std::vector<std::string> signal_names() const override { return {"u", "y"}; }
+  void signals(const double* s, double* out) const override;
+
+  double control(const double* s) const;  // saturated u
+  Mat3 closed_loop_matrix() const;        // A − BK
+  double lyapunov_level() const { return level_; }
+  double lyapunov_value(const double* s) const;
+  double lyapunov_derivative(const double* s) const;  // along the nonlinear rhs
+
+  template <class T>
+  void rhs_t(const T* s, T* ds) const;
+
+ private:
+  Plant plant_;
+  RowVec3 K_;
+  std::vector<EventSpec> events_;
+  Vec3 scale_;
+  Mat3 P_;
+  double level_ = 0;
+  double stiffness_ = 0;
+};
+
+// v̇ and di/dt of (26b)–(26c) for a given control voltage u.
+template <class T>
+void plant_rhs(const Plant& pl, const T* s, const T& u, T* ds) {
+  const Params& p = pl.p;
+  T c[3];
+  pl.c_derivs(s[0], c);
+  T f[4];
+  f_derivs(s[0], p.coil_length_m, p.coil_radius_m, f);
+  const double kappa = p.drag_kg_per_m / p.mass_kg;
+  const T av = s[1] < 0.0 ? -s[1] : s[1];
+  ds[0] = s[1];                                                   // (26a)
+  ds[1] = c[0] * s[2] * s[2] - p.g_m_per_s2 - kappa * s[1] * av;  // (26b)
+  const T Lx = p.l1_h + p.l0_h * f[0] * f[0];                     // L(x)
+  ds[2] = (p.amp_gain * u - (p.load_resistance_ohm() + 2.0 * p.mass_kg * c[0] * s[1]) * s[2]) / Lx;  // (26c)
+}
 
 const ModelSpec& spec();
 

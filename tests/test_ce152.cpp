@@ -131,10 +131,13 @@ TEST(Ce152, FeedbackLinearisationIsExact) {
   }
 }
 
-// ROA' about the mid-range set point at rho = 1e-6: the pad side cannot extend beyond the
-// device range (x_e − x_min = 2.85 mm); both sides are positive; no solver failures.
+// ROA' about the mid-range set point at rho = 1e-6 with the FL controller: the pad side
+// cannot extend beyond the device range (x_e − x_min = 2.85 mm); both sides are positive;
+// no solver failures.
 TEST(Ce152, RoaAboutSetPoint) {
-  const auto sys = build(default_params(spec()));
+  ParamValues v = default_params(spec());
+  v.set_text("controller", "fl");
+  const auto sys = build(v);
   const auto loop = sys->close(1e-6);
   Integrator integ;
   IntegratorOptions io;
@@ -154,16 +157,80 @@ TEST(Ce152, RoaAboutSetPoint) {
 // An amplifier limit adds the two restart events and cannot enlarge the certified set.
 TEST(Ce152, AmplifierLimits) {
   ParamValues v = default_params(spec());
+  v.set_text("controller", "fl");
   v.set_number("u_max", 5.0);
   v.set_number("u_min", 0.0);
   const auto sys = build(v);
   const auto loop = std::dynamic_pointer_cast<const FlLqrLoop>(sys->close(1e-6));
   ASSERT_TRUE(loop);
   EXPECT_EQ(loop->events().size(), 5u);
-  const auto free = std::dynamic_pointer_cast<const FlLqrLoop>(build(default_params(spec()))->close(1e-6));
+  ParamValues vf = default_params(spec());
+  vf.set_text("controller", "fl");
+  const auto free = std::dynamic_pointer_cast<const FlLqrLoop>(build(vf)->close(1e-6));
   EXPECT_LE(loop->lyapunov_level(), free->lyapunov_level());
   v.set_number("u_max", 1.0);  // below u_e = 2.0 V
   EXPECT_THROW(build(v), InputError);
+}
+
+// Plain LQR (the default controller): the exact Jacobian at the equilibrium is A − BK, the
+// certificate's Lyapunov function decreases along the NONLINEAR rhs on 50 boundary points,
+// and a unknown controller name is an InputError.
+TEST(Ce152Lqr, LinearisationAndCertificate) {
+  for (double drag : {0.0, 0.02}) {
+    Params p;
+    p.drag_kg_per_m = drag;
+    const Plant pl = make_plant(p);
+    const LqrLoop loop(pl, lqr_gain(pl, 1e-6));
+    double s0[3], J[9];
+    loop.initial_state(0.0, s0);
+    loop.jacobian(s0, J);
+    const Mat3 Acl = loop.closed_loop_matrix();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(J[i + 3 * j], Acl(i, j), 1e-8 * Acl.cwiseAbs().maxCoeff());
+    ASSERT_GT(loop.lyapunov_level(), 0.0);
+    EXPECT_TRUE(loop.converged(s0));
+    std::srand(11);
+    const double sc[3] = {1e-3, 1e-1, 1e-1};
+    for (int k = 0; k < 50; ++k) {
+      double dir[3];
+      for (double& d : dir) d = 2.0 * std::rand() / RAND_MAX - 1.0;
+      double lo = 0, hi = 1, s[3];
+      auto at = [&](double t) {
+        for (int i = 0; i < 3; ++i) s[i] = s0[i] + t * dir[i] * sc[i];
+      };
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        at(mid);
+        (loop.converged(s) ? lo : hi) = mid;
+      }
+      at(lo);
+      EXPECT_LT(loop.lyapunov_derivative(s), 0.0) << "drag " << drag << " direction " << k;
+    }
+  }
+  ParamValues v = default_params(spec());
+  v.set_text("controller", "pid");
+  EXPECT_THROW(build(v), InputError);
+}
+
+// Plain LQR at rho = 1e-6 reaches further towards the coil than the FL law (which runs out
+// of current there): measured, docs/models.md.
+TEST(Ce152Lqr, RoaComparedWithFl) {
+  Integrator integ;
+  IntegratorOptions io;
+  RoaOptions ro;
+  ro.scan_step = 1e-4;
+  ro.scan_max = 6e-3;
+  ro.tol = 1e-5;
+  ro.check_interval = false;
+  ParamValues v = default_params(spec());
+  const RoaResult lqr = find_roa(*build(v)->close(1e-6), integ, io, ro);
+  v.set_text("controller", "fl");
+  const RoaResult fl = find_roa(*build(v)->close(1e-6), integ, io, ro);
+  EXPECT_GT(lqr.high.boundary, fl.high.boundary + 0.5e-3);
+  EXPECT_LE(lqr.low.boundary, 2.85e-3 + ro.tol);
+  EXPECT_EQ(lqr.counts[Outcome::solver_failure], 0);
+  std::printf("ce152 rho = 1e-6: LQR [-%.3f, %.3f] mm, FL [-%.3f, %.3f] mm\n", lqr.low.boundary * 1e3,
+              lqr.high.boundary * 1e3, fl.low.boundary * 1e3, fl.high.boundary * 1e3);
 }
 
 TEST(Ce152, RejectsSetPositionOutsideRange) {
