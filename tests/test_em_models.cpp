@@ -410,6 +410,56 @@ TEST(EmLeadLoop, LowerVoltageLimitPreventsCurrentReversal) {
   EXPECT_GT(rs.low.boundary, rf.low.boundary + 1e-3);
 }
 
+// Regression values (MEASURED at the commit that added them, recorded in docs/models.md,
+// not from the seed): ROA' of the three models with their defaults, tolerance 2 × the
+// bisection tolerance of 0.01 mm. Update both places together if the model changes.
+TEST(EmLeadLoop, RoaRegression) {
+  struct Case {
+    const ModelSpec* spec;
+    double x_L, x_H;
+  };
+  const Case cases[] = {{&em1d::spec(), 2.294e-3, 1.719e-3},
+                        {&em2d::vertical_spec(), 2.294e-3, 1.719e-3},
+                        {&em2d::horizontal_spec(), 1.231e-3, 1.856e-3}};
+  Integrator integ;
+  IntegratorOptions io;
+  for (const Case& c : cases) {
+    RoaOptions ro;
+    ro.scan_step = c.spec->default_scan_step;
+    ro.scan_max = c.spec->default_scan_max;
+    ro.tol = c.spec->default_tol;
+    const auto sys = build(*c.spec, default_params(*c.spec));
+    const RoaResult r = find_roa(*sys->close(0), integ, io, ro);
+    EXPECT_NEAR(r.low.boundary, c.x_L, 2 * ro.tol) << c.spec->name;
+    EXPECT_NEAR(r.high.boundary, c.x_H, 2 * ro.tol) << c.spec->name;
+    ASSERT_TRUE(r.low.interval && r.high.interval);
+    EXPECT_TRUE(*r.low.interval && *r.high.interval) << c.spec->name;
+  }
+}
+
+// A lead gain too low to stabilise the linearisation: no certificate, nothing converges,
+// ROA' = 0 (a sweep over the gain crosses this boundary without errors).
+TEST(EmLeadLoop, UnstableLinearisationHasNoCertificate) {
+  ParamValues v = default_params(em2d::vertical_spec());
+  v.set_number("lead_gain", 100.0);
+  const auto sys = build(em2d::vertical_spec(), v);
+  const auto loop = std::dynamic_pointer_cast<const em::LeadLoop>(sys->close(0));
+  ASSERT_TRUE(loop);
+  EXPECT_GT(loop->closed_loop_matrix().eigenvalues().real().maxCoeff(), 0.0);
+  double s0[4];
+  loop->initial_state(0.0, s0);
+  EXPECT_FALSE(loop->converged(s0));
+  EXPECT_NE(loop->describe_convergence().find("none"), std::string::npos);
+  Integrator integ;
+  RoaOptions ro;
+  ro.scan_step = 1e-3;
+  ro.scan_max = 5e-3;
+  ro.check_interval = false;
+  const RoaResult r = find_roa(*loop, integ, IntegratorOptions{}, ro);
+  EXPECT_EQ(r.counts[Outcome::converged], 0);
+  EXPECT_LT(r.payoff(), 1e-3);
+}
+
 // ------------------------------------------------------------------------ input errors --
 
 TEST(EmModels, RejectsSetPointsWithoutEquilibrium) {
