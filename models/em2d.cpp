@@ -1,5 +1,8 @@
 #include "models/em2d.h"
 
+#include <cmath>
+#include <limits>
+
 #include "engine/error.h"
 
 namespace roasweep::em2d {
@@ -28,9 +31,10 @@ em::Plant make_horizontal_plant(const HorizontalParams& p) {
     throw InputError("em2d-horizontal: capture_gap must be below half the coil spacing b");
   em::Plant pl;
   pl.s0_m_per_s2 = 0.0;
-  pl.sA_m3_per_s2 = -p.fixed_current_a * p.fixed_current_a * c.coil_constant_1_n_m2_per_a2 / c.mass_kg;
+  const double sgn = p.printed_force_signs ? -1.0 : 1.0;
+  pl.sA_m3_per_s2 = -sgn * p.fixed_current_a * p.fixed_current_a * c.coil_constant_1_n_m2_per_a2 / c.mass_kg;
   pl.pA_m = 0.0;
-  pl.cB_m3_per_s2_a2 = c.coil_constant_2_n_m2_per_a2 / c.mass_kg;
+  pl.cB_m3_per_s2_a2 = sgn * c.coil_constant_2_n_m2_per_a2 / c.mass_kg;
   pl.pB_m = p.gap_b_m;
   pl.resistance_ohm = c.resistance_2_ohm;
   pl.inductance_h = c.inductance_2_h;
@@ -102,6 +106,10 @@ std::unique_ptr<System> build_horizontal(const ParamValues& v, const DataSource&
   p.gap_b_m = v.number("gap_b");
   p.fixed_current_a = v.number("fixed_current");
   p.capture_gap_m = v.number("capture_gap");
+  const std::string& law = v.text("force_signs");
+  if (law != "attracting" && law != "printed")
+    throw InputError("em2d-horizontal: force_signs must be 'attracting' or 'printed', not '" + law + "'");
+  p.printed_force_signs = law == "printed";
   return em::make_system(make_horizontal_plant(p), em::read_lead(v), em::read_drive(v));
 }
 
@@ -141,6 +149,13 @@ ModelSpec make_horizontal() {
                       "", "constant current I_hc of solenoid 1 (seed: 0.24467655 A)"});
   s.params.push_back({"capture_gap", K::number, "mm", "mm", "m", 1e-3, 1.0, 0.0, 1e3, true, "",
                       "within this of either coil a run ends as captured (ASSUMED)"});
+  {
+    const double inf = std::numeric_limits<double>::infinity();
+    s.params.push_back({"force_signs", K::text, "", "", "", 1, NAN, -inf, inf, false, "attracting",
+                        "attracting: both coils pull the ball (physical); printed: the signs of the "
+                        "seed's (2.60), both coils pushing (SEED SLIP, for comparison)",
+                        false});
+  }
   for (auto& q : em::lead_params(10590.0, 24.0, 360.0, "seed 002 section 4.3.2")) s.params.push_back(q);
   for (auto& q : em::drive_params()) s.params.push_back(q);
   s.default_scan_step = 1e-4;

@@ -48,6 +48,9 @@ struct HorizontalParams {
   double gap_b_m = 0.04;             // b
   double fixed_current_a = 0.24467655;  // I_hc = the vertical i_e (seed §2.4.2)
   double capture_gap_m = 1e-3;       // ASSUMED: within this of either coil: captured
+  // false: both coils attract (physical, default); true: the signs of (2.60) as printed
+  // (both coils push the ball away), to show what the printed model would do.
+  bool printed_force_signs = false;
 };
 
 em::Plant make_vertical_plant(const VerticalParams& p);

@@ -292,6 +292,28 @@ TEST(Em2dHorizontal, PrintedCompensatorOnPhysicalPlant) {
   EXPECT_GT(wrong.back().real(), 0.0);
 }
 
+// The printed (2.60) taken literally (both coils pushing; force_signs = printed): its
+// slope is −981 − 327 = −1308 s⁻², again not the printed 654, and a3 = −13.3646 as printed.
+// The printed compensator with the seed's polarity stabilises that model too; the loop
+// matrix equals the polynomial (s+360)(s+350)(s²+1308) + 10590·1336.46 (s+24).
+TEST(Em2dHorizontal, PrintedForceSignsModel) {
+  ParamValues v = default_params(em2d::horizontal_spec());
+  v.set_text("force_signs", "printed");
+  const auto sys = build(em2d::horizontal_spec(), v);
+  const auto loop = std::dynamic_pointer_cast<const em::LeadLoop>(sys->close(0));
+  ASSERT_TRUE(loop);
+  const em::Plant& p = loop->plant();
+  EXPECT_NEAR(p.i_e, 0.734030, 5e-7);
+  EXPECT_NEAR(p.a1, -1308.0, 0.5);
+  EXPECT_NEAR(p.a3, -13.3646, 5e-5);
+  const auto ev = sorted_eigs(loop->closed_loop_matrix());
+  const double K = 10590 * (-p.a3) * 100;
+  expect_roots(ev, roots(lead_char_poly(K, 24, 360, 350, -p.a1, -350 * p.a1)), 1e-6, "printed-sign loop");
+  for (const cd& l : ev) EXPECT_LT(l.real(), 0.0);
+  v.set_text("force_signs", "both");
+  EXPECT_THROW(build(em2d::horizontal_spec(), v), InputError);
+}
+
 // --------------------------------------------------------------- nonlinear loops --
 
 // Exact (Dual) Jacobian against central differences away from the equilibrium.
