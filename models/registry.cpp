@@ -1,6 +1,9 @@
 #include "models/registry.h"
 
 #include "engine/error.h"
+#include "models/ce152.h"
+#include "models/em1d.h"
+#include "models/em2d.h"
 #include "models/pm_levitation.h"
 
 namespace roasweep {
@@ -8,6 +11,10 @@ namespace roasweep {
 const std::vector<const ModelSpec*>& models() {
   static const std::vector<const ModelSpec*> all = {
       &pm::spec(),
+      &em1d::spec(),
+      &em2d::vertical_spec(),
+      &em2d::horizontal_spec(),
+      &ce152::spec(),
   };
   return all;
 }
