@@ -1,0 +1,293 @@
+#include "outputs/h5.h"
+
+#include <cstdlib>
+#include <stdexcept>
+
+namespace roasweep::h5 {
+
+namespace {
+
+// Switches off HDF5's automatic error-stack printing once per process.
+void quiet() {
+  static const bool done = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    return true;
+  }();
+  (void)done;
+}
+
+[[noreturn]] void fail(const std::string& what) { throw std::runtime_error("HDF5: " + what); }
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) fail(what);
+}
+
+hid_t file_type(DType t) {
+  switch (t) {
+    case DType::f64: return H5T_IEEE_F64LE;
+    case DType::i64: return H5T_STD_I64LE;
+    case DType::i32: return H5T_STD_I32LE;
+    case DType::i8: return H5T_STD_I8LE;
+    case DType::str: break;
+  }
+  fail("no file type for strings");
+}
+
+Handle vlen_string_type() {
+  Handle t(H5Tcopy(H5T_C_S1), H5Tclose, "copy string type");
+  check(H5Tset_size(t, H5T_VARIABLE), "set variable string size");
+  check(H5Tset_cset(t, H5T_CSET_UTF8), "set string character set");
+  return t;
+}
+
+Handle scalar_space() { return Handle(H5Screate(H5S_SCALAR), H5Sclose, "create scalar dataspace"); }
+
+Handle simple_space(const std::vector<hsize_t>& dims) {
+  if (dims.empty()) return scalar_space();
+  return Handle(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
+                "create dataspace");
+}
+
+std::size_t product(const std::vector<hsize_t>& dims) {
+  std::size_t n = 1;
+  for (hsize_t d : dims) n *= static_cast<std::size_t>(d);
+  return n;
+}
+
+Handle open_attr(hid_t obj, const std::string& name) {
+  return Handle(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, "open attribute '" + name + "'");
+}
+
+}  // namespace
+
+Handle::Handle(hid_t id, Closer close, const std::string& what) : id_(id), close_(close) {
+  quiet();
+  if (id < 0) fail(what);
+}
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+  if (this != &o) {
+    reset();
+    id_ = o.id_;
+    close_ = o.close_;
+    o.id_ = -1;
+  }
+  return *this;
+}
+
+void Handle::reset() {
+  if (id_ >= 0 && close_) close_(id_);
+  id_ = -1;
+}
+
+Handle create_file(const std::string& path) {
+  quiet();
+  return Handle(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                "cannot create file '" + path + "'");
+}
+
+Handle open_file_read(const std::string& path) {
+  quiet();
+  return Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                "cannot open '" + path + "' as an HDF5 file");
+}
+
+void flush(hid_t file) { check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush file"); }
+
+Handle create_group(hid_t loc, const std::string& name) {
+  return Handle(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+                "create group '" + name + "'");
+}
+
+Handle open_group(hid_t loc, const std::string& name) {
+  return Handle(H5Gopen2(loc, name.c_str(), H5P_DEFAULT), H5Gclose,
+                "open group '" + name + "'");
+}
+
+bool exists(hid_t loc, const std::string& path) {
+  quiet();
+  // Check each component: H5Lexists on "a/b" fails if "a" is missing.
+  std::string prefix;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t slash = path.find('/', start);
+    prefix = path.substr(0, slash);
+    if (H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  return true;
+}
+
+std::vector<std::string> members(hid_t group) {
+  H5G_info_t info;
+  check(H5Gget_info(group, &info), "group info");
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t n = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
+                                         H5P_DEFAULT);
+    if (n < 0) fail("group member name");
+    std::string s(static_cast<std::size_t>(n) + 1, '\0');
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, s.data(), s.size(), H5P_DEFAULT);
+    s.resize(static_cast<std::size_t>(n));
+    names.push_back(s);
+  }
+  return names;
+}
+
+void write_attr(hid_t obj, const std::string& name, const std::string& value) {
+  Handle type = vlen_string_type();
+  Handle space = scalar_space();
+  Handle a(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+           "create attribute '" + name + "'");
+  const char* p = value.c_str();
+  check(H5Awrite(a, type, &p), "write attribute '" + name + "'");
+}
+
+void write_attr(hid_t obj, const std::string& name, std::int64_t value) {
+  Handle space = scalar_space();
+  Handle a(H5Acreate2(obj, name.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT),
+           H5Aclose, "create attribute '" + name + "'");
+  check(H5Awrite(a, H5T_NATIVE_INT64, &value), "write attribute '" + name + "'");
+}
+
+void write_attr(hid_t obj, const std::string& name, double value) {
+  Handle space = scalar_space();
+  Handle a(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT),
+           H5Aclose, "create attribute '" + name + "'");
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), "write attribute '" + name + "'");
+}
+
+bool has_attr(hid_t obj, const std::string& name) { return H5Aexists(obj, name.c_str()) > 0; }
+
+std::string read_attr_string(hid_t obj, const std::string& name) {
+  Handle a = open_attr(obj, name);
+  Handle ftype(H5Aget_type(a), H5Tclose, "attribute type");
+  if (H5Tget_class(ftype) != H5T_STRING) fail("attribute '" + name + "' is not a string");
+  if (H5Tis_variable_str(ftype) > 0) {
+    Handle type = vlen_string_type();
+    char* p = nullptr;
+    check(H5Aread(a, type, &p), "read attribute '" + name + "'");
+    std::string s = p ? p : "";
+    H5free_memory(p);
+    return s;
+  }
+  const std::size_t n = H5Tget_size(ftype);
+  std::string s(n, '\0');
+  check(H5Aread(a, ftype, s.data()), "read attribute '" + name + "'");
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+double read_attr_number(hid_t obj, const std::string& name) {
+  Handle a = open_attr(obj, name);
+  double v = 0;
+  check(H5Aread(a, H5T_NATIVE_DOUBLE, &v), "read attribute '" + name + "' as a number");
+  return v;
+}
+
+std::vector<std::string> attr_names(hid_t obj) {
+  H5O_info_t info;
+  check(H5Oget_info2(obj, &info, H5O_INFO_NUM_ATTRS), "object info");
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.num_attrs; ++i) {
+    const ssize_t n = H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
+                                         H5P_DEFAULT);
+    if (n < 0) fail("attribute name");
+    std::string s(static_cast<std::size_t>(n) + 1, '\0');
+    H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, s.data(), s.size(), H5P_DEFAULT);
+    s.resize(static_cast<std::size_t>(n));
+    names.push_back(s);
+  }
+  return names;
+}
+
+Handle write_dataset(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims,
+                     const std::vector<double>& data, DType type) {
+  if (data.size() != product(dims)) fail("dataset '" + name + "': data size does not match shape");
+  Handle space = simple_space(dims);
+  Handle d(H5Dcreate2(loc, name.c_str(), file_type(type), space, H5P_DEFAULT, H5P_DEFAULT,
+                      H5P_DEFAULT),
+           H5Dclose, "create dataset '" + name + "'");
+  if (type == DType::f64) {
+    check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+          "write dataset '" + name + "'");
+  } else {
+    std::vector<std::int64_t> ints(data.size());
+    for (std::size_t i = 0; i < data.size(); ++i) ints[i] = static_cast<std::int64_t>(data[i]);
+    check(H5Dwrite(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, ints.data()),
+          "write dataset '" + name + "'");
+  }
+  return d;
+}
+
+Handle write_dataset(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims,
+                     const std::vector<std::string>& data) {
+  if (data.size() != product(dims)) fail("dataset '" + name + "': data size does not match shape");
+  Handle type = vlen_string_type();
+  Handle space = simple_space(dims);
+  Handle d(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+           H5Dclose, "create dataset '" + name + "'");
+  std::vector<const char*> ptrs(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) ptrs[i] = data[i].c_str();
+  check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()),
+        "write dataset '" + name + "'");
+  return d;
+}
+
+Handle open_dataset(hid_t loc, const std::string& name) {
+  return Handle(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), H5Dclose,
+                "open dataset '" + name + "'");
+}
+
+DatasetInfo dataset_info(hid_t loc, const std::string& name) {
+  Handle d = open_dataset(loc, name);
+  Handle space(H5Dget_space(d), H5Sclose, "dataspace of '" + name + "'");
+  DatasetInfo info;
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 0) fail("rank of '" + name + "'");
+  info.dims.resize(static_cast<std::size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space, info.dims.data(), nullptr);
+  Handle type(H5Dget_type(d), H5Tclose, "type of '" + name + "'");
+  const H5T_class_t cls = H5Tget_class(type);
+  if (cls == H5T_STRING) {
+    info.is_string = true;
+    info.type_name = "string";
+  } else if (cls == H5T_FLOAT) {
+    info.type_name = "float" + std::to_string(8 * H5Tget_size(type));
+  } else if (cls == H5T_INTEGER) {
+    info.type_name = "int" + std::to_string(8 * H5Tget_size(type));
+  } else {
+    info.type_name = "other";
+  }
+  return info;
+}
+
+std::vector<double> read_numbers(hid_t loc, const std::string& name) {
+  const DatasetInfo info = dataset_info(loc, name);
+  if (info.is_string) fail("dataset '" + name + "' holds strings, not numbers");
+  Handle d = open_dataset(loc, name);
+  std::vector<double> v(product(info.dims));
+  check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+        "read dataset '" + name + "'");
+  return v;
+}
+
+std::vector<std::string> read_strings(hid_t loc, const std::string& name) {
+  const DatasetInfo info = dataset_info(loc, name);
+  if (!info.is_string) fail("dataset '" + name + "' does not hold strings");
+  Handle d = open_dataset(loc, name);
+  Handle type = vlen_string_type();
+  std::vector<char*> ptrs(product(info.dims), nullptr);
+  check(H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()),
+        "read dataset '" + name + "'");
+  std::vector<std::string> out;
+  out.reserve(ptrs.size());
+  for (char* p : ptrs) {
+    out.emplace_back(p ? p : "");
+    H5free_memory(p);
+  }
+  return out;
+}
+
+}  // namespace roasweep::h5

@@ -1,0 +1,297 @@
+#include "outputs/journal.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace roasweep {
+
+namespace {
+
+constexpr const char* kMagic = "roasweep-journal";
+constexpr const char* kVersion = "1";
+
+std::array<std::uint32_t, 256> make_table() {
+  std::array<std::uint32_t, 256> t{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    t[i] = c;
+  }
+  return t;
+}
+
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '\\': o += "\\\\"; break;
+      case '\t': o += "\\t"; break;
+      case '\n': o += "\\n"; break;
+      case '\r': o += "\\r"; break;
+      case '=': o += "\\e"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+bool unescape(std::string_view s, std::string& out) {
+  out.clear();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] != '\\') {
+      out += s[i];
+      continue;
+    }
+    if (++i >= s.size()) return false;
+    switch (s[i]) {
+      case '\\': out += '\\'; break;
+      case 't': out += '\t'; break;
+      case 'n': out += '\n'; break;
+      case 'r': out += '\r'; break;
+      case 'e': out += '='; break;
+      default: return false;
+    }
+  }
+  return true;
+}
+
+std::string hexfloat(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%a", v);
+  return b;
+}
+
+std::string fields(const JournalRecord& r) {
+  std::string o;
+  for (const auto& [k, v] : r.numbers) o += "\tn:" + escape(k) + "=" + hexfloat(v);
+  for (const auto& [k, v] : r.texts) o += "\ts:" + escape(k) + "=" + escape(v);
+  return o;
+}
+
+std::string line_of(const std::string& payload) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%08x", static_cast<unsigned>(crc32(payload)));
+  return std::string(b) + "\t" + payload + "\n";
+}
+
+std::vector<std::string_view> split_tabs(std::string_view s) {
+  std::vector<std::string_view> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t tab = s.find('\t', start);
+    parts.push_back(s.substr(start, tab == std::string_view::npos ? std::string_view::npos
+                                                                    : tab - start));
+    if (tab == std::string_view::npos) break;
+    start = tab + 1;
+  }
+  return parts;
+}
+
+bool parse_field(std::string_view f, JournalRecord& r) {
+  if (f.size() < 3 || f[1] != ':') return false;
+  const std::size_t eq = f.find('=');
+  if (eq == std::string_view::npos) return false;
+  std::string key, val;
+  if (!unescape(f.substr(2, eq - 2), key) || key.empty()) return false;
+  if (!unescape(f.substr(eq + 1), val)) return false;
+  if (f[0] == 'n') {
+    if (val.empty()) return false;
+    char* end = nullptr;
+    const double v = std::strtod(val.c_str(), &end);
+    if (*end != '\0') return false;
+    r.numbers[key] = v;
+  } else if (f[0] == 's') {
+    r.texts[key] = val;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+void write_all(int fd, const std::string& data, const std::string& path) {
+  std::size_t off = 0;
+  while (off < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
+    }
+    off += static_cast<std::size_t>(n);
+  }
+}
+
+void sync_fd(int fd, const std::string& path) {
+  while (::fdatasync(fd) != 0) {
+    if (errno == EINTR) continue;
+    throw std::runtime_error(path + ": fdatasync failed: " + std::strerror(errno));
+  }
+}
+
+}  // namespace
+
+std::uint32_t crc32(std::string_view data) {
+  static const auto table = make_table();
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (unsigned char b : data) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+double JournalRecord::number(const std::string& key, double fallback) const {
+  const auto it = numbers.find(key);
+  return it == numbers.end() ? fallback : it->second;
+}
+
+std::string JournalRecord::text(const std::string& key) const {
+  const auto it = texts.find(key);
+  return it == texts.end() ? std::string() : it->second;
+}
+
+std::string encode_header(const JournalRecord& header) {
+  return line_of(std::string("H\t") + kMagic + "\t" + kVersion + fields(header));
+}
+
+std::string encode_point(const JournalPoint& p) {
+  return line_of("R\t" + std::to_string(p.index) + fields(p.data));
+}
+
+bool decode_line(const std::string& line, bool& is_header, JournalPoint& out) {
+  if (line.size() < 11 || line.back() != '\n' || line[8] != '\t') return false;
+  const std::string payload = line.substr(9, line.size() - 10);
+  char* end = nullptr;
+  const unsigned long crc = std::strtoul(line.substr(0, 8).c_str(), &end, 16);
+  if (*end != '\0' || crc != crc32(payload)) return false;
+  const auto parts = split_tabs(payload);
+  out = JournalPoint{};
+  std::size_t first_field = 0;
+  if (parts[0] == "H") {
+    if (parts.size() < 3 || parts[1] != kMagic || parts[2] != kVersion) return false;
+    is_header = true;
+    first_field = 3;
+  } else if (parts[0] == "R") {
+    if (parts.size() < 2 || parts[1].empty()) return false;
+    const std::string idx(parts[1]);
+    char* e = nullptr;
+    const unsigned long long v = std::strtoull(idx.c_str(), &e, 10);
+    if (*e != '\0' || idx[0] == '-') return false;
+    out.index = static_cast<std::size_t>(v);
+    is_header = false;
+    first_field = 2;
+  } else {
+    return false;
+  }
+  for (std::size_t i = first_field; i < parts.size(); ++i)
+    if (!parse_field(parts[i], out.data)) return false;
+  return true;
+}
+
+JournalContents read_journal(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open the journal for reading");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string all = ss.str();
+  JournalContents c;
+  std::map<std::size_t, bool> seen;
+  std::size_t start = 0;
+  while (start < all.size()) {
+    const std::size_t nl = all.find('\n', start);
+    const bool complete = nl != std::string::npos;
+    const std::string line = all.substr(start, complete ? nl - start + 1 : std::string::npos);
+    start = complete ? nl + 1 : all.size();
+    bool is_header = false;
+    JournalPoint p;
+    if (!decode_line(line, is_header, p)) {
+      ++c.dropped;
+      if (!complete) c.truncated_tail = true;
+      continue;
+    }
+    if (is_header) {
+      if (!c.has_header) {
+        c.has_header = true;
+        c.header = p.data;
+      } else {
+        ++c.dropped;
+      }
+      continue;
+    }
+    if (!c.has_header || seen.count(p.index)) {
+      ++c.dropped;
+      continue;
+    }
+    seen[p.index] = true;
+    c.points.push_back(std::move(p));
+  }
+  return c;
+}
+
+JournalWriter::JournalWriter(const std::string& path, const JournalRecord& header,
+                             const std::vector<JournalPoint>* existing)
+    : path_(path) {
+  std::string content = encode_header(header);
+  if (existing)
+    for (const JournalPoint& p : *existing) content += encode_point(p);
+  if (existing) {
+    // Rewrite atomically: temporary file, fsync, rename over the old journal.
+    const std::string tmp = path + ".rewrite";
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
+    try {
+      write_all(fd, content, tmp);
+      sync_fd(fd, tmp);
+    } catch (...) {
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw;
+    }
+    ::close(fd);
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+      const std::string err = std::strerror(errno);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error(path + ": cannot replace the journal: " + err);
+    }
+    sync_parent_dir(path);
+    fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    if (fd_ < 0) throw std::runtime_error(path + ": cannot open for appending: " + std::strerror(errno));
+    return;
+  }
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+  try {
+    write_all(fd_, content, path);
+    sync_fd(fd_, path);
+    sync_parent_dir(path);
+  } catch (...) {
+    ::close(fd_);
+    ::unlink(path.c_str());
+    throw;
+  }
+}
+
+JournalWriter::~JournalWriter() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void JournalWriter::append(const JournalPoint& p) {
+  write_all(fd_, encode_point(p), path_);
+  sync_fd(fd_, path_);
+}
+
+void sync_parent_dir(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;  // best effort: some file systems do not allow it
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace roasweep

@@ -1,0 +1,458 @@
+#include "sweeps/runner.h"
+
+#include <omp.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <stdexcept>
+
+#include "engine/error.h"
+#include "outputs/journal.h"
+#include "outputs/results_file.h"
+#include "sweeps/data_files.h"
+#include "sweeps/progress.h"
+#include "sweeps/version.h"
+
+namespace roasweep {
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  g_signal = sig;
+  // A second signal takes the default action (terminate); the journal survives that too.
+  std::signal(sig, SIG_DFL);
+}
+
+// Installs the handlers for the lifetime of a run and restores the previous ones.
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+bool file_exists(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+std::string parent_dir(const std::string& p) {
+  const auto slash = p.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : p.substr(0, slash);
+}
+
+std::string fingerprint(const SweepConfig& cfg) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%08x",
+                static_cast<unsigned>(crc32(cfg.text + '\0' + cfg.spec->name + '\0' + kVersion +
+                                            '\0' + kGitCommit)));
+  return b;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return b;
+}
+
+std::string host_name() {
+  char b[256] = {0};
+  if (::gethostname(b, sizeof b - 1) != 0) return "unknown";
+  return b;
+}
+
+double tri(const std::optional<bool>& b) { return b ? (*b ? 1.0 : 0.0) : -1.0; }
+
+// One point's result as a journal record (SI units throughout).
+JournalRecord to_record(const PointResult& r) {
+  JournalRecord j;
+  auto& n = j.numbers;
+  n["x_L"] = r.roa.low.boundary;
+  n["x_H"] = r.roa.high.boundary;
+  n["P"] = r.roa.payoff();
+  n["beta"] = r.tunable ? r.tuning : NAN;
+  n["settling_time"] = r.settling_s;
+  n["settling_feasible"] = r.feasible ? 1 : 0;
+  n["x_L_interval"] = tri(r.roa.low.interval);
+  n["x_H_interval"] = tri(r.roa.high.interval);
+  n["status"] = r.status;
+  n["simulations"] = static_cast<double>(r.counts.total());
+  for (int i = 0; i < kNumOutcomes; ++i)
+    n["count_" + std::string(outcome_name(static_cast<Outcome>(i)))] = static_cast<double>(r.counts.n[i]);
+  n["wall_time"] = r.wall_s;
+  n["paper_x_L"] = r.paper ? r.paper->x_L : NAN;
+  n["paper_x_H"] = r.paper ? r.paper->x_H : NAN;
+  for (std::size_t i = 0; i < r.derived.size(); ++i) {
+    const Quantity& q = r.derived[i];
+    n["derived." + q.name] = q.value;
+    j.texts["derived_units." + q.name] = q.unit;
+    j.texts["derived_help." + q.name] = q.help;
+    n["derived_order." + q.name] = static_cast<double>(i);
+  }
+  j.texts["message"] = !r.error.empty() ? r.error : r.solver_message;
+  return j;
+}
+
+JournalRecord error_record(const std::string& message, double wall_s) {
+  PointResult r;
+  r.status = kStatusError;
+  r.error = message;
+  r.roa.low.boundary = r.roa.high.boundary = NAN;
+  r.settling_s = NAN;
+  r.feasible = false;
+  r.wall_s = wall_s;
+  JournalRecord j = to_record(r);
+  j.numbers["beta"] = NAN;
+  return j;
+}
+
+struct QuantityDef {
+  const char* key;
+  const char* units;
+  h5::DType type;
+  const char* description;
+};
+
+// The per-point result datasets, in file order.
+std::vector<QuantityDef> result_quantities() {
+  std::vector<QuantityDef> q = {
+      {"x_L", "m", h5::DType::f64, "ROA' lower side: the loop converges from every displacement in [-x_L, 0] (to within tol)"},
+      {"x_H", "m", h5::DType::f64, "ROA' upper side: the loop converges from every displacement in [0, x_H] (to within tol)"},
+      {"P", "m", h5::DType::f64, "payoff P = min(x_L, x_H), maximised over beta when optimised"},
+      {"beta", "1", h5::DType::f64, "controller tuning parameter beta used (optimised beta* or the fixed value); NaN: model has none"},
+      {"settling_time", "s", h5::DType::f64, "settling time at beta (2 % of the initial norm, from settling_x0); inf: did not settle"},
+      {"settling_feasible", "", h5::DType::i8, "1 if the settling-time constraint T <= T_s was met, else 0"},
+      {"x_L_interval", "", h5::DType::i8, "1 converging set along the negative line is an interval, 0 it is not, -1 not checked"},
+      {"x_H_interval", "", h5::DType::i8, "1 converging set along the positive line is an interval, 0 it is not, -1 not checked"},
+      {"status", "", h5::DType::i32, "status bits of the point, 0 = ok (see attribute bits)"},
+      {"simulations", "", h5::DType::i64, "number of simulations run for the point (all outcomes)"},
+  };
+  static std::vector<std::string> names;  // keeps the c_str()s alive
+  static std::vector<std::string> descs;
+  if (names.empty())
+    for (int i = 0; i < kNumOutcomes; ++i) {
+      names.push_back("count_" + std::string(outcome_name(static_cast<Outcome>(i))));
+      descs.push_back("number of simulations of the point that ended " +
+                      std::string(outcome_name(static_cast<Outcome>(i))));
+    }
+  for (int i = 0; i < kNumOutcomes; ++i)
+    q.push_back({names[static_cast<std::size_t>(i)].c_str(), "", h5::DType::i64, descs[static_cast<std::size_t>(i)].c_str()});
+  q.push_back({"wall_time", "s", h5::DType::f64, "wall-clock time spent on the point (a measurement: differs between runs)"});
+  q.push_back({"paper_x_L", "m", h5::DType::f64, "x_L quoted by the model's source paper for this point; NaN if none"});
+  q.push_back({"paper_x_H", "m", h5::DType::f64, "x_H quoted by the model's source paper for this point; NaN if none"});
+  return q;
+}
+
+ResultsFile assemble(const SweepConfig& cfg, const std::vector<JournalRecord>& recs, int threads,
+                     double elapsed_s, std::size_t resumed) {
+  ResultsFile f;
+  const std::size_t n = recs.size();
+  for (std::size_t s : cfg.shape) f.shape.push_back(static_cast<hsize_t>(s));
+  std::size_t ok = 0;
+  for (const JournalRecord& r : recs) ok += r.number("status", -1) == 0;
+  std::string axis_names;
+  for (const SweepAxis& a : cfg.axes) axis_names += (axis_names.empty() ? "" : ",") + a.name;
+  f.root = {
+      ResultAttr::txt("format", kResultsFormat),
+      ResultAttr::integer("format_version", kResultsFormatVersion),
+      ResultAttr::txt("program", "roasweep"),
+      ResultAttr::txt("program_version", kVersion),
+      ResultAttr::txt("git_commit", kGitCommit),
+      ResultAttr::txt("date_utc", utc_now()),
+      ResultAttr::txt("host", host_name()),
+      ResultAttr::integer("threads", threads),
+      ResultAttr::real("elapsed_s", elapsed_s),
+      ResultAttr::integer("resumed_points", static_cast<long>(resumed)),
+      ResultAttr::txt("config", cfg.text),
+      ResultAttr::txt("config_path", cfg.path),
+      ResultAttr::txt("model", cfg.spec->name),
+      ResultAttr::txt("model_source", cfg.spec->source),
+      ResultAttr::txt("mode", cfg.mode_name()),
+      ResultAttr::txt("axes", axis_names),
+      ResultAttr::integer("points", static_cast<long>(n)),
+      ResultAttr::integer("points_ok", static_cast<long>(ok)),
+      ResultAttr::real("roa_tol_m", cfg.settings.roa.tol),
+      ResultAttr::txt("beta_mode", cfg.settings.optimize ? "optimize" : "fixed"),
+  };
+  for (const SweepAxis& a : cfg.axes) {
+    ResultDataset d;
+    d.name = a.name;
+    d.units = a.si_unit;
+    d.description = a.description;
+    if (a.is_text) {
+      d.type = h5::DType::str;
+      d.texts = a.texts;
+    } else {
+      d.values = a.si;
+    }
+    d.attrs.push_back(ResultAttr::txt("config_key", a.key));
+    d.attrs.push_back(ResultAttr::txt("spacing", a.spacing));
+    if (a.param && !a.is_text) {
+      d.attrs.push_back(ResultAttr::txt("config_unit", a.param->unit.empty() ? "1" : a.param->unit));
+      d.attrs.push_back(ResultAttr::real("config_per_si", 1.0 / a.param->si_per_unit));
+    }
+    f.axes.push_back(std::move(d));
+  }
+  for (const QuantityDef& q : result_quantities()) {
+    ResultDataset d;
+    d.name = q.key;
+    d.units = q.units;
+    d.description = q.description;
+    d.type = q.type;
+    d.values.resize(n);
+    for (std::size_t i = 0; i < n; ++i) d.values[i] = recs[i].number(q.key, NAN);
+    if (d.name == "status")
+      d.attrs.push_back(ResultAttr::txt(
+          "bits", "1 settling_infeasible, 2 not_interval, 4 scan_limit (boundary is a lower bound), "
+                  "8 solver_failure, 16 error (point not evaluated; see message)"));
+    f.results.push_back(std::move(d));
+  }
+  {
+    ResultDataset d;
+    d.name = "message";
+    d.type = h5::DType::str;
+    d.description = "error of the point, or the first solver failure's message; empty if none";
+    d.texts.resize(n);
+    for (std::size_t i = 0; i < n; ++i) d.texts[i] = recs[i].text("message");
+    f.results.push_back(std::move(d));
+  }
+  // Derived quantities: the union over points, in the model's order.
+  std::map<double, std::string> order;
+  std::map<std::string, std::pair<std::string, std::string>> meta;
+  for (const JournalRecord& r : recs)
+    for (const auto& [k, v] : r.numbers)
+      if (k.rfind("derived_order.", 0) == 0) {
+        const std::string name = k.substr(14);
+        if (meta.count(name)) continue;
+        order.emplace(v + 1e-3 * static_cast<double>(meta.size()), name);
+        meta[name] = {r.text("derived_units." + name), r.text("derived_help." + name)};
+      }
+  for (const auto& [o, name] : order) {
+    ResultDataset d;
+    d.name = name;
+    d.units = meta[name].first.empty() ? "1" : meta[name].first;
+    d.description = meta[name].second;
+    d.values.resize(n);
+    for (std::size_t i = 0; i < n; ++i) d.values[i] = recs[i].number("derived." + name, NAN);
+    f.derived.push_back(std::move(d));
+  }
+  for (const ParamSpec& p : cfg.spec->params) {
+    if (!cfg.base.has(p.name)) continue;
+    if (p.kind == ParamSpec::Kind::text) {
+      f.model.push_back(ResultAttr::txt(p.name, cfg.base.text(p.name)));
+    } else {
+      f.model.push_back(ResultAttr::real(p.name, cfg.base.number(p.name)));
+      f.model.push_back(ResultAttr::txt(p.name + "_units", p.si_unit.empty() ? "1" : p.si_unit));
+    }
+  }
+  f.model.push_back(ResultAttr::txt("swept", axis_names));
+  return f;
+}
+
+}  // namespace
+
+std::string journal_path(const std::string& output) { return output + ".journal"; }
+
+int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) {
+  FileDataSource data;
+  check_points_buildable(cfg, data);
+
+  const std::string out = opt.output.empty() ? cfg.output : opt.output;
+  const std::string jpath = journal_path(out);
+  const std::string dir = parent_dir(out);
+  struct stat dst {};
+  if (::stat(dir.c_str(), &dst) != 0 || !S_ISDIR(dst.st_mode))
+    throw InputError("output " + out + ": directory '" + dir + "' does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InputError("output " + out + ": directory '" + dir + "' is not writable (" +
+                     std::strerror(errno) + ")");
+  struct stat ost {};
+  if (::stat(out.c_str(), &ost) == 0 && S_ISDIR(ost.st_mode))
+    throw InputError("output " + out + " is a directory");
+  const bool out_exists = file_exists(out);
+  const bool journal_exists = file_exists(jpath);
+
+  const std::size_t n = cfg.points.size();
+  JournalRecord header;
+  header.texts["fingerprint"] = fingerprint(cfg);
+  header.texts["config_path"] = cfg.path;
+  header.texts["program_version"] = std::string(kVersion) + " (" + kGitCommit + ")";
+  header.numbers["points"] = static_cast<double>(n);
+
+  std::vector<std::optional<JournalRecord>> results(n);
+  std::vector<JournalPoint> kept;
+  if (opt.resume && !opt.force) {
+    if (!journal_exists) {
+      if (out_exists) {
+        log << "roasweep: nothing to resume: " << out << " is complete (no journal " << jpath << ")\n";
+        return 0;
+      }
+      throw InputError("--resume: no journal " + jpath + " to resume (run without --resume)");
+    }
+    JournalContents jc;
+    try {
+      jc = read_journal(jpath);
+    } catch (const std::exception& e) {
+      throw InputError(std::string("--resume: ") + e.what());
+    }
+    if (!jc.has_header)
+      throw InputError("--resume: " + jpath + " has no valid header; use --force to start over");
+    if (jc.header.text("fingerprint") != header.texts["fingerprint"] ||
+        jc.header.number("points", -1) != static_cast<double>(n))
+      throw InputError("--resume: " + jpath + " was written for a different config or program (" +
+                       jc.header.text("config_path") + ", roasweep " +
+                       jc.header.text("program_version") + "); use --force to start over");
+    for (JournalPoint& p : jc.points) {
+      if (p.index >= n) continue;
+      results[p.index] = p.data;
+      kept.push_back(std::move(p));
+    }
+    if (jc.dropped)
+      log << "roasweep: " << jpath << ": " << jc.dropped << " incomplete or corrupt record"
+          << (jc.dropped == 1 ? "" : "s") << (jc.truncated_tail ? " (truncated last record)" : "")
+          << " dropped; those points are redone\n";
+  } else {
+    if (out_exists && !opt.force)
+      throw InputError("output " + out + " exists; use --force to overwrite it");
+    if (journal_exists && !opt.force)
+      throw InputError("output " + out + ": the journal " + jpath +
+                       " of an interrupted run exists; use --resume to complete it or --force "
+                       "to start over");
+    if (journal_exists && ::unlink(jpath.c_str()) != 0)
+      throw InputError("cannot remove the old journal " + jpath + ": " + std::strerror(errno));
+  }
+
+  std::unique_ptr<JournalWriter> journal;
+  try {
+    journal = std::make_unique<JournalWriter>(jpath, header, opt.resume && !opt.force ? &kept : nullptr);
+  } catch (const std::exception& e) {
+    throw InputError(std::string("cannot write output ") + out + ": " + e.what());
+  }
+
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!results[i]) todo.push_back(i);
+  const std::size_t resumed = n - todo.size();
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  if (!opt.quiet) {
+    log << "roasweep: " << cfg.path << ": " << n << " points (" << cfg.mode_name();
+    for (std::size_t k = 0; k < cfg.axes.size(); ++k)
+      log << (k ? " x " : " ") << cfg.axes[k].key << "[" << cfg.axes[k].size() << "]";
+    log << ") on " << threads << " thread" << (threads == 1 ? "" : "s");
+    if (resumed) log << "; " << resumed << " already done (resumed)";
+    log << "\n";
+  }
+
+  Progress progress(log, n, resumed, !opt.quiet, ::isatty(STDERR_FILENO) == 1, opt.progress_every_s);
+  std::string fatal;  // a journal write failure stops the run
+  std::atomic<bool> stop{false};
+  {
+    SignalGuard guard;
+    const long m = static_cast<long>(todo.size());
+#pragma omp parallel num_threads(threads)
+    {
+      Integrator integ;
+#pragma omp for schedule(dynamic, 1)
+      for (long k = 0; k < m; ++k) {
+        if (stop.load() || g_signal) continue;
+        const std::size_t i = todo[static_cast<std::size_t>(k)];
+        const SweepPoint& pt = cfg.points[i];
+        SolveSettings st = cfg.settings;
+        if (pt.fixed_tuning) {
+          st.optimize = false;
+          st.fixed_tuning = pt.tuning;
+        }
+        JournalRecord rec;
+        const auto t0 = std::chrono::steady_clock::now();
+        try {
+          rec = to_record(solve_point(*cfg.spec, pt.params, data, st, integ));
+        } catch (const std::exception& e) {
+          rec = error_record(e.what(), std::chrono::duration<double>(
+                                           std::chrono::steady_clock::now() - t0).count());
+        }
+#pragma omp critical(roasweep_journal)
+        {
+          if (fatal.empty()) {
+            try {
+              journal->append(JournalPoint{i, rec});
+              progress.point_done(static_cast<long>(rec.number("simulations", 0)));
+              results[i] = std::move(rec);
+            } catch (const std::exception& e) {
+              fatal = e.what();
+              stop = true;
+            }
+          }
+        }
+      }
+    }
+  }
+  if (!fatal.empty()) throw std::runtime_error("journal write failed, run stopped: " + fatal);
+  std::size_t done = 0;
+  for (const auto& r : results) done += r.has_value();
+  if (g_signal && done < n) {
+    progress.finish();
+    const char* name = g_signal == SIGINT ? "SIGINT" : g_signal == SIGTERM ? "SIGTERM" : "a signal";
+    log << "roasweep: interrupted by " << name << ": " << done << " of " << n
+        << " points done and journaled in " << jpath << "; " << out
+        << " not written. Run again with --resume to complete it.\n";
+    return kExitInterrupted;
+  }
+  progress.finish();
+  journal.reset();
+
+  std::vector<JournalRecord> recs(n);
+  for (std::size_t i = 0; i < n; ++i) recs[i] = std::move(*results[i]);
+  const ResultsFile file = assemble(cfg, recs, threads, progress.elapsed_s(), resumed);
+  write_results_atomically(out, file);
+  if (::unlink(jpath.c_str()) != 0)
+    log << "roasweep: warning: cannot remove " << jpath << ": " << std::strerror(errno) << "\n";
+  sync_parent_dir(out);
+
+  std::size_t ok = 0, failed = 0;
+  for (const JournalRecord& r : recs) {
+    const int s = static_cast<int>(r.number("status", kStatusError));
+    ok += s == 0;
+    failed += (s & (kStatusSolverFailure | kStatusError)) != 0;
+  }
+  if (!opt.quiet) {
+    log << "roasweep: wrote " << out << ": " << n << " points, " << ok << " ok";
+    if (ok != n) log << ", " << n - ok << " with status bits (see /results/status)";
+    log << "\n";
+  }
+  return failed ? 1 : 0;
+}
+
+}  // namespace roasweep

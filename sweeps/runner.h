@@ -1,0 +1,50 @@
+// The sweep runner behind `roasweep run`: validates a SweepConfig completely, checks the
+// output path, then solves one job per point (solve_point) over OpenMP threads with a
+// dynamic schedule and one Integrator per thread, journals every finished point durably
+// (outputs/journal.h), reports progress on stderr and finally writes the HDF5 results
+// file atomically (outputs/results_file.h).
+//
+// Determinism: a point's result is a function of the point alone (its parameters and the
+// shared settings; the Integrator is reinitialised per run), so the datasets do not depend
+// on the thread count or on the order in which points finish. Everything except the
+// provenance fields listed in kVolatileRootAttrs and the per-point wall time is identical
+// between runs, including between an uninterrupted run and an interrupted + resumed one.
+//
+// Signals: SIGINT or SIGTERM stops taking new points; the points in flight finish and are
+// journaled; the run then returns kExitInterrupted without writing the .h5 (a second
+// signal kills the process at once, which the journal also survives).
+#pragma once
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "sweeps/config.h"
+
+namespace roasweep {
+
+struct RunOptions {
+  int threads = 0;               // 0: all (omp_get_max_threads)
+  bool quiet = false;            // no progress output
+  bool resume = false;           // complete an interrupted run from its journal
+  bool force = false;            // overwrite an existing output / discard a journal
+  std::string output;            // overrides [output] path when non-empty
+  double progress_every_s = 5.0; // plain progress line interval when stderr is not a TTY
+};
+
+inline constexpr int kExitInterrupted = 130;
+
+// Root attributes that legitimately differ between two runs of the same config.
+inline const std::vector<std::string> kVolatileRootAttrs = {
+    "date_utc", "host", "threads", "elapsed_s", "resumed_points"};
+// Per-point datasets that are measurements of this run, not results.
+inline const std::vector<std::string> kVolatileDatasets = {"results/wall_time"};
+
+// Returns the exit status: 0 all points ok, 1 some points with solver failures or errors
+// (still written), kExitInterrupted after SIGINT/SIGTERM. Throws InputError for bad
+// configs or output paths, before any simulation.
+int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log);
+
+// The journal path for an output path.
+std::string journal_path(const std::string& output);
+
+}  // namespace roasweep
