@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Regenerates seed 000's Figs. 5, 6 and 7: installs missing Debian packages, builds the
+# Release configuration, runs the three shipped sweeps into results/ (fig{5,6,7}.h5) and
+# draws results/fig{5,6,7}.png, then prints the paper's quoted ROA' values (section IV,
+# S = 81.62 mm/s) beside the matching points and the total wall time.
+#
+# Usage: ./scripts/reproduce.sh [--threads N]      (default: all cores)
+# Existing results/fig*.h5 are overwritten (--force).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+threads=()
+if [ "${1:-}" = "--threads" ]; then threads=(--threads "$2"); fi
+
+ms() { echo $(( $(date +%s%N) / 1000000 )); }
+secs() { local d=$(( $(ms) - $1 )); printf '%d.%01d' $((d / 1000)) $(((d % 1000) / 100)); }
+start=$(ms)
+./scripts/deps.sh
+cmake --preset release >/dev/null
+cmake --build --preset release -j "$(nproc)" --target roasweep
+bin=build/release/sweeps/roasweep
+py=/usr/bin/python3   # Debian's python3 with h5py and matplotlib (not a pyenv on PATH)
+mkdir -p results
+
+status=0
+for fig in 5 6 7; do
+  t0=$(ms)
+  set +e
+  "$bin" run "sweeps/configs/fig$fig.toml" -o "results/fig$fig.h5" --force "${threads[@]}"
+  rc=$?
+  set -e
+  # 1 = written, but some points had solver failures or errors (see /results/status).
+  if [ "$rc" -gt 1 ]; then echo "reproduce: fig$fig sweep failed (exit $rc)" >&2; exit "$rc"; fi
+  if [ "$rc" -eq 1 ]; then status=1; fi
+  echo "reproduce: fig$fig sweep: $(secs "$t0") s"
+  "$py" "outputs/plot/plot_fig$fig.py" "results/fig$fig.h5" "results/fig$fig.png"
+done
+
+echo
+echo "Paper (seed 000, section IV) beside our points; the magnet field is RECONSTRUCTED (data/README.md):"
+"$py" outputs/plot/compare_paper.py results/fig5.h5 results/fig6.h5 results/fig7.h5 | tee results/comparison.txt
+echo
+echo "reproduce: total wall time $(secs "$start") s (threads: ${threads[1]:-all, $(nproc)})"
+exit $status
