@@ -461,8 +461,15 @@ std::string describe_point(const SweepConfig& cfg, const SweepPoint& p) {
 
 void check_points_buildable(const SweepConfig& cfg, const DataSource& data) {
   const ModelSpec& spec = *cfg.spec;
-  // Each distinct axis value alone over the base parameters first: an error there is
-  // the value's own, and is reported at its axis.
+  // The base parameters alone, then each distinct axis value alone over them: an error
+  // there is the value's own and is reported at its axis, unless the base alone fails the
+  // same way (then it is [model]'s).
+  std::string base_error;
+  try {
+    spec.build(cfg.base, data);
+  } catch (const InputError& e) {
+    base_error = e.what();
+  }
   for (const SweepAxis& a : cfg.axes) {
     if (!a.param) continue;
     for (std::size_t j = 0; j < a.size(); ++j) {
@@ -472,6 +479,8 @@ void check_points_buildable(const SweepConfig& cfg, const DataSource& data) {
       try {
         spec.build(v, data);
       } catch (const InputError& e) {
+        if (e.what() == base_error)
+          throw InputError(cfg.path + ":" + std::to_string(cfg.model_line) + ": [model]: " + base_error);
         throw InputError(cfg.path + ":" + std::to_string(a.line) + ": [[sweep.axis]] (" + a.key +
                          "): value " + (a.is_text ? "'" + a.texts[j] + "'" : num(a.user[j])) +
                          ": " + e.what());

@@ -9,3 +9,7 @@ function(roasweep_test name)
   add_dependencies(${name} roasweep)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
+
+roasweep_test(test_config test_config.cpp)
+roasweep_test(test_journal test_journal.cpp)
+roasweep_test(test_sweep_runs test_sweep_runs.cpp)

@@ -1,0 +1,98 @@
+// The results journal (outputs/journal.h): exact round trip of numbers and texts, CRC-32
+// check value, and detection of truncated and corrupted records.
+// Sources: CRC-32/ISO-HDLC check value crc32("123456789") = 0xCBF43926 (the standard
+// check value of the zlib / IEEE 802.3 CRC); exactness of "%a" round trips (C99 7.19.6.1).
+// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
+// si_value, which would clash with a parameter name in models/model.h.
+#include "outputs/journal.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+
+namespace roasweep {
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(Journal, Crc32CheckValue) { EXPECT_EQ(crc32("123456789"), 0xCBF43926u); }
+
+TEST(Journal, RecordsRoundTripExactly) {
+  JournalPoint p;
+  p.index = 41;
+  const double vals[] = {0.1, -1e-310, 1.0 / 3.0, std::numeric_limits<double>::infinity(),
+                         std::numeric_limits<double>::quiet_NaN(), 0.0, 6.02214076e23};
+  for (int i = 0; i < 7; ++i) p.data.numbers["v" + std::to_string(i)] = vals[i];
+  p.data.texts["message"] = "tab\there, newline\nthere, back\\slash, a=b";
+  const std::string line = encode_point(p);
+  bool is_header = true;
+  JournalPoint q;
+  ASSERT_TRUE(decode_line(line, is_header, q));
+  EXPECT_FALSE(is_header);
+  EXPECT_EQ(q.index, 41u);
+  for (int i = 0; i < 7; ++i) {
+    const double got = q.data.numbers.at("v" + std::to_string(i));
+    if (std::isnan(vals[i])) EXPECT_TRUE(std::isnan(got));
+    else EXPECT_TRUE(same_bits(got, vals[i])) << i;
+  }
+  EXPECT_EQ(q.data.texts.at("message"), p.data.texts.at("message"));
+  EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1);  // one record = one line
+}
+
+TEST(Journal, CorruptedOrTruncatedLinesAreRejected) {
+  JournalPoint p;
+  p.index = 3;
+  p.data.numbers["x_L"] = 1.5e-3;
+  const std::string line = encode_point(p);
+  bool h = false;
+  JournalPoint q;
+  std::string flipped = line;
+  flipped[line.size() / 2] ^= 0x01;  // one bit
+  EXPECT_FALSE(decode_line(flipped, h, q));
+  EXPECT_FALSE(decode_line(line.substr(0, line.size() - 1), h, q));  // no LF
+  EXPECT_FALSE(decode_line(line.substr(0, line.size() / 2), h, q));
+}
+
+TEST(Journal, ReaderKeepsValidRecordsAndFlagsATruncatedTail) {
+  const std::string path = ::testing::TempDir() + "/journal-test-" + std::to_string(::getpid());
+  std::filesystem::remove(path);
+  JournalRecord header;
+  header.texts["fingerprint"] = "abc";
+  {
+    JournalWriter w(path, header);
+    for (std::size_t i = 0; i < 3; ++i) {
+      JournalPoint p;
+      p.index = i;
+      p.data.numbers["x"] = static_cast<double>(i) * 0.5;
+      w.append(p);
+    }
+  }
+  // Append half a record, as a crash in the middle of a write would leave.
+  JournalPoint p;
+  p.index = 7;
+  p.data.numbers["x"] = 9;
+  const std::string half = encode_point(p).substr(0, 12);
+  { std::ofstream(path, std::ios::app | std::ios::binary) << half; }
+  JournalContents c = read_journal(path);
+  EXPECT_TRUE(c.has_header);
+  EXPECT_EQ(c.header.text("fingerprint"), "abc");
+  ASSERT_EQ(c.points.size(), 3u);
+  EXPECT_EQ(c.points[2].data.number("x", -1), 1.0);
+  EXPECT_EQ(c.dropped, 1u);
+  EXPECT_TRUE(c.truncated_tail);
+  // Resuming rewrites the journal without the broken tail.
+  { JournalWriter w(path, header, &c.points); }
+  c = read_journal(path);
+  EXPECT_EQ(c.points.size(), 3u);
+  EXPECT_EQ(c.dropped, 0u);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace roasweep

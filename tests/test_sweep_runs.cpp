@@ -1,0 +1,428 @@
+// End-to-end tests of `roasweep run` / `roasweep info` (the CLI binary, ROASWEEP_BINARY):
+// exit status 2 and no file for bad configs, bit-identical datasets for 1 and 2 threads,
+// SIGKILL / SIGINT part-way + --resume equal to the uninterrupted run, a truncated journal
+// record redone, and the paper's trends on small sweeps.
+//
+// Sources: issue 3 acceptance points 2-5; the trends are those of seed 000 Figs. 5 and 6
+// (ROA' widens with the slew rate S, with the viscosity, and with a smaller ball radius r),
+// also visible in our full-resolution runs of sweeps/configs/fig5.toml and fig6.toml.
+// Equality is exact (bitwise for doubles, NaN included); only the measured wall time per
+// point and the provenance attributes in kVolatileRootAttrs may differ between runs.
+// Sweeps here are small (fixed beta or tol_mm = 0.05) to keep the suite fast; no assertion
+// depends on timing (kills are triggered by journal contents, not by clocks).
+// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
+// si_value, which would clash with a parameter name in models/model.h.
+#include "outputs/h5.h"
+#include "sweeps/runner.h"
+
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+
+namespace fs = std::filesystem;
+
+namespace roasweep {
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "roasweep-test-XXXXXX").string();
+    path = ::mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::vector<std::string> files() const {
+    std::vector<std::string> v;
+    for (const auto& e : fs::directory_iterator(path)) v.push_back(e.path().filename().string());
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+};
+
+struct RunResult {
+  int status = -1;
+  std::string err;
+};
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+// Runs the CLI with `args` (already quoted), stdout to /dev/null unless `out` is given.
+RunResult run_cli(const std::string& args, const fs::path& errfile, std::string* out = nullptr) {
+  const fs::path outfile = errfile.string() + ".out";
+  const std::string cmd = quote(ROASWEEP_BINARY) + " " + args + " >" + quote(outfile.string()) +
+                          " 2>" + quote(errfile.string());
+  const int rc = std::system(cmd.c_str());
+  RunResult r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.err = slurp(errfile);
+  if (out) *out = slurp(outfile);
+  fs::remove(errfile);
+  fs::remove(outfile);
+  return r;
+}
+
+// Starts the CLI in the background; returns its pid.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& errfile) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(errfile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 2);
+    std::vector<char*> argv;
+    std::string bin = ROASWEEP_BINARY;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+std::size_t lines_in(const fs::path& p) {
+  const std::string s = slurp(p);
+  return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+}
+
+// Waits (polling the journal, not a clock) until it holds `lines` complete lines, then
+// sends `sig`. Returns false if the run ended first.
+bool signal_after(pid_t pid, const fs::path& journal, std::size_t lines, int sig, int* status) {
+  for (long i = 0; i < 2000000; ++i) {
+    int st = 0;
+    if (::waitpid(pid, &st, WNOHANG) == pid) {
+      *status = st;
+      return false;
+    }
+    if (fs::exists(journal) && lines_in(journal) >= lines) break;
+    ::usleep(1000);
+  }
+  ::kill(pid, sig);
+  ::waitpid(pid, status, 0);
+  return true;
+}
+
+// Differences between two results files, ignoring kVolatileRootAttrs and kVolatileDatasets.
+std::vector<std::string> compare_results(const fs::path& a, const fs::path& b) {
+  std::vector<std::string> diffs;
+  h5::Handle fa = h5::open_file_read(a.string()), fb = h5::open_file_read(b.string());
+  auto volatile_attr = [](const std::string& n) {
+    return std::find(kVolatileRootAttrs.begin(), kVolatileRootAttrs.end(), n) != kVolatileRootAttrs.end();
+  };
+  const auto an = h5::attr_names(fa), bn = h5::attr_names(fb);
+  if (an != bn) diffs.push_back("root attribute names differ");
+  for (const std::string& n : an) {
+    if (volatile_attr(n) || std::find(bn.begin(), bn.end(), n) == bn.end()) continue;
+    std::string va, vb;
+    try {
+      va = h5::read_attr_string(fa, n);
+      vb = h5::read_attr_string(fb, n);
+    } catch (const std::exception&) {
+      const double x = h5::read_attr_number(fa, n), y = h5::read_attr_number(fb, n);
+      if (std::memcmp(&x, &y, sizeof x) != 0) diffs.push_back("root attribute " + n);
+      continue;
+    }
+    if (va != vb) diffs.push_back("root attribute " + n + ": '" + va + "' vs '" + vb + "'");
+  }
+  for (const std::string group : {"axes", "results", "derived"}) {
+    h5::Handle ga = h5::open_group(fa, group), gb = h5::open_group(fb, group);
+    const auto ma = h5::members(ga), mb = h5::members(gb);
+    if (ma != mb) {
+      diffs.push_back("/" + group + " members differ");
+      continue;
+    }
+    for (const std::string& m : ma) {
+      const std::string full = group + "/" + m;
+      if (std::find(kVolatileDatasets.begin(), kVolatileDatasets.end(), full) != kVolatileDatasets.end()) continue;
+      const auto ia = h5::dataset_info(ga, m), ib = h5::dataset_info(gb, m);
+      if (ia.dims != ib.dims || ia.type_name != ib.type_name) {
+        diffs.push_back(full + ": shape or type differs");
+        continue;
+      }
+      if (ia.is_string) {
+        if (h5::read_strings(ga, m) != h5::read_strings(gb, m)) diffs.push_back(full);
+      } else {
+        const auto va = h5::read_numbers(ga, m), vb = h5::read_numbers(gb, m);
+        if (va.size() != vb.size() || std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)) != 0)
+          diffs.push_back(full);
+      }
+    }
+  }
+  return diffs;
+}
+
+std::vector<double> dataset(const fs::path& file, const std::string& name) {
+  h5::Handle f = h5::open_file_read(file.string());
+  return h5::read_numbers(f, name);
+}
+
+// 40 points, fixed beta (no optimisation): ~0.05 s of CPU each.
+const std::string kSmallSweep = R"(# test sweep
+[model]
+radius_mm = 0.5
+[controller]
+beta = 1e-6
+[roa]
+tol_mm = 0.05
+[sweep]
+mode = "grid"
+[[sweep.axis]]
+key = "medium"
+values = ["vacuum", "soybean_oil"]
+[[sweep.axis]]
+key = "slew_rate_mm_per_s"
+start = 30
+stop = 200
+count = 20
+)";
+
+class SweepRuns : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    write(dir_->path / "small.toml", kSmallSweep);
+    const RunResult r2 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 2 -o " +
+                                     quote(ref2().string()),
+                                 dir_->path / "err");
+    ASSERT_EQ(r2.status, 0) << r2.err;
+    const RunResult r1 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 1 -o " +
+                                     quote(ref1().string()),
+                                 dir_->path / "err");
+    ASSERT_EQ(r1.status, 0) << r1.err;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path ref1() { return dir_->path / "ref1.h5"; }
+  static fs::path ref2() { return dir_->path / "ref2.h5"; }
+  static fs::path config() { return dir_->path / "small.toml"; }
+  static TempDir* dir_;
+};
+TempDir* SweepRuns::dir_ = nullptr;
+
+TEST_F(SweepRuns, OneAndTwoThreadsGiveIdenticalDatasets) {
+  ASSERT_TRUE(fs::exists(ref1()) && fs::exists(ref2()));
+  const auto d = compare_results(ref1(), ref2());
+  EXPECT_TRUE(d.empty()) << d.front();
+  // The journal is removed after a successful run.
+  EXPECT_FALSE(fs::exists(ref1().string() + ".journal"));
+  // Every point of this sweep is ok (fixed beta 1e-6 stabilises all of them).
+  for (double s : dataset(ref2(), "results/status")) EXPECT_EQ(s, 0);
+}
+
+TEST_F(SweepRuns, SigkillPartWayThenResumeEqualsTheUninterruptedRun) {
+  TempDir t;
+  const fs::path out = t.path / "killed.h5", journal = out.string() + ".journal";
+  const pid_t pid = spawn({"run", config().string(), "--quiet", "--threads", "1", "-o", out.string()},
+                          t.path / "err1");
+  int st = 0;
+  ASSERT_TRUE(signal_after(pid, journal, 4, SIGKILL, &st)) << "the run finished before the kill";
+  ASSERT_TRUE(WIFSIGNALED(st));
+  EXPECT_FALSE(fs::exists(out));
+  ASSERT_TRUE(fs::exists(journal));
+  const std::size_t kept = lines_in(journal) - 1;  // header line
+  ASSERT_LT(kept, 40u);
+  const RunResult r = run_cli("run " + quote(config().string()) + " --threads 2 --resume -o " + quote(out.string()),
+                              t.path / "err2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find(std::to_string(kept) + " already done (resumed)"), std::string::npos) << r.err;
+  const auto d = compare_results(ref2(), out);
+  EXPECT_TRUE(d.empty()) << d.front();
+  h5::Handle f = h5::open_file_read(out.string());
+  EXPECT_EQ(h5::read_attr_number(f, "resumed_points"), static_cast<double>(kept));
+}
+
+TEST_F(SweepRuns, TruncatedLastJournalRecordIsDetectedAndRedone) {
+  TempDir t;
+  const fs::path out = t.path / "trunc.h5", journal = out.string() + ".journal";
+  const pid_t pid = spawn({"run", config().string(), "--quiet", "--threads", "1", "-o", out.string()},
+                          t.path / "err1");
+  int st = 0;
+  ASSERT_TRUE(signal_after(pid, journal, 5, SIGKILL, &st)) << "the run finished before the kill";
+  // Simulate a crash in the middle of an append: cut the last record in half.
+  std::string j = slurp(journal);
+  const std::size_t last_start = j.rfind('\n', j.size() - 2) + 1;
+  j.resize(last_start + (j.size() - last_start) / 2);
+  write(journal, j);
+  const RunResult r = run_cli("run " + quote(config().string()) + " --threads 2 --resume -o " + quote(out.string()),
+                              t.path / "err2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("truncated last record"), std::string::npos) << r.err;
+  const auto d = compare_results(ref2(), out);
+  EXPECT_TRUE(d.empty()) << d.front();
+}
+
+TEST_F(SweepRuns, SigintStopsWithAMessageAndTheRunCanBeResumed) {
+  TempDir t;
+  const fs::path out = t.path / "int.h5", journal = out.string() + ".journal";
+  const pid_t pid = spawn({"run", config().string(), "--quiet", "--threads", "2", "-o", out.string()},
+                          t.path / "err1");
+  int st = 0;
+  ASSERT_TRUE(signal_after(pid, journal, 3, SIGINT, &st)) << "the run finished before SIGINT";
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), kExitInterrupted);
+  const std::string err = slurp(t.path / "err1");
+  EXPECT_NE(err.find("interrupted by SIGINT"), std::string::npos) << err;
+  EXPECT_NE(err.find("--resume"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out));
+  // Without --resume or --force the journal is not silently discarded.
+  RunResult r = run_cli("run " + quote(config().string()) + " -o " + quote(out.string()), t.path / "err2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("use --resume"), std::string::npos) << r.err;
+  r = run_cli("run " + quote(config().string()) + " --quiet --resume -o " + quote(out.string()), t.path / "err3");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto d = compare_results(ref2(), out);
+  EXPECT_TRUE(d.empty()) << d.front();
+}
+
+TEST_F(SweepRuns, ExistingOutputIsNotOverwrittenWithoutForce) {
+  TempDir t;
+  const fs::path out = t.path / "x.h5";
+  fs::copy_file(ref2(), out);
+  const auto before = fs::last_write_time(out);
+  RunResult r = run_cli("run " + quote(config().string()) + " -o " + quote(out.string()), t.path / "e");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("exists; use --force"), std::string::npos) << r.err;
+  EXPECT_EQ(fs::last_write_time(out), before);
+  EXPECT_EQ(t.files(), std::vector<std::string>{"x.h5"});
+}
+
+TEST_F(SweepRuns, InfoSummarisesAResultsFile) {
+  std::string out;
+  const RunResult r = run_cli("info " + quote(ref2().string()), dir_->path / "einfo", &out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* s : {"roasweep-results version 1", "slew_rate: 20 values from 0.03 to 0.2 m/s",
+                        "medium: 2 values {vacuum, soybean_oil}", "x_L", "float64 (2, 20)",
+                        "status: 40 of 40 points ok"})
+    EXPECT_NE(out.find(s), std::string::npos) << s << " not in:\n" << out;
+  const RunResult bad = run_cli("info " + quote(config().string()), dir_->path / "einfo2");
+  EXPECT_EQ(bad.status, 2);
+}
+
+// ---- bad configs: exit status 2, a message naming the problem, no file written --------
+
+struct BadCase {
+  const char* name;
+  std::string body;       // config text
+  std::string extra;      // extra CLI args ({DIR} = the temp dir)
+  std::string expected;   // part of the message
+};
+
+TEST(BadConfigs, ExitTwoWithAClearMessageAndTouchNoFile) {
+  const std::string axis = "[sweep]\n[[sweep.axis]]\nkey = \"slew_rate_mm_per_s\"\nvalues = [50, 100]\n";
+  const std::vector<BadCase> cases = {
+      {"unknown key", "[model]\nradius_mm = 0.5\nmagnet_strength = 2\n" + axis, "",
+       "bad.toml:3: [model] magnet_strength: unknown key"},
+      {"wrong type", "[model]\nradius_mm = [0.5]\n" + axis, "",
+       "bad.toml:2: [model] radius_mm: wrong type: expected a number, got an array"},
+      {"negative radius", "[model]\nradius_mm = -1\n" + axis, "",
+       "bad.toml:2: [model] radius_mm: -1 is out of range; allowed (0, 100] mm"},
+      {"empty axis", "[sweep]\n[[sweep.axis]]\nkey = \"radius_mm\"\nvalues = []\n", "",
+       "bad.toml:4: [[sweep.axis]] #1 (radius_mm) values: empty axis"},
+      {"unknown medium", "[sweep]\n[[sweep.axis]]\nkey = \"medium\"\nvalues = [\"vacuum\", \"ketchup\"]\n",
+       "", "unknown medium 'ketchup'"},
+      {"unwritable output (missing directory)", axis, "-o {DIR}/no/such/dir/out.h5",
+       "directory '{DIR}/no/such/dir' does not exist"},
+      {"unwritable output (a file as directory)", axis, "-o {DIR}/bad.toml/out.h5", "does not exist"},
+      {"output is a directory", axis, "-o {DIR}", "is a directory"},
+  };
+  for (const BadCase& c : cases) {
+    TempDir t;
+    const std::string dir = t.path.string();
+    auto subst = [&](std::string s) {
+      for (std::size_t p; (p = s.find("{DIR}")) != std::string::npos;) s.replace(p, 5, dir);
+      return s;
+    };
+    write(t.path / "bad.toml", c.body + "[output]\npath = \"" + dir + "/out.h5\"\n");
+    const RunResult r = run_cli("run " + quote((t.path / "bad.toml").string()) + " " + subst(c.extra),
+                                fs::temp_directory_path() / ("roasweep-bad-" + std::to_string(::getpid())));
+    EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(subst(c.expected)), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << c.name;
+    EXPECT_EQ(t.files(), std::vector<std::string>{"bad.toml"}) << c.name << ": a file was written";
+  }
+}
+
+// ---- trends of seed 000 on small sweeps -------------------------------------------------
+
+class Trends : public ::testing::Test {
+ protected:
+  // Runs `body` (beta optimised, tol_mm = 0.05) and returns the output path.
+  fs::path run(const std::string& name, const std::string& body) {
+    write(dir_.path / (name + ".toml"), "[roa]\ntol_mm = 0.05\n" + body);
+    const fs::path out = dir_.path / (name + ".h5");
+    const RunResult r = run_cli("run " + quote((dir_.path / (name + ".toml")).string()) + " --quiet -o " +
+                                    quote(out.string()),
+                                dir_.path / "err");
+    EXPECT_EQ(r.status, 0) << r.err;
+    return out;
+  }
+  TempDir dir_;
+  static constexpr double kMargin = 0.1e-3;  // 2 x tol_mm: a step must exceed the tolerance
+};
+
+TEST_F(Trends, RoaWidensWithTheSlewRate) {
+  // Seed 000 Fig. 5: both sides grow with S for vacuum and soybean oil.
+  const fs::path f = run("slew", "[sweep]\n[[sweep.axis]]\nkey = \"medium\"\nvalues = [\"vacuum\", \"soybean_oil\"]\n"
+                                 "[[sweep.axis]]\nkey = \"slew_rate_mm_per_s\"\nvalues = [40, 80, 160]\n");
+  const auto xL = dataset(f, "results/x_L"), xH = dataset(f, "results/x_H");
+  for (int m = 0; m < 2; ++m)
+    for (int i = 0; i + 1 < 3; ++i) {
+      EXPECT_GT(xL[m * 3 + i + 1], xL[m * 3 + i] + kMargin) << "medium " << m << " S index " << i;
+      EXPECT_GT(xH[m * 3 + i + 1], xH[m * 3 + i] + kMargin) << "medium " << m << " S index " << i;
+    }
+}
+
+TEST_F(Trends, RoaWidensWithTheViscosity) {
+  // Seed 000 Fig. 5 at S = 81.62 mm/s: the width x_L + x_H grows from vacuum to corn syrup
+  // (media in order of viscosity, data/media.csv).
+  const fs::path f = run("visc", "[sweep]\n[[sweep.axis]]\nkey = \"medium\"\n"
+                                 "values = [\"vacuum\", \"blood\", \"soybean_oil\", \"olive_oil\", \"corn_syrup\"]\n");
+  const auto xL = dataset(f, "results/x_L"), xH = dataset(f, "results/x_H");
+  const auto eta = dataset(f, "derived/viscosity");
+  for (int i = 0; i + 1 < 5; ++i) {
+    EXPECT_LT(eta[i], eta[i + 1]);
+    EXPECT_GT(xL[i + 1] + xH[i + 1], xL[i] + xH[i] + kMargin) << "medium index " << i;
+  }
+}
+
+TEST_F(Trends, RoaWidensWithASmallerBall) {
+  // Seed 000 Fig. 6 (olive oil): both sides shrink as r grows over 0.5-1.5 mm.
+  const fs::path f = run("radius", "[model]\nmedium = \"olive_oil\"\n[sweep]\n[[sweep.axis]]\n"
+                                   "key = \"radius_mm\"\nvalues = [0.5, 1.0, 1.5]\n");
+  const auto xL = dataset(f, "results/x_L"), xH = dataset(f, "results/x_H");
+  for (int i = 0; i + 1 < 3; ++i) {
+    EXPECT_LT(xL[i + 1] + kMargin, xL[i]) << "radius index " << i;
+    EXPECT_LT(xH[i + 1] + kMargin, xH[i]) << "radius index " << i;
+  }
+}
+
+}  // namespace
+}  // namespace roasweep
