@@ -41,9 +41,9 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
       "Every finished point is appended to OUTPUT.journal (fsync'd) so that a crash or kill "
       "loses only the points in flight; the HDF5 file is written atomically at the end and "
       "the journal removed.\nSIGINT/SIGTERM: finish the points in flight, keep the journal, "
-      "exit 130.\nExit status: 0 all points ok, 1 some points with solver failures or errors "
+      "exit 130 (SIGINT) or 143 (SIGTERM).\nExit status: 0 all points ok, 1 some points with solver failures or errors "
       "(file still written), 2 bad config or output path (nothing written, no simulation), "
-      "3 internal error, 130 interrupted.");
+      "3 internal error, 130/143 interrupted.");
   sub->callback([cmd, &action] {
     action = [cmd]() -> int {
       const SweepConfig cfg = load_config(cmd->config);

@@ -428,7 +428,7 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
     log << "roasweep: interrupted by " << name << ": " << done << " of " << n
         << " points done and journaled in " << jpath << "; " << out
         << " not written. Run again with --resume to complete it.\n";
-    return kExitInterrupted;
+    return 128 + static_cast<int>(g_signal);  // 130 SIGINT, 143 SIGTERM
   }
   progress.finish();
   journal.reset();

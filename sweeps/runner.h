@@ -11,8 +11,9 @@
 // between runs, including between an uninterrupted run and an interrupted + resumed one.
 //
 // Signals: SIGINT or SIGTERM stops taking new points; the points in flight finish and are
-// journaled; the run then returns kExitInterrupted without writing the .h5 (a second
-// signal kills the process at once, which the journal also survives).
+// journaled; the run then returns 128 + the signal number (kExitInterrupted = 130 for
+// SIGINT, 143 for SIGTERM) without writing the .h5 (a second signal kills the process at
+// once, which the journal also survives).
 #pragma once
 #include <iosfwd>
 #include <string>
@@ -40,7 +41,7 @@ inline const std::vector<std::string> kVolatileRootAttrs = {
 inline const std::vector<std::string> kVolatileDatasets = {"results/wall_time"};
 
 // Returns the exit status: 0 all points ok, 1 some points with solver failures or errors
-// (still written), kExitInterrupted after SIGINT/SIGTERM. Throws InputError for bad
+// (still written), 128 + signal number after SIGINT (130) or SIGTERM (143). Throws InputError for bad
 // configs or output paths, before any simulation.
 int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log);
 
