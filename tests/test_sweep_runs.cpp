@@ -13,6 +13,7 @@
 // Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
 // si_value, which would clash with a parameter name in models/model.h.
 #include "outputs/h5.h"
+#include "outputs/journal.h"
 #include "sweeps/runner.h"
 
 #include <gtest/gtest.h>
@@ -324,6 +325,20 @@ TEST_F(SweepRuns, InfoSummarisesAResultsFile) {
     EXPECT_NE(out.find(s), std::string::npos) << s << " not in:\n" << out;
   const RunResult bad = run_cli("info " + quote(config().string()), dir_->path / "einfo2");
   EXPECT_EQ(bad.status, 2);
+}
+
+TEST_F(SweepRuns, ResumeRefusesAJournalOfAnotherConfig) {
+  TempDir t;
+  const fs::path out = t.path / "other.h5";
+  JournalRecord header;
+  header.texts["fingerprint"] = "00000000";  // not this config's
+  header.numbers["points"] = 40;
+  { JournalWriter w(out.string() + ".journal", header); }
+  const RunResult r = run_cli("run " + quote(config().string()) + " --resume -o " + quote(out.string()),
+                              t.path / "e");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("was written for a different config or program"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 // ---- bad configs: exit status 2, a message naming the problem, no file written --------
