@@ -390,11 +390,11 @@ TEST(BadConfigs, ExitTwoWithAClearMessageAndTouchNoFile) {
 class Trends : public ::testing::Test {
  protected:
   // Runs `body` (beta optimised, tol_mm = 0.05) and returns the output path.
-  fs::path run(const std::string& name, const std::string& body) {
+  fs::path run(const std::string& name, const std::string& body, const std::string& args = "") {
     write(dir_.path / (name + ".toml"), "[roa]\ntol_mm = 0.05\n" + body);
     const fs::path out = dir_.path / (name + ".h5");
     const RunResult r = run_cli("run " + quote((dir_.path / (name + ".toml")).string()) + " --quiet -o " +
-                                    quote(out.string()),
+                                    quote(out.string()) + " " + args,
                                 dir_.path / "err");
     EXPECT_EQ(r.status, 0) << r.err;
     return out;
@@ -426,6 +426,18 @@ TEST_F(Trends, RoaWidensWithTheViscosity) {
     EXPECT_LT(eta[i], eta[i + 1]);
     EXPECT_GT(xL[i + 1] + xH[i + 1], xL[i] + xH[i] + kMargin) << "medium index " << i;
   }
+}
+
+TEST_F(Trends, OptimisedBetaResultsAreThreadIndependentToo) {
+  // Issue 3: identical to the last bit for --threads 1 and 2, here on the beta optimiser's
+  // path (warm-started ROA' searches), over media of very different cost.
+  const std::string body = "[sweep]\n[[sweep.axis]]\nkey = \"medium\"\n"
+                           "values = [\"corn_syrup\", \"vacuum\", \"olive_oil\"]\n";
+  const fs::path a = dir_.path / "opt-1thread.h5";
+  fs::rename(run("opt", body, "--threads 1"), a);  // same config file: same config_path
+  const fs::path b = run("opt", body, "--threads 2");
+  const auto d = compare_results(a, b);
+  EXPECT_TRUE(d.empty()) << d.front();
 }
 
 TEST_F(Trends, RoaWidensWithASmallerBall) {
