@@ -18,8 +18,13 @@ def main(paths):
         for idx in zip(*np.nonzero(np.isfinite(pxL))):
             desc = []
             for k, name in enumerate(r["order"]):
-                v = r["axes"][name][idx[k] if r["attrs"]["mode"] != "zip" else idx[0]]
-                desc.append(f"{name}={v}" if isinstance(v, str) else f"{name}={v:.6g} SI")
+                v = r["axes"][name][idx[k] if roaplot.text(r["attrs"]["mode"]) != "zip" else idx[0]]
+                a = r["axis_attrs"][name]
+                key = roaplot.text(a.get("config_key", name))
+                if isinstance(v, str):
+                    desc.append(f"{key}={v}")
+                else:
+                    desc.append(f"{key}={v * float(a.get('config_per_si', 1.0)):.6g}")
             ours = f"[-{1e3 * res['x_L'][idx]:.2f}, {1e3 * res['x_H'][idx]:.2f}]"
             paper = f"[-{1e3 * res['paper_x_L'][idx]:.1f}, {1e3 * res['paper_x_H'][idx]:.1f}]"
             name = path.rsplit("/", 1)[-1]

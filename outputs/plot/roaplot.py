@@ -32,14 +32,16 @@ def load(path):
         if text(f.attrs.get("format", "")) != "roasweep-results":
             sys.exit(f"{path}: not a roasweep results file")
         order = [a for a in text(f.attrs["axes"]).split(",") if a]
-        axes = {}
+        axes, axis_attrs = {}, {}
         for name in order:
             d = f["axes"][name]
             axes[name] = [text(v) for v in d[()]] if d.dtype.kind in "OS" else d[()]
+            axis_attrs[name] = {k: d.attrs[k] for k in d.attrs}
         res = {k: f["results"][k][()] for k in f["results"]}
         der = {k: f["derived"][k][()] for k in f["derived"]}
         attrs = {k: f.attrs[k] for k in f.attrs}
-    return {"axes": axes, "order": order, "results": res, "derived": der, "attrs": attrs}
+    return {"axes": axes, "axis_attrs": axis_attrs, "order": order, "results": res,
+            "derived": der, "attrs": attrs}
 
 
 def draw_roa(ax, x, xL, xH, status, colour, label):
