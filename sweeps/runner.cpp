@@ -4,7 +4,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <memory>
 #include <cerrno>
@@ -19,6 +18,7 @@
 #include <stdexcept>
 
 #include "engine/error.h"
+#include "engine/scheduler.h"
 #include "outputs/journal.h"
 #include "outputs/results_file.h"
 #include "sweeps/data_files.h"
@@ -377,49 +377,36 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   }
 
   Progress progress(log, n, resumed, !opt.quiet, ::isatty(STDERR_FILENO) == 1, opt.progress_every_s);
-  std::string fatal;  // a journal write failure stops the run
-  std::atomic<bool> stop{false};
   {
     SignalGuard guard;
-    const long m = static_cast<long>(todo.size());
-#pragma omp parallel num_threads(threads)
-    {
-      Integrator integ;
-#pragma omp for schedule(dynamic, 1)
-      for (long k = 0; k < m; ++k) {
-        if (stop.load() || g_signal) continue;
-        const std::size_t i = todo[static_cast<std::size_t>(k)];
-        const SweepPoint& pt = cfg.points[i];
-        SolveSettings st = cfg.settings;
-        if (pt.fixed_tuning) {
-          st.optimize = false;
-          st.fixed_tuning = pt.tuning;
-        }
-        JournalRecord rec;
-        const auto t0 = std::chrono::steady_clock::now();
-        try {
-          rec = to_record(solve_point(*cfg.spec, pt.params, data, st, integ));
-        } catch (const std::exception& e) {
-          rec = error_record(e.what(), std::chrono::duration<double>(
-                                           std::chrono::steady_clock::now() - t0).count());
-        }
-#pragma omp critical(roasweep_journal)
-        {
-          if (fatal.empty()) {
-            try {
-              journal->append(JournalPoint{i, rec});
-              progress.point_done(static_cast<long>(rec.number("simulations", 0)));
-              results[i] = std::move(rec);
-            } catch (const std::exception& e) {
-              fatal = e.what();
-              stop = true;
-            }
-          }
-        }
+    auto job = [&](std::size_t k, Integrator& integ) {
+      const SweepPoint& pt = cfg.points[todo[k]];
+      SolveSettings st = cfg.settings;
+      if (pt.fixed_tuning) {
+        st.optimize = false;
+        st.fixed_tuning = pt.tuning;
       }
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        return to_record(solve_point(*cfg.spec, pt.params, data, st, integ));
+      } catch (const std::exception& e) {
+        // The point is recorded as not evaluated; the sweep goes on.
+        return error_record(e.what(), std::chrono::duration<double>(
+                                          std::chrono::steady_clock::now() - t0).count());
+      }
+    };
+    auto done_job = [&](std::size_t k, JournalRecord rec) {
+      const std::size_t i = todo[k];
+      journal->append(JournalPoint{i, rec});  // throws on a write failure: the run stops
+      progress.point_done(static_cast<long>(rec.number("simulations", 0)));
+      results[i] = std::move(rec);
+    };
+    try {
+      run_jobs(todo.size(), threads, job, done_job, [] { return g_signal != 0; });
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("journal write failed, run stopped: ") + e.what());
     }
   }
-  if (!fatal.empty()) throw std::runtime_error("journal write failed, run stopped: " + fatal);
   std::size_t done = 0;
   for (const auto& r : results) done += r.has_value();
   if (g_signal && done < n) {

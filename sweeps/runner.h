@@ -1,6 +1,6 @@
 // The sweep runner behind `roasweep run`: validates a SweepConfig completely, checks the
-// output path, then solves one job per point (solve_point) over OpenMP threads with a
-// dynamic schedule and one Integrator per thread, journals every finished point durably
+// output path, then solves one job per point (solve_point) with engine/scheduler.h (OpenMP
+// threads, dynamic schedule, one Integrator per thread), journals every finished point durably
 // (outputs/journal.h), reports progress on stderr and finally writes the HDF5 results
 // file atomically (outputs/results_file.h).
 //
