@@ -166,8 +166,9 @@ std::string encode_point(const JournalPoint& p) {
 bool decode_line(const std::string& line, bool& is_header, JournalPoint& out) {
   if (line.size() < 11 || line.back() != '\n' || line[8] != '\t') return false;
   const std::string payload = line.substr(9, line.size() - 10);
+  const std::string crc_text = line.substr(0, 8);
   char* end = nullptr;
-  const unsigned long crc = std::strtoul(line.substr(0, 8).c_str(), &end, 16);
+  const unsigned long crc = std::strtoul(crc_text.c_str(), &end, 16);
   if (*end != '\0' || crc != crc32(payload)) return false;
   const auto parts = split_tabs(payload);
   out = JournalPoint{};
