@@ -25,12 +25,17 @@ void add_model_options(CLI::App& app, ModelArgs& args) {
   std::ostringstream names;
   for (const ModelSpec* m : models()) names << (names.tellp() > 0 ? ", " : "") << m->name;
   app.add_option("--model", args.model, "model: " + names.str())->capture_default_str();
-  // One flag per distinct parameter name over all models.
+  // One flag per distinct parameter name over all models, grouped in --help by the set of
+  // models that have it (so each group heading says exactly which models accept it).
   std::set<std::string> seen;
   for (const ModelSpec* m : models()) {
     for (const ParamSpec& p : m->params) {
       const std::string flag = p.cli_flag();
       if (!seen.insert(flag).second) continue;
+      std::string owners;
+      for (const ModelSpec* o : models())
+        for (const ParamSpec& q : o->params)
+          if (q.cli_flag() == flag) owners += (owners.empty() ? "" : ", ") + o->name;
       std::string help = p.help;
       if (p.kind == ParamSpec::Kind::number) {
         help += " [" + (p.unit.empty() ? std::string("dimensionless") : p.unit) + "; range " +
@@ -49,7 +54,7 @@ void add_model_options(CLI::App& app, ModelArgs& args) {
       app.add_option_function<std::string>(
              flag, [&args, flag](const std::string& v) { args.raw[flag] = v; }, help)
           ->type_name(metavar)
-          ->group("Model parameters (" + m->name + (m == models().front() ? ", ..." : "") + ")");
+          ->group("Model parameters of " + owners);
     }
   }
 }
