@@ -1,5 +1,6 @@
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/sweeps/version.h @ONLY)
-add_library(roasweep_sweeps STATIC data_files.cpp point.cpp cli_common.cpp cmd_roa.cpp)
+add_library(roasweep_sweeps STATIC data_files.cpp point.cpp cli_common.cpp cmd_roa.cpp
+  cmd_simulate.cpp)
 target_include_directories(roasweep_sweeps PUBLIC ${PROJECT_BINARY_DIR}/generated)
 target_compile_definitions(roasweep_sweeps PRIVATE
   ROASWEEP_DEFAULT_DATA_DIR="${ROASWEEP_DATA_DIR}")

@@ -11,6 +11,7 @@
 namespace roasweep {
 
 void add_roa_command(CLI::App& app, std::function<int()>& action);
+void add_simulate_command(CLI::App& app, std::function<int()>& action);
 
 void print_point_json(const ModelSpec& spec, const ParamValues& params, const PointResult& r,
                       std::ostream& os);

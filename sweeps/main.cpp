@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
              "Exit status: 0 ok, 1 results with failures, 2 bad input, 3 internal error.");
   std::function<int()> action;
   add_roa_command(app, action);
+  add_simulate_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
