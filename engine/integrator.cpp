@@ -5,6 +5,7 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
 #include <cmath>
@@ -41,8 +42,11 @@ struct Integrator::Impl {
   N_Vector atol = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
+  SUNNonlinearSolver NLS = nullptr;  // fixed-point iteration (Adams fast path) or null
   int dim = -1;
   Method method = Method::bdf;
+  bool fixed_point = false;
+  bool fused = false;
   bool has_jac = false;
 
   // Per-run data seen by the trampolines.
@@ -61,11 +65,13 @@ struct Integrator::Impl {
   }
   void free_solver() {
     if (mem) CVodeFree(&mem);
+    if (NLS) SUNNonlinSolFree(NLS);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (atol) N_VDestroy(atol);
     mem = nullptr;
+    NLS = nullptr;
     LS = nullptr;
     A = nullptr;
     y = nullptr;
@@ -117,32 +123,49 @@ struct Integrator::Impl {
   long prepare(const ClosedLoop& l, const double* x0, Method m, const IntegratorOptions& opt) {
     long created = 0;
     const int n = l.dim();
-    const bool jac = l.has_jacobian();
-    if (mem == nullptr || n != dim || m != method) {
+    const bool fp = m == Method::adams && opt.adams_fixed_point;
+    const bool jac = !fp && l.has_jacobian();
+    if (mem == nullptr || n != dim || m != method || fp != fixed_point ||
+        opt.fused_vector_ops != fused) {
       free_solver();
       y = N_VNew_Serial(n, ctx);
       atol = N_VNew_Serial(n, ctx);
+      // Before CVodeInit: CVODE clones y for all its work vectors, which inherit the ops.
+      check_flag(N_VEnableFusedOps_Serial(y, opt.fused_vector_ops ? SUNTRUE : SUNFALSE),
+                 "N_VEnableFusedOps_Serial");
       std::copy(x0, x0 + n, N_VGetArrayPointer(y));
       mem = CVodeCreate(m == Method::adams ? CV_ADAMS : CV_BDF, ctx);
       if (!mem) throw std::runtime_error("CVodeCreate failed");
       check_flag(CVodeSetErrHandlerFn(mem, err_cb, this), "CVodeSetErrHandlerFn");
       check_flag(CVodeInit(mem, rhs_cb, 0.0, y), "CVodeInit");
-      A = SUNDenseMatrix(n, n, ctx);
-      LS = SUNLinSol_Dense(y, A, ctx);
-      check_flag(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
+      if (fp) {
+        NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
+        if (!NLS) throw std::runtime_error("SUNNonlinSol_FixedPoint failed");
+        check_flag(CVodeSetNonlinearSolver(mem, NLS), "CVodeSetNonlinearSolver");
+      } else {
+        A = SUNDenseMatrix(n, n, ctx);
+        LS = SUNLinSol_Dense(y, A, ctx);
+        check_flag(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
+      }
       check_flag(CVodeSetUserData(mem, this), "CVodeSetUserData");
       dim = n;
       method = m;
+      fixed_point = fp;
+      fused = opt.fused_vector_ops;
       has_jac = false;
       created = 1;
     } else {
       std::copy(x0, x0 + n, N_VGetArrayPointer(y));
       check_flag(CVodeReInit(mem, 0.0, y), "CVodeReInit");
     }
-    if (jac != has_jac || created) {
+    if (!fp && (jac != has_jac || created)) {
       check_flag(CVodeSetJacFn(mem, jac ? jac_cb : nullptr), "CVodeSetJacFn");
       has_jac = jac;
     }
+    const int default_order = m == Method::adams ? 12 : 5;
+    check_flag(CVodeSetMaxOrd(mem, opt.max_order > 0 ? std::min(opt.max_order, default_order)
+                                                     : default_order),
+               "CVodeSetMaxOrd");
     l.abs_tol_scale(N_VGetArrayPointer(atol));
     N_VScale(opt.atol, atol, atol);
     check_flag(CVodeSVtolerances(mem, opt.rtol, atol), "CVodeSVtolerances");
@@ -213,9 +236,11 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
     long v = 0;
     CVodeGetNumSteps(s.mem, &v);
     acc_steps += v;
+    v = 0;
     CVodeGetNumRhsEvals(s.mem, &v);
     acc_rhs += v;
-    CVodeGetNumJacEvals(s.mem, &v);
+    v = 0;
+    if (s.LS) CVodeGetNumJacEvals(s.mem, &v);  // no linear solver on the fixed-point path
     acc_jac += v;
   };
 

@@ -36,6 +36,19 @@ struct IntegratorOptions {
   double stiff_threshold_per_s = 400.0;
   bool early_stop = true;      // end as converged as soon as converged(x) holds
   bool use_restart_events = true;  // honour EventSpec::Action::restart (kinks)
+  // Fast paths (each checked against the plain path in tests/test_fast_paths.cpp):
+  // Adams with fixed-point (functional) iteration instead of Newton + dense LU: no
+  // Jacobian, no factorisation. Off: on seed 000 in vacuum it needs 5.7x the rhs
+  // evaluations of Newton (1439 vs 251 per 5 s trajectory) and 2.1x the instructions.
+  bool adams_fixed_point = false;
+  // SUNDIALS fused vector operations (one call per multi-vector update instead of one
+  // N_VLinearSum per vector): for a 4-state loop the per-call overhead dominates.
+  bool fused_vector_ops = true;
+  // Largest method order, capped at CVODE's maximum (Adams 12, BDF 5); 0: that maximum.
+  // 5: CVODE's Nordsieck predictor costs O(q²) vector operations per step, which for a
+  // 4-state loop outweighs the few steps a higher Adams order saves (seed 000, vacuum:
+  // 5.7% fewer instructions for the same ROA', 1% more rhs evaluations).
+  int max_order = 5;
 };
 
 struct RunResult {

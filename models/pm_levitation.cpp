@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "engine/care.h"
 #include "engine/dual.h"
@@ -48,8 +49,9 @@ template <class T>
 void MagnetModel::accel_t(const T& w, T out[3]) const {
   // F/m = kC p′/p²;  with q = 1/p:  (p′/p²)′ = p″/p² − 2p′²/p³,
   // (p′/p²)″ = p‴/p² − 6p′p″/p³ + 6p′³/p⁴.
-  double pv[5];
-  poly_.eval_derivs(value(w), pv, 5);
+  // p … p‴ at w; a dual w also needs p⁗ for the derivative of p‴.
+  double pv[5] = {0, 0, 0, 0, 0};
+  poly_.eval_derivs(value(w), pv, std::is_same_v<T, double> ? 4 : 5);
   const T p0 = lift(w, pv[0], pv[1]);
   const T p1 = lift(w, pv[1], pv[2]);
   const T p2 = lift(w, pv[2], pv[3]);
@@ -190,14 +192,19 @@ Mat4 PmClosedLoop::closed_loop_matrix() const {
 
 template <class T>
 T PmClosedLoop::control_t(const T* s, T& xi) const {
+  T f[3];
+  plant_.magnet->accel_t(s[0] - s[2] + plant_.d, f);
+  return control_t(s, f, xi);
+}
+
+template <class T>
+T PmClosedLoop::control_t(const T* s, const T* f, T& xi) const {
   const Params& p = plant_.p;
   const double wn = p.omega_n_per_s, wn2 = wn * wn, a1 = plant_.a1;
   const T& x = s[0];
   const T& vx = s[1];
   const T& y = s[2];
   const T& vy = s[3];
-  T f[3];
-  plant_.magnet->accel_t(x - y + plant_.d, f);
   const T A0 = p.g_m_per_s2 - f[0];  // a(x − y)
   const T A1 = -f[1];                // a′(x − y)
   const T A2 = -f[2];                // a″(x − y)
@@ -216,10 +223,10 @@ T PmClosedLoop::control_t(const T* s, T& xi) const {
 template <class T>
 void PmClosedLoop::rhs_t(const T* s, T* ds) const {
   const Params& p = plant_.p;
-  T xi;
-  control_t(s, xi);
   T f[3];
   plant_.magnet->accel_t(s[0] - s[2] + plant_.d, f);
+  T xi;
+  control_t(s, f, xi);
   const T sat = xi > sat_limit_ ? T(sat_limit_) : (xi < -sat_limit_ ? T(-sat_limit_) : xi);
   ds[0] = s[1];                                              // (5a)
   ds[1] = -plant_.sigma * s[1] + (p.g_m_per_s2 - f[0]);      // (5b)
@@ -261,10 +268,11 @@ void PmClosedLoop::event_functions(const double* s, double* g) const {
 }
 
 Vec4 PmClosedLoop::fl_coordinates(const double* s) const {
-  double a[4];
-  plant_.a_derivs(s[0] - s[2], a);
+  double f[3];  // F_m/m, d/dw, d²/dw²: a = g − f[0], a′ = −f[1]
+  plant_.magnet->accel_t(s[0] - s[2] + plant_.d, f);
   Vec4 z;
-  z << s[0], s[1], s[0] - a[0] / plant_.a1, s[1] - a[1] * (s[1] - s[3]) / plant_.a1;
+  z << s[0], s[1], s[0] - (plant_.p.g_m_per_s2 - f[0]) / plant_.a1,
+      s[1] + f[1] * (s[1] - s[3]) / plant_.a1;
   return z;
 }
 

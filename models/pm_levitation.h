@@ -135,6 +135,10 @@ class PmClosedLoop final : public ClosedLoop {
  private:
   template <class T>
   T control_t(const T* s, T& xi) const;
+  // The same with F_m/m and its first two derivatives at w = x − y + d already evaluated
+  // (the right-hand side needs them too: one magnet evaluation per call, not two).
+  template <class T>
+  T control_t(const T* s, const T* f, T& xi) const;
 
   Plant plant_;
   RowVec4 K_;

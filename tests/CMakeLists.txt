@@ -9,3 +9,6 @@ function(roasweep_test name)
   add_dependencies(${name} roasweep)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
+
+roasweep_test(test_fast_paths test_fast_paths.cpp)
+roasweep_test(test_simulate_cli test_simulate_cli.cpp)

@@ -1,0 +1,182 @@
+// Every fast path of the integrator and the ROA' search against its plain path, on seed
+// 000 (models/pm_levitation). Expected values are the plain path's own results: a fast
+// path must give the same Outcome away from the boundary and the same ROA' to within the
+// bisection tolerance (tol = 0.01 mm, RoaOptions default).
+// Project headers first: gtest pulls in <signal.h>, whose si_value macro would clash with
+// a parameter name in models/model.h.
+#include "engine/integrator.h"
+#include "engine/roa_search.h"
+#include "models/registry.h"
+#include "sweeps/data_files.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+// Counts heap allocations of this test binary (to check "the rhs must not allocate").
+static std::atomic<long> g_allocs{0};
+void* operator new(std::size_t n) {
+  ++g_allocs;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace roasweep {
+namespace {
+
+std::shared_ptr<const ClosedLoop> pm_loop(const std::string& medium, double beta) {
+  static const FileDataSource data;
+  const ModelSpec& spec = find_model("pm_levitation");
+  ParamValues v = default_params(spec);
+  v.set_text("medium", medium);
+  return spec.build(v, data)->close(beta);
+}
+
+RoaOptions roa_opts() {
+  RoaOptions r;
+  r.check_interval = false;  // the interval check is the same code on both paths
+  return r;
+}
+
+void expect_same_roa(const RoaResult& plain, const RoaResult& fast, double tol) {
+  EXPECT_NEAR(fast.low.boundary, plain.low.boundary, tol);
+  EXPECT_NEAR(fast.high.boundary, plain.high.boundary, tol);
+}
+
+// x0 (m) well inside or well outside ROA' (plain path: [-1.336, 1.508] mm in vacuum at
+// beta = 1e-6), one of each outcome kind that occurs.
+const double kVacuumX0[] = {-3e-3, -1.6e-3, -1.2e-3, -0.5e-3, 0.3e-3, 1e-3, 1.4e-3, 1.7e-3, 3e-3};
+
+TEST(FastPaths, AdamsAndBdfGiveTheSameOutcomesAndRoa) {
+  for (const char* medium : {"vacuum", "soybean_oil"}) {
+    SCOPED_TRACE(medium);
+    const auto loop = pm_loop(medium, 1e-6);
+    Integrator a, b;
+    IntegratorOptions oa, ob;
+    oa.method = Method::adams;
+    ob.method = Method::bdf;
+    if (std::string(medium) == "vacuum") {
+      for (double x0 : kVacuumX0) {
+        EXPECT_EQ(a.run_displacement(*loop, x0, oa).outcome, b.run_displacement(*loop, x0, ob).outcome)
+            << "x0 = " << x0;
+      }
+    }
+    const RoaOptions ro = roa_opts();
+    expect_same_roa(find_roa(*loop, b, ob, ro), find_roa(*loop, a, oa, ro), ro.tol);
+  }
+}
+
+TEST(FastPaths, AutomaticMethodChoosesBdfOnlyForStiffLoops) {
+  IntegratorOptions o;
+  EXPECT_EQ(Integrator::choose_method(*pm_loop("vacuum", 1e-6), o), Method::adams);
+  EXPECT_EQ(Integrator::choose_method(*pm_loop("corn_syrup", 1e-6), o), Method::bdf);
+}
+
+TEST(FastPaths, FixedPointAndNewtonAdamsAgree) {
+  const auto loop = pm_loop("vacuum", 1e-6);
+  Integrator a, b;
+  IntegratorOptions newton, fp;
+  newton.method = fp.method = Method::adams;
+  fp.adams_fixed_point = true;
+  for (double x0 : kVacuumX0) {
+    EXPECT_EQ(a.run_displacement(*loop, x0, fp).outcome, b.run_displacement(*loop, x0, newton).outcome)
+        << "x0 = " << x0;
+  }
+  const RoaOptions ro = roa_opts();
+  expect_same_roa(find_roa(*loop, b, newton, ro), find_roa(*loop, a, fp, ro), ro.tol);
+}
+
+TEST(FastPaths, FusedVectorOpsAndOrderCapDoNotChangeResults) {
+  const auto loop = pm_loop("vacuum", 1e-6);
+  IntegratorOptions plain;
+  plain.fused_vector_ops = false;
+  plain.max_order = 0;  // CVODE's maximum (Adams 12)
+  const IntegratorOptions fast;  // defaults: fused ops, order cap 5
+  ASSERT_TRUE(fast.fused_vector_ops);
+  Integrator a, b;
+  for (double x0 : kVacuumX0) {
+    const RunResult rp = a.run_displacement(*loop, x0, plain);
+    const RunResult rf = b.run_displacement(*loop, x0, fast);
+    EXPECT_EQ(rf.outcome, rp.outcome) << "x0 = " << x0;
+  }
+  // Full 5 s trajectory from 1 mm: both decay to the equilibrium (|x| far below atol).
+  IntegratorOptions p5 = plain, f5 = fast;
+  p5.horizon_s = f5.horizon_s = 5.0;
+  p5.early_stop = f5.early_stop = false;
+  const RunResult rp = a.run_displacement(*loop, 1e-3, p5);
+  const RunResult rf = b.run_displacement(*loop, 1e-3, f5);
+  EXPECT_EQ(rp.outcome, Outcome::converged);
+  EXPECT_EQ(rf.outcome, Outcome::converged);
+  EXPECT_NEAR(rf.x_end[0], rp.x_end[0], 1e-9);
+  const RoaOptions ro = roa_opts();
+  expect_same_roa(find_roa(*loop, a, plain, ro), find_roa(*loop, b, fast, ro), ro.tol);
+}
+
+TEST(FastPaths, EarlyStopGivesTheSameOutcomeAsTheFullHorizon) {
+  const auto loop = pm_loop("vacuum", 1e-6);
+  Integrator integ;
+  IntegratorOptions early, full;
+  full.early_stop = false;
+  for (double x0 : kVacuumX0) {
+    const RunResult re = integ.run_displacement(*loop, x0, early);
+    const RunResult rf = integ.run_displacement(*loop, x0, full);
+    EXPECT_EQ(re.outcome, rf.outcome) << "x0 = " << x0;
+    if (re.outcome == Outcome::converged) {
+      EXPECT_LT(re.steps, rf.steps);
+    }
+  }
+}
+
+TEST(FastPaths, HintedRoaSearchAgreesWithThePlainScan) {
+  for (const char* medium : {"vacuum", "soybean_oil"}) {
+    SCOPED_TRACE(medium);
+    const auto loop = pm_loop(medium, 1e-6);
+    Integrator integ;
+    const IntegratorOptions io;
+    const RoaOptions ro = roa_opts();
+    const RoaResult plain = find_roa(*loop, integ, io, ro);
+    // Hints below and above the boundary (as from a neighbouring beta or sweep point).
+    for (double f : {0.7, 0.97, 1.05, 1.6}) {
+      const RoaHint hint{f * plain.low.boundary, f * plain.high.boundary};
+      const RoaResult fast = find_roa(*loop, integ, io, ro, &hint);
+      expect_same_roa(plain, fast, ro.tol);
+      if (f > 0.9 && f < 1.1) {
+        EXPECT_LT(fast.simulations(), plain.simulations()) << f;
+      }
+    }
+  }
+}
+
+TEST(FastPaths, ModelCallbacksDoNotAllocate) {
+  const auto loop = pm_loop("vacuum", 1e-6);
+  double x[4] = {1e-3, 1e-3, 2e-4, 5e-3}, dx[4], J[16], g[8];
+  ASSERT_LE(loop->events().size(), 8u);
+  const long before = g_allocs.load();
+  for (int i = 0; i < 100; ++i) {
+    loop->rhs(x, dx);
+    loop->jacobian(x, J);
+    loop->event_functions(x, g);
+    (void)loop->converged(x);
+  }
+  EXPECT_EQ(g_allocs.load() - before, 0);
+}
+
+TEST(FastPaths, IntegratorIsReusedAcrossRunsAndAllocatesLittlePerRun) {
+  const auto loop = pm_loop("vacuum", 1e-6);
+  Integrator integ;
+  const IntegratorOptions io;
+  integ.run_displacement(*loop, 1e-3, io);
+  const long before = g_allocs.load();
+  for (int i = 0; i < 20; ++i) integ.run_displacement(*loop, (0.5 + 0.05 * i) * 1e-3, io);
+  EXPECT_EQ(integ.creations(), 1);
+  // Per run: the result's final-state vector and the root-direction array only.
+  EXPECT_LE(g_allocs.load() - before, 20 * 3);
+}
+
+}  // namespace
+}  // namespace roasweep
