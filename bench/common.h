@@ -1,0 +1,49 @@
+// Shared set-up of the benchmarks: seed 000's closed loop (models/pm_levitation) built the
+// way `roasweep roa` builds it, from the shipped data files.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/closed_loop.h"
+#include "models/model.h"
+#include "models/registry.h"
+#include "sweeps/data_files.h"
+
+namespace roasweep::bench {
+
+inline const DataSource& data() {
+  static const FileDataSource source;
+  return source;
+}
+
+inline ParamValues pm_params(const std::string& medium, double slew_rate_m_per_s = 81.62e-3) {
+  const ModelSpec& spec = find_model("pm_levitation");
+  ParamValues v = default_params(spec);
+  v.set_text("medium", medium);
+  v.set_number("slew_rate", slew_rate_m_per_s);
+  return v;
+}
+
+// The closed loop of seed 000 in `medium` (a name of data/media.csv) at a fixed β.
+inline std::shared_ptr<const ClosedLoop> pm_loop(const std::string& medium, double beta,
+                                                 double slew_rate_m_per_s = 81.62e-3) {
+  const ModelSpec& spec = find_model("pm_levitation");
+  const auto system = spec.build(pm_params(medium, slew_rate_m_per_s), data());
+  return system->close(beta);
+}
+
+// Comma-separated list of numbers.
+inline std::vector<double> parse_list(const std::string& s) {
+  std::vector<double> v;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    std::size_t j = s.find(',', i);
+    if (j == std::string::npos) j = s.size();
+    v.push_back(std::stod(s.substr(i, j - i)));
+    i = j + 1;
+  }
+  return v;
+}
+
+}  // namespace roasweep::bench
