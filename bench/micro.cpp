@@ -98,7 +98,7 @@ void BM_Dp5FixedStep(benchmark::State& st) {
   rb::Dp5Result r;
   for (auto _ : st) {
     r = rb::dp5_fixed(*loop, x0, h, 5.0, [](long, double, const double*) {});
-    benchmark::DoNotOptimize(r.x_end);
+    benchmark::DoNotOptimize(&r);
   }
   st.counters["steps"] = static_cast<double>(r.steps);
   st.counters["rhs_evals"] = static_cast<double>(r.rhs_evals);
@@ -117,7 +117,7 @@ void BM_RoaSearch(benchmark::State& st) {
   RoaResult r;
   for (auto _ : st) {
     r = find_roa(*loop, integ, io, ro);
-    benchmark::DoNotOptimize(r.low.boundary);
+    benchmark::DoNotOptimize(&r);  // the address: "+r" on a double member misbehaves with GCC 12
   }
   st.counters["simulations"] = static_cast<double>(r.simulations());
   st.counters["x_L_mm"] = r.low.boundary * 1e3;
@@ -138,7 +138,7 @@ void BM_BetaOptimisation(benchmark::State& st) {
   TuningResult r;
   for (auto _ : st) {
     r = optimize_tuning(make, integ, io, ro, to);
-    benchmark::DoNotOptimize(r.theta);
+    benchmark::DoNotOptimize(&r);
   }
   st.counters["simulations"] = static_cast<double>(r.counts.total());
   st.counters["beta"] = r.theta;

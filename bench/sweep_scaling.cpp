@@ -8,10 +8,13 @@
 //
 // With --rounds N the 1-thread and 2-thread runs alternate N times (1,2,1,2,…) and the
 // median of each is reported, which damps the noise of a shared machine.
+// Each thread's CPU time is reported too: on a loaded machine the wall-clock speedup is
+// bounded by the cores the other tenants leave, the CPU times are not.
 // Points are dealt out with schedule(dynamic, 1), most expensive first (viscous media and
 // high slew rates have the largest ROA' and so the most bisection work), so the last job
 // to finish is a short one.
 #include <omp.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -44,16 +47,34 @@ struct Run {
   double wall_s = 0;
   long sims = 0;
   std::vector<Outcome1> results;
+  std::vector<double> thread_cpu_s;  // CPU time of each thread in the parallel region
 };
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double loadavg1() {
+  double l = -1;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
+    std::fclose(f);
+  }
+  return l;
+}
 
 Run run_sweep(const std::vector<Point>& pts, int threads) {
   const ModelSpec& spec = find_model("pm_levitation");
   const SolveSettings st = default_settings(spec);
   Run run;
   run.results.resize(pts.size());
+  run.thread_cpu_s.assign(threads, 0.0);
   const auto t0 = std::chrono::steady_clock::now();
 #pragma omp parallel num_threads(threads)
   {
+    const double c0 = thread_cpu_s();
     Integrator integ;  // one per thread
 #pragma omp for schedule(dynamic, 1)
     for (int i = 0; i < static_cast<int>(pts.size()); ++i) {
@@ -62,6 +83,7 @@ Run run_sweep(const std::vector<Point>& pts, int threads) {
       run.results[i] = {pr.tuning, pr.roa.low.boundary, pr.roa.high.boundary, pr.counts.total(),
                         pr.status};
     }
+    run.thread_cpu_s[omp_get_thread_num()] = thread_cpu_s() - c0;
   }
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& r : run.results) run.sims += r.sims;
@@ -99,14 +121,27 @@ int main(int argc, char** argv) {
   rb::data().table("data:media.csv");  // load the data files outside the timings
   rb::data().table("data:magnet_axial_field.csv");
 
-  std::vector<double> w1, w2;
+  std::vector<double> w1, w2, cpu1, cpu2sum, cpu2max;
   Run ref;
   bool same = true;
   for (int r = 0; r < rounds; ++r) {
     for (int threads : {1, 2}) {
       const Run run = run_sweep(pts, threads);
-      std::printf("round %d, %d thread(s): wall %.3f s, %ld simulations, %.0f sims/s\n", r + 1,
-                  threads, run.wall_s, run.sims, run.sims / run.wall_s);
+      double csum = 0, cmax = 0;
+      for (double c : run.thread_cpu_s) {
+        csum += c;
+        cmax = std::max(cmax, c);
+      }
+      std::printf("round %d, %d thread(s): wall %.3f s, %ld simulations, %.0f sims/s, thread CPU "
+                  "times", r + 1, threads, run.wall_s, run.sims, run.sims / run.wall_s);
+      for (double c : run.thread_cpu_s) std::printf(" %.3f", c);
+      std::printf(" s, load average %.2f\n", loadavg1());
+      if (threads == 1) {
+        cpu1.push_back(csum);
+      } else {
+        cpu2sum.push_back(csum);
+        cpu2max.push_back(cmax);
+      }
       std::fflush(stdout);
       (threads == 1 ? w1 : w2).push_back(run.wall_s);
       if (ref.results.empty()) {
@@ -128,6 +163,15 @@ int main(int argc, char** argv) {
   std::printf("%-10d %10.3f %14ld %10.0f\n", 2, m2, ref.sims, ref.sims / m2);
   std::printf("speedup 2 vs 1 thread: %.3f (target >= 1.85; median of %d round(s))\n", m1 / m2,
               rounds);
+  // On a shared machine the wall-clock speedup measures the other tenants as much as the
+  // program. The CPU times separate the two: work inflation = CPU(2 threads, summed) /
+  // CPU(1 thread), and the speedup the schedule allows when each thread has a core of its
+  // own = CPU(1 thread) / max over threads of CPU(2 threads). Neither is a wall measurement.
+  const double c1 = median(cpu1), c2s = median(cpu2sum), c2m = median(cpu2max);
+  std::printf("CPU time: 1 thread %.3f s; 2 threads %.3f s summed, %.3f s on the busiest thread\n",
+              c1, c2s, c2m);
+  std::printf("work inflation with 2 threads: %.3f; speedup allowed by the schedule (CPU-time "
+              "bound, not wall): %.3f\n", c2s / c1, c1 / c2m);
   std::printf("results identical for 1 and 2 threads: %s\n", same ? "yes" : "NO");
   return same ? 0 : 1;
 }

@@ -180,3 +180,26 @@ TEST(FastPaths, IntegratorIsReusedAcrossRunsAndAllocatesLittlePerRun) {
 
 }  // namespace
 }  // namespace roasweep
+
+namespace roasweep {
+namespace {
+
+// The Integrator is reused across runs (CVodeReInit): no state may leak from one run or
+// one search into the next (BM_RoaSearch repeats the search on one Integrator).
+TEST(FastPaths, RepeatedSearchesOnOneIntegratorGiveTheSameRoa) {
+  const auto loop = pm_loop("vacuum", 1e-6);
+  Integrator integ;
+  const IntegratorOptions io;
+  const RoaOptions ro;  // with the interval check
+  const RoaResult first = find_roa(*loop, integ, io, ro);
+  EXPECT_NEAR(first.low.boundary, 1.336e-3, 2e-5);
+  for (int i = 0; i < 3; ++i) {
+    const RoaResult again = find_roa(*loop, integ, io, ro);
+    EXPECT_EQ(again.low.boundary, first.low.boundary) << i;
+    EXPECT_EQ(again.high.boundary, first.high.boundary) << i;
+    EXPECT_EQ(again.simulations(), first.simulations()) << i;
+  }
+}
+
+}  // namespace
+}  // namespace roasweep
