@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 namespace roasweep {
 
@@ -32,6 +33,98 @@ void check_flag(int flag, const char* fn) {
   }
 }
 
+// Plain-loop N_Vector operations for small serial vectors (IntegratorOptions::
+// small_vector_ops). Same arithmetic per element as the serial module's general case;
+// every element is read before it is written, so in-place calls (z aliasing x or y) work.
+namespace small_ops {
+
+// Calls f with the length as a compile-time constant for the common small sizes (so the
+// loops unroll), else as a run-time value.
+template <class F>
+void with_length(sunindextype n, F&& f) {
+  switch (n) {
+    case 2: f(std::integral_constant<sunindextype, 2>{}); return;
+    case 3: f(std::integral_constant<sunindextype, 3>{}); return;
+    case 4: f(std::integral_constant<sunindextype, 4>{}); return;
+    case 6: f(std::integral_constant<sunindextype, 6>{}); return;
+    default: f(n);
+  }
+}
+
+void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
+  const sunrealtype* xd = NV_DATA_S(x);
+  const sunrealtype* yd = NV_DATA_S(y);
+  sunrealtype* zd = NV_DATA_S(z);
+  with_length(NV_LENGTH_S(x), [&](auto n) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+  });
+}
+
+void scale(sunrealtype c, N_Vector x, N_Vector z) {
+  const sunrealtype* xd = NV_DATA_S(x);
+  sunrealtype* zd = NV_DATA_S(z);
+  with_length(NV_LENGTH_S(x), [&](auto n) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
+  });
+}
+
+sunrealtype wrms_norm(N_Vector x, N_Vector w) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const sunrealtype* xd = NV_DATA_S(x);
+  const sunrealtype* wd = NV_DATA_S(w);
+  sunrealtype sum = 0.0;
+  for (sunindextype i = 0; i < n; ++i) {
+    const sunrealtype p = xd[i] * wd[i];
+    sum += p * p;
+  }
+  return std::sqrt(sum / static_cast<sunrealtype>(n));
+}
+
+int linear_combination(int nv, sunrealtype* c, N_Vector* X, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(z);
+  sunrealtype* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) {
+    sunrealtype acc = c[0] * NV_DATA_S(X[0])[i];
+    for (int j = 1; j < nv; ++j) acc += c[j] * NV_DATA_S(X[j])[i];
+    zd[i] = acc;
+  }
+  return 0;
+}
+
+int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+  const sunrealtype* xd = NV_DATA_S(x);
+  with_length(NV_LENGTH_S(x), [&](auto n) {
+    sunrealtype xs[16];
+    if (n > 16 || nv == 1) {  // element by element (x may alias a Z)
+      for (sunindextype i = 0; i < n; ++i) {
+        const sunrealtype xi = xd[i];
+        for (int j = 0; j < nv; ++j) NV_DATA_S(Z[j])[i] = a[j] * xi + NV_DATA_S(Y[j])[i];
+      }
+      return;
+    }
+    for (sunindextype i = 0; i < n; ++i) xs[i] = xd[i];
+    for (int j = 0; j < nv; ++j) {
+      const sunrealtype* yd = NV_DATA_S(Y[j]);
+      sunrealtype* zd = NV_DATA_S(Z[j]);
+      for (sunindextype i = 0; i < n; ++i) zd[i] = a[j] * xs[i] + yd[i];
+    }
+  });
+  return 0;
+}
+
+// Installs the loops on v (and so on every vector CVODE clones from it).
+void install(N_Vector v, bool fused) {
+  v->ops->nvlinearsum = linear_sum;
+  v->ops->nvscale = scale;
+  v->ops->nvwrmsnorm = wrms_norm;
+  if (fused) {
+    v->ops->nvlinearcombination = linear_combination;
+    v->ops->nvscaleaddmulti = scale_add_multi;
+  }
+}
+
+}  // namespace small_ops
+
 }  // namespace
 
 struct Integrator::Impl {
@@ -47,6 +140,7 @@ struct Integrator::Impl {
   Method method = Method::bdf;
   bool fixed_point = false;
   bool fused = false;
+  bool small = false;
   bool has_jac = false;
 
   // Per-run data seen by the trampolines.
@@ -126,13 +220,14 @@ struct Integrator::Impl {
     const bool fp = m == Method::adams && opt.adams_fixed_point;
     const bool jac = !fp && l.has_jacobian();
     if (mem == nullptr || n != dim || m != method || fp != fixed_point ||
-        opt.fused_vector_ops != fused) {
+        opt.fused_vector_ops != fused || opt.small_vector_ops != small) {
       free_solver();
       y = N_VNew_Serial(n, ctx);
       atol = N_VNew_Serial(n, ctx);
       // Before CVodeInit: CVODE clones y for all its work vectors, which inherit the ops.
       check_flag(N_VEnableFusedOps_Serial(y, opt.fused_vector_ops ? SUNTRUE : SUNFALSE),
                  "N_VEnableFusedOps_Serial");
+      if (opt.small_vector_ops) small_ops::install(y, opt.fused_vector_ops);
       std::copy(x0, x0 + n, N_VGetArrayPointer(y));
       mem = CVodeCreate(m == Method::adams ? CV_ADAMS : CV_BDF, ctx);
       if (!mem) throw std::runtime_error("CVodeCreate failed");
@@ -152,6 +247,7 @@ struct Integrator::Impl {
       method = m;
       fixed_point = fp;
       fused = opt.fused_vector_ops;
+      small = opt.small_vector_ops;
       has_jac = false;
       created = 1;
     } else {

@@ -44,6 +44,10 @@ struct IntegratorOptions {
   // SUNDIALS fused vector operations (one call per multi-vector update instead of one
   // N_VLinearSum per vector): for a 4-state loop the per-call overhead dominates.
   bool fused_vector_ops = true;
+  // The N_Vector operations CVODE calls most (linear sum, scale, WRMS norm, and the fused
+  // linear combination / scale-add-multi) replaced by plain loops without SUNDIALS's
+  // special-case dispatch, which for 4-element vectors costs more than the arithmetic.
+  bool small_vector_ops = true;
   // Largest method order, capped at CVODE's maximum (Adams 12, BDF 5); 0: that maximum.
   // 5: CVODE's Nordsieck predictor costs O(q²) vector operations per step, which for a
   // 4-state loop outweighs the few steps a higher Adams order saves (seed 000, vacuum:

@@ -91,13 +91,14 @@ TEST(FastPaths, FixedPointAndNewtonAdamsAgree) {
   expect_same_roa(find_roa(*loop, b, newton, ro), find_roa(*loop, a, fp, ro), ro.tol);
 }
 
-TEST(FastPaths, FusedVectorOpsAndOrderCapDoNotChangeResults) {
+TEST(FastPaths, VectorOpsAndOrderCapDoNotChangeResults) {
   const auto loop = pm_loop("vacuum", 1e-6);
   IntegratorOptions plain;
   plain.fused_vector_ops = false;
+  plain.small_vector_ops = false;
   plain.max_order = 0;  // CVODE's maximum (Adams 12)
-  const IntegratorOptions fast;  // defaults: fused ops, order cap 5
-  ASSERT_TRUE(fast.fused_vector_ops);
+  const IntegratorOptions fast;  // defaults: fused ops, small-vector loops, order cap 5
+  ASSERT_TRUE(fast.fused_vector_ops && fast.small_vector_ops);
   Integrator a, b;
   for (double x0 : kVacuumX0) {
     const RunResult rp = a.run_displacement(*loop, x0, plain);
@@ -115,6 +116,14 @@ TEST(FastPaths, FusedVectorOpsAndOrderCapDoNotChangeResults) {
   EXPECT_NEAR(rf.x_end[0], rp.x_end[0], 1e-9);
   const RoaOptions ro = roa_opts();
   expect_same_roa(find_roa(*loop, a, plain, ro), find_roa(*loop, b, fast, ro), ro.tol);
+  // The small-vector loops alone (same order, same fused setting): same arithmetic.
+  IntegratorOptions lib_ops = fast;
+  lib_ops.small_vector_ops = false;
+  expect_same_roa(find_roa(*loop, a, lib_ops, ro), find_roa(*loop, b, fast, ro), ro.tol);
+  const RunResult rl = a.run_displacement(*loop, 1e-3, lib_ops);
+  const RunResult rs = b.run_displacement(*loop, 1e-3, fast);
+  EXPECT_EQ(rl.outcome, rs.outcome);
+  EXPECT_NEAR(rl.t_end, rs.t_end, 1e-6);
 }
 
 TEST(FastPaths, EarlyStopGivesTheSameOutcomeAsTheFullHorizon) {
