@@ -28,6 +28,27 @@ class ScaledPolynomial {
   double eval(double w, int k) const;
   // p, p′, …, p^(count−1) at w in one Horner pass (count ≤ 8).
   void eval_derivs(double w, double* out, int count) const;
+  // The same with the count known at compile time (unrolled; same arithmetic, so the same
+  // values bit for bit). For right-hand sides that call it millions of times.
+  template <int Count>
+  void eval_derivs_fixed(double w, double* out) const {
+    static_assert(Count >= 1 && Count <= 8);
+    const double s = (w - center_) / half_;
+    double d[Count] = {};
+    for (int j = order(); j >= 0; --j) {
+      for (int k = Count - 1; k >= 1; --k) d[k] = d[k] * s + d[k - 1];
+      d[0] = d[0] * s + c_[j];
+    }
+    const double h = 1.0 / half_;
+    double fact = 1.0, hk = 1.0;
+    for (int k = 0; k < Count; ++k) {
+      if (k > 0) {
+        fact *= k;
+        hk *= h;
+      }
+      out[k] = d[k] * fact * hk;
+    }
+  }
 
  private:
   std::vector<double> c_;  // ascending powers of s

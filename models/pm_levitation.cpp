@@ -51,7 +51,10 @@ void MagnetModel::accel_t(const T& w, T out[3]) const {
   // (p′/p²)″ = p‴/p² − 6p′p″/p³ + 6p′³/p⁴.
   // p … p‴ at w; a dual w also needs p⁗ for the derivative of p‴.
   double pv[5] = {0, 0, 0, 0, 0};
-  poly_.eval_derivs(value(w), pv, std::is_same_v<T, double> ? 4 : 5);
+  if constexpr (std::is_same_v<T, double>)
+    poly_.eval_derivs_fixed<4>(w, pv);
+  else
+    poly_.eval_derivs_fixed<5>(value(w), pv);
   const T p0 = lift(w, pv[0], pv[1]);
   const T p1 = lift(w, pv[1], pv[2]);
   const T p2 = lift(w, pv[2], pv[3]);

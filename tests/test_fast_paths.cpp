@@ -5,6 +5,7 @@
 // Project headers first: gtest pulls in <signal.h>, whose si_value macro would clash with
 // a parameter name in models/model.h.
 #include "engine/integrator.h"
+#include "engine/polyfit.h"
 #include "engine/roa_search.h"
 #include "models/registry.h"
 #include "sweeps/data_files.h"
@@ -207,6 +208,29 @@ TEST(FastPaths, RepeatedSearchesOnOneIntegratorGiveTheSameRoa) {
     EXPECT_EQ(again.low.boundary, first.low.boundary) << i;
     EXPECT_EQ(again.high.boundary, first.high.boundary) << i;
     EXPECT_EQ(again.simulations(), first.simulations()) << i;
+  }
+}
+
+}  // namespace
+}  // namespace roasweep
+
+namespace roasweep {
+namespace {
+
+// The unrolled Horner pass used by the magnet model gives the general pass's values
+// bit for bit (same operations in the same order).
+TEST(FastPaths, FixedCountHornerMatchesTheGeneralOne) {
+  const std::vector<double> w = {0.015, 0.02, 0.025, 0.03, 0.035, 0.04, 0.045, 0.05};
+  std::vector<double> y;
+  for (double x : w) y.push_back(1.0 / (x * x + 0.3 * x * x * x));
+  const ScaledPolynomial p = ScaledPolynomial::fit(w, y, 5);
+  for (double x : {0.012, 0.0353, 0.049}) {
+    double a[5], b[5], c[4];
+    p.eval_derivs(x, a, 5);
+    p.eval_derivs_fixed<5>(x, b);
+    p.eval_derivs_fixed<4>(x, c);
+    for (int k = 0; k < 5; ++k) EXPECT_EQ(a[k], b[k]) << k;
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(a[k], c[k]) << k;
   }
 }
 
