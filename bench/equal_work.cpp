@@ -19,7 +19,7 @@
 //       check), each the median of N repetitions. Switches for the fast paths of the
 //       integrator (to measure each one): --bdf | --adams,
 //       --fixed-point (Adams with fixed-point iteration instead of Newton + dense LU),
-//       --no-fused, --no-small-ops, --max-order=Q, --no-restart (no restart at the
+//       --no-fused, --no-small-ops, --no-small-lu, --max-order=Q, --no-restart (no restart at the
 //       saturation kinks).
 #include <algorithm>
 #include <array>
@@ -209,6 +209,7 @@ int engine(const std::vector<double>& agree_mm, const std::vector<double>& work_
   o.adams_fixed_point = base.adams_fixed_point;
   o.fused_vector_ops = base.fused_vector_ops;
   o.small_vector_ops = base.small_vector_ops;
+  o.small_dense_lu = base.small_dense_lu;
   o.max_order = base.max_order;
   o.use_restart_events = base.use_restart_events;
   std::vector<double> tw;
@@ -252,6 +253,7 @@ int main(int argc, char** argv) {
       else if (a == "--adams") base.method = roasweep::Method::adams;
       else if (a == "--no-fused") base.fused_vector_ops = false;
       else if (a == "--no-small-ops") base.small_vector_ops = false;
+      else if (a == "--no-small-lu") base.small_dense_lu = false;
       else if (a == "--fixed-point") base.adams_fixed_point = true;
       else if (a == "--no-restart") base.use_restart_events = false;
       else if (a.rfind("--max-order=", 0) == 0) base.max_order = std::stoi(a.substr(12));
@@ -270,6 +272,7 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr,
                "usage: %s dp-floor | engine --agree=MM,... --work=MM,... [--reps=N] [--bdf|--adams] "
-               "[--fixed-point] [--no-fused] [--no-small-ops] [--max-order=Q] [--no-restart]\n", argv[0]);
+               "[--fixed-point] [--no-fused] [--no-small-ops] [--no-small-lu] [--max-order=Q] "
+               "[--no-restart]\n", argv[0]);
   return 2;
 }

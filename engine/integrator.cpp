@@ -8,6 +8,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
+#include <utility>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -125,6 +126,112 @@ void install(N_Vector v, bool fused) {
 
 }  // namespace small_ops
 
+// A dense LU linear solver for small systems (IntegratorOptions::small_dense_lu): the same
+// partial-pivoting factorisation and substitutions as SUNDIALS's SUNLinSol_Dense
+// (SUNDlsMat_denseGETRF / denseGETRS, operation for operation), with the length known at
+// compile time for the common sizes, and no per-call overhead of the generic routines.
+namespace small_lu {
+
+constexpr sunindextype kMaxDim = 16;
+
+struct Content {
+  sunindextype pivots[kMaxDim] = {};
+  sunindextype last_flag = 0;
+};
+
+Content* content(SUNLinearSolver S) { return static_cast<Content*>(S->content); }
+
+SUNLinearSolver_Type get_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+SUNLinearSolver_ID get_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+int initialize(SUNLinearSolver S) {
+  content(S)->last_flag = 0;
+  return SUNLS_SUCCESS;
+}
+sunindextype last_flag(SUNLinearSolver S) { return content(S)->last_flag; }
+
+int setup(SUNLinearSolver S, SUNMatrix A) {
+  Content& c = *content(S);
+  sunrealtype** a = SM_COLS_D(A);
+  sunindextype* p = c.pivots;
+  sunindextype fail = 0;
+  small_ops::with_length(SM_COLUMNS_D(A), [&](auto n) {
+    for (sunindextype k = 0; k < n; ++k) {
+      sunrealtype* col_k = a[k];
+      sunindextype l = k;
+      for (sunindextype i = k + 1; i < n; ++i)
+        if (std::abs(col_k[i]) > std::abs(col_k[l])) l = i;
+      p[k] = l;
+      if (col_k[l] == 0.0) {
+        fail = k + 1;
+        return;
+      }
+      if (l != k)
+        for (sunindextype i = 0; i < n; ++i) std::swap(a[i][l], a[i][k]);
+      const sunrealtype mult = 1.0 / col_k[k];
+      for (sunindextype i = k + 1; i < n; ++i) col_k[i] *= mult;
+      for (sunindextype j = k + 1; j < n; ++j) {
+        sunrealtype* col_j = a[j];
+        const sunrealtype a_kj = col_j[k];
+        if (a_kj != 0.0)
+          for (sunindextype i = k + 1; i < n; ++i) col_j[i] -= a_kj * col_k[i];
+      }
+    }
+  });
+  c.last_flag = fail;
+  return fail > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+}
+
+int solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype) {
+  Content& c = *content(S);
+  sunrealtype** a = SM_COLS_D(A);
+  const sunindextype* p = c.pivots;
+  const sunrealtype* bd = NV_DATA_S(b);
+  sunrealtype* xd = NV_DATA_S(x);
+  small_ops::with_length(SM_COLUMNS_D(A), [&](auto n) {
+    for (sunindextype i = 0; i < n; ++i) xd[i] = bd[i];
+    for (sunindextype k = 0; k < n; ++k)
+      if (p[k] != k) std::swap(xd[k], xd[p[k]]);
+    for (sunindextype k = 0; k < n - 1; ++k) {
+      const sunrealtype* col_k = a[k];
+      const sunrealtype bk = xd[k];
+      for (sunindextype i = k + 1; i < n; ++i) xd[i] -= col_k[i] * bk;
+    }
+    for (sunindextype k = n - 1; k > 0; --k) {
+      const sunrealtype* col_k = a[k];
+      xd[k] /= col_k[k];
+      const sunrealtype bk = xd[k];
+      for (sunindextype i = 0; i < k; ++i) xd[i] -= col_k[i] * bk;
+    }
+    xd[0] /= a[0][0];
+  });
+  c.last_flag = 0;
+  return SUNLS_SUCCESS;
+}
+
+int free_solver(SUNLinearSolver S) {
+  if (!S) return SUNLS_SUCCESS;
+  delete content(S);
+  S->content = nullptr;
+  SUNLinSolFreeEmpty(S);
+  return SUNLS_SUCCESS;
+}
+
+SUNLinearSolver create(SUNContext ctx) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) throw std::runtime_error("SUNLinSolNewEmpty failed");
+  S->content = new Content;
+  S->ops->gettype = get_type;
+  S->ops->getid = get_id;
+  S->ops->initialize = initialize;
+  S->ops->setup = setup;
+  S->ops->solve = solve;
+  S->ops->lastflag = last_flag;
+  S->ops->free = free_solver;
+  return S;
+}
+
+}  // namespace small_lu
+
 }  // namespace
 
 struct Integrator::Impl {
@@ -141,6 +248,7 @@ struct Integrator::Impl {
   bool fixed_point = false;
   bool fused = false;
   bool small = false;
+  bool small_lu_on = false;
   bool has_jac = false;
 
   // Per-run data seen by the trampolines.
@@ -219,8 +327,9 @@ struct Integrator::Impl {
     const int n = l.dim();
     const bool fp = m == Method::adams && opt.adams_fixed_point;
     const bool jac = !fp && l.has_jacobian();
+    const bool lu = opt.small_dense_lu && n <= small_lu::kMaxDim;
     if (mem == nullptr || n != dim || m != method || fp != fixed_point ||
-        opt.fused_vector_ops != fused || opt.small_vector_ops != small) {
+        opt.fused_vector_ops != fused || opt.small_vector_ops != small || lu != small_lu_on) {
       free_solver();
       y = N_VNew_Serial(n, ctx);
       atol = N_VNew_Serial(n, ctx);
@@ -239,7 +348,7 @@ struct Integrator::Impl {
         check_flag(CVodeSetNonlinearSolver(mem, NLS), "CVodeSetNonlinearSolver");
       } else {
         A = SUNDenseMatrix(n, n, ctx);
-        LS = SUNLinSol_Dense(y, A, ctx);
+        LS = lu ? small_lu::create(ctx) : SUNLinSol_Dense(y, A, ctx);
         check_flag(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
       }
       check_flag(CVodeSetUserData(mem, this), "CVodeSetUserData");
@@ -248,6 +357,7 @@ struct Integrator::Impl {
       fixed_point = fp;
       fused = opt.fused_vector_ops;
       small = opt.small_vector_ops;
+      small_lu_on = lu;
       has_jac = false;
       created = 1;
     } else {

@@ -48,6 +48,9 @@ struct IntegratorOptions {
   // linear combination / scale-add-multi) replaced by plain loops without SUNDIALS's
   // special-case dispatch, which for 4-element vectors costs more than the arithmetic.
   bool small_vector_ops = true;
+  // Newton's linear solves by a dense LU written for small systems (dimension ≤ 16): the
+  // same pivoting and operations as SUNLinSol_Dense, unrolled for the common sizes.
+  bool small_dense_lu = true;
   // Largest method order, capped at CVODE's maximum (Adams 12, BDF 5); 0: that maximum.
   // 5: CVODE's Nordsieck predictor costs O(q²) vector operations per step, which for a
   // 4-state loop outweighs the few steps a higher Adams order saves (seed 000, vacuum:

@@ -24,8 +24,12 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
+// The replacements pair malloc with free by design; GCC cannot see that through inlining.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace roasweep {
 namespace {
@@ -231,6 +235,33 @@ TEST(FastPaths, FixedCountHornerMatchesTheGeneralOne) {
     p.eval_derivs_fixed<4>(x, c);
     for (int k = 0; k < 5; ++k) EXPECT_EQ(a[k], b[k]) << k;
     for (int k = 0; k < 4; ++k) EXPECT_EQ(a[k], c[k]) << k;
+  }
+}
+
+}  // namespace
+}  // namespace roasweep
+
+namespace roasweep {
+namespace {
+
+// The small dense LU does SUNLinSol_Dense's operations in the same order: the same runs,
+// bit for bit, in a non-stiff (Adams) and a stiff (BDF) medium.
+TEST(FastPaths, SmallDenseLuMatchesSundialsDenseSolver) {
+  for (const char* medium : {"vacuum", "corn_syrup"}) {
+    SCOPED_TRACE(medium);
+    const auto loop = pm_loop(medium, 1e-6);
+    IntegratorOptions lib, fast;
+    lib.small_dense_lu = false;
+    ASSERT_TRUE(fast.small_dense_lu);
+    Integrator a, b;
+    for (double x0 : {-3e-3, -1e-3, 0.5e-3, 1.4e-3, 3e-3}) {
+      const RunResult rl = a.run_displacement(*loop, x0, lib);
+      const RunResult rf = b.run_displacement(*loop, x0, fast);
+      EXPECT_EQ(rf.outcome, rl.outcome) << x0;
+      EXPECT_EQ(rf.steps, rl.steps) << x0;
+      EXPECT_EQ(rf.t_end, rl.t_end) << x0;
+      for (int i = 0; i < 4; ++i) EXPECT_EQ(rf.x_end[i], rl.x_end[i]) << x0 << " " << i;
+    }
   }
 }
 
