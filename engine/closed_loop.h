@@ -26,6 +26,10 @@ struct EventSpec {
   Action action = Action::stop;
   Outcome outcome = Outcome::diverged;  // used when action == stop
   int direction = 0;                    // +1: g rising through 0, -1: falling, 0: both
+  // Sign of g on the valid side of a stop surface (+1, −1; 0: not stated). A run whose
+  // initial state is already on the other side (or on the surface) ends at t = 0 with
+  // `outcome`, without integrating: e.g. a displacement that starts inside the magnet.
+  int inside = 0;
 };
 
 class ClosedLoop {

@@ -459,7 +459,24 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
     acc_jac += v;
   };
 
-  if (opt.early_stop && loop.converged(x0)) {
+  // A start beyond a stop surface ends at once (EventSpec::inside).
+  Outcome start_outcome = Outcome::undecided;
+  const EventSpec* start_event = nullptr;
+  if (!events.empty()) {
+    s.g_scratch.resize(events.size());
+    loop.event_functions(x0, s.g_scratch.data());
+    for (std::size_t i = 0; i < events.size() && !start_event; ++i)
+      if (events[i].action == EventSpec::Action::stop && events[i].inside != 0 &&
+          s.g_scratch[i] * events[i].inside <= 0) {
+        start_event = &events[i];
+        start_outcome = events[i].outcome;
+      }
+  }
+
+  if (start_event) {
+    r.outcome = start_outcome;
+    r.event = start_event->name + " (at the initial state)";
+  } else if (opt.early_stop && loop.converged(x0)) {
     r.outcome = Outcome::converged;
   } else {
     double t = 0.0;

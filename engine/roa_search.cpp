@@ -30,6 +30,7 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
                       const RoaOptions& ropt, int direction, double hint, OutcomeCounts& counts) {
   Prober converges{loop, integ, iopt, direction, counts};
   RoaSide side;
+  bool scanned = false;       // plain scan ran: all scan points below `lo` converged
   double lo = 0.0;            // converges (the equilibrium itself)
   double hi = ropt.scan_max;  // not known to fail yet
   bool have_hi = false;
@@ -66,7 +67,9 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
       }
     }
   } else {
-    // Plain path: scan outward from the equilibrium.
+    // Plain path: scan outward from the equilibrium (this visits every scan point inside the
+    // boundary, so the inside half of the interval check below is already done).
+    scanned = true;
     for (int k = 1;; ++k) {
       const double x = std::min(k * ropt.scan_step, ropt.scan_max);
       if (converges(x)) {
@@ -101,7 +104,7 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
   if (ropt.check_interval) {
     bool interval = true;
     const int n_in = static_cast<int>(std::floor(side.boundary / ropt.scan_step));
-    for (int k = 1; k <= n_in && interval; ++k) {
+    for (int k = 1; k <= n_in && interval && !scanned; ++k) {
       const double x = k * ropt.scan_step;
       if (x >= side.boundary) break;
       if (!converges(x)) {

@@ -89,10 +89,10 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
   i_floor_ = 0.5 * std::sqrt(0.5 * p.g_m_per_s2 / cmax);
   // Both directions for the range bounds: a run that starts outside the device range (a
   // displacement beyond the pad or the coil) ends when it crosses back.
-  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0},
-             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0},
+  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
+             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1},
              EventSpec{"current below the FL floor (law undefined at i = 0)", A::stop,
-                       Outcome::diverged, -1}};
+                       Outcome::diverged, -1, +1}};
   if (std::isfinite(p.u_max_v))
     events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
   if (std::isfinite(p.u_min_v))
@@ -236,8 +236,8 @@ void FlLqrLoop::signals(const double* s, double* out) const {
 LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
   const Params& p = plant_.p;
   using A = EventSpec::Action;
-  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0},
-             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0}};
+  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
+             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1}};
   if (std::isfinite(p.u_max_v))
     events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
   if (std::isfinite(p.u_min_v))

@@ -63,8 +63,8 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
   using A = EventSpec::Action;
   // Both directions: a displacement that starts beyond a bound and comes back across it
   // passed through the magnet (or fell off) and must not count as converged.
-  events_ = {EventSpec{P.low_name, A::stop, P.low_outcome, 0},
-             EventSpec{P.high_name, A::stop, P.high_outcome, 0}};
+  events_ = {EventSpec{P.low_name, A::stop, P.low_outcome, 0, +1},
+             EventSpec{P.high_name, A::stop, P.high_outcome, 0, -1}};
   if (std::isfinite(drive_.v_max_v))
     events_.push_back(EventSpec{"saturation corner v = v_max", A::restart, Outcome::diverged, 0});
   if (std::isfinite(drive_.v_min_v))

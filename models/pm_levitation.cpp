@@ -161,12 +161,12 @@ PmClosedLoop::PmClosedLoop(const Plant& plant, const RowVec4& K, bool printed_si
   const Params& p = plant_.p;
   sat_limit_ = p.alpha_per_s * p.slew_rate_m_per_s;
   using A = EventSpec::Action;
-  events_ = {EventSpec{"captured: w < capture distance", A::stop, Outcome::captured, -1},
-             EventSpec{"escaped: w > escape distance", A::stop, Outcome::escaped, +1},
+  events_ = {EventSpec{"captured: w < capture distance", A::stop, Outcome::captured, -1, +1},
+             EventSpec{"escaped: w > escape distance", A::stop, Outcome::escaped, +1, -1},
              EventSpec{"saturation corner xi = +alpha S", A::restart, Outcome::diverged, 0},
              EventSpec{"saturation corner xi = -alpha S", A::restart, Outcome::diverged, 0},
-             EventSpec{"servo travel y > +limit", A::stop, Outcome::diverged, +1},
-             EventSpec{"servo travel y < -limit", A::stop, Outcome::diverged, +1}};
+             EventSpec{"servo travel y > +limit", A::stop, Outcome::diverged, +1, -1},
+             EventSpec{"servo travel y < -limit", A::stop, Outcome::diverged, +1, -1}};
 
   // Certified neighbourhood: in the coordinates ζ = (x, v_x, ỹ, ṽ_y) the unsaturated loop
   // is exactly ζ̇ = (A − BK)ζ, so every sublevel set of V = ζᵀPζ, (A−BK)ᵀP + P(A−BK) = −I,

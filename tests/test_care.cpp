@@ -60,7 +60,10 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         GainCase{1343.91, 0.0, 1e-6, {-6.5065191308, -0.1766484088, 4.8752219413, 0.0607774996}},
         GainCase{1343.91, 57.6923, 1e-5, {-2.38155598, -0.0315393275, 1.18192228, 0.0322326627}},
-        GainCase{1000.0, 10.0, 1e-8, {-14.3819527074, -0.359678871, 7.0689808128, 0.0742630468}}));
+        GainCase{1000.0, 10.0, 1e-8, {-14.3819527074, -0.359678871, 7.0689808128, 0.0742630468}}),
+    [](const ::testing::TestParamInfo<GainCase>& i) {
+      return "case" + std::to_string(i.index + 1);
+    });
 
 // Over the whole default β search range the Riccati solution stays accurate.
 TEST(Care, ResidualAcrossBetaRange) {

@@ -216,3 +216,16 @@ TEST(Outcomes, SolverFailureFromCvodeItself) {
   // The integrator stays usable afterwards.
   EXPECT_EQ(integ.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
 }
+
+// A displacement that starts beyond a stop surface (EventSpec::inside) ends at t = 0 with
+// that surface's Outcome instead of integrating from an invalid state: 30 mm towards the
+// magnet puts the ball at w = 5.3 mm, below the 10 mm capture distance.
+TEST(Outcomes, StartBeyondStopSurfaceEndsAtOnce) {
+  const auto loop = pm_loop();
+  Integrator integ;
+  const RunResult r = integ.run_displacement(*loop, -30e-3, IntegratorOptions{});
+  EXPECT_EQ(r.outcome, Outcome::captured);
+  EXPECT_EQ(r.t_end, 0.0);
+  EXPECT_EQ(r.steps, 0);
+  EXPECT_NE(r.event.find("initial state"), std::string::npos) << r.event;
+}
