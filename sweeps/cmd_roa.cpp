@@ -44,7 +44,8 @@ void print_point_json(const ModelSpec& spec, const ParamValues& params, const Po
   for (const Quantity& q : r.derived) o.num(q.key, q.value * q.display_scale);
   o.nums("gains", r.gains);
   o.num("beta", r.tunable ? r.tuning : NAN);
-  o.boolean("beta_optimized", r.tunable && r.tuning > 0 && r.counts.total() > 0 && !r.error.size());
+  o.boolean("beta_optimized", r.optimized);
+  o.str("tuning_name", r.tunable ? r.tuning_name : "");
   o.num("x_L_mm", r.roa.low.boundary * 1e3);
   o.num("x_H_mm", r.roa.high.boundary * 1e3);
   o.num("P_mm", r.roa.payoff() * 1e3);

@@ -39,6 +39,8 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   pr.tunable = tspec.has_value();
   LoopFactory make = [&](double th) { return system->close(th); };
   TuningResult tr;
+  if (pr.tunable) pr.tuning_name = tspec->name;
+  pr.optimized = pr.tunable && st.optimize;
   if (pr.tunable && st.optimize) {
     TuningOptions to = st.tuning;
     tr = optimize_tuning(make, integ, st.integ, st.roa, to);

@@ -34,6 +34,8 @@ std::string status_text(int status);
 struct PointResult {
   std::vector<Quantity> derived;
   bool tunable = false;
+  bool optimized = false;      // the tuning parameter was optimised (not fixed)
+  std::string tuning_name;     // e.g. "beta" (seed 000), the model's TuningSpec name
   double tuning = 0.0;
   bool feasible = true;
   double settling_s = 0.0;

@@ -47,6 +47,7 @@ TEST(CliRoa, JsonHasDocumentedKeys) {
     EXPECT_NE(r.out.find(std::string("\"") + key + "\""), std::string::npos) << key;
   EXPECT_NEAR(json_number(r.out, "d_mm"), 35.33, 0.005);  // data/README.md
   EXPECT_NEAR(json_number(r.out, "beta"), 1e-6, 1e-18);
+  EXPECT_NE(r.out.find("\"beta_optimized\": false"), std::string::npos);  // --beta fixes it
   EXPECT_GT(json_number(r.out, "x_L_mm"), 0);  // both positive by convention
   EXPECT_GT(json_number(r.out, "x_H_mm"), 0);
 }
