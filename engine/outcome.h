@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace roasweep {
@@ -26,10 +27,18 @@ constexpr std::string_view outcome_name(Outcome o) {
 
 std::optional<Outcome> outcome_from_name(std::string_view name);
 
-// Number of simulations ending in each Outcome.
+// Number of simulations ending in each Outcome, and the message of the first
+// solver_failure (CVODE's flag name and message, RunResult::message) so that a failure is
+// reported with its cause, not only counted.
 struct OutcomeCounts {
   std::array<long, kNumOutcomes> n{};
+  std::string first_failure;  // message of the first solver_failure added; "" if none
   void add(Outcome o) { ++n[static_cast<int>(o)]; }
+  void add(Outcome o, const std::string& message) {
+    if (o == Outcome::solver_failure && first_failure.empty())
+      first_failure = message.empty() ? "solver failure (no message)" : message;
+    add(o);
+  }
   long operator[](Outcome o) const { return n[static_cast<int>(o)]; }
   long total() const {
     long s = 0;
@@ -38,6 +47,7 @@ struct OutcomeCounts {
   }
   OutcomeCounts& operator+=(const OutcomeCounts& o) {
     for (int i = 0; i < kNumOutcomes; ++i) n[i] += o.n[i];
+    if (first_failure.empty()) first_failure = o.first_failure;
     return *this;
   }
 };

@@ -17,7 +17,7 @@ struct Prober {
   Outcome last = Outcome::undecided;
   bool operator()(double d) {
     const RunResult r = integ.run_displacement(loop, direction * d, iopt);
-    counts.add(r.outcome);
+    counts.add(r.outcome, r.message);
     ++sims;
     last = r.outcome;
     return r.outcome == Outcome::converged;

@@ -22,7 +22,7 @@ double settling_time(const ClosedLoop& loop, Integrator& integ, const Integrator
     if (nrm > threshold) last_above = t;
   };
   const RunResult r = integ.run_displacement(loop, sopt.x0, o, &obs);
-  if (counts) counts->add(r.outcome);
+  if (counts) counts->add(r.outcome, r.message);
   if (r.outcome != Outcome::converged) return std::numeric_limits<double>::infinity();
   if (last_above >= r.t_end - 0.5 * sopt.sample_dt_s) return std::numeric_limits<double>::infinity();
   return last_above;

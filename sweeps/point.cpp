@@ -57,7 +57,10 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   if ((pr.roa.low.interval && !*pr.roa.low.interval) || (pr.roa.high.interval && !*pr.roa.high.interval))
     pr.status |= kStatusNotInterval;
   if (pr.roa.low.limited || pr.roa.high.limited) pr.status |= kStatusScanLimit;
-  if (pr.counts[Outcome::solver_failure] > 0) pr.status |= kStatusSolverFailure;
+  if (pr.counts[Outcome::solver_failure] > 0) {
+    pr.status |= kStatusSolverFailure;
+    pr.solver_message = pr.counts.first_failure;
+  }
   pr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return pr;
 }
