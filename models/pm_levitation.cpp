@@ -400,7 +400,8 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
     b.push_back(bi);
   }
   if (static_cast<int>(w.size()) < p.fit_order + 2)
-    throw InputError(t.path + ": " + std::to_string(w.size()) + " samples; a fit of order " +
+    throw InputError(t.where(t.rows.size() - 1) + ": " + std::to_string(w.size()) +
+                     " samples (the last on this line); a fit of order " +
                      std::to_string(p.fit_order) + " needs at least " +
                      std::to_string(p.fit_order + 2));
   auto magnet = std::make_shared<const MagnetModel>(w, b, p);

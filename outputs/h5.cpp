@@ -86,6 +86,23 @@ Handle create_file(const std::string& path) {
                 "cannot create file '" + path + "'");
 }
 
+Handle create_memory_file(const std::string& name) {
+  quiet();
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
+  check(H5Pset_fapl_core(fapl, 1 << 20, 0), "core driver for '" + name + "'");
+  return Handle(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose,
+                "cannot create in-memory file '" + name + "'");
+}
+
+std::string file_image(hid_t file) {
+  flush(file);
+  const ssize_t n = H5Fget_file_image(file, nullptr, 0);
+  if (n < 0) fail("size of the file image");
+  std::string bytes(static_cast<std::size_t>(n), '\0');
+  if (H5Fget_file_image(file, bytes.data(), bytes.size()) != n) fail("file image");
+  return bytes;
+}
+
 Handle open_file_read(const std::string& path) {
   quiet();
   return Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,

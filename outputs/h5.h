@@ -39,6 +39,11 @@ enum class DType { f64, i64, i32, i8, str };
 
 // Files.
 Handle create_file(const std::string& path);  // fails if it exists
+// A file that lives in memory only (HDF5 core driver, no backing store); file_image() then
+// gives its bytes, which the caller writes with ordinary, fully checked system calls. A
+// failed write to disk then never leaves the HDF5 library holding a half-closed file.
+Handle create_memory_file(const std::string& name);
+std::string file_image(hid_t file);  // flushes, then the complete file as bytes
 Handle open_file_read(const std::string& path);
 void flush(hid_t file);
 

@@ -1,5 +1,7 @@
 #include "outputs/journal.h"
 
+#include <sys/stat.h>
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -11,6 +13,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include "outputs/fault.h"
 
 namespace roasweep {
 
@@ -282,8 +286,25 @@ JournalWriter::~JournalWriter() {
 }
 
 void JournalWriter::append(const JournalPoint& p) {
-  write_all(fd_, encode_point(p), path_);
+  const std::string line = encode_point(p);
+  if (const int err = fault::journal_append_errno(++appends_)) {
+    // Injected fault (outputs/fault.h): a partial record, then the error, as a full disk does.
+    write_all(fd_, line.substr(0, line.size() / 2), path_);
+    throw std::runtime_error(path_ + ": write failed: " + std::strerror(err) + " (injected)");
+  }
+  write_all(fd_, line, path_);
   sync_fd(fd_, path_);
+}
+
+void JournalWriter::check_in_place() const {
+  struct stat open_st {}, path_st {};
+  if (::fstat(fd_, &open_st) != 0)
+    throw std::runtime_error(path_ + ": cannot stat the open journal: " + std::strerror(errno));
+  if (::stat(path_.c_str(), &path_st) != 0)
+    throw std::runtime_error(path_ + ": the journal is gone (" + std::strerror(errno) +
+                             "): the output directory was removed or replaced during the run");
+  if (open_st.st_dev != path_st.st_dev || open_st.st_ino != path_st.st_ino || open_st.st_nlink == 0)
+    throw std::runtime_error(path_ + ": the journal was replaced or removed during the run");
 }
 
 void sync_parent_dir(const std::string& path) {

@@ -65,11 +65,16 @@ class JournalWriter {
   JournalWriter(const JournalWriter&) = delete;
   JournalWriter& operator=(const JournalWriter&) = delete;
   void append(const JournalPoint& p);  // write + fdatasync; throws on failure
+  // Throws std::runtime_error if `path` no longer names the file being appended to (the
+  // directory was removed, renamed or replaced): appends would then go to a file nobody
+  // can find.
+  void check_in_place() const;
   const std::string& path() const { return path_; }
 
  private:
   std::string path_;
   int fd_ = -1;
+  long appends_ = 0;
 };
 
 // fsync of the directory holding `path`, so a rename or create there is durable.

@@ -10,6 +10,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "outputs/fault.h"
 #include "outputs/journal.h"
 
 namespace roasweep {
@@ -34,8 +35,9 @@ void put_dataset(hid_t loc, const ResultDataset& d, const std::vector<hsize_t>& 
   for (const ResultAttr& a : d.attrs) put_attr(ds, a);
 }
 
-void write_file(const std::string& path, const ResultsFile& f) {
-  h5::Handle file = h5::create_file(path);
+// The complete file, built in memory (bytes of an HDF5 file).
+std::string build_image(const std::string& name, const ResultsFile& f) {
+  h5::Handle file = h5::create_memory_file(name);
   for (const ResultAttr& a : f.root) put_attr(file, a);
   {
     h5::Handle g = h5::create_group(file, "axes");
@@ -54,7 +56,19 @@ void write_file(const std::string& path, const ResultsFile& f) {
     h5::Handle g = h5::create_group(file, "model");
     for (const ResultAttr& a : f.model) put_attr(g, a);
   }
-  h5::flush(file);
+  return h5::file_image(file);
+}
+
+void write_all_or_throw(int fd, const std::string& data, const std::string& path) {
+  std::size_t off = 0;
+  while (off < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
+    }
+    off += static_cast<std::size_t>(n);
+  }
 }
 
 std::string fmt(double v) {
@@ -85,22 +99,37 @@ std::string attr_text(hid_t obj, const std::string& name) {
 }  // namespace
 
 void write_results_atomically(const std::string& path, const ResultsFile& f) {
+  // Built in memory first (an HDF5 error there touches no file), then written with plain
+  // write(2) + fsync to "<path>.tmp-<pid>" and renamed over `path`: every disk error (ENOSPC,
+  // EACCES, EROFS, EIO) is a checked system call with its errno, the temporary file is
+  // removed, and `path` is either the complete new file or untouched.
+  const std::string image = build_image(path, f);
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   ::unlink(tmp.c_str());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
   try {
-    write_file(tmp, f);
-    const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0 || ::fsync(fd) != 0) {
-      const std::string err = std::strerror(errno);
-      if (fd >= 0) ::close(fd);
-      throw std::runtime_error(tmp + ": fsync failed: " + err);
+    if (const int err = fault::results_write_errno()) {  // injected (outputs/fault.h)
+      write_all_or_throw(fd, image.substr(0, image.size() / 2), tmp);
+      throw std::runtime_error(tmp + ": write failed: " + std::strerror(err) + " (injected)");
     }
-    ::close(fd);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0)
-      throw std::runtime_error(path + ": cannot rename " + tmp + " to it: " + std::strerror(errno));
+    write_all_or_throw(fd, image, tmp);
+    while (::fsync(fd) != 0)
+      if (errno != EINTR) throw std::runtime_error(tmp + ": fsync failed: " + std::strerror(errno));
   } catch (...) {
+    ::close(fd);
     ::unlink(tmp.c_str());
     throw;
+  }
+  if (::close(fd) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(tmp + ": close failed: " + err);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename " + tmp + " to it: " + err);
   }
   sync_parent_dir(path);
 }
@@ -175,6 +204,32 @@ void print_results_summary(const std::string& path, std::ostream& os) {
     os << "status: " << ok << " of " << st.size() << " points ok";
     if (ok != st.size() && h5::has_attr(ds, "bits")) os << " (bits: " << attr_text(ds, "bits") << ")";
     os << "\n";
+    // Failures are spelled out: how many points, and the first messages with their index.
+    // Bits 8 (solver failure) and 16 (error) as written by sweeps/runner.cpp.
+    std::size_t solver = 0, errors = 0;
+    for (double s : st) {
+      const long b = std::isfinite(s) ? static_cast<long>(s) : 0;
+      solver += (b & 8) != 0;
+      errors += (b & 16) != 0;
+    }
+    if (solver || errors) {
+      os << "FAILURES: " << solver << " point" << (solver == 1 ? "" : "s") << " with solver failures, "
+         << errors << " point" << (errors == 1 ? "" : "s") << " not evaluated (errors)\n";
+      if (h5::exists(results, "message")) {
+        const auto msg = h5::read_strings(results, "message");
+        std::size_t shown = 0;
+        for (std::size_t i = 0; i < st.size() && i < msg.size(); ++i) {
+          const long b = std::isfinite(st[i]) ? static_cast<long>(st[i]) : 0;
+          if (!(b & (8 | 16))) continue;
+          if (shown == 5) {
+            os << "  ... (all messages: /results/message)\n";
+            break;
+          }
+          os << "  point " << i << ((b & 16) ? " error: " : " solver failure: ") << msg[i] << "\n";
+          ++shown;
+        }
+      }
+    }
   }
 }
 

@@ -32,6 +32,9 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
                 "complete an interrupted run: keep the points in OUTPUT.journal, run only the "
                 "missing ones (the config must be unchanged)");
   sub->add_flag("-q,--quiet", cmd->opt.quiet, "no progress output on stderr");
+  sub->add_flag("--dry-run", cmd->opt.dry_run,
+                "check the config, the models of every point and the output path as a run "
+                "would, then stop: nothing simulated, no file written");
   sub->add_option("--progress-every", cmd->opt.progress_every_s,
                   "seconds between plain progress lines when stderr is not a terminal "
                   "(a terminal gets a live bar)")
@@ -43,7 +46,9 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
       "the journal removed.\nSIGINT/SIGTERM: finish the points in flight, keep the journal, "
       "exit 130 (SIGINT) or 143 (SIGTERM).\nExit status: 0 all points ok, 1 some points with solver failures or errors "
       "(file still written), 2 bad config or output path (nothing written, no simulation), "
-      "3 internal error, 130/143 interrupted.");
+      "3 internal error, 4 output failure during the run (disk full, directory removed or "
+      "read-only: OUTPUT not written, finished points kept in OUTPUT.journal), 130/143 "
+      "interrupted.");
   sub->callback([cmd, &action] {
     action = [cmd]() -> int {
       const SweepConfig cfg = load_config(cmd->config);

@@ -6,6 +6,8 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <string_view>
+#include <cstdio>
 #include <toml++/toml.h>
 
 #include "engine/error.h"
@@ -37,11 +39,35 @@ const char* type_name(const toml::node& n) {
   }
 }
 
+// Control characters and bytes that are not UTF-8 text, escaped (\n, \xHH): a message stays
+// one readable line whatever the file held.
+std::string printable(std::string_view in) {
+  std::string s;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const auto c = static_cast<unsigned char>(in[i]);
+    std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    bool ok = len > 0 && i + len <= in.size();
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(in[i + k]) >> 6) == 0x2;
+    if (len == 1 && (c < 0x20 || c == 0x7f)) ok = false;
+    if (ok) {
+      s.append(in.substr(i, len));
+      i += len - 1;
+      continue;
+    }
+    char b[8];
+    if (c == '\n') std::snprintf(b, sizeof b, "\\n");
+    else if (c == '\t') std::snprintf(b, sizeof b, "\\t");
+    else std::snprintf(b, sizeof b, "\\x%02x", c);
+    s += b;
+  }
+  return s;
+}
+
 // Builds messages "FILE:LINE: [section] key: ...".
 struct Ctx {
   std::string path;
   [[noreturn]] void fail(int line, const std::string& where, const std::string& msg) const {
-    throw InputError(path + ":" + std::to_string(line) + ": " + where + ": " + msg);
+    throw InputError(printable(path + ":" + std::to_string(line) + ": " + where + ": " + msg));
   }
 };
 
@@ -249,7 +275,7 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
     root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     throw InputError(path + ":" + std::to_string(e.source().begin.line) + ": TOML syntax error: " +
-                     std::string(e.description()));
+                     printable(e.description()));
   }
   check_keys(c, root, "top level", {"model", "controller", "roa", "simulation", "sweep", "output"});
   SweepConfig cfg;
@@ -312,8 +338,10 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
   }
   if (const toml::table* t = section(c, root, "roa")) {
     check_keys(c, *t, "[roa]", {"tol_mm", "scan_step_mm", "scan_max_mm", "check_interval"});
+    // Lower bounds keep every search finite: a bisection tolerance below the floating-point
+    // resolution of the boundary would never be reached, and the scan is bounded below.
     if (const toml::node* n = t->get("tol_mm"))
-      st.roa.tol = 1e-3 * get_ranged(c, *n, "[roa] tol_mm", 0, 1e3, true, "mm");
+      st.roa.tol = 1e-3 * get_ranged(c, *n, "[roa] tol_mm", 1e-6, 1e3, false, "mm");
     if (const toml::node* n = t->get("scan_step_mm"))
       st.roa.scan_step = 1e-3 * get_ranged(c, *n, "[roa] scan_step_mm", 0, 1e3, true, "mm");
     if (const toml::node* n = t->get("scan_max_mm"))
@@ -324,6 +352,10 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
       c.fail(static_cast<int>(t->source().begin.line), "[roa]",
              "scan_step_mm = " + num(st.roa.scan_step * 1e3) + " must not exceed scan_max_mm = " +
                  num(st.roa.scan_max * 1e3));
+    if (st.roa.scan_max / st.roa.scan_step > 1e6)
+      c.fail(static_cast<int>(t->source().begin.line), "[roa]",
+             "scan_max_mm / scan_step_mm = " + num(st.roa.scan_max / st.roa.scan_step) +
+                 " scan points per side; allowed at most 1000000 (raise scan_step_mm)");
   }
   if (const toml::table* t = section(c, root, "simulation")) {
     check_keys(c, *t, "[simulation]", {"rtol", "atol", "horizon_s", "method", "max_steps"});
@@ -384,11 +416,11 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
   } else {
     for (const SweepAxis& a : cfg.axes) {
       cfg.shape.push_back(a.size());
-      total *= a.size();
+      total *= a.size();  // each axis has <= 1e6 values: checking every step cannot overflow
+      if (total > 10000000)
+        c.fail(a.line, "[[sweep.axis]] (" + a.key + ")",
+               "the grid has more than 10000000 points up to this axis; allowed at most 10000000");
     }
-    if (total > 10000000)
-      c.fail(static_cast<int>(sw->source().begin.line), "[sweep]",
-             std::to_string(total) + " points; at most 10000000");
   }
 
   // [output]
@@ -404,6 +436,7 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
     check_keys(c, *t, "[output]", {"path"});
     if (const toml::node* n = t->get("path")) {
       cfg.output = get_string(c, *n, "[output] path");
+      cfg.output_line = line_of(*n);
       if (cfg.output.empty()) c.fail(line_of(*n), "[output] path", "must not be empty");
     }
   }

@@ -52,6 +52,7 @@ struct SweepConfig {
   std::vector<SweepAxis> axes;       // [[sweep.axis]] in file order
   enum class Mode { grid, zip } mode = Mode::grid;
   std::string output;                // [output] path (may be overridden by -o)
+  int output_line = 1;               // where [output] path is given (1 when defaulted)
   std::vector<std::size_t> shape;    // grid: axis sizes; zip: {n}
   std::vector<SweepPoint> points;
   std::string mode_name() const { return mode == Mode::grid ? "grid" : "zip"; }

@@ -1,6 +1,9 @@
 #include "sweeps/data_files.h"
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -42,7 +45,7 @@ std::vector<std::string> split(const std::string& line) {
 Table read_csv(const std::string& path_in) {
   const std::string path = resolve_data_path(path_in);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
+  if (!in) throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");
   Table t;
   t.path = path;
   std::string line;
@@ -72,8 +75,11 @@ Table read_csv(const std::string& path_in) {
     t.rows.push_back(std::move(cells));
     t.lines.push_back(lineno);
   }
-  if (!have_header) throw InputError(path + ": file is empty (expected a header line)");
-  if (t.rows.empty()) throw InputError(path + ": no data rows after the header");
+  if (!have_header)
+    throw InputError(path + ":" + std::to_string(std::max(lineno, 1)) +
+                     ": file is empty (expected a header line, then data rows)");
+  if (t.rows.empty())
+    throw InputError(path + ":" + std::to_string(lineno) + ": no data rows after the header");
   return t;
 }
 

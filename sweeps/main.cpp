@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
   app.footer("Run 'roasweep SUBCOMMAND --help' for the flags of each subcommand.\n"
-             "Exit status: 0 ok, 1 results with failures, 2 bad input, 3 internal error.");
+             "Exit status: 0 ok, 1 results with failures, 2 bad input, 3 internal error, 4 output "
+             "failure during a run (results not written; finished points kept in the journal).");
   std::function<int()> action;
   add_roa_command(app, action);
   add_run_command(app, action);
@@ -42,6 +43,9 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "roasweep: error: " << e.what() << "\n";
     return 2;
+  } catch (const OutputError& e) {
+    std::cerr << "roasweep: output error: " << e.what() << "\n";
+    return 4;
   } catch (const std::exception& e) {
     std::cerr << "roasweep: internal error: " << e.what() << "\n";
     return 3;

@@ -1,5 +1,6 @@
 #include "sweeps/runner.h"
 
+#include <dirent.h>
 #include <omp.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -69,6 +70,40 @@ std::string parent_dir(const std::string& p) {
   const auto slash = p.find_last_of('/');
   if (slash == std::string::npos) return ".";
   return slash == 0 ? "/" : p.substr(0, slash);
+}
+
+std::string base_name(const std::string& p) {
+  const auto slash = p.find_last_of('/');
+  return slash == std::string::npos ? p : p.substr(slash + 1);
+}
+
+// Removes what an interrupted final write can leave beside OUT: "OUT.tmp-PID" files of
+// processes that no longer exist (kill -9 during write_results_atomically) and a
+// "OUT.journal.rewrite" (kill -9 while a resume rewrote the journal). Neither is ever
+// presented as a result; the journal is the state.
+void remove_stale_partials(const std::string& out, const std::string& jpath, std::ostream& log,
+                           bool quiet) {
+  const std::string dir = parent_dir(out);
+  const std::string prefix = base_name(out) + ".tmp-";
+  std::vector<std::string> stale;
+  if (DIR* d = ::opendir(dir.c_str())) {
+    while (const dirent* e = ::readdir(d)) {
+      const std::string name = e->d_name;
+      if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string digits = name.substr(prefix.size());
+      if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) continue;
+      const long pid = std::stol(digits);
+      if (pid == static_cast<long>(::getpid())) continue;
+      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) == 0) continue;  // still running
+      if (pid > 0 && errno == EPERM) continue;  // exists, another user's
+      stale.push_back((dir == "." && out.find('/') == std::string::npos ? "" : dir + "/") + name);
+    }
+    ::closedir(d);
+  }
+  if (file_exists(jpath + ".rewrite")) stale.push_back(jpath + ".rewrite");
+  for (const std::string& f : stale)
+    if (::unlink(f.c_str()) == 0 && !quiet)
+      log << "roasweep: removed " << f << " (partial file left by an interrupted write)\n";
 }
 
 std::string fingerprint(const SweepConfig& cfg) {
@@ -291,17 +326,21 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   check_points_buildable(cfg, data);
 
   const std::string out = opt.output.empty() ? cfg.output : opt.output;
+  // Output problems name where the path came from: the config line, or -o.
+  const std::string from = opt.output.empty()
+                               ? cfg.path + ":" + std::to_string(cfg.output_line) + ": [output] path: "
+                               : "-o: ";
   const std::string jpath = journal_path(out);
   const std::string dir = parent_dir(out);
   struct stat dst {};
   if (::stat(dir.c_str(), &dst) != 0 || !S_ISDIR(dst.st_mode))
-    throw InputError("output " + out + ": directory '" + dir + "' does not exist");
+    throw InputError(from + "output " + out + ": directory '" + dir + "' does not exist");
   if (::access(dir.c_str(), W_OK) != 0)
-    throw InputError("output " + out + ": directory '" + dir + "' is not writable (" +
+    throw InputError(from + "output " + out + ": directory '" + dir + "' is not writable (" +
                      std::strerror(errno) + ")");
   struct stat ost {};
   if (::stat(out.c_str(), &ost) == 0 && S_ISDIR(ost.st_mode))
-    throw InputError("output " + out + " is a directory");
+    throw InputError(from + "output " + out + " is a directory");
   const bool out_exists = file_exists(out);
   const bool journal_exists = file_exists(jpath);
 
@@ -328,10 +367,23 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
     } catch (const std::exception& e) {
       throw InputError(std::string("--resume: ") + e.what());
     }
-    if (!jc.has_header)
+    // A kill between creating the journal and completing its header line leaves a journal
+    // with no complete record at all: nothing was finished, so the run starts over.
+    const bool nothing_recorded = !jc.has_header && jc.points.empty() && jc.dropped <= 1 &&
+                                  (jc.dropped == 0 || jc.truncated_tail);
+    if (!jc.has_header && !nothing_recorded)
       throw InputError("--resume: " + jpath + " has no valid header; use --force to start over");
-    if (jc.header.text("fingerprint") != header.texts["fingerprint"] ||
-        jc.header.number("points", -1) != static_cast<double>(n))
+    if (nothing_recorded) {
+      log << "roasweep: " << jpath << " holds no complete record (interrupted as it was "
+          << "created); starting the run from the beginning\n";
+      jc.header = header;
+      jc.dropped = 0;
+    }
+    if (nothing_recorded && !opt.dry_run && ::unlink(jpath.c_str()) != 0)
+      throw InputError("cannot remove the empty journal " + jpath + ": " + std::strerror(errno));
+    if (!nothing_recorded &&
+        (jc.header.text("fingerprint") != header.texts["fingerprint"] ||
+         jc.header.number("points", -1) != static_cast<double>(n)))
       throw InputError("--resume: " + jpath + " was written for a different config or program (" +
                        jc.header.text("config_path") + ", roasweep " +
                        jc.header.text("program_version") + "); use --force to start over");
@@ -346,14 +398,23 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
           << " dropped; those points are redone\n";
   } else {
     if (out_exists && !opt.force)
-      throw InputError("output " + out + " exists; use --force to overwrite it");
+      throw InputError(from + "output " + out + " exists; use --force to overwrite it");
     if (journal_exists && !opt.force)
-      throw InputError("output " + out + ": the journal " + jpath +
+      throw InputError(from + "output " + out + ": the journal " + jpath +
                        " of an interrupted run exists; use --resume to complete it or --force "
                        "to start over");
     if (journal_exists && ::unlink(jpath.c_str()) != 0)
       throw InputError("cannot remove the old journal " + jpath + ": " + std::strerror(errno));
   }
+
+  if (opt.dry_run) {
+    if (!opt.quiet)
+      log << "roasweep: " << cfg.path << ": valid; " << n << " points" << (kept.empty() ? "" : " (")
+          << (kept.empty() ? "" : std::to_string(kept.size()) + " in the journal)") << " -> " << out
+          << " (dry run: nothing simulated, nothing written)\n";
+    return 0;
+  }
+  remove_stale_partials(out, jpath, log, opt.quiet);
 
   std::unique_ptr<JournalWriter> journal;
   try {
@@ -395,16 +456,24 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
                                           std::chrono::steady_clock::now() - t0).count());
       }
     };
+    std::size_t journaled = resumed;  // complete records in the journal
     auto done_job = [&](std::size_t k, JournalRecord rec) {
       const std::size_t i = todo[k];
       journal->append(JournalPoint{i, rec});  // throws on a write failure: the run stops
+      journal->check_in_place();              // throws if the directory was removed/replaced
+      ++journaled;
       progress.point_done(static_cast<long>(rec.number("simulations", 0)));
       results[i] = std::move(rec);
     };
     try {
       run_jobs(todo.size(), threads, job, done_job, [] { return g_signal != 0; });
     } catch (const std::exception& e) {
-      throw std::runtime_error(std::string("journal write failed, run stopped: ") + e.what());
+      progress.finish();
+      throw OutputError("journal write failed, run stopped: " + std::string(e.what()) + ". " +
+                        std::to_string(journaled) + " of " + std::to_string(n) +
+                        " points were finished and journaled before; " + out +
+                        " was not written. Free space / restore the directory, then run again "
+                        "with --resume");
     }
   }
   std::size_t done = 0;
@@ -423,7 +492,17 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   std::vector<JournalRecord> recs(n);
   for (std::size_t i = 0; i < n; ++i) recs[i] = std::move(*results[i]);
   const ResultsFile file = assemble(cfg, recs, threads, progress.elapsed_s(), resumed);
-  write_results_atomically(out, file);
+  try {
+    write_results_atomically(out, file);
+  } catch (const std::exception& e) {
+    throw OutputError("cannot write the results file: " + std::string(e.what()) + ". " + out +
+                      " was not written (no partial file is left); " +
+                      (file_exists(jpath) ? "all " + std::to_string(n) + " points are kept in " +
+                                                jpath + ": run again with --resume to write " +
+                                                out + " once this is fixed"
+                                          : "the journal " + jpath +
+                                                " is gone too (output directory removed?)"));
+  }
   if (::unlink(jpath.c_str()) != 0)
     log << "roasweep: warning: cannot remove " << jpath << ": " << std::strerror(errno) << "\n";
   sync_parent_dir(out);

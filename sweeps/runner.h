@@ -30,6 +30,8 @@ struct RunOptions {
   bool force = false;            // overwrite an existing output / discard a journal
   std::string output;            // overrides [output] path when non-empty
   double progress_every_s = 5.0; // plain progress line interval when stderr is not a TTY
+  bool dry_run = false;          // every check of a real run (config, models, output path,
+                                 // journal), then return 0 before anything is written
 };
 
 inline constexpr int kExitInterrupted = 130;
@@ -42,7 +44,10 @@ inline const std::vector<std::string> kVolatileDatasets = {"results/wall_time"};
 
 // Returns the exit status: 0 all points ok, 1 some points with solver failures or errors
 // (still written), 128 + signal number after SIGINT (130) or SIGTERM (143). Throws InputError for bad
-// configs or output paths, before any simulation.
+// configs or output paths, before any simulation; OutputError when the journal or the results
+// file cannot be written during the run (the run stops; the journal keeps the finished points;
+// OUT is not written). Before the journal is created, partial files of an interrupted final
+// write (OUT.tmp-PID of a dead process, OUT.journal.rewrite) are removed.
 int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log);
 
 // The journal path for an output path.

@@ -85,7 +85,7 @@ TEST(ConfigValidation, OtherChecks) {
   expect_error("[sweep]\n[[sweep.axis]]\nkey = \"beta\"\nvalues = [0]\n",
                {"cfg.toml:4:", "allowed (0, inf)"});
   expect_error("[model]\nname = \"nonesuch\"\n" + kAxis, {"cfg.toml:2:", "unknown model 'nonesuch'"});
-  expect_error("[roa]\ntol_mm = 0\n" + kAxis, {"cfg.toml:2:", "tol_mm", "allowed (0, 1000] mm"});
+  expect_error("[roa]\ntol_mm = 0\n" + kAxis, {"cfg.toml:2:", "tol_mm", "allowed [1e-06, 1000] mm"});
   expect_error("[model\n", {"cfg.toml:1:", "TOML syntax error"});
 }
 
