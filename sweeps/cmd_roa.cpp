@@ -59,6 +59,7 @@ void print_point_json(const ModelSpec& spec, const ParamValues& params, const Po
     oc.integer(std::string(outcome_name(static_cast<Outcome>(i))), r.counts.n[i]);
   o.raw("outcomes", oc.compact());
   o.str("status", status_text(r.status));
+  if (!r.solver_message.empty()) o.str("solver_message", r.solver_message);
   if (r.paper) {
     o.num("paper_x_L_mm", r.paper->x_L * 1e3);
     o.num("paper_x_H_mm", r.paper->x_H * 1e3);
@@ -105,6 +106,7 @@ void print_point_text(const ModelSpec& spec, const ParamValues& params, const Po
     if (r.counts.n[i]) oc += (oc.empty() ? "" : ", ") + std::string(outcome_name(static_cast<Outcome>(i))) + " " + std::to_string(r.counts.n[i]);
   line("simulations", std::to_string(r.counts.total()) + " (" + oc + ")");
   line("status", status_text(r.status));
+  if (!r.solver_message.empty()) line("solver failure", r.solver_message + " (the first)");
   line("wall time", fmt("%.3f", r.wall_s) + " s");
 }
 

@@ -21,6 +21,19 @@ roasweep_test(test_config test_config.cpp)
 roasweep_test(test_journal test_journal.cpp)
 roasweep_test(test_sweep_runs test_sweep_runs.cpp)
 roasweep_test(test_scheduler test_scheduler.cpp)
-roasweep_test(test_reliability test_reliability.cpp)
-roasweep_test(test_config_corpus test_config_corpus.cpp)
 roasweep_test(test_bad_data test_bad_data.cpp)
+
+# Issue 4's end-to-end reliability tests: many CLI runs (kill/resume rounds, output faults)
+# and a 2,400-config corpus; ~1.5 min in Release, a few minutes under the sanitizers. They run
+# in both passes of scripts/test.sh; label "long" so that a pass can skip them (ctest -LE long).
+function(roasweep_long_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    ROASWEEP_BINARY="$<TARGET_FILE:roasweep>"
+    ROASWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} roasweep)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS long)
+endfunction()
+roasweep_long_test(test_reliability test_reliability.cpp)
+roasweep_long_test(test_config_corpus test_config_corpus.cpp)

@@ -129,6 +129,17 @@ TEST_F(Reliability, SolverFailuresAreRecordedPerPointWithCvodesMessage) {
   EXPECT_NE(info.find("point 1 solver failure: CV_TOO_MUCH_WORK"), std::string::npos) << info;
 }
 
+TEST_F(Reliability, RoaReportsTheSolverFailureMessage) {
+  // The same corn-syrup point through `roasweep roa`: exit 1, the message in the JSON.
+  std::string out;
+  const CliResult r = run_cli("roa --json --beta 1e-6 --medium corn_syrup --method adams --max-steps 1000 "
+                              "--tol-mm 0.1",
+                              dir_->path / "roa-err", &out);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(out.find("\"solver_message\": \"CV_TOO_MUCH_WORK: step budget of 1000"), std::string::npos) << out;
+  EXPECT_NE(out.find("solver_failure"), std::string::npos) << out;
+}
+
 TEST_F(Reliability, AbsurdToleranceExhaustsTheStepBudgetAndIsRecorded) {
   // rtol and atol at the bottom of their ranges (1e-14, 1e-20): CVODE's steps shrink until the
   // per-simulation budget (here 20000) is used up — measured: 1 of the point's simulations
