@@ -86,10 +86,10 @@ Handle create_file(const std::string& path) {
                 "cannot create file '" + path + "'");
 }
 
-Handle create_memory_file(const std::string& name) {
+Handle create_memory_file(const std::string& name, std::size_t increment_bytes) {
   quiet();
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
-  check(H5Pset_fapl_core(fapl, 1 << 20, 0), "core driver for '" + name + "'");
+  check(H5Pset_fapl_core(fapl, increment_bytes, 0), "core driver for '" + name + "'");
   return Handle(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose,
                 "cannot create in-memory file '" + name + "'");
 }

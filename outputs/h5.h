@@ -9,6 +9,7 @@
 #pragma once
 #include <hdf5.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -42,7 +43,7 @@ Handle create_file(const std::string& path);  // fails if it exists
 // A file that lives in memory only (HDF5 core driver, no backing store); file_image() then
 // gives its bytes, which the caller writes with ordinary, fully checked system calls. A
 // failed write to disk then never leaves the HDF5 library holding a half-closed file.
-Handle create_memory_file(const std::string& name);
+Handle create_memory_file(const std::string& name, std::size_t increment_bytes = 1 << 20);
 std::string file_image(hid_t file);  // flushes, then the complete file as bytes
 Handle open_file_read(const std::string& path);
 void flush(hid_t file);

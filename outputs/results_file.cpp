@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -37,7 +38,15 @@ void put_dataset(hid_t loc, const ResultDataset& d, const std::vector<hsize_t>& 
 
 // The complete file, built in memory (bytes of an HDF5 file).
 std::string build_image(const std::string& name, const ResultsFile& f) {
-  h5::Handle file = h5::create_memory_file(name);
+  // The memory grows in steps of `increment`: about a quarter of the data, at least 1 MiB,
+  // so that even a sweep of millions of points needs only a few reallocations.
+  std::size_t bytes = 0;
+  for (const auto* group : {&f.axes, &f.results, &f.derived})
+    for (const ResultDataset& d : *group) {
+      bytes += 8 * d.values.size();
+      for (const std::string& t : d.texts) bytes += t.size() + 16;
+    }
+  h5::Handle file = h5::create_memory_file(name, std::max<std::size_t>(std::size_t{1} << 20, bytes / 4));
   for (const ResultAttr& a : f.root) put_attr(file, a);
   {
     h5::Handle g = h5::create_group(file, "axes");
