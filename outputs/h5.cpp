@@ -186,6 +186,17 @@ double read_attr_number(hid_t obj, const std::string& name) {
   return v;
 }
 
+AttrKind attr_kind(hid_t obj, const std::string& name) {
+  Handle a = open_attr(obj, name);
+  Handle t(H5Aget_type(a), H5Tclose, "type of attribute '" + name + "'");
+  switch (H5Tget_class(t)) {
+    case H5T_STRING: return AttrKind::text;
+    case H5T_INTEGER: return AttrKind::integer;
+    case H5T_FLOAT: return AttrKind::real;
+    default: fail("attribute '" + name + "' is neither a string nor a number");
+  }
+}
+
 std::vector<std::string> attr_names(hid_t obj) {
   H5O_info_t info;
   check(H5Oget_info2(obj, &info, H5O_INFO_NUM_ATTRS), "object info");

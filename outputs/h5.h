@@ -56,6 +56,9 @@ bool has_attr(hid_t obj, const std::string& name);
 std::string read_attr_string(hid_t obj, const std::string& name);
 double read_attr_number(hid_t obj, const std::string& name);
 std::vector<std::string> attr_names(hid_t obj);
+// The stored type of an attribute: string, integer or floating point (anything else throws).
+enum class AttrKind { text, integer, real };
+AttrKind attr_kind(hid_t obj, const std::string& name);
 
 // Datasets. `dims` is the shape (row-major, the last index fastest); data.size() must be
 // the product of dims. Numeric data is given as double and converted exactly to the file

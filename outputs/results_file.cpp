@@ -54,6 +54,11 @@ void write_file(const std::string& path, const ResultsFile& f) {
     h5::Handle g = h5::create_group(file, "model");
     for (const ResultAttr& a : f.model) put_attr(g, a);
   }
+  if (!f.shard.empty()) {
+    h5::Handle g = h5::create_group(file, "shard");
+    for (const ResultDataset& d : f.shard)
+      put_dataset(g, d, {static_cast<hsize_t>(d.type == h5::DType::str ? d.texts.size() : d.values.size())});
+  }
   h5::flush(file);
 }
 

@@ -52,11 +52,18 @@ struct ResultsFile {
   std::vector<ResultDataset> results;     // shaped like `shape`
   std::vector<ResultDataset> derived;     // shaped like `shape`
   std::vector<ResultAttr> model;          // attributes of /model
+  std::vector<ResultDataset> shard;       // /shard (only in the file of one shard): 1-D each
 };
 
 // Writes `file` to `path` atomically: to "<path>.tmp-<pid>" first, fsync'd, then renamed
 // over `path` (and the directory fsync'd). Throws std::runtime_error naming the path.
 void write_results_atomically(const std::string& path, const ResultsFile& file);
+
+// Reads a results file back completely (every attribute with its stored kind, every dataset
+// with its type). write_results_atomically(read_results(p)) reproduces p's contents.
+// Throws std::runtime_error naming the path if it cannot be read or is not a roasweep
+// results file.
+ResultsFile read_results(const std::string& path);
 
 // Human-readable summary of a results file (`roasweep info`). Throws std::runtime_error if
 // the file cannot be read or is not a roasweep results file.

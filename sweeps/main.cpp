@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add_roa_command(app, action);
   add_run_command(app, action);
   add_info_command(app, action);
+  add_regress_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

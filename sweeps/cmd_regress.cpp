@@ -1,0 +1,223 @@
+// `roasweep regress BASELINE.h5 CANDIDATE.h5`: point-by-point comparison of two results
+// files with per-quantity tolerances (the logic is outputs/regress.h; this is the CLI and
+// its text / JSON report).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <set>
+#include <stdexcept>
+
+#include "engine/error.h"
+#include "outputs/regress.h"
+#include "sweeps/commands.h"
+#include "sweeps/json.h"
+
+namespace roasweep {
+
+namespace {
+
+std::string g(double v, const char* f = "%.4g") {
+  if (std::isnan(v)) return "nan";
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+std::string tol_text(const Tolerance& t) {
+  if (t.ignore) return "ignored";
+  if (t.abs == 0 && t.rel == 0) return "exact";
+  std::string s;
+  if (t.abs > 0) s = "abs " + g(t.abs);
+  if (t.rel > 0) s += (s.empty() ? "" : ", ") + std::string("rel ") + g(t.rel);
+  return s;
+}
+
+// "QUANTITY=ABS[,REL]" or "QUANTITY=ignore".
+ToleranceOverride parse_tol(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw InputError("--tol '" + spec + "': expected QUANTITY=ABS[,REL] or QUANTITY=ignore");
+  ToleranceOverride o;
+  o.pattern = spec.substr(0, eq);
+  const std::string v = spec.substr(eq + 1);
+  if (v == "ignore") {
+    o.tol.ignore = true;
+    return o;
+  }
+  const auto comma = v.find(',');
+  o.tol.abs = parse_number(v.substr(0, comma), "--tol " + o.pattern + " ABS");
+  if (comma != std::string::npos) o.tol.rel = parse_number(v.substr(comma + 1), "--tol " + o.pattern + " REL");
+  if (o.tol.abs < 0 || o.tol.rel < 0)
+    throw InputError("--tol '" + spec + "': tolerances must be >= 0");
+  return o;
+}
+
+ResultsFile read_input(const std::string& path) {
+  try {
+    return read_results(path);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+}
+
+void check_overrides_match(const std::vector<ToleranceOverride>& tols, const ResultsFile& b,
+                           const std::string& path) {
+  for (const ToleranceOverride& o : tols) {
+    bool hit = false;
+    for (const auto* group : {&b.results, &b.derived})
+      for (const ResultDataset& d : *group) {
+        const std::string full = std::string(group == &b.results ? "results/" : "derived/") + d.name;
+        const bool star = !o.pattern.empty() && o.pattern.back() == '*';
+        const std::string stem = star ? o.pattern.substr(0, o.pattern.size() - 1) : o.pattern;
+        for (const std::string& subject : {full, d.name})
+          hit = hit || (star ? subject.rfind(stem, 0) == 0 : subject == stem);
+      }
+    if (!hit)
+      throw InputError("--tol " + o.pattern + ": no such quantity in " + path +
+                       " (names of /results and /derived datasets, e.g. x_L, derived/d, count_*)");
+  }
+}
+
+void print_text(const RegressReport& r, const std::string& bpath, const std::string& cpath,
+                std::ostream& os) {
+  os << "baseline:  " << bpath << "\ncandidate: " << cpath << "\n";
+  if (!r.comparable()) {
+    os << "NOT COMPARABLE:\n";
+    for (const std::string& s : r.incomparable) os << "  " << s << "\n";
+    return;
+  }
+  if (!r.notes.empty()) {
+    os << "changes (reported, not compared):\n";
+    for (const std::string& s : r.notes) os << "  " << s << "\n";
+  }
+  const std::size_t n = r.point_labels.size();
+  os << "\n" << n << " points; per quantity (tolerance: |candidate - baseline| <= max(abs, rel |baseline|)):\n";
+  char line[1024];
+  std::snprintf(line, sizeof line, "  %-30s %-22s %-12s %-10s %s\n", "quantity", "tolerance", "max |diff|",
+                "max ratio", "out of tolerance");
+  os << line;
+  for (const QuantityReport& q : r.quantities) {
+    const std::string unit = q.units.empty() || q.units == "1" ? "" : " " + q.units;
+    std::snprintf(line, sizeof line, "  %-30s %-22s %-12s %-10s %zu\n", q.path.c_str(),
+                  (tol_text(q.tol) + (q.tol.abs > 0 ? unit : "")).c_str(),
+                  q.tol.ignore || q.is_text ? "-" : (g(q.max_abs_diff) + unit).c_str(),
+                  q.tol.ignore ? "-" : g(q.max_ratio, "%.3g").c_str(), q.out_of_tolerance);
+    os << line;
+  }
+  for (const std::string& m : r.missing) os << "  " << m << ": MISSING from the candidate\n";
+  if (!r.deviations.empty()) {
+    std::set<std::size_t> pts;
+    for (const Deviation& d : r.deviations) pts.insert(d.point);
+    os << "\nDRIFT: " << r.deviations.size() << " value" << (r.deviations.size() == 1 ? "" : "s")
+       << " out of tolerance at " << pts.size() << " of " << n << " points:\n";
+    std::snprintf(line, sizeof line, "  %5s  %-40s %-24s %-16s %-16s %-11s %s\n", "point", "where", "quantity",
+                  "baseline", "candidate", "diff", "allowed");
+    os << line;
+    for (const Deviation& d : r.deviations) {
+      const std::string& label = d.point < r.point_labels.size() ? r.point_labels[d.point] : "";
+      const std::string bv = d.text ? "'" + d.baseline + "'" : d.baseline;
+      const std::string cv = d.text ? "'" + d.candidate + "'" : d.candidate;
+      std::snprintf(line, sizeof line, "  %5zu  %-40s %-24s %-16s %-16s %-11s %s\n", d.point, label.c_str(),
+                    d.quantity.c_str(), bv.c_str(), cv.c_str(), d.text ? "-" : g(d.diff).c_str(),
+                    d.text ? "equal" : g(d.allowed).c_str());
+      os << line;
+    }
+  }
+  os << "\nresult: "
+     << (r.drift() ? "DRIFT (exit 1)" : "within tolerance (exit 0)") << "\n";
+}
+
+void print_json(const RegressReport& r, const std::string& bpath, const std::string& cpath,
+                std::ostream& os) {
+  auto strs = [](const std::vector<std::string>& v) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + json::quote(v[i]);
+    return s + "]";
+  };
+  json::Object o;
+  o.str("baseline", bpath).str("candidate", cpath);
+  o.boolean("comparable", r.comparable()).boolean("drift", r.comparable() && r.drift());
+  o.integer("exit_status", r.exit_status());
+  o.raw("incomparable", strs(r.incomparable)).raw("notes", strs(r.notes)).raw("missing", strs(r.missing));
+  o.raw("point_labels", strs(r.point_labels));
+  std::string qs = "[";
+  for (std::size_t i = 0; i < r.quantities.size(); ++i) {
+    const QuantityReport& q = r.quantities[i];
+    json::Object j;
+    j.str("quantity", q.path).str("units", q.units).boolean("ignored", q.tol.ignore);
+    j.num("abs", q.tol.abs).num("rel", q.tol.rel).boolean("text", q.is_text);
+    j.integer("out_of_tolerance", static_cast<long>(q.out_of_tolerance));
+    j.num("max_abs_diff", q.max_abs_diff).num("max_ratio", q.max_ratio);
+    j.raw("max_ratio_infinite", std::isinf(q.max_ratio) ? "true" : "false");
+    j.nums("diff", q.diff).nums("allowed", q.allowed);
+    qs += std::string(i ? ",\n    " : "\n    ") + j.compact();
+  }
+  o.raw("quantities", qs + "\n  ]");
+  std::string ds = "[";
+  for (std::size_t i = 0; i < r.deviations.size(); ++i) {
+    const Deviation& d = r.deviations[i];
+    json::Object j;
+    j.integer("point", static_cast<long>(d.point));
+    j.str("where", d.point < r.point_labels.size() ? r.point_labels[d.point] : "");
+    j.str("quantity", d.quantity).str("baseline", d.baseline).str("candidate", d.candidate);
+    j.num("diff", d.diff).num("allowed", d.allowed);
+    ds += std::string(i ? ",\n    " : "\n    ") + j.compact();
+  }
+  o.raw("deviations", ds + (r.deviations.empty() ? "]" : "\n  ]"));
+  os << o.dump() << "\n";
+}
+
+}  // namespace
+
+void add_regress_command(CLI::App& app, std::function<int()>& action) {
+  struct RegressCmd {
+    std::string baseline, candidate;
+    std::vector<std::string> tols;
+    bool json = false;
+  };
+  auto cmd = std::make_shared<RegressCmd>();
+  CLI::App* sub = app.add_subcommand(
+      "regress", "compare a candidate results file with a baseline point by point, with a "
+                 "tolerance per quantity; report every point and quantity out of tolerance");
+  sub->add_option("BASELINE", cmd->baseline, "blessed results file (HDF5)")->required();
+  sub->add_option("CANDIDATE", cmd->candidate, "results file to check, of the same sweep (HDF5)")->required();
+  sub->add_option("--tol", cmd->tols,
+                  "QUANTITY=ABS[,REL] or QUANTITY=ignore (repeatable; the last match wins): a "
+                  "value is within tolerance when |candidate - baseline| <= max(ABS, REL "
+                  "|baseline|), ABS in the quantity's SI unit (m for x_L). QUANTITY is a "
+                  "dataset of /results or /derived (x_L, derived/d) or a prefix ending in * "
+                  "(count_*)");
+  sub->add_flag("--json", cmd->json,
+                "print the report as JSON on stdout instead of the table (every quantity's "
+                "per-point diff and allowed deviation, every deviation; for scripts and plots)");
+  sub->footer(
+      "Default tolerances: x_L, x_H, P within the baseline's bisection tolerance (root "
+      "attribute roa_tol_m); beta relative 1e-2; settling_time relative 1e-3; derived/* "
+      "relative 1e-9; wall_time ignored; everything else exact (status bits, flags, "
+      "simulation counts, paper values, messages). NaN equals NaN.\n"
+      "Not comparable (exit 2): different format version, model, sweep mode, axes or axis "
+      "values, or shape, or a shard file. A changed program version, git commit, config "
+      "text, fixed model parameter, roa tolerance or beta mode is printed, not failed.\n"
+      "Exit status: 0 every value within tolerance, 1 drift (values out of tolerance or "
+      "quantities missing from the candidate), 2 not comparable or unreadable input.");
+  sub->callback([cmd, &action] {
+    action = [cmd]() -> int {
+      std::vector<ToleranceOverride> tols;
+      for (const std::string& t : cmd->tols) tols.push_back(parse_tol(t));
+      const ResultsFile b = read_input(cmd->baseline);
+      const ResultsFile c = read_input(cmd->candidate);
+      check_overrides_match(tols, b, cmd->baseline);
+      const RegressReport r = regress(b, c, tols);
+      if (cmd->json)
+        print_json(r, cmd->baseline, cmd->candidate, std::cout);
+      else
+        print_text(r, cmd->baseline, cmd->candidate, std::cout);
+      if (!r.comparable())
+        std::cerr << "roasweep: error: " << cmd->candidate << " is not comparable with " << cmd->baseline
+                  << ": " << r.incomparable.front() << "\n";
+      return r.exit_status();
+    };
+  });
+}
+
+}  // namespace roasweep
