@@ -110,14 +110,14 @@ void print_text(const RegressReport& r, const std::string& bpath, const std::str
     for (const Deviation& d : r.deviations) pts.insert(d.point);
     os << "\nDRIFT: " << r.deviations.size() << " value" << (r.deviations.size() == 1 ? "" : "s")
        << " out of tolerance at " << pts.size() << " of " << n << " points:\n";
-    std::snprintf(line, sizeof line, "  %5s  %-40s %-24s %-16s %-16s %-11s %s\n", "point", "where", "quantity",
+    std::snprintf(line, sizeof line, "  %5s  %-44s %-24s %-16s %-16s %-11s %s\n", "point", "where", "quantity",
                   "baseline", "candidate", "diff", "allowed");
     os << line;
     for (const Deviation& d : r.deviations) {
       const std::string& label = d.point < r.point_labels.size() ? r.point_labels[d.point] : "";
       const std::string bv = d.text ? "'" + d.baseline + "'" : d.baseline;
       const std::string cv = d.text ? "'" + d.candidate + "'" : d.candidate;
-      std::snprintf(line, sizeof line, "  %5zu  %-40s %-24s %-16s %-16s %-11s %s\n", d.point, label.c_str(),
+      std::snprintf(line, sizeof line, "  %5zu  %-44s %-24s %-16s %-16s %-11s %s\n", d.point, label.c_str(),
                     d.quantity.c_str(), bv.c_str(), cv.c_str(), d.text ? "-" : g(d.diff).c_str(),
                     d.text ? "equal" : g(d.allowed).c_str());
       os << line;
