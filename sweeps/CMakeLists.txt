@@ -1,7 +1,7 @@
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/sweeps/version.h @ONLY)
 add_library(roasweep_sweeps STATIC data_files.cpp point.cpp cli_common.cpp cmd_roa.cpp
   config.cpp progress.cpp runner.cpp cmd_run.cpp cmd_info.cpp
-  cmd_regress.cpp)
+  cmd_regress.cpp cmd_merge.cpp)
 target_include_directories(roasweep_sweeps PUBLIC ${PROJECT_BINARY_DIR}/generated)
 target_compile_definitions(roasweep_sweeps PRIVATE
   ROASWEEP_DEFAULT_DATA_DIR="${ROASWEEP_DATA_DIR}")

@@ -1,5 +1,6 @@
 // `roasweep run CONFIG`: a sweep from a TOML config into an HDF5 results file.
 #include <iostream>
+#include <string>
 
 #include "engine/error.h"
 #include "sweeps/commands.h"
@@ -8,9 +9,37 @@
 
 namespace roasweep {
 
+namespace {
+
+// "I/N" with 0 <= I < N; throws InputError naming the flag and the value.
+void parse_shard(const std::string& text, RunOptions& opt) {
+  const auto slash = text.find('/');
+  auto whole = [](const std::string& s) {
+    return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (slash == std::string::npos || !whole(text.substr(0, slash)) || !whole(text.substr(slash + 1)))
+    throw InputError("--shard '" + text + "': expected I/N with whole numbers, e.g. 0/4");
+  opt.shard_index = std::stoul(text.substr(0, slash));
+  opt.shard_count = std::stoul(text.substr(slash + 1));
+  if (opt.shard_count < 1 || opt.shard_index >= opt.shard_count)
+    throw InputError("--shard '" + text + "': allowed 0 <= I < N, N >= 1");
+}
+
+// "sweep.h5" -> "sweep.shard2-of-8.h5"
+std::string shard_output_name(const std::string& output, const RunOptions& opt) {
+  const std::string tag = ".shard" + std::to_string(opt.shard_index) + "-of-" + std::to_string(opt.shard_count);
+  const auto slash = output.find_last_of('/');
+  const auto dot = output.rfind('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return output + tag + ".h5";
+  return output.substr(0, dot) + tag + output.substr(dot);
+}
+
+}  // namespace
+
 void add_run_command(CLI::App& app, std::function<int()>& action) {
   struct RunCmd {
     std::string config;
+    std::string shard;
     RunOptions opt;
   };
   auto cmd = std::make_shared<RunCmd>();
@@ -31,6 +60,13 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
   sub->add_flag("--resume", cmd->opt.resume,
                 "complete an interrupted run: keep the points in OUTPUT.journal, run only the "
                 "missing ones (the config must be unchanged)");
+  sub->add_option("--shard", cmd->shard,
+                  "I/N: compute only the I-th of N deterministic slices of the points (the "
+                  "points whose flat index k has k mod N == I, 0 <= I < N) and write a shard "
+                  "file that records its shard and the whole grid; combine the N shard files "
+                  "with 'roasweep merge' [default output: the config's output name with "
+                  ".shardI-of-N before .h5]")
+      ->type_name("I/N");
   sub->add_flag("-q,--quiet", cmd->opt.quiet, "no progress output on stderr");
   sub->add_option("--progress-every", cmd->opt.progress_every_s,
                   "seconds between plain progress lines when stderr is not a terminal "
@@ -47,7 +83,12 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
   sub->callback([cmd, &action] {
     action = [cmd]() -> int {
       const SweepConfig cfg = load_config(cmd->config);
-      return run_sweep(cfg, cmd->opt, std::cerr);
+      RunOptions opt = cmd->opt;
+      if (!cmd->shard.empty()) {
+        parse_shard(cmd->shard, opt);
+        if (opt.output.empty()) opt.output = shard_output_name(cfg.output, opt);
+      }
+      return run_sweep(cfg, opt, std::cerr);
     };
   });
 }

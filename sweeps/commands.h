@@ -14,6 +14,7 @@ void add_roa_command(CLI::App& app, std::function<int()>& action);
 void add_run_command(CLI::App& app, std::function<int()>& action);
 void add_info_command(CLI::App& app, std::function<int()>& action);
 void add_regress_command(CLI::App& app, std::function<int()>& action);
+void add_merge_command(CLI::App& app, std::function<int()>& action);
 
 void print_point_json(const ModelSpec& spec, const ParamValues& params, const PointResult& r,
                       std::ostream& os);

@@ -17,12 +17,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
   app.footer("Run 'roasweep SUBCOMMAND --help' for the flags of each subcommand.\n"
-             "Exit status: 0 ok, 1 results with failures, 2 bad input, 3 internal error.");
+             "Exit status: 0 ok, 1 results with failures (run) or drift (regress), 2 bad input or "
+             "files not comparable, 3 internal error.");
   std::function<int()> action;
   add_roa_command(app, action);
   add_run_command(app, action);
   add_info_command(app, action);
   add_regress_command(app, action);
+  add_merge_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -20,6 +20,7 @@
 #include "engine/error.h"
 #include "engine/scheduler.h"
 #include "outputs/journal.h"
+#include "outputs/merge.h"
 #include "outputs/results_file.h"
 #include "sweeps/data_files.h"
 #include "sweeps/progress.h"
@@ -282,6 +283,31 @@ ResultsFile assemble(const SweepConfig& cfg, const std::vector<JournalRecord>& r
   return f;
 }
 
+// ---- sharding (--shard I/N; outputs/merge.h) ---------------------------------------------
+
+bool sharded(const RunOptions& opt) { return opt.shard_count > 0; }
+
+std::string shard_text(const RunOptions& opt) {
+  return std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
+}
+
+// The points this run computes: all, or the shard's slice.
+std::vector<std::size_t> selected_points(const SweepConfig& cfg, const RunOptions& opt) {
+  const std::size_t n = cfg.points.size();
+  if (!sharded(opt)) {
+    std::vector<std::size_t> all(n);
+    for (std::size_t i = 0; i < n; ++i) all[i] = i;
+    return all;
+  }
+  if (opt.shard_index >= opt.shard_count)
+    throw InputError("--shard " + shard_text(opt) + ": the index must be in [0, " +
+                     std::to_string(opt.shard_count) + ")");
+  if (opt.shard_count > n)
+    throw InputError("--shard " + shard_text(opt) + ": " + cfg.path + " has only " +
+                     std::to_string(n) + " points; use at most " + std::to_string(n) + " shards");
+  return shard_points(n, opt.shard_index, opt.shard_count);
+}
+
 }  // namespace
 
 std::string journal_path(const std::string& output) { return output + ".journal"; }
@@ -306,8 +332,10 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   const bool journal_exists = file_exists(jpath);
 
   const std::size_t n = cfg.points.size();
+  const std::vector<std::size_t> selected = selected_points(cfg, opt);
   JournalRecord header;
-  header.texts["fingerprint"] = fingerprint(cfg);
+  // A shard's journal resumes only the same shard.
+  header.texts["fingerprint"] = fingerprint(cfg) + (sharded(opt) ? " shard " + shard_text(opt) : "");
   header.texts["config_path"] = cfg.path;
   header.texts["program_version"] = std::string(kVersion) + " (" + kGitCommit + ")";
   header.numbers["points"] = static_cast<double>(n);
@@ -363,20 +391,22 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   }
 
   std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i : selected)
     if (!results[i]) todo.push_back(i);
-  const std::size_t resumed = n - todo.size();
+  const std::size_t resumed = selected.size() - todo.size();
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   if (!opt.quiet) {
     log << "roasweep: " << cfg.path << ": " << n << " points (" << cfg.mode_name();
     for (std::size_t k = 0; k < cfg.axes.size(); ++k)
       log << (k ? " x " : " ") << cfg.axes[k].key << "[" << cfg.axes[k].size() << "]";
-    log << ") on " << threads << " thread" << (threads == 1 ? "" : "s");
+    log << ")";
+    if (sharded(opt)) log << ", shard " << shard_text(opt) << ": " << selected.size() << " of them";
+    log << " on " << threads << " thread" << (threads == 1 ? "" : "s");
     if (resumed) log << "; " << resumed << " already done (resumed)";
     log << "\n";
   }
 
-  Progress progress(log, n, resumed, !opt.quiet, ::isatty(STDERR_FILENO) == 1, opt.progress_every_s);
+  Progress progress(log, selected.size(), resumed, !opt.quiet, ::isatty(STDERR_FILENO) == 1, opt.progress_every_s);
   {
     SignalGuard guard;
     auto job = [&](std::size_t k, Integrator& integ) {
@@ -408,11 +438,11 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
     }
   }
   std::size_t done = 0;
-  for (const auto& r : results) done += r.has_value();
-  if (g_signal && done < n) {
+  for (std::size_t i : selected) done += results[i].has_value();
+  if (g_signal && done < selected.size()) {
     progress.finish();
     const char* name = g_signal == SIGINT ? "SIGINT" : g_signal == SIGTERM ? "SIGTERM" : "a signal";
-    log << "roasweep: interrupted by " << name << ": " << done << " of " << n
+    log << "roasweep: interrupted by " << name << ": " << done << " of " << selected.size()
         << " points done and journaled in " << jpath << "; " << out
         << " not written. Run again with --resume to complete it.\n";
     return 128 + static_cast<int>(g_signal);  // 130 SIGINT, 143 SIGTERM
@@ -420,9 +450,10 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   progress.finish();
   journal.reset();
 
-  std::vector<JournalRecord> recs(n);
-  for (std::size_t i = 0; i < n; ++i) recs[i] = std::move(*results[i]);
-  const ResultsFile file = assemble(cfg, recs, threads, progress.elapsed_s(), resumed);
+  std::vector<JournalRecord> recs;
+  for (std::size_t i : selected) recs.push_back(std::move(*results[i]));
+  ResultsFile file = assemble(cfg, recs, threads, progress.elapsed_s(), resumed);
+  if (sharded(opt)) make_shard_file(file, selected, file.shape, opt.shard_index, opt.shard_count);
   write_results_atomically(out, file);
   if (::unlink(jpath.c_str()) != 0)
     log << "roasweep: warning: cannot remove " << jpath << ": " << std::strerror(errno) << "\n";
@@ -435,8 +466,10 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
     failed += (s & (kStatusSolverFailure | kStatusError)) != 0;
   }
   if (!opt.quiet) {
-    log << "roasweep: wrote " << out << ": " << n << " points, " << ok << " ok";
-    if (ok != n) log << ", " << n - ok << " with status bits (see /results/status)";
+    log << "roasweep: wrote " << out << ": " << recs.size() << " points";
+    if (sharded(opt)) log << " (shard " << shard_text(opt) << " of " << n << ")";
+    log << ", " << ok << " ok";
+    if (ok != recs.size()) log << ", " << recs.size() - ok << " with status bits (see /results/status)";
     log << "\n";
   }
   return failed ? 1 : 0;

@@ -30,13 +30,17 @@ struct RunOptions {
   bool force = false;            // overwrite an existing output / discard a journal
   std::string output;            // overrides [output] path when non-empty
   double progress_every_s = 5.0; // plain progress line interval when stderr is not a TTY
+  // --shard I/N: compute only the points k with k mod N == I and write a shard file
+  // (outputs/merge.h). shard_count 0: the whole sweep.
+  std::size_t shard_index = 0, shard_count = 0;
 };
 
 inline constexpr int kExitInterrupted = 130;
 
 // Root attributes that legitimately differ between two runs of the same config.
 inline const std::vector<std::string> kVolatileRootAttrs = {
-    "date_utc", "host", "threads", "elapsed_s", "resumed_points"};
+    "date_utc", "host", "threads", "elapsed_s", "resumed_points",
+    "merged_shards"};  // only in files written by `roasweep merge` (outputs/merge.h)
 // Per-point datasets that are measurements of this run, not results.
 inline const std::vector<std::string> kVolatileDatasets = {"results/wall_time"};
 

@@ -1,0 +1,189 @@
+// `roasweep run --shard I/N` and `roasweep merge` (outputs/merge.h).
+//
+// Source: issue 5 acceptance point 1 — shard + merge equals the single run. Equality is
+// exact (bitwise for doubles, NaN included) in every dataset and root attribute except the
+// provenance of the run itself (kVolatileRootAttrs, kVolatileDatasets in sweeps/runner.h),
+// as for the thread-count and resume tests in test_sweep_runs.cpp. The sweep is small
+// (10 points, fixed beta, tol_mm = 0.05: about 0.5 s of CPU in all) and split 3 ways so
+// that the shards have unequal sizes (4, 3, 3). Missing / duplicated shards, shards of
+// another config and bad --shard values must be refused with exit status 2.
+#include "outputs/h5.h"
+#include "outputs/merge.h"
+#include "outputs/regress.h"
+#include "outputs/results_file.h"
+#include "sweeps/runner.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+
+namespace roasweep {
+namespace {
+
+using testing::roasweep_cmd;
+using testing::run_command;
+
+const std::string kSweep = R"(# shard test sweep
+[model]
+radius_mm = 0.5
+[controller]
+beta = 1e-6
+[roa]
+tol_mm = 0.05
+[sweep]
+mode = "grid"
+[[sweep.axis]]
+key = "medium"
+values = ["vacuum", "soybean_oil"]
+[[sweep.axis]]
+key = "slew_rate_mm_per_s"
+values = [30, 60, 90, 120, 150]
+)";
+
+bool is_volatile_attr(const std::string& n) {
+  return std::find(kVolatileRootAttrs.begin(), kVolatileRootAttrs.end(), n) != kVolatileRootAttrs.end();
+}
+
+// Differences between two results files outside the volatile provenance.
+std::vector<std::string> differences(const std::string& a, const std::string& b) {
+  std::vector<std::string> d;
+  const ResultsFile fa = read_results(a), fb = read_results(b);
+  auto attrs_differ = [&](const std::vector<ResultAttr>& x, const std::vector<ResultAttr>& y,
+                          const std::string& where, bool skip_volatile) {
+    std::vector<std::string> nx, ny;
+    for (const ResultAttr& e : x) if (!skip_volatile || !is_volatile_attr(e.name)) nx.push_back(e.name);
+    for (const ResultAttr& e : y) if (!skip_volatile || !is_volatile_attr(e.name)) ny.push_back(e.name);
+    if (nx != ny) d.push_back(where + ": attribute names differ");
+    for (const ResultAttr& e : x) {
+      if (skip_volatile && is_volatile_attr(e.name)) continue;
+      const ResultAttr* o = find_attr(y, e.name);
+      if (!o || o->kind != e.kind || o->text != e.text ||
+          std::memcmp(&o->number, &e.number, sizeof e.number) != 0)
+        d.push_back(where + " attribute " + e.name);
+    }
+  };
+  attrs_differ(fa.root, fb.root, "/", true);
+  attrs_differ(fa.model, fb.model, "/model", false);
+  if (fa.shape != fb.shape) d.push_back("shape");
+  auto sets_differ = [&](const std::vector<ResultDataset>& x, const std::vector<ResultDataset>& y,
+                         const std::string& group) {
+    if (x.size() != y.size()) d.push_back(group + ": different members");
+    for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+      const std::string full = group + "/" + x[i].name;
+      if (std::find(kVolatileDatasets.begin(), kVolatileDatasets.end(), full) != kVolatileDatasets.end()) continue;
+      const bool same = x[i].name == y[i].name && x[i].type == y[i].type && x[i].units == y[i].units &&
+                        x[i].description == y[i].description && x[i].texts == y[i].texts &&
+                        x[i].values.size() == y[i].values.size() &&
+                        (x[i].values.empty() ||
+                         std::memcmp(x[i].values.data(), y[i].values.data(), x[i].values.size() * sizeof(double)) == 0);
+      if (!same) d.push_back(full);
+      attrs_differ(x[i].attrs, y[i].attrs, full, false);
+    }
+  };
+  sets_differ(fa.axes, fb.axes, "axes");
+  sets_differ(fa.results, fb.results, "results");
+  sets_differ(fa.derived, fb.derived, "derived");
+  if (!fb.shard.empty() || !fa.shard.empty()) d.push_back("/shard present");
+  return d;
+}
+
+class Shards : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("roasweep-shard-" + std::to_string(::getpid())));
+    fs::create_directories(*dir_);
+    std::ofstream(cfg()) << kSweep;
+    std::ofstream(other_cfg()) << kSweep << "# another config text\n";
+    auto r = run_command(roasweep_cmd("run " + cfg() + " --quiet --threads 2 -o " + p("single.h5")));
+    ASSERT_EQ(r.status, 0) << r.err;
+    for (int i = 0; i < 3; ++i) {
+      r = run_command(roasweep_cmd("run " + cfg() + " --quiet --threads 1 --shard " + std::to_string(i) +
+                                   "/3 -o " + shard(i)));
+      ASSERT_EQ(r.status, 0) << r.err;
+    }
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(*dir_, ec);
+    delete dir_;
+  }
+  static std::string p(const std::string& name) { return (*dir_ / name).string(); }
+  static std::string cfg() { return p("sweep.toml"); }
+  static std::string other_cfg() { return p("other.toml"); }
+  static std::string shard(int i) { return p("s" + std::to_string(i) + ".h5"); }
+  static fs::path* dir_;
+};
+fs::path* Shards::dir_ = nullptr;
+
+TEST_F(Shards, MergedShardsEqualTheSingleRun) {
+  const std::string out = p("merged.h5");
+  // Shards given out of order on purpose.
+  const auto r = run_command(roasweep_cmd("merge " + out + " " + shard(2) + " " + shard(0) + " " + shard(1)));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("10 points from 3 shards"), std::string::npos) << r.err;
+  const auto d = differences(p("single.h5"), out);
+  EXPECT_TRUE(d.empty()) << d.size() << " differences, first: " << d.front();
+  // And regress agrees, with the tightest tolerances (exact) on every quantity.
+  const auto g = run_command(roasweep_cmd("regress " + p("single.h5") + " " + out + " --tol x_L=0 --tol x_H=0 --tol P=0"));
+  EXPECT_EQ(g.status, 0) << g.out;
+  const ResultsFile m = read_results(out);
+  EXPECT_EQ(root_attr_text(m, "merged_shards"), "3");
+  EXPECT_EQ(root_attr_text(m, "points"), "10");
+}
+
+TEST_F(Shards, AShardFileRecordsItsShardAndTheWholeGrid) {
+  const ResultsFile f = read_results(shard(1));
+  EXPECT_EQ(root_attr_text(f, "shard_index"), "1");
+  EXPECT_EQ(root_attr_text(f, "shard_count"), "3");
+  EXPECT_EQ(root_attr_text(f, "grid_shape"), "2,5");
+  EXPECT_EQ(root_attr_text(f, "grid_points"), "10");
+  EXPECT_EQ(f.shape, std::vector<hsize_t>{3});
+  ASSERT_EQ(f.shard.size(), 1u);
+  EXPECT_EQ(f.shard[0].values, (std::vector<double>{1, 4, 7}));  // k mod 3 == 1
+  ASSERT_EQ(f.axes.size(), 2u);
+  EXPECT_EQ(f.axes[1].values.size(), 5u);  // the whole axis, not the shard's part
+}
+
+TEST_F(Shards, MissingDuplicatedOrForeignShardsAreRefused) {
+  auto r = run_command(roasweep_cmd("merge " + p("m1.h5") + " " + shard(0) + " " + shard(2)));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("missing shard 1 of 3"), std::string::npos) << r.err;
+  r = run_command(roasweep_cmd("merge " + p("m2.h5") + " " + shard(0) + " " + shard(1) + " " + shard(1) + " " + shard(2)));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("shard 1 of 3 given twice"), std::string::npos) << r.err;
+  // A shard of another config (same points, another config text).
+  ASSERT_EQ(run_command(roasweep_cmd("run " + other_cfg() + " --quiet --shard 1/3 -o " + p("o1.h5"))).status, 0);
+  r = run_command(roasweep_cmd("merge " + p("m3.h5") + " " + shard(0) + " " + p("o1.h5") + " " + shard(2)));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("are shards of different sweeps: root attribute config differs"), std::string::npos) << r.err;
+  // A whole-run file is not a shard.
+  r = run_command(roasweep_cmd("merge " + p("m4.h5") + " " + p("single.h5")));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("not a shard file"), std::string::npos) << r.err;
+  for (const char* f : {"m1.h5", "m2.h5", "m3.h5", "m4.h5"}) EXPECT_FALSE(fs::exists(p(f))) << f;
+}
+
+TEST_F(Shards, BadShardFlagsAreErrors) {
+  for (const char* bad : {"3/3", "a/b", "1", "-1/3", "0/0"}) {
+    const auto r = run_command(roasweep_cmd("run " + cfg() + " --quiet --shard " + bad + " -o " + p("bad.h5")));
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_NE(r.err.find("--shard"), std::string::npos) << bad << ": " << r.err;
+  }
+  const auto r = run_command(roasweep_cmd("run " + cfg() + " --quiet --shard 0/11 -o " + p("bad.h5")));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("has only 10 points"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(p("bad.h5")));
+}
+
+}  // namespace
+}  // namespace roasweep
