@@ -12,6 +12,7 @@ endif()
 option(ROASWEEP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ROASWEEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ROASWEEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ROASWEEP_MPI "Optional: distribute the points of 'mpirun -np K roasweep run' over MPI ranks (OpenMPI)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12

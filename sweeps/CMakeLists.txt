@@ -8,5 +8,14 @@ target_compile_definitions(roasweep_sweeps PRIVATE
 target_link_libraries(roasweep_sweeps PUBLIC roasweep_models roasweep_outputs CLI11::CLI11
   tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
 
+if(ROASWEEP_MPI)
+  # Optional (docs/cluster.md): Debian libopenmpi-dev; the default build does not need MPI.
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_sources(roasweep_sweeps PRIVATE mpi_run.cpp)
+  target_link_libraries(roasweep_sweeps PUBLIC MPI::MPI_C)
+  # The C API only: keep OpenMPI/MPICH from pulling in their deprecated C++ bindings.
+  target_compile_definitions(roasweep_sweeps PUBLIC ROASWEEP_WITH_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()
+
 add_executable(roasweep main.cpp)
 target_link_libraries(roasweep PRIVATE roasweep_sweeps)

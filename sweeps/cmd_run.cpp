@@ -6,6 +6,9 @@
 #include "sweeps/commands.h"
 #include "sweeps/config.h"
 #include "sweeps/runner.h"
+#ifdef ROASWEEP_WITH_MPI
+#include "sweeps/mpi_run.h"
+#endif
 
 namespace roasweep {
 
@@ -33,6 +36,23 @@ std::string shard_output_name(const std::string& output, const RunOptions& opt) 
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return output + tag + ".h5";
   return output.substr(0, dot) + tag + output.substr(dot);
 }
+
+#ifdef ROASWEEP_WITH_MPI
+// Under mpirun with K > 1 ranks: rank 0 runs the sweep and writes the file, the others
+// compute points (sweeps/mpi_run.h). A config error makes every rank exit 2 (each loads
+// the same file); only rank 0 prints it.
+int run_over_mpi(const SweepConfig& cfg, RunOptions opt) {
+  if (mpi_rank() != 0) {
+    mpi_worker(cfg);
+    return 0;
+  }
+  MpiDistributor distributor;  // stops the workers on every exit path
+  opt.distributor = &distributor;
+  const int rc = run_sweep(cfg, opt, std::cerr);
+  distributor.release_workers();
+  return rc;
+}
+#endif
 
 }  // namespace
 
@@ -82,12 +102,27 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
       "3 internal error, 130/143 interrupted.");
   sub->callback([cmd, &action] {
     action = [cmd]() -> int {
+#ifdef ROASWEEP_WITH_MPI
+      if (mpi_enabled() && mpi_rank() != 0) {  // a worker: rank 0 reports config errors
+        SweepConfig worker_cfg;
+        try {
+          worker_cfg = load_config(cmd->config);
+        } catch (const InputError&) {
+          return 2;
+        }
+        RunOptions wopt = cmd->opt;
+        return run_over_mpi(worker_cfg, wopt);
+      }
+#endif
       const SweepConfig cfg = load_config(cmd->config);
       RunOptions opt = cmd->opt;
       if (!cmd->shard.empty()) {
         parse_shard(cmd->shard, opt);
         if (opt.output.empty()) opt.output = shard_output_name(cfg.output, opt);
       }
+#ifdef ROASWEEP_WITH_MPI
+      if (mpi_enabled()) return run_over_mpi(cfg, opt);
+#endif
       return run_sweep(cfg, opt, std::cerr);
     };
   });

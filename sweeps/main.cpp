@@ -8,9 +8,29 @@
 #include "engine/error.h"
 #include "sweeps/commands.h"
 #include "sweeps/version.h"
+#ifdef ROASWEEP_WITH_MPI
+#include <mpi.h>
+
+namespace {
+// MPI_Init_thread / MPI_Finalize around the whole program (sweeps/mpi_run.h). Only the
+// calling thread talks to MPI; rank 0 uses no OpenMP threads when distributing over ranks.
+struct MpiSession {
+  MpiSession(int* argc, char*** argv) {
+    int provided = 0;
+    MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  }
+  ~MpiSession() { MPI_Finalize(); }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+}  // namespace
+#endif
 
 int main(int argc, char** argv) {
   using namespace roasweep;
+#ifdef ROASWEEP_WITH_MPI
+  MpiSession mpi(&argc, &argv);
+#endif
   CLI::App app{"roasweep " + std::string(kVersion) +
                ": regions of attraction (ROA' = [-x_L, x_H]) of magnetic levitation control "
                "systems by simulation, and sweeps of them over system parameters."};

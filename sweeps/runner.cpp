@@ -312,6 +312,24 @@ std::vector<std::size_t> selected_points(const SweepConfig& cfg, const RunOption
 
 std::string journal_path(const std::string& output) { return output + ".journal"; }
 
+JournalRecord solve_sweep_point(const SweepConfig& cfg, std::size_t index, const DataSource& data,
+                                Integrator& integ) {
+  const SweepPoint& pt = cfg.points.at(index);
+  SolveSettings st = cfg.settings;
+  if (pt.fixed_tuning) {
+    st.optimize = false;
+    st.fixed_tuning = pt.tuning;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    return to_record(solve_point(*cfg.spec, pt.params, data, st, integ));
+  } catch (const std::exception& e) {
+    // The point is recorded as not evaluated; the sweep goes on.
+    return error_record(e.what(), std::chrono::duration<double>(
+                                      std::chrono::steady_clock::now() - t0).count());
+  }
+}
+
 int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) {
   FileDataSource data;
   check_points_buildable(cfg, data);
@@ -394,14 +412,15 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   for (std::size_t i : selected)
     if (!results[i]) todo.push_back(i);
   const std::size_t resumed = selected.size() - todo.size();
-  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const int threads = opt.distributor ? opt.distributor->workers()
+                      : opt.threads > 0 ? opt.threads : omp_get_max_threads();
   if (!opt.quiet) {
     log << "roasweep: " << cfg.path << ": " << n << " points (" << cfg.mode_name();
     for (std::size_t k = 0; k < cfg.axes.size(); ++k)
       log << (k ? " x " : " ") << cfg.axes[k].key << "[" << cfg.axes[k].size() << "]";
     log << ")";
     if (sharded(opt)) log << ", shard " << shard_text(opt) << ": " << selected.size() << " of them";
-    log << " on " << threads << " thread" << (threads == 1 ? "" : "s");
+    log << " on " << threads << (opt.distributor ? " MPI worker rank" : " thread") << (threads == 1 ? "" : "s");
     if (resumed) log << "; " << resumed << " already done (resumed)";
     log << "\n";
   }
@@ -410,20 +429,7 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   {
     SignalGuard guard;
     auto job = [&](std::size_t k, Integrator& integ) {
-      const SweepPoint& pt = cfg.points[todo[k]];
-      SolveSettings st = cfg.settings;
-      if (pt.fixed_tuning) {
-        st.optimize = false;
-        st.fixed_tuning = pt.tuning;
-      }
-      const auto t0 = std::chrono::steady_clock::now();
-      try {
-        return to_record(solve_point(*cfg.spec, pt.params, data, st, integ));
-      } catch (const std::exception& e) {
-        // The point is recorded as not evaluated; the sweep goes on.
-        return error_record(e.what(), std::chrono::duration<double>(
-                                          std::chrono::steady_clock::now() - t0).count());
-      }
+      return solve_sweep_point(cfg, todo[k], data, integ);
     };
     auto done_job = [&](std::size_t k, JournalRecord rec) {
       const std::size_t i = todo[k];
@@ -432,7 +438,10 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
       results[i] = std::move(rec);
     };
     try {
-      run_jobs(todo.size(), threads, job, done_job, [] { return g_signal != 0; });
+      if (opt.distributor)
+        opt.distributor->run(todo, done_job, [] { return g_signal != 0; });
+      else
+        run_jobs(todo.size(), threads, job, done_job, [] { return g_signal != 0; });
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string("journal write failed, run stopped: ") + e.what());
     }

@@ -15,13 +15,29 @@
 // SIGINT, 143 for SIGTERM) without writing the .h5 (a second signal kills the process at
 // once, which the journal also survives).
 #pragma once
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
+#include "engine/integrator.h"
+#include "outputs/journal.h"
 #include "sweeps/config.h"
 
 namespace roasweep {
+
+// Computes the points of a run somewhere else than on this process's OpenMP threads (the
+// MPI ranks of sweeps/mpi_run.h). run() must compute every point index of `todo` (with
+// solve_sweep_point), call done(k, record) serially on the calling thread for todo[k], and
+// hand out no new point once stop() returns true (the points in flight still reach done).
+class PointDistributor {
+ public:
+  virtual ~PointDistributor() = default;
+  virtual int workers() const = 0;  // recorded as the run's `threads`
+  virtual void run(const std::vector<std::size_t>& todo,
+                   const std::function<void(std::size_t, JournalRecord)>& done,
+                   const std::function<bool()>& stop) = 0;
+};
 
 struct RunOptions {
   int threads = 0;               // 0: all (omp_get_max_threads)
@@ -33,6 +49,8 @@ struct RunOptions {
   // --shard I/N: compute only the points k with k mod N == I and write a shard file
   // (outputs/merge.h). shard_count 0: the whole sweep.
   std::size_t shard_index = 0, shard_count = 0;
+  // Not null: the points are computed by it instead of the local threads (`threads` unused).
+  PointDistributor* distributor = nullptr;
 };
 
 inline constexpr int kExitInterrupted = 130;
@@ -48,6 +66,11 @@ inline const std::vector<std::string> kVolatileDatasets = {"results/wall_time"};
 // (still written), 128 + signal number after SIGINT (130) or SIGTERM (143). Throws InputError for bad
 // configs or output paths, before any simulation.
 int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log);
+
+// The journal record of point `index` of cfg (what run_sweep journals and writes): a point
+// the model cannot evaluate is recorded with status 16 and its message, never thrown.
+JournalRecord solve_sweep_point(const SweepConfig& cfg, std::size_t index, const DataSource& data,
+                                Integrator& integ);
 
 // The journal path for an output path.
 std::string journal_path(const std::string& output);

@@ -23,3 +23,8 @@ roasweep_test(test_sweep_runs test_sweep_runs.cpp)
 roasweep_test(test_scheduler test_scheduler.cpp)
 roasweep_test(test_regress test_regress.cpp)
 roasweep_test(test_shard test_shard.cpp)
+if(ROASWEEP_MPI)
+  # Only in the optional MPI build (-DROASWEEP_MPI=ON): mpirun -np 2 and 3 on this machine.
+  roasweep_test(test_mpi test_mpi.cpp)
+  target_compile_definitions(test_mpi PRIVATE ROASWEEP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
