@@ -55,7 +55,11 @@ void add_merge_command(CLI::App& app, std::function<int()>& action) {
       } catch (const MergeError& e) {
         throw InputError(std::string("merge: ") + e.what());
       }
-      write_results_atomically(cmd->output, merged);
+      try {
+        write_results_atomically(cmd->output, merged);
+      } catch (const std::runtime_error& e) {
+        throw InputError("cannot write " + cmd->output + ": " + e.what());
+      }
       if (!cmd->quiet) {
         std::size_t points = 1;
         for (hsize_t d : merged.shape) points *= static_cast<std::size_t>(d);
