@@ -107,11 +107,12 @@ fi
   else
     echo "overall: exit $worst ($([ $worst = 0 ] && echo 'all within tolerance' || { [ $worst = 1 ] && echo drift || echo 'not comparable / failed'; }))"
     echo "details: $out/NAME.regress.txt; plot: $out/deviations.png"
-    # Changes regress reported (program version, config text), once per config.
+    # Changes regress reported (program version, config text), one line per config.
+    first=1
     for f in "$out"/*.regress.txt; do
       if grep -q '^changes' "$f"; then
-        echo
-        echo "$(basename "$f" .regress.txt): $(sed -n '/^changes/,/^$/p' "$f" | grep -v '^changes' | grep -v '^$' | head -5 | sed 's/^  //' | paste -sd ';' -)"
+        if [ $first = 1 ]; then echo "changes reported by regress (not failures):"; first=0; fi
+        echo "  $(basename "$f" .regress.txt): $(sed -n '/^changes/,/^$/p' "$f" | grep -v '^changes' | grep -v '^$' | head -5 | sed 's/^  //' | paste -sd ';' -)"
       fi
     done
   fi
