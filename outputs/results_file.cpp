@@ -65,6 +65,11 @@ std::string build_image(const std::string& name, const ResultsFile& f) {
     h5::Handle g = h5::create_group(file, "model");
     for (const ResultAttr& a : f.model) put_attr(g, a);
   }
+  if (!f.shard.empty()) {
+    h5::Handle g = h5::create_group(file, "shard");
+    for (const ResultDataset& d : f.shard)
+      put_dataset(g, d, {static_cast<hsize_t>(d.type == h5::DType::str ? d.texts.size() : d.values.size())});
+  }
   return h5::file_image(file);
 }
 

@@ -8,22 +8,45 @@
 #include "engine/error.h"
 #include "sweeps/commands.h"
 #include "sweeps/version.h"
+#ifdef ROASWEEP_WITH_MPI
+#include <mpi.h>
+
+namespace {
+// MPI_Init_thread / MPI_Finalize around the whole program (sweeps/mpi_run.h). Only the
+// calling thread talks to MPI; rank 0 uses no OpenMP threads when distributing over ranks.
+struct MpiSession {
+  MpiSession(int* argc, char*** argv) {
+    int provided = 0;
+    MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  }
+  ~MpiSession() { MPI_Finalize(); }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+}  // namespace
+#endif
 
 int main(int argc, char** argv) {
   using namespace roasweep;
+#ifdef ROASWEEP_WITH_MPI
+  MpiSession mpi(&argc, &argv);
+#endif
   CLI::App app{"roasweep " + std::string(kVersion) +
                ": regions of attraction (ROA' = [-x_L, x_H]) of magnetic levitation control "
                "systems by simulation, and sweeps of them over system parameters."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
   app.footer("Run 'roasweep SUBCOMMAND --help' for the flags of each subcommand.\n"
-             "Exit status: 0 ok, 1 results with failures, 2 bad input, 3 internal error, 4 output "
-             "failure during a run (results not written; finished points kept in the journal).");
+             "Exit status: 0 ok, 1 results with failures (run) or drift (regress), 2 bad input or "
+             "files not comparable, 3 internal error, 4 output failure during a run (results not "
+             "written; finished points kept in the journal).");
   std::function<int()> action;
   add_roa_command(app, action);
   add_run_command(app, action);
   add_info_command(app, action);
   add_simulate_command(app, action);
+  add_regress_command(app, action);
+  add_merge_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
