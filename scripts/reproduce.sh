@@ -36,6 +36,20 @@ for fig in 5 6 7; do
   "$py" "outputs/plot/plot_fig$fig.py" "results/fig$fig.h5" "results/fig$fig.png"
 done
 
+# The other seeds' systems: one sweep per model (sweeps/configs/), plotted by the generic
+# one-axis plotter.
+for cfg in em1d_set_point em2d_vertical_gain em2d_horizontal_current ce152_set_position; do
+  t0=$(ms)
+  set +e
+  "$bin" run "sweeps/configs/$cfg.toml" -o "results/$cfg.h5" --force --quiet "${threads[@]}"
+  rc=$?
+  set -e
+  if [ "$rc" -gt 1 ]; then echo "reproduce: $cfg sweep failed (exit $rc)" >&2; exit "$rc"; fi
+  if [ "$rc" -eq 1 ]; then status=1; fi
+  echo "reproduce: $cfg sweep: $(secs "$t0") s"
+  "$py" outputs/plot/plot_sweep.py "results/$cfg.h5" "results/$cfg.png"
+done
+
 echo
 echo "Paper (seed 000, section IV) beside our points; the magnet field is RECONSTRUCTED (data/README.md):"
 "$py" outputs/plot/compare_paper.py results/fig5.h5 results/fig6.h5 results/fig7.h5 | tee results/comparison.txt
