@@ -8,6 +8,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <utility>
 #include <cmath>
 #include <cstdlib>
@@ -24,6 +25,12 @@ const char* method_name(Method m) {
     case Method::adams: return "adams";
   }
   return "?";
+}
+
+Method method_from_name(const std::string& name) {
+  for (Method m : {Method::automatic, Method::bdf, Method::adams})
+    if (name == method_name(m)) return m;
+  throw std::invalid_argument("unknown integration method '" + name + "'");
 }
 
 namespace {

@@ -24,6 +24,8 @@ enum class Method {
   adams,      // variable-order Adams–Moulton (1..12), Newton iteration, dense LU
 };
 const char* method_name(Method m);
+// "auto", "bdf", "adams" -> Method; throws std::invalid_argument otherwise.
+Method method_from_name(const std::string& name);
 
 struct IntegratorOptions {
   double rtol = 1e-6;          // relative tolerance

@@ -403,23 +403,14 @@ class Ce152System final : public System {
   std::vector<Quantity> derived() const override {
     const Params& p = plant_.p;
     return {{"x_e", p.set_point_m, "m", "set position (from the coil's lower edge, up positive)",
-             "x_e_mm", 1e3, "mm"},
+             1e3, "mm"},
             {"y_e", p.sensor_gain_v_per_m * p.set_point_m + p.sensor_offset_v, "V",
-             "sensor voltage at the set position, (26d)", "y_e_v", 1.0, "V"},
-            {"i_e", plant_.i_e, "A", "equilibrium current, (27a)", "i_e_a", 1.0, "A"},
-            {"u_e", plant_.u_e, "V", "equilibrium control voltage R_L i_e/k_a", "u_e_v", 1.0, "V"},
-            {"R_L", p.load_resistance_ohm(), "ohm", "R + R_s (1 + k_a k_s), (21b)", "r_l_ohm", 1.0,
+             "sensor voltage at the set position, (26d)", 1.0, "V"},
+            {"i_e", plant_.i_e, "A", "equilibrium current, (27a)", 1.0, "A"},
+            {"u_e", plant_.u_e, "V", "equilibrium control voltage R_L i_e/k_a", 1.0, "V"},
+            {"R_L", p.load_resistance_ohm(), "ohm", "R + R_s (1 + k_a k_s), (21b)", 1.0,
              "ohm"},
-            {"a1", plant_.a1, "1/s^2", "d(vdot)/dx at the equilibrium", "a1_per_s2", 1.0, "1/s^2"}};
-  }
-  std::optional<TuningSpec> tuning() const override {
-    TuningSpec t;
-    t.name = "rho";
-    t.default_lo = 1e-10;
-    t.default_hi = 1e-2;
-    t.default_fixed = 1e-6;
-    t.help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]";
-    return t;
+            {"a1", plant_.a1, "1/s^2", "d(vdot)/dx at the equilibrium", 1.0, "1/s^2"}};
   }
   std::shared_ptr<const ClosedLoop> close(double rho) const override {
     if (fl_) return std::make_shared<FlLqrLoop>(plant_, lqr_gain(plant_, rho));
@@ -429,7 +420,6 @@ class Ce152System final : public System {
     const RowVec3 K = lqr_gain(plant_, rho);
     return {K(0), K(1), K(2)};
   }
-  std::string line_name() const override { return "x"; }
 
  private:
   Plant plant_;
@@ -468,38 +458,49 @@ ModelSpec make_spec() {
   s.summary = "CE152 solenoid levitation (first-principle model), LQR on the linearisation, optionally through exact feedback linearisation";
   s.source = "seed 003 (Dusek et al. 2023), eqs. (21), (25)-(27), Tables 1-4 (MerStat00)";
   s.build = &build;
+  s.tuning = TuningSpec{.name = "rho", .default_lo = 1e-10, .default_hi = 1e-2,
+                        .default_fixed = 1e-6, .min = 0.0, .max = 1e10,
+                        .help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]"};
   s.params = {
-      {"controller", K::text, "", "", "", 1, NAN, -inf, inf, false, "lqr",
-       "lqr: u = u_e - K dx (LQR on the linearisation); fl: the same LQR gain through exact feedback linearisation",
-       false},
-      {"set_position", K::number, "mm", "mm", "m", 1e-3, -2.85, -1e3, 0.0, false, "",
-       "set position x_e from the coil's lower edge, up positive, in (x_min, 0) (ASSUMED default: mid-range)"},
-      {"mass", K::number, "g", "g", "kg", 1e-3, 8.28, 0.0, 1e6, true, "", "ball mass m (Table 3: 8.28 g)"},
-      {"gravity", K::number, "m/s^2", "m_per_s2", "m/s^2", 1.0, 9.81, 0.0, 1e3, true, "",
-       "gravitational acceleration g (Table 3: 9.81)"},
-      {"l0", K::number, "mH", "mh", "H", 1e-3, 3.300, 0.0, 1e6, true, "",
-       "dynamic coil inductance L0 (Table 4 MerStat00: 3.300 mH)"},
-      {"coil_length", K::number, "mm", "mm", "m", 1e-3, 79.21, 0.0, 1e4, true, "",
-       "coil length l_c (Table 4 MerStat00: 79.21 mm)"},
-      {"coil_radius", K::number, "mm", "mm", "m", 1e-3, 5.973, 0.0, 1e4, true, "",
-       "coil radius r_c (Table 4 MerStat00: 5.973 mm)"},
-      {"drag", K::number, "kg/m", "kg_per_m", "kg/m", 1.0, 0.0, 0.0, 1e3, false, "",
-       "quadratic drag coefficient k_x of (26b) (not given in the paper: default 0)"},
-      {"amp_gain", K::number, "", "", "", 1.0, 100.0, 0.0, 1e6, true, "", "amplifier gain k_a (Table 2: 100)"},
-      {"amp_loop_gain", K::number, "", "", "", 1.0, 13.33, 0.0, 1e6, false, "",
-       "amplifier closed-loop gain k_s (Table 2: 13.33)"},
-      {"sense_resistance", K::number, "ohm", "ohm", "ohm", 1.0, 0.25, 0.0, 1e6, false, "",
-       "amplifier sense resistance R_s (Table 2: 0.25 ohm)"},
-      {"coil_resistance", K::number, "ohm", "ohm", "ohm", 1.0, 3.5, 0.0, 1e6, false, "",
-       "coil resistance R (Table 2: 3.5 ohm)"},
-      {"l1", K::number, "H", "h", "H", 1.0, 0.03, 0.0, 1e3, true, "",
-       "static coil inductance L1 = L_inf (Table 2: 0.03 H)"},
-      {"x_min", K::number, "mm", "mm", "m", 1e-3, -5.7, -1e3, 0.0, true, "",
-       "lowest ball position -(D - d): the ball on the pad (Table 1: -5.7 mm)"},
-      {"u_max", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
-       "upper limit of the amplifier control voltage; unset: unlimited (not given in the paper)"},
-      {"u_min", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
-       "lower limit of the amplifier control voltage; unset: unlimited"},
+      {.name = "controller", .kind = K::text, .default_text = "lqr",
+       .help = "lqr: u = u_e - K dx (LQR on the linearisation); fl: the same LQR gain through exact feedback linearisation",
+       .sweepable = false},
+      {.name = "set_position", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = -2.85, .min = -1e3, .max = 0.0,
+       .help = "set position x_e from the coil's lower edge, up positive, in (x_min, 0) (ASSUMED default: mid-range)"},
+      {.name = "mass", .unit = "g", .si_unit = "kg", .si_per_unit = 1e-3, .default_value = 8.28,
+       .min = 0.0, .max = 1e6, .min_exclusive = true, .help = "ball mass m (Table 3: 8.28 g)"},
+      {.name = "gravity", .unit = "m/s^2", .si_unit = "m/s^2", .default_value = 9.81, .min = 0.0,
+       .max = 1e3, .min_exclusive = true, .help = "gravitational acceleration g (Table 3: 9.81)"},
+      {.name = "l0", .unit = "mH", .si_unit = "H", .si_per_unit = 1e-3, .default_value = 3.300,
+       .min = 0.0, .max = 1e6, .min_exclusive = true,
+       .help = "dynamic coil inductance L0 (Table 4 MerStat00: 3.300 mH)"},
+      {.name = "coil_length", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 79.21, .min = 0.0, .max = 1e4, .min_exclusive = true,
+       .help = "coil length l_c (Table 4 MerStat00: 79.21 mm)"},
+      {.name = "coil_radius", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 5.973, .min = 0.0, .max = 1e4, .min_exclusive = true,
+       .help = "coil radius r_c (Table 4 MerStat00: 5.973 mm)"},
+      {.name = "drag", .unit = "kg/m", .si_unit = "kg/m", .default_value = 0.0, .min = 0.0,
+       .max = 1e3,
+       .help = "quadratic drag coefficient k_x of (26b) (not given in the paper: default 0)"},
+      {.name = "amp_gain", .default_value = 100.0, .min = 0.0, .max = 1e6, .min_exclusive = true,
+       .help = "amplifier gain k_a (Table 2: 100)"},
+      {.name = "amp_loop_gain", .default_value = 13.33, .min = 0.0, .max = 1e6,
+       .help = "amplifier closed-loop gain k_s (Table 2: 13.33)"},
+      {.name = "sense_resistance", .unit = "ohm", .si_unit = "ohm", .default_value = 0.25,
+       .min = 0.0, .max = 1e6, .help = "amplifier sense resistance R_s (Table 2: 0.25 ohm)"},
+      {.name = "coil_resistance", .unit = "ohm", .si_unit = "ohm", .default_value = 3.5,
+       .min = 0.0, .max = 1e6, .help = "coil resistance R (Table 2: 3.5 ohm)"},
+      {.name = "l1", .unit = "H", .si_unit = "H", .default_value = 0.03, .min = 0.0, .max = 1e3,
+       .min_exclusive = true, .help = "static coil inductance L1 = L_inf (Table 2: 0.03 H)"},
+      {.name = "x_min", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3, .default_value = -5.7,
+       .min = -1e3, .max = 0.0, .min_exclusive = true,
+       .help = "lowest ball position -(D - d): the ball on the pad (Table 1: -5.7 mm)"},
+      {.name = "u_max", .unit = "V", .si_unit = "V",
+       .help = "upper limit of the amplifier control voltage; unset: unlimited (not given in the paper)"},
+      {.name = "u_min", .unit = "V", .si_unit = "V",
+       .help = "lower limit of the amplifier control voltage; unset: unlimited"},
   };
   s.default_scan_step = 5e-5;
   s.default_scan_max = 6e-3;

@@ -69,23 +69,28 @@ Coils read_coils(const ParamValues& v, bool both) {
 
 std::vector<ParamSpec> coil_params(bool both) {
   std::vector<ParamSpec> ps = {
-      {"mass", K::number, "g", "g", "kg", 1e-3, 8.4, 0.0, 1e6, true, "", "ball mass m (seed: 8.4 g)"},
-      {"gravity", K::number, "m/s^2", "m_per_s2", "m/s^2", 1.0, 9.81, 0.0, 1e3, true, "",
-       "gravitational acceleration g (seed: 9.81)"},
-      {"coil_constant_1", K::number, "N*m^2/A^2", "n_m2_per_a2", "N*m^2/A^2", 1.0, 68.823e-6, 0.0,
-       1.0, true, "", "coil constant K_c1 of solenoid 1 (seed: 68.823e-6, printed '6.8.823e-6')"},
-      {"coil_constant_2", K::number, "N*m^2/A^2", "n_m2_per_a2", "N*m^2/A^2", 1.0, 68.823e-6, 0.0,
-       1.0, true, "", "coil constant K_c2 of solenoid 2 (seed: 68.823e-6)"},
-      {"resistance_2", K::number, "ohm", "ohm", "ohm", 1.0, 3.5, 0.0, 1e6, true, "",
-       "resistance R2 of solenoid 2 (seed: 3.5 ohm)"},
-      {"inductance_2", K::number, "H", "h", "H", 1.0, 0.01, 0.0, 1e3, true, "",
-       "inductance L2 of solenoid 2 (seed: 0.01 H)"},
+      {.name = "mass", .unit = "g", .si_unit = "kg", .si_per_unit = 1e-3, .default_value = 8.4,
+       .min = 0.0, .max = 1e6, .min_exclusive = true, .help = "ball mass m (seed: 8.4 g)"},
+      {.name = "gravity", .unit = "m/s^2", .si_unit = "m/s^2", .default_value = 9.81, .min = 0.0,
+       .max = 1e3, .min_exclusive = true, .help = "gravitational acceleration g (seed: 9.81)"},
+      {.name = "coil_constant_1", .unit = "N*m^2/A^2", .si_unit = "N*m^2/A^2",
+       .default_value = 68.823e-6, .min = 0.0, .max = 1.0, .min_exclusive = true,
+       .help = "coil constant K_c1 of solenoid 1 (seed: 68.823e-6, printed '6.8.823e-6')"},
+      {.name = "coil_constant_2", .unit = "N*m^2/A^2", .si_unit = "N*m^2/A^2",
+       .default_value = 68.823e-6, .min = 0.0, .max = 1.0, .min_exclusive = true,
+       .help = "coil constant K_c2 of solenoid 2 (seed: 68.823e-6)"},
+      {.name = "resistance_2", .unit = "ohm", .si_unit = "ohm", .default_value = 3.5, .min = 0.0,
+       .max = 1e6, .min_exclusive = true, .help = "resistance R2 of solenoid 2 (seed: 3.5 ohm)"},
+      {.name = "inductance_2", .unit = "H", .si_unit = "H", .default_value = 0.01, .min = 0.0,
+       .max = 1e3, .min_exclusive = true, .help = "inductance L2 of solenoid 2 (seed: 0.01 H)"},
   };
   if (both) {
-    ps.push_back({"resistance_1", K::number, "ohm", "ohm", "ohm", 1.0, 3.5, 0.0, 1e6, true, "",
-                  "resistance R1 of solenoid 1 (seed: 3.5 ohm)"});
-    ps.push_back({"inductance_1", K::number, "H", "h", "H", 1.0, 0.01, 0.0, 1e3, true, "",
-                  "inductance L1 of solenoid 1 (seed: 0.01 H)"});
+    ps.push_back({.name = "resistance_1", .unit = "ohm", .si_unit = "ohm", .default_value = 3.5,
+                  .min = 0.0, .max = 1e6, .min_exclusive = true,
+                  .help = "resistance R1 of solenoid 1 (seed: 3.5 ohm)"});
+    ps.push_back({.name = "inductance_1", .unit = "H", .si_unit = "H", .default_value = 0.01,
+                  .min = 0.0, .max = 1e3, .min_exclusive = true,
+                  .help = "inductance L1 of solenoid 1 (seed: 0.01 H)"});
   }
   return ps;
 }
@@ -120,12 +125,15 @@ ModelSpec make_vertical() {
   s.source = "seed 002 (Sorour) section 2.4.1, eqs. (2.31)-(2.46), compensator (4.3.1)";
   s.build = &build_vertical;
   s.params = coil_params(true);
-  s.params.push_back({"set_point", K::number, "mm", "mm", "m", 1e-3, 10.0, 0.0, 1e3, true, "",
-                      "equilibrium gap x_ve (seed: 10 mm)"});
-  s.params.push_back({"capture_gap", K::number, "mm", "mm", "m", 1e-3, 1.0, 0.0, 1e3, true, "",
-                      "gap below which a run ends as captured (ASSUMED)"});
-  s.params.push_back({"escape_gap", K::number, "mm", "mm", "m", 1e-3, 30.0, 0.0, 1e4, true, "",
-                      "gap above which a run ends as escaped (ASSUMED)"});
+  s.params.push_back({.name = "set_point", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+                      .default_value = 10.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
+                      .help = "equilibrium gap x_ve (seed: 10 mm)"});
+  s.params.push_back({.name = "capture_gap", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+                      .default_value = 1.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
+                      .help = "gap below which a run ends as captured (ASSUMED)"});
+  s.params.push_back({.name = "escape_gap", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+                      .default_value = 30.0, .min = 0.0, .max = 1e4, .min_exclusive = true,
+                      .help = "gap above which a run ends as escaped (ASSUMED)"});
   for (auto& q : em::lead_params(4690.0, 34.71, 354.44, "seed 002 section 4.3.1")) s.params.push_back(q);
   for (auto& q : em::drive_params()) s.params.push_back(q);
   s.default_scan_step = 1e-4;
@@ -141,20 +149,24 @@ ModelSpec make_horizontal() {
   s.source = "seed 002 (Sorour) section 2.4.2, eqs. (2.47)-(2.75) with the force signs corrected, compensator (4.3.2)";
   s.build = &build_horizontal;
   s.params = coil_params(false);
-  s.params.push_back({"set_point", K::number, "mm", "mm", "m", 1e-3, 10.0, 0.0, 1e3, true, "",
-                      "equilibrium position x_he measured from coil 1 (seed: 10 mm)"});
-  s.params.push_back({"gap_b", K::number, "mm", "mm", "m", 1e-3, 40.0, 0.0, 1e4, true, "",
-                      "horizontal distance b between the solenoids (seed: 40 mm)"});
-  s.params.push_back({"fixed_current", K::number, "A", "a", "A", 1.0, 0.24467655, 0.0, 1e3, true,
-                      "", "constant current I_hc of solenoid 1 (seed: 0.24467655 A)"});
-  s.params.push_back({"capture_gap", K::number, "mm", "mm", "m", 1e-3, 1.0, 0.0, 1e3, true, "",
-                      "within this of either coil a run ends as captured (ASSUMED)"});
+  s.params.push_back({.name = "set_point", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+                      .default_value = 10.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
+                      .help = "equilibrium position x_he measured from coil 1 (seed: 10 mm)"});
+  s.params.push_back({.name = "gap_b", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+                      .default_value = 40.0, .min = 0.0, .max = 1e4, .min_exclusive = true,
+                      .help = "horizontal distance b between the solenoids (seed: 40 mm)"});
+  s.params.push_back({.name = "fixed_current", .unit = "A", .si_unit = "A",
+                      .default_value = 0.24467655, .min = 0.0, .max = 1e3, .min_exclusive = true,
+                      .help = "constant current I_hc of solenoid 1 (seed: 0.24467655 A)"});
+  s.params.push_back({.name = "capture_gap", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+                      .default_value = 1.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
+                      .help = "within this of either coil a run ends as captured (ASSUMED)"});
   {
     const double inf = std::numeric_limits<double>::infinity();
-    s.params.push_back({"force_signs", K::text, "", "", "", 1, NAN, -inf, inf, false, "attracting",
-                        "attracting: both coils pull the ball (physical); printed: the signs of the "
+    s.params.push_back({.name = "force_signs", .kind = K::text, .default_text = "attracting",
+                        .help = "attracting: both coils pull the ball (physical); printed: the signs of the "
                         "seed's (2.60), both coils pushing (SEED SLIP, for comparison)",
-                        false});
+                        .sweepable = false});
   }
   for (auto& q : em::lead_params(10590.0, 24.0, 360.0, "seed 002 section 4.3.2")) s.params.push_back(q);
   for (auto& q : em::drive_params()) s.params.push_back(q);

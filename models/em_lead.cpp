@@ -270,17 +270,16 @@ class LeadSystem final : public System {
   }
   std::vector<Quantity> derived() const override {
     const double abscissa = loop_->closed_loop_matrix().eigenvalues().real().maxCoeff();
-    return {{"x_e", plant_.set_point_m, "m", "set point", "x_e_mm", 1e3, "mm"},
-            {"i_e", plant_.i_e, "A", "equilibrium coil current", "i_e_a", 1.0, "A"},
-            {"v_e", plant_.v_e, "V", "equilibrium drive voltage", "v_e_v", 1.0, "V"},
-            {"a1", plant_.a1, "1/s^2", "d(xddot)/dx at the equilibrium", "a1_per_s2", 1.0, "1/s^2"},
-            {"a3", plant_.a3, "m/(s^2*A)", "d(xddot)/di at the equilibrium", "a3_m_per_s2_a", 1.0,
+    return {{"x_e", plant_.set_point_m, "m", "set point", 1e3, "mm"},
+            {"i_e", plant_.i_e, "A", "equilibrium coil current", 1.0, "A"},
+            {"v_e", plant_.v_e, "V", "equilibrium drive voltage", 1.0, "V"},
+            {"a1", plant_.a1, "1/s^2", "d(xddot)/dx at the equilibrium", 1.0, "1/s^2"},
+            {"a3", plant_.a3, "m/(s^2*A)", "d(xddot)/di at the equilibrium", 1.0,
              "m/(s^2*A)"},
             {"spectral_abscissa", abscissa, "1/s",
-             "largest real part of the linearised closed-loop poles", "spectral_abscissa_per_s",
+             "largest real part of the linearised closed-loop poles",
              1.0, "1/s"}};
   }
-  std::optional<TuningSpec> tuning() const override { return std::nullopt; }
   std::shared_ptr<const ClosedLoop> close(double) const override { return loop_; }
   std::vector<double> gains(double) const override {
     return {lead_.gain_v_per_m, lead_.zero_per_s, lead_.pole_per_s};
@@ -321,12 +320,15 @@ std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, doubl
                                    const std::string& source) {
   using K = ParamSpec::Kind;
   return {
-      {"lead_gain", K::number, "V/m", "v_per_m", "V/m", 1.0, gain_v_per_m, 0.0, 1e9, true, "",
-       "lead compensator gain k of C(s) = k (s+z)/(s+p) (" + source + ")"},
-      {"lead_zero", K::number, "1/s", "per_s", "1/s", 1.0, zero_per_s, 0.0, 1e7, true, "",
-       "lead compensator zero z (" + source + ")"},
-      {"lead_pole", K::number, "1/s", "per_s", "1/s", 1.0, pole_per_s, 0.0, 1e7, true, "",
-       "lead compensator pole p (" + source + ")"},
+      {.name = "lead_gain", .unit = "V/m", .si_unit = "V/m", .default_value = gain_v_per_m,
+       .min = 0.0, .max = 1e9, .min_exclusive = true,
+       .help = "lead compensator gain k of C(s) = k (s+z)/(s+p) (" + source + ")"},
+      {.name = "lead_zero", .unit = "1/s", .si_unit = "1/s", .default_value = zero_per_s,
+       .min = 0.0, .max = 1e7, .min_exclusive = true,
+       .help = "lead compensator zero z (" + source + ")"},
+      {.name = "lead_pole", .unit = "1/s", .si_unit = "1/s", .default_value = pole_per_s,
+       .min = 0.0, .max = 1e7, .min_exclusive = true,
+       .help = "lead compensator pole p (" + source + ")"},
   };
 }
 
@@ -334,10 +336,10 @@ std::vector<ParamSpec> drive_params() {
   using K = ParamSpec::Kind;
   const double inf = std::numeric_limits<double>::infinity();
   return {
-      {"v_max", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
-       "upper drive-voltage limit (saturation); unset: unlimited (the seed gives none)"},
-      {"v_min", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
-       "lower drive-voltage limit (saturation); unset: unlimited"},
+      {.name = "v_max", .unit = "V", .si_unit = "V",
+       .help = "upper drive-voltage limit (saturation); unset: unlimited (the seed gives none)"},
+      {.name = "v_min", .unit = "V", .si_unit = "V",
+       .help = "lower drive-voltage limit (saturation); unset: unlimited"},
   };
 }
 

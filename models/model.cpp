@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "engine/error.h"
+#include "engine/text.h"
 
 namespace roasweep {
 
@@ -16,11 +17,9 @@ std::string ParamSpec::cli_flag() const {
   return f;
 }
 
-static std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+std::string ParamSpec::qualified_key() const { return roasweep::qualified_key(name, unit); }
+
+static std::string fmt(double v) { return fmt_num(v, "%g"); }
 
 std::string ParamSpec::range_text() const {
   std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt(min);
@@ -72,6 +71,12 @@ double Table::number(std::size_t row, int col) const {
     throw InputError(where(row) + ": column '" + colname + "': '" + cell +
                      "' is not a finite number");
   return v;
+}
+
+const ParamSpec* ModelSpec::find_key(const std::string& key) const {
+  for (const auto& p : params)
+    if (p.matches_key(key)) return &p;
+  return nullptr;
 }
 
 const ParamSpec* ModelSpec::find(const std::string& param_name) const {

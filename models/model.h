@@ -22,10 +22,9 @@ namespace roasweep {
 
 struct ParamSpec {
   enum class Kind { number, text };
-  std::string name;            // identifier, e.g. "slew_rate"
+  std::string name;            // the one name: config key, CLI flag (--slew-rate), HDF5 axis
   Kind kind = Kind::number;
   std::string unit;            // user unit, e.g. "mm/s"; "" for dimensionless
-  std::string key_suffix;      // appended to the config key: "mm_per_s" → slew_rate_mm_per_s
   std::string si_unit;         // e.g. "m/s"
   double si_per_unit = 1.0;    // SI value = user value × si_per_unit
   double default_value = std::numeric_limits<double>::quiet_NaN();  // user units; NaN: unset
@@ -35,8 +34,13 @@ struct ParamSpec {
   std::string default_text;    // for text parameters
   std::string help;
   bool sweepable = true;
+  bool is_path = false;        // a text naming a file: relative paths are the config's
 
-  std::string config_key() const { return key_suffix.empty() ? name : name + "_" + key_suffix; }
+  // Keys a user may type for this parameter: the name, and the unit-qualified form
+  // (slew_rate_mm_per_s) that JSON output uses; both mean the value in `unit`.
+  std::string config_key() const { return name; }
+  std::string qualified_key() const;  // "slew_rate_mm_per_s"; == name when dimensionless
+  bool matches_key(const std::string& key) const { return key == name || key == qualified_key(); }
   std::string cli_flag() const;  // "--slew-rate"
   std::string range_text() const;  // "(0, 1000] mm/s"
   bool in_range(double user_value) const;
@@ -85,9 +89,8 @@ struct Quantity {
   double value = 0;          // SI
   std::string unit;          // SI unit
   std::string help;
-  std::string key;           // report key with the display unit, e.g. "d_mm"
   double display_scale = 1;  // display value = value × display_scale
-  std::string display_unit;  // e.g. "mm"
+  std::string display_unit;  // e.g. "mm"; the JSON key is qualified_key(name, display_unit)
 };
 
 // A value quoted by the model's seed for the current parameters, to print beside results.
@@ -100,8 +103,9 @@ struct PaperRoa {
 struct TuningSpec {
   std::string name = "beta";
   double default_lo = 1e-10, default_hi = 1e-2;  // search bounds
-  double default_fixed = 1e-6;                   // when fixed by the user
+  double default_fixed = 1e-6;                   // `simulate`'s value when not optimised
   double min = 0.0;                              // exclusive lower limit
+  double max = 1e10;                             // inclusive upper limit
   std::string help;
 };
 
@@ -110,17 +114,13 @@ class System {
  public:
   virtual ~System() = default;
   virtual std::vector<Quantity> derived() const = 0;
-  virtual std::optional<TuningSpec> tuning() const = 0;
-  // The closed loop for a tuning value (ignored when tuning() is empty). Throws
+  // The closed loop for a tuning value (ignored when the model has no tuning). Throws
   // InputError if that controller cannot be built (e.g. no stabilising LQR solution).
   virtual std::shared_ptr<const ClosedLoop> close(double tuning) const = 0;
   // Controller parameters for reports (e.g. the LQR gains k1..k4).
   virtual std::vector<double> gains(double tuning) const = 0;
-  // The coordinate along which ROA' is measured and the unit users read it in.
+  // The seed's quoted ROA' for these parameters, if it quotes one.
   virtual std::optional<PaperRoa> paper_roa() const { return std::nullopt; }
-  virtual std::string line_name() const { return "x"; }
-  virtual std::string line_unit() const { return "mm"; }
-  virtual double line_unit_per_si() const { return 1e3; }
 };
 
 struct ModelSpec {
@@ -128,6 +128,14 @@ struct ModelSpec {
   std::string summary;   // one line
   std::string source;    // seed and equations
   std::vector<ParamSpec> params;
+  // The controller's scalar tuning parameter (beta for seed 000, rho for ce152); none for
+  // fixed controllers. Its name is the setting's name everywhere (--beta, [controller] beta).
+  std::optional<TuningSpec> tuning;
+  // The coordinate along which ROA' is measured and the unit users read it in.
+  std::string line_name = "x";
+  std::string line_unit = "mm";
+  std::string line_si_unit = "m";
+  double line_si_per_unit = 1e-3;
   // Builds the system; throws InputError naming the parameter and value when invalid.
   std::unique_ptr<System> (*build)(const ParamValues&, const DataSource&) = nullptr;
   // ROA' search defaults suited to the model's scale (SI).
@@ -135,6 +143,8 @@ struct ModelSpec {
   double default_scan_max = 0.05;
   double default_tol = 1e-5;
   const ParamSpec* find(const std::string& param_name) const;
+  // The parameter a typed key (name or unit-qualified key) means; nullptr if none.
+  const ParamSpec* find_key(const std::string& key) const;
 };
 
 }  // namespace roasweep

@@ -8,6 +8,7 @@
 #include "engine/care.h"
 #include "engine/dual.h"
 #include "engine/error.h"
+#include "engine/text.h"
 #include "engine/roots.h"
 
 namespace roasweep::pm {
@@ -312,14 +313,10 @@ class PmSystem final : public System {
  public:
   explicit PmSystem(Plant plant) : plant_(std::move(plant)) {}
   std::vector<Quantity> derived() const override {
-    return {{"d", plant_.d, "m", "equilibrium distance from the magnet face, F_m(d)/m = g",
-             "d_mm", 1e3, "mm"},
-            {"a1", plant_.a1, "1/s^2", "a'(0), slope of the magnetic acceleration, eq. (6b)",
-             "a1_per_s2", 1.0, "1/s^2"},
-            {"sigma", plant_.sigma, "1/s", "Stokes drag rate sigma = 9 eta / (2 rho r^2), eq. (4)",
-             "sigma_per_s", 1.0, "1/s"},
-            {"viscosity", plant_.p.viscosity_pa_s, "Pa*s", "dynamic viscosity of the medium",
-             "viscosity_pa_s", 1.0, "Pa*s"}};
+    return {{"d", plant_.d, "m", "equilibrium distance from the magnet face, F_m(d)/m = g", 1e3, "mm"},
+            {"a1", plant_.a1, "1/s^2", "a'(0), slope of the magnetic acceleration, eq. (6b)", 1.0, "1/s^2"},
+            {"sigma", plant_.sigma, "1/s", "Stokes drag rate sigma = 9 eta / (2 rho r^2), eq. (4)", 1.0, "1/s"},
+            {"viscosity", plant_.p.viscosity_pa_s, "Pa*s", "dynamic viscosity of the medium", 1.0, "Pa*s"}};
   }
   std::optional<PaperRoa> paper_roa() const override {
     // Seed 000 §IV quotes ROA' at S = 81.62 mm/s, r = 0.5 mm, k = 1 (beta optimised).
@@ -333,12 +330,6 @@ class PmSystem final : public System {
     if (near(p.viscosity_pa_s, 25e-3)) return PaperRoa{3.0e-3, 4.7e-3, src + ", soybean oil"};
     if (near(p.viscosity_pa_s, 1.3806)) return PaperRoa{6.5e-3, 15.2e-3, src + ", corn syrup"};
     return std::nullopt;
-  }
-  std::optional<TuningSpec> tuning() const override {
-    TuningSpec t;
-    t.name = "beta";
-    t.help = "weight of the saturation argument in the LQR cost (8)";
-    return t;
   }
   std::shared_ptr<const ClosedLoop> close(double beta) const override {
     return std::make_shared<PmClosedLoop>(plant_, lqr_gains(plant_.a1, plant_.sigma, plant_.p, beta));
@@ -380,16 +371,17 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
     const int cn = media.column("name"), cv = media.column("viscosity_pa_s");
     const std::string& want = v.text("medium");
     bool found = false;
-    std::string names;
+    std::vector<std::string> names;
     for (std::size_t i = 0; i < media.rows.size(); ++i) {
-      names += (names.empty() ? "" : ", ") + media.rows[i][cn];
+      names.push_back(media.rows[i][cn]);
       if (media.rows[i][cn] == want) {
         p.viscosity_pa_s = media.number(i, cv);
         found = true;
       }
     }
     if (!found)
-      throw InputError("unknown medium '" + want + "' (known: " + names + "; or give a viscosity)");
+      throw InputError("unknown medium '" + want + "'" + did_you_mean(want, names) + " (known: " +
+                       join(names) + "; or give a viscosity)");
   }
 
   // Field samples: distance_mm, field_T; strictly increasing distances, positive fields.
@@ -427,37 +419,44 @@ ModelSpec make_spec() {
   s.summary = "permanent magnet on a slew-rate-limited linear servo, LQR + feedback linearisation";
   s.source = "seed 000 (Shariatmadari & Komaee), eqs. (1)-(11)";
   s.build = &build;
+  // max: the cross-term LQR of (8) has no stabilising solution at beta = 1e10 (found: 1e8 works).
+  s.tuning = TuningSpec{.name = "beta", .default_lo = 1e-10, .default_hi = 1e-2,
+                        .default_fixed = 1e-6, .min = 0.0, .max = 1e8,
+                        .help = "weight of the saturation argument in the LQR cost (8)"};
   s.params = {
-      {"medium", K::text, "", "", "", 1, NAN, -inf, inf, false, "vacuum",
-       "medium around the ball, a name from data/media.csv (vacuum, blood, soybean_oil, "
+      {.name = "medium", .kind = K::text, .default_text = "vacuum",
+       .help = "medium around the ball, a name from data/media.csv (vacuum, blood, soybean_oil, "
        "olive_oil, corn_syrup)"},
-      {"viscosity", K::number, "Pa*s", "pa_s", "Pa*s", 1.0, NAN, 0.0, 1e3, false, "",
-       "dynamic viscosity eta; overrides the medium's"},
-      {"slew_rate", K::number, "mm/s", "mm_per_s", "m/s", 1e-3, 81.62, 0.0, 1e5, true, "",
-       "servo slew rate S, eq. (2b)"},
-      {"radius", K::number, "mm", "mm", "m", 1e-3, 0.5, 0.0, 100.0, true, "",
-       "ball radius r, eq. (4)"},
-      {"magnet_scale", K::number, "", "", "", 1.0, 1.0, 0.0, 1e3, true, "",
-       "magnet strength factor k scaling F_m (Fig. 7)"},
-      {"field_data", K::text, "", "", "", 1, NAN, -inf, inf, false,
-       "data:magnet_axial_field.csv",
-       "CSV of the magnet's axial field (columns distance_mm, field_T); 'data:' = shipped data",
-       false},
-      {"fit_order", K::number, "", "", "", 1.0, 5, 1, 9, false, "",
-       "order of the polynomial fitted to 1/B^2(w)", false},
-      {"omega_n", K::number, "1/s", "per_s", "1/s", 1.0, 39.8, 0.0, 1e5, true, "",
-       "servo natural frequency omega_n, eq. (2)"},
-      {"zeta", K::number, "", "", "", 1.0, 0.7, 0.0, 100, true, "", "servo damping ratio zeta"},
-      {"alpha", K::number, "1/s", "per_s", "1/s", 1.0, 67.0, 0.0, 1e5, true, "",
-       "servo saturation rate alpha, eq. (2b)"},
-      {"density", K::number, "kg/m^3", "kg_per_m3", "kg/m^3", 1.0, 7800, 0.0, 1e5, true, "",
-       "ball density rho = rho_m"},
-      {"susceptibility", K::number, "", "", "", 1.0, 1e3, 0.0, 1e9, true, "",
-       "magnetic susceptibility chi of the ball"},
-      {"capture_distance", K::number, "mm", "mm", "m", 1e-3, 10.0, 0.0, 1e4, true, "",
-       "w below this ends a run as captured (fitted force invalid)"},
-      {"escape_distance", K::number, "mm", "mm", "m", 1e-3, 150.0, 0.0, 1e4, true, "",
-       "w above this ends a run as escaped"},
+      {.name = "viscosity", .unit = "Pa*s", .si_unit = "Pa*s", .min = 0.0, .max = 1e3,
+       .help = "dynamic viscosity eta; overrides the medium's"},
+      {.name = "slew_rate", .unit = "mm/s", .si_unit = "m/s", .si_per_unit = 1e-3,
+       .default_value = 81.62, .min = 0.0, .max = 1e5, .min_exclusive = true,
+       .help = "servo slew rate S, eq. (2b)"},
+      {.name = "radius", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3, .default_value = 0.5,
+       .min = 0.0, .max = 100.0, .min_exclusive = true, .help = "ball radius r, eq. (4)"},
+      {.name = "magnet_scale", .default_value = 1.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
+       .help = "magnet strength factor k scaling F_m (Fig. 7)"},
+      {.name = "field_data", .kind = K::text, .default_text = "data:magnet_axial_field.csv",
+       .help = "CSV of the magnet's axial field (columns distance_mm, field_T); 'data:' = shipped data",
+       .sweepable = false, .is_path = true},
+      {.name = "fit_order", .default_value = 5, .min = 1, .max = 9,
+       .help = "order of the polynomial fitted to 1/B^2(w)", .sweepable = false},
+      {.name = "omega_n", .unit = "1/s", .si_unit = "1/s", .default_value = 39.8, .min = 0.0,
+       .max = 1e5, .min_exclusive = true, .help = "servo natural frequency omega_n, eq. (2)"},
+      {.name = "zeta", .default_value = 0.7, .min = 0.0, .max = 100, .min_exclusive = true,
+       .help = "servo damping ratio zeta"},
+      {.name = "alpha", .unit = "1/s", .si_unit = "1/s", .default_value = 67.0, .min = 0.0,
+       .max = 1e5, .min_exclusive = true, .help = "servo saturation rate alpha, eq. (2b)"},
+      {.name = "density", .unit = "kg/m^3", .si_unit = "kg/m^3", .default_value = 7800, .min = 0.0,
+       .max = 1e5, .min_exclusive = true, .help = "ball density rho = rho_m"},
+      {.name = "susceptibility", .default_value = 1e3, .min = 0.0, .max = 1e9,
+       .min_exclusive = true, .help = "magnetic susceptibility chi of the ball"},
+      {.name = "capture_distance", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 10.0, .min = 0.0, .max = 1e4, .min_exclusive = true,
+       .help = "w below this ends a run as captured (fitted force invalid)"},
+      {.name = "escape_distance", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 150.0, .min = 0.0, .max = 1e4, .min_exclusive = true,
+       .help = "w above this ends a run as escaped"},
   };
   s.default_scan_step = 2.5e-4;
   s.default_scan_max = 0.05;

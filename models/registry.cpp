@@ -1,6 +1,7 @@
 #include "models/registry.h"
 
 #include "engine/error.h"
+#include "engine/text.h"
 #include "models/ce152.h"
 #include "models/em1d.h"
 #include "models/em2d.h"
@@ -20,12 +21,12 @@ const std::vector<const ModelSpec*>& models() {
 }
 
 const ModelSpec& find_model(const std::string& name) {
-  std::string names;
+  std::vector<std::string> names;
   for (const ModelSpec* m : models()) {
     if (m->name == name) return *m;
-    names += (names.empty() ? "" : ", ") + m->name;
+    names.push_back(m->name);
   }
-  throw InputError("unknown model '" + name + "' (known: " + names + ")");
+  throw InputError("unknown model '" + name + "'" + did_you_mean(name, names) + " (known: " + join(names) + ")");
 }
 
 ParamValues default_params(const ModelSpec& spec) {

@@ -160,7 +160,7 @@ ResultsFile merge_shards(const std::vector<std::pair<std::string, ResultsFile>>&
                        " given twice: " + seen[idx] + " and " + path);
     seen[idx] = path;
     for (const char* a : {"format_version", "config", "model", "program_version", "git_commit",
-                          "mode", "axes", "grid_shape", "grid_points", "roa_tol_m", "beta_mode"})
+                          "mode", "axes", "grid_shape", "grid_points", "roa_tol_m", "beta_mode", "tuning_mode", "tuning_name"})
       if (root_attr_text(f, a) != root_attr_text(f0, a))
         throw MergeError(path + " and " + p0 + " are shards of different sweeps: root attribute " +
                          a + " differs ('" + root_attr_text(f, a).substr(0, 60) + "' vs '" +

@@ -203,8 +203,35 @@ std::string root_attr_text(const ResultsFile& f, const std::string& name) {
   return a ? attr_value_text(*a) : "";
 }
 
+namespace {
+
+// The tolerance a dataset states itself (attributes regress_abs, regress_rel,
+// regress_ignore, written from the result-column schema since format version 2).
+bool stated_tolerance(const std::string& path, const ResultsFile& baseline, Tolerance& t) {
+  const auto slash = path.find('/');
+  if (slash == std::string::npos) return false;
+  const std::string group = path.substr(0, slash), name = path.substr(slash + 1);
+  const auto& sets = group == "derived" ? baseline.derived : baseline.results;
+  for (const ResultDataset& d : sets) {
+    if (d.name != name) continue;
+    const ResultAttr* abs = find_attr(d.attrs, "regress_abs");
+    const ResultAttr* rel = find_attr(d.attrs, "regress_rel");
+    const ResultAttr* ign = find_attr(d.attrs, "regress_ignore");
+    if (!abs && !rel && !ign) return false;
+    t.abs = abs ? abs->number : 0.0;
+    t.rel = rel ? rel->number : 0.0;
+    t.ignore = ign && ign->number != 0;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 Tolerance regress_default_tolerance(const std::string& path, const ResultsFile& baseline) {
   Tolerance t;
+  if (stated_tolerance(path, baseline, t)) return t;
+  // Files written before the schema stated tolerances (format version 1).
   if (path == "results/x_L" || path == "results/x_H" || path == "results/P") {
     const ResultAttr* a = find_attr(baseline.root, "roa_tol_m");
     t.abs = a && a->kind != ResultAttr::Kind::text ? a->number : 0.0;
@@ -272,7 +299,7 @@ RegressReport regress(const ResultsFile& b, const ResultsFile& c,
   compare_axes(b, c, r);
   if (!r.comparable()) return r;
 
-  for (const char* a : {"program_version", "git_commit", "roa_tol_m", "beta_mode"}) {
+  for (const char* a : {"program_version", "git_commit", "roa_tol_m", "beta_mode", "tuning_mode", "tuning_name"}) {
     const std::string vb = root_attr_text(b, a), vc = root_attr_text(c, a);
     if (vb != vc)
       r.notes.push_back(std::string(a) + " changed: '" + vb + "' (baseline) -> '" + vc + "' (candidate)");

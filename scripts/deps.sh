@@ -5,7 +5,7 @@ set -euo pipefail
 ROASWEEP_PACKAGES=(
   g++ cmake make pkg-config git
   libeigen3-dev libsundials-dev libhdf5-dev hdf5-tools
-  googletest libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
+  googletest libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   python3 python3-h5py python3-matplotlib python3-numpy
 )
 missing=()

@@ -1,12 +1,14 @@
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/sweeps/version.h @ONLY)
-add_library(roasweep_sweeps STATIC data_files.cpp point.cpp cli_common.cpp cmd_roa.cpp
-  config.cpp progress.cpp runner.cpp cmd_run.cpp cmd_info.cpp cmd_simulate.cpp
-  cmd_regress.cpp cmd_merge.cpp)
+find_package(nlohmann_json 3 REQUIRED)
+add_library(roasweep_sweeps STATIC data_files.cpp point.cpp settings.cpp results_schema.cpp
+  cli_common.cpp cmd_roa.cpp config.cpp config_check.cpp progress.cpp runner.cpp run_files.cpp
+  run_journal.cpp run_results.cpp cmd_run.cpp cmd_info.cpp cmd_simulate.cpp cmd_regress.cpp
+  cmd_merge.cpp cmd_schema.cpp)
 target_include_directories(roasweep_sweeps PUBLIC ${PROJECT_BINARY_DIR}/generated)
 target_compile_definitions(roasweep_sweeps PRIVATE
   ROASWEEP_DEFAULT_DATA_DIR="${ROASWEEP_DATA_DIR}")
 target_link_libraries(roasweep_sweeps PUBLIC roasweep_models roasweep_outputs CLI11::CLI11
-  tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
+  tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 
 if(ROASWEEP_MPI)
   # Optional (docs/cluster.md): Debian libopenmpi-dev; the default build does not need MPI.

@@ -1,148 +1,138 @@
 #include "sweeps/cli_common.h"
 
-#include <cerrno>
-#include <cmath>
-#include <cstdlib>
 #include <set>
-#include <sstream>
 
 #include "engine/error.h"
+#include "engine/text.h"
 #include "models/registry.h"
 
 namespace roasweep {
 
-double parse_number(const std::string& text, const std::string& what) {
-  const char* s = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(s, &end);
-  if (end == s || *end != '\0' || !std::isfinite(v) || errno == ERANGE)
-    throw InputError(what + ": '" + text + "' is not a finite number");
-  return v;
-}
-
-void add_model_options(CLI::App& app, ModelArgs& args) {
-  std::ostringstream names;
-  for (const ModelSpec* m : models()) names << (names.tellp() > 0 ? ", " : "") << m->name;
-  app.add_option("--model", args.model, "model: " + names.str())->capture_default_str();
-  // One flag per distinct parameter name over all models, grouped in --help by the set of
-  // models that have it (so each group heading says exactly which models accept it).
-  std::set<std::string> seen;
-  for (const ModelSpec* m : models()) {
-    for (const ParamSpec& p : m->params) {
-      const std::string flag = p.cli_flag();
-      if (!seen.insert(flag).second) continue;
-      std::string owners;
-      for (const ModelSpec* o : models())
-        for (const ParamSpec& q : o->params)
-          if (q.cli_flag() == flag) owners += (owners.empty() ? "" : ", ") + o->name;
-      std::string help = p.help;
-      if (p.kind == ParamSpec::Kind::number) {
-        help += " [" + (p.unit.empty() ? std::string("dimensionless") : p.unit) + "; range " +
-                p.range_text();
-        if (!std::isnan(p.default_value)) {
-          std::ostringstream d;
-          d << p.default_value;
-          help += "; default " + d.str();
-        }
-        help += "]";
-      } else {
-        help += " [default " + p.default_text + "]";
-      }
-      std::string metavar = p.unit.empty() ? "VALUE" : p.unit;
-      if (p.kind == ParamSpec::Kind::text) metavar = "TEXT";
-      app.add_option_function<std::string>(
-             flag, [&args, flag](const std::string& v) { args.raw[flag] = v; }, help)
-          ->type_name(metavar)
-          ->group("Model parameters of " + owners);
-    }
+const ModelSpec& model_from_args(const std::vector<std::string>& args) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--model" && i + 1 < args.size()) return find_model(args[i + 1]);
+    if (args[i].rfind("--model=", 0) == 0) return find_model(args[i].substr(8));
   }
+  return find_model("pm_levitation");
 }
 
-ParamValues resolve_model_args(const ModelArgs& args, const ModelSpec& spec) {
-  ParamValues v = default_params(spec);
-  for (const auto& [flag, text] : args.raw) {
-    const ParamSpec* p = nullptr;
-    for (const ParamSpec& q : spec.params)
-      if (q.cli_flag() == flag) p = &q;
-    if (!p) throw InputError(flag + " is not a parameter of model '" + spec.name + "'");
-    if (p->kind == ParamSpec::Kind::text) {
-      if (text.empty()) throw InputError(flag + ": empty value");
-      v.set_text(p->name, text);
+std::string option_help(const std::string& help, const std::string& unit, const std::string& range,
+                        const std::string& default_text) {
+  std::string h = help + " [" + (unit.empty() ? std::string("dimensionless") : unit);
+  if (!range.empty()) h += "; " + range;
+  return h + "; default " + (default_text.empty() ? std::string("unset") : default_text) + "]";
+}
+
+namespace {
+
+std::string group_of(const Setting& s, const ModelSpec& spec) {
+  if (s.section == "model") return "Model parameters of " + spec.name;
+  if (s.section == "controller") return "Controller tuning";
+  if (s.section == "roa") return "ROA' search";
+  return "Simulation";
+}
+
+std::string dashed(std::string s) {
+  for (char& c : s)
+    if (c == '_') c = '-';
+  return s;
+}
+
+std::string undashed(std::string s) {
+  for (char& c : s)
+    if (c == '-') c = '_';
+  return s;
+}
+
+// The models other than `spec` that have a setting spelled `key`.
+std::vector<std::string> owners_of(const std::string& key, const ModelSpec& spec) {
+  std::vector<std::string> owners;
+  for (const ModelSpec* m : models()) {
+    if (m == &spec) continue;
+    if (find_setting(settings_for(*m), key)) owners.push_back(m->name);
+  }
+  return owners;
+}
+
+[[noreturn]] void unknown_flag(const std::string& token, const SettingsArgs& a, const CLI::App& sub) {
+  const std::string key = undashed(token.substr(2, token.find('=') == std::string::npos ? std::string::npos
+                                                                                           : token.find('=') - 2));
+  const std::vector<std::string> owners = owners_of(key, *a.spec);
+  if (!owners.empty())
+    throw InputError("--" + dashed(key) + " is not a setting of model '" + a.spec->name + "' (it is one of " +
+                     join(owners) + "'s); see 'roasweep " + sub.get_name() + " --model " + a.spec->name +
+                     " --help'");
+  std::vector<std::string> flags;
+  for (const CLI::Option* o : sub.get_options())
+    for (const std::string& n : o->get_lnames()) flags.push_back("--" + n);
+  throw InputError(token.substr(0, token.find('=')) + ": unknown flag" +
+                   did_you_mean(token.substr(0, token.find('=')), flags) + "; see 'roasweep " + sub.get_name() +
+                   " --help'");
+}
+
+}  // namespace
+
+void add_settings_options(CLI::App& sub, SettingsArgs& a, const ModelSpec& spec) {
+  a.spec = &spec;
+  a.table = settings_for(spec);
+  std::vector<std::string> names;
+  for (const ModelSpec* m : models()) names.push_back(m->name);
+  sub.add_option("--model", a.model_name,
+                 option_help("the system: " + join(names) + "; --help then lists its flags", "", "",
+                             "pm_levitation"))
+      ->type_name("NAME");
+  for (const Setting& s : a.table) {
+    const Setting* sp = &s;
+    const std::string group = group_of(s, spec);
+    if (s.kind == SettingKind::boolean) {
+      sub.add_flag_function(s.cli_flag(), [&a, sp](std::int64_t) { a.raw[sp] = "true"; a.flag[sp] = sp->cli_flag(); },
+                            s.help_text())
+          ->group(group);
+      const std::string no = "--no-" + dashed(s.name);
+      sub.add_flag_function(no, [&a, sp, no](std::int64_t) { a.raw[sp] = "false"; a.flag[sp] = no; },
+                            "the same as " + s.cli_flag() + " false")
+          ->group(group);
       continue;
     }
-    const double user = parse_number(text, flag);
-    if (!p->in_range(user)) {
-      std::ostringstream os;
-      os << flag << " = " << text << " is out of range; allowed " << p->range_text();
-      throw InputError(os.str());
-    }
-    v.set_number(p->name, user * p->si_per_unit);
+    sub.add_option_function<std::string>(
+           s.cli_flag(), [&a, sp](const std::string& v) { a.raw[sp] = v; a.flag[sp] = sp->cli_flag(); },
+           s.help_text())
+        ->type_name(s.type_name())
+        ->group(group);
+    if (s.kind == SettingKind::tuning)
+      sub.add_flag_function("--optimize-" + dashed(s.name), [&a](std::int64_t) { a.optimize_flag = true; },
+                            "the same as " + s.cli_flag() + " optimize (the default)")
+          ->group(group);
   }
-  return v;
 }
 
-void add_solver_options(CLI::App& app, SolverArgs& a) {
-  const std::string g = "Simulation and search";
-  app.add_option("--rtol", a.rtol, "CVODE relative tolerance")->capture_default_str()->group(g)
-      ->check(CLI::Range(1e-14, 1e-1));
-  app.add_option("--atol", a.atol, "CVODE absolute tolerance (SI units of the state)")
-      ->capture_default_str()->group(g)->check(CLI::Range(1e-20, 1.0));
-  app.add_option("--horizon", a.horizon_s, "simulation horizon, s (undecided beyond)")
-      ->capture_default_str()->group(g)->check(CLI::Range(1e-6, 1e6));
-  app.add_option("--method", a.method, "integration method: auto, bdf, adams")
-      ->capture_default_str()->group(g)->check(CLI::IsMember({"auto", "bdf", "adams"}));
-  app.add_option("--max-steps", a.max_steps, "CVODE internal step budget per simulation")
-      ->capture_default_str()->group(g)->check(CLI::Range(1L, 1000000000L));
-  app.add_option("--tol-mm", a.tol_mm, "ROA' bisection tolerance, mm [model default: 0.01]")
-      ->group(g)->check(CLI::Range(1e-9, 1e3));
-  app.add_option("--scan-step-mm", a.scan_step_mm, "ROA' scan resolution, mm [model default: 0.25]")
-      ->group(g)->check(CLI::Range(1e-9, 1e3));
-  app.add_option("--scan-max-mm", a.scan_max_mm, "largest displacement tried per side, mm [model default: 50]")
-      ->group(g)->check(CLI::Range(1e-9, 1e4));
-  const std::string t = "Controller tuning";
-  app.add_option("--beta", a.tuning_text, "fixed tuning parameter beta of the LQR cost (8), > 0")
-      ->group(t);
-  app.add_flag("--optimize-beta", a.optimize_flag,
-               "maximise P = min(x_L, x_H) over beta subject to the settling time (default)")
-      ->group(t);
-  app.add_option("--beta-min", a.tuning_min, "lower bound of the beta search")
-      ->capture_default_str()->group(t)->check(CLI::Range(1e-300, 1e300));
-  app.add_option("--beta-max", a.tuning_max, "upper bound of the beta search")
-      ->capture_default_str()->group(t)->check(CLI::Range(1e-300, 1e300));
-  app.add_option("--settling-max", a.settling_max_s, "settling-time constraint T_s, s")
-      ->capture_default_str()->group(t)->check(CLI::Range(1e-6, 1e6));
-  app.add_option("--settling-x0-mm", a.settling_x0_mm,
-                 "initial displacement of the settling-time run, mm")
-      ->capture_default_str()->group(t)->check(CLI::Range(1e-9, 1e3));
-}
-
-SolveSettings resolve_solver_args(const SolverArgs& a, const ModelSpec& spec, const CLI::App&) {
-  SolveSettings s = default_settings(spec);
-  s.integ.rtol = a.rtol;
-  s.integ.atol = a.atol;
-  s.integ.horizon_s = a.horizon_s;
-  s.integ.max_steps = a.max_steps;
-  s.integ.method = a.method == "bdf" ? Method::bdf : a.method == "adams" ? Method::adams : Method::automatic;
-  if (a.tol_mm > 0) s.roa.tol = a.tol_mm * 1e-3;
-  if (a.scan_step_mm > 0) s.roa.scan_step = a.scan_step_mm * 1e-3;
-  if (a.scan_max_mm > 0) s.roa.scan_max = a.scan_max_mm * 1e-3;
-  if (s.roa.scan_step > s.roa.scan_max)
-    throw InputError("--scan-step-mm must not exceed --scan-max-mm");
-  if (!(a.tuning_min < a.tuning_max))
-    throw InputError("--beta-min must be below --beta-max");
-  s.tuning.lo = a.tuning_min;
-  s.tuning.hi = a.tuning_max;
-  s.tuning.settling_max_s = a.settling_max_s;
-  s.tuning.settling.x0 = a.settling_x0_mm * 1e-3;
-  if (!a.tuning_text.empty()) {
-    if (a.optimize_flag) throw InputError("give either --beta or --optimize-beta, not both");
-    const double b = parse_number(a.tuning_text, "--beta");
-    if (!(b > 0)) throw InputError("--beta = " + a.tuning_text + " must be > 0");
-    s.optimize = false;
-    s.fixed_tuning = b;
+Configured resolve_settings(SettingsArgs& a, const CLI::App& sub) {
+  // Aliases (--tol-mm, --slew-rate-mm-per-s) and unknown flags, from what CLI11 left over.
+  const std::vector<std::string> rest = sub.remaining();
+  for (std::size_t i = 0; i < rest.size(); ++i) {
+    const std::string& t = rest[i];
+    if (t.rfind("--", 0) != 0) throw InputError("unexpected argument '" + t + "'; see 'roasweep " + sub.get_name() + " --help'");
+    const auto eq = t.find('=');
+    const std::string key = undashed(t.substr(2, eq == std::string::npos ? std::string::npos : eq - 2));
+    const Setting* s = find_setting(a.table, key);
+    if (!s || s->kind == SettingKind::boolean) unknown_flag(t, a, sub);
+    std::string value;
+    if (eq != std::string::npos) value = t.substr(eq + 1);
+    else if (i + 1 < rest.size()) value = rest[++i];
+    else throw InputError(t + ": needs a value");
+    if (a.raw.count(s)) throw InputError(t + ": " + a.flag[s] + " is given twice");
+    a.raw[s] = value;
+    a.flag[s] = t.substr(0, eq);
   }
-  return s;
+  std::map<const Setting*, SettingValue> given;
+  for (const auto& [s, text] : a.raw) given[s] = parse_setting_text(*s, text, a.flag[s]);
+  if (a.optimize_flag) {
+    const Setting* t = a.spec->tuning ? find_setting(a.table, a.spec->tuning->name, "controller") : nullptr;
+    if (t && a.raw.count(t) && !given[t].optimize)
+      throw InputError("give either " + t->cli_flag() + " or --optimize-" + dashed(t->name) + ", not both");
+    if (t) given[t] = SettingValue{.optimize = true};
+  }
+  return configure(*a.spec, a.table, given, [](const Setting& s) { return s.cli_flag(); });
 }
 
 }  // namespace roasweep

@@ -1,39 +1,44 @@
-// Command-line pieces shared by the subcommands: model parameter flags (generated from the
-// registry, so a new model's parameters appear without CLI changes), solver and search
-// options, and strict number parsing with messages that name the flag and allowed range.
+// Command-line view of the settings schema (sweeps/settings.h): one flag per setting of
+// the chosen model (--slew-rate, --beta, --tol, --horizon ...), its help in one format
+// ("help [unit; range; default]"), its value validated by the schema with the schema's
+// message. Flags are registered for one model only — the one `--model` names (found in
+// argv before the parser is built) — so `--help` is per model and a flag the model does
+// not have is an error naming the model, with "did you mean" for typos. Legacy and
+// unit-qualified spellings (--tol-mm) are accepted without cluttering --help.
 #pragma once
 #include <CLI/CLI.hpp>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "models/model.h"
-#include "sweeps/point.h"
+#include "sweeps/settings.h"
 
 namespace roasweep {
 
-// Parses a whole string as a finite double; throws InputError naming `what`.
-double parse_number(const std::string& text, const std::string& what);
+// The value of `--model NAME` / `--model=NAME` in argv (the subcommand's arguments), or
+// pm_levitation. Throws InputError (with "did you mean") for an unknown model.
+const ModelSpec& model_from_args(const std::vector<std::string>& args);
 
-struct ModelArgs {
-  std::string model = "pm_levitation";
-  std::map<std::string, std::string> raw;  // flag → text as given
-};
-void add_model_options(CLI::App& app, ModelArgs& args);
-// Validates the given flags against the chosen model; returns its parameters (SI).
-ParamValues resolve_model_args(const ModelArgs& args, const ModelSpec& spec);
+// Help text for command options that are not settings, in the settings' format.
+std::string option_help(const std::string& help, const std::string& unit, const std::string& range,
+                        const std::string& default_text);
 
-struct SolverArgs {
-  double rtol = 1e-6, atol = 1e-9, horizon_s = 10.0;
-  std::string method = "auto";
-  double tol_mm = -1, scan_step_mm = -1, scan_max_mm = -1;  // -1: model default
-  double settling_max_s = 1.0, settling_x0_mm = 0.1;
-  double tuning_min = 1e-10, tuning_max = 1e-2;
-  long max_steps = 500000;
-  std::string tuning_text;    // --beta
-  bool optimize_flag = false; // --optimize-beta
+struct SettingsArgs {
+  const ModelSpec* spec = nullptr;
+  std::vector<Setting> table;
+  std::map<const Setting*, std::string> raw;  // given on the command line, as typed
+  std::map<const Setting*, std::string> flag;  // the spelling used, for messages
+  bool optimize_flag = false;                 // --optimize-<tuning>
+  std::string model_name;                     // --model (already resolved into spec)
 };
-void add_solver_options(CLI::App& app, SolverArgs& args);
-SolveSettings resolve_solver_args(const SolverArgs& args, const ModelSpec& spec,
-                                  const CLI::App& app);
+
+// Registers --model and one flag per setting of `spec` on `sub` (which must allow extras:
+// aliases and unknown flags are resolved by resolve_settings).
+void add_settings_options(CLI::App& sub, SettingsArgs& args, const ModelSpec& spec);
+
+// Every given flag parsed and validated, aliases and unknown flags in sub.remaining()
+// resolved or refused, then configured over the defaults. Throws InputError.
+Configured resolve_settings(SettingsArgs& args, const CLI::App& sub);
 
 }  // namespace roasweep

@@ -10,7 +10,10 @@
 #include "engine/error.h"
 #include "outputs/regress.h"
 #include "sweeps/commands.h"
-#include "sweeps/json.h"
+#include <nlohmann/json.hpp>
+
+#include "engine/text.h"
+#include "sweeps/settings.h"
 
 namespace roasweep {
 
@@ -60,20 +63,35 @@ ResultsFile read_input(const std::string& path) {
   }
 }
 
-void check_overrides_match(const std::vector<ToleranceOverride>& tols, const ResultsFile& b,
-                           const std::string& path) {
-  for (const ToleranceOverride& o : tols) {
+// Every override names a quantity of the baseline: a dataset of /results or /derived (x_L,
+// derived/d), its unit-qualified key (x_L_mm), or a prefix ending in '*' (count_*). ABS is
+// in the quantity's display unit (mm for x_L, as `roa` shows it; attribute display_unit),
+// converted here to the SI unit the comparison uses.
+void resolve_overrides(std::vector<ToleranceOverride>& tols, const ResultsFile& b, const std::string& path) {
+  std::vector<std::string> names;
+  for (ToleranceOverride& o : tols) {
     bool hit = false;
+    const bool star = !o.pattern.empty() && o.pattern.back() == '*';
+    const std::string stem = star ? o.pattern.substr(0, o.pattern.size() - 1) : o.pattern;
     for (const auto* group : {&b.results, &b.derived})
       for (const ResultDataset& d : *group) {
         const std::string full = std::string(group == &b.results ? "results/" : "derived/") + d.name;
-        const bool star = !o.pattern.empty() && o.pattern.back() == '*';
-        const std::string stem = star ? o.pattern.substr(0, o.pattern.size() - 1) : o.pattern;
-        for (const std::string& subject : {full, d.name})
-          hit = hit || (star ? subject.rfind(stem, 0) == 0 : subject == stem);
+        const ResultAttr* du = find_attr(d.attrs, "display_unit");
+        const ResultAttr* per = find_attr(d.attrs, "display_per_si");
+        const std::string unit = du ? du->text : d.units;
+        const std::string qualified = qualified_key(d.name, unit == "1" ? "" : unit);
+        names.push_back(d.name);
+        bool match = false;
+        for (const std::string& subject : {full, d.name, qualified})
+          match = match || (star ? subject.rfind(stem, 0) == 0 : subject == stem);
+        if (!match || (hit && !star)) continue;
+        hit = true;
+        if (star) continue;
+        o.pattern = full;  // one dataset: its display unit applies
+        if (per && per->number > 0) o.tol.abs /= per->number;
       }
     if (!hit)
-      throw InputError("--tol " + o.pattern + ": no such quantity in " + path +
+      throw InputError("--tol " + o.pattern + ": no such quantity in " + path + did_you_mean(stem, names) +
                        " (names of /results and /derived datasets, e.g. x_L, derived/d, count_*)");
   }
 }
@@ -129,42 +147,52 @@ void print_text(const RegressReport& r, const std::string& bpath, const std::str
 
 void print_json(const RegressReport& r, const std::string& bpath, const std::string& cpath,
                 std::ostream& os) {
-  auto strs = [](const std::vector<std::string>& v) {
-    std::string s = "[";
-    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + json::quote(v[i]);
-    return s + "]";
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  auto nums = [&](const std::vector<double>& v) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (double x : v) a.push_back(num(x));
+    return a;
   };
-  json::Object o;
-  o.str("baseline", bpath).str("candidate", cpath);
-  o.boolean("comparable", r.comparable()).boolean("drift", r.comparable() && r.drift());
-  o.integer("exit_status", r.exit_status());
-  o.raw("incomparable", strs(r.incomparable)).raw("notes", strs(r.notes)).raw("missing", strs(r.missing));
-  o.raw("point_labels", strs(r.point_labels));
-  std::string qs = "[";
-  for (std::size_t i = 0; i < r.quantities.size(); ++i) {
-    const QuantityReport& q = r.quantities[i];
-    json::Object j;
-    j.str("quantity", q.path).str("units", q.units).boolean("ignored", q.tol.ignore);
-    j.num("abs", q.tol.abs).num("rel", q.tol.rel).boolean("text", q.is_text);
-    j.integer("out_of_tolerance", static_cast<long>(q.out_of_tolerance));
-    j.num("max_abs_diff", q.max_abs_diff).num("max_ratio", q.max_ratio);
-    j.raw("max_ratio_infinite", std::isinf(q.max_ratio) ? "true" : "false");
-    j.nums("diff", q.diff).nums("allowed", q.allowed);
-    qs += std::string(i ? ",\n    " : "\n    ") + j.compact();
+  nlohmann::ordered_json o;
+  o["baseline"] = bpath;
+  o["candidate"] = cpath;
+  o["comparable"] = r.comparable();
+  o["drift"] = r.comparable() && r.drift();
+  o["exit_status"] = r.exit_status();
+  o["incomparable"] = r.incomparable;
+  o["notes"] = r.notes;
+  o["missing"] = r.missing;
+  o["point_labels"] = r.point_labels;
+  o["quantities"] = nlohmann::ordered_json::array();
+  for (const QuantityReport& q : r.quantities) {
+    nlohmann::ordered_json j;
+    j["quantity"] = q.path;
+    j["units"] = q.units;
+    j["ignored"] = q.tol.ignore;
+    j["abs"] = num(q.tol.abs);
+    j["rel"] = num(q.tol.rel);
+    j["text"] = q.is_text;
+    j["out_of_tolerance"] = q.out_of_tolerance;
+    j["max_abs_diff"] = num(q.max_abs_diff);
+    j["max_ratio"] = num(q.max_ratio);
+    j["max_ratio_infinite"] = std::isinf(q.max_ratio);
+    j["diff"] = nums(q.diff);
+    j["allowed"] = nums(q.allowed);
+    o["quantities"].push_back(j);
   }
-  o.raw("quantities", qs + "\n  ]");
-  std::string ds = "[";
-  for (std::size_t i = 0; i < r.deviations.size(); ++i) {
-    const Deviation& d = r.deviations[i];
-    json::Object j;
-    j.integer("point", static_cast<long>(d.point));
-    j.str("where", d.point < r.point_labels.size() ? r.point_labels[d.point] : "");
-    j.str("quantity", d.quantity).str("baseline", d.baseline).str("candidate", d.candidate);
-    j.num("diff", d.diff).num("allowed", d.allowed);
-    ds += std::string(i ? ",\n    " : "\n    ") + j.compact();
+  o["deviations"] = nlohmann::ordered_json::array();
+  for (const Deviation& d : r.deviations) {
+    nlohmann::ordered_json j;
+    j["point"] = d.point;
+    j["where"] = d.point < r.point_labels.size() ? r.point_labels[d.point] : "";
+    j["quantity"] = d.quantity;
+    j["baseline"] = d.baseline;
+    j["candidate"] = d.candidate;
+    j["diff"] = num(d.diff);
+    j["allowed"] = num(d.allowed);
+    o["deviations"].push_back(j);
   }
-  o.raw("deviations", ds + (r.deviations.empty() ? "]" : "\n  ]"));
-  os << o.dump() << "\n";
+  os << o.dump(2) << "\n";
 }
 
 }  // namespace
@@ -184,20 +212,21 @@ void add_regress_command(CLI::App& app, std::function<int()>& action) {
   sub->add_option("--tol", cmd->tols,
                   "QUANTITY=ABS[,REL] or QUANTITY=ignore (repeatable; the last match wins): a "
                   "value is within tolerance when |candidate - baseline| <= max(ABS, REL "
-                  "|baseline|), ABS in the quantity's SI unit (m for x_L). QUANTITY is a "
-                  "dataset of /results or /derived (x_L, derived/d) or a prefix ending in * "
-                  "(count_*)");
+                  "|baseline|), ABS in the quantity's display unit (mm for x_L, as roa shows it). "
+                  "QUANTITY is a dataset of /results or /derived (x_L, derived/d), its "
+                  "unit-qualified key (x_L_mm) or a prefix ending in * (count_*)");
   sub->add_flag("--json", cmd->json,
                 "print the report as JSON on stdout instead of the table (every quantity's "
                 "per-point diff and allowed deviation, every deviation; for scripts and plots)");
   sub->footer(
-      "Default tolerances: x_L, x_H, P within the baseline's bisection tolerance (root "
-      "attribute roa_tol_m); beta relative 1e-2; settling_time relative 1e-3; derived/* "
+      "Default tolerances: as each baseline dataset states them (attributes regress_abs, "
+      "regress_rel, regress_ignore; 'roasweep schema' lists them): x_L, x_H, P within the "
+      "bisection tolerance; the tuning relative 1e-2; settling_time relative 1e-3; derived/* "
       "relative 1e-9; wall_time ignored; everything else exact (status bits, flags, "
       "simulation counts, paper values, messages). NaN equals NaN.\n"
       "Not comparable (exit 2): different format version, model, sweep mode, axes or axis "
       "values, or shape, or a shard file. A changed program version, git commit, config "
-      "text, fixed model parameter, roa tolerance or beta mode is printed, not failed.\n"
+      "text, fixed model parameter, roa tolerance or tuning mode is printed, not failed.\n"
       "Exit status: 0 every value within tolerance, 1 drift (values out of tolerance or "
       "quantities missing from the candidate), 2 not comparable or unreadable input.");
   sub->callback([cmd, &action] {
@@ -206,7 +235,7 @@ void add_regress_command(CLI::App& app, std::function<int()>& action) {
       for (const std::string& t : cmd->tols) tols.push_back(parse_tol(t));
       const ResultsFile b = read_input(cmd->baseline);
       const ResultsFile c = read_input(cmd->candidate);
-      check_overrides_match(tols, b, cmd->baseline);
+      resolve_overrides(tols, b, cmd->baseline);
       const RegressReport r = regress(b, c, tols);
       if (cmd->json)
         print_json(r, cmd->baseline, cmd->candidate, std::cout);

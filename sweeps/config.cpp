@@ -11,18 +11,15 @@
 #include <toml++/toml.h>
 
 #include "engine/error.h"
+#include "engine/text.h"
 #include "models/registry.h"
+#include "sweeps/settings.h"
 
 namespace roasweep {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return fmt_num(v); }
 
 const char* type_name(const toml::node& n) {
   switch (n.type()) {
@@ -80,10 +77,8 @@ void check_keys(const Ctx& c, const toml::table& t, const std::string& section,
     bool ok = false;
     for (const auto& a : allowed) ok = ok || a == k.str();
     if (ok) continue;
-    std::string list;
-    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
     c.fail(static_cast<int>(k.source().begin.line), section + " " + std::string(k.str()),
-           "unknown key; allowed keys here: " + list);
+           "unknown key" + did_you_mean(std::string(k.str()), allowed) + "; allowed keys here: " + join(allowed));
   }
 }
 
@@ -111,17 +106,6 @@ bool get_bool(const Ctx& c, const toml::node& n, const std::string& where) {
   c.fail(line_of(n), where, std::string("wrong type: expected true or false, got ") + type_name(n));
 }
 
-// A number in [lo, hi] (or (lo, hi] when lo_open).
-double get_ranged(const Ctx& c, const toml::node& n, const std::string& where, double lo,
-                  double hi, bool lo_open, const std::string& unit) {
-  const double v = get_number(c, n, where);
-  if ((lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi))
-    c.fail(line_of(n), where,
-           num(v) + " is out of range; allowed " + (lo_open ? "(" : "[") + num(lo) + ", " +
-               num(hi) + "]" + (unit.empty() ? "" : " " + unit));
-  return v;
-}
-
 const toml::table* section(const Ctx& c, const toml::table& root, const std::string& name) {
   const toml::node* n = root.get(name);
   if (!n) return nullptr;
@@ -130,68 +114,93 @@ const toml::table* section(const Ctx& c, const toml::table& root, const std::str
   return n->as_table();
 }
 
-// One model parameter value from the config (user units) into SI, range-checked.
-void set_param(const Ctx& c, const ParamSpec& p, const toml::node& n, const std::string& where,
-               ParamValues& v) {
-  if (p.kind == ParamSpec::Kind::text) {
-    const std::string s = get_string(c, n, where);
-    if (s.empty()) c.fail(line_of(n), where, "must not be empty");
-    v.set_text(p.name, s);
-    return;
+// One setting's TOML value, validated by the settings schema.
+SettingValue setting_value(const Ctx& c, const Setting& s, const toml::node& n, const std::string& where,
+                           const std::string& base_dir) {
+  const std::string at = c.path + ":" + std::to_string(line_of(n)) + ": " + where;
+  try {
+    switch (s.kind) {
+      case SettingKind::real:
+      case SettingKind::integer:
+        if (s.kind == SettingKind::integer && n.is_floating_point())
+          c.fail(line_of(n), where, std::string("wrong type: expected an integer, got ") + type_name(n));
+        return check_setting_number(s, get_number(c, n, where), at);
+      case SettingKind::tuning:
+        if (n.is_string()) return parse_setting_text(s, get_string(c, n, where), at);
+        return check_setting_number(s, get_number(c, n, where), at);
+      case SettingKind::boolean:
+        return SettingValue{.boolean = get_bool(c, n, where)};
+      case SettingKind::choice:
+      case SettingKind::text:
+        return parse_setting_text(s, get_string(c, n, where), at, base_dir);
+    }
+  } catch (const InputError& e) {
+    throw InputError(printable(e.what()));
   }
-  const double u = get_number(c, n, where);
-  if (!p.in_range(u))
-    c.fail(line_of(n), where, num(u) + " is out of range; allowed " + p.range_text());
-  v.set_number(p.name, u * p.si_per_unit);
+  c.fail(line_of(n), where, "unsupported setting");
 }
 
-std::string si_unit_of(const ParamSpec& p) {
-  if (p.kind == ParamSpec::Kind::text) return "";
-  return p.si_unit.empty() ? "1" : p.si_unit;
+std::string dir_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) return "";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+// The settings of one section: every key must be one of the section's settings.
+void read_section(const Ctx& c, const toml::table& t, const std::string& section,
+                  const std::vector<Setting>& table, const std::vector<std::string>& extra_keys,
+                  std::map<const Setting*, SettingValue>& given, SweepConfig& cfg) {
+  std::vector<std::string> allowed = extra_keys;
+  for (const Setting& s : table)
+    if (s.section == section) allowed.push_back(s.name);
+  for (auto&& [k, v] : t) {
+    const std::string key(k.str());
+    if (std::find(extra_keys.begin(), extra_keys.end(), key) != extra_keys.end()) continue;
+    const Setting* s = find_setting(table, key, section);
+    const int line = static_cast<int>(k.source().begin.line);
+    if (!s) {
+      const Setting* elsewhere = find_setting(table, key);
+      c.fail(line, "[" + section + "] " + key,
+             elsewhere ? "belongs in [" + elsewhere->section + "]"
+                       : "unknown key" + did_you_mean(key, allowed) + "; allowed keys here: " + join(allowed));
+    }
+    if (given.count(s)) c.fail(line, "[" + section + "] " + key, s->name + " is given twice");
+    given[s] = setting_value(c, *s, v, "[" + section + "] " + key, dir_of(c.path));
+    cfg.key_lines[s->name] = line;
+  }
 }
 
 SweepAxis parse_axis(const Ctx& c, const toml::table& t, const ModelSpec& spec,
-                     std::size_t number) {
+                     const std::vector<Setting>& table, std::size_t number) {
   const std::string sec = "[[sweep.axis]] #" + std::to_string(number);
   check_keys(c, t, sec, {"key", "values", "start", "stop", "count", "spacing"});
   SweepAxis a;
   a.line = static_cast<int>(t.source().begin.line);
   const toml::node* kn = t.get("key");
-  if (!kn) c.fail(a.line, sec, "missing 'key' (a [model] parameter key, or beta)");
+  if (!kn) c.fail(a.line, sec, "missing 'key' (a [model] parameter, or the controller's tuning)");
   a.key = get_string(c, *kn, sec + " key");
   const std::string where = sec + " (" + a.key + ")";
-  if (a.key == "beta") {
-    a.name = "beta";
-    a.si_unit = "1";
-    a.description = "controller tuning parameter (beta of the LQR cost), fixed per point";
-  } else {
-    for (const ParamSpec& p : spec.params)
-      if (p.config_key() == a.key) a.param = &p;
-    if (!a.param) {
-      std::string list;
-      for (const ParamSpec& p : spec.params)
-        if (p.sweepable) list += (list.empty() ? "" : ", ") + p.config_key();
-      c.fail(line_of(*kn), sec + " key",
-             "'" + a.key + "' is not a parameter of model '" + spec.name +
-                 "'; sweepable keys: " + list + ", beta");
-    }
-    if (!a.param->sweepable) c.fail(line_of(*kn), sec + " key", "'" + a.key + "' cannot be swept");
-    a.name = a.param->name;
-    a.is_text = a.param->kind == ParamSpec::Kind::text;
-    a.si_unit = si_unit_of(*a.param);
-    a.description = a.param->help;
-  }
+  std::vector<std::string> sweepable;
+  for (const Setting& s : table)
+    if (s.sweepable) sweepable.push_back(s.name);
+  const Setting* setting = find_setting(table, a.key);
+  if (!setting || !setting->sweepable)
+    c.fail(line_of(*kn), sec + " key",
+           "'" + a.key + "' " + (setting ? "cannot be swept" : "is not a setting of model '" + spec.name + "'") +
+               did_you_mean(a.key, sweepable) + "; sweepable keys: " + join(sweepable));
+  a.name = setting->name;
+  a.param = spec.find(setting->name);
+  a.is_text = setting->kind == SettingKind::text;
+  a.unit = setting->unit;
+  a.si_per_unit = setting->si_per_unit;
+  a.si_unit = a.is_text ? "" : a.param ? (a.param->si_unit.empty() ? "1" : a.param->si_unit) : "1";
+  a.description = a.param ? a.param->help : "controller tuning parameter " + a.name + ", fixed per point";
   auto check_value = [&](double u, const toml::node& n) {
-    if (a.param) {
-      if (!a.param->in_range(u))
-        c.fail(line_of(n), where, num(u) + " is out of range; allowed " + a.param->range_text());
-      a.user.push_back(u);
-      a.si.push_back(u * a.param->si_per_unit);
-    } else {
-      if (!(u > 0)) c.fail(line_of(n), where, num(u) + " is out of range; allowed (0, inf)");
-      a.user.push_back(u);
-      a.si.push_back(u);
-    }
+    const std::string at = c.path + ":" + std::to_string(line_of(n)) + ": " + where;
+    if (setting->kind == SettingKind::tuning && !setting->range.contains(u))
+      throw InputError(at + " = " + fmt_num(u) + " is out of range; allowed " + setting->range.text(""));
+    a.si.push_back(check_setting_number(*setting, u, at).si);
+    a.user.push_back(u);
   };
   const toml::node* vn = t.get("values");
   const bool ranged = t.get("start") || t.get("stop") || t.get("count") || t.get("spacing");
@@ -215,8 +224,7 @@ SweepAxis parse_axis(const Ctx& c, const toml::table& t, const ModelSpec& spec,
     }
     return a;
   }
-  if (!ranged)
-    c.fail(a.line, where, "needs 'values = [...]' or 'start', 'stop' and 'count'");
+  if (!ranged) c.fail(a.line, where, "needs 'values = [...]' or 'start', 'stop' and 'count'");
   if (a.is_text) c.fail(a.line, where, "a text parameter takes an explicit list: values = [\"...\"]");
   for (const char* k : {"start", "stop", "count"})
     if (!t.get(k)) c.fail(a.line, where, std::string("missing '") + k + "' of the range");
@@ -224,7 +232,8 @@ SweepAxis parse_axis(const Ctx& c, const toml::table& t, const ModelSpec& spec,
   if (const toml::node* sn = t.get("spacing")) {
     a.spacing = get_string(c, *sn, where + " spacing");
     if (a.spacing != "linear" && a.spacing != "log")
-      c.fail(line_of(*sn), where + " spacing", "'" + a.spacing + "' is not one of: linear, log");
+      c.fail(line_of(*sn), where + " spacing", "'" + a.spacing + "' is not one of: linear, log" +
+                                                   did_you_mean(a.spacing, {"linear", "log"}));
   }
   const toml::node& cn = *t.get("count");
   const long count = get_integer(c, cn, where + " count");
@@ -268,127 +277,58 @@ std::vector<double> log_range(double start, double stop, std::size_t count) {
   return v;
 }
 
-SweepConfig parse_config(const std::string& text, const std::string& path) {
-  const Ctx c{path};
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw InputError(path + ":" + std::to_string(e.source().begin.line) + ": TOML syntax error: " +
-                     printable(e.description()));
-  }
-  check_keys(c, root, "top level", {"model", "controller", "roa", "simulation", "sweep", "output"});
-  SweepConfig cfg;
-  cfg.path = path;
-  cfg.text = text;
+namespace {
 
-  // [model]
-  const toml::table* model = section(c, root, "model");
-  std::string model_name = "pm_levitation";
-  if (model) {
+const ModelSpec& read_model_name(const Ctx& c, const toml::table* model) {
+  if (model)
     if (const toml::node* n = model->get("name")) {
-      model_name = get_string(c, *n, "[model] name");
+      const std::string name = get_string(c, *n, "[model] name");
       try {
-        cfg.spec = &find_model(model_name);
+        return find_model(name);
       } catch (const InputError& e) {
         c.fail(line_of(*n), "[model] name", e.what());
       }
     }
-  }
-  if (!cfg.spec) cfg.spec = &find_model(model_name);
-  const ModelSpec& spec = *cfg.spec;
-  cfg.base = default_params(spec);
+  return find_model("pm_levitation");
+}
+
+// [model], [controller], [roa], [simulation]: every setting through the schema.
+void read_settings(const Ctx& c, const toml::table& root, SweepConfig& cfg) {
+  const toml::table* model = section(c, root, "model");
+  cfg.spec = &read_model_name(c, model);
+  const std::vector<Setting> table = settings_for(*cfg.spec);
+  std::map<const Setting*, SettingValue> given;
   if (model) {
     cfg.model_line = static_cast<int>(model->source().begin.line);
-    std::vector<std::string> allowed = {"name"};
-    for (const ParamSpec& p : spec.params) allowed.push_back(p.config_key());
-    check_keys(c, *model, "[model]", allowed);
-    for (const ParamSpec& p : spec.params)
-      if (const toml::node* n = model->get(p.config_key()))
-        set_param(c, p, *n, "[model] " + p.config_key(), cfg.base);
+    read_section(c, *model, "model", table, {"name"}, given, cfg);
   }
+  int last_line = 1;
+  for (const char* sec : {"controller", "roa", "simulation"})
+    if (const toml::table* t = section(c, root, sec)) {
+      read_section(c, *t, sec, table, {}, given, cfg);
+      last_line = static_cast<int>(t->source().begin.line);
+    }
+  // Checks across settings name the line of the first of them given (else the section's).
+  const std::string path = c.path;
+  const auto& lines = cfg.key_lines;
+  const Configured conf = configure(*cfg.spec, table, given, [&](const Setting& s) {
+    const auto it = lines.find(s.name);
+    return path + ":" + std::to_string(it != lines.end() ? it->second : last_line) + ": [" + s.section +
+           "] " + s.name;
+  });
+  cfg.base = conf.params;
+  cfg.settings = conf.solve;
+}
 
-  // [controller], [roa], [simulation]
-  SolveSettings& st = cfg.settings;
-  st = default_settings(spec);
-  if (const toml::table* t = section(c, root, "controller")) {
-    check_keys(c, *t, "[controller]", {"beta", "beta_min", "beta_max", "settling_max_s", "settling_x0_mm"});
-    if (const toml::node* n = t->get("beta")) {
-      if (n->is_string()) {
-        const std::string s = get_string(c, *n, "[controller] beta");
-        if (s != "optimize")
-          c.fail(line_of(*n), "[controller] beta", "'" + s + "': give \"optimize\" or a number > 0");
-        st.optimize = true;
-      } else {
-        st.fixed_tuning = get_ranged(c, *n, "[controller] beta", 0, 1e300, true, "");
-        st.optimize = false;
-      }
-    }
-    if (const toml::node* n = t->get("beta_min"))
-      st.tuning.lo = get_ranged(c, *n, "[controller] beta_min", 0, 1e300, true, "");
-    if (const toml::node* n = t->get("beta_max"))
-      st.tuning.hi = get_ranged(c, *n, "[controller] beta_max", 0, 1e300, true, "");
-    if (!(st.tuning.lo < st.tuning.hi))
-      c.fail(static_cast<int>(t->source().begin.line), "[controller]",
-             "beta_min = " + num(st.tuning.lo) + " must be below beta_max = " + num(st.tuning.hi));
-    if (const toml::node* n = t->get("settling_max_s"))
-      st.tuning.settling_max_s = get_ranged(c, *n, "[controller] settling_max_s", 0, 1e6, true, "s");
-    if (const toml::node* n = t->get("settling_x0_mm"))
-      st.tuning.settling.x0 = 1e-3 * get_ranged(c, *n, "[controller] settling_x0_mm", 0, 1e3, true, "mm");
-  }
-  if (const toml::table* t = section(c, root, "roa")) {
-    check_keys(c, *t, "[roa]", {"tol_mm", "scan_step_mm", "scan_max_mm", "check_interval"});
-    // Lower bounds keep every search finite: a bisection tolerance below the floating-point
-    // resolution of the boundary would never be reached, and the scan is bounded below.
-    if (const toml::node* n = t->get("tol_mm"))
-      st.roa.tol = 1e-3 * get_ranged(c, *n, "[roa] tol_mm", 1e-6, 1e3, false, "mm");
-    if (const toml::node* n = t->get("scan_step_mm"))
-      st.roa.scan_step = 1e-3 * get_ranged(c, *n, "[roa] scan_step_mm", 0, 1e3, true, "mm");
-    if (const toml::node* n = t->get("scan_max_mm"))
-      st.roa.scan_max = 1e-3 * get_ranged(c, *n, "[roa] scan_max_mm", 0, 1e4, true, "mm");
-    if (const toml::node* n = t->get("check_interval"))
-      st.roa.check_interval = get_bool(c, *n, "[roa] check_interval");
-    if (st.roa.scan_step > st.roa.scan_max)
-      c.fail(static_cast<int>(t->source().begin.line), "[roa]",
-             "scan_step_mm = " + num(st.roa.scan_step * 1e3) + " must not exceed scan_max_mm = " +
-                 num(st.roa.scan_max * 1e3));
-    if (st.roa.scan_max / st.roa.scan_step > 1e6)
-      c.fail(static_cast<int>(t->source().begin.line), "[roa]",
-             "scan_max_mm / scan_step_mm = " + num(st.roa.scan_max / st.roa.scan_step) +
-                 " scan points per side; allowed at most 1000000 (raise scan_step_mm)");
-  }
-  if (const toml::table* t = section(c, root, "simulation")) {
-    check_keys(c, *t, "[simulation]", {"rtol", "atol", "horizon_s", "method", "max_steps"});
-    if (const toml::node* n = t->get("rtol"))
-      st.integ.rtol = get_ranged(c, *n, "[simulation] rtol", 1e-14, 1e-1, false, "");
-    if (const toml::node* n = t->get("atol"))
-      st.integ.atol = get_ranged(c, *n, "[simulation] atol", 1e-20, 1.0, false, "(SI units of the state)");
-    if (const toml::node* n = t->get("horizon_s"))
-      st.integ.horizon_s = get_ranged(c, *n, "[simulation] horizon_s", 1e-6, 1e6, false, "s");
-    if (const toml::node* n = t->get("method")) {
-      const std::string m = get_string(c, *n, "[simulation] method");
-      if (m == "auto") st.integ.method = Method::automatic;
-      else if (m == "bdf") st.integ.method = Method::bdf;
-      else if (m == "adams") st.integ.method = Method::adams;
-      else c.fail(line_of(*n), "[simulation] method", "'" + m + "' is not one of: auto, bdf, adams");
-    }
-    if (const toml::node* n = t->get("max_steps")) {
-      const long v = get_integer(c, *n, "[simulation] max_steps");
-      if (v < 1 || v > 1000000000L)
-        c.fail(line_of(*n), "[simulation] max_steps", std::to_string(v) + " is out of range; allowed [1, 1000000000]");
-      st.integ.max_steps = v;
-    }
-  }
-
-  // [sweep]
+void read_axes(const Ctx& c, const toml::table& root, SweepConfig& cfg) {
   const toml::table* sw = section(c, root, "sweep");
-  if (!sw) throw InputError(path + ":1: [sweep]: missing section; a sweep needs at least one [[sweep.axis]]");
+  if (!sw) throw InputError(c.path + ":1: [sweep]: missing section; a sweep needs at least one [[sweep.axis]]");
   check_keys(c, *sw, "[sweep]", {"mode", "axis"});
   if (const toml::node* n = sw->get("mode")) {
     const std::string m = get_string(c, *n, "[sweep] mode");
     if (m == "grid") cfg.mode = SweepConfig::Mode::grid;
     else if (m == "zip") cfg.mode = SweepConfig::Mode::zip;
-    else c.fail(line_of(*n), "[sweep] mode", "'" + m + "' is not one of: grid, zip");
+    else c.fail(line_of(*n), "[sweep] mode", "'" + m + "' is not one of: grid, zip" + did_you_mean(m, {"grid", "zip"}));
   }
   const toml::node* an = sw->get("axis");
   if (!an) c.fail(static_cast<int>(sw->source().begin.line), "[sweep]", "no axes: add at least one [[sweep.axis]]");
@@ -396,9 +336,10 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
   if (!axes || !axes->is_array_of_tables())
     c.fail(line_of(*an), "[sweep] axis", "must be an array of tables: [[sweep.axis]] sections");
   if (axes->empty()) c.fail(line_of(*an), "[sweep] axis", "no axes: add at least one [[sweep.axis]]");
+  const std::vector<Setting> table = settings_for(*cfg.spec);
   std::set<std::string> seen;
   for (const toml::node& e : *axes) {
-    SweepAxis a = parse_axis(c, *e.as_table(), spec, cfg.axes.size() + 1);
+    SweepAxis a = parse_axis(c, *e.as_table(), *cfg.spec, table, cfg.axes.size() + 1);
     if (!seen.insert(a.name).second)
       c.fail(a.line, "[[sweep.axis]] (" + a.key + ")", "the parameter is swept twice");
     cfg.axes.push_back(std::move(a));
@@ -408,30 +349,27 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
     for (const SweepAxis& a : cfg.axes)
       if (a.size() != cfg.axes.front().size())
         c.fail(a.line, "[[sweep.axis]] (" + a.key + ")",
-               "mode = \"zip\" needs axes of equal length: " + std::to_string(a.size()) +
-                   " values here, " + std::to_string(cfg.axes.front().size()) + " in axis '" +
-                   cfg.axes.front().key + "'");
-    total = cfg.axes.front().size();
-    cfg.shape = {total};
-  } else {
-    for (const SweepAxis& a : cfg.axes) {
-      cfg.shape.push_back(a.size());
-      total *= a.size();  // each axis has <= 1e6 values: checking every step cannot overflow
-      if (total > 10000000)
-        c.fail(a.line, "[[sweep.axis]] (" + a.key + ")",
-               "the grid has more than 10000000 points up to this axis; allowed at most 10000000");
-    }
+               "mode = \"zip\" needs axes of equal length: " + std::to_string(a.size()) + " values here, " +
+                   std::to_string(cfg.axes.front().size()) + " in axis '" + cfg.axes.front().key + "'");
+    cfg.shape = {cfg.axes.front().size()};
+    return;
   }
+  for (const SweepAxis& a : cfg.axes) {
+    cfg.shape.push_back(a.size());
+    total *= a.size();  // each axis has <= 1e6 values: checking every step cannot overflow
+    if (total > 10000000)
+      c.fail(a.line, "[[sweep.axis]] (" + a.key + ")",
+             "the grid has more than 10000000 points up to this axis; allowed at most 10000000");
+  }
+}
 
-  // [output]
-  cfg.output = [&] {
-    std::string stem = path;
-    const auto slash = stem.find_last_of('/');
-    if (slash != std::string::npos) stem = stem.substr(slash + 1);
-    const auto dot = stem.find_last_of('.');
-    if (dot != std::string::npos && dot > 0) stem = stem.substr(0, dot);
-    return stem + ".h5";
-  }();
+void read_output(const Ctx& c, const toml::table& root, SweepConfig& cfg) {
+  std::string stem = c.path;
+  const auto slash = stem.find_last_of('/');
+  if (slash != std::string::npos) stem = stem.substr(slash + 1);
+  const auto dot = stem.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) stem = stem.substr(0, dot);
+  cfg.output = stem + ".h5";
   if (const toml::table* t = section(c, root, "output")) {
     check_keys(c, *t, "[output]", {"path"});
     if (const toml::node* n = t->get("path")) {
@@ -440,8 +378,11 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
       if (cfg.output.empty()) c.fail(line_of(*n), "[output] path", "must not be empty");
     }
   }
+}
 
-  // Points.
+void expand_points(SweepConfig& cfg) {
+  std::size_t total = 1;
+  for (std::size_t s : cfg.shape) total *= s;
   cfg.points.resize(total);
   for (std::size_t i = 0; i < total; ++i) {
     SweepPoint& p = cfg.points[i];
@@ -470,6 +411,27 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
       }
     }
   }
+}
+
+}  // namespace
+
+SweepConfig parse_config(const std::string& text, const std::string& path) {
+  const Ctx c{path};
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(path + ":" + std::to_string(e.source().begin.line) + ": TOML syntax error: " +
+                     printable(e.description()));
+  }
+  check_keys(c, root, "top level", {"model", "controller", "roa", "simulation", "sweep", "output"});
+  SweepConfig cfg;
+  cfg.path = path;
+  cfg.text = text;
+  read_settings(c, root, cfg);
+  read_axes(c, root, cfg);
+  read_output(c, root, cfg);
+  expand_points(cfg);
   return cfg;
 }
 
@@ -480,64 +442,6 @@ SweepConfig load_config(const std::string& path) {
   ss << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read the config file");
   return parse_config(ss.str(), path);
-}
-
-std::string describe_point(const SweepConfig& cfg, const SweepPoint& p) {
-  std::string s;
-  for (std::size_t k = 0; k < cfg.axes.size(); ++k) {
-    const SweepAxis& a = cfg.axes[k];
-    s += (k ? ", " : "") + a.key + " = " +
-         (a.is_text ? a.texts[p.coords[k]] : num(a.user[p.coords[k]]));
-  }
-  return s;
-}
-
-void check_points_buildable(const SweepConfig& cfg, const DataSource& data) {
-  const ModelSpec& spec = *cfg.spec;
-  // The base parameters alone, then each distinct axis value alone over them: an error
-  // there is the value's own and is reported at its axis, unless the base alone fails the
-  // same way (then it is [model]'s).
-  std::string base_error;
-  try {
-    spec.build(cfg.base, data);
-  } catch (const InputError& e) {
-    base_error = e.what();
-  }
-  for (const SweepAxis& a : cfg.axes) {
-    if (!a.param) continue;
-    for (std::size_t j = 0; j < a.size(); ++j) {
-      ParamValues v = cfg.base;
-      if (a.is_text) v.set_text(a.name, a.texts[j]);
-      else v.set_number(a.name, a.si[j]);
-      try {
-        spec.build(v, data);
-      } catch (const InputError& e) {
-        if (e.what() == base_error)
-          throw InputError(cfg.path + ":" + std::to_string(cfg.model_line) + ": [model]: " + base_error);
-        throw InputError(cfg.path + ":" + std::to_string(a.line) + ": [[sweep.axis]] (" + a.key +
-                         "): value " + (a.is_text ? "'" + a.texts[j] + "'" : num(a.user[j])) +
-                         ": " + e.what());
-      }
-    }
-  }
-  bool checked_tuning = false;
-  for (const SweepPoint& p : cfg.points) {
-    std::unique_ptr<System> sys;
-    try {
-      sys = spec.build(p.params, data);
-    } catch (const InputError& e) {
-      throw InputError(cfg.path + ":" + std::to_string(cfg.model_line) + ": [model] with point " +
-                       std::to_string(p.index) + " (" +
-                       describe_point(cfg, p) + "): " + e.what());
-    }
-    if (!checked_tuning) {
-      checked_tuning = true;
-      const bool wants = !cfg.settings.optimize || p.fixed_tuning;
-      if (wants && !sys->tuning())
-        throw InputError(cfg.path + ": model '" + spec.name +
-                         "' has no tuning parameter: remove [controller] beta and any beta axis");
-    }
-  }
 }
 
 }  // namespace roasweep

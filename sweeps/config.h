@@ -7,10 +7,13 @@
 // simulation — values the model itself rejects (an unknown medium, a magnet too weak to
 // levitate). Every error is an InputError "FILE:LINE: [section] key: problem; allowed ...".
 //
-// Units: config keys carry their unit (ParamSpec::config_key(), e.g. slew_rate_mm_per_s,
-// tol_mm, horizon_s); values are converted to SI on reading and held in SI.
+// Keys and units: the settings schema (sweeps/settings.h) — every key is a setting's one
+// name (slew_rate, tol, horizon) with its value in the setting's unit, or the
+// unit-qualified key (slew_rate_mm_per_s); values are converted to SI on reading and held
+// in SI. Relative paths (field_data) are relative to the config file's folder.
 #pragma once
 #include <cstddef>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,9 +23,11 @@
 namespace roasweep {
 
 struct SweepAxis {
-  std::string key;                 // config key: "slew_rate_mm_per_s", "medium", "beta"
-  std::string name;                // dataset name: the parameter name, or "beta"
+  std::string key;                 // the key as written in the config
+  std::string name;                // the setting's name: dataset name of the axis
   const ParamSpec* param = nullptr;  // nullptr: the controller's tuning parameter
+  std::string unit;                // the config's unit of the values ("mm/s"; "" none)
+  double si_per_unit = 1.0;
   bool is_text = false;
   std::vector<double> user;        // values in the config's units (numbers)
   std::vector<double> si;          // the same in SI
@@ -49,6 +54,7 @@ struct SweepConfig {
   ParamValues base;                  // [model] over the model defaults (SI)
   int model_line = 1;                // where [model] starts (1 when absent)
   SolveSettings settings;            // [controller], [roa], [simulation]
+  std::map<std::string, int> key_lines;  // setting name -> line where the config gives it
   std::vector<SweepAxis> axes;       // [[sweep.axis]] in file order
   enum class Mode { grid, zip } mode = Mode::grid;
   std::string output;                // [output] path (may be overridden by -o)

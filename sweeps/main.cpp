@@ -2,10 +2,14 @@
 // control systems. See README.md.
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <algorithm>
 #include <functional>
+#include <string>
+#include <vector>
 #include <iostream>
 
 #include "engine/error.h"
+#include "engine/text.h"
 #include "sweeps/commands.h"
 #include "sweeps/version.h"
 #ifdef ROASWEEP_WITH_MPI
@@ -26,8 +30,37 @@ struct MpiSession {
 }  // namespace
 #endif
 
+namespace {
+
+const std::vector<std::string> kCommands = {"roa", "simulate", "run", "info", "regress", "merge", "schema"};
+
+// The first argument that is not an option: the subcommand as typed (or "").
+std::string typed_command(const std::vector<std::string>& args) {
+  for (const std::string& a : args)
+    if (a.empty() || a[0] != '-') return a;
+  return "";
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace roasweep;
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  const std::string typed = typed_command(args);
+  if (!typed.empty() && std::find(kCommands.begin(), kCommands.end(), typed) == kCommands.end()) {
+    std::cerr << "roasweep: error: '" << typed << "' is not a subcommand" << did_you_mean(typed, kCommands)
+              << "; subcommands: " << join(kCommands) << " (roasweep --help)\n";
+    return 2;
+  }
+  // The model whose settings the flags are: the one --model names (its flags alone are
+  // registered, so --help is per model).
+  const ModelSpec* spec = nullptr;
+  try {
+    spec = &model_from_args(args);
+  } catch (const InputError& e) {
+    std::cerr << "roasweep: error: --model: " << e.what() << "\n";
+    return 2;
+  }
 #ifdef ROASWEEP_WITH_MPI
   MpiSession mpi(&argc, &argv);
 #endif
@@ -37,16 +70,17 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
   app.footer("Run 'roasweep SUBCOMMAND --help' for the flags of each subcommand.\n"
-             "Exit status: 0 ok, 1 results with failures (run) or drift (regress), 2 bad input or "
+             "Exit status: 0 ok, 1 results that carry a status flag (roa, run) or drift (regress), 2 bad input or "
              "files not comparable, 3 internal error, 4 output failure during a run (results not "
              "written; finished points kept in the journal).");
   std::function<int()> action;
-  add_roa_command(app, action);
+  add_roa_command(app, action, *spec);
+  add_simulate_command(app, action, *spec);
   add_run_command(app, action);
   add_info_command(app, action);
-  add_simulate_command(app, action);
   add_regress_command(app, action);
   add_merge_command(app, action);
+  add_schema_command(app, action, *spec);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

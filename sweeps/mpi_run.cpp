@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "sweeps/data_files.h"
+#include "sweeps/run_results.h"
 
 namespace roasweep {
 
@@ -109,6 +110,7 @@ void MpiDistributor::release_workers() {
 void mpi_worker(const SweepConfig& cfg) {
   FileDataSource data;
   Integrator integ;
+  const ResultSchema schema = sweep_schema(cfg, data);
   check(MPI_Send(nullptr, 0, MPI_CHAR, 0, kReady, MPI_COMM_WORLD), "MPI_Send");
   for (;;) {
     std::uint64_t i = 0;
@@ -116,7 +118,7 @@ void mpi_worker(const SweepConfig& cfg) {
     check(MPI_Recv(&i, 1, MPI_UINT64_T, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st), "MPI_Recv");
     if (st.MPI_TAG == kStop) return;
     const std::size_t index = static_cast<std::size_t>(i);
-    const std::string line = encode_point(JournalPoint{index, solve_sweep_point(cfg, index, data, integ)});
+    const std::string line = encode_point(JournalPoint{index, solve_sweep_point(cfg, schema, index, data, integ)});
     check(MPI_Send(line.data(), static_cast<int>(line.size()), MPI_CHAR, 0, kResult, MPI_COMM_WORLD),
           "MPI_Send");
   }

@@ -3,20 +3,27 @@
 #include <chrono>
 
 #include "engine/error.h"
+#include "engine/text.h"
 
 namespace roasweep {
+
+const std::vector<StatusBitInfo>& status_bits() {
+  static const std::vector<StatusBitInfo> bits = {
+      {kStatusSettlingInfeasible, "settling_infeasible",
+       "no tuning in the bounds met the settling-time constraint"},
+      {kStatusNotInterval, "not_interval", "the converging set along the line is not an interval"},
+      {kStatusScanLimit, "scan_limit", "a side converged up to scan_max: its boundary is a lower bound"},
+      {kStatusSolverFailure, "solver_failure", "some simulations ended in solver_failure (see message)"},
+      {kStatusError, "error", "the point could not be evaluated (see message)"},
+  };
+  return bits;
+}
 
 std::string status_text(int s) {
   if (s == kStatusOk) return "ok";
   std::string t;
-  auto add = [&](int bit, const char* name) {
-    if (s & bit) t += (t.empty() ? "" : "+") + std::string(name);
-  };
-  add(kStatusSettlingInfeasible, "settling_infeasible");
-  add(kStatusNotInterval, "not_interval");
-  add(kStatusScanLimit, "scan_limit");
-  add(kStatusSolverFailure, "solver_failure");
-  add(kStatusError, "error");
+  for (const StatusBitInfo& b : status_bits())
+    if (s & b.bit) t += (t.empty() ? "" : "+") + std::string(b.name);
   return t;
 }
 
@@ -35,11 +42,21 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   const auto system = spec.build(params, data);
   pr.derived = system->derived();
   pr.paper = system->paper_roa();
-  const auto tspec = system->tuning();
+  const auto& tspec = spec.tuning;
   pr.tunable = tspec.has_value();
-  LoopFactory make = [&](double th) { return system->close(th); };
+  // A tuning value the controller cannot be built for (e.g. no stabilising LQR solution)
+  // is the user's input, named with its value.
+  LoopFactory make = [&](double th) -> std::shared_ptr<const ClosedLoop> {
+    try {
+      return system->close(th);
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError((tspec ? tspec->name : std::string("tuning")) + " = " + fmt_num(th, "%g") +
+                       ": no controller for this value (" + e.what() + ")");
+    }
+  };
   TuningResult tr;
-  if (pr.tunable) pr.tuning_name = tspec->name;
   pr.optimized = pr.tunable && st.optimize;
   if (pr.tunable && st.optimize) {
     TuningOptions to = st.tuning;
@@ -54,7 +71,7 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   pr.roa = tr.roa;
   pr.counts = tr.counts;
   pr.gains = system->gains(tr.theta);
-  pr.convergence = system->close(tr.theta)->describe_convergence();
+  pr.convergence = make(tr.theta)->describe_convergence();
   if (!tr.feasible) pr.status |= kStatusSettlingInfeasible;
   if ((pr.roa.low.interval && !*pr.roa.low.interval) || (pr.roa.high.interval && !*pr.roa.high.interval))
     pr.status |= kStatusNotInterval;

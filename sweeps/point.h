@@ -20,7 +20,8 @@ struct SolveSettings {
   double fixed_tuning = 0;   // used when !optimize (0: the model's default)
 };
 
-// Status bits of a point (0 = ok), as written to results files.
+// Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on
+// the result: `roa` and `run` exit with status 1 (docs/failures.md).
 enum StatusBits : int {
   kStatusOk = 0,
   kStatusSettlingInfeasible = 1,  // no tuning in the bounds met the settling constraint
@@ -29,13 +30,20 @@ enum StatusBits : int {
   kStatusSolverFailure = 8,       // some simulations ended in solver_failure
   kStatusError = 16,              // the point could not be evaluated (message says why)
 };
-std::string status_text(int status);
+// Bit k's name and meaning, in bit order (the one list the text, JSON, HDF5 legend and
+// `info` use).
+struct StatusBitInfo {
+  int bit;
+  const char* name;
+  const char* meaning;
+};
+const std::vector<StatusBitInfo>& status_bits();
+std::string status_text(int status);  // "ok" or "a+b"
 
 struct PointResult {
   std::vector<Quantity> derived;
   bool tunable = false;
   bool optimized = false;      // the tuning parameter was optimised (not fixed)
-  std::string tuning_name;     // e.g. "beta" (seed 000), the model's TuningSpec name
   double tuning = 0.0;
   bool feasible = true;
   double settling_s = 0.0;

@@ -23,6 +23,8 @@
 #include "engine/integrator.h"
 #include "outputs/journal.h"
 #include "sweeps/config.h"
+#include "sweeps/results_schema.h"
+#include "sweeps/run_files.h"
 
 namespace roasweep {
 
@@ -64,20 +66,18 @@ inline const std::vector<std::string> kVolatileRootAttrs = {
 // Per-point datasets that are measurements of this run, not results.
 inline const std::vector<std::string> kVolatileDatasets = {"results/wall_time"};
 
-// Returns the exit status: 0 all points ok, 1 some points with solver failures or errors
-// (still written), 128 + signal number after SIGINT (130) or SIGTERM (143). Throws InputError for bad
+// Returns the exit status: 0 all points ok, 1 some points carry a status flag (still
+// written; /results/status says which), 128 + signal number after SIGINT (130) or SIGTERM (143). Throws InputError for bad
 // configs or output paths, before any simulation; OutputError when the journal or the results
 // file cannot be written during the run (the run stops; the journal keeps the finished points;
 // OUT is not written). Before the journal is created, partial files of an interrupted final
 // write (OUT.tmp-PID of a dead process, OUT.journal.rewrite) are removed.
 int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log);
 
-// The journal record of point `index` of cfg (what run_sweep journals and writes): a point
-// the model cannot evaluate is recorded with status 16 and its message, never thrown.
-JournalRecord solve_sweep_point(const SweepConfig& cfg, std::size_t index, const DataSource& data,
-                                Integrator& integ);
-
-// The journal path for an output path.
-std::string journal_path(const std::string& output);
+// The journal record of point `index` of cfg (what run_sweep journals and writes), through
+// the run's result schema (sweeps/run_results.h sweep_schema): a point the model cannot
+// evaluate is recorded with status 16 and its message, never thrown.
+JournalRecord solve_sweep_point(const SweepConfig& cfg, const ResultSchema& schema, std::size_t index,
+                                const DataSource& data, Integrator& integ);
 
 }  // namespace roasweep

@@ -114,7 +114,7 @@ TEST_F(BadData, RunRejectsEveryFieldCsvFaultWithFileLineAndValueAndWritesNothing
     const auto r = run_command(roasweep_cmd("run '" + cfg.string() + "' --quiet -o '" + out.string() + "'"));
     expect_one_clear_line(r, f, path);
     // The config line that names the data is given too.
-    EXPECT_NE(r.err.find(cfg.string() + ":1: [model]"), std::string::npos) << f.name << ": " << r.err;
+    EXPECT_NE(r.err.find(cfg.string() + ":2: [model] field_data"), std::string::npos) << f.name << ": " << r.err;
     EXPECT_FALSE(fs::exists(out)) << f.name;
     EXPECT_FALSE(fs::exists(out.string() + ".journal")) << f.name;
     fs::remove(cfg);

@@ -43,7 +43,7 @@ TEST(CliRoa, JsonHasDocumentedKeys) {
   const auto r = run_command(roasweep_cmd("roa --beta 1e-6 --json"));
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* key : {"d_mm", "a1_per_s2", "sigma_per_s", "gains", "beta", "x_L_mm",
-                          "x_H_mm", "settling_time_s", "simulations", "outcomes", "wall_s"})
+                          "x_H_mm", "settling_time_s", "simulations", "outcomes", "wall_time_s"})
     EXPECT_NE(r.out.find(std::string("\"") + key + "\""), std::string::npos) << key;
   EXPECT_NEAR(json_number(r.out, "d_mm"), 35.33, 0.005);  // data/README.md
   EXPECT_NEAR(json_number(r.out, "beta"), 1e-6, 1e-18);

@@ -36,7 +36,7 @@ const std::string kAxis = "[sweep]\n[[sweep.axis]]\nkey = \"slew_rate_mm_per_s\"
 
 TEST(ConfigValidation, UnknownKeyNamesFileLineAndAllowedKeys) {
   expect_error("[model]\nradius_mm = 0.5\nradius_um = 3\n" + kAxis,
-               {"cfg.toml:3:", "[model] radius_um", "unknown key", "radius_mm"});
+               {"cfg.toml:3:", "[model] radius_um", "unknown key", "did you mean 'radius'", "slew_rate"});
 }
 
 TEST(ConfigValidation, UnknownSectionIsAnError) {
@@ -83,7 +83,7 @@ TEST(ConfigValidation, OtherChecks) {
   expect_error("[sweep]\n[[sweep.axis]]\nkey = \"field_data\"\nvalues = [\"a.csv\"]\n",
                {"cfg.toml:3:", "cannot be swept"});
   expect_error("[sweep]\n[[sweep.axis]]\nkey = \"beta\"\nvalues = [0]\n",
-               {"cfg.toml:4:", "allowed (0, inf)"});
+               {"cfg.toml:4:", "allowed (0, 1e+08]"});
   expect_error("[model]\nname = \"nonesuch\"\n" + kAxis, {"cfg.toml:2:", "unknown model 'nonesuch'"});
   expect_error("[roa]\ntol_mm = 0\n" + kAxis, {"cfg.toml:2:", "tol_mm", "allowed [1e-06, 1000] mm"});
   expect_error("[model\n", {"cfg.toml:1:", "TOML syntax error"});

@@ -49,7 +49,7 @@ TEST(ModelsCli, RoaJsonForEachModel) {
       {"--model em1d", "i_e_a", 0.346025, 5e-7},
       {"--model em2d-vertical", "v_e_v", 1.712736, 5e-7},
       {"--model em2d-horizontal", "v_e_v", 2.569104, 5e-7},
-      {"--model ce152 --beta 1e-6", "r_l_ohm", 337.0, 0.05},
+      {"--model ce152 --rho 1e-6", "R_L_ohm", 337.0, 0.05},
   };
   for (const Case& c : cases) {
     const Result r = run(std::string("roa ") + c.args + " --json");

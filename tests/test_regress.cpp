@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <filesystem>
 #include <string>
 
@@ -88,8 +89,10 @@ TEST(Regress, DetectsAnInjectedDriftInOnePointAndOneQuantity) {
   // JSON carries the same single deviation.
   const auto j = regress_cli(kBaseline, t / "drift.h5", "--json");
   EXPECT_EQ(j.status, 1);
-  EXPECT_NE(j.out.find("\"deviations\": [\n    {\"point\": 4, "), std::string::npos) << j.out;
-  EXPECT_NE(j.out.find("\"quantity\": \"results/x_H\", \"baseline\""), std::string::npos) << j.out;
+  const auto report = nlohmann::json::parse(j.out);
+  ASSERT_EQ(report["deviations"].size(), 1u) << j.out;
+  EXPECT_EQ(report["deviations"][0]["point"], 4) << j.out;
+  EXPECT_EQ(report["deviations"][0]["quantity"], "results/x_H") << j.out;
 }
 
 TEST(Regress, ADeviationWithinTheBisectionToleranceIsNotDrift) {

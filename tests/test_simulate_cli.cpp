@@ -32,7 +32,7 @@ TEST(SimulateCli, JsonHasTheDocumentedKeys) {
   const Ran r = run("--x0 1 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   for (const char* key : {"\"outcome\": \"converged\"", "\"steps\": ", "\"rhs_evals\": ",
-                          "\"wall_s\": ", "\"final_state\": ["})
+                          "\"wall_time_s\": ", "\"final_state\": ["})
     EXPECT_NE(r.out.find(key), std::string::npos) << key << "\n" << r.out;
 }
 
@@ -46,9 +46,9 @@ TEST(SimulateCli, NoEarlyStopIntegratesTheWholeHorizon) {
   const Ran early = run("--x0 1 --horizon 5 --json");
   const Ran full = run("--x0 1 --horizon 5 --no-early-stop --json");
   ASSERT_EQ(full.status, 0) << full.out;
-  EXPECT_NE(full.out.find("\"t_end_s\": 5,"), std::string::npos) << full.out;
+  EXPECT_NE(full.out.find("\"t_end_s\": 5.0,"), std::string::npos) << full.out;
   EXPECT_NE(full.out.find("\"outcome\": \"converged\""), std::string::npos) << full.out;
-  EXPECT_EQ(early.out.find("\"t_end_s\": 5,"), std::string::npos) << early.out;
+  EXPECT_EQ(early.out.find("\"t_end_s\": 5.0,"), std::string::npos) << early.out;
 }
 
 TEST(SimulateCli, WritesTheTimeSeriesAndRefusesToOverwrite) {

@@ -358,7 +358,7 @@ TEST(BadConfigs, ExitTwoWithAClearMessageAndTouchNoFile) {
       {"wrong type", "[model]\nradius_mm = [0.5]\n" + axis, "",
        "bad.toml:2: [model] radius_mm: wrong type: expected a number, got an array"},
       {"negative radius", "[model]\nradius_mm = -1\n" + axis, "",
-       "bad.toml:2: [model] radius_mm: -1 is out of range; allowed (0, 100] mm"},
+       "bad.toml:2: [model] radius_mm = -1 is out of range; allowed (0, 100] mm"},
       {"empty axis", "[sweep]\n[[sweep.axis]]\nkey = \"radius_mm\"\nvalues = []\n", "",
        "bad.toml:4: [[sweep.axis]] #1 (radius_mm) values: empty axis"},
       {"unknown medium", "[sweep]\n[[sweep.axis]]\nkey = \"medium\"\nvalues = [\"vacuum\", \"ketchup\"]\n",

@@ -1,0 +1,488 @@
+#include "sweeps/results_schema.h"
+
+#include <cmath>
+
+#include "engine/text.h"
+
+namespace roasweep {
+
+std::string ResultColumn::key() const {
+  if (!json_key.empty()) return json_key;
+  const std::string u = shown_unit();
+  return qualified_key(name, u == "1" ? "" : u);
+}
+
+const ResultColumn* ResultSchema::find(const std::string& name) const {
+  for (const ResultColumn& c : columns)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+namespace {
+
+double tri(const std::optional<bool>& b) { return b ? (*b ? 1.0 : 0.0) : -1.0; }
+
+const Quantity* find_derived(const PointResult& r, const std::string& name) {
+  for (const Quantity& q : r.derived)
+    if (q.name == name) return &q;
+  return nullptr;
+}
+
+std::string line_value(const PointView& v, double si, const char* f = "%.3f") {
+  return fmt_num(si / v.spec.line_si_per_unit, f);
+}
+
+std::string side_note(const PointView& v, const RoaSide& s) {
+  std::string n;
+  if (s.limited) n += " (converged up to the scan limit: a lower bound)";
+  if (s.interval && !*s.interval)
+    n += " (NOT an interval: x0 = " + line_value(v, s.first_gap) + " " + v.spec.line_unit + " breaks it)";
+  return n;
+}
+
+// Columns of the controller's tuning parameter (beta, rho), when the model has one.
+void tuning_columns(const TuningSpec& t, std::vector<ResultColumn>& cols) {
+  ResultColumn c;
+  c.name = t.name;
+  c.unit = "1";
+  c.description = "controller tuning " + t.name + " used (the optimised value, or the fixed one): " + t.help;
+  c.number = [](const PointView& v) { return v.result.tunable ? v.result.tuning : NAN; };
+  c.regress_rel = 1e-2;
+  c.label = t.name;
+  c.text_view = [name = t.name](const PointView& v) {
+    const SolveSettings& st = v.settings;
+    const std::string how =
+        v.result.optimized
+            ? " (optimised over [" + fmt_num(st.tuning.lo, "%.3g") + ", " + fmt_num(st.tuning.hi, "%.3g") +
+                  "], T_s <= " + fmt_num(st.tuning.settling_max_s, "%.3g") + " s)"
+            : " (fixed)";
+    return fmt_num(v.result.tuning, "%.6g") + how;
+  };
+  cols.push_back(c);
+  ResultColumn o;
+  o.name = t.name + "_optimized";
+  o.type = ColumnType::flag;
+  o.description = "whether " + t.name + " was optimised (else fixed)";
+  o.number = [](const PointView& v) { return v.result.optimized ? 1.0 : 0.0; };
+  o.views = kViewJson;
+  cols.push_back(o);
+  ResultColumn n;
+  n.name = "tuning_name";
+  n.type = ColumnType::text;
+  n.description = "name of the controller's tuning parameter";
+  n.text = [name = t.name](const PointView&) { return name; };
+  n.views = kViewJson;
+  cols.push_back(n);
+}
+
+// x_L, x_H, P, and the text line that shows them.
+void roa_columns(const ModelSpec& spec, const SolveSettings& st, std::vector<ResultColumn>& cols) {
+  const std::string lu = spec.line_unit;
+  const double per_si = 1.0 / spec.line_si_per_unit;
+  auto boundary = [&](const char* name, const char* desc, std::function<double(const PointResult&)> get) {
+    ResultColumn c;
+    c.name = name;
+    c.unit = spec.line_si_unit;
+    c.display_unit = lu;
+    c.display_per_si = per_si;
+    c.description = desc;
+    c.number = [get](const PointView& v) { return get(v.result); };
+    c.regress_abs = st.roa.tol;
+    c.views = kViewFile | kViewJson;
+    cols.push_back(c);
+  };
+  boundary("x_L", "ROA' lower side: the loop converges from every displacement in [-x_L, 0] (to within tol)",
+           [](const PointResult& r) { return r.roa.low.boundary; });
+  boundary("x_H", "ROA' upper side: the loop converges from every displacement in [0, x_H] (to within tol)",
+           [](const PointResult& r) { return r.roa.high.boundary; });
+  boundary("P", "payoff P = min(x_L, x_H), maximised over the tuning when optimised",
+           [](const PointResult& r) { return r.roa.payoff(); });
+  ResultColumn line;
+  line.name = "roa";
+  line.type = ColumnType::text;
+  line.views = kViewText;
+  line.label = "ROA'";
+  line.text_view = [](const PointView& v) {
+    std::string s = "[-" + line_value(v, v.result.roa.low.boundary) + ", " +
+                    line_value(v, v.result.roa.high.boundary) + "] " + v.spec.line_unit +
+                    "  (tolerance " + line_value(v, v.settings.roa.tol, "%.3g") + " " + v.spec.line_unit + ")";
+    for (const auto& [side, name] : {std::pair{&v.result.roa.low, "x_L"}, std::pair{&v.result.roa.high, "x_H"}}) {
+      const std::string n = side_note(v, *side);
+      if (!n.empty()) s += "\n    " + std::string(name) + ":" + n;
+    }
+    return s;
+  };
+  cols.push_back(line);
+  for (const auto& [name, side] : {std::pair{"x_L_interval", -1}, std::pair{"x_H_interval", +1}}) {
+    ResultColumn c;
+    c.name = name;
+    c.type = ColumnType::tristate;
+    c.description = std::string("1 the converging set along the ") + (side < 0 ? "negative" : "positive") +
+                    " line is an interval, 0 it is not, -1 not checked";
+    c.number = [side](const PointView& v) {
+      return tri(side < 0 ? v.result.roa.low.interval : v.result.roa.high.interval);
+    };
+    c.views = kViewFile;
+    cols.push_back(c);
+  }
+  ResultColumn iv;
+  iv.name = "interval";
+  iv.type = ColumnType::tristate;
+  iv.description = "whether the converging set along the line is an interval on both sides (null: not checked)";
+  iv.number = [](const PointView& v) {
+    const auto& lo = v.result.roa.low.interval;
+    const auto& hi = v.result.roa.high.interval;
+    if (!lo || !hi) return -1.0;
+    return *lo && *hi ? 1.0 : 0.0;
+  };
+  iv.views = kViewJson;
+  cols.push_back(iv);
+}
+
+void paper_columns(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
+  for (const auto& [name, high] : {std::pair{"paper_x_L", false}, std::pair{"paper_x_H", true}}) {
+    ResultColumn c;
+    c.name = name;
+    c.unit = spec.line_si_unit;
+    c.display_unit = spec.line_unit;
+    c.display_per_si = 1.0 / spec.line_si_per_unit;
+    c.description = std::string(high ? "x_H" : "x_L") + " quoted by the model's source paper for this point; NaN if none";
+    c.number = [high](const PointView& v) {
+      return v.result.paper ? (high ? v.result.paper->x_H : v.result.paper->x_L) : NAN;
+    };
+    c.views = kViewFile | kViewJson;
+    c.json_omit_empty = true;
+    cols.push_back(c);
+  }
+  ResultColumn src;
+  src.name = "paper_source";
+  src.type = ColumnType::text;
+  src.description = "where the paper quotes ROA' for these parameters";
+  src.text = [](const PointView& v) { return v.result.paper ? v.result.paper->source : std::string(); };
+  src.views = kViewJson | kViewText;
+  src.json_omit_empty = true;
+  src.label = "paper";
+  src.text_view = [](const PointView& v) -> std::string {
+    if (!v.result.paper) return "";
+    return "[-" + fmt_num(v.result.paper->x_L / v.spec.line_si_per_unit, "%.1f") + ", " +
+           fmt_num(v.result.paper->x_H / v.spec.line_si_per_unit, "%.1f") + "] " + v.spec.line_unit + " (" +
+           v.result.paper->source + "; our magnet is RECONSTRUCTED)";
+  };
+  cols.push_back(src);
+}
+
+void count_columns(std::vector<ResultColumn>& cols) {
+  ResultColumn sims;
+  sims.name = "simulations";
+  sims.type = ColumnType::integer;
+  sims.description = "number of simulations run for the point (all outcomes)";
+  sims.number = [](const PointView& v) { return static_cast<double>(v.result.counts.total()); };
+  sims.label = "simulations";
+  sims.text_view = [](const PointView& v) {
+    std::string oc;
+    for (int i = 0; i < kNumOutcomes; ++i)
+      if (v.result.counts.n[i])
+        oc += (oc.empty() ? "" : ", ") + std::string(outcome_name(static_cast<Outcome>(i))) + " " +
+              std::to_string(v.result.counts.n[i]);
+    return std::to_string(v.result.counts.total()) + " (" + oc + ")";
+  };
+  cols.push_back(sims);
+  for (int i = 0; i < kNumOutcomes; ++i) {
+    const std::string o(outcome_name(static_cast<Outcome>(i)));
+    ResultColumn c;
+    c.name = "count_" + o;
+    c.type = ColumnType::integer;
+    c.description = "number of simulations of the point that ended " + o;
+    c.number = [i](const PointView& v) { return static_cast<double>(v.result.counts.n[i]); };
+    c.views = kViewFile | kViewJson;
+    c.json_group = "outcomes";
+    c.json_key = o;
+    cols.push_back(c);
+  }
+}
+
+}  // namespace
+
+ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& derived,
+                           const SolveSettings& st) {
+  std::vector<ResultColumn> cols;
+  {
+    ResultColumn m;
+    m.name = "model";
+    m.type = ColumnType::text;
+    m.description = "model name";
+    m.text = [](const PointView& v) { return v.spec.name; };
+    m.views = kViewJson;
+    cols.push_back(m);
+  }
+  for (const ParamSpec& p : spec.params) {
+    if (p.kind != ParamSpec::Kind::text) continue;
+    ResultColumn c;
+    c.name = p.name;
+    c.type = ColumnType::text;
+    c.description = p.help;
+    c.text = [name = p.name](const PointView& v) {
+      return v.params.has(name) ? v.params.text(name) : std::string();
+    };
+    // A path is shown only when the user gave one (the shipped default says nothing).
+    c.views = p.is_path ? kViewText : kViewJson | kViewText;
+    c.label = p.name;
+    if (p.is_path)
+      c.text_view = [name = p.name](const PointView& v) {
+        return v.params.is_explicit(name) ? v.params.text(name) : std::string();
+      };
+    cols.push_back(c);
+  }
+  for (const Quantity& q : derived) {
+    ResultColumn c;
+    c.name = q.name;
+    c.group = "derived";
+    c.unit = q.unit.empty() ? "1" : q.unit;
+    c.display_unit = q.display_unit;
+    c.display_per_si = q.display_scale;
+    c.description = q.help;
+    c.number = [name = q.name](const PointView& v) {
+      const Quantity* d = find_derived(v.result, name);
+      return d ? d->value : NAN;
+    };
+    c.regress_rel = 1e-9;
+    c.label = q.name;
+    c.text_view = [name = q.name](const PointView& v) {
+      const Quantity* d = find_derived(v.result, name);
+      return d ? fmt_num(d->value * d->display_scale, "%.6g") + " " + d->display_unit : std::string("-");
+    };
+    cols.push_back(c);
+  }
+  if (spec.tuning) tuning_columns(*spec.tuning, cols);
+  {
+    ResultColumn g;
+    g.name = "gains";
+    g.type = ColumnType::numbers;
+    g.description = "controller gains (LQR gains k1..k4 of eq. (7) for seed 000)";
+    g.numbers = [](const PointView& v) { return v.result.gains; };
+    g.views = kViewJson | kViewText;
+    g.label = "gains";
+    g.text_view = [](const PointView& v) {
+      std::string s;
+      for (std::size_t i = 0; i < v.result.gains.size(); ++i) s += (i ? ", " : "") + fmt_num(v.result.gains[i], "%.10g");
+      return "(" + s + ")";
+    };
+    cols.push_back(g);
+  }
+  roa_columns(spec, st, cols);
+  paper_columns(spec, cols);
+  {
+    ResultColumn c;
+    c.name = "settling_time";
+    c.unit = "s";
+    c.description = "settling time at the tuning used (2 % of the initial norm, from settling_x0); inf: did not settle";
+    c.number = [](const PointView& v) { return v.result.settling_s; };
+    c.regress_rel = 1e-3;
+    c.label = "settling time";
+    c.text_view = [](const PointView& v) {
+      return fmt_num(v.result.settling_s, "%.4g") + " s" +
+             (v.result.feasible ? "" : "  (ABOVE T_s: no tuning met the constraint)");
+    };
+    cols.push_back(c);
+    ResultColumn f;
+    f.name = "settling_feasible";
+    f.type = ColumnType::flag;
+    f.description = "1 if the settling-time constraint T <= T_s was met, else 0";
+    f.number = [](const PointView& v) { return v.result.feasible ? 1.0 : 0.0; };
+    f.views = kViewFile | kViewJson;
+    cols.push_back(f);
+  }
+  count_columns(cols);
+  {
+    ResultColumn s;
+    s.name = "status";
+    s.type = ColumnType::bits;
+    s.description = "status bits of the point, 0 = ok (see attribute legend)";
+    for (const StatusBitInfo& b : status_bits()) s.legend.push_back(b.name);
+    s.number = [](const PointView& v) { return static_cast<double>(v.result.status); };
+    s.label = "status";
+    cols.push_back(s);
+    ResultColumn m;
+    m.name = "message";
+    m.type = ColumnType::text;
+    m.description = "error of the point, or the first solver failure's message; empty if none";
+    m.text = [](const PointView& v) { return !v.result.error.empty() ? v.result.error : v.result.solver_message; };
+    m.json_key = "solver_message";
+    m.json_omit_empty = true;
+    m.label = "solver failure";
+    m.text_view = [](const PointView& v) {
+      return v.result.solver_message.empty() ? std::string() : v.result.solver_message + " (the first)";
+    };
+    cols.push_back(m);
+  }
+  {
+    ResultColumn c;
+    c.name = "convergence";
+    c.type = ColumnType::text;
+    c.description = "the stated neighbourhood of the equilibrium counted as converged";
+    c.text = [](const PointView& v) { return v.result.convergence; };
+    c.views = kViewJson;
+    cols.push_back(c);
+    ResultColumn w;
+    w.name = "wall_time";
+    w.unit = "s";
+    w.description = "wall-clock time spent on the point (a measurement: differs between runs)";
+    w.number = [](const PointView& v) { return v.result.wall_s; };
+    w.regress_ignore = true;
+    w.label = "wall time";
+    w.text_view = [](const PointView& v) { return fmt_num(v.result.wall_s, "%.3f") + " s"; };
+    cols.push_back(w);
+  }
+  return ResultSchema{std::move(cols)};
+}
+
+// ---- views ------------------------------------------------------------------------------
+
+namespace {
+
+std::string record_key(const ResultColumn& c) {
+  return c.group == "results" ? c.name : c.group + "/" + c.name;
+}
+
+h5::DType file_type(ColumnType t) {
+  switch (t) {
+    case ColumnType::real: return h5::DType::f64;
+    case ColumnType::integer: return h5::DType::i64;
+    case ColumnType::flag:
+    case ColumnType::tristate:
+    case ColumnType::enumeration: return h5::DType::i8;
+    case ColumnType::bits: return h5::DType::i32;
+    case ColumnType::text: return h5::DType::str;
+    case ColumnType::numbers: break;
+  }
+  return h5::DType::f64;
+}
+
+std::string legend_text(const ResultColumn& c) {
+  std::string s;
+  if (c.type == ColumnType::bits) {
+    for (const StatusBitInfo& b : status_bits())
+      s += (s.empty() ? "" : ", ") + std::to_string(b.bit) + " " + b.name;
+  } else {
+    for (std::size_t i = 0; i < c.legend.size(); ++i)
+      s += (s.empty() ? "" : ", ") + std::to_string(i) + " " + c.legend[i];
+  }
+  return s;
+}
+
+}  // namespace
+
+JournalRecord record_of(const ResultSchema& schema, const PointView& v) {
+  JournalRecord j;
+  for (const ResultColumn& c : schema.columns) {
+    if (!(c.views & kViewFile)) continue;
+    if (c.type == ColumnType::text) j.texts[record_key(c)] = c.text(v);
+    else j.numbers[record_key(c)] = c.number(v);
+  }
+  return j;
+}
+
+JournalRecord error_record(const ResultSchema& schema, const std::string& message, double wall_s) {
+  static const ModelSpec none;
+  static const ParamValues no_params;
+  static const SolveSettings no_settings;
+  PointResult r;
+  r.status = kStatusError;
+  r.error = message;
+  r.roa.low.boundary = r.roa.high.boundary = NAN;
+  r.settling_s = NAN;
+  r.feasible = false;
+  r.wall_s = wall_s;
+  return record_of(schema, PointView{none, no_params, no_settings, r});
+}
+
+void add_result_datasets(const ResultSchema& schema, const std::vector<JournalRecord>& recs,
+                         ResultsFile& file) {
+  const std::size_t n = recs.size();
+  for (const ResultColumn& c : schema.columns) {
+    if (!(c.views & kViewFile)) continue;
+    ResultDataset d;
+    d.name = c.name;
+    d.type = file_type(c.type);
+    d.units = c.type == ColumnType::text ? "" : c.type == ColumnType::real ? c.unit : "";
+    d.description = c.description;
+    const std::string key = record_key(c);
+    if (c.type == ColumnType::text) {
+      d.texts.resize(n);
+      for (std::size_t i = 0; i < n; ++i) d.texts[i] = recs[i].text(key);
+    } else {
+      d.values.resize(n);
+      for (std::size_t i = 0; i < n; ++i) d.values[i] = recs[i].number(key, NAN);
+    }
+    if (!c.display_unit.empty() && c.display_unit != c.unit) {
+      d.attrs.push_back(ResultAttr::txt("display_unit", c.display_unit));
+      d.attrs.push_back(ResultAttr::real("display_per_si", c.display_per_si));
+    }
+    if (c.regress_ignore) d.attrs.push_back(ResultAttr::integer("regress_ignore", 1));
+    d.attrs.push_back(ResultAttr::real("regress_abs", c.regress_abs));
+    d.attrs.push_back(ResultAttr::real("regress_rel", c.regress_rel));
+    if (c.type == ColumnType::bits || c.type == ColumnType::enumeration)
+      d.attrs.push_back(ResultAttr::txt("legend", legend_text(c)));
+    (c.group == "derived" ? file.derived : file.results).push_back(std::move(d));
+  }
+}
+
+nlohmann::ordered_json point_json(const ResultSchema& schema, const PointView& v) {
+  nlohmann::ordered_json o = nlohmann::ordered_json::object();
+  for (const ResultColumn& c : schema.columns) {
+    if (!(c.views & kViewJson)) continue;
+    nlohmann::ordered_json val;
+    switch (c.type) {
+      case ColumnType::real: {
+        const double x = c.number(v);
+        if (c.json_omit_empty && std::isnan(x)) continue;
+        val = std::isfinite(x) ? nlohmann::ordered_json(x * c.display_per_si) : nlohmann::ordered_json();
+        break;
+      }
+      case ColumnType::integer: val = static_cast<long>(c.number(v)); break;
+      case ColumnType::flag: val = c.number(v) != 0; break;
+      case ColumnType::tristate: {
+        const double x = c.number(v);
+        if (x >= 0) val = x > 0;
+        break;
+      }
+      case ColumnType::enumeration: {
+        const auto i = static_cast<std::size_t>(c.number(v));
+        val = i < c.legend.size() ? c.legend[i] : std::string("?");
+        break;
+      }
+      case ColumnType::bits: val = status_text(static_cast<int>(c.number(v))); break;
+      case ColumnType::text: {
+        const std::string t = c.text(v);
+        if (c.json_omit_empty && t.empty()) continue;
+        val = t;
+        break;
+      }
+      case ColumnType::numbers: {
+        val = nlohmann::ordered_json::array();
+        for (double x : c.numbers(v)) val.push_back(std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json());
+        break;
+      }
+    }
+    if (c.json_group.empty()) o[c.key()] = val;
+    else o[c.json_group][c.key()] = val;
+  }
+  return o;
+}
+
+void print_point_text(const ResultSchema& schema, const PointView& v, std::ostream& os) {
+  os << "roasweep roa: " << v.spec.name << " (" << v.spec.source << ")\n";
+  for (const ResultColumn& c : schema.columns) {
+    if (!(c.views & kViewText) || c.label.empty()) continue;
+    std::string value;
+    if (c.text_view) value = c.text_view(v);
+    else if (c.type == ColumnType::text) value = c.text(v);
+    else if (c.type == ColumnType::bits) value = status_text(static_cast<int>(c.number(v)));
+    else value = fmt_num(c.number(v) * c.display_per_si, "%.6g") + (c.shown_unit().empty() ? "" : " " + c.shown_unit());
+    if (value.empty()) continue;
+    const std::string& k = c.label;
+    os << "  " << k << std::string(k.size() < 18 ? 18 - k.size() : 1, ' ') << value << "\n";
+  }
+}
+
+}  // namespace roasweep

@@ -1,0 +1,340 @@
+#include "sweeps/settings.h"
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
+#include "engine/error.h"
+#include "engine/text.h"
+
+namespace roasweep {
+
+bool Range::contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (min_open ? !(v > min) : !(v >= min)) return false;
+  return max_open ? v < max : v <= max;
+}
+
+std::string Range::text(const std::string& unit) const {
+  const std::string lo = std::isinf(min) ? "(-inf" : (min_open ? "(" : "[") + fmt_num(min, "%g");
+  const std::string hi = std::isinf(max) ? "inf)" : fmt_num(max, "%g") + (max_open ? ")" : "]");
+  return lo + ", " + hi + (unit.empty() ? "" : " " + unit);
+}
+
+std::string Setting::cli_flag() const {
+  std::string f = "--" + name;
+  for (char& c : f)
+    if (c == '_') c = '-';
+  return f;
+}
+
+std::string Setting::qualified_key() const { return roasweep::qualified_key(name, unit); }
+
+bool Setting::matches(const std::string& key) const {
+  if (key == name || key == qualified_key()) return true;
+  for (const std::string& a : aliases)
+    if (key == a) return true;
+  return false;
+}
+
+std::string Setting::type_name() const {
+  switch (kind) {
+    case SettingKind::real: return unit.empty() ? "NUMBER" : unit;
+    case SettingKind::integer: return "INTEGER";
+    case SettingKind::boolean: return "";
+    case SettingKind::choice: return join(choices, "|");
+    case SettingKind::text: return is_path ? "PATH" : "TEXT";
+    case SettingKind::tuning: return "NUMBER|optimize";
+  }
+  return "";
+}
+
+std::string Setting::help_text() const {
+  std::string h = help + " [";
+  switch (kind) {
+    case SettingKind::real:
+    case SettingKind::integer:
+    case SettingKind::tuning:
+      h += (unit.empty() ? std::string("dimensionless") : unit) + "; " + range.text("");
+      break;
+    case SettingKind::boolean: h += "true|false"; break;
+    case SettingKind::choice: h += join(choices, ", "); break;
+    case SettingKind::text: h += is_path ? "path, relative to the config file" : "text"; break;
+  }
+  h += "; default " + (default_text.empty() ? std::string("unset") : default_text) + "]";
+  return h;
+}
+
+namespace {
+
+Setting real(std::string section, std::string name, std::string unit, double si_per_unit,
+             Range range, double default_user, std::string help,
+             std::function<void(Configured&, double si)> set, std::vector<std::string> aliases = {}) {
+  Setting s;
+  s.section = std::move(section);
+  s.name = std::move(name);
+  s.unit = std::move(unit);
+  s.si_per_unit = si_per_unit;
+  s.range = range;
+  s.default_value = SettingValue{.si = default_user * si_per_unit};
+  s.default_text = fmt_num(default_user, "%g");
+  s.help = std::move(help);
+  s.aliases = std::move(aliases);
+  s.apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.si); };
+  return s;
+}
+
+Setting boolean(std::string section, std::string name, bool def, std::string help,
+                std::function<void(Configured&, bool)> set) {
+  Setting s;
+  s.section = std::move(section);
+  s.name = std::move(name);
+  s.kind = SettingKind::boolean;
+  s.default_value = SettingValue{.boolean = def};
+  s.default_text = def ? "true" : "false";
+  s.help = std::move(help);
+  s.apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.boolean); };
+  return s;
+}
+
+Setting from_param(const ParamSpec& p) {
+  Setting s;
+  s.section = "model";
+  s.name = p.name;
+  s.kind = p.kind == ParamSpec::Kind::text ? SettingKind::text : SettingKind::real;
+  s.unit = p.unit;
+  s.si_per_unit = p.si_per_unit;
+  s.range = Range{p.min, p.max, p.min_exclusive, false};
+  if (p.kind == ParamSpec::Kind::text) {
+    s.default_value = SettingValue{.text = p.default_text};
+    s.default_text = p.default_text;
+  } else if (!std::isnan(p.default_value)) {
+    s.default_value = SettingValue{.si = p.default_value * p.si_per_unit};
+    s.default_text = fmt_num(p.default_value, "%g");
+  }
+  s.help = p.help;
+  s.sweepable = p.sweepable;
+  s.is_path = p.is_path;
+  const std::string name = p.name;
+  const bool text = p.kind == ParamSpec::Kind::text;
+  s.apply = [name, text](Configured& c, const SettingValue& v, bool given) {
+    if (text) c.params.set_text(name, v.text, given);
+    else c.params.set_number(name, v.si, given);
+  };
+  return s;
+}
+
+void add_tuning_rows(const TuningSpec& t, std::vector<Setting>& rows) {
+  const Range range{t.min, t.max, true, false};
+  Setting s;
+  s.section = "controller";
+  s.name = t.name;
+  s.kind = SettingKind::tuning;
+  s.range = range;
+  s.default_value = SettingValue{.optimize = true};
+  s.default_text = "optimize";
+  s.help = "controller tuning " + t.name + ": " + t.help +
+           "; a number fixes it, \"optimize\" maximises P = min(x_L, x_H) over [" + t.name +
+           "_min, " + t.name + "_max] subject to the settling time";
+  s.sweepable = true;
+  // Files written before the tuning had its model's name called every tuning "beta".
+  if (t.name != "beta") s.aliases = {"beta"};
+  s.apply = [](Configured& c, const SettingValue& v, bool) {
+    c.solve.optimize = v.optimize;
+    if (!v.optimize) c.solve.fixed_tuning = v.si;
+  };
+  rows.push_back(s);
+  const std::vector<std::string> legacy_min = t.name != "beta" ? std::vector<std::string>{"beta_min"} : std::vector<std::string>{};
+  const std::vector<std::string> legacy_max = t.name != "beta" ? std::vector<std::string>{"beta_max"} : std::vector<std::string>{};
+  rows.push_back(real("controller", t.name + "_min", "", 1.0, range, t.default_lo,
+                      "lower bound of the " + t.name + " search",
+                      [](Configured& c, double v) { c.solve.tuning.lo = v; }, legacy_min));
+  rows.push_back(real("controller", t.name + "_max", "", 1.0, range, t.default_hi,
+                      "upper bound of the " + t.name + " search",
+                      [](Configured& c, double v) { c.solve.tuning.hi = v; }, legacy_max));
+}
+
+}  // namespace
+
+std::vector<Setting> settings_for(const ModelSpec& spec) {
+  std::vector<Setting> rows;
+  for (const ParamSpec& p : spec.params) rows.push_back(from_param(p));
+
+  const std::string lu = spec.line_unit;
+  const double lsi = spec.line_si_per_unit;
+  if (spec.tuning) add_tuning_rows(*spec.tuning, rows);
+  rows.push_back(real("controller", "settling_max", "s", 1.0, {0, 1e6, true, false}, 1.0,
+                      "settling-time constraint T_s of the tuning: T(tuning) <= T_s",
+                      [](Configured& c, double v) { c.solve.tuning.settling_max_s = v; },
+                      {"settling_max_s"}));
+  rows.push_back(real("controller", "settling_x0", lu, lsi, {0, 1e3, true, false}, 0.1,
+                      "initial displacement along the ROA' line of the settling-time run",
+                      [](Configured& c, double v) { c.solve.tuning.settling.x0 = v; },
+                      {"settling_x0_mm"}));
+
+  rows.push_back(real("roa", "tol", lu, lsi, {1e-6, 1e3}, spec.default_tol / lsi,
+                      "bisection tolerance of each ROA' boundary",
+                      [](Configured& c, double v) { c.solve.roa.tol = v; }, {"tol_mm"}));
+  rows.push_back(real("roa", "scan_step", lu, lsi, {0, 1e3, true, false}, spec.default_scan_step / lsi,
+                      "outward scan resolution before the bisection",
+                      [](Configured& c, double v) { c.solve.roa.scan_step = v; }, {"scan_step_mm"}));
+  rows.push_back(real("roa", "scan_max", lu, lsi, {0, 1e4, true, false}, spec.default_scan_max / lsi,
+                      "largest displacement tried on each side (a side converging up to it is "
+                      "flagged scan_limit: a lower bound)",
+                      [](Configured& c, double v) { c.solve.roa.scan_max = v; }, {"scan_max_mm"}));
+  rows.push_back(boolean("roa", "check_interval", true,
+                         "check that the converging set along the line is an interval at the scan "
+                         "resolution (inside: every scan point converges; outside: none up to 2x "
+                         "the boundary)",
+                         [](Configured& c, bool v) { c.solve.roa.check_interval = v; }));
+
+  rows.push_back(real("simulation", "rtol", "", 1.0, {1e-14, 1e-1}, 1e-6, "CVODE relative tolerance",
+                      [](Configured& c, double v) { c.solve.integ.rtol = v; }));
+  rows.push_back(real("simulation", "atol", "", 1.0, {1e-20, 1.0}, 1e-9,
+                      "CVODE absolute tolerance, in the SI unit of each state component",
+                      [](Configured& c, double v) { c.solve.integ.atol = v; }));
+  rows.push_back(real("simulation", "horizon", "s", 1.0, {1e-6, 1e6}, 10.0,
+                      "simulation horizon: a run not converged by then ends undecided",
+                      [](Configured& c, double v) { c.solve.integ.horizon_s = v; }, {"horizon_s"}));
+  {
+    Setting m;
+    m.section = "simulation";
+    m.name = "method";
+    m.kind = SettingKind::choice;
+    m.choices = {"auto", "bdf", "adams"};
+    m.default_value = SettingValue{.text = "auto"};
+    m.default_text = "auto";
+    m.help = "integration method: auto (BDF when the loop is stiff, else Adams), bdf, adams";
+    m.apply = [](Configured& c, const SettingValue& v, bool) {
+      c.solve.integ.method = method_from_name(v.text);
+    };
+    rows.push_back(m);
+  }
+  {
+    Setting m = real("simulation", "max_steps", "", 1.0, {1, 1e9}, 500000,
+                     "CVODE internal step budget per simulation (beyond: solver_failure)",
+                     [](Configured& c, double v) { c.solve.integ.max_steps = std::lround(v); });
+    m.kind = SettingKind::integer;
+    rows.push_back(m);
+  }
+  rows.push_back(boolean("simulation", "early_stop", true,
+                         "end a run as converged as soon as it enters the certified neighbourhood "
+                         "(false: integrate the whole horizon, decide there)",
+                         [](Configured& c, bool v) { c.solve.integ.early_stop = v; }));
+  return rows;
+}
+
+const Setting* find_setting(const std::vector<Setting>& table, const std::string& key,
+                            const std::string& section) {
+  for (const Setting& s : table)
+    if ((section.empty() || s.section == section) && s.matches(key)) return &s;
+  return nullptr;
+}
+
+double parse_number(const std::string& text, const std::string& where) {
+  const char* s = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s, &end);
+  if (text.empty() || end == s || *end != '\0' || !std::isfinite(v) || errno == ERANGE)
+    throw InputError(where + " = '" + text + "' is not a finite number");
+  return v;
+}
+
+SettingValue check_setting_number(const Setting& s, double v, const std::string& where) {
+  if (s.kind == SettingKind::integer && v != std::floor(v))
+    throw InputError(where + " = " + fmt_num(v) + " is not a whole number");
+  if (!s.range.contains(v))
+    throw InputError(where + " = " + fmt_num(v) + " is out of range; allowed " + s.range.text(s.unit));
+  return SettingValue{.si = v * s.si_per_unit};
+}
+
+SettingValue parse_setting_text(const Setting& s, const std::string& text, const std::string& where,
+                                const std::string& base_dir) {
+  switch (s.kind) {
+    case SettingKind::real:
+    case SettingKind::integer:
+      return check_setting_number(s, parse_number(text, where), where);
+    case SettingKind::tuning:
+      if (text == "optimize") return SettingValue{.optimize = true};
+      if (text.empty() || !(std::isdigit(static_cast<unsigned char>(text[0])) || text[0] == '.' ||
+                            text[0] == '-' || text[0] == '+'))
+        throw InputError(where + " = '" + text + "': give a number in " + s.range.text("") +
+                         " or \"optimize\"" + did_you_mean(text, {"optimize"}));
+      return check_setting_number(s, parse_number(text, where), where);
+    case SettingKind::boolean:
+      if (text == "true" || text == "1" || text == "yes" || text == "on") return SettingValue{.boolean = true};
+      if (text == "false" || text == "0" || text == "no" || text == "off") return SettingValue{.boolean = false};
+      throw InputError(where + " = '" + text + "' is not true or false");
+    case SettingKind::choice:
+      for (const std::string& c : s.choices)
+        if (c == text) return SettingValue{.text = text};
+      throw InputError(where + " = '" + text + "' is not one of: " + join(s.choices) +
+                       did_you_mean(text, s.choices));
+    case SettingKind::text: {
+      if (text.empty()) throw InputError(where + ": must not be empty");
+      std::string v = text;
+      if (s.is_path && !base_dir.empty() && v[0] != '/' && v.rfind("data:", 0) != 0)
+        v = base_dir + "/" + v;
+      return SettingValue{.text = v};
+    }
+  }
+  throw InputError(where + ": unsupported setting kind");
+}
+
+void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, const Configured& c,
+                    const SettingNamer& name) {
+  auto row = [&](const std::string& n) -> const Setting& {
+    const Setting* s = find_setting(table, n);
+    if (!s) throw std::logic_error("settings table has no row " + n);
+    return *s;
+  };
+  const SolveSettings& st = c.solve;
+  const double lsi = spec.line_si_per_unit;
+  if (st.roa.scan_step > st.roa.scan_max)
+    throw InputError(name(row("scan_step")) + " = " + fmt_num(st.roa.scan_step / lsi) +
+                     " must not exceed " + name(row("scan_max")) + " = " + fmt_num(st.roa.scan_max / lsi));
+  if (st.roa.scan_max / st.roa.scan_step > 1e6)
+    throw InputError(name(row("scan_max")) + " / " + name(row("scan_step")) + " = " +
+                     fmt_num(st.roa.scan_max / st.roa.scan_step) +
+                     " scan points per side; allowed at most 1000000 (raise " +
+                     name(row("scan_step")) + ")");
+  if (spec.tuning && !(st.tuning.lo < st.tuning.hi)) {
+    const std::string& t = spec.tuning->name;
+    throw InputError(name(row(t + "_min")) + " = " + fmt_num(st.tuning.lo) + " must be below " +
+                     name(row(t + "_max")) + " = " + fmt_num(st.tuning.hi));
+  }
+}
+
+Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
+                     const std::map<const Setting*, SettingValue>& given, const SettingNamer& name) {
+  Configured c;
+  c.solve = default_settings(spec);
+  for (const Setting& s : table) {
+    const auto it = given.find(&s);
+    if (it != given.end()) s.apply(c, it->second, true);
+    else if (s.default_value) s.apply(c, *s.default_value, false);
+  }
+  check_settings(spec, table, c, name);
+  return c;
+}
+
+Configured configure_from_text(const ModelSpec& spec, const std::map<std::string, std::string>& kv,
+                               const std::string& base_dir) {
+  const std::vector<Setting> table = settings_for(spec);
+  std::map<const Setting*, SettingValue> given;
+  std::vector<std::string> names;
+  for (const Setting& s : table) names.push_back(s.name);
+  for (const auto& [k, v] : kv) {
+    const Setting* s = find_setting(table, k);
+    if (!s)
+      throw InputError("'" + k + "' is not a setting of model '" + spec.name + "'" +
+                       did_you_mean(k, names));
+    if (given.count(s)) throw InputError(k + ": " + s->name + " is given twice");
+    given[s] = parse_setting_text(*s, v, s->name, base_dir);
+  }
+  return configure(spec, table, given, [](const Setting& s) { return s.name; });
+}
+
+}  // namespace roasweep
