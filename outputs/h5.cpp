@@ -1,5 +1,10 @@
 #include "outputs/h5.h"
 
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <cstdlib>
 #include <stdexcept>
 
@@ -105,6 +110,9 @@ std::string file_image(hid_t file) {
 
 Handle open_file_read(const std::string& path) {
   quiet();
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw std::runtime_error(path + ": " + std::strerror(errno) + " (no results file there)");
   return Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
                 "cannot open '" + path + "' as an HDF5 file");
 }

@@ -110,6 +110,53 @@ std::string attr_text(hid_t obj, const std::string& name) {
   }
 }
 
+// "0 converged, 1 captured" -> {(0, converged), (1, captured)}
+std::vector<std::pair<long, std::string>> parse_legend(const std::string& legend) {
+  std::vector<std::pair<long, std::string>> out;
+  std::size_t i = 0;
+  while (i < legend.size()) {
+    const std::size_t comma = legend.find(", ", i);
+    const std::string item = legend.substr(i, comma == std::string::npos ? std::string::npos : comma - i);
+    const std::size_t sp = item.find(' ');
+    if (sp != std::string::npos && sp > 0 && item.find_first_not_of("0123456789") == sp)
+      out.emplace_back(std::stol(item.substr(0, sp)), item.substr(sp + 1));
+    if (comma == std::string::npos) break;
+    i = comma + 2;
+  }
+  return out;
+}
+
+// For every dataset with a legend (enumerations: how many points have each value; status
+// bits: how many points have each bit), one line: what decided the results.
+void print_legend_counts(hid_t file, std::ostream& os) {
+  bool header = false;
+  for (const char* group : {"results", "derived"}) {
+    if (!h5::exists(file, group)) continue;
+    h5::Handle g = h5::open_group(file, group);
+    for (const std::string& name : h5::members(g)) {
+      h5::Handle ds = h5::open_dataset(g, name);
+      if (!h5::has_attr(ds, "legend")) continue;
+      const auto legend = parse_legend(h5::read_attr_string(ds, "legend"));
+      const h5::DatasetInfo info = h5::dataset_info(g, name);
+      const bool bits = info.type_name == "int32";
+      const auto v = h5::read_numbers(g, name);
+      std::string line;
+      for (const auto& [k, label] : legend) {
+        std::size_t n = 0;
+        for (double x : v) {
+          const long b = std::isfinite(x) ? static_cast<long>(x) : -1;
+          n += bits ? (b >= 0 && (b & k) != 0) : b == k;
+        }
+        if (n) line += (line.empty() ? "" : ", ") + label + " " + std::to_string(n);
+      }
+      if (!header) os << "counts (points per value; status: per bit):\n";
+      header = true;
+      os << "  " << name << std::string(name.size() < 22 ? 22 - name.size() : 1, ' ')
+         << (line.empty() ? "none" : line) << "\n";
+    }
+  }
+}
+
 }  // namespace
 
 void write_results_atomically(const std::string& path, const ResultsFile& f) {
@@ -209,6 +256,7 @@ void print_results_summary(const std::string& path, std::ostream& os) {
       os << "\n";
     }
   }
+  print_legend_counts(file, os);
   h5::Handle results = h5::open_group(file, "results");
   if (h5::exists(results, "status")) {
     const auto st = h5::read_numbers(results, "status");

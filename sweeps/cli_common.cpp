@@ -18,9 +18,10 @@ const ModelSpec& model_from_args(const std::vector<std::string>& args) {
 
 std::string option_help(const std::string& help, const std::string& unit, const std::string& range,
                         const std::string& default_text) {
-  std::string h = help + " [" + (unit.empty() ? std::string("dimensionless") : unit);
-  if (!range.empty()) h += "; " + range;
-  return h + "; default " + (default_text.empty() ? std::string("unset") : default_text) + "]";
+  std::string h = help + " [" + unit;
+  if (!range.empty()) h += (unit.empty() ? "" : "; ") + range;
+  return h + (unit.empty() && range.empty() ? "" : "; ") + "default " +
+         (default_text.empty() ? std::string("unset") : default_text) + "]";
 }
 
 namespace {

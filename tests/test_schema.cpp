@@ -1,0 +1,361 @@
+// The settings and result-column schemas (issue 13; docs/architecture.md "One schema, many
+// views"). Sources of the expected values: the schema tables themselves (a range is what
+// the row says: the test checks that the config reader and the CLI both enforce exactly
+// it), the shipped docs/schema.md (must equal `roasweep schema`), and constructed cases.
+// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
+// si_value, which would clash with a parameter name in models/model.h.
+#include "engine/error.h"
+#include "engine/text.h"
+#include "models/registry.h"
+#include "outputs/regress.h"
+#include "outputs/results_file.h"
+#include "sweeps/cli_common.h"
+#include "sweeps/config.h"
+#include "sweeps/data_files.h"
+#include "sweeps/results_schema.h"
+#include "sweeps/run_files.h"
+#include "sweeps/settings.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_support.h"
+
+namespace roasweep {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::roasweep_cmd;
+using testing::run_command;
+
+// Parses `flags` through the real CLI code path (CLI11 + add_settings_options +
+// resolve_settings). Throws InputError like the program.
+Configured cli_configure(const ModelSpec& spec, const std::vector<std::string>& flags) {
+  CLI::App app;
+  CLI::App* sub = app.add_subcommand("roa");
+  sub->allow_extras();
+  SettingsArgs args;
+  add_settings_options(*sub, args, spec);
+  std::vector<std::string> argv = {"roasweep", "roa"};
+  argv.insert(argv.end(), flags.begin(), flags.end());
+  std::vector<char*> cargv;
+  for (std::string& a : argv) cargv.push_back(a.data());
+  app.parse(static_cast<int>(cargv.size()), cargv.data());
+  return resolve_settings(args, *sub);
+}
+
+// A config of `spec` that sets `section.key = value`.
+std::string config_with(const ModelSpec& spec, const Setting& s, const std::string& value) {
+  std::string axis_key;
+  for (const ParamSpec& p : spec.params)
+    if (p.sweepable && p.kind == ParamSpec::Kind::number && !std::isnan(p.default_value) && p.name != s.name) {
+      axis_key = p.name + "\"\nvalues = [" + fmt_num(p.default_value, "%.17g") + "]\n";
+      break;
+    }
+  std::string text = "[model]\nname = \"" + spec.name + "\"\n";
+  if (s.section == "model") text += s.name + " = " + value + "\n";
+  else text += "[" + s.section + "]\n" + s.name + " = " + value + "\n";
+  return text + "[sweep]\n[[sweep.axis]]\nkey = \"" + axis_key;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Values just outside each finite bound of a range.
+std::vector<double> outside(const Range& r) {
+  std::vector<double> v;
+  if (std::isfinite(r.min)) v.push_back(r.min_open ? r.min : r.min - std::max(1.0, std::abs(r.min)));
+  if (std::isfinite(r.max)) v.push_back(r.max_open ? r.max : r.max + std::max(1.0, std::abs(r.max)));
+  return v;
+}
+
+TEST(SettingsSchema, ConfigAndCliAcceptExactlyTheSameRangesForEverySettingOfEveryModel) {
+  long checked = 0;
+  for (const ModelSpec* m : models()) {
+    for (const Setting& s : settings_for(*m)) {
+      if (s.kind != SettingKind::real && s.kind != SettingKind::integer && s.kind != SettingKind::tuning) continue;
+      // Every bound: the config refuses it and the CLI refuses it, with the same "allowed".
+      for (double bad : outside(s.range)) {
+        const std::string v = fmt_num(bad, "%.17g");
+        const std::string cfg_err = error_of([&] { parse_config(config_with(*m, s, v), "t.toml"); });
+        const std::string cli_err = error_of([&] { cli_configure(*m, {s.cli_flag(), v}); });
+        const std::string allowed = "allowed " + s.range.text(s.unit);
+        EXPECT_NE(cfg_err.find(allowed), std::string::npos) << m->name << " " << s.name << " = " << v << ": " << cfg_err;
+        EXPECT_NE(cli_err.find(allowed), std::string::npos) << m->name << " " << s.name << " = " << v << ": " << cli_err;
+        EXPECT_NE(cli_err.find(s.cli_flag()), std::string::npos) << cli_err;
+        ++checked;
+      }
+      // The default (a value inside) is accepted by both and means the same SI value.
+      if (s.default_value && s.kind != SettingKind::tuning) {
+        const std::string v = s.default_text;
+        Configured from_cli, from_cfg;
+        EXPECT_EQ(error_of([&] { from_cli = cli_configure(*m, {s.cli_flag(), v}); }), "") << m->name << " " << s.name;
+        SweepConfig cfg;
+        EXPECT_EQ(error_of([&] { cfg = parse_config(config_with(*m, s, v), "t.toml"); }), "") << m->name << " " << s.name;
+      }
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(SettingsSchema, UnitQualifiedAndLegacyKeysMeanTheSameSetting) {
+  const ModelSpec& pm = find_model("pm_levitation");
+  const Configured a = configure_from_text(pm, {{"slew_rate", "120"}, {"tol", "0.02"}, {"horizon", "5"}});
+  const Configured b = configure_from_text(pm, {{"slew_rate_mm_per_s", "120"}, {"tol_mm", "0.02"}, {"horizon_s", "5"}});
+  EXPECT_EQ(a.params.number("slew_rate"), 0.12);
+  EXPECT_EQ(b.params.number("slew_rate"), 0.12);
+  EXPECT_EQ(a.solve.roa.tol, b.solve.roa.tol);
+  EXPECT_DOUBLE_EQ(a.solve.roa.tol, 2e-5);
+  EXPECT_EQ(a.solve.integ.horizon_s, 5.0);
+  EXPECT_EQ(b.solve.integ.horizon_s, 5.0);
+  // ce152's tuning is rho; "beta" (what files before the schema called it) is accepted.
+  const ModelSpec& ce = find_model("ce152");
+  EXPECT_EQ(configure_from_text(ce, {{"rho", "1e-5"}}).solve.fixed_tuning, 1e-5);
+  EXPECT_EQ(configure_from_text(ce, {{"beta", "1e-5"}}).solve.fixed_tuning, 1e-5);
+  // em1d has no tuning: no such setting.
+  EXPECT_NE(error_of([&] { configure_from_text(find_model("em1d"), {{"beta", "1e-6"}}); }).find("not a setting"),
+            std::string::npos);
+}
+
+TEST(SettingsSchema, DefaultsEqualTheEngineDefaults) {
+  // Applying every row's default gives exactly default_settings() + default_params():
+  // the table and the structs cannot disagree.
+  for (const ModelSpec* m : models()) {
+    const Configured c = configure_from_text(*m, {});
+    const SolveSettings d = default_settings(*m);
+    EXPECT_EQ(c.solve.integ.rtol, d.integ.rtol) << m->name;
+    EXPECT_EQ(c.solve.integ.atol, d.integ.atol) << m->name;
+    EXPECT_EQ(c.solve.integ.horizon_s, d.integ.horizon_s) << m->name;
+    EXPECT_EQ(c.solve.integ.max_steps, d.integ.max_steps) << m->name;
+    EXPECT_EQ(c.solve.roa.tol, d.roa.tol) << m->name;
+    EXPECT_EQ(c.solve.roa.scan_step, d.roa.scan_step) << m->name;
+    EXPECT_EQ(c.solve.roa.scan_max, d.roa.scan_max) << m->name;
+    EXPECT_EQ(c.solve.tuning.lo, d.tuning.lo) << m->name;
+    EXPECT_EQ(c.solve.tuning.hi, d.tuning.hi) << m->name;
+    EXPECT_EQ(c.solve.tuning.settling_max_s, d.tuning.settling_max_s) << m->name;
+    EXPECT_EQ(c.solve.tuning.settling.x0, d.tuning.settling.x0) << m->name;
+    const ParamValues p = default_params(*m);
+    for (const auto& [k, v] : p.numbers()) EXPECT_EQ(c.params.number(k), v) << m->name << " " << k;
+  }
+}
+
+TEST(SettingsSchema, CrossSettingChecksNameBothSettings) {
+  const ModelSpec& pm = find_model("pm_levitation");
+  // Issue 13: this ran for more than 60 s before; now refused before any work.
+  const std::string e = error_of([&] { cli_configure(pm, {"--scan-step", "1e-9", "--scan-max", "10000"}); });
+  EXPECT_NE(e.find("--scan-max / --scan-step"), std::string::npos) << e;
+  EXPECT_NE(e.find("at most 1000000"), std::string::npos) << e;
+  const std::string c = error_of([&] {
+    parse_config("[roa]\nscan_step = 1e-9\nscan_max = 10000\n[sweep]\n[[sweep.axis]]\nkey = \"radius\"\nvalues = [0.5]\n", "t.toml");
+  });
+  EXPECT_NE(c.find("[roa] scan_max / t.toml"), std::string::npos) << c;
+  EXPECT_NE(error_of([&] { cli_configure(pm, {"--beta-min", "1", "--beta-max", "0.1"}); }).find("--beta-min = 1 must be below --beta-max"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { cli_configure(pm, {"--beta", "1e-6", "--optimize-beta"}); }).find("not both"), std::string::npos);
+}
+
+// ---- result columns ---------------------------------------------------------------------
+
+PointResult solve_vacuum(const ModelSpec& spec, const ParamValues& params, const SolveSettings& st) {
+  FileDataSource data;
+  Integrator integ;
+  return solve_point(spec, params, data, st, integ);
+}
+
+TEST(ResultSchema, AColumnAddedThroughTheSchemaAloneReachesJsonHdf5InfoAndRegress) {
+  const ModelSpec& spec = find_model("pm_levitation");
+  Configured c = configure_from_text(spec, {{"beta", "1e-6"}, {"tol", "0.05"}});
+  const PointResult r = solve_vacuum(spec, c.params, c.solve);
+  ResultSchema schema = result_schema(spec, r.derived, c.solve);
+  // The new quantity: the width of ROA', x_L + x_H, shown in mm, compared to 1e-6 m.
+  ResultColumn w;
+  w.name = "roa_width";
+  w.unit = "m";
+  w.display_unit = "mm";
+  w.display_per_si = 1e3;
+  w.description = "x_L + x_H (test column)";
+  w.number = [](const PointView& v) { return v.result.roa.low.boundary + v.result.roa.high.boundary; };
+  w.regress_abs = 1e-6;
+  schema.columns.push_back(w);
+  const PointView view{spec, c.params, c.solve, r};
+  const double width = r.roa.low.boundary + r.roa.high.boundary;
+
+  const auto json = point_json(schema, view);
+  ASSERT_TRUE(json.contains("roa_width_mm"));
+  EXPECT_NEAR(json["roa_width_mm"].get<double>(), width * 1e3, 1e-12);
+
+  // Journal record -> HDF5 datasets -> file: the column with its attributes.
+  const JournalRecord rec = record_of(schema, view);
+  EXPECT_EQ(rec.number("roa_width", NAN), width);
+  ResultsFile f;
+  f.shape = {1};
+  f.root = {ResultAttr::txt("format", kResultsFormat), ResultAttr::integer("format_version", kResultsFormatVersion),
+            ResultAttr::txt("model", spec.name), ResultAttr::txt("mode", "zip"), ResultAttr::txt("axes", "radius"),
+            ResultAttr::real("roa_tol_m", c.solve.roa.tol)};
+  ResultDataset axis;
+  axis.name = "radius";
+  axis.units = "m";
+  axis.values = {5e-4};
+  f.axes.push_back(axis);
+  add_result_datasets(schema, {rec}, f);
+  const fs::path dir = fs::path(::testing::TempDir()) / ("schema_col_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  write_results_atomically((dir / "a.h5").string(), f);
+  std::ostringstream info;
+  print_results_summary((dir / "a.h5").string(), info);
+  EXPECT_NE(info.str().find("roa_width"), std::string::npos) << info.str();
+
+  // regress: the column's own tolerance (1e-6 m) decides; a 2e-6 m change is drift.
+  const ResultsFile base = read_results((dir / "a.h5").string());
+  ResultsFile cand = base;
+  for (ResultDataset& d : cand.results)
+    if (d.name == "roa_width") d.values[0] += 2e-6;
+  const RegressReport rep = regress(base, cand, {});
+  ASSERT_EQ(rep.deviations.size(), 1u);
+  EXPECT_EQ(rep.deviations[0].quantity, "results/roa_width");
+  EXPECT_DOUBLE_EQ(rep.deviations[0].allowed, 1e-6);
+  fs::remove_all(dir);
+}
+
+TEST(ResultSchema, EveryJsonKeyIsTheNameQualifiedByItsDisplayUnit) {
+  const ModelSpec& spec = find_model("pm_levitation");
+  const Configured c = configure_from_text(spec, {{"beta", "1e-6"}, {"tol", "0.05"}});
+  const PointResult r = solve_vacuum(spec, c.params, c.solve);
+  const ResultSchema schema = result_schema(spec, r.derived, c.solve);
+  const auto j = point_json(schema, PointView{spec, c.params, c.solve, r});
+  for (const char* k : {"x_L_mm", "x_H_mm", "P_mm", "d_mm", "a1_per_s2", "settling_time_s", "wall_time_s", "beta"})
+    EXPECT_TRUE(j.contains(k)) << k << " in " << j.dump();
+  EXPECT_DOUBLE_EQ(j["x_L_mm"].get<double>(), r.roa.low.boundary * 1e3);
+}
+
+// ---- the CLI: bad input and what a new user met (issue 13) ------------------------------
+
+void expect_exit2(const std::string& args, const std::string& mention) {
+  const auto r = run_command(roasweep_cmd(args));
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.out << r.err;
+  EXPECT_NE(r.err.find(mention), std::string::npos) << args << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+}
+
+TEST(CliSchema, BadValuesAreExitTwoNamingTheValue) {
+  expect_exit2("roa --beta 1e300", "--beta = 1e+300 is out of range; allowed (0, 1e+08]");
+  expect_exit2("simulate --x0 nan", "--x0 = 'nan' is not a finite number");
+  expect_exit2("roa --scan-step 1e-9 --scan-max 10000 --beta 1e-6", "at most 1000000");
+  expect_exit2("roa --model em1d --beta 1e-6", "--beta is not a setting of model 'em1d'");
+  expect_exit2("roa --model em1d --medium vacuum", "--medium is not a setting of model 'em1d'");
+}
+
+TEST(CliSchema, TyposGetDidYouMean) {
+  expect_exit2("simualte --x0 1", "did you mean 'simulate'?");
+  expect_exit2("roa --slewrate 100", "did you mean '--slew-rate'?");
+  expect_exit2("roa --medium soybean --beta 1e-6", "did you mean 'soybean_oil'?");
+  expect_exit2("roa --model em1 --help", "did you mean 'em1d'?");
+  expect_exit2("roa --method bfd", "did you mean 'bdf'?");
+}
+
+TEST(CliSchema, HelpIsPerModelAndInOneFormat) {
+  const auto pm = run_command(roasweep_cmd("roa --help"));
+  const auto em = run_command(roasweep_cmd("roa --model em1d --help"));
+  ASSERT_EQ(pm.status, 0);
+  ASSERT_EQ(em.status, 0);
+  EXPECT_NE(pm.out.find("--slew-rate mm/s"), std::string::npos) << pm.out;
+  EXPECT_NE(pm.out.find("[mm/s; (0, 100000]; default 81.62]"), std::string::npos) << pm.out;
+  EXPECT_EQ(em.out.find("--slew-rate"), std::string::npos);  // not em1d's
+  EXPECT_EQ(em.out.find("--beta"), std::string::npos);
+  EXPECT_NE(em.out.find("--set-point"), std::string::npos);
+  // No CLI11-formatted defaults or ranges ("FLOAT:FLOAT in [...]=").
+  EXPECT_EQ(pm.out.find(" in ["), std::string::npos) << pm.out;
+  // The tuning of ce152 is rho in flags, as in JSON and text.
+  const auto ce = run_command(roasweep_cmd("roa --model ce152 --help"));
+  EXPECT_NE(ce.out.find("--rho NUMBER|optimize"), std::string::npos) << ce.out;
+  EXPECT_NE(ce.out.find("--optimize-rho"), std::string::npos);
+}
+
+TEST(CliSchema, RoaExitsOneWhenTheResultCarriesAFlag) {
+  // Olive oil, r = 0.05 mm: no beta meets T_s = 1 s (README, Fig. 6): flagged, exit 1.
+  const auto r = run_command(roasweep_cmd("roa --radius 0.05 --medium olive_oil --json"));
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "settling_infeasible");
+}
+
+class RunPaths : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / ("roasweep-schema-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+    return dir_ / name;
+  }
+  fs::path dir_;
+};
+
+TEST_F(RunPaths, TheConfigIsNeverTheOutput) {
+  const fs::path cfg = write("x.toml", "[controller]\nbeta = 1e-6\n[sweep]\n[[sweep.axis]]\nkey = \"radius\"\nvalues = [0.5]\n");
+  const std::string before = [&] { std::ifstream in(cfg); return std::string(std::istreambuf_iterator<char>(in), {}); }();
+  expect_exit2("run " + cfg.string() + " -o " + cfg.string() + " --force --quiet", "is the config file being read");
+  std::ifstream in(cfg);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), before);
+}
+
+TEST_F(RunPaths, ALiveRunHoldsItsOutputAndASecondRunNamesThePid) {
+  const fs::path cfg = write("x.toml", "[controller]\nbeta = 1e-6\n[sweep]\n[[sweep.axis]]\nkey = \"radius\"\nvalues = [0.5]\n");
+  const fs::path out = dir_ / "out.h5";
+  {
+    const RunLock held(out.string(), "");  // what a live run holds
+    expect_exit2("run " + cfg.string() + " -o " + out.string() + " --quiet",
+                 "is being written by pid " + std::to_string(::getpid()));
+  }
+  // Released: the run goes ahead and leaves no lock file behind.
+  const auto r = run_command(roasweep_cmd("run " + cfg.string() + " -o " + out.string() + " --quiet"));
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".lock"));
+}
+
+TEST_F(RunPaths, RelativeDataPathsAreTheConfigsAndABadOneIsReportedAtItsLine) {
+  fs::create_directories(dir_ / "sub");
+  fs::copy_file(resolve_data_path("data:magnet_axial_field.csv"), dir_ / "sub" / "field.csv");
+  const fs::path cfg = write("sub/x.toml", "[model]\nfield_data = \"field.csv\"\n[controller]\nbeta = 1e-6\n[sweep]\n"
+                                           "[[sweep.axis]]\nkey = \"radius\"\nvalues = [0.5]\n");
+  // Run from another directory: field.csv is found beside the config.
+  const auto ok = run_command("cd / && " + roasweep_cmd("run " + cfg.string() + " --dry-run -o " + (dir_ / "o.h5").string()));
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  write("sub/bad.csv", "distance_mm,field_T\n15,0.1\n16,-1\n");
+  const fs::path bad = write("sub/y.toml", "[model]\nfield_data = \"bad.csv\"\n[controller]\nbeta = 1e-6\n[sweep]\n"
+                                           "[[sweep.axis]]\nkey = \"radius\"\nvalues = [0.5]\n");
+  expect_exit2("run " + bad.string() + " --dry-run -o " + (dir_ / "o.h5").string(), bad.string() + ":2: [model] field_data");
+}
+
+TEST_F(RunPaths, RunExitsOneWhenAPointCarriesAFlagAndInfoOnAMissingFileSaysSo) {
+  const fs::path cfg = write("f.toml", "[model]\nmedium = \"olive_oil\"\n[sweep]\n[[sweep.axis]]\nkey = \"radius\"\nvalues = [0.05]\n");
+  const auto r = run_command(roasweep_cmd("run " + cfg.string() + " -o " + (dir_ / "f.h5").string() + " --quiet"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  const auto info = run_command(roasweep_cmd("info " + (dir_ / "f.h5").string()));
+  EXPECT_NE(info.out.find("settling_infeasible 1"), std::string::npos) << info.out;
+  expect_exit2("info " + (dir_ / "missing.h5").string(), "No such file or directory");
+}
+
+TEST(SchemaDocs, DocsSchemaMdIsTheOutputOfRoasweepSchema) {
+  const auto r = run_command(roasweep_cmd("schema"));
+  ASSERT_EQ(r.status, 0);
+  std::ifstream in(std::string(ROASWEEP_SOURCE_DIR) + "/docs/schema.md");
+  const std::string doc((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(doc, r.out) << "regenerate: build/release/sweeps/roasweep schema > docs/schema.md";
+}
+
+}  // namespace
+}  // namespace roasweep
