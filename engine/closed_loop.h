@@ -1,5 +1,5 @@
 // The closed-loop interface: the seam between engine/ (numerics) and models/ (plants and
-// controllers), see ARCHITECTURE.md. A ClosedLoop is a plant with its controller
+// controllers), see docs/architecture.md. A ClosedLoop is a plant with its controller
 // substituted: an autonomous ODE  dx/dt = f(x)  with stop conditions, a convergence test
 // and a map from a scalar displacement along the ROA' line to an initial state.
 //

@@ -1,5 +1,5 @@
-// SUNDIALS CVODE behind one RAII class (STYLE.md: Cantera CVodesIntegrator, SUNDIALS
-// cv_kpr). One Integrator per thread; it owns the SUNContext, the state vector, the dense
+// SUNDIALS CVODE behind one RAII class (docs/architecture.md, "The closed-loop seam"; after
+// Cantera's CVodesIntegrator and SUNDIALS cv_kpr). One Integrator per thread; it owns the SUNContext, the state vector, the dense
 // matrix, the linear solver and cvode_mem, and re-initialises them with CVodeReInit for
 // every run of the same size and method — ROA bisection runs thousands of short
 // simulations, so nothing is allocated per run.

@@ -1,4 +1,4 @@
-// How one closed-loop simulation ended (ARCHITECTURE.md, "Outcomes"). Every run ends in
+// How one closed-loop simulation ended (docs/architecture.md, "Outcomes"). Every run ends in
 // exactly one of these; only `converged` counts as inside the region of attraction.
 #pragma once
 #include <array>

@@ -1,4 +1,4 @@
-// The job scheduler of sweeps (ARCHITECTURE.md: engine/ owns it): n independent jobs over
+// The job scheduler of sweeps (docs/architecture.md: engine/ owns it): n independent jobs over
 // OpenMP threads with a dynamic schedule (chunk 1: a corn-syrup point costs many times a
 // vacuum point), one Integrator per thread, created once and reused for all of that
 // thread's jobs.

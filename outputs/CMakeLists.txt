@@ -1,6 +1,6 @@
 # HDF5 results files (thin RAII layer over the C API), the resume journal, the reader
 # behind `roasweep info`, the regression comparison behind `roasweep regress`, shard files
-# and their merge (`roasweep merge`). Never simulates (ARCHITECTURE.md).
+# and their merge (`roasweep merge`). Never simulates (docs/architecture.md).
 add_library(roasweep_outputs STATIC fault.cpp h5.cpp journal.cpp results_file.cpp results_read.cpp
   regress.cpp merge.cpp)
 target_include_directories(roasweep_outputs PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-// A thin RAII layer over the HDF5 C API (STYLE.md: OpenMC hdf5_interface.cpp): owned
+// A thin RAII layer over the HDF5 C API (after OpenMC hdf5_interface.cpp): owned
 // handles that close themselves, and free functions that write or read one dataset or
 // attribute and throw std::runtime_error naming the object on any HDF5 failure. HDF5's own
 // error stack printing is switched off; its messages are not needed to say what failed.

@@ -47,3 +47,10 @@ if(ROASWEEP_MPI)
   roasweep_test(test_mpi test_mpi.cpp)
   target_compile_definitions(test_mpi PRIVATE ROASWEEP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+# README examples are the binary's output (scripts/readme_examples.py --update regenerates).
+add_test(NAME ReadmeExamples.AreTheOutputOfTheBinary
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/readme_examples.py
+                 --binary $<TARGET_FILE:roasweep> --cwd ${PROJECT_SOURCE_DIR} --check
+                 ${PROJECT_SOURCE_DIR}/README.md
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
