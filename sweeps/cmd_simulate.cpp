@@ -96,6 +96,37 @@ class CsvSeries {
   std::unique_ptr<SampleObserver> obs_;
 };
 
+void print_text(const ModelSpec& spec, const Configured& conf, const Tuned& tuned, double x0, double dt,
+                const std::string& out, const ClosedLoop& loop, const RunResult& r, double wall) {
+  const IntegratorOptions& opt = conf.solve.integ;
+  auto line = [](const std::string& k, const std::string& v) {
+    std::cout << "  " << k << std::string(k.size() < 14 ? 14 - k.size() : 1, ' ') << v << "\n";
+  };
+  std::cout << "roasweep simulate: " << spec.name << " (" << spec.source << ")\n";
+  for (const ParamSpec& p : spec.params)
+    if (p.kind == ParamSpec::Kind::text && !p.is_path) line(p.name, conf.params.text(p.name));
+  line("x0", fmt_num(x0 / spec.line_si_per_unit, "%.6g") + " " + spec.line_unit);
+  if (spec.tuning)
+    line(spec.tuning->name, fmt_num(tuned.value, "%.6g") + (tuned.optimized ? " (optimised, as roa does)" : " (fixed)"));
+  line("solver", std::string(method_name(r.method)) + ", rtol " + fmt_num(opt.rtol, "%.3g") + ", atol " +
+                     fmt_num(opt.atol, "%.3g") + ", horizon " + fmt_num(opt.horizon_s, "%.6g") + " s" +
+                     (opt.early_stop ? ", early stop on convergence" : ", no early stop"));
+  line("outcome", std::string(outcome_name(r.outcome)) + (r.event.empty() ? "" : " (" + r.event + ")") +
+                      " at t = " + fmt_num(r.t_end, "%.6g") + " s");
+  if (!r.message.empty()) line("message", r.message);
+  const std::vector<std::string> states = loop.state_names();
+  std::string fs;
+  for (std::size_t i = 0; i < r.x_end.size(); ++i)
+    fs += (i ? ", " : "") + (i < states.size() ? states[i] : "?") + " = " + fmt_num(r.x_end[i], "%.6g");
+  line("final state", fs + " (SI)");
+  line("steps", std::to_string(r.steps));
+  line("rhs evals", std::to_string(r.rhs_evals));
+  line("jac evals", std::to_string(r.jac_evals));
+  line("restarts", std::to_string(r.restarts) + " (at kinks of f)");
+  line("wall time", fmt_num(wall, "%.6f") + " s" + (out.empty() ? "" : " (including CSV output)"));
+  if (!out.empty()) line("time series", out + " (every " + fmt_num(dt, "%g") + " s)");
+}
+
 int run_simulate(SimulateCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   const Configured conf = resolve_settings(c.settings, sub);
   const Setting x0s{.name = "x0", .unit = spec.line_unit, .si_per_unit = spec.line_si_per_unit,
@@ -145,36 +176,8 @@ int run_simulate(SimulateCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   o["final_state"] = r.x_end;
   if (!r.message.empty()) o["message"] = r.message;
   if (!c.out.empty()) o["out"] = c.out;
-  if (c.json) {
-    std::cout << o.dump(2) << "\n";
-    return r.outcome == Outcome::solver_failure ? 1 : 0;
-  }
-  auto line = [](const std::string& k, const std::string& v) {
-    std::cout << "  " << k << std::string(k.size() < 14 ? 14 - k.size() : 1, ' ') << v << "\n";
-  };
-  std::cout << "roasweep simulate: " << spec.name << " (" << spec.source << ")\n";
-  for (const ParamSpec& p : spec.params)
-    if (p.kind == ParamSpec::Kind::text && !p.is_path) line(p.name, conf.params.text(p.name));
-  line("x0", fmt_num(x0 / spec.line_si_per_unit, "%.6g") + " " + spec.line_unit);
-  if (spec.tuning)
-    line(spec.tuning->name, fmt_num(tuned.value, "%.6g") + (tuned.optimized ? " (optimised, as roa does)" : " (fixed)"));
-  line("solver", std::string(method_name(r.method)) + ", rtol " + fmt_num(opt.rtol, "%.3g") + ", atol " +
-                     fmt_num(opt.atol, "%.3g") + ", horizon " + fmt_num(opt.horizon_s, "%.6g") + " s" +
-                     (opt.early_stop ? ", early stop on convergence" : ", no early stop"));
-  line("outcome", std::string(outcome_name(r.outcome)) + (r.event.empty() ? "" : " (" + r.event + ")") +
-                      " at t = " + fmt_num(r.t_end, "%.6g") + " s");
-  if (!r.message.empty()) line("message", r.message);
-  const std::vector<std::string> states = loop->state_names();
-  std::string fs;
-  for (std::size_t i = 0; i < r.x_end.size(); ++i)
-    fs += (i ? ", " : "") + (i < states.size() ? states[i] : "?") + " = " + fmt_num(r.x_end[i], "%.6g");
-  line("final state", fs + " (SI)");
-  line("steps", std::to_string(r.steps));
-  line("rhs evals", std::to_string(r.rhs_evals));
-  line("jac evals", std::to_string(r.jac_evals));
-  line("restarts", std::to_string(r.restarts) + " (at kinks of f)");
-  line("wall time", fmt_num(wall, "%.6f") + " s" + (c.out.empty() ? "" : " (including CSV output)"));
-  if (!c.out.empty()) line("time series", c.out + " (every " + fmt_num(dt, "%g") + " s)");
+  if (c.json) std::cout << o.dump(2) << "\n";
+  else print_text(spec, conf, tuned, x0, dt, c.out, *loop, r, wall);
   return r.outcome == Outcome::solver_failure ? 1 : 0;
 }
 

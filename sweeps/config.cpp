@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -170,38 +171,10 @@ void read_section(const Ctx& c, const toml::table& t, const std::string& section
   }
 }
 
-SweepAxis parse_axis(const Ctx& c, const toml::table& t, const ModelSpec& spec,
-                     const std::vector<Setting>& table, std::size_t number) {
-  const std::string sec = "[[sweep.axis]] #" + std::to_string(number);
-  check_keys(c, t, sec, {"key", "values", "start", "stop", "count", "spacing"});
-  SweepAxis a;
-  a.line = static_cast<int>(t.source().begin.line);
-  const toml::node* kn = t.get("key");
-  if (!kn) c.fail(a.line, sec, "missing 'key' (a [model] parameter, or the controller's tuning)");
-  a.key = get_string(c, *kn, sec + " key");
-  const std::string where = sec + " (" + a.key + ")";
-  std::vector<std::string> sweepable;
-  for (const Setting& s : table)
-    if (s.sweepable) sweepable.push_back(s.name);
-  const Setting* setting = find_setting(table, a.key);
-  if (!setting || !setting->sweepable)
-    c.fail(line_of(*kn), sec + " key",
-           "'" + a.key + "' " + (setting ? "cannot be swept" : "is not a setting of model '" + spec.name + "'") +
-               did_you_mean(a.key, sweepable) + "; sweepable keys: " + join(sweepable));
-  a.name = setting->name;
-  a.param = spec.find(setting->name);
-  a.is_text = setting->kind == SettingKind::text;
-  a.unit = setting->unit;
-  a.si_per_unit = setting->si_per_unit;
-  a.si_unit = a.is_text ? "" : a.param ? (a.param->si_unit.empty() ? "1" : a.param->si_unit) : "1";
-  a.description = a.param ? a.param->help : "controller tuning parameter " + a.name + ", fixed per point";
-  auto check_value = [&](double u, const toml::node& n) {
-    const std::string at = c.path + ":" + std::to_string(line_of(n)) + ": " + where;
-    if (setting->kind == SettingKind::tuning && !setting->range.contains(u))
-      throw InputError(at + " = " + fmt_num(u) + " is out of range; allowed " + setting->range.text(""));
-    a.si.push_back(check_setting_number(*setting, u, at).si);
-    a.user.push_back(u);
-  };
+// Axis values: a list, or start/stop/count with linear or log spacing; each value checked
+// by `check` (the setting's range).
+void axis_values(const Ctx& c, const toml::table& t, const std::string& where, SweepAxis& a,
+                 const std::function<void(double, const toml::node&)>& check) {
   const toml::node* vn = t.get("values");
   const bool ranged = t.get("start") || t.get("stop") || t.get("count") || t.get("spacing");
   if (vn && ranged)
@@ -212,17 +185,17 @@ SweepAxis parse_axis(const Ctx& c, const toml::table& t, const ModelSpec& spec,
     if (!arr) c.fail(line_of(*vn), where + " values", std::string("wrong type: expected an array, got ") + type_name(*vn));
     if (arr->empty()) c.fail(line_of(*vn), where + " values", "empty axis: give at least one value");
     for (const toml::node& e : *arr) {
-      if (a.is_text) {
-        const std::string s = get_string(c, e, where + " values");
-        if (s.empty()) c.fail(line_of(e), where + " values", "empty name");
-        if (std::find(a.texts.begin(), a.texts.end(), s) != a.texts.end())
-          c.fail(line_of(e), where + " values", "'" + s + "' appears twice");
-        a.texts.push_back(s);
-      } else {
-        check_value(get_number(c, e, where + " values"), e);
+      if (!a.is_text) {
+        check(get_number(c, e, where + " values"), e);
+        continue;
       }
+      const std::string s = get_string(c, e, where + " values");
+      if (s.empty()) c.fail(line_of(e), where + " values", "empty name");
+      if (std::find(a.texts.begin(), a.texts.end(), s) != a.texts.end())
+        c.fail(line_of(e), where + " values", "'" + s + "' appears twice");
+      a.texts.push_back(s);
     }
-    return a;
+    return;
   }
   if (!ranged) c.fail(a.line, where, "needs 'values = [...]' or 'start', 'stop' and 'count'");
   if (a.is_text) c.fail(a.line, where, "a text parameter takes an explicit list: values = [\"...\"]");
@@ -251,7 +224,38 @@ SweepAxis parse_axis(const Ctx& c, const toml::table& t, const ModelSpec& spec,
     c.fail(line_of(cn), where + " count", "count = 1 needs start = stop (or use values = [...])");
   const auto vals = a.spacing == "log" ? log_range(start, stop, static_cast<std::size_t>(count))
                                        : linear_range(start, stop, static_cast<std::size_t>(count));
-  for (std::size_t i = 0; i < vals.size(); ++i) check_value(vals[i], i + 1 == vals.size() ? n1 : n0);
+  for (std::size_t i = 0; i < vals.size(); ++i) check(vals[i], i + 1 == vals.size() ? n1 : n0);
+}
+
+SweepAxis parse_axis(const Ctx& c, const toml::table& t, const ModelSpec& spec,
+                     const std::vector<Setting>& table, std::size_t number) {
+  const std::string sec = "[[sweep.axis]] #" + std::to_string(number);
+  check_keys(c, t, sec, {"key", "values", "start", "stop", "count", "spacing"});
+  SweepAxis a;
+  a.line = static_cast<int>(t.source().begin.line);
+  const toml::node* kn = t.get("key");
+  if (!kn) c.fail(a.line, sec, "missing 'key' (a [model] parameter, or the controller's tuning)");
+  a.key = get_string(c, *kn, sec + " key");
+  const std::string where = sec + " (" + a.key + ")";
+  std::vector<std::string> sweepable;
+  for (const Setting& s : table)
+    if (s.sweepable) sweepable.push_back(s.name);
+  const Setting* setting = find_setting(table, a.key);
+  if (!setting || !setting->sweepable)
+    c.fail(line_of(*kn), sec + " key",
+           "'" + a.key + "' " + (setting ? "cannot be swept" : "is not a setting of model '" + spec.name + "'") +
+               did_you_mean(a.key, sweepable) + "; sweepable keys: " + join(sweepable));
+  a.name = setting->name;
+  a.param = spec.find(setting->name);
+  a.is_text = setting->kind == SettingKind::text;
+  a.unit = setting->unit;
+  a.si_per_unit = setting->si_per_unit;
+  a.si_unit = a.is_text ? "" : a.param ? (a.param->si_unit.empty() ? "1" : a.param->si_unit) : "1";
+  a.description = a.param ? a.param->help : "controller tuning parameter " + a.name + ", fixed per point";
+  axis_values(c, t, where, a, [&](double u, const toml::node& n) {
+    a.si.push_back(check_setting_number(*setting, u, c.path + ":" + std::to_string(line_of(n)) + ": " + where).si);
+    a.user.push_back(u);
+  });
   return a;
 }
 

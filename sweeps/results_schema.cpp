@@ -203,18 +203,17 @@ void count_columns(std::vector<ResultColumn>& cols) {
 
 }  // namespace
 
-ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& derived,
-                           const SolveSettings& st) {
-  std::vector<ResultColumn> cols;
-  {
-    ResultColumn m;
-    m.name = "model";
-    m.type = ColumnType::text;
-    m.description = "model name";
-    m.text = [](const PointView& v) { return v.spec.name; };
-    m.views = kViewJson;
-    cols.push_back(m);
-  }
+namespace {
+
+// The model name and its text parameters (medium, controller, ...).
+void input_columns(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
+  ResultColumn m;
+  m.name = "model";
+  m.type = ColumnType::text;
+  m.description = "model name";
+  m.text = [](const PointView& v) { return v.spec.name; };
+  m.views = kViewJson;
+  cols.push_back(m);
   for (const ParamSpec& p : spec.params) {
     if (p.kind != ParamSpec::Kind::text) continue;
     ResultColumn c;
@@ -233,6 +232,10 @@ ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& d
       };
     cols.push_back(c);
   }
+}
+
+// The model's own quantities (System::derived()), in /derived.
+void derived_columns(const std::vector<Quantity>& derived, std::vector<ResultColumn>& cols) {
   for (const Quantity& q : derived) {
     ResultColumn c;
     c.name = q.name;
@@ -253,236 +256,104 @@ ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& d
     };
     cols.push_back(c);
   }
-  if (spec.tuning) tuning_columns(*spec.tuning, cols);
-  {
-    ResultColumn g;
-    g.name = "gains";
-    g.type = ColumnType::numbers;
-    g.description = "controller gains (LQR gains k1..k4 of eq. (7) for seed 000)";
-    g.numbers = [](const PointView& v) { return v.result.gains; };
-    g.views = kViewJson | kViewText;
-    g.label = "gains";
-    g.text_view = [](const PointView& v) {
-      std::string s;
-      for (std::size_t i = 0; i < v.result.gains.size(); ++i) s += (i ? ", " : "") + fmt_num(v.result.gains[i], "%.10g");
-      return "(" + s + ")";
-    };
-    cols.push_back(g);
-  }
-  roa_columns(spec, st, cols);
-  paper_columns(spec, cols);
-  {
-    ResultColumn c;
-    c.name = "settling_time";
-    c.unit = "s";
-    c.description = "settling time at the tuning used (2 % of the initial norm, from settling_x0); inf: did not settle";
-    c.number = [](const PointView& v) { return v.result.settling_s; };
-    c.regress_rel = 1e-3;
-    c.label = "settling time";
-    c.text_view = [](const PointView& v) {
-      return fmt_num(v.result.settling_s, "%.4g") + " s" +
-             (v.result.feasible ? "" : "  (ABOVE T_s: no tuning met the constraint)");
-    };
-    cols.push_back(c);
-    ResultColumn f;
-    f.name = "settling_feasible";
-    f.type = ColumnType::flag;
-    f.description = "1 if the settling-time constraint T <= T_s was met, else 0";
-    f.number = [](const PointView& v) { return v.result.feasible ? 1.0 : 0.0; };
-    f.views = kViewFile | kViewJson;
-    cols.push_back(f);
-  }
-  count_columns(cols);
-  {
-    ResultColumn s;
-    s.name = "status";
-    s.type = ColumnType::bits;
-    s.description = "status bits of the point, 0 = ok (see attribute legend)";
-    for (const StatusBitInfo& b : status_bits()) s.legend.push_back(b.name);
-    s.number = [](const PointView& v) { return static_cast<double>(v.result.status); };
-    s.label = "status";
-    cols.push_back(s);
-    ResultColumn m;
-    m.name = "message";
-    m.type = ColumnType::text;
-    m.description = "error of the point, or the first solver failure's message; empty if none";
-    m.text = [](const PointView& v) { return !v.result.error.empty() ? v.result.error : v.result.solver_message; };
-    m.json_key = "solver_message";
-    m.json_omit_empty = true;
-    m.label = "solver failure";
-    m.text_view = [](const PointView& v) {
-      return v.result.solver_message.empty() ? std::string() : v.result.solver_message + " (the first)";
-    };
-    cols.push_back(m);
-  }
-  {
-    ResultColumn c;
-    c.name = "convergence";
-    c.type = ColumnType::text;
-    c.description = "the stated neighbourhood of the equilibrium counted as converged";
-    c.text = [](const PointView& v) { return v.result.convergence; };
-    c.views = kViewJson;
-    cols.push_back(c);
-    ResultColumn w;
-    w.name = "wall_time";
-    w.unit = "s";
-    w.description = "wall-clock time spent on the point (a measurement: differs between runs)";
-    w.number = [](const PointView& v) { return v.result.wall_s; };
-    w.regress_ignore = true;
-    w.label = "wall time";
-    w.text_view = [](const PointView& v) { return fmt_num(v.result.wall_s, "%.3f") + " s"; };
-    cols.push_back(w);
-  }
-  return ResultSchema{std::move(cols)};
 }
 
-// ---- views ------------------------------------------------------------------------------
-
-namespace {
-
-std::string record_key(const ResultColumn& c) {
-  return c.group == "results" ? c.name : c.group + "/" + c.name;
+void gains_column(std::vector<ResultColumn>& cols) {
+  ResultColumn g;
+  g.name = "gains";
+  g.type = ColumnType::numbers;
+  g.description = "controller gains (LQR gains k1..k4 of eq. (7) for seed 000)";
+  g.numbers = [](const PointView& v) { return v.result.gains; };
+  g.views = kViewJson | kViewText;
+  g.label = "gains";
+  g.text_view = [](const PointView& v) {
+    std::string s;
+    for (std::size_t i = 0; i < v.result.gains.size(); ++i) s += (i ? ", " : "") + fmt_num(v.result.gains[i], "%.10g");
+    return "(" + s + ")";
+  };
+  cols.push_back(g);
 }
 
-h5::DType file_type(ColumnType t) {
-  switch (t) {
-    case ColumnType::real: return h5::DType::f64;
-    case ColumnType::integer: return h5::DType::i64;
-    case ColumnType::flag:
-    case ColumnType::tristate:
-    case ColumnType::enumeration: return h5::DType::i8;
-    case ColumnType::bits: return h5::DType::i32;
-    case ColumnType::text: return h5::DType::str;
-    case ColumnType::numbers: break;
-  }
-  return h5::DType::f64;
+void settling_columns(std::vector<ResultColumn>& cols) {
+  ResultColumn c;
+  c.name = "settling_time";
+  c.unit = "s";
+  c.description = "settling time at the tuning used (2 % of the initial norm, from settling_x0); inf: did not settle";
+  c.number = [](const PointView& v) { return v.result.settling_s; };
+  c.regress_rel = 1e-3;
+  c.label = "settling time";
+  c.text_view = [](const PointView& v) {
+    return fmt_num(v.result.settling_s, "%.4g") + " s" +
+           (v.result.feasible ? "" : "  (ABOVE T_s: no tuning met the constraint)");
+  };
+  cols.push_back(c);
+  ResultColumn f;
+  f.name = "settling_feasible";
+  f.type = ColumnType::flag;
+  f.description = "1 if the settling-time constraint T <= T_s was met, else 0";
+  f.number = [](const PointView& v) { return v.result.feasible ? 1.0 : 0.0; };
+  f.views = kViewFile | kViewJson;
+  cols.push_back(f);
 }
 
-std::string legend_text(const ResultColumn& c) {
-  std::string s;
-  if (c.type == ColumnType::bits) {
-    for (const StatusBitInfo& b : status_bits())
-      s += (s.empty() ? "" : ", ") + std::to_string(b.bit) + " " + b.name;
-  } else {
-    for (std::size_t i = 0; i < c.legend.size(); ++i)
-      s += (s.empty() ? "" : ", ") + std::to_string(i) + " " + c.legend[i];
-  }
-  return s;
+void status_columns(std::vector<ResultColumn>& cols) {
+  ResultColumn s;
+  s.name = "status";
+  s.type = ColumnType::bits;
+  s.description = "status bits of the point, 0 = ok (see attribute legend)";
+  for (const StatusBitInfo& b : status_bits()) s.legend.push_back(b.name);
+  s.number = [](const PointView& v) { return static_cast<double>(v.result.status); };
+  s.label = "status";
+  cols.push_back(s);
+  ResultColumn m;
+  m.name = "message";
+  m.type = ColumnType::text;
+  m.description = "error of the point, or the first solver failure's message; empty if none";
+  m.text = [](const PointView& v) { return !v.result.error.empty() ? v.result.error : v.result.solver_message; };
+  m.json_key = "solver_message";
+  m.json_omit_empty = true;
+  m.label = "solver failure";
+  m.text_view = [](const PointView& v) {
+    return v.result.solver_message.empty() ? std::string() : v.result.solver_message + " (the first)";
+  };
+  cols.push_back(m);
+}
+
+void run_columns(std::vector<ResultColumn>& cols) {
+  ResultColumn c;
+  c.name = "convergence";
+  c.type = ColumnType::text;
+  c.description = "the stated neighbourhood of the equilibrium counted as converged";
+  c.text = [](const PointView& v) { return v.result.convergence; };
+  c.views = kViewJson;
+  cols.push_back(c);
+  ResultColumn w;
+  w.name = "wall_time";
+  w.unit = "s";
+  w.description = "wall-clock time spent on the point (a measurement: differs between runs)";
+  w.number = [](const PointView& v) { return v.result.wall_s; };
+  w.regress_ignore = true;
+  w.label = "wall time";
+  w.text_view = [](const PointView& v) { return fmt_num(v.result.wall_s, "%.3f") + " s"; };
+  cols.push_back(w);
 }
 
 }  // namespace
 
-JournalRecord record_of(const ResultSchema& schema, const PointView& v) {
-  JournalRecord j;
-  for (const ResultColumn& c : schema.columns) {
-    if (!(c.views & kViewFile)) continue;
-    if (c.type == ColumnType::text) j.texts[record_key(c)] = c.text(v);
-    else j.numbers[record_key(c)] = c.number(v);
-  }
-  return j;
-}
-
-JournalRecord error_record(const ResultSchema& schema, const std::string& message, double wall_s) {
-  static const ModelSpec none;
-  static const ParamValues no_params;
-  static const SolveSettings no_settings;
-  PointResult r;
-  r.status = kStatusError;
-  r.error = message;
-  r.roa.low.boundary = r.roa.high.boundary = NAN;
-  r.settling_s = NAN;
-  r.feasible = false;
-  r.wall_s = wall_s;
-  return record_of(schema, PointView{none, no_params, no_settings, r});
-}
-
-void add_result_datasets(const ResultSchema& schema, const std::vector<JournalRecord>& recs,
-                         ResultsFile& file) {
-  const std::size_t n = recs.size();
-  for (const ResultColumn& c : schema.columns) {
-    if (!(c.views & kViewFile)) continue;
-    ResultDataset d;
-    d.name = c.name;
-    d.type = file_type(c.type);
-    d.units = c.type == ColumnType::text ? "" : c.type == ColumnType::real ? c.unit : "";
-    d.description = c.description;
-    const std::string key = record_key(c);
-    if (c.type == ColumnType::text) {
-      d.texts.resize(n);
-      for (std::size_t i = 0; i < n; ++i) d.texts[i] = recs[i].text(key);
-    } else {
-      d.values.resize(n);
-      for (std::size_t i = 0; i < n; ++i) d.values[i] = recs[i].number(key, NAN);
-    }
-    if (!c.display_unit.empty() && c.display_unit != c.unit) {
-      d.attrs.push_back(ResultAttr::txt("display_unit", c.display_unit));
-      d.attrs.push_back(ResultAttr::real("display_per_si", c.display_per_si));
-    }
-    if (c.regress_ignore) d.attrs.push_back(ResultAttr::integer("regress_ignore", 1));
-    d.attrs.push_back(ResultAttr::real("regress_abs", c.regress_abs));
-    d.attrs.push_back(ResultAttr::real("regress_rel", c.regress_rel));
-    if (c.type == ColumnType::bits || c.type == ColumnType::enumeration)
-      d.attrs.push_back(ResultAttr::txt("legend", legend_text(c)));
-    (c.group == "derived" ? file.derived : file.results).push_back(std::move(d));
-  }
-}
-
-nlohmann::ordered_json point_json(const ResultSchema& schema, const PointView& v) {
-  nlohmann::ordered_json o = nlohmann::ordered_json::object();
-  for (const ResultColumn& c : schema.columns) {
-    if (!(c.views & kViewJson)) continue;
-    nlohmann::ordered_json val;
-    switch (c.type) {
-      case ColumnType::real: {
-        const double x = c.number(v);
-        if (c.json_omit_empty && std::isnan(x)) continue;
-        val = std::isfinite(x) ? nlohmann::ordered_json(x * c.display_per_si) : nlohmann::ordered_json();
-        break;
-      }
-      case ColumnType::integer: val = static_cast<long>(c.number(v)); break;
-      case ColumnType::flag: val = c.number(v) != 0; break;
-      case ColumnType::tristate: {
-        const double x = c.number(v);
-        if (x >= 0) val = x > 0;
-        break;
-      }
-      case ColumnType::enumeration: {
-        const auto i = static_cast<std::size_t>(c.number(v));
-        val = i < c.legend.size() ? c.legend[i] : std::string("?");
-        break;
-      }
-      case ColumnType::bits: val = status_text(static_cast<int>(c.number(v))); break;
-      case ColumnType::text: {
-        const std::string t = c.text(v);
-        if (c.json_omit_empty && t.empty()) continue;
-        val = t;
-        break;
-      }
-      case ColumnType::numbers: {
-        val = nlohmann::ordered_json::array();
-        for (double x : c.numbers(v)) val.push_back(std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json());
-        break;
-      }
-    }
-    if (c.json_group.empty()) o[c.key()] = val;
-    else o[c.json_group][c.key()] = val;
-  }
-  return o;
-}
-
-void print_point_text(const ResultSchema& schema, const PointView& v, std::ostream& os) {
-  os << "roasweep roa: " << v.spec.name << " (" << v.spec.source << ")\n";
-  for (const ResultColumn& c : schema.columns) {
-    if (!(c.views & kViewText) || c.label.empty()) continue;
-    std::string value;
-    if (c.text_view) value = c.text_view(v);
-    else if (c.type == ColumnType::text) value = c.text(v);
-    else if (c.type == ColumnType::bits) value = status_text(static_cast<int>(c.number(v)));
-    else value = fmt_num(c.number(v) * c.display_per_si, "%.6g") + (c.shown_unit().empty() ? "" : " " + c.shown_unit());
-    if (value.empty()) continue;
-    const std::string& k = c.label;
-    os << "  " << k << std::string(k.size() < 18 ? 18 - k.size() : 1, ' ') << value << "\n";
-  }
+ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& derived,
+                           const SolveSettings& st) {
+  std::vector<ResultColumn> cols;
+  input_columns(spec, cols);
+  derived_columns(derived, cols);
+  if (spec.tuning) tuning_columns(*spec.tuning, cols);
+  gains_column(cols);
+  roa_columns(spec, st, cols);
+  paper_columns(spec, cols);
+  settling_columns(cols);
+  count_columns(cols);
+  status_columns(cols);
+  run_columns(cols);
+  return ResultSchema{std::move(cols)};
 }
 
 }  // namespace roasweep
