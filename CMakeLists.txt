@@ -21,6 +21,9 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
   # (GCC bug 105329, fixed in GCC 13); silence only that one.
   add_compile_options(-Wno-restrict)
 endif()
+# Designated initialisers (ParamSpec rows) leave fields with in-class defaults out on
+# purpose; GCC's -Wextra still reports them as missing in some contexts (GCC bug 96868).
+add_compile_options(-Wno-missing-field-initializers)
 if(ROASWEEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

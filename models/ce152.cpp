@@ -1,4 +1,5 @@
 #include "models/ce152.h"
+#include "engine/text.h"
 
 #include <algorithm>
 #include <sstream>
@@ -11,12 +12,7 @@ namespace roasweep::ce152 {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return fmt_num(v, "%g"); }
 
 }  // namespace
 

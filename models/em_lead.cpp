@@ -1,4 +1,5 @@
 #include "models/em_lead.h"
+#include "engine/text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,12 +13,7 @@ namespace roasweep::em {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return fmt_num(v, "%g"); }
 
 }  // namespace
 

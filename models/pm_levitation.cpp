@@ -24,12 +24,7 @@ Dual<N> lift(const Dual<N>& w, double pk, double pk1) {
   return r;
 }
 
-std::string mm(double m) {
-  std::ostringstream os;
-  os.precision(6);
-  os << m * 1e3;
-  return os.str();
-}
+std::string mm(double m) { return fmt_num(m * 1e3, "%g"); }
 
 }  // namespace
 

@@ -1,4 +1,5 @@
 #include "outputs/regress.h"
+#include "engine/text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,11 +11,7 @@ namespace roasweep {
 
 namespace {
 
-std::string fmt(double v, const char* f = "%.9g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+std::string fmt(double v, const char* f = "%.9g") { return fmt_num(v, f); }
 
 std::string attr_value_text(const ResultAttr& a) {
   switch (a.kind) {

@@ -1,4 +1,5 @@
 #include "outputs/results_file.h"
+#include "engine/text.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -85,11 +86,7 @@ void write_all_or_throw(int fd, const std::string& data, const std::string& path
   }
 }
 
-std::string fmt(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+std::string fmt(double v) { return fmt_num(v, "%.6g"); }
 
 std::string shape_text(const std::vector<hsize_t>& dims) {
   std::string s = "(";

@@ -19,12 +19,7 @@ namespace roasweep {
 
 namespace {
 
-std::string g(double v, const char* f = "%.4g") {
-  if (std::isnan(v)) return "nan";
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+std::string g(double v, const char* f = "%.4g") { return std::isnan(v) ? "nan" : fmt_num(v, f); }
 
 std::string tol_text(const Tolerance& t) {
   if (t.ignore) return "ignored";
