@@ -448,7 +448,6 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
 
 ModelSpec make_spec() {
   using K = ParamSpec::Kind;
-  const double inf = std::numeric_limits<double>::infinity();
   ModelSpec s;
   s.name = "ce152";
   s.summary = "CE152 solenoid levitation (first-principle model), LQR on the linearisation, optionally through exact feedback linearisation";

@@ -41,7 +41,6 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
 }
 
 ModelSpec make_spec() {
-  using K = ParamSpec::Kind;
   ModelSpec s;
   s.name = "em1d";
   s.summary = "electromagnet levitating a ball (1-D), lead compensator on the nonlinear plant";

@@ -162,7 +162,6 @@ ModelSpec make_horizontal() {
                       .default_value = 1.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
                       .help = "within this of either coil a run ends as captured (ASSUMED)"});
   {
-    const double inf = std::numeric_limits<double>::infinity();
     s.params.push_back({.name = "force_signs", .kind = K::text, .default_text = "attracting",
                         .help = "attracting: both coils pull the ball (physical); printed: the signs of the "
                         "seed's (2.60), both coils pushing (SEED SLIP, for comparison)",

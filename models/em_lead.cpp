@@ -314,7 +314,6 @@ Lead read_lead(const ParamValues& v) {
 
 std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, double pole_per_s,
                                    const std::string& source) {
-  using K = ParamSpec::Kind;
   return {
       {.name = "lead_gain", .unit = "V/m", .si_unit = "V/m", .default_value = gain_v_per_m,
        .min = 0.0, .max = 1e9, .min_exclusive = true,
@@ -329,8 +328,6 @@ std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, doubl
 }
 
 std::vector<ParamSpec> drive_params() {
-  using K = ParamSpec::Kind;
-  const double inf = std::numeric_limits<double>::infinity();
   return {
       {.name = "v_max", .unit = "V", .si_unit = "V",
        .help = "upper drive-voltage limit (saturation); unset: unlimited (the seed gives none)"},

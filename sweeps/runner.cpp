@@ -173,7 +173,7 @@ std::vector<JournalRecord> write_output(const SweepConfig& cfg, const ResultSche
 int report(const SweepConfig& cfg, const RunOptions& opt, const RunPlan& p, const std::vector<JournalRecord>& recs,
            std::ostream& log) {
   std::size_t ok = 0;
-  for (const JournalRecord& r : recs) ok += r.number("status", kStatusError) == kStatusOk;
+  for (const JournalRecord& r : recs) ok += static_cast<int>(r.number("status", kStatusError)) == kStatusOk;
   if (!opt.quiet) {
     log << "roasweep: wrote " << p.out << ": " << recs.size() << " points";
     if (sharded(opt)) log << " (shard " << shard_text(opt) << " of " << cfg.points.size() << ")";
