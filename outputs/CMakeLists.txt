@@ -4,4 +4,5 @@
 add_library(roasweep_outputs STATIC fault.cpp h5.cpp journal.cpp results_file.cpp results_read.cpp
   regress.cpp merge.cpp)
 target_include_directories(roasweep_outputs PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(roasweep_outputs PUBLIC hdf5::hdf5)
+# hdf5_hl: the dimension-scale API (H5DS) of format version 2.
+target_link_libraries(roasweep_outputs PUBLIC hdf5::hdf5 hdf5::hdf5_hl)

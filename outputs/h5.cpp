@@ -1,5 +1,7 @@
 #include "outputs/h5.h"
 
+#include <hdf5_hl.h>
+
 #include <cstdlib>
 #include <stdexcept>
 
@@ -314,6 +316,90 @@ std::vector<std::string> read_strings(hid_t loc, const std::string& name) {
   for (char* p : ptrs) {
     out.emplace_back(p ? p : "");
     H5free_memory(p);
+  }
+  return out;
+}
+
+void hard_link(hid_t src_loc, const std::string& src_name, hid_t dst_loc, const std::string& dst_name) {
+  check(H5Lcreate_hard(src_loc, src_name.c_str(), dst_loc, dst_name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+        "link '" + dst_name + "' to '" + src_name + "'");
+}
+
+std::string object_id(hid_t loc, const std::string& name) {
+#if H5_VERSION_GE(1, 12, 0)
+  H5O_info2_t info;
+  check(H5Oget_info_by_name3(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
+        "object info of '" + name + "'");
+  std::string id(reinterpret_cast<const char*>(&info.fileno), sizeof info.fileno);
+  id.append(reinterpret_cast<const char*>(&info.token), sizeof info.token);
+#else
+  H5O_info_t info;
+  check(H5Oget_info_by_name2(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
+        "object info of '" + name + "'");
+  std::string id(reinterpret_cast<const char*>(&info.fileno), sizeof info.fileno);
+  id.append(reinterpret_cast<const char*>(&info.addr), sizeof info.addr);
+#endif
+  return id;
+}
+
+namespace {
+
+std::vector<hsize_t> extent(hid_t ds) {
+  Handle space(H5Dget_space(ds), H5Sclose, "dataspace");
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 0) fail("rank of a dataset");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  return dims;
+}
+
+}  // namespace
+
+void make_scale(hid_t scale, const std::string& name) {
+  if (extent(scale).size() != 1) fail("dimension scale '" + name + "' is not 1-D");
+  check(H5DSset_scale(scale, name.c_str()), "make '" + name + "' a dimension scale");
+}
+
+void attach_scale(hid_t ds, hid_t scale, unsigned dim, const std::string& name) {
+  const std::vector<hsize_t> d = extent(ds), s = extent(scale);
+  if (dim >= d.size() || s.size() != 1 || s[0] != d[dim])
+    fail("dimension scale '" + name + "' (" + (s.empty() ? std::string("scalar") : std::to_string(s[0]) + " values") +
+         ") does not fit dimension " + std::to_string(dim) + " of a dataset of rank " + std::to_string(d.size()));
+  check(H5DSattach_scale(ds, scale, dim), "attach dimension scale '" + name + "'");
+  check(H5DSset_label(ds, dim, name.c_str()), "label dimension " + std::to_string(dim) + " '" + name + "'");
+}
+
+bool is_scale(hid_t ds) {
+  const htri_t r = H5DSis_scale(ds);
+  if (r < 0) fail("is the dataset a dimension scale");
+  return r > 0;
+}
+
+bool is_attached(hid_t ds, hid_t scale, unsigned dim) {
+  const htri_t r = H5DSis_attached(ds, scale, dim);
+  if (r < 0) fail("is a dimension scale attached");
+  return r > 0;
+}
+
+std::vector<std::vector<std::string>> attached_scales(hid_t ds) {
+  std::vector<std::vector<std::string>> out(extent(ds).size());
+  if (!has_attr(ds, "DIMENSION_LIST")) return out;
+  for (unsigned dim = 0; dim < out.size(); ++dim) {
+    const int n = H5DSget_num_scales(ds, dim);
+    if (n <= 0) continue;
+    auto visit = [](hid_t, unsigned, hid_t scale, void* data) -> herr_t {
+      const ssize_t len = H5DSget_scale_name(scale, nullptr, 0);
+      std::string name;
+      if (len > 0) {
+        name.assign(static_cast<std::size_t>(len) + 1, '\0');
+        H5DSget_scale_name(scale, name.data(), name.size());
+        name.resize(static_cast<std::size_t>(len));
+      }
+      static_cast<std::vector<std::string>*>(data)->push_back(name);
+      return 0;
+    };
+    int idx = 0;
+    check(H5DSiterate_scales(ds, dim, &idx, visit, &out[dim]), "dimension scales of a dataset");
   }
   return out;
 }

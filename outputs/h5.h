@@ -5,7 +5,8 @@
 //
 // Only what roasweep's results files use: scalar attributes (string, integer, double),
 // N-dimensional datasets of double / int64 / int32 / int8 and 1-D or N-D datasets of
-// variable-length UTF-8 strings.
+// variable-length UTF-8 strings, hard links, and dimension scales (HDF5's high-level H5DS
+// API, library hdf5_hl).
 #pragma once
 #include <hdf5.h>
 
@@ -83,5 +84,22 @@ DatasetInfo dataset_info(hid_t loc, const std::string& name);
 std::vector<double> read_numbers(hid_t loc, const std::string& name);
 std::vector<std::string> read_strings(hid_t loc, const std::string& name);
 Handle open_dataset(hid_t loc, const std::string& name);
+
+// Links and object identity. hard_link: `dst_name` in `dst_loc` becomes another name of the
+// object `src_name` in `src_loc` (no copy). object_id: a key equal for two names exactly
+// when they name the same object of the same file.
+void hard_link(hid_t src_loc, const std::string& src_name, hid_t dst_loc, const std::string& dst_name);
+std::string object_id(hid_t loc, const std::string& name);
+
+// Dimension scales (H5DS). make_scale turns a 1-D dataset into a scale whose NAME is
+// `name`; attach_scale attaches it to dimension `dim` of `ds` and labels that dimension
+// `name` (DIMENSION_LABELS, h5py's dims[dim].label). The scale's length must equal the
+// dimension's size (checked).
+void make_scale(hid_t scale, const std::string& name);
+void attach_scale(hid_t ds, hid_t scale, unsigned dim, const std::string& name);
+bool is_scale(hid_t ds);
+bool is_attached(hid_t ds, hid_t scale, unsigned dim);
+// The NAME of every scale attached to each dimension of `ds` (empty lists when none).
+std::vector<std::vector<std::string>> attached_scales(hid_t ds);
 
 }  // namespace roasweep::h5

@@ -260,7 +260,8 @@ RegressReport regress(const ResultsFile& b, const ResultsFile& c,
                                root_attr_text(*f, "shard_index") + " of " +
                                root_attr_text(*f, "shard_count") +
                                " of a sweep; merge the shards first (roasweep merge)");
-  for (const char* a : {"format_version", "model", "mode", "axes"}) {
+  // Format versions 1 and 2 hold the same data (2 adds dimension scales): comparable.
+  for (const char* a : {"model", "mode", "axes"}) {
     const std::string vb = root_attr_text(b, a), vc = root_attr_text(c, a);
     if (vb != vc)
       r.incomparable.push_back(std::string(a) + ": '" + vb + "' in the baseline, '" + vc +
@@ -272,7 +273,7 @@ RegressReport regress(const ResultsFile& b, const ResultsFile& c,
   compare_axes(b, c, r);
   if (!r.comparable()) return r;
 
-  for (const char* a : {"program_version", "git_commit", "roa_tol_m", "beta_mode"}) {
+  for (const char* a : {"format_version", "program_version", "git_commit", "roa_tol_m", "beta_mode"}) {
     const std::string vb = root_attr_text(b, a), vc = root_attr_text(c, a);
     if (vb != vc)
       r.notes.push_back(std::string(a) + " changed: '" + vb + "' (baseline) -> '" + vc + "' (candidate)");

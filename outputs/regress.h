@@ -1,9 +1,10 @@
 // Regression comparison of two results files (`roasweep regress`), point by point, with a
 // tolerance per quantity. Pure data: it reads what the runner wrote and never simulates.
 //
-// Comparable files (otherwise exit status 2, nothing compared) have the same format version,
-// model, sweep mode, axis names, axis values (numbers to 1e-12 relative, texts exactly) and
-// per-point shape, and neither is a single shard (merge shards first).
+// Comparable files (otherwise exit status 2, nothing compared) have the same model, sweep
+// mode, axis names, axis values (numbers to 1e-12 relative, texts exactly) and per-point
+// shape, and neither is a single shard (merge shards first). Results format versions 1 and 2
+// are comparable (the same data; 2 adds dimension scales): a different version is a note.
 //
 // A value is within tolerance when |candidate - baseline| <= max(abs, rel * |baseline|).
 // NaN equals NaN, +inf equals +inf; NaN against a number, or a finite value against an
@@ -21,9 +22,9 @@
 // Overrides: "QUANTITY=ABS[,REL]" or "QUANTITY=ignore", QUANTITY a dataset name (x_L,
 // derived/d) or a prefix ending in '*' (count_*); the last matching override wins.
 //
-// Reported without failing: a different program version or git commit, a changed config
-// text (the changed lines), changed fixed model parameters (/model), bisection tolerance
-// or beta mode, a quantity only in the candidate, a changed dataset type. A quantity of the
+// Reported without failing: a different format version, program version or git commit, a
+// changed config text (the changed lines), changed fixed model parameters (/model),
+// bisection tolerance or beta mode, a quantity only in the candidate, a changed dataset type. A quantity of the
 // baseline missing from the candidate is drift.
 #pragma once
 #include <cstddef>

@@ -41,6 +41,7 @@ roasweep_long_test(test_reliability test_reliability.cpp)
 roasweep_long_test(test_config_corpus test_config_corpus.cpp)
 roasweep_test(test_regress test_regress.cpp)
 roasweep_test(test_shard test_shard.cpp)
+roasweep_test(test_results_format test_results_format.cpp)
 if(ROASWEEP_MPI)
   # Only in the optional MPI build (-DROASWEEP_MPI=ON): mpirun -np 2 and 3 on this machine.
   roasweep_test(test_mpi test_mpi.cpp)

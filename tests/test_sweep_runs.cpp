@@ -319,7 +319,7 @@ TEST_F(SweepRuns, InfoSummarisesAResultsFile) {
   std::string out;
   const RunResult r = run_cli("info " + quote(ref2().string()), dir_->path / "einfo", &out);
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* s : {"roasweep-results version 1", "slew_rate: 20 values from 0.03 to 0.2 m/s",
+  for (const char* s : {"roasweep-results version 2", "dimensions: medium x slew_rate\n", "slew_rate: 20 values from 0.03 to 0.2 m/s",
                         "medium: 2 values {vacuum, soybean_oil}", "x_L", "float64 (2, 20)",
                         "status: 40 of 40 points ok"})
     EXPECT_NE(out.find(s), std::string::npos) << s << " not in:\n" << out;
