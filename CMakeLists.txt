@@ -46,6 +46,42 @@ if(NOT ROASWEEP_GIT_COMMIT)
   set(ROASWEEP_GIT_COMMIT "unknown")
 endif()
 
+# ---- optional: the Python package roasweep (pybind11; python/, docs/python.md) ----------
+# Debian's interpreter, not whatever python3 comes first on PATH (a pyenv shim, say): the
+# tests need Debian's python3-xarray, python3-h5netcdf and python3-pytest.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH
+      "Python of the roasweep package and its tests (Debian's /usr/bin/python3)")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)  # after Python3: pybind11 then uses that Python
+endif()
+if(Python3_FOUND AND pybind11_FOUND AND NOT ROASWEEP_SANITIZE)
+  # (not with the sanitizers: an ASan-instrumented module cannot be loaded by an
+  # uninstrumented python3)
+  set(_roasweep_python_default ON)
+else()
+  set(_roasweep_python_default OFF)
+endif()
+option(ROASWEEP_PYTHON "Build the Python module roasweep._core (pybind11-dev, python3-dev) and run the Python tests"
+       ${_roasweep_python_default})
+if(ROASWEEP_PYTHON)
+  if(NOT (Python3_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "ROASWEEP_PYTHON=ON needs Debian's pybind11-dev and python3-dev "
+                        "(for ${Python3_EXECUTABLE}); install them or configure with -DROASWEEP_PYTHON=OFF")
+  endif()
+  # The static libraries go into a shared module: position-independent code. Without semantic
+  # interposition -fPIC optimises like the -fPIE that Debian's GCC uses for executables anyway.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-fno-semantic-interposition)
+  endif()
+  message(STATUS "Python package: ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+else()
+  message(STATUS "Python package roasweep not built (ROASWEEP_PYTHON=OFF; needs pybind11-dev, python3-dev)")
+endif()
+
 add_subdirectory(engine)
 add_subdirectory(models)
 add_subdirectory(outputs)
@@ -55,6 +91,9 @@ if(ROASWEEP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(ROASWEEP_PYTHON)
+  add_subdirectory(python)
 endif()
 if(ROASWEEP_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -7,6 +7,7 @@ ROASWEEP_PACKAGES=(
   libeigen3-dev libsundials-dev libhdf5-dev hdf5-tools
   googletest libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
   python3 python3-h5py python3-matplotlib python3-numpy
+  python3-dev pybind11-dev python3-xarray python3-h5netcdf python3-pytest
 )
 missing=()
 for p in "${ROASWEEP_PACKAGES[@]}" ${ROASWEEP_EXTRA_PACKAGES:-}; do

@@ -37,8 +37,15 @@ def load(path):
             d = f["axes"][name]
             axes[name] = [text(v) for v in d[()]] if d.dtype.kind in "OS" else d[()]
             axis_attrs[name] = {k: d.attrs[k] for k in d.attrs}
-        res = {k: f["results"][k][()] for k in f["results"]}
-        der = {k: f["derived"][k][()] for k in f["derived"]}
+        # Format version 2 also links the axes into /results and /derived (the same objects,
+        # docs/sweeps.md): those are not per-point quantities.
+        axis_ids = [f["axes"][n].id for n in f["axes"]]
+
+        def per_point(group):
+            g = f[group]
+            return {k: g[k][()] for k in g if not any(g[k].id == i for i in axis_ids)}
+
+        res, der = per_point("results"), per_point("derived")
         attrs = {k: f.attrs[k] for k in f.attrs}
     return {"axes": axes, "axis_attrs": axis_attrs, "order": order, "results": res,
             "derived": der, "attrs": attrs}

@@ -1,0 +1,92 @@
+"""roasweep.roa and roasweep.simulate against the CLI (issue 11, acceptance point 2).
+
+NEEDS the lead's C++ entry points (roasweep._core.roa_json / simulate, issue 11 part 2):
+until they are bound every test here is skipped. Source: `roasweep roa --json` /
+`roasweep simulate --json` with the same settings (the same evaluation: equal values).
+"""
+import json
+
+import pytest
+
+import roasweep
+from conftest import cli
+
+core = roasweep._core
+needs_roa = pytest.mark.skipif(core is None or not hasattr(core, "roa_json"),
+                               reason="roasweep._core.roa_json not bound yet (issue 11 part 2)")
+needs_simulate = pytest.mark.skipif(core is None or not hasattr(core, "simulate"),
+                                    reason="roasweep._core.simulate not bound yet (issue 11 part 2)")
+
+# (keyword arguments of roasweep.roa, the same as CLI flags)
+CASES = [
+    (dict(model="pm_levitation", medium="soybean_oil", beta=1e-6, tol_mm=0.05),
+     ["--medium", "soybean_oil", "--beta", "1e-06", "--tol-mm", "0.05"]),
+    (dict(model="pm_levitation", medium="olive_oil", radius_mm=0.3, slew_rate_mm_per_s=120, beta=1e-6,
+          tol_mm=0.05),
+     ["--medium", "olive_oil", "--radius", "0.3", "--slew-rate", "120", "--beta", "1e-06", "--tol-mm", "0.05"]),
+    (dict(model="em1d", tol_mm=0.05), ["--model", "em1d", "--tol-mm", "0.05"]),
+]
+
+
+@needs_roa
+@pytest.mark.parametrize("kwargs,flags", CASES)
+def test_roa_agrees_with_the_clis_json(kwargs, flags):
+    ours = roasweep.roa(**kwargs)
+    theirs = json.loads(cli("roa", "--json", *flags).stdout)
+    ours.pop("wall_s", None)
+    theirs.pop("wall_s", None)
+    assert ours == theirs
+
+
+@needs_roa
+@pytest.mark.parametrize("kwargs,flags", [
+    (dict(radius_mm=-1), ["--radius", "-1"]),
+    (dict(medium="honey"), ["--medium", "honey"]),
+    (dict(beta=0), ["--beta", "0"]),
+])
+def test_a_bad_value_raises_value_error_with_the_clis_message(kwargs, flags):
+    r = cli("roa", *flags, check=False)
+    assert r.returncode == 2
+    with pytest.raises(ValueError) as e:
+        roasweep.roa(**kwargs)
+    assert str(e.value) in r.stderr
+
+
+@needs_simulate
+def test_simulate_returns_the_time_series():
+    out = roasweep.simulate(x0_mm=1.0, medium="soybean_oil", beta=1e-6)
+    theirs = json.loads(cli("simulate", "--json", "--x0", "1.0", "--medium", "soybean_oil",
+                            "--beta", "1e-6").stdout)
+    assert out["outcome"] == theirs["outcome"]
+    assert out["state"].shape == (len(out["t"]), len(out["state_names"]))
+    assert out["t"][0] == 0.0
+
+
+def test_without_the_entry_points_roa_says_what_is_missing():
+    if core is not None and hasattr(core, "roa_json"):
+        pytest.skip("roa_json is bound")
+    with pytest.raises((NotImplementedError, ImportError), match="roa"):
+        roasweep.roa(medium="soybean_oil")
+
+
+def test_keyword_arguments_become_the_text_a_config_holds():
+    s = roasweep._settings(dict(model="em1d", radius_mm=0.3, beta=1e-6, slew_rate_mm_per_s=120,
+                                early_stop=False, s=81.62 * 1e-3))
+    assert s == {"model": "em1d", "radius_mm": "0.3", "beta": "1e-06", "slew_rate_mm_per_s": "120",
+                 "early_stop": "false", "s": "0.08162000000000001"}  # repr: round-trips exactly
+    with pytest.raises(TypeError, match="setting radius_mm: expected a number, bool or string"):
+        roasweep._settings(dict(radius_mm=[0.3]))
+
+
+def test_roa_passes_text_settings_and_returns_the_json_as_a_dict(monkeypatch):
+    seen = {}
+
+    class FakeCore:  # stands in for the lead's roa_json: the wrapper's contract only
+        @staticmethod
+        def roa_json(settings):
+            seen.update(settings)
+            return '{"x_L_mm": 1.5, "status": "ok"}'
+
+    monkeypatch.setattr(roasweep, "_core", FakeCore)
+    assert roasweep.roa(medium="olive_oil", radius_mm=0.3) == {"x_L_mm": 1.5, "status": "ok"}
+    assert seen == {"medium": "olive_oil", "radius_mm": "0.3"}
