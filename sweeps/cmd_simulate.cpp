@@ -20,6 +20,7 @@
 #include "engine/error.h"
 #include "engine/text.h"
 #include "engine/tuning.h"
+#include "sweeps/api.h"
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"
 
@@ -36,53 +37,37 @@ struct SimulateCmd {
   bool json = false;
 };
 
-struct Tuned {
-  double value = 0;
-  bool optimized = false;
-};
-
-Tuned tuning_for(const ModelSpec& spec, const System& system, const Configured& c, Integrator& integ) {
-  Tuned t;
-  if (!spec.tuning) return t;
-  if (!c.solve.optimize) {
-    t.value = c.solve.fixed_tuning;
-    return t;
-  }
-  const LoopFactory make = [&](double th) { return system.close(th); };
-  const TuningResult tr = optimize_tuning(make, integ, c.solve.integ, c.solve.roa, c.solve.tuning);
-  t.value = tr.theta;
-  t.optimized = true;
-  return t;
-}
-
 // CSV time series of the run, opened before it so a bad path fails fast.
 class CsvSeries {
  public:
-  CsvSeries(const SimulateCmd& c, const ClosedLoop& loop, double dt) : loop_(loop) {
+  explicit CsvSeries(const SimulateCmd& c) {
     if (c.out.empty()) return;
     if (std::filesystem::exists(c.out) && !c.force)
       throw InputError("--out " + c.out + " exists; give --force to overwrite it");
     csv_.open(c.out);
     if (!csv_) throw InputError("--out " + c.out + ": cannot open for writing");
     csv_.precision(12);
-    csv_ << "t";
-    for (const auto& n : loop.state_names()) csv_ << "," << n;
-    for (const auto& n : loop.signal_names()) csv_ << "," << n;
-    csv_ << "\n";
-    sig_.resize(loop.signal_names().size());
-    obs_ = std::make_unique<SampleObserver>();
-    obs_->dt = dt;
-    obs_->on_sample = [this](double t, const double* x) {
+  }
+  SampleSink sink() {
+    if (!csv_.is_open()) return nullptr;
+    return [this](const ClosedLoop& loop, double t, const double* x) {
+      if (!header_) {
+        csv_ << "t";
+        for (const auto& n : loop.state_names()) csv_ << "," << n;
+        for (const auto& n : loop.signal_names()) csv_ << "," << n;
+        csv_ << "\n";
+        sig_.resize(loop.signal_names().size());
+        header_ = true;
+      }
       csv_ << t;
-      for (int i = 0; i < loop_.dim(); ++i) csv_ << "," << x[i];
+      for (int i = 0; i < loop.dim(); ++i) csv_ << "," << x[i];
       if (!sig_.empty()) {
-        loop_.signals(x, sig_.data());
+        loop.signals(x, sig_.data());
         for (double v : sig_) csv_ << "," << v;
       }
       csv_ << "\n";
     };
   }
-  const SampleObserver* observer() const { return obs_.get(); }
   void close(const std::string& path) {
     if (!csv_.is_open()) return;
     csv_.close();
@@ -90,15 +75,15 @@ class CsvSeries {
   }
 
  private:
-  const ClosedLoop& loop_;
   std::ofstream csv_;
   std::vector<double> sig_;
-  std::unique_ptr<SampleObserver> obs_;
+  bool header_ = false;
 };
 
-void print_text(const ModelSpec& spec, const Configured& conf, const Tuned& tuned, double x0, double dt,
-                const std::string& out, const ClosedLoop& loop, const RunResult& r, double wall) {
+void print_text(const ModelSpec& spec, const Configured& conf, const Trajectory& t, double x0, double dt,
+                const std::string& out) {
   const IntegratorOptions& opt = conf.solve.integ;
+  const RunResult& r = t.run;
   auto line = [](const std::string& k, const std::string& v) {
     std::cout << "  " << k << std::string(k.size() < 14 ? 14 - k.size() : 1, ' ') << v << "\n";
   };
@@ -107,14 +92,14 @@ void print_text(const ModelSpec& spec, const Configured& conf, const Tuned& tune
     if (p.kind == ParamSpec::Kind::text && !p.is_path) line(p.name, conf.params.text(p.name));
   line("x0", fmt_num(x0 / spec.line_si_per_unit, "%.6g") + " " + spec.line_unit);
   if (spec.tuning)
-    line(spec.tuning->name, fmt_num(tuned.value, "%.6g") + (tuned.optimized ? " (optimised, as roa does)" : " (fixed)"));
+    line(spec.tuning->name, fmt_num(t.tuning, "%.6g") + (t.tuning_optimized ? " (optimised, as roa does)" : " (fixed)"));
   line("solver", std::string(method_name(r.method)) + ", rtol " + fmt_num(opt.rtol, "%.3g") + ", atol " +
                      fmt_num(opt.atol, "%.3g") + ", horizon " + fmt_num(opt.horizon_s, "%.6g") + " s" +
                      (opt.early_stop ? ", early stop on convergence" : ", no early stop"));
   line("outcome", std::string(outcome_name(r.outcome)) + (r.event.empty() ? "" : " (" + r.event + ")") +
                       " at t = " + fmt_num(r.t_end, "%.6g") + " s");
   if (!r.message.empty()) line("message", r.message);
-  const std::vector<std::string> states = loop.state_names();
+  const std::vector<std::string>& states = t.state_names;
   std::string fs;
   for (std::size_t i = 0; i < r.x_end.size(); ++i)
     fs += (i ? ", " : "") + (i < states.size() ? states[i] : "?") + " = " + fmt_num(r.x_end[i], "%.6g");
@@ -123,7 +108,7 @@ void print_text(const ModelSpec& spec, const Configured& conf, const Tuned& tune
   line("rhs evals", std::to_string(r.rhs_evals));
   line("jac evals", std::to_string(r.jac_evals));
   line("restarts", std::to_string(r.restarts) + " (at kinks of f)");
-  line("wall time", fmt_num(wall, "%.6f") + " s" + (out.empty() ? "" : " (including CSV output)"));
+  line("wall time", fmt_num(t.wall_s, "%.6f") + " s" + (out.empty() ? "" : " (including CSV output)"));
   if (!out.empty()) line("time series", out + " (every " + fmt_num(dt, "%g") + " s)");
 }
 
@@ -134,51 +119,12 @@ int run_simulate(SimulateCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   const double x0 = parse_setting_text(x0s, c.x0_text, "--x0").si;
   const Setting dts{.name = "sample_dt", .unit = "s", .range = Range{1e-9, 1e6}};
   const double dt = parse_setting_text(dts, c.sample_dt_text, "--sample-dt").si;
-  FileDataSource data;
-  const auto system = spec.build(conf.params, data);
-  Integrator integ;
-  const Tuned tuned = tuning_for(spec, *system, conf, integ);
-  const auto loop = system->close(tuned.value);
-  const IntegratorOptions& opt = conf.solve.integ;
-  CsvSeries csv(c, *loop, dt);
-
-  // The solver's first-run set-up (CVODE memory, the dense matrix) outside the timed run.
-  IntegratorOptions warm = opt;
-  warm.horizon_s = std::min(opt.horizon_s, 1e-6);
-  integ.run_displacement(*loop, x0, warm);
-  const auto t0 = std::chrono::steady_clock::now();
-  const RunResult r = integ.run_displacement(*loop, x0, opt, csv.observer());
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CsvSeries csv(c);
+  const Trajectory t = simulate_trajectory(spec, conf, x0, dt, csv.sink());
   csv.close(c.out);
-
-  nlohmann::ordered_json o;
-  o["model"] = spec.name;
-  for (const ParamSpec& p : spec.params)
-    if (p.kind == ParamSpec::Kind::text && !p.is_path) o[p.name] = conf.params.text(p.name);
-  o[qualified_key("x0", spec.line_unit)] = x0 / spec.line_si_per_unit;
-  if (spec.tuning) {
-    o[spec.tuning->name] = tuned.value;
-    o[spec.tuning->name + "_optimized"] = tuned.optimized;
-  }
-  o["method"] = method_name(r.method);
-  o["rtol"] = opt.rtol;
-  o["atol"] = opt.atol;
-  o["horizon_s"] = opt.horizon_s;
-  o["early_stop"] = opt.early_stop;
-  o["outcome"] = std::string(outcome_name(r.outcome));
-  o["event"] = r.event;
-  o["t_end_s"] = r.t_end;
-  o["steps"] = r.steps;
-  o["rhs_evals"] = r.rhs_evals;
-  o["jac_evals"] = r.jac_evals;
-  o["restarts"] = r.restarts;
-  o["wall_time_s"] = wall;
-  o["final_state"] = r.x_end;
-  if (!r.message.empty()) o["message"] = r.message;
-  if (!c.out.empty()) o["out"] = c.out;
-  if (c.json) std::cout << o.dump(2) << "\n";
-  else print_text(spec, conf, tuned, x0, dt, c.out, *loop, r, wall);
-  return r.outcome == Outcome::solver_failure ? 1 : 0;
+  if (c.json) std::cout << trajectory_json(spec, conf, x0, t, c.out).dump(2) << "\n";
+  else print_text(spec, conf, t, x0, dt, c.out);
+  return t.run.outcome == Outcome::solver_failure ? 1 : 0;
 }
 
 }  // namespace

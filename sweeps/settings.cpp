@@ -332,7 +332,7 @@ Configured configure_from_text(const ModelSpec& spec, const std::map<std::string
       throw InputError("'" + k + "' is not a setting of model '" + spec.name + "'" +
                        did_you_mean(k, names));
     if (given.count(s)) throw InputError(k + ": " + s->name + " is given twice");
-    given[s] = parse_setting_text(*s, v, s->name, base_dir);
+    given[s] = parse_setting_text(*s, v, k, base_dir);
   }
   return configure(spec, table, given, [](const Setting& s) { return s.name; });
 }

@@ -1,0 +1,51 @@
+// The library entry points behind `roasweep roa` and `roasweep simulate`, for callers that
+// are not the CLI (the Python module roasweep._core, tests): settings given as
+// name -> text (the settings schema's names, unit-qualified keys or legacy aliases, values
+// as a user would type them), validated exactly as the CLI validates them (InputError with
+// the same message), results in the same JSON as --json.
+#pragma once
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/integrator.h"
+#include "models/model.h"
+#include "sweeps/settings.h"
+
+namespace roasweep {
+
+// One trajectory of `simulate`: the tuning `roa` would use (optimised unless fixed), then
+// one run from the line displacement x0 (SI). `on_sample`, if set, sees the run's dense
+// output every `sample_dt` seconds together with the loop (for its signals).
+struct Trajectory {
+  double tuning = 0;
+  bool tuning_optimized = false;
+  RunResult run;
+  double wall_s = 0;  // the timed run alone (tuning and the solver's first set-up excluded)
+  std::vector<std::string> state_names;
+};
+using SampleSink = std::function<void(const ClosedLoop&, double t, const double* x)>;
+Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, double x0_si, double sample_dt,
+                               const SampleSink& on_sample = nullptr);
+// simulate's JSON (keys: docs/schema.md, "simulate").
+nlohmann::ordered_json trajectory_json(const ModelSpec& spec, const Configured& conf, double x0_si,
+                                       const Trajectory& t, const std::string& out_path);
+
+// `roa --json` of settings given as text; "model" selects the model (default
+// pm_levitation). Throws InputError.
+std::string roa_json(const std::map<std::string, std::string>& settings);
+
+// `simulate --json` and the sampled trajectory; settings as for roa_json plus "x0" (the
+// model's line unit, required) and "sample_dt" (s, default 1e-3).
+struct SimulateOutput {
+  std::string json;
+  std::vector<double> t;
+  std::vector<std::string> state_names;
+  std::vector<double> states;  // row-major, t.size() x state_names.size(), SI
+};
+SimulateOutput simulate(const std::map<std::string, std::string>& settings);
+
+}  // namespace roasweep
