@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "outputs/fault.h"
+#include "outputs/file_io.h"
 
 namespace roasweep {
 
@@ -119,18 +120,6 @@ bool parse_field(std::string_view f, JournalRecord& r) {
     return false;
   }
   return true;
-}
-
-void write_all(int fd, const std::string& data, const std::string& path) {
-  std::size_t off = 0;
-  while (off < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
-    }
-    off += static_cast<std::size_t>(n);
-  }
 }
 
 void sync_fd(int fd, const std::string& path) {
@@ -305,15 +294,6 @@ void JournalWriter::check_in_place() const {
                              "): the output directory was removed or replaced during the run");
   if (open_st.st_dev != path_st.st_dev || open_st.st_ino != path_st.st_ino || open_st.st_nlink == 0)
     throw std::runtime_error(path_ + ": the journal was replaced or removed during the run");
-}
-
-void sync_parent_dir(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;  // best effort: some file systems do not allow it
-  ::fsync(fd);
-  ::close(fd);
 }
 
 }  // namespace roasweep

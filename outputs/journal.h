@@ -20,6 +20,8 @@
 #include <string_view>
 #include <vector>
 
+#include "outputs/file_io.h"  // sync_parent_dir, for the journal's callers
+
 namespace roasweep {
 
 std::uint32_t crc32(std::string_view data);
@@ -76,8 +78,5 @@ class JournalWriter {
   int fd_ = -1;
   long appends_ = 0;
 };
-
-// fsync of the directory holding `path`, so a rename or create there is durable.
-void sync_parent_dir(const std::string& path);
 
 }  // namespace roasweep

@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "outputs/fault.h"
-#include "outputs/journal.h"
+#include "outputs/file_io.h"
 
 namespace roasweep {
 
@@ -73,18 +73,6 @@ std::string build_image(const std::string& name, const ResultsFile& f) {
   return h5::file_image(file);
 }
 
-void write_all_or_throw(int fd, const std::string& data, const std::string& path) {
-  std::size_t off = 0;
-  while (off < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
-    }
-    off += static_cast<std::size_t>(n);
-  }
-}
-
 std::string fmt(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.6g", v);
@@ -124,10 +112,10 @@ void write_results_atomically(const std::string& path, const ResultsFile& f) {
   if (fd < 0) throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
   try {
     if (const int err = fault::results_write_errno()) {  // injected (outputs/fault.h)
-      write_all_or_throw(fd, image.substr(0, image.size() / 2), tmp);
+      write_all(fd, image.substr(0, image.size() / 2), tmp);
       throw std::runtime_error(tmp + ": write failed: " + std::strerror(err) + " (injected)");
     }
-    write_all_or_throw(fd, image, tmp);
+    write_all(fd, image, tmp);
     while (::fsync(fd) != 0)
       if (errno != EINTR) throw std::runtime_error(tmp + ": fsync failed: " + std::strerror(errno));
   } catch (...) {

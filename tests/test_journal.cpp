@@ -1,12 +1,16 @@
 // The results journal (outputs/journal.h): exact round trip of numbers and texts, CRC-32
-// check value, and detection of truncated and corrupted records.
+// check value, and detection of truncated and corrupted records; the checked write helper
+// behind it and the results file (outputs/file_io.h).
 // Sources: CRC-32/ISO-HDLC check value crc32("123456789") = 0xCBF43926 (the standard
-// check value of the zlib / IEEE 802.3 CRC); exactness of "%a" round trips (C99 7.19.6.1).
+// check value of the zlib / IEEE 802.3 CRC); exactness of "%a" round trips (C99 7.19.6.1);
+// Linux full(4): every write to /dev/full fails with ENOSPC.
 // Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
 // si_value, which would clash with a parameter name in models/model.h.
+#include "outputs/file_io.h"
 #include "outputs/journal.h"
 
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -14,6 +18,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
+#include <thread>
 
 
 namespace roasweep {
@@ -92,6 +98,42 @@ TEST(Journal, ReaderKeepsValidRecordsAndFlagsATruncatedTail) {
   EXPECT_EQ(c.points.size(), 3u);
   EXPECT_EQ(c.dropped, 0u);
   std::filesystem::remove(path);
+}
+
+// write_all delivers every byte, in order, through a pipe whose reader takes its time: 1 MiB
+// is 16 times the default pipe buffer (pipe(7)), so the writer blocks and resumes.
+TEST(FileIo, WriteAllDeliversEveryByteThroughAPipe) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  std::string data(1 << 20, '\0');
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<char>(i * 131 % 251);
+  std::string got;
+  std::thread reader([&] {
+    char buf[4096];
+    ssize_t n;
+    while ((n = ::read(fds[0], buf, sizeof buf)) > 0) got.append(buf, static_cast<std::size_t>(n));
+  });
+  write_all(fds[1], data, "pipe");
+  ::close(fds[1]);
+  reader.join();
+  ::close(fds[0]);
+  EXPECT_EQ(got.size(), data.size());
+  EXPECT_TRUE(got == data);
+}
+
+// A failing write is an exception naming the path and the system's reason.
+TEST(FileIo, WriteAllNamesThePathAndTheError) {
+  const int fd = ::open("/dev/full", O_WRONLY | O_CLOEXEC);
+  ASSERT_GE(fd, 0);
+  try {
+    write_all(fd, "abc", "/some/out.h5");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), std::string("/some/out.h5: write failed: ") + std::strerror(ENOSPC));
+  }
+  ::close(fd);
+  EXPECT_THROW(write_all(-1, "abc", "bad-fd"), std::runtime_error);  // EBADF
+  write_all(-1, "", "bad-fd");  // nothing to write: no system call, no error
 }
 
 }  // namespace
