@@ -4,4 +4,4 @@
 add_library(roasweep_outputs STATIC fault.cpp file_io.cpp h5.cpp journal.cpp results_file.cpp results_read.cpp
   regress.cpp merge.cpp)
 target_include_directories(roasweep_outputs PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(roasweep_outputs PUBLIC hdf5::hdf5)
+target_link_libraries(roasweep_outputs PUBLIC hdf5::hdf5 PRIVATE ZLIB::ZLIB)

@@ -4,8 +4,9 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+#include <zlib.h>
 
-#include <array>
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -23,16 +24,6 @@ namespace {
 
 constexpr const char* kMagic = "roasweep-journal";
 constexpr const char* kVersion = "1";
-
-std::array<std::uint32_t, 256> make_table() {
-  std::array<std::uint32_t, 256> t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
-  }
-  return t;
-}
 
 std::string escape(const std::string& s) {
   std::string o;
@@ -132,10 +123,18 @@ void sync_fd(int fd, const std::string& path) {
 }  // namespace
 
 std::uint32_t crc32(std::string_view data) {
-  static const auto table = make_table();
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (unsigned char b : data) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
+  // zlib's crc32 is the CRC-32/ISO-HDLC (IEEE 802.3, reflected polynomial 0xEDB88320) that
+  // the journal has always used; it takes the length as uInt, so feed it in chunks.
+  uLong c = ::crc32(0L, Z_NULL, 0);
+  const auto* p = reinterpret_cast<const Bytef*>(data.data());
+  std::size_t left = data.size();
+  while (left > 0) {
+    const uInt n = static_cast<uInt>(std::min<std::size_t>(left, 1u << 30));
+    c = ::crc32(c, p, n);
+    p += n;
+    left -= n;
+  }
+  return static_cast<std::uint32_t>(c);
 }
 
 double JournalRecord::number(const std::string& key, double fallback) const {
