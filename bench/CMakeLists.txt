@@ -1,8 +1,11 @@
 # Benchmarks (bench/README.md). Built with the project when Google Benchmark
 # (libbenchmark-dev) is found; never run by ctest. One command runs them all:
 # bench/run_all.sh.
+# Boost.Math (header-only, libboost-math-dev): the library candidates that micro.cpp times
+# against the engine's own code (bench/alternatives.h).
+find_package(Boost 1.74 REQUIRED CONFIG)
 add_executable(roasweep_micro micro.cpp)
-target_link_libraries(roasweep_micro PRIVATE roasweep_sweeps benchmark::benchmark)
+target_link_libraries(roasweep_micro PRIVATE roasweep_sweeps benchmark::benchmark Boost::headers)
 
 add_executable(roasweep_equal_work equal_work.cpp)
 target_link_libraries(roasweep_equal_work PRIVATE roasweep_sweeps)

@@ -7,6 +7,7 @@
 
 #include "engine/closed_loop.h"
 #include "models/model.h"
+#include "models/pm_levitation.h"
 #include "models/registry.h"
 #include "sweeps/data_files.h"
 
@@ -31,6 +32,17 @@ inline std::shared_ptr<const ClosedLoop> pm_loop(const std::string& medium, doub
   const ModelSpec& spec = find_model("pm_levitation");
   const auto system = spec.build(pm_params(medium, slew_rate_m_per_s), data());
   return system->close(beta);
+}
+
+// Seed 000's fitted magnet from the shipped field samples, at magnet scale k (Fig. 7).
+inline std::shared_ptr<const pm::MagnetModel> pm_magnet(const pm::Params& p) {
+  const Table& t = data().table("data:magnet_axial_field.csv");
+  std::vector<double> w, b;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    w.push_back(t.number(i, 0) * 1e-3);
+    b.push_back(t.number(i, 1));
+  }
+  return std::make_shared<const pm::MagnetModel>(w, b, p);
 }
 
 // Comma-separated list of numbers.

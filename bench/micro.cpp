@@ -6,14 +6,24 @@
 // Trajectory benchmarks report steps and rhs evaluations per run as counters.
 #include <benchmark/benchmark.h>
 
+#include <boost/math/tools/minima.hpp>
+
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdint>
+#include <map>
 #include <string>
+#include <utility>
 
 #include "bench/common.h"
 #include "bench/dp5.h"
+#include "bench/alternatives.h"
 #include "engine/integrator.h"
 #include "engine/roa_search.h"
+#include "engine/roots.h"
 #include "engine/tuning.h"
+#include "outputs/journal.h"
 
 namespace rb = roasweep::bench;
 using namespace roasweep;
@@ -141,10 +151,150 @@ void BM_BetaOptimisation(benchmark::State& st) {
     benchmark::DoNotOptimize(&r);
   }
   st.counters["simulations"] = static_cast<double>(r.counts.total());
+  st.counters["evaluations"] = static_cast<double>(r.evaluations.size());  // grid + golden
   st.counters["beta"] = r.theta;
   st.counters["P_mm"] = r.roa.payoff() * 1e3;
 }
 BENCHMARK(BM_BetaOptimisation)->Unit(benchmark::kMillisecond);
+
+// ---- Libraries against the hand-written code they replaced (bench/README.md, Libraries) --
+
+// CRC-32 of one journal record of the length a fig5 point has (1306 bytes, outputs/journal.h).
+// Arg: 0 hand-written table (bench/alternatives.h), 1 zlib's crc32 (roasweep::crc32).
+void BM_Crc32JournalRecord(benchmark::State& st) {
+  std::string line;
+  for (int i = 0; line.size() < 1306; ++i) line += "\tn:count_" + std::to_string(i) + "=0x1.98p+5";
+  line.resize(1306);
+  const bool zlib = st.range(0) == 1;
+  st.SetLabel(zlib ? "zlib crc32" : "hand-written table");
+  std::uint32_t c = 0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(line.data());
+    c = zlib ? crc32(line) : rb::alt::crc32_table(line);
+    benchmark::DoNotOptimize(c);
+  }
+  st.SetBytesProcessed(static_cast<std::int64_t>(st.iterations()) * 1306);
+  st.counters["crc"] = c;  // the same for both
+}
+BENCHMARK(BM_Crc32JournalRecord)->Arg(0)->Arg(1);
+
+// The equilibrium d of seed 000 (F_m(d)/m = g, models/pm_levitation.cpp make_plant) refined
+// on the bracket that the 400-step scan finds, xtol 1e-12 m as there. Arg: 0 the engine's
+// hand-written Brent (engine/roots.h), 1 Boost.Math TOMS 748 (bench/alternatives.h);
+// range(1): magnet scale k ×10 (Fig. 7: 2 … 40).
+void BM_EquilibriumRoot(benchmark::State& st) {
+  pm::Params p;
+  p.magnet_scale = st.range(1) / 10.0;
+  const auto magnet = rb::pm_magnet(p);
+  long evals = 0;
+  const std::function<double(double)> f = [&](double w) {
+    ++evals;
+    return magnet->accel(w) - p.g_m_per_s2;
+  };
+  double a = magnet->w_min(), b = a;
+  for (int i = 1; i <= 400; ++i) {  // the scan of first_root_in
+    b = magnet->w_min() + (magnet->w_max() - magnet->w_min()) * i / 400;
+    if (f(a) * f(b) <= 0) break;
+    a = b;
+  }
+  const bool lib = st.range(0) == 1;
+  st.SetLabel(lib ? "boost toms748" : "hand-written brent");
+  double d = 0;
+  evals = 0;
+  for (auto _ : st) {
+    d = lib ? rb::alt::toms748_root(f, a, b, 1e-12) : brent_root(f, a, b, 1e-12);
+    benchmark::DoNotOptimize(d);
+  }
+  st.counters["f_evals"] = static_cast<double>(evals) / static_cast<double>(st.iterations());
+  st.counters["d_mm"] = d * 1e3;
+}
+BENCHMARK(BM_EquilibriumRoot)->ArgsProduct({{0, 1}, {2, 10, 40}});
+
+// The β refinement of optimize_tuning (engine/tuning.cpp): golden section against Boost.Math's
+// brent_find_minima, on the real objective P(log10 β) = min(x_L, x_H) of seed 000 (−1 where
+// T(β) > T_s), each evaluation a settling run plus an ROA' search without interval check,
+// cold (no warm start), on the bracket [grid[best−1], grid[best+1]] of optimize_tuning's
+// grid (2 per decade over [1e-10, 1e-2]). Golden section to a bracket of log10_tol = 0.02,
+// as optimize_tuning; Brent in u = log10 β − (bracket centre) ∈ [−0.5, 0.5] with `bits`
+// 8 or 9 (its final bracket is then at most 0.023 or 0.012 decades, at least 0.008 or
+// 0.004). Reported only: the decision is the lead's (bench/README.md, Libraries).
+// Arg 0: 0 golden section, 8 or 9 Brent with that many bits; Arg 1: medium.
+struct BetaObjective {
+  const System& system;
+  Integrator integ;
+  IntegratorOptions io;
+  RoaOptions fast;
+  TuningOptions to;
+  std::map<double, double> seen;  // log10 β → P; repeated points are not evaluated again
+  explicit BetaObjective(const System& s) : system(s) { fast.check_interval = false; }
+  double operator()(double lg) {
+    if (const auto it = seen.find(lg); it != seen.end()) return it->second;
+    const auto loop = system.close(std::pow(10.0, lg));
+    double p = -1.0;
+    if (settling_time(*loop, integ, io, to.settling) <= to.settling_max_s) {
+      const RoaResult r = find_roa(*loop, integ, io, fast);
+      p = std::min(r.low.boundary, r.high.boundary);
+    }
+    return seen[lg] = p;
+  }
+  // Best of everything evaluated (ties: the smaller β), as optimize_tuning.
+  std::pair<double, double> best() const {
+    std::pair<double, double> b{0.0, -2.0};
+    for (const auto& [lg, p] : seen)
+      if (p > b.second) b = {lg, p};
+    return b;
+  }
+};
+
+void BM_BetaRefinement(benchmark::State& st) {
+  const std::string& medium = kMedia[st.range(1)];
+  const int bits = static_cast<int>(st.range(0));
+  st.SetLabel(medium + (bits ? ", boost brent_find_minima bits " + std::to_string(bits) : ", golden section"));
+  const ModelSpec& spec = find_model("pm_levitation");
+  const auto system = spec.build(rb::pm_params(medium), rb::data());
+  const TuningOptions to;
+  const double a = std::log10(to.lo), b = std::log10(to.hi);
+  const int n = static_cast<int>(std::ceil((b - a) * to.grid_per_decade)) + 1;
+  BetaObjective obj(*system);
+  int best = 0;
+  for (int i = 0; i < n; ++i)
+    if (obj(a + (b - a) * i / (n - 1)) > obj(a + (b - a) * best / (n - 1))) best = i;
+  const std::map<double, double> grid = obj.seen;
+  const double lo0 = a + (b - a) * std::max(0, best - 1) / (n - 1);
+  const double hi0 = a + (b - a) * std::min(n - 1, best + 1) / (n - 1);
+  std::size_t evals = 0;
+  std::pair<double, double> result;
+  for (auto _ : st) {
+    obj.seen = grid;  // the grid's evaluations, then the refinement's
+    if (bits == 0) {
+      const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+      double lo = lo0, hi = hi0, c = hi - gr * (hi - lo), d = lo + gr * (hi - lo);
+      double pc = obj(c), pd = obj(d);
+      while (hi - lo > to.log10_tol) {
+        if (pc >= pd) {
+          hi = d, d = c, pd = pc, c = hi - gr * (hi - lo), pc = obj(c);
+        } else {
+          lo = c, c = d, pc = pd, d = lo + gr * (hi - lo), pd = obj(d);
+        }
+      }
+    } else {
+      const double mid = 0.5 * (lo0 + hi0);
+      std::uintmax_t iters = 100;
+      boost::math::tools::brent_find_minima([&](double u) { return -obj(mid + u); }, lo0 - mid,
+                                            hi0 - mid, bits, iters);
+    }
+    evals = obj.seen.size() - grid.size();
+    result = obj.best();
+  }
+  st.counters["grid_evals"] = static_cast<double>(grid.size());
+  st.counters["refine_evals"] = static_cast<double>(evals);
+  st.counters["beta"] = std::pow(10.0, result.first);
+  st.counters["P_mm"] = result.second * 1e3;
+}
+BENCHMARK(BM_BetaRefinement)
+    ->ArgsProduct({{0, 8, 9}, {0, 1, 2}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -4,7 +4,7 @@
 set -euo pipefail
 ROASWEEP_PACKAGES=(
   g++ cmake make pkg-config git
-  libeigen3-dev libsundials-dev libhdf5-dev hdf5-tools zlib1g-dev
+  libeigen3-dev libsundials-dev libhdf5-dev hdf5-tools zlib1g-dev libboost-math-dev
   googletest libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
   python3 python3-h5py python3-matplotlib python3-numpy
 )
