@@ -57,6 +57,38 @@ void BM_ClosedLoopJacobian(benchmark::State& st) {
 }
 BENCHMARK(BM_ClosedLoopJacobian);
 
+// The exact Jacobian of every model's closed loop (models/*.cpp jacobian(): the templated
+// right-hand side on dual numbers), at a state off the equilibrium: the ROA' line's initial
+// state at 0.1 mm plus a velocity of 1 mm/s. Arg: 0 pm_levitation (vacuum, β = 1e-6),
+// 1 em1d, 2 em2d-vertical, 3 em2d-horizontal, 4 ce152 lqr, 5 ce152 fl (tuning at its default).
+void BM_ModelJacobian(benchmark::State& st) {
+  static const std::array<std::pair<const char*, const char*>, 6> kModels = {{
+      {"pm_levitation", ""}, {"em1d", ""}, {"em2d-vertical", ""}, {"em2d-horizontal", ""},
+      {"ce152", "lqr"}, {"ce152", "fl"}}};
+  const auto& [name, controller] = kModels[st.range(0)];
+  st.SetLabel(std::string(name) + (*controller ? std::string(" ") + controller : ""));
+  const ModelSpec& spec = find_model(name);
+  ParamValues v = default_params(spec);
+  if (*controller) v.set_text("controller", controller);
+  const auto system = spec.build(v, rb::data());
+  const auto tuning = system->tuning();
+  const auto loop = system->close(tuning ? tuning->default_fixed : 0.0);
+  const int n = loop->dim();
+  std::array<double, 8> x{};
+  std::array<double, 64> J{};
+  loop->initial_state(1e-4, x.data());
+  x[1] += 1e-3;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x.data());
+    loop->jacobian(x.data(), J.data());
+    benchmark::DoNotOptimize(J.data());
+  }
+  double sum = 0;  // a fingerprint of the values, the same for every implementation
+  for (int i = 0; i < n * n; ++i) sum += std::abs(J[i]);
+  st.counters["sum_abs_J"] = sum;
+}
+BENCHMARK(BM_ModelJacobian)->DenseRange(0, 5);
+
 // Stop-condition root functions (evaluated by CVODE after every step).
 void BM_EventFunctions(benchmark::State& st) {
   const auto loop = rb::pm_loop("vacuum", 1e-6);
