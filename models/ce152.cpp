@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "engine/care.h"
-#include "engine/dual.h"
+#include "engine/autodiff.h"
 #include "engine/error.h"
 
 namespace roasweep::ce152 {
@@ -143,7 +143,7 @@ T FlLqrLoop::control_t(const T* s) const {
   T f[4];
   f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
   const double kappa = p.drag_kg_per_m / p.mass_kg;
-  const T av = v < 0.0 ? -v : v;  // |v|
+  const T av = v < 0.0 ? T(-v) : v;  // |v|
   const T alpha = c[0] * i * i - p.g_m_per_s2 - kappa * v * av;  // (26b)
   const T z1 = x - p.set_point_m;
   const T z3 = (alpha - pl.a1 * z1) / pl.a3;
@@ -167,11 +167,7 @@ void FlLqrLoop::rhs_t(const T* s, T* ds) const {
 void FlLqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void FlLqrLoop::jacobian(const double* s, double* J) const {
-  Dual<3> sd[3], dd[3];
-  for (int i = 0; i < 3; ++i) sd[i] = Dual<3>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) J[i + 3 * j] = dd[i].d[j];
+  exact_jacobian<3>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 double FlLqrLoop::control(const double* s) const { return control_t(s); }
@@ -338,11 +334,7 @@ void LqrLoop::rhs_t(const T* s, T* ds) const {
 void LqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void LqrLoop::jacobian(const double* s, double* J) const {
-  Dual<3> sd[3], dd[3];
-  for (int i = 0; i < 3; ++i) sd[i] = Dual<3>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) J[i + 3 * j] = dd[i].d[j];
+  exact_jacobian<3>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 void LqrLoop::event_functions(const double* s, double* g) const {

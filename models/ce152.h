@@ -215,7 +215,7 @@ void plant_rhs(const Plant& pl, const T* s, const T& u, T* ds) {
   T f[4];
   f_derivs(s[0], p.coil_length_m, p.coil_radius_m, f);
   const double kappa = p.drag_kg_per_m / p.mass_kg;
-  const T av = s[1] < 0.0 ? -s[1] : s[1];
+  const T av = s[1] < 0.0 ? T(-s[1]) : s[1];
   ds[0] = s[1];                                                   // (26a)
   ds[1] = c[0] * s[2] * s[2] - p.g_m_per_s2 - kappa * s[1] * av;  // (26b)
   const T Lx = p.l1_h + p.l0_h * f[0] * f[0];                     // L(x)

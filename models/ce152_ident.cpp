@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "engine/dual.h"
+#include "engine/autodiff.h"
 #include "engine/error.h"
 
 namespace roasweep::ce152 {
@@ -55,12 +55,12 @@ IdentResult identify_static(const std::vector<SteadyState>& data, const StaticMo
   auto eval = [&](const Vec3& qq, Vec& r, Mat& J) {
     r.resize(n);
     J.resize(n, 3);
-    Dual<3> qd[3];
-    for (int k = 0; k < 3; ++k) qd[k] = Dual<3>::variable(qq(k), k);
+    AutoDiff<3> qd[3];
+    for (int k = 0; k < 3; ++k) qd[k] = ad_variable<3>(qq(k), k);
     for (int j = 0; j < n; ++j) {
-      const Dual<3> rj = residual(data[j], m, qd);
-      r(j) = rj.v;
-      for (int k = 0; k < 3; ++k) J(j, k) = rj.d[k];
+      const AutoDiff<3> rj = residual(data[j], m, qd);
+      r(j) = rj.value();
+      for (int k = 0; k < 3; ++k) J(j, k) = rj.derivatives()(k);
     }
   };
   Vec r;

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "engine/care.h"
-#include "engine/dual.h"
+#include "engine/autodiff.h"
 #include "engine/error.h"
 
 namespace roasweep::em {
@@ -178,11 +178,7 @@ void LeadLoop::rhs_t(const T* s, T* ds) const {
 void LeadLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void LeadLoop::jacobian(const double* s, double* J) const {
-  Dual<4> sd[4], dd[4];
-  for (int i = 0; i < 4; ++i) sd[i] = Dual<4>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) J[i + 4 * j] = dd[i].d[j];
+  exact_jacobian<4>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 double LeadLoop::voltage(const double* s) const { return voltage_t(s); }

@@ -6,7 +6,7 @@
 #include <type_traits>
 
 #include "engine/care.h"
-#include "engine/dual.h"
+#include "engine/autodiff.h"
 #include "engine/error.h"
 #include "engine/roots.h"
 
@@ -14,13 +14,11 @@ namespace roasweep::pm {
 
 namespace {
 
-// Lifts p^(k)(w) to the scalar type of w: for a Dual, the derivative is p^(k+1)(w)·dw.
+// Lifts p^(k)(w) to the scalar type of w: for an AutoDiff, the derivative is p^(k+1)(w)·dw.
 inline double lift(double, double pk, double) { return pk; }
 template <int N>
-Dual<N> lift(const Dual<N>& w, double pk, double pk1) {
-  Dual<N> r(pk);
-  for (int i = 0; i < N; ++i) r.d[i] = pk1 * w.d[i];
-  return r;
+AutoDiff<N> lift(const AutoDiff<N>& w, double pk, double pk1) {
+  return AutoDiff<N>(pk, (pk1 * w.derivatives()).eval());
 }
 
 std::string mm(double m) {
@@ -49,7 +47,7 @@ template <class T>
 void MagnetModel::accel_t(const T& w, T out[3]) const {
   // F/m = kC p′/p²;  with q = 1/p:  (p′/p²)′ = p″/p² − 2p′²/p³,
   // (p′/p²)″ = p‴/p² − 6p′p″/p³ + 6p′³/p⁴.
-  // p … p‴ at w; a dual w also needs p⁗ for the derivative of p‴.
+  // p … p‴ at w; an AutoDiff w also needs p⁗ for the derivative of p‴.
   double pv[5] = {0, 0, 0, 0, 0};
   if constexpr (std::is_same_v<T, double>)
     poly_.eval_derivs_fixed<4>(w, pv);
@@ -69,13 +67,13 @@ void MagnetModel::accel_t(const T& w, T out[3]) const {
 void MagnetModel::accel(double w, double out[4]) const {
   double pv[5];
   poly_.eval_derivs(w, pv, 5);
-  Dual<1> wd = Dual<1>::variable(w, 0);
-  Dual<1> f[3];
+  const AutoDiff<1> wd = ad_variable<1>(w, 0);
+  AutoDiff<1> f[3];
   accel_t(wd, f);
-  out[0] = f[0].v;
-  out[1] = f[1].v;
-  out[2] = f[2].v;
-  out[3] = f[2].d[0];
+  out[0] = f[0].value();
+  out[1] = f[1].value();
+  out[2] = f[2].value();
+  out[3] = f[2].derivatives()(0);
 }
 
 double MagnetModel::accel(double w) const {
@@ -227,7 +225,7 @@ template <class T>
 void PmClosedLoop::rhs_t(const T* s, T* ds) const {
   const Params& p = plant_.p;
   T f[3];
-  plant_.magnet->accel_t(s[0] - s[2] + plant_.d, f);
+  plant_.magnet->accel_t<T>(s[0] - s[2] + plant_.d, f);
   T xi;
   const T u = control_t(s, f, xi);
   ds[0] = s[1];                                              // (5a)
@@ -239,11 +237,7 @@ void PmClosedLoop::rhs_t(const T* s, T* ds) const {
 void PmClosedLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void PmClosedLoop::jacobian(const double* s, double* J) const {
-  Dual<4> sd[4], dd[4];
-  for (int i = 0; i < 4; ++i) sd[i] = Dual<4>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) J[i + 4 * j] = dd[i].d[j];
+  exact_jacobian<4>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 double PmClosedLoop::control(const double* s) const {

@@ -87,7 +87,7 @@ TEST(Ce152, EquilibriumCurrent27a) {
   EXPECT_GT(pl.a1, 0.0);  // open-loop unstable
 }
 
-// The exact (Dual) closed-loop Jacobian at the equilibrium is A − BK: the feedback
+// The exact (AutoDiff) closed-loop Jacobian at the equilibrium is A − BK: the feedback
 // linearisation has the LQR loop's linearisation (relative 1e-8).
 TEST(Ce152, FeedbackLinearisationHasLqrLinearisation) {
   const Plant pl = make_plant(Params{});

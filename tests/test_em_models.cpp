@@ -316,7 +316,7 @@ TEST(Em2dHorizontal, PrintedForceSignsModel) {
 
 // --------------------------------------------------------------- nonlinear loops --
 
-// Exact (Dual) Jacobian against central differences away from the equilibrium.
+// Exact (AutoDiff) Jacobian against central differences away from the equilibrium.
 TEST(EmLeadLoop, JacobianMatchesFiniteDifferences) {
   const auto sys = build(em2d::horizontal_spec(), default_params(em2d::horizontal_spec()));
   const auto loop = sys->close(0);

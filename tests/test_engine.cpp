@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <type_traits>
 
+#include "engine/autodiff.h"
 #include "engine/integrator.h"
 #include "engine/polyfit.h"
 #include "engine/roa_search.h"
@@ -196,6 +198,36 @@ TEST(PolyFit, RecoversExactPolynomialOnWideScaledRange) {
     EXPECT_NEAR(d[2], 1 - 0.06 * x, 1e-8 * std::abs(1 - 0.06 * x) + 1e-9);
     EXPECT_NEAR(d[3], -0.06, 1e-9);
   }
+}
+
+// engine/autodiff.h on f(s) = (s0 s1, s0 / s1, sqrt(s0) + 3 − s1, |−s1|): the Jacobian by
+// hand (d/ds of each component) at s = (4, −2); AD evaluates the same products, so each
+// entry equals the hand formula to within one rounding.
+TEST(AutoDiff, ExactJacobianMatchesTheDerivativesByHand) {
+  const auto f = [](const auto* s, auto* ds) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(s[0])>>;
+    using std::sqrt;
+    ds[0] = s[0] * s[1];
+    ds[1] = s[0] / s[1];
+    ds[2] = sqrt(s[0]) + 3.0 - s[1];
+    const T m = -s[1];
+    ds[3] = m < 0.0 ? T(-m) : m;
+  };
+  const double s[4] = {4.0, -2.0, 0.0, 0.0};
+  double J[16];
+  exact_jacobian<4>(f, s, J);
+  const double x = s[0], y = s[1];
+  const double want[4][4] = {{y, x, 0, 0},
+                             {1 / y, -x / (y * y), 0, 0},
+                             {0.5 / std::sqrt(x), -1, 0, 0},
+                             {0, -1, 0, 0}};  // −y = 2 > 0, so |−y| = −y, d/dy = −1
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      EXPECT_NEAR(J[i + 4 * j], want[i][j], 1e-15 * std::abs(want[i][j])) << i << "," << j;
+  // value() strips the derivatives and is the identity on doubles.
+  EXPECT_EQ(value(ad_variable<2>(1.5, 1)), 1.5);
+  EXPECT_EQ(ad_variable<2>(1.5, 1).derivatives()(1), 1.0);
+  EXPECT_EQ(value(2.5), 2.5);
 }
 
 TEST(Roots, BrentFindsCubeRoot) {
