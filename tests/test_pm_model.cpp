@@ -39,6 +39,26 @@ TEST(MagnetFit, EquilibriumAndSlope) {
   EXPECT_NEAR(a[0], 0.0, 1e-9);  // a(0) = 0 by definition of d
 }
 
+// d is the root of F_m(d)/m = g to the tolerance make_plant asks of brent_root (1e-12 m):
+// checked against plain bisection of the same function down to adjacent doubles (an
+// independent root finder), over Fig. 7's range of magnet scales.
+TEST(MagnetFit, EquilibriumIsTheRootToItsTolerance) {
+  for (double k : {0.2, 1.0, 4.0}) {
+    pm::Params p;
+    p.magnet_scale = k;
+    const pm::Plant plant = pm_plant(p);
+    const auto f = [&](double w) { return plant.magnet->accel(w) - p.g_m_per_s2; };
+    double lo = plant.d - 1e-6, hi = plant.d + 1e-6;
+    ASSERT_LT(f(lo) * f(hi), 0) << k;
+    while (std::nextafter(lo, hi) < hi) {
+      const double mid = 0.5 * (lo + hi);
+      if (mid == lo || mid == hi) break;
+      (f(mid) * f(lo) > 0 ? lo : hi) = mid;
+    }
+    EXPECT_NEAR(plant.d, lo, 0.5e-12) << "k = " << k;
+  }
+}
+
 // Derivatives of F_m/m against central differences of the function itself (independent of
 // the analytic formulas); step 1e-5 m, tolerances from the O(h²) truncation.
 TEST(MagnetFit, AnalyticDerivativesMatchFiniteDifferences) {
