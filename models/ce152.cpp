@@ -3,20 +3,14 @@
 #include <algorithm>
 #include <sstream>
 
-#include "engine/care.h"
 #include "engine/autodiff.h"
+#include "engine/care.h"
 #include "engine/error.h"
+#include "engine/format.h"
 
 namespace roasweep::ce152 {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -25,22 +19,22 @@ Plant make_plant(const Params& p) {
     throw InputError("ce152: l0, coil_length and coil_radius must be > 0");
   const double x = p.set_point_m;
   if (!(x > p.x_min_m && x < 0.0))
-    throw InputError("ce152: set point " + num(x * 1e3) + " mm is outside the device range (" +
-                     num(p.x_min_m * 1e3) + ", 0) mm (Table 1)");
+    throw InputError("ce152: set point " + format_g(x * 1e3) + " mm is outside the device range (" +
+                     format_g(p.x_min_m * 1e3) + ", 0) mm (Table 1)");
   Plant pl;
   pl.p = p;
   double c[3];
   pl.c_derivs(x, c);
   if (!(c[0] > 0))
-    throw InputError("ce152: the coil does not attract the ball at x = " + num(x * 1e3) +
-                     " mm (f f' = " + num(c[0] * p.mass_kg / p.l0_h) +
+    throw InputError("ce152: the coil does not attract the ball at x = " + format_g(x * 1e3) +
+                     " mm (f f' = " + format_g(c[0] * p.mass_kg / p.l0_h) +
                      " <= 0): no equilibrium; the model (25) needs x below l_c/2");
   pl.i_e = std::sqrt(p.g_m_per_s2 / c[0]);  // (27a)
   const double RL = p.load_resistance_ohm();
   pl.u_e = RL * pl.i_e / p.amp_gain;
   if (!(p.u_min_v < pl.u_e && pl.u_e < p.u_max_v))
-    throw InputError("ce152: amplifier limits [" + num(p.u_min_v) + ", " + num(p.u_max_v) +
-                     "] V do not contain the equilibrium control voltage u_e = " + num(pl.u_e) + " V");
+    throw InputError("ce152: amplifier limits [" + format_g(p.u_min_v) + ", " + format_g(p.u_max_v) +
+                     "] V do not contain the equilibrium control voltage u_e = " + format_g(pl.u_e) + " V");
   double f[4];
   f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
   const double Lx = p.l1_h + p.l0_h * f[0] * f[0];
@@ -70,7 +64,7 @@ RowVec3 lqr_gain(const Plant& plant, double rho) {
     const LqrResult r = lqr(A, B, Q, R, N);
     return r.K;
   } catch (const std::exception& e) {
-    throw InputError("ce152: no stabilising LQR gain for rho = " + num(rho) + ": " + e.what());
+    throw InputError("ce152: no stabilising LQR gain for rho = " + format_g(rho) + ": " + e.what());
   }
 }
 

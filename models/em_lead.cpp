@@ -4,20 +4,14 @@
 #include <cmath>
 #include <sstream>
 
-#include "engine/care.h"
 #include "engine/autodiff.h"
+#include "engine/care.h"
 #include "engine/error.h"
+#include "engine/format.h"
 
 namespace roasweep::em {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -26,15 +20,15 @@ std::string num(double v) {
 void Plant::equilibrate(const std::string& what) {
   const double x = set_point_m;
   if (!(x > x_low_m && x < x_high_m))
-    throw InputError(what + ": set point " + num(x * 1e3) + " mm is outside the valid range (" +
-                     num(x_low_m * 1e3) + ", " + num(x_high_m * 1e3) + ") mm");
+    throw InputError(what + ": set point " + format_g(x * 1e3) + " mm is outside the valid range (" +
+                     format_g(x_low_m * 1e3) + ", " + format_g(x_high_m * 1e3) + ") mm");
   const double dA = x - pA_m, dB = x - pB_m;
   // 0 = s0 + sA/dA² + cB i²/dB²  →  i² = −(s0 + sA/dA²) dB²/cB
   const double rest = s0_m_per_s2 + (sA_m3_per_s2 != 0.0 ? sA_m3_per_s2 / (dA * dA) : 0.0);
   const double i2 = -rest * dB * dB / cB_m3_per_s2_a2;
   if (!(i2 > 0) || !std::isfinite(i2))
-    throw InputError(what + ": no equilibrium at the set point " + num(x * 1e3) +
-                     " mm: the driven coil cannot balance an acceleration of " + num(rest) +
+    throw InputError(what + ": no equilibrium at the set point " + format_g(x * 1e3) +
+                     " mm: the driven coil cannot balance an acceleration of " + format_g(rest) +
                      " m/s^2 there (it pulls the other way)");
   i_e = std::sqrt(i2);
   v_e = resistance_ohm * i_e;
@@ -57,8 +51,8 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     : plant_(plant), lead_(lead), drive_(drive) {
   const Plant& P = plant_;
   if (!(drive_.v_min_v < P.v_e && P.v_e < drive_.v_max_v))
-    throw InputError("drive limits [" + num(drive_.v_min_v) + ", " + num(drive_.v_max_v) +
-                     "] V do not contain the equilibrium voltage v_e = " + num(P.v_e) + " V");
+    throw InputError("drive limits [" + format_g(drive_.v_min_v) + ", " + format_g(drive_.v_max_v) +
+                     "] V do not contain the equilibrium voltage v_e = " + format_g(P.v_e) + " V");
   sign_ = P.a3 < 0 ? -1.0 : 1.0;
   using A = EventSpec::Action;
   // Both directions: a displacement that starts beyond a bound and comes back across it
@@ -300,7 +294,7 @@ Drive read_drive(const ParamValues& v) {
   if (v.has("v_max")) d.v_max_v = v.number("v_max");
   if (v.has("v_min")) d.v_min_v = v.number("v_min");
   if (!(d.v_min_v < d.v_max_v))
-    throw InputError("v_min (" + num(d.v_min_v) + " V) must be below v_max (" + num(d.v_max_v) +
+    throw InputError("v_min (" + format_g(d.v_min_v) + " V) must be below v_max (" + format_g(d.v_max_v) +
                      " V)");
   return d;
 }

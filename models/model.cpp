@@ -2,10 +2,10 @@
 
 #include <cerrno>
 #include <cstdlib>
-#include <sstream>
 #include <stdexcept>
 
 #include "engine/error.h"
+#include "engine/format.h"
 
 namespace roasweep {
 
@@ -16,15 +16,9 @@ std::string ParamSpec::cli_flag() const {
   return f;
 }
 
-static std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 std::string ParamSpec::range_text() const {
-  std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt(min);
-  std::string hi = std::isinf(max) ? "inf)" : fmt(max) + "]";
+  std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + format_g(min);
+  std::string hi = std::isinf(max) ? "inf)" : format_g(max) + "]";
   return lo + ", " + hi + (unit.empty() ? "" : " " + unit);
 }
 

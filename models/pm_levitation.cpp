@@ -5,9 +5,10 @@
 #include <sstream>
 #include <type_traits>
 
-#include "engine/care.h"
 #include "engine/autodiff.h"
+#include "engine/care.h"
 #include "engine/error.h"
+#include "engine/format.h"
 #include "engine/roots.h"
 
 namespace roasweep::pm {
@@ -21,12 +22,7 @@ AutoDiff<N> lift(const AutoDiff<N>& w, double pk, double pk1) {
   return AutoDiff<N>(pk, (pk1 * w.derivatives()).eval());
 }
 
-std::string mm(double m) {
-  std::ostringstream os;
-  os.precision(6);
-  os << m * 1e3;
-  return os.str();
-}
+std::string mm(double m) { return format_g(m * 1e3); }
 
 }  // namespace
 

@@ -6,15 +6,11 @@
 #include <set>
 #include <sstream>
 
+#include "engine/format.h"
+
 namespace roasweep {
 
 namespace {
-
-std::string fmt(double v, const char* f = "%.9g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 std::string attr_value_text(const ResultAttr& a) {
   switch (a.kind) {
@@ -22,7 +18,7 @@ std::string attr_value_text(const ResultAttr& a) {
     case ResultAttr::Kind::integer: return std::to_string(static_cast<long>(a.number));
     case ResultAttr::Kind::real: break;
   }
-  return fmt(a.number, "%.17g");
+  return format_g(a.number, 17);
 }
 
 const ResultDataset* find_dataset(const std::vector<ResultDataset>& v, const std::string& name) {
@@ -100,7 +96,7 @@ void compare_axes(const ResultsFile& b, const ResultsFile& c, RegressReport& r) 
       if (!(std::fabs(db.values[i] - dc.values[i]) <= 1e-12 * std::fabs(db.values[i])) &&
           !same_value(db.values[i], dc.values[i])) {
         r.incomparable.push_back("axis " + db.name + " value " + std::to_string(i) + ": " +
-                                 fmt(db.values[i]) + " in the baseline, " + fmt(dc.values[i]) +
+                                 format_g(db.values[i], 9) + " in the baseline, " + format_g(dc.values[i], 9) +
                                  " in the candidate");
         break;
       }
@@ -156,8 +152,8 @@ void compare_group(const std::string& group, const std::vector<ResultDataset>& g
         const double allowed = q.tol.allowed(b);
         q.allowed[i] = allowed;
         dev.allowed = allowed;
-        dev.baseline = fmt(b);
-        dev.candidate = fmt(c);
+        dev.baseline = format_g(b, 9);
+        dev.candidate = format_g(c, 9);
         if (same_value(b, c)) {
           dev.diff = 0;
         } else if (std::isnan(b) || std::isnan(c) || std::isinf(b) || std::isinf(c)) {
@@ -242,7 +238,7 @@ std::vector<std::string> point_labels(const ResultsFile& f) {
         s += coord[k] < a.texts.size() ? a.texts[coord[k]] : "?";
       else
         s += coord[k] < a.values.size()
-                 ? fmt(a.values[coord[k]] * (per && per->kind == ResultAttr::Kind::real ? per->number : 1.0), "%.6g")
+                 ? format_g(a.values[coord[k]] * (per && per->kind == ResultAttr::Kind::real ? per->number : 1.0), 6)
                  : "?";
     }
     labels[i] = s;

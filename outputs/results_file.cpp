@@ -11,6 +11,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "engine/format.h"
 #include "outputs/fault.h"
 #include "outputs/file_io.h"
 
@@ -73,12 +74,6 @@ std::string build_image(const std::string& name, const ResultsFile& f) {
   return h5::file_image(file);
 }
 
-std::string fmt(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
 std::string shape_text(const std::vector<hsize_t>& dims) {
   std::string s = "(";
   for (std::size_t i = 0; i < dims.size(); ++i)
@@ -91,7 +86,7 @@ std::string attr_text(hid_t obj, const std::string& name) {
     return h5::read_attr_string(obj, name);
   } catch (const std::exception&) {
     try {
-      return fmt(h5::read_attr_number(obj, name));
+      return format_g(h5::read_attr_number(obj, name));
     } catch (const std::exception&) {
       return "?";
     }
@@ -168,7 +163,7 @@ void print_results_summary(const std::string& path, std::ostream& os) {
       os << "}\n";
     } else {
       const auto v = h5::read_numbers(axes, name);
-      if (!v.empty()) os << " from " << fmt(v.front()) << " to " << fmt(v.back());
+      if (!v.empty()) os << " from " << format_g(v.front()) << " to " << format_g(v.back());
       os << " " << units << "\n";
     }
   }
@@ -189,7 +184,7 @@ void print_results_summary(const std::string& path, std::ostream& os) {
           lo = std::min(lo, x);
           hi = std::max(hi, x);
         }
-        if (lo <= hi) os << "  [" << fmt(lo) << ", " << fmt(hi) << "]";
+        if (lo <= hi) os << "  [" << format_g(lo) << ", " << format_g(hi) << "]";
         if (nan) os << "  " << nan << " NaN";
         const std::string u = attr_text(ds, "units");
         if (!u.empty() && u != "1") os << " " << u;

@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
 #include <type_traits>
 
 #include "engine/autodiff.h"
+#include "engine/format.h"
 #include "engine/integrator.h"
 #include "engine/polyfit.h"
 #include "engine/roa_search.h"
@@ -228,6 +232,24 @@ TEST(AutoDiff, ExactJacobianMatchesTheDerivativesByHand) {
   EXPECT_EQ(value(ad_variable<2>(1.5, 1)), 1.5);
   EXPECT_EQ(ad_variable<2>(1.5, 1).derivatives()(1), 1.0);
   EXPECT_EQ(value(2.5), 2.5);
+}
+
+// format_g prints what std::ostream prints at the same precision (C++ [facet.num.put.virtuals]:
+// the %g conversion with the stream's precision), and 17 digits read back exactly.
+TEST(Format, MatchesTheStreamAndRoundTrips) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double v : {0.0, 1.0 / 3.0, -2.5e-7, 35.32933227, 1e21, 123456789.0, inf, -inf,
+                   std::numeric_limits<double>::quiet_NaN(), 4.9e-324}) {
+    for (int digits : {6, 10}) {
+      std::ostringstream os;
+      os.precision(digits);
+      os << v;
+      EXPECT_EQ(format_g(v, digits), os.str()) << v << " " << digits;
+    }
+  }
+  EXPECT_EQ(format_g(1.0 / 3.0), "0.333333");
+  const double x = 0.1 + 0.2;
+  EXPECT_EQ(std::strtod(format_g(x, 17).c_str(), nullptr), x);
 }
 
 TEST(Roots, BrentFindsCubeRoot) {
