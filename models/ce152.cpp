@@ -70,7 +70,43 @@ RowVec3 lqr_gain(const Plant& plant, double rho) {
 
 // ------------------------------------------------------------------------ closed loop --
 
-FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
+void Ce152Loop::set_events(const std::vector<EventSpec>& extra) {
+  const Params& p = plant_.p;
+  using A = EventSpec::Action;
+  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
+             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1}};
+  events_.insert(events_.end(), extra.begin(), extra.end());
+  if (std::isfinite(p.u_max_v))
+    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
+  if (std::isfinite(p.u_min_v))
+    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
+}
+
+Mat3 Ce152Loop::scaled_closed_loop(bool& stable) {
+  const Mat3 Acl = closed_loop_matrix();
+  const auto ev = Acl.eigenvalues();
+  stiffness_ = ev.cwiseAbs().maxCoeff();
+  const double sx = 1e-3;
+  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  stable = ev.real().maxCoeff() < 0;
+  const Mat3 S = scale_.asDiagonal();
+  return scale_.cwiseInverse().asDiagonal() * Acl * S;
+}
+
+void Ce152Loop::saturation_event_values(double u, double* g, int k) const {
+  if (std::isfinite(plant_.p.u_max_v)) g[k++] = u - plant_.p.u_max_v;
+  if (std::isfinite(plant_.p.u_min_v)) g[k++] = u - plant_.p.u_min_v;
+}
+
+Mat3 Ce152Loop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
+
+void Ce152Loop::initial_state(double d, double* s) const {
+  s[0] = plant_.p.set_point_m + d;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+}
+
+FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Params& p = plant_.p;
   using A = EventSpec::Action;
   // Smallest current the certified set can reach (c(x) i² ≥ g/2 there, see below), halved.
@@ -81,16 +117,8 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
     cmax = std::max(cmax, c[0]);
   }
   i_floor_ = 0.5 * std::sqrt(0.5 * p.g_m_per_s2 / cmax);
-  // Both directions for the range bounds: a run that starts outside the device range (a
-  // displacement beyond the pad or the coil) ends when it crosses back.
-  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
-             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1},
-             EventSpec{"current below the FL floor (law undefined at i = 0)", A::stop,
-                       Outcome::diverged, -1, +1}};
-  if (std::isfinite(p.u_max_v))
-    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
-  if (std::isfinite(p.u_min_v))
-    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
+  set_events({EventSpec{"current below the FL floor (law undefined at i = 0)", A::stop,
+                        Outcome::diverged, -1, +1}});
 
   // Certificate in ζ, scaled z = S⁻¹ζ; ÃᵀP + PÃ = −I for Ã = S⁻¹(A − BK)S. Where the
   // amplifier is unsaturated and i > 0, ζ̇ = (A − BK)ζ exactly, so every sublevel set of
@@ -99,13 +127,9 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
   // |a1 ζ1 + a3 ζ3| ≤ g/4 and k_x/m v² ≤ g/4) and (c) if the amplifier is limited, the
   // linearised control deviation |Kζ| stays within half its margin to the limits (as for
   // seed 000, this last condition is linearised, not exact).
-  const Mat3 Acl = closed_loop_matrix();
-  const auto ev = Acl.eigenvalues();
-  stiffness_ = ev.cwiseAbs().maxCoeff();
-  const double sx = 1e-3;
-  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  bool stable = false;
+  const Mat3 At = scaled_closed_loop(stable);
   const Mat3 S = scale_.asDiagonal();
-  const Mat3 At = scale_.cwiseInverse().asDiagonal() * Acl * S;
   P_ = lyapunov(At, Mat3::Identity());
   const Mat3 Pinv = P_.inverse();
   auto level_for = [&](const RowVec3& ell_zeta, double lim) {
@@ -120,10 +144,8 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
     lvl = std::min(lvl, level_for(RowVec3(0, 1, 0), std::sqrt(0.25 * p.g_m_per_s2 / kappa)));
   const double margin = std::min(p.u_max_v - plant_.u_e, plant_.u_e - p.u_min_v);
   if (std::isfinite(margin)) lvl = std::min(lvl, level_for(K_, 0.5 * margin));
-  level_ = ev.real().maxCoeff() < 0 ? lvl : -1.0;
+  level_ = stable ? lvl : -1.0;
 }
-
-Mat3 FlLqrLoop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
 
 template <class T>
 T FlLqrLoop::control_t(const T* s) const {
@@ -171,12 +193,7 @@ void FlLqrLoop::event_functions(const double* s, double* g) const {
   g[0] = s[0];
   g[1] = s[0] - p.x_min_m;
   g[2] = s[2] - i_floor_;
-  int k = 3;
-  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) {
-    const double u = control(s);
-    if (std::isfinite(p.u_max_v)) g[k++] = u - p.u_max_v;
-    if (std::isfinite(p.u_min_v)) g[k++] = u - p.u_min_v;
-  }
+  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) saturation_event_values(control(s), g, 3);
 }
 
 Vec3 FlLqrLoop::fl_coordinates(const double* s) const {
@@ -208,12 +225,6 @@ std::string FlLqrLoop::describe_convergence() const {
   return os.str();
 }
 
-void FlLqrLoop::initial_state(double d, double* s) const {
-  s[0] = plant_.p.set_point_m + d;
-  s[1] = 0.0;
-  s[2] = plant_.i_e;
-}
-
 void FlLqrLoop::signals(const double* s, double* out) const {
   const Params& p = plant_.p;
   out[0] = std::clamp(control(s), p.u_min_v, p.u_max_v);
@@ -223,24 +234,13 @@ void FlLqrLoop::signals(const double* s, double* out) const {
 
 // --------------------------------------------------------------------- plain LQR loop --
 
-LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
+LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Params& p = plant_.p;
-  using A = EventSpec::Action;
-  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
-             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1}};
-  if (std::isfinite(p.u_max_v))
-    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
-  if (std::isfinite(p.u_min_v))
-    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
-
-  const Mat3 Acl = closed_loop_matrix();
-  const auto ev = Acl.eigenvalues();
-  stiffness_ = ev.cwiseAbs().maxCoeff();
-  const double sx = 1e-3;
-  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  set_events({});
+  bool stable = false;
+  const Mat3 At = scaled_closed_loop(stable);
   const Mat3 S = scale_.asDiagonal();
-  const Mat3 At = scale_.cwiseInverse().asDiagonal() * Acl * S;
-  if (ev.real().maxCoeff() >= 0) {
+  if (!stable) {
     level_ = -1;
     return;
   }
@@ -308,8 +308,6 @@ LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
   }
 }
 
-Mat3 LqrLoop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
-
 double LqrLoop::control(const double* s) const {
   const Params& p = plant_.p;
   const double u = plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e));
@@ -335,12 +333,9 @@ void LqrLoop::event_functions(const double* s, double* g) const {
   const Params& p = plant_.p;
   g[0] = s[0];
   g[1] = s[0] - p.x_min_m;
-  int k = 2;
-  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) {
-    const double u = plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e));
-    if (std::isfinite(p.u_max_v)) g[k++] = u - p.u_max_v;
-    if (std::isfinite(p.u_min_v)) g[k++] = u - p.u_min_v;
-  }
+  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v))
+    saturation_event_values(
+        plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e)), g, 2);
 }
 
 double LqrLoop::lyapunov_value(const double* s) const {
@@ -366,12 +361,6 @@ std::string LqrLoop::describe_convergence() const {
         "loop (second-order remainders bounded on the ellipsoid's box), inside half the device "
         "range, amplifier unsaturated";
   return os.str();
-}
-
-void LqrLoop::initial_state(double d, double* s) const {
-  s[0] = plant_.p.set_point_m + d;
-  s[1] = 0.0;
-  s[2] = plant_.i_e;
 }
 
 void LqrLoop::signals(const double* s, double* out) const {

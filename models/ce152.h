@@ -121,36 +121,34 @@ Plant make_plant(const Params& p);
 // LQR gain for cost ∫ δx² + ρ δu² dt on (A, B).
 RowVec3 lqr_gain(const Plant& plant, double rho);
 
-class FlLqrLoop final : public ClosedLoop {
+// What both ce152 loops share: the state (x, v, i) started at the equilibrium current, the
+// signals (u, y), the range and saturation stop events, the closed-loop matrix A − BK and
+// its scaled Lyapunov certificate (scale_, P_, level_).
+class Ce152Loop : public ClosedLoop {
  public:
-  FlLqrLoop(const Plant& plant, const RowVec3& K);
-
   int dim() const override { return 3; }
-  void rhs(const double* s, double* ds) const override;
   bool has_jacobian() const override { return true; }
-  void jacobian(const double* s, double* J) const override;
   std::span<const EventSpec> events() const override { return events_; }
-  void event_functions(const double* s, double* g) const override;
-  bool converged(const double* s) const override;
-  std::string describe_convergence() const override;
   void initial_state(double displacement, double* s) const override;
   double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }
-  void signals(const double* s, double* out) const override;
 
-  Vec3 fl_coordinates(const double* s) const;
-  double control(const double* s) const;  // unsaturated u
-  Mat3 closed_loop_matrix() const;        // A − BK
+  Mat3 closed_loop_matrix() const;  // A − BK
   double lyapunov_level() const { return level_; }
 
-  template <class T>
-  void rhs_t(const T* s, T* ds) const;
-
- private:
-  template <class T>
-  T control_t(const T* s) const;
+ protected:
+  Ce152Loop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {}
+  // The captured/escaped range events (both directions: a run that starts outside the
+  // device range ends when it crosses back), then `extra`, then a restart event at each
+  // finite amplifier limit.
+  void set_events(const std::vector<EventSpec>& extra);
+  // Sets stiffness_ and scale_ (1 mm and the matching velocity and current scales) and
+  // returns A~ = S⁻¹(A − BK)S; `stable` tells whether A − BK is Hurwitz.
+  Mat3 scaled_closed_loop(bool& stable);
+  // The restart-event values u − u_max, u − u_min at the finite limits, from g[k] on.
+  void saturation_event_values(double u, double* g, int k) const;
 
   Plant plant_;
   RowVec3 K_;
@@ -159,6 +157,29 @@ class FlLqrLoop final : public ClosedLoop {
   Mat3 P_;
   double level_ = 0;
   double stiffness_ = 0;
+};
+
+class FlLqrLoop final : public Ce152Loop {
+ public:
+  FlLqrLoop(const Plant& plant, const RowVec3& K);
+
+  void rhs(const double* s, double* ds) const override;
+  void jacobian(const double* s, double* J) const override;
+  void event_functions(const double* s, double* g) const override;
+  bool converged(const double* s) const override;
+  std::string describe_convergence() const override;
+  void signals(const double* s, double* out) const override;
+
+  Vec3 fl_coordinates(const double* s) const;
+  double control(const double* s) const;  // unsaturated u
+
+  template <class T>
+  void rhs_t(const T* s, T* ds) const;
+
+ private:
+  template <class T>
+  T control_t(const T* s) const;
+
   double i_floor_ = 0;  // current below which the FL law is undefined (stop, diverged)
 };
 
@@ -168,42 +189,23 @@ class FlLqrLoop final : public ClosedLoop {
 // the x-interval from a grid of spacing ≤ r_c/1000, inflated by 5 %) so that V̇ < 0 on it
 // with a factor 2 to spare; inside half the device range; drive unsaturated (exact: u is
 // linear in δ).
-class LqrLoop final : public ClosedLoop {
+class LqrLoop final : public Ce152Loop {
  public:
   LqrLoop(const Plant& plant, const RowVec3& K);
 
-  int dim() const override { return 3; }
   void rhs(const double* s, double* ds) const override;
-  bool has_jacobian() const override { return true; }
   void jacobian(const double* s, double* J) const override;
-  std::span<const EventSpec> events() const override { return events_; }
   void event_functions(const double* s, double* g) const override;
   bool converged(const double* s) const override;
   std::string describe_convergence() const override;
-  void initial_state(double displacement, double* s) const override;
-  double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
-  double stiffness_hint() const override { return stiffness_; }
-  std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
-  std::vector<std::string> signal_names() const override { return {"u", "y"}; }
   void signals(const double* s, double* out) const override;
 
   double control(const double* s) const;  // saturated u
-  Mat3 closed_loop_matrix() const;        // A − BK
-  double lyapunov_level() const { return level_; }
   double lyapunov_value(const double* s) const;
   double lyapunov_derivative(const double* s) const;  // along the nonlinear rhs
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
-
- private:
-  Plant plant_;
-  RowVec3 K_;
-  std::vector<EventSpec> events_;
-  Vec3 scale_;
-  Mat3 P_;
-  double level_ = 0;
-  double stiffness_ = 0;
 };
 
 // v̇ and di/dt of (26b)–(26c) for a given control voltage u.
