@@ -72,4 +72,15 @@ std::optional<double> first_root_in(const std::function<double(double)>& f, doub
   return std::nullopt;
 }
 
+double largest_holding(const std::function<bool(double)>& holds, double lo, double hi, int iterations) {
+  double l = std::log(lo), h = std::log(hi);
+  if (holds(std::exp(h))) return std::exp(h);
+  if (!holds(std::exp(l))) return -1.0;
+  for (int k = 0; k < iterations; ++k) {
+    const double mid = 0.5 * (l + h);
+    (holds(std::exp(mid)) ? l : h) = mid;
+  }
+  return std::exp(l);
+}
+
 }  // namespace roasweep

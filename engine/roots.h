@@ -13,4 +13,11 @@ double brent_root(const std::function<double(double)>& f, double a, double b, do
 std::optional<double> first_root_in(const std::function<double(double)>& f, double lo, double hi,
                                     int n, double xtol);
 
+// The largest c in [lo, hi] (0 < lo < hi) for which `holds(c)` is true, for a predicate that
+// is true below some threshold and false above it: hi if holds(hi); −1 if not even
+// holds(lo); else bisection in log c for `iterations` steps, returning the last c where it
+// held (at most a factor (hi/lo)^(2^−iterations) below the threshold). Used for the largest
+// certified Lyapunov level of a closed loop.
+double largest_holding(const std::function<bool(double)>& holds, double lo, double hi, int iterations);
+
 }  // namespace roasweep

@@ -7,6 +7,7 @@
 #include "engine/care.h"
 #include "engine/error.h"
 #include "engine/format.h"
+#include "engine/roots.h"
 
 namespace roasweep::ce152 {
 
@@ -294,18 +295,7 @@ LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
     const double M = pe2 * R2 / s2 + pe3 * R3 / s3;
     return std::sqrt(c / lam_min) <= 0.25 / M;
   };
-  double lo = std::log(1e-24), hi = std::log(1e4);
-  if (feasible(std::exp(hi))) {
-    level_ = std::exp(hi);
-  } else if (!feasible(std::exp(lo))) {
-    level_ = -1;
-  } else {
-    for (int k = 0; k < 60; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(std::exp(mid)) ? lo : hi) = mid;
-    }
-    level_ = std::exp(lo);
-  }
+  level_ = largest_holding(feasible, 1e-24, 1e4, 60);
 }
 
 double LqrLoop::control(const double* s) const {

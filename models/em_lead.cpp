@@ -8,6 +8,7 @@
 #include "engine/care.h"
 #include "engine/error.h"
 #include "engine/format.h"
+#include "engine/roots.h"
 
 namespace roasweep::em {
 
@@ -123,18 +124,7 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     const double zmax = std::sqrt(c / lam_min);
     return zmax <= 0.5 * scale_(1) / (pe2 * H);
   };
-  double lo = std::log(1e-24), hi = std::log(1e4);
-  if (feasible(std::exp(hi))) {
-    level_ = std::exp(hi);
-  } else if (!feasible(std::exp(lo))) {
-    level_ = -1.0;
-  } else {
-    for (int k = 0; k < 80; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(std::exp(mid)) ? lo : hi) = mid;
-    }
-    level_ = std::exp(lo);
-  }
+  level_ = largest_holding(feasible, 1e-24, 1e4, 80);
 }
 
 Mat4 LeadLoop::closed_loop_matrix() const {

@@ -252,6 +252,19 @@ TEST(Format, MatchesTheStreamAndRoundTrips) {
   EXPECT_EQ(std::strtod(format_g(x, 17).c_str(), nullptr), x);
 }
 
+// largest_holding on the predicate c <= 2.5 over [1e-24, 1e4]: 60 halvings of the log range
+// (ln 1e28 = 64.5) leave a bracket of 64.5 / 2^60 in ln c, so the result is 2.5 to within
+// 1e-16 relative, from below; the two ends of the range are returned as documented.
+TEST(Roots, LargestHoldingFindsTheThresholdFromBelow) {
+  long calls = 0;
+  const double c = largest_holding([&](double x) { ++calls; return x <= 2.5; }, 1e-24, 1e4, 60);
+  EXPECT_LE(c, 2.5);
+  EXPECT_NEAR(c, 2.5, 4 * 2.5e-16);
+  EXPECT_EQ(calls, 62);
+  EXPECT_EQ(largest_holding([](double) { return true; }, 1e-24, 1e4, 60), std::exp(std::log(1e4)));
+  EXPECT_EQ(largest_holding([](double) { return false; }, 1e-24, 1e4, 60), -1.0);
+}
+
 TEST(Roots, BrentFindsCubeRoot) {
   const double r = brent_root([](double x) { return x * x * x - 2.0; }, 0.0, 2.0, 1e-14);
   EXPECT_NEAR(r, std::cbrt(2.0), 1e-13);
