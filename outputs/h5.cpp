@@ -58,6 +58,23 @@ Handle open_attr(hid_t obj, const std::string& name) {
   return Handle(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, "open attribute '" + name + "'");
 }
 
+// The names of the `count` links or attributes of `obj` in name order, read by
+// H5Lget_name_by_idx or H5Aget_name_by_idx (same signature): size first, then the name.
+using NameByIndex = ssize_t (*)(hid_t, const char*, H5_index_t, H5_iter_order_t, hsize_t, char*,
+                                size_t, hid_t);
+std::vector<std::string> names_by_index(hid_t obj, hsize_t count, NameByIndex get, const char* what) {
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < count; ++i) {
+    const ssize_t n = get(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (n < 0) fail(what);
+    std::string s(static_cast<std::size_t>(n) + 1, '\0');
+    get(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, s.data(), s.size(), H5P_DEFAULT);
+    s.resize(static_cast<std::size_t>(n));
+    names.push_back(s);
+  }
+  return names;
+}
+
 }  // namespace
 
 Handle::Handle(hid_t id, Closer close, const std::string& what) : id_(id), close_(close) {
@@ -139,17 +156,7 @@ bool exists(hid_t loc, const std::string& path) {
 std::vector<std::string> members(hid_t group) {
   H5G_info_t info;
   check(H5Gget_info(group, &info), "group info");
-  std::vector<std::string> names;
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t n = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
-                                         H5P_DEFAULT);
-    if (n < 0) fail("group member name");
-    std::string s(static_cast<std::size_t>(n) + 1, '\0');
-    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, s.data(), s.size(), H5P_DEFAULT);
-    s.resize(static_cast<std::size_t>(n));
-    names.push_back(s);
-  }
-  return names;
+  return names_by_index(group, info.nlinks, &H5Lget_name_by_idx, "group member name");
 }
 
 void write_attr(hid_t obj, const std::string& name, const std::string& value) {
@@ -217,17 +224,7 @@ AttrKind attr_kind(hid_t obj, const std::string& name) {
 std::vector<std::string> attr_names(hid_t obj) {
   H5O_info_t info;
   check(H5Oget_info2(obj, &info, H5O_INFO_NUM_ATTRS), "object info");
-  std::vector<std::string> names;
-  for (hsize_t i = 0; i < info.num_attrs; ++i) {
-    const ssize_t n = H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
-                                         H5P_DEFAULT);
-    if (n < 0) fail("attribute name");
-    std::string s(static_cast<std::size_t>(n) + 1, '\0');
-    H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, s.data(), s.size(), H5P_DEFAULT);
-    s.resize(static_cast<std::size_t>(n));
-    names.push_back(s);
-  }
-  return names;
+  return names_by_index(obj, info.num_attrs, &H5Aget_name_by_idx, "attribute name");
 }
 
 Handle write_dataset(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims,
