@@ -45,7 +45,8 @@ void BM_ClosedLoopRhs(benchmark::State& st) {
 }
 BENCHMARK(BM_ClosedLoopRhs);
 
-// Exact Jacobian by forward-mode dual numbers (what CVODE's Newton iteration asks for).
+// Exact Jacobian by forward-mode automatic differentiation (engine/autodiff.h; what CVODE's
+// Newton iteration asks for).
 void BM_ClosedLoopJacobian(benchmark::State& st) {
   const auto loop = rb::pm_loop("vacuum", 1e-6);
   double x[4] = {1e-3, 1e-3, 2e-4, 5e-3}, J[16];
@@ -58,7 +59,7 @@ void BM_ClosedLoopJacobian(benchmark::State& st) {
 BENCHMARK(BM_ClosedLoopJacobian);
 
 // The exact Jacobian of every model's closed loop (models/*.cpp jacobian(): the templated
-// right-hand side on dual numbers), at a state off the equilibrium: the ROA' line's initial
+// right-hand side on AutoDiff scalars), at a state off the equilibrium: the ROA' line's initial
 // state at 0.1 mm plus a velocity of 1 mm/s. Arg: 0 pm_levitation (vacuum, β = 1e-6),
 // 1 em1d, 2 em2d-vertical, 3 em2d-horizontal, 4 ce152 lqr, 5 ce152 fl (tuning at its default).
 void BM_ModelJacobian(benchmark::State& st) {
