@@ -4,15 +4,14 @@
 #include <algorithm>
 #include <sstream>
 
+#include "engine/autodiff.h"
 #include "engine/care.h"
-#include "engine/dual.h"
 #include "engine/error.h"
+#include "engine/roots.h"
 
 namespace roasweep::ce152 {
 
 namespace {
-
-std::string num(double v) { return fmt_num(v, "%g"); }
 
 }  // namespace
 
@@ -21,22 +20,22 @@ Plant make_plant(const Params& p) {
     throw InputError("ce152: l0, coil_length and coil_radius must be > 0");
   const double x = p.set_point_m;
   if (!(x > p.x_min_m && x < 0.0))
-    throw InputError("ce152: set point " + num(x * 1e3) + " mm is outside the device range (" +
-                     num(p.x_min_m * 1e3) + ", 0) mm (Table 1)");
+    throw InputError("ce152: set point " + fmt_num(x * 1e3, "%g") + " mm is outside the device range (" +
+                     fmt_num(p.x_min_m * 1e3, "%g") + ", 0) mm (Table 1)");
   Plant pl;
   pl.p = p;
   double c[3];
   pl.c_derivs(x, c);
   if (!(c[0] > 0))
-    throw InputError("ce152: the coil does not attract the ball at x = " + num(x * 1e3) +
-                     " mm (f f' = " + num(c[0] * p.mass_kg / p.l0_h) +
+    throw InputError("ce152: the coil does not attract the ball at x = " + fmt_num(x * 1e3, "%g") +
+                     " mm (f f' = " + fmt_num(c[0] * p.mass_kg / p.l0_h, "%g") +
                      " <= 0): no equilibrium; the model (25) needs x below l_c/2");
   pl.i_e = std::sqrt(p.g_m_per_s2 / c[0]);  // (27a)
   const double RL = p.load_resistance_ohm();
   pl.u_e = RL * pl.i_e / p.amp_gain;
   if (!(p.u_min_v < pl.u_e && pl.u_e < p.u_max_v))
-    throw InputError("ce152: amplifier limits [" + num(p.u_min_v) + ", " + num(p.u_max_v) +
-                     "] V do not contain the equilibrium control voltage u_e = " + num(pl.u_e) + " V");
+    throw InputError("ce152: amplifier limits [" + fmt_num(p.u_min_v, "%g") + ", " + fmt_num(p.u_max_v, "%g") +
+                     "] V do not contain the equilibrium control voltage u_e = " + fmt_num(pl.u_e, "%g") + " V");
   double f[4];
   f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
   const double Lx = p.l1_h + p.l0_h * f[0] * f[0];
@@ -66,13 +65,49 @@ RowVec3 lqr_gain(const Plant& plant, double rho) {
     const LqrResult r = lqr(A, B, Q, R, N);
     return r.K;
   } catch (const std::exception& e) {
-    throw InputError("ce152: no stabilising LQR gain for rho = " + num(rho) + ": " + e.what());
+    throw InputError("ce152: no stabilising LQR gain for rho = " + fmt_num(rho, "%g") + ": " + e.what());
   }
 }
 
 // ------------------------------------------------------------------------ closed loop --
 
-FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
+void Ce152Loop::set_events(const std::vector<EventSpec>& extra) {
+  const Params& p = plant_.p;
+  using A = EventSpec::Action;
+  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
+             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1}};
+  events_.insert(events_.end(), extra.begin(), extra.end());
+  if (std::isfinite(p.u_max_v))
+    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
+  if (std::isfinite(p.u_min_v))
+    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
+}
+
+Mat3 Ce152Loop::scaled_closed_loop(bool& stable) {
+  const Mat3 Acl = closed_loop_matrix();
+  const auto ev = Acl.eigenvalues();
+  stiffness_ = ev.cwiseAbs().maxCoeff();
+  const double sx = 1e-3;
+  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  stable = ev.real().maxCoeff() < 0;
+  const Mat3 S = scale_.asDiagonal();
+  return scale_.cwiseInverse().asDiagonal() * Acl * S;
+}
+
+void Ce152Loop::saturation_event_values(double u, double* g, int k) const {
+  if (std::isfinite(plant_.p.u_max_v)) g[k++] = u - plant_.p.u_max_v;
+  if (std::isfinite(plant_.p.u_min_v)) g[k++] = u - plant_.p.u_min_v;
+}
+
+Mat3 Ce152Loop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
+
+void Ce152Loop::initial_state(double d, double* s) const {
+  s[0] = plant_.p.set_point_m + d;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+}
+
+FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Params& p = plant_.p;
   using A = EventSpec::Action;
   // Smallest current the certified set can reach (c(x) i² ≥ g/2 there, see below), halved.
@@ -83,16 +118,8 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
     cmax = std::max(cmax, c[0]);
   }
   i_floor_ = 0.5 * std::sqrt(0.5 * p.g_m_per_s2 / cmax);
-  // Both directions for the range bounds: a run that starts outside the device range (a
-  // displacement beyond the pad or the coil) ends when it crosses back.
-  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
-             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1},
-             EventSpec{"current below the FL floor (law undefined at i = 0)", A::stop,
-                       Outcome::diverged, -1, +1}};
-  if (std::isfinite(p.u_max_v))
-    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
-  if (std::isfinite(p.u_min_v))
-    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
+  set_events({EventSpec{"current below the FL floor (law undefined at i = 0)", A::stop,
+                        Outcome::diverged, -1, +1}});
 
   // Certificate in ζ, scaled z = S⁻¹ζ; ÃᵀP + PÃ = −I for Ã = S⁻¹(A − BK)S. Where the
   // amplifier is unsaturated and i > 0, ζ̇ = (A − BK)ζ exactly, so every sublevel set of
@@ -101,13 +128,9 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
   // |a1 ζ1 + a3 ζ3| ≤ g/4 and k_x/m v² ≤ g/4) and (c) if the amplifier is limited, the
   // linearised control deviation |Kζ| stays within half its margin to the limits (as for
   // seed 000, this last condition is linearised, not exact).
-  const Mat3 Acl = closed_loop_matrix();
-  const auto ev = Acl.eigenvalues();
-  stiffness_ = ev.cwiseAbs().maxCoeff();
-  const double sx = 1e-3;
-  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  bool stable = false;
+  const Mat3 At = scaled_closed_loop(stable);
   const Mat3 S = scale_.asDiagonal();
-  const Mat3 At = scale_.cwiseInverse().asDiagonal() * Acl * S;
   P_ = lyapunov(At, Mat3::Identity());
   const Mat3 Pinv = P_.inverse();
   auto level_for = [&](const RowVec3& ell_zeta, double lim) {
@@ -122,10 +145,8 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
     lvl = std::min(lvl, level_for(RowVec3(0, 1, 0), std::sqrt(0.25 * p.g_m_per_s2 / kappa)));
   const double margin = std::min(p.u_max_v - plant_.u_e, plant_.u_e - p.u_min_v);
   if (std::isfinite(margin)) lvl = std::min(lvl, level_for(K_, 0.5 * margin));
-  level_ = ev.real().maxCoeff() < 0 ? lvl : -1.0;
+  level_ = stable ? lvl : -1.0;
 }
-
-Mat3 FlLqrLoop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
 
 template <class T>
 T FlLqrLoop::control_t(const T* s) const {
@@ -139,7 +160,7 @@ T FlLqrLoop::control_t(const T* s) const {
   T f[4];
   f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
   const double kappa = p.drag_kg_per_m / p.mass_kg;
-  const T av = v < 0.0 ? -v : v;  // |v|
+  const T av = v < 0.0 ? T(-v) : v;  // |v|
   const T alpha = c[0] * i * i - p.g_m_per_s2 - kappa * v * av;  // (26b)
   const T z1 = x - p.set_point_m;
   const T z3 = (alpha - pl.a1 * z1) / pl.a3;
@@ -163,11 +184,7 @@ void FlLqrLoop::rhs_t(const T* s, T* ds) const {
 void FlLqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void FlLqrLoop::jacobian(const double* s, double* J) const {
-  Dual<3> sd[3], dd[3];
-  for (int i = 0; i < 3; ++i) sd[i] = Dual<3>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) J[i + 3 * j] = dd[i].d[j];
+  exact_jacobian<3>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 double FlLqrLoop::control(const double* s) const { return control_t(s); }
@@ -177,12 +194,7 @@ void FlLqrLoop::event_functions(const double* s, double* g) const {
   g[0] = s[0];
   g[1] = s[0] - p.x_min_m;
   g[2] = s[2] - i_floor_;
-  int k = 3;
-  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) {
-    const double u = control(s);
-    if (std::isfinite(p.u_max_v)) g[k++] = u - p.u_max_v;
-    if (std::isfinite(p.u_min_v)) g[k++] = u - p.u_min_v;
-  }
+  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) saturation_event_values(control(s), g, 3);
 }
 
 Vec3 FlLqrLoop::fl_coordinates(const double* s) const {
@@ -214,12 +226,6 @@ std::string FlLqrLoop::describe_convergence() const {
   return os.str();
 }
 
-void FlLqrLoop::initial_state(double d, double* s) const {
-  s[0] = plant_.p.set_point_m + d;
-  s[1] = 0.0;
-  s[2] = plant_.i_e;
-}
-
 void FlLqrLoop::signals(const double* s, double* out) const {
   const Params& p = plant_.p;
   out[0] = std::clamp(control(s), p.u_min_v, p.u_max_v);
@@ -229,24 +235,13 @@ void FlLqrLoop::signals(const double* s, double* out) const {
 
 // --------------------------------------------------------------------- plain LQR loop --
 
-LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
+LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Params& p = plant_.p;
-  using A = EventSpec::Action;
-  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
-             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1}};
-  if (std::isfinite(p.u_max_v))
-    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
-  if (std::isfinite(p.u_min_v))
-    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
-
-  const Mat3 Acl = closed_loop_matrix();
-  const auto ev = Acl.eigenvalues();
-  stiffness_ = ev.cwiseAbs().maxCoeff();
-  const double sx = 1e-3;
-  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  set_events({});
+  bool stable = false;
+  const Mat3 At = scaled_closed_loop(stable);
   const Mat3 S = scale_.asDiagonal();
-  const Mat3 At = scale_.cwiseInverse().asDiagonal() * Acl * S;
-  if (ev.real().maxCoeff() >= 0) {
+  if (!stable) {
     level_ = -1;
     return;
   }
@@ -300,21 +295,8 @@ LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
     const double M = pe2 * R2 / s2 + pe3 * R3 / s3;
     return std::sqrt(c / lam_min) <= 0.25 / M;
   };
-  double lo = std::log(1e-24), hi = std::log(1e4);
-  if (feasible(std::exp(hi))) {
-    level_ = std::exp(hi);
-  } else if (!feasible(std::exp(lo))) {
-    level_ = -1;
-  } else {
-    for (int k = 0; k < 60; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(std::exp(mid)) ? lo : hi) = mid;
-    }
-    level_ = std::exp(lo);
-  }
+  level_ = largest_holding(feasible, 1e-24, 1e4, 60);
 }
-
-Mat3 LqrLoop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
 
 double LqrLoop::control(const double* s) const {
   const Params& p = plant_.p;
@@ -334,23 +316,16 @@ void LqrLoop::rhs_t(const T* s, T* ds) const {
 void LqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void LqrLoop::jacobian(const double* s, double* J) const {
-  Dual<3> sd[3], dd[3];
-  for (int i = 0; i < 3; ++i) sd[i] = Dual<3>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) J[i + 3 * j] = dd[i].d[j];
+  exact_jacobian<3>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 void LqrLoop::event_functions(const double* s, double* g) const {
   const Params& p = plant_.p;
   g[0] = s[0];
   g[1] = s[0] - p.x_min_m;
-  int k = 2;
-  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) {
-    const double u = plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e));
-    if (std::isfinite(p.u_max_v)) g[k++] = u - p.u_max_v;
-    if (std::isfinite(p.u_min_v)) g[k++] = u - p.u_min_v;
-  }
+  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v))
+    saturation_event_values(
+        plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e)), g, 2);
 }
 
 double LqrLoop::lyapunov_value(const double* s) const {
@@ -376,12 +351,6 @@ std::string LqrLoop::describe_convergence() const {
         "loop (second-order remainders bounded on the ellipsoid's box), inside half the device "
         "range, amplifier unsaturated";
   return os.str();
-}
-
-void LqrLoop::initial_state(double d, double* s) const {
-  s[0] = plant_.p.set_point_m + d;
-  s[1] = 0.0;
-  s[2] = plant_.i_e;
 }
 
 void LqrLoop::signals(const double* s, double* out) const {

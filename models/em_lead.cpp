@@ -5,15 +5,14 @@
 #include <cmath>
 #include <sstream>
 
+#include "engine/autodiff.h"
 #include "engine/care.h"
-#include "engine/dual.h"
 #include "engine/error.h"
+#include "engine/roots.h"
 
 namespace roasweep::em {
 
 namespace {
-
-std::string num(double v) { return fmt_num(v, "%g"); }
 
 }  // namespace
 
@@ -22,15 +21,15 @@ std::string num(double v) { return fmt_num(v, "%g"); }
 void Plant::equilibrate(const std::string& what) {
   const double x = set_point_m;
   if (!(x > x_low_m && x < x_high_m))
-    throw InputError(what + ": set point " + num(x * 1e3) + " mm is outside the valid range (" +
-                     num(x_low_m * 1e3) + ", " + num(x_high_m * 1e3) + ") mm");
+    throw InputError(what + ": set point " + fmt_num(x * 1e3, "%g") + " mm is outside the valid range (" +
+                     fmt_num(x_low_m * 1e3, "%g") + ", " + fmt_num(x_high_m * 1e3, "%g") + ") mm");
   const double dA = x - pA_m, dB = x - pB_m;
   // 0 = s0 + sA/dA² + cB i²/dB²  →  i² = −(s0 + sA/dA²) dB²/cB
   const double rest = s0_m_per_s2 + (sA_m3_per_s2 != 0.0 ? sA_m3_per_s2 / (dA * dA) : 0.0);
   const double i2 = -rest * dB * dB / cB_m3_per_s2_a2;
   if (!(i2 > 0) || !std::isfinite(i2))
-    throw InputError(what + ": no equilibrium at the set point " + num(x * 1e3) +
-                     " mm: the driven coil cannot balance an acceleration of " + num(rest) +
+    throw InputError(what + ": no equilibrium at the set point " + fmt_num(x * 1e3, "%g") +
+                     " mm: the driven coil cannot balance an acceleration of " + fmt_num(rest, "%g") +
                      " m/s^2 there (it pulls the other way)");
   i_e = std::sqrt(i2);
   v_e = resistance_ohm * i_e;
@@ -53,8 +52,8 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     : plant_(plant), lead_(lead), drive_(drive) {
   const Plant& P = plant_;
   if (!(drive_.v_min_v < P.v_e && P.v_e < drive_.v_max_v))
-    throw InputError("drive limits [" + num(drive_.v_min_v) + ", " + num(drive_.v_max_v) +
-                     "] V do not contain the equilibrium voltage v_e = " + num(P.v_e) + " V");
+    throw InputError("drive limits [" + fmt_num(drive_.v_min_v, "%g") + ", " + fmt_num(drive_.v_max_v, "%g") +
+                     "] V do not contain the equilibrium voltage v_e = " + fmt_num(P.v_e, "%g") + " V");
   sign_ = P.a3 < 0 ? -1.0 : 1.0;
   using A = EventSpec::Action;
   // Both directions: a displacement that starts beyond a bound and comes back across it
@@ -125,18 +124,7 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     const double zmax = std::sqrt(c / lam_min);
     return zmax <= 0.5 * scale_(1) / (pe2 * H);
   };
-  double lo = std::log(1e-24), hi = std::log(1e4);
-  if (feasible(std::exp(hi))) {
-    level_ = std::exp(hi);
-  } else if (!feasible(std::exp(lo))) {
-    level_ = -1.0;
-  } else {
-    for (int k = 0; k < 80; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(std::exp(mid)) ? lo : hi) = mid;
-    }
-    level_ = std::exp(lo);
-  }
+  level_ = largest_holding(feasible, 1e-24, 1e4, 80);
 }
 
 Mat4 LeadLoop::closed_loop_matrix() const {
@@ -174,11 +162,7 @@ void LeadLoop::rhs_t(const T* s, T* ds) const {
 void LeadLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void LeadLoop::jacobian(const double* s, double* J) const {
-  Dual<4> sd[4], dd[4];
-  for (int i = 0; i < 4; ++i) sd[i] = Dual<4>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) J[i + 4 * j] = dd[i].d[j];
+  exact_jacobian<4>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 double LeadLoop::voltage(const double* s) const { return voltage_t(s); }
@@ -299,7 +283,7 @@ Drive read_drive(const ParamValues& v) {
   if (v.has("v_max")) d.v_max_v = v.number("v_max");
   if (v.has("v_min")) d.v_min_v = v.number("v_min");
   if (!(d.v_min_v < d.v_max_v))
-    throw InputError("v_min (" + num(d.v_min_v) + " V) must be below v_max (" + num(d.v_max_v) +
+    throw InputError("v_min (" + fmt_num(d.v_min_v, "%g") + " V) must be below v_max (" + fmt_num(d.v_max_v, "%g") +
                      " V)");
   return d;
 }

@@ -2,7 +2,6 @@
 
 #include <cerrno>
 #include <cstdlib>
-#include <sstream>
 #include <stdexcept>
 
 #include "engine/error.h"
@@ -19,11 +18,9 @@ std::string ParamSpec::cli_flag() const {
 
 std::string ParamSpec::qualified_key() const { return roasweep::qualified_key(name, unit); }
 
-static std::string fmt(double v) { return fmt_num(v, "%g"); }
-
 std::string ParamSpec::range_text() const {
-  std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt(min);
-  std::string hi = std::isinf(max) ? "inf)" : fmt(max) + "]";
+  std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt_num(min, "%g");
+  std::string hi = std::isinf(max) ? "inf)" : fmt_num(max, "%g") + "]";
   return lo + ", " + hi + (unit.empty() ? "" : " " + unit);
 }
 

@@ -7,11 +7,10 @@
 #include <set>
 #include <sstream>
 
+
 namespace roasweep {
 
 namespace {
-
-std::string fmt(double v, const char* f = "%.9g") { return fmt_num(v, f); }
 
 std::string attr_value_text(const ResultAttr& a) {
   switch (a.kind) {
@@ -19,7 +18,7 @@ std::string attr_value_text(const ResultAttr& a) {
     case ResultAttr::Kind::integer: return std::to_string(static_cast<long>(a.number));
     case ResultAttr::Kind::real: break;
   }
-  return fmt(a.number, "%.17g");
+  return fmt_num(a.number, "%.17g");
 }
 
 const ResultDataset* find_dataset(const std::vector<ResultDataset>& v, const std::string& name) {
@@ -97,7 +96,7 @@ void compare_axes(const ResultsFile& b, const ResultsFile& c, RegressReport& r) 
       if (!(std::fabs(db.values[i] - dc.values[i]) <= 1e-12 * std::fabs(db.values[i])) &&
           !same_value(db.values[i], dc.values[i])) {
         r.incomparable.push_back("axis " + db.name + " value " + std::to_string(i) + ": " +
-                                 fmt(db.values[i]) + " in the baseline, " + fmt(dc.values[i]) +
+                                 fmt_num(db.values[i], "%.9g") + " in the baseline, " + fmt_num(dc.values[i], "%.9g") +
                                  " in the candidate");
         break;
       }
@@ -153,8 +152,8 @@ void compare_group(const std::string& group, const std::vector<ResultDataset>& g
         const double allowed = q.tol.allowed(b);
         q.allowed[i] = allowed;
         dev.allowed = allowed;
-        dev.baseline = fmt(b);
-        dev.candidate = fmt(c);
+        dev.baseline = fmt_num(b, "%.9g");
+        dev.candidate = fmt_num(c, "%.9g");
         if (same_value(b, c)) {
           dev.diff = 0;
         } else if (std::isnan(b) || std::isnan(c) || std::isinf(b) || std::isinf(c)) {
@@ -266,7 +265,7 @@ std::vector<std::string> point_labels(const ResultsFile& f) {
         s += coord[k] < a.texts.size() ? a.texts[coord[k]] : "?";
       else
         s += coord[k] < a.values.size()
-                 ? fmt(a.values[coord[k]] * (per && per->kind == ResultAttr::Kind::real ? per->number : 1.0), "%.6g")
+                 ? fmt_num(a.values[coord[k]] * (per && per->kind == ResultAttr::Kind::real ? per->number : 1.0), "%.6g")
                  : "?";
     }
     labels[i] = s;

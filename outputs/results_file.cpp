@@ -15,7 +15,7 @@
 #include <stdexcept>
 
 #include "outputs/fault.h"
-#include "outputs/journal.h"
+#include "outputs/file_io.h"
 
 namespace roasweep {
 
@@ -132,20 +132,6 @@ std::string build_image(const std::string& name, const ResultsFile& f) {
   return h5::file_image(file);
 }
 
-void write_all_or_throw(int fd, const std::string& data, const std::string& path) {
-  std::size_t off = 0;
-  while (off < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
-    }
-    off += static_cast<std::size_t>(n);
-  }
-}
-
-std::string fmt(double v) { return fmt_num(v, "%.6g"); }
-
 std::string shape_text(const std::vector<hsize_t>& dims) {
   std::string s = "(";
   for (std::size_t i = 0; i < dims.size(); ++i)
@@ -158,7 +144,7 @@ std::string attr_text(hid_t obj, const std::string& name) {
     return h5::read_attr_string(obj, name);
   } catch (const std::exception&) {
     try {
-      return fmt(h5::read_attr_number(obj, name));
+      return fmt_num(h5::read_attr_number(obj, name), "%g");
     } catch (const std::exception&) {
       return "?";
     }
@@ -276,10 +262,10 @@ void write_results_atomically(const std::string& path, const ResultsFile& f) {
   if (fd < 0) throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
   try {
     if (const int err = fault::results_write_errno()) {  // injected (outputs/fault.h)
-      write_all_or_throw(fd, image.substr(0, image.size() / 2), tmp);
+      write_all(fd, image.substr(0, image.size() / 2), tmp);
       throw std::runtime_error(tmp + ": write failed: " + std::strerror(err) + " (injected)");
     }
-    write_all_or_throw(fd, image, tmp);
+    write_all(fd, image, tmp);
     while (::fsync(fd) != 0)
       if (errno != EINTR) throw std::runtime_error(tmp + ": fsync failed: " + std::strerror(errno));
   } catch (...) {
@@ -332,7 +318,7 @@ void print_results_summary(const std::string& path, std::ostream& os) {
       os << "}\n";
     } else {
       const auto v = h5::read_numbers(axes, name);
-      if (!v.empty()) os << " from " << fmt(v.front()) << " to " << fmt(v.back());
+      if (!v.empty()) os << " from " << fmt_num(v.front(), "%g") << " to " << fmt_num(v.back(), "%g");
       os << " " << units << "\n";
     }
   }
@@ -372,7 +358,7 @@ void print_results_summary(const std::string& path, std::ostream& os) {
           lo = std::min(lo, x);
           hi = std::max(hi, x);
         }
-        if (lo <= hi) os << "  [" << fmt(lo) << ", " << fmt(hi) << "]";
+        if (lo <= hi) os << "  [" << fmt_num(lo, "%g") << ", " << fmt_num(hi, "%g") << "]";
         if (nan) os << "  " << nan << " NaN";
         const std::string u = attr_text(ds, "units");
         if (!u.empty() && u != "1") os << " " << u;

@@ -1,12 +1,16 @@
 // The results journal (outputs/journal.h): exact round trip of numbers and texts, CRC-32
-// check value, and detection of truncated and corrupted records.
+// check value, and detection of truncated and corrupted records; the checked write helper
+// behind it and the results file (outputs/file_io.h).
 // Sources: CRC-32/ISO-HDLC check value crc32("123456789") = 0xCBF43926 (the standard
-// check value of the zlib / IEEE 802.3 CRC); exactness of "%a" round trips (C99 7.19.6.1).
+// check value of the zlib / IEEE 802.3 CRC); exactness of "%a" round trips (C99 7.19.6.1);
+// Linux full(4): every write to /dev/full fails with ENOSPC.
 // Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
 // si_value, which would clash with a parameter name in models/model.h.
+#include "outputs/file_io.h"
 #include "outputs/journal.h"
 
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -14,6 +18,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
+#include <thread>
 
 
 namespace roasweep {
@@ -21,7 +27,43 @@ namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-TEST(Journal, Crc32CheckValue) { EXPECT_EQ(crc32("123456789"), 0xCBF43926u); }
+TEST(Journal, Crc32CheckValue) {
+  EXPECT_EQ(crc32("123456789"), 0xCBF43926u);
+  EXPECT_EQ(crc32(""), 0u);  // CRC-32/ISO-HDLC of no bytes: init 0xFFFFFFFF xor-out 0xFFFFFFFF
+}
+
+// Journals written before crc32 moved to zlib still read: these two lines were encoded by
+// the hand-written table CRC (commit ca8fbda); Python's zlib.crc32 gives the same checksums
+// of their payloads (e4279f97, cd6c9b4c). Encoding the same records now gives the same
+// bytes, and decoding the old lines gives the records back.
+TEST(Journal, LinesOfTheHandWrittenCrcStillVerify) {
+  const std::string old_header =
+      "e4279f97\tH\troasweep-journal\t1\tn:points=0x1.9p+7\ts:fingerprint=0123abcd\n";
+  const std::string old_point =
+      "cd6c9b4c\tR\t17\tn:beta=0x1.a86f0875fcf95p-19\tn:x_H=0x1.31a9fbe76c8b4p-8"
+      "\tn:x_L=0x1.76c8b43958106p-9\ts:message=tab\\there\n";
+  JournalRecord h;
+  h.texts["fingerprint"] = "0123abcd";
+  h.numbers["points"] = 200;
+  JournalPoint p;
+  p.index = 17;
+  p.data.numbers["x_L"] = 2.859375e-3;
+  p.data.numbers["x_H"] = 4.6640625e-3;
+  p.data.numbers["beta"] = 3.1622776601683795e-06;
+  p.data.texts["message"] = "tab\there";
+  EXPECT_EQ(encode_header(h), old_header);
+  EXPECT_EQ(encode_point(p), old_point);
+  bool is_header = false;
+  JournalPoint q;
+  ASSERT_TRUE(decode_line(old_header, is_header, q));
+  EXPECT_TRUE(is_header);
+  EXPECT_EQ(q.data.text("fingerprint"), "0123abcd");
+  ASSERT_TRUE(decode_line(old_point, is_header, q));
+  EXPECT_FALSE(is_header);
+  EXPECT_EQ(q.index, 17u);
+  EXPECT_EQ(q.data.number("x_H", 0), 4.6640625e-3);
+  EXPECT_EQ(q.data.text("message"), "tab\there");
+}
 
 TEST(Journal, RecordsRoundTripExactly) {
   JournalPoint p;
@@ -92,6 +134,42 @@ TEST(Journal, ReaderKeepsValidRecordsAndFlagsATruncatedTail) {
   EXPECT_EQ(c.points.size(), 3u);
   EXPECT_EQ(c.dropped, 0u);
   std::filesystem::remove(path);
+}
+
+// write_all delivers every byte, in order, through a pipe whose reader takes its time: 1 MiB
+// is 16 times the default pipe buffer (pipe(7)), so the writer blocks and resumes.
+TEST(FileIo, WriteAllDeliversEveryByteThroughAPipe) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  std::string data(1 << 20, '\0');
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<char>(i * 131 % 251);
+  std::string got;
+  std::thread reader([&] {
+    char buf[4096];
+    ssize_t n;
+    while ((n = ::read(fds[0], buf, sizeof buf)) > 0) got.append(buf, static_cast<std::size_t>(n));
+  });
+  write_all(fds[1], data, "pipe");
+  ::close(fds[1]);
+  reader.join();
+  ::close(fds[0]);
+  EXPECT_EQ(got.size(), data.size());
+  EXPECT_TRUE(got == data);
+}
+
+// A failing write is an exception naming the path and the system's reason.
+TEST(FileIo, WriteAllNamesThePathAndTheError) {
+  const int fd = ::open("/dev/full", O_WRONLY | O_CLOEXEC);
+  ASSERT_GE(fd, 0);
+  try {
+    write_all(fd, "abc", "/some/out.h5");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), std::string("/some/out.h5: write failed: ") + std::strerror(ENOSPC));
+  }
+  ::close(fd);
+  EXPECT_THROW(write_all(-1, "abc", "bad-fd"), std::runtime_error);  // EBADF
+  write_all(-1, "", "bad-fd");  // nothing to write: no system call, no error
 }
 
 }  // namespace
