@@ -1,27 +1,34 @@
 """Seed 000 Fig. 5: ROA' against the slew rate S, one colour per medium, dashed line at
-S = 81.62 mm/s.   Usage: /usr/bin/python3 plot_fig5.py results/fig5.h5 results/fig5.png"""
+the paper's S = 81.62 mm/s.   Usage: /usr/bin/python3 plot_fig5.py results/fig5.h5 results/fig5.png"""
 import sys
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 import roaplot
 
+S_PAPER = 0.08162  # m/s: the slew rate of seed 000 section IV, where the paper quotes ROA'
+
 
 def main(src, out):
-    r = roaplot.load(src)
-    if r["order"] != ["medium", "slew_rate"]:
-        sys.exit(f"{src}: expected axes medium, slew_rate; found {r['order']}")
-    media, S = r["axes"]["medium"], 1e3 * np.asarray(r["axes"]["slew_rate"])
-    res = r["results"]
-    fig, ax = plt.subplots(figsize=(7, 4.8))
+    r = roaplot.Results(src)
+    if sorted(r.order) != ["medium", "slew_rate"] or r.mode != "grid":
+        sys.exit(f"{src}: expected a grid over the axes medium, slew_rate; found {r.order} ({r.mode})")
+    media = r.axes["medium"]
+    S, unit = r.axis_display("slew_rate")
+    per_si = float(r.axis_attrs["slew_rate"].get("config_per_si", 1.0))
+    colours = roaplot.medium_colours(media)
+    book = roaplot.LegendBook()
+    fig, ax = plt.subplots(figsize=(8, 6))
+    k = r.order.index("medium")
     for i, m in enumerate(media):
-        roaplot.draw_roa(ax, S, res["x_L"][i], res["x_H"][i], res["status"][i],
-                         roaplot.MEDIUM_COLOURS.get(m, None), m.replace("_", " "))
-    ax.axvline(81.62, color="k", ls="--", lw=1, label="S = 81.62 mm/s")
-    ax.set_xlabel("slew rate S [mm/s]")
-    ax.legend(fontsize=8, loc="upper left")
-    roaplot.finish(fig, ax, out, "ROA' vs slew rate (r = 0.5 mm, k = 1, beta optimised)")
+        index = (i, slice(None)) if k == 0 else (slice(None), i)
+        roaplot.draw_roa(ax, S, r.series(index), colours[m], roaplot.pretty(m), book)
+    h = ax.axvline(S_PAPER * per_si, color="k", ls="-.", lw=1)
+    book.add_mark(("line", "S"), h, f"S = {S_PAPER * per_si:g} {unit} (paper §IV)")
+    ax.set_xlabel(f"slew rate S [{unit}]")
+    roaplot.set_labels(ax, r)
+    title = roaplot.title_of(r, "slew rate S", [r.fixed("radius"), r.fixed("magnet_scale")])
+    return roaplot.finish(fig, ax, out, title, book, r.notes(media), src)
 
 
 if __name__ == "__main__":
