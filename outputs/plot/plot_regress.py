@@ -7,7 +7,6 @@ Usage: /usr/bin/python3 outputs/plot/plot_regress.py OUT.png REPORT.json...
 Needs matplotlib (Debian's /usr/bin/python3); reads only the JSON files.
 """
 import json
-import math
 import os
 import sys
 
@@ -18,8 +17,21 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 TOP = 1e3  # where "out of an exact tolerance" is drawn
 FLOOR = 1e-6  # where exact agreement is drawn (log axis)
-SHOWN = ["results/x_L", "results/x_H", "results/P", "results/beta", "results/settling_time",
-         "results/simulations", "results/status"]
+# Drawn: every numeric, compared quantity of /results except the per-outcome counts (their
+# total is `simulations`) and the paper's quotes, whatever the file holds (the tuning, beta
+# or rho; newer quantities such as x_L_certified, x_H_spread, x_H_decided_by), and any
+# quantity of any group that is out of tolerance.
+NOT_SHOWN_PREFIXES = ("count_", "paper_")
+MARKERS = ["o", "s", "^", "v", "D", "P"]
+
+
+def shown(q):
+    if q["ignored"] or q["text"]:
+        return False
+    if q.get("out_of_tolerance"):
+        return True
+    group, _, name = q["quantity"].partition("/")
+    return group == "results" and not name.startswith(NOT_SHOWN_PREFIXES)
 
 
 def ratios(q):
@@ -40,7 +52,8 @@ def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)
     out, reports = argv[1], argv[2:]
-    fig, axes = plt.subplots(len(reports), 1, figsize=(10, 1.9 * len(reports) + 0.8), squeeze=False)
+    fig, axes = plt.subplots(len(reports), 1, figsize=(10, 1.9 * len(reports) + 1.2), squeeze=False)
+    styles = {}  # quantity -> style index, the same in every panel
     for ax, path in zip(axes[:, 0], reports):
         with open(path) as f:
             r = json.load(f)
@@ -51,13 +64,14 @@ def main(argv):
             ax.set_title(name, loc="left", fontsize=9)
             ax.set_yticks([])
             continue
-        worst = 0.0
         for q in r["quantities"]:
-            if q["ignored"] or q["text"] or q["quantity"] not in SHOWN:
+            if not shown(q):
                 continue
             y = ratios(q)
-            worst = max([worst] + y)
-            ax.plot(range(len(y)), y, marker="o", ms=3, lw=0.8, label=q["quantity"].split("/")[1])
+            k = styles.setdefault(q["quantity"], len(styles))
+            colour = plt.get_cmap("tab10")(k % 10)
+            ax.plot(range(len(y)), y, marker=MARKERS[(k // 10 + k) % len(MARKERS)], ms=3, lw=0.8, color=colour,
+                    label=q["quantity"].split("/", 1)[1])
         ax.axhline(1.0, ls="--", color="k", lw=0.8)
         ax.set_yscale("log")
         ax.set_ylim(FLOOR / 2, TOP * 2)
@@ -76,10 +90,12 @@ def main(argv):
                 handles.append(h)
                 labels.append(l)
     if handles:
-        fig.legend(handles, labels, loc="lower center", fontsize=7, ncol=len(labels))
+        ncol = min(len(labels), 7)
+        fig.legend(handles, labels, loc="lower center", fontsize=7, ncol=ncol, frameon=False)
+    rows = -(-len(labels) // 7) if labels else 0
     fig.suptitle("roasweep nightly regression: deviation from the baseline / tolerance "
                  f"(exact agreement at {FLOOR:g})", fontsize=9, x=0.01, ha="left")
-    fig.tight_layout(rect=(0, 0.05, 1, 0.95))
+    fig.tight_layout(rect=(0, (0.08 + 0.17 * rows) / fig.get_figheight(), 1, 0.95))
     fig.savefig(out, dpi=110)
 
 
