@@ -46,3 +46,17 @@ if(ROASWEEP_MPI)
   roasweep_test(test_mpi test_mpi.cpp)
   target_compile_definitions(test_mpi PRIVATE ROASWEEP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+# The plot scripts (outputs/plot/) on small real sweeps (tests/plots/*.toml, about 2 s of
+# simulation): each script must exit 0 and write a PNG whose legend shows what the results
+# file says it must (flags, the paper's values, em1d's escape-gap bound, issue 12's
+# quantities). Debian's python3 with h5py and matplotlib (scripts/deps.sh).
+set(ROASWEEP_PLOT_PYTHON /usr/bin/python3 CACHE FILEPATH "python3 with h5py and matplotlib for the plot tests")
+set(plot_dir ${CMAKE_CURRENT_BINARY_DIR}/plots)
+set(plot_check ${CMAKE_CURRENT_SOURCE_DIR}/plots/check_plots.py)
+add_test(NAME plots.setup COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} setup $<TARGET_FILE:roasweep> ${plot_dir})
+set_tests_properties(plots.setup PROPERTIES FIXTURES_SETUP plot_results TIMEOUT 120)
+foreach(check fig5 fig6 fig7 em1d future compare regress)
+  add_test(NAME plots.${check} COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} ${check} ${plot_dir})
+  set_tests_properties(plots.${check} PROPERTIES FIXTURES_REQUIRED plot_results TIMEOUT 120)
+endforeach()

@@ -1,0 +1,249 @@
+"""Tests of the plot scripts (outputs/plot/) on small real results files; run by ctest
+(tests/CMakeLists.txt, tests plots.*) with Debian's /usr/bin/python3 (h5py, matplotlib).
+
+  check_plots.py setup ROASWEEP DIR   runs the small sweeps of this folder into DIR, a
+                                      `regress --json` report, and two files with the
+                                      optional quantities of newer results files added
+  check_plots.py CHECK DIR            runs one plot script on them (CHECK: fig5, fig6, fig7,
+                                      em1d, future, compare, regress)
+
+Every plot check runs the script as a user would (a subprocess), requires exit status 0
+and a PNG, and compares the legend the script wrote into the PNG's text chunk 'Legend'
+with what the results file says it must show: every status bit a point carries (names
+from /results/status's legend attribute), the paper's values where paper_x_L is finite,
+em1d's escape-gap bound where x_H = escape_gap - x_e (escape_gap from /model, x_e from the
+axis, within 2 tol). The expectations are computed here from the file with h5py, not with
+the plotting helpers.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+PLOT = os.path.join(HERE, "..", "..", "outputs", "plot")
+CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small"]
+PY = sys.executable
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def s(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+# ---- setup ---------------------------------------------------------------------------------
+
+def setup(roasweep, d):
+    os.makedirs(d, exist_ok=True)
+    for c in CONFIGS:
+        out = os.path.join(d, c + ".h5")
+        rc = subprocess.run([roasweep, "run", os.path.join(HERE, c + ".toml"), "-o", out, "--force", "--quiet",
+                             "--threads", "1"]).returncode
+        # 1: written, some points carry status bits (fig5_small's corn syrup, fig6_small's r = 0.05 mm).
+        if rc not in (0, 1) or not os.path.exists(out):
+            sys.exit(f"roasweep run {c}.toml: exit {rc}")
+    p = subprocess.run([roasweep, "regress", os.path.join(d, "fig5_small.h5"), os.path.join(d, "fig5_small.h5"),
+                        "--json"], capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"roasweep regress: exit {p.returncode}: {p.stderr}")
+    with open(os.path.join(d, "fig5_small.regress.json"), "w") as f:
+        f.write(p.stdout)
+    add_future(os.path.join(d, "fig6_small.h5"), os.path.join(d, "future6.h5"))
+    add_future(os.path.join(d, "fig5_small.h5"), os.path.join(d, "future5.h5"))
+
+
+def add_future(src, dst):
+    """A copy of SRC with the quantities of issue 12 (decided-by enumerations, spreads,
+    certified inner interval) and the axes attached as HDF5 dimension scales (issue 11).
+    The added values are made up from x_L, x_H (fractions of them): they exercise the
+    drawing, they are not results."""
+    shutil.copyfile(src, dst)
+    with h5py.File(dst, "r+") as f:
+        res = f["results"]
+        xL, xH = res["x_L"][()], res["x_H"][()]
+        legend = "0 converged, 1 captured, 2 escaped, 3 diverged, 4 undecided, 5 solver_failure"
+        for side, v in (("x_L", xL), ("x_H", xH)):
+            dec = np.full(v.shape, 2 if side == "x_H" else 1, dtype=np.int8)  # escaped / captured
+            if side == "x_H":
+                dec.flat[-1] = 4  # the last point's upper side: undecided
+            ds = res.create_dataset(side + "_decided_by", data=dec)
+            ds.attrs["units"] = ""
+            ds.attrs["legend"] = legend
+            ds = res.create_dataset(side + "_spread", data=0.05 * v)
+            ds.attrs["units"] = "m"
+            ds.attrs["display_unit"] = "mm"
+            ds.attrs["display_per_si"] = 1e3
+            ds = res.create_dataset(side + "_certified", data=0.4 * v)
+            ds.attrs["units"] = "m"
+        names = [a for a in s(f.attrs["axes"]).split(",") if a]
+        for k, name in enumerate(names):
+            f["axes"][name].make_scale(name)
+        for group in ("results", "derived"):
+            for q in f[group]:
+                ds = f[group][q]
+                if ds.ndim == len(names):
+                    for k, name in enumerate(names):
+                        ds.dims[k].attach_scale(f["axes"][name])
+
+
+# ---- expectations from the file -------------------------------------------------------------
+
+def expected(h5):
+    """(labels that must appear, label prefixes that must not)."""
+    must, must_not = [], []
+    with h5py.File(h5, "r") as f:
+        res = f["results"]
+        status = res["status"][()].astype(np.int64)
+        legend = {}
+        for part in s(res["status"].attrs["legend"]).split(","):
+            code, name = part.split()
+            legend[int(code)] = name
+        for bit, name in legend.items():
+            (must if np.any(status & bit) else must_not).append(f"status {bit}: {name}")
+        paper = np.isfinite(res["paper_x_L"][()]).any() or np.isfinite(res["paper_x_H"][()]).any()
+        (must if paper else must_not).append("paper (seed 000 §IV)")
+        model = s(f.attrs["model"])
+        if model == "em1d":
+            gap = float(f["model"].attrs["escape_gap"])
+            x_e = f["axes/set_point"][()]
+            at = np.abs(res["x_H"][()] - (gap - x_e)) <= 2 * float(f.attrs["roa_tol_m"])
+            (must if at.any() else must_not).append("bounded by the assumed escape gap")
+        else:
+            must_not.append("bounded by")
+        for side in ("x_L", "x_H"):
+            if side + "_decided_by" in res:
+                must.append("side decided by undecided (not an instability)")
+                must_not += ["side decided by escaped", "side decided by captured"]
+            if side + "_certified" in res:
+                must.append("certified inner interval")
+            if side + "_spread" in res:
+                must.append("±spread")
+    return must, must_not
+
+
+def run_plot(script, h5, png, extra_must=()):
+    if os.path.exists(png):
+        os.remove(png)
+    p = subprocess.run([PY, os.path.join(PLOT, script), h5, png], capture_output=True, text=True)
+    check(p.returncode == 0, f"{script} {h5}: exit {p.returncode}: {p.stderr.strip()[-600:]}")
+    meta = png_check(png)
+    labels = meta.get("Legend", "").split("\n")
+    must, must_not = expected(h5)
+    for m in list(must) + list(extra_must):
+        check(any(lab.startswith(m) for lab in labels), f"{script}: no legend entry '{m}' in {labels}")
+    for m in must_not:
+        check(not any(lab.startswith(m) for lab in labels), f"{script}: unexpected legend entry '{m}' in {labels}")
+    return meta
+
+
+def png_check(png):
+    ok = os.path.exists(png) and os.path.getsize(png) > 10000
+    check(ok, f"{png}: missing or under 10 kB")
+    if not ok:
+        return {}
+    with open(png, "rb") as f:
+        check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{png}: not a PNG")
+    from PIL import Image  # matplotlib's dependency (python3-pil)
+    im = Image.open(png)
+    check(im.size[0] >= 400 and im.size[1] >= 200, f"{png}: {im.size} pixels")
+    return dict(im.text)
+
+
+# ---- checks ---------------------------------------------------------------------------------
+
+def notes_check(meta, *words):
+    for w in words:
+        check(w in meta.get("Comment", ""), f"figure notes lack '{w}': {meta.get('Comment')!r}")
+
+
+def draw_check(d):
+    """In-process: the line of a series is broken (NaN) exactly at the flagged points, and
+    each flagged point is drawn as a marker at its value."""
+    sys.path.insert(0, PLOT)
+    import roaplot
+    import matplotlib.pyplot as plt
+    h5 = os.path.join(d, "fig6_small.h5")
+    with h5py.File(h5, "r") as f:
+        status = f["results/status"][()]
+        xH = 1e3 * f["results/x_H"][()]  # display unit mm (display_per_si = 1000)
+        check(float(f["results/x_H"].attrs["display_per_si"]) == 1e3, "x_H display_per_si != 1e3")
+        r_mm = 1e3 * f["axes/radius"][()]
+    check((status != 0).any() and (status == 0).any(), f"fig6_small: want flagged and clean points, status {status}")
+    r = roaplot.Results(h5)
+    fig, ax = plt.subplots()
+    book = roaplot.LegendBook()
+    roaplot.draw_roa(ax, r_mm, r.series(), "#009E73", "olive oil", book)
+    upper = ax.lines[0].get_ydata()
+    check(np.array_equal(np.isnan(upper), status != 0), f"line not broken exactly at flagged points: {upper}")
+    check(np.allclose(upper[status == 0], xH[status == 0]), "line values != x_H in mm")
+    pts = [(x, y) for ln in ax.lines[2:] if ln.get_linestyle() == "None"
+           for x, y in zip(ln.get_xdata(), ln.get_ydata())]
+    for i in np.nonzero(status)[0]:
+        check(any(abs(x - r_mm[i]) < 1e-12 and abs(y - xH[i]) < 1e-12 for x, y in pts),
+              f"flagged point r = {r_mm[i]} mm not marked at x_H = {xH[i]} mm")
+    plt.close(fig)
+
+
+def main(argv):
+    if len(argv) >= 4 and argv[1] == "setup":
+        setup(argv[2], argv[3])
+        return
+    if len(argv) != 3:
+        sys.exit(__doc__)
+    what, d = argv[1], argv[2]
+    h = lambda n: os.path.join(d, n + ".h5")  # noqa: E731
+    png = os.path.join(d, what + ".png")
+    if what == "fig5":
+        meta = run_plot("plot_fig5.py", h("fig5_small"), png, ["vacuum", "corn syrup", "S = 81.62 mm/s"])
+        notes_check(meta, "RECONSTRUCTED", "corn syrup viscosity 1.3806 Pa·s ASSUMED")
+    elif what == "fig6":
+        meta = run_plot("plot_fig6.py", h("fig6_small"), png, ["olive oil"])
+        notes_check(meta, "RECONSTRUCTED")
+        draw_check(d)
+    elif what == "fig7":
+        run_plot("plot_fig7.py", h("fig7_small"), png, ["soybean oil"])
+    elif what == "em1d":
+        meta = run_plot("plot_sweep.py", h("em1d_small"), png)
+        notes_check(meta, "ASSUMED")
+    elif what == "future":
+        run_plot("plot_fig6.py", h("future6"), os.path.join(d, "future6.png"))
+        run_plot("plot_fig5.py", h("future5"), os.path.join(d, "future5.png"))
+    elif what == "compare":
+        p = subprocess.run([PY, os.path.join(PLOT, "compare_paper.py"), h("fig5_small"), h("fig7_small")],
+                           capture_output=True, text=True)
+        check(p.returncode == 0, f"compare_paper.py: exit {p.returncode}: {p.stderr}")
+        for name in ("fig5_small", "fig7_small"):
+            with h5py.File(h(name), "r") as f:
+                pxL, pxH = f["results/paper_x_L"][()], f["results/paper_x_H"][()]
+                for idx in zip(*np.nonzero(np.isfinite(pxL))):
+                    want = f"[-{1e3 * pxL[idx]:.1f}, {1e3 * pxH[idx]:.1f}]"
+                    check(any(ln.startswith(name) and want in ln for ln in p.stdout.splitlines()),
+                          f"compare_paper.py: no row of {name} with the paper's {want}:\n{p.stdout}")
+    elif what == "regress":
+        rep = os.path.join(d, "fig5_small.regress.json")
+        with open(rep) as f:
+            check(json.load(f)["comparable"], "regress report not comparable")
+        if os.path.exists(png):
+            os.remove(png)
+        p = subprocess.run([PY, os.path.join(PLOT, "plot_regress.py"), png, rep], capture_output=True, text=True)
+        check(p.returncode == 0, f"plot_regress.py: exit {p.returncode}: {p.stderr}")
+        png_check(png)
+    else:
+        sys.exit(f"unknown check {what}\n{__doc__}")
+    if failures:
+        sys.exit(f"{len(failures)} check(s) failed")
+    print(f"{what}: ok")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
