@@ -99,6 +99,9 @@ MODEL_NOTES = {
 RECONSTRUCTED_FIELD = "data:magnet_axial_field.csv"
 MEDIA_CSV = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "data", "media.csv")
 
+# Display units of files written before the schema change (no display_unit attribute).
+OLD_FILE_DISPLAY = {"m": (1e3, "mm")}
+
 DIMENSION_SCALE_ATTRS = {"DIMENSION_LIST", "REFERENCE_LIST", "CLASS", "NAME", "DIMENSION_LABELS"}
 
 
@@ -200,10 +203,14 @@ class Results:
         a = self.attrs_of(q)
         if "display_per_si" in a:
             return float(a["display_per_si"]), text(a.get("display_unit", ""))
-        return 1.0, text(a.get("units", ""))
+        unit = text(a.get("units", ""))
+        return OLD_FILE_DISPLAY.get(unit, (1.0, unit))
 
     def legend(self, q):
-        return parse_legend(self.attrs_of(q).get("legend", ""))
+        """{code: name} of an enumeration or bit set (attribute legend; files written before
+        the schema change call it bits)."""
+        a = self.attrs_of(q)
+        return parse_legend(a.get("legend", a.get("bits", "")))
 
     def axis_display(self, name):
         """(values in the axis's config unit, unit) of a numeric axis; (values, '') of text."""
@@ -255,6 +262,9 @@ class Results:
     def tuning_text(self):
         """'beta optimised', 'beta = 1e-06', or '' for a model without a tuning parameter."""
         name = text(self.attrs.get("tuning_name", ""))
+        if not name and "beta_mode" in self.attrs:  # a file written before the schema change
+            beta = self.get("beta")
+            name = "beta" if beta is not None and np.isfinite(np.asarray(beta, float)).any() else ""
         mode = text(self.attrs.get("tuning_mode", self.attrs.get("beta_mode", "")))
         if not name or mode == "none":
             return ""

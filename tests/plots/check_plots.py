@@ -5,7 +5,7 @@
                                       `regress --json` report, and two files with the
                                       optional quantities of newer results files added
   check_plots.py CHECK DIR            runs one plot script on them (CHECK: fig5, fig6, fig7,
-                                      em1d, future, compare, regress)
+                                      em1d, future, baselines, compare, regress)
 
 Every plot check runs the script as a user would (a subprocess), requires exit status 0
 and a PNG, and compares the legend the script wrote into the PNG's text chunk 'Legend'
@@ -105,8 +105,9 @@ def expected(h5):
         res = f["results"]
         status = res["status"][()].astype(np.int64)
         legend = {}
-        for part in s(res["status"].attrs["legend"]).split(","):
-            code, name = part.split()
+        a = res["status"].attrs
+        for part in s(a["legend"] if "legend" in a else a["bits"]).split(","):  # bits: before the schema change
+            code, name = part.split()[:2]
             legend[int(code)] = name
         for bit, name in legend.items():
             (must if np.any(status & bit) else must_not).append(f"status {bit}: {name}")
@@ -218,6 +219,10 @@ def main(argv):
     elif what == "future":
         run_plot("plot_fig6.py", h("future6"), os.path.join(d, "future6.png"))
         run_plot("plot_fig5.py", h("future5"), os.path.join(d, "future5.png"))
+    elif what == "baselines":  # files written before the schema change (or re-blessed since)
+        base = os.path.join(HERE, "..", "baselines")
+        run_plot("plot_fig5.py", os.path.join(base, "ctest_small.h5"), png, ["vacuum", "soybean oil"])
+        run_plot("plot_sweep.py", os.path.join(base, "nightly", "em1d.h5"), os.path.join(d, "baselines_em1d.png"))
     elif what == "compare":
         p = subprocess.run([PY, os.path.join(PLOT, "compare_paper.py"), h("fig5_small"), h("fig7_small")],
                            capture_output=True, text=True)
