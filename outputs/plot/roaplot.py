@@ -78,8 +78,8 @@ MODEL_BOUNDS = {
          "bounded by the assumed capture gap at coil 1 (x_L = x_e - capture_gap)"),
     ],
     "ce152": [
-        ("x_H", lambda p: -p("set_position"), "bounded by the end of travel: the ball at the coil (x_H = -x_e)"),
-        ("x_L", lambda p: p("set_position") - p("x_min"), "bounded by the end of travel: the ball on the pad (x_L = x_e - x_min)"),
+        ("x_H", lambda p: -p("set_position"), "bounded by the travel: ball at the coil (x_H = -x_e)"),
+        ("x_L", lambda p: p("set_position") - p("x_min"), "bounded by the travel: ball on the pad (x_L = x_e - x_min)"),
     ],
     "pm_levitation": [
         ("x_H", lambda p: p("escape_distance") - p("d"), "bounded by the escape distance (x_H = escape_distance - d)"),
@@ -95,6 +95,7 @@ MODEL_NOTES = {
     "em1d": "Seed 002: capture/escape gaps and drive limits ASSUMED, lead compensator RECONSTRUCTED (docs/models.md).",
     "em2d-vertical": "Seed 002: capture/escape gaps and drive limits ASSUMED (docs/models.md).",
     "em2d-horizontal": "Seed 002: capture gap and drive limits ASSUMED; force signs corrected (docs/models.md).",
+    "ce152": "Seed 003: drag k_x = 0 ASSUMED, the paper gives no value (docs/models.md).",
 }
 RECONSTRUCTED_FIELD = "data:magnet_axial_field.csv"
 MEDIA_CSV = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "data", "media.csv")
@@ -383,7 +384,7 @@ class LegendBook:
         kw.setdefault("borderaxespad", 0.0)
         kw.setdefault("frameon", False)
         longest = max(len(t) for t in l)
-        kw.setdefault("ncol", 3 if longest < 34 else 2 if longest < 75 else 1)
+        kw.setdefault("ncol", 3 if longest < 34 else 2 if longest < 66 else 1)
         return ax.legend(h, l, **kw)
 
 
