@@ -1,5 +1,7 @@
 add_library(roasweep_engine STATIC
   outcome.cpp closed_loop.cpp integrator.cpp care.cpp polyfit.cpp roots.cpp
-  roa_search.cpp tuning.cpp)
+  roa_search.cpp tuning.cpp region.cpp)
 target_include_directories(roasweep_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roasweep_engine PUBLIC Eigen3::Eigen SUNDIALS::cvode_dense)
+# region.cpp runs its jobs over the scheduler (engine/scheduler.h, OpenMP).
+target_link_libraries(roasweep_engine PRIVATE OpenMP::OpenMP_CXX)

@@ -25,4 +25,17 @@ std::vector<std::string> ClosedLoop::state_names() const {
   return names;
 }
 
+// ---- Arbitrary initial states (issue 10).
+void ClosedLoop::equilibrium_state(double* x) const { initial_state(0.0, x); }
+
+void ClosedLoop::offset_state(const double* offset, double* x0) const {
+  equilibrium_state(x0);
+  for (int i = 0; i < dim(); ++i) x0[i] += offset[i];
+}
+
+std::vector<std::string> ClosedLoop::state_units() const {
+  return std::vector<std::string>(static_cast<std::size_t>(dim()), "1");
+}
+// ---- end of the arbitrary-initial-state block.
+
 }  // namespace roasweep

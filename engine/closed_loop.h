@@ -68,6 +68,20 @@ class ClosedLoop {
   virtual std::vector<std::string> state_names() const;
   virtual std::vector<std::string> signal_names() const { return {}; }
   virtual void signals(const double* /*x*/, double* /*out*/) const {}
+
+  // ---- Arbitrary initial states (issue 10: ROA slices, smallest lost displacement, basin
+  // fractions; engine/region.h). One contiguous block: keep other additions outside it.
+  // The equilibrium in the model's state coordinates (dim() values). Default:
+  // initial_state(0), the zero displacement along the ROA' line.
+  virtual void equilibrium_state(double* x) const;
+  // x0 = equilibrium + offset, component by component, in the model's state coordinates and
+  // SI units (state_units()). offset = (d, 0, ..., 0) along the line's component gives
+  // initial_state(d). The default adds the offset to equilibrium_state().
+  virtual void offset_state(const double* offset, double* x0) const;
+  // SI unit of each state component, beside state_names() ("m", "m/s", "A", ...); default
+  // "1" for every component.
+  virtual std::vector<std::string> state_units() const;
+  // ---- end of the arbitrary-initial-state block.
 };
 
 }  // namespace roasweep

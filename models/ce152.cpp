@@ -224,6 +224,12 @@ void FlLqrLoop::initial_state(double d, double* s) const {
   s[2] = plant_.i_e;
 }
 
+void FlLqrLoop::equilibrium_state(double* s) const {
+  s[0] = plant_.p.set_point_m;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+}
+
 void FlLqrLoop::signals(const double* s, double* out) const {
   const Params& p = plant_.p;
   out[0] = std::clamp(control(s), p.u_min_v, p.u_max_v);
@@ -384,6 +390,12 @@ std::string LqrLoop::describe_convergence() const {
 
 void LqrLoop::initial_state(double d, double* s) const {
   s[0] = plant_.p.set_point_m + d;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+}
+
+void LqrLoop::equilibrium_state(double* s) const {
+  s[0] = plant_.p.set_point_m;
   s[1] = 0.0;
   s[2] = plant_.i_e;
 }

@@ -137,6 +137,9 @@ class FlLqrLoop final : public ClosedLoop {
   double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
+  // Issue 10: (x_e, 0, i_e) of (27a).
+  void equilibrium_state(double* s) const override;
+  std::vector<std::string> state_units() const override { return {"m", "m/s", "A"}; }
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }
   void signals(const double* s, double* out) const override;
 
@@ -184,6 +187,9 @@ class LqrLoop final : public ClosedLoop {
   double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
+  // Issue 10: (x_e, 0, i_e) of (27a).
+  void equilibrium_state(double* s) const override;
+  std::vector<std::string> state_units() const override { return {"m", "m/s", "A"}; }
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }
   void signals(const double* s, double* out) const override;
 

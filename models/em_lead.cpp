@@ -247,6 +247,13 @@ void LeadLoop::initial_state(double d, double* s) const {
   s[3] = 0.0;
 }
 
+void LeadLoop::equilibrium_state(double* s) const {
+  s[0] = plant_.set_point_m;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+  s[3] = 0.0;
+}
+
 double LeadLoop::settling_norm(const double* s) const { return std::abs(s[0] - plant_.set_point_m); }
 
 void LeadLoop::abs_tol_scale(double* scale) const {

@@ -297,6 +297,8 @@ void PmClosedLoop::initial_state(double x0, double* s) const {
   s[1] = s[2] = s[3] = 0.0;
 }
 
+void PmClosedLoop::equilibrium_state(double* s) const { s[0] = s[1] = s[2] = s[3] = 0.0; }
+
 void PmClosedLoop::signals(const double* s, double* out) const {
   double xi;
   out[0] = control_t(s, xi);
