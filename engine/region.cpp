@@ -63,8 +63,9 @@ RayResult search_ray(Probe&& probe, const RaySearchOptions& o) {
   Outcome outside = Outcome::converged, last = Outcome::converged;
   // Outward scan: every scan point inside the boundary converges (the inside half of the
   // interval check), as in find_roa_side's plain path.
+  long k_out = 0;  // index of the first failing scan point
   for (long k = 1;; ++k) {
-    const double r = std::min(static_cast<double>(k) * o.scan_step, o.scan_max);
+    const double r = std::min(o.scan_point(k), o.scan_max);
     if (converges(r, &last)) {
       lo = r;
       if (r >= o.scan_max) break;
@@ -72,6 +73,7 @@ RayResult search_ray(Probe&& probe, const RaySearchOptions& o) {
       hi = r;
       have_hi = true;
       outside = last;
+      k_out = k;
       break;
     }
   }
@@ -94,10 +96,10 @@ RayResult search_ray(Probe&& probe, const RaySearchOptions& o) {
   res.outcome = outside;
   // Second crossing: scan points beyond the boundary up to beyond_factor × boundary.
   const double end = std::min(o.scan_max, o.beyond_factor * std::max(res.radius, o.scan_step));
-  for (long k = static_cast<long>(std::floor(res.radius / o.scan_step)) + 1;; ++k) {
-    const double r = static_cast<double>(k) * o.scan_step;
+  for (long k = k_out;; ++k) {
+    const double r = o.scan_point(k);
     if (r > end) break;
-    if (r <= hi) continue;  // known to fail from the bisection
+    if (r <= hi) continue;  // known to fail from the bisection (k_out itself)
     if (converges(r, nullptr)) {
       res.flags |= kRayNotInterval;
       res.gap = r;
@@ -164,9 +166,18 @@ void check_box_extent(const char* what, const char* lo_name, double lo, const ch
 
 // ------------------------------------------------------------------------- one ray --
 
+double RaySearchOptions::scan_point(long k) const {
+  if (scan_growth <= 0) return static_cast<double>(k) * scan_step;
+  const long linear = static_cast<long>(std::floor(1.0 / scan_growth));  // steps before growing
+  if (k <= linear) return static_cast<double>(k) * scan_step;
+  return static_cast<double>(linear) * scan_step * std::pow(1.0 + scan_growth, static_cast<double>(k - linear));
+}
+
 void RaySearchOptions::validate() const {
   if (!positive(scan_step))
     throw InputError("ray scan_step = " + num(scan_step) + ": must be finite and > 0 (scaled units)");
+  if (!std::isfinite(scan_growth) || scan_growth < 0 || scan_growth > 1)
+    throw InputError("ray scan_growth = " + num(scan_growth) + ": must be in [0, 1]");
   if (!positive(tol) || tol > scan_step)
     throw InputError("ray tol = " + num(tol) + ": must be in (0, scan_step = " + num(scan_step) + "]");
   if (!std::isfinite(scan_max) || scan_max < scan_step || scan_max / scan_step > 1e7)

@@ -43,15 +43,23 @@ struct RegionExec {
 // ------------------------------------------------------------------------- one ray --
 
 // The search along one ray from the equilibrium, in scaled radius (units of the reference
-// magnitudes). The same algorithm as the ROA' line search (engine/roa_search.h, plain
-// path): scan outward in `scan_step` to the first start that does not converge, bisect that
-// step to `tol`, then scan on beyond the boundary up to beyond_factor × boundary: a start
-// there that converges is a second crossing, the ray is flagged not_interval.
+// magnitudes). The algorithm of the ROA' line search (engine/roa_search.h, plain path):
+// scan outward to the first start that does not converge, bisect that step to `tol`, then
+// scan on beyond the boundary up to beyond_factor × boundary: a start there that converges
+// is a second crossing, the ray is flagged not_interval.
+// Scan points: r_k = k·scan_step while scan_growth·r_k ≤ scan_step, then growing
+// geometrically by the factor (1 + scan_growth) (capped at scan_max). scan_growth = 0 is the
+// ROA' scan exactly; the default 0.1 keeps it up to 10 scan steps (2.5 reference units) and
+// then spends about 10 % of the radius per step on the long thin tongues a plane of a
+// position and a velocity has (vacuum loop: 2460 → see bench/README.md simulations per
+// 64-ray slice).
 struct RaySearchOptions {
   double scan_step = 0.25;    // scaled (with a 1 mm scale: 0.25 mm, ROA' default)
+  double scan_growth = 0.1;   // relative scan step beyond 1/scan_growth steps; 0: linear
   double scan_max = 50.0;     // scaled
   double tol = 0.01;          // scaled bisection tolerance
   double beyond_factor = 2.0; // second-crossing scan up to this × boundary (≥ 1)
+  double scan_point(long k) const;  // r_k (k ≥ 1), not capped
   void validate() const;      // InputError naming the value
 };
 

@@ -155,6 +155,17 @@ std::string input_error(F&& f) {
 
 // ------------------------------------------------------------------------- rays --
 
+// The scan points of RaySearchOptions: k·step for the first 1/growth steps, then geometric.
+TEST(RaySearch, ScanPoints) {
+  RaySearchOptions o;  // step 0.25, growth 0.1
+  EXPECT_EQ(o.scan_point(1), 0.25);
+  EXPECT_EQ(o.scan_point(10), 2.5);
+  EXPECT_DOUBLE_EQ(o.scan_point(11), 2.75);
+  EXPECT_DOUBLE_EQ(o.scan_point(12), 2.5 * 1.1 * 1.1);
+  o.scan_growth = 0;
+  EXPECT_EQ(o.scan_point(200), 200 * 0.25);
+}
+
 // Every ray of the unit disk ends at r = 1 (analytic) within the bisection tolerance, below it
 // (the returned radius is the last converging start), decided by escape; the polygon of N
 // rays of radius 1 has area (N/2) sin(2π/N).
