@@ -514,8 +514,8 @@ MinDisplacement min_displacement(const ClosedLoop& loop, const IntegratorOptions
                                  const MinDisplacementOptions& opt, const RegionExec& exec) {
   const int dim = loop.dim();
   MinDisplacement md;
+  md.opt = opt;
   md.dim = dim;
-  md.scales = opt.scales;
   md.direction = sphere_directions(opt, dim);
   const std::size_t n = md.direction.size() / static_cast<std::size_t>(dim);
   md.ray.resize(n);
@@ -616,6 +616,7 @@ BasinResult basin_fraction(const ClosedLoop& loop, const IntegratorOptions& iopt
     throw InputError("basin sample range [" + std::to_string(begin) + ", " + std::to_string(end) +
                      "): must lie in [0, " + std::to_string(opt.samples) + "] with begin <= end");
   BasinResult b;
+  b.opt = opt;
   b.begin = begin;
   b.end = end;
   b.outcome.resize(static_cast<std::size_t>(end - begin));
@@ -644,8 +645,14 @@ BasinResult merge_basin(std::vector<BasinResult> parts) {
             [](const BasinResult& x, const BasinResult& y) { return x.begin < y.begin; });
   BasinResult m;
   if (parts.empty()) return m;
+  m.opt = parts.front().opt;
   m.begin = m.end = parts.front().begin;
   for (const BasinResult& p : parts) {
+    if (p.opt.low != m.opt.low || p.opt.high != m.opt.high || p.opt.samples != m.opt.samples ||
+        p.opt.seed != m.opt.seed)
+      throw InputError("basin merge: sample range [" + std::to_string(p.begin) + ", " + std::to_string(p.end) +
+                       ") is of another box, sample count or seed (seed " + std::to_string(p.opt.seed) +
+                       " vs " + std::to_string(m.opt.seed) + ")");
     if (p.begin != m.end)
       throw InputError("basin merge: sample range [" + std::to_string(p.begin) + ", " + std::to_string(p.end) +
                        ") does not start where the previous ends (" + std::to_string(m.end) +

@@ -184,8 +184,8 @@ struct MinDisplacementOptions {
 };
 
 struct MinDisplacement {
+  MinDisplacementOptions opt;
   int dim = 0;
-  std::vector<double> scales;
   std::vector<double> direction;  // rows of dim values: unit vectors in scaled coordinates
   std::vector<RayResult> ray;
   int argmin = -1;                   // the direction of the smallest radius (first on ties)
@@ -213,6 +213,7 @@ struct BasinOptions {
 };
 
 struct BasinResult {
+  BasinOptions opt;
   long begin = 0, end = 0;            // the samples [begin, end) this result covers
   std::vector<Outcome> outcome;       // per sample, index begin + k
   OutcomeCounts counts;
@@ -229,7 +230,8 @@ BasinResult basin_fraction(const ClosedLoop& loop, const IntegratorOptions& iopt
                            const BasinOptions& opt, const RegionExec& exec = {},
                            long begin = 0, long end = -1);
 // Joins results of adjacent sample ranges (any order); throws InputError on a gap or
-// overlap. Equal to the result of the whole range, sample by sample.
+// overlap, or parts of different boxes, sample counts or seeds. Equal to the result of the
+// whole range, sample by sample.
 BasinResult merge_basin(std::vector<BasinResult> parts);
 // The offset of sample `index` (dim values).
 void basin_sample(const BasinOptions& opt, long index, double* offset);

@@ -113,11 +113,14 @@ std::string attr_text(hid_t obj, const std::string& name) {
 }  // namespace
 
 void write_results_atomically(const std::string& path, const ResultsFile& f) {
-  // Built in memory first (an HDF5 error there touches no file), then written with plain
-  // write(2) + fsync to "<path>.tmp-<pid>" and renamed over `path`: every disk error (ENOSPC,
-  // EACCES, EROFS, EIO) is a checked system call with its errno, the temporary file is
-  // removed, and `path` is either the complete new file or untouched.
-  const std::string image = build_image(path, f);
+  // Built in memory first (an HDF5 error there touches no file), then written atomically.
+  write_image_atomically(path, build_image(path, f));
+}
+
+void write_image_atomically(const std::string& path, const std::string& image) {
+  // Plain write(2) + fsync to "<path>.tmp-<pid>", renamed over `path`: every disk error
+  // (ENOSPC, EACCES, EROFS, EIO) is a checked system call with its errno, the temporary file
+  // is removed, and `path` is either the complete new file or untouched.
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   ::unlink(tmp.c_str());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);

@@ -58,6 +58,9 @@ struct ResultsFile {
 // Writes `file` to `path` atomically: to "<path>.tmp-<pid>" first, fsync'd, then renamed
 // over `path` (and the directory fsync'd). Throws std::runtime_error naming the path.
 void write_results_atomically(const std::string& path, const ResultsFile& file);
+// The same for the bytes of any file built in memory (h5::file_image), e.g. a region file
+// (outputs/slice_file.h).
+void write_image_atomically(const std::string& path, const std::string& image);
 
 // Reads a results file back completely (every attribute with its stored kind, every dataset
 // with its type). write_results_atomically(read_results(p)) reproduces p's contents.

@@ -1,0 +1,101 @@
+// The region file (HDF5) of issue 10: one ray slice, grid slice, smallest-lost-displacement
+// or basin-fraction result (or several of them) of one closed loop, format "roasweep-region"
+// version 1. Pure data: it reads the engine's result structs (engine/region.h) and never
+// simulates. Layout (SI units everywhere; every dataset has `units` and `description`
+// attributes; per-component vectors carry their component units comma-joined):
+//
+//   /                       root attributes: format, format_version, analyses ("slice",
+//                           "grid", "min_displacement", "basin", '+'-joined), then the
+//                           caller's provenance as for results files (program,
+//                           program_version, git_commit, date_utc, host, threads, model,
+//                           model_source, parameters, ...)
+//   /state/names, units     the closed loop's state components (strings, dim)
+//   /state/equilibrium      the equilibrium the offsets are measured from (dim)
+//   /model                  attributes: the caller's fixed model parameters (optional)
+//   /slice/                 attributes: comp_a, comp_b, name_a, name_b, unit_a, unit_b,
+//                           scale_a, scale_b (reference magnitudes, SI), rays, scan_step,
+//                           scan_growth, scan_max, tol, beyond_factor (scaled units), area
+//                           (SI), area_units, area_scaled, simulations
+//     angle                 rad, ray k at 2πk/rays from +a towards +b (scaled coordinates)
+//     radius                scaled radius of each ray's boundary ("1": reference magnitudes)
+//     outcome               int8: the Outcome that decided each ray; attribute `legend`
+//     flags                 int8: RayFlag bits; attribute `legend`
+//     gap                   scaled radius of a converging start beyond the boundary (NaN)
+//     simulations           int64 per ray
+//     boundary_a, boundary_b   the boundary polygon, SI offsets of components a and b
+//     outcome_counts        int64 (6): simulations per Outcome; attribute `legend`
+//     roa_x_L, roa_x_H      (optional) ROA' = [−x_L, x_H] of the line search at the same
+//                           settings, SI, both ≥ 0, along component a
+//     certified_low, certified_high   (optional) a certified inner interval along
+//                           component a, [−certified_low, certified_high], SI, both ≥ 0
+//   /grid/                  attributes: comp_a, comp_b, name_a, name_b, unit_a, unit_b,
+//                           a_lo, a_hi, b_lo, b_hi (SI), coarse, levels, n, rounds,
+//                           split_on_outcome, area_inner, area_outer, area_estimate (SI),
+//                           area_units, simulations
+//     point_a, point_b, point_outcome   every evaluated vertex (SI offsets; int8)
+//     leaf_a_lo, leaf_a_hi, leaf_b_lo, leaf_b_hi   the leaf cells (SI offsets)
+//     leaf_outcome          int8: the Outcome all perimeter samples share, −1 if not
+//     leaf_boundary         int8: 1 if converged and not converged samples meet in the cell
+//     leaf_converged_corners   int8, 0..4
+//     outcome_counts
+//   /min_displacement/      attributes: directions, include_axes, the ray search settings,
+//                           min_radius (scaled), argmin, min_outcome, simulations
+//     scales                SI reference magnitudes per component (0: not displaced)
+//     direction             (n, dim) unit vectors in scaled coordinates
+//     radius, outcome, flags, gap, simulations   per direction, as for /slice
+//     min_offset            SI offset of the smallest lost displacement's boundary point
+//     outcome_counts
+//   /basin/                 attributes: seed (decimal text, uint64), samples (of the whole
+//                           run), begin, end, converged, fraction, wilson_low, wilson_high,
+//                           confidence (0.95), generator
+//     low, high             the box, SI offsets per component
+//     sample_outcome        int8 per sample begin..end−1
+//     outcome_counts
+#pragma once
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "engine/region.h"
+#include "outputs/results_file.h"
+
+namespace roasweep {
+
+inline constexpr const char* kRegionFormat = "roasweep-region";
+inline constexpr int kRegionFormatVersion = 1;
+
+// Legends written with every Outcome / flag dataset.
+std::string outcome_legend();  // "0 converged, 1 captured, 2 escaped, ..."
+std::string ray_flag_legend(); // "1 limited, 2 not_interval, 4 solver_failure"
+
+struct SliceLine {
+  double roa_x_L = std::numeric_limits<double>::quiet_NaN();  // SI, ≥ 0; NaN: not written
+  double roa_x_H = std::numeric_limits<double>::quiet_NaN();
+  double certified_low = std::numeric_limits<double>::quiet_NaN();   // SI, ≥ 0
+  double certified_high = std::numeric_limits<double>::quiet_NaN();
+};
+
+// What one region file holds. The result pointers are not owned; null: group not written.
+struct RegionFile {
+  std::vector<ResultAttr> root;    // provenance (the caller's, as for results files)
+  std::vector<ResultAttr> model;   // /model attributes (may be empty)
+  std::vector<std::string> state_names, state_units;  // ClosedLoop::state_names/units
+  std::vector<double> equilibrium;                    // ClosedLoop::equilibrium_state
+  const RaySlice* slice = nullptr;
+  SliceLine line;                  // extras of /slice
+  const GridSlice* grid = nullptr;
+  const MinDisplacement* min_displacement = nullptr;
+  const BasinResult* basin = nullptr;
+};
+
+// The state block of `f` from a closed loop.
+void set_state(RegionFile& f, const ClosedLoop& loop);
+
+// The complete file as bytes (HDF5, built in memory). Throws std::runtime_error naming the
+// object on an HDF5 failure, InputError when the state block does not fit the results.
+// `name` names the in-memory HDF5 file (and its messages).
+std::string region_file_image(const RegionFile& f, const std::string& name = "region.h5");
+// Writes it atomically (outputs/results_file.h write_image_atomically).
+void write_region_file(const std::string& path, const RegionFile& f);
+
+}  // namespace roasweep
