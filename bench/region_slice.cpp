@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
   const auto vacuum = rb::pm_loop("vacuum", 1e-6);
   SliceOptions linear = o;
   linear.search.scan_growth = 0;
-  std::vector<double> w1, w2, c1, wlin, wroa;
+  std::vector<double> w1, w2, c1, c2, wlin, wroa, croa;
   RaySlice ref;
   bool same = true;
   long roa_sims = 0;
@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
     for (int threads : {1, 2}) {
       const Timed t = timed_slice(*vacuum, o, threads);
       (threads == 1 ? w1 : w2).push_back(t.wall_s);
-      if (threads == 1) c1.push_back(t.cpu_s);
+      (threads == 1 ? c1 : c2).push_back(t.cpu_s);
       std::printf("round %d: ", r + 1);
       describe("vacuum", t, threads);
       if (ref.ray.empty()) ref = t.slice;
@@ -137,20 +137,23 @@ int main(int argc, char** argv) {
     describe("vacuum", lin, 2);
     // One ROA' line search, repeated to a measurable time.
     Integrator integ;
+    const double cr0 = process_cpu_s();
     const auto t0 = std::chrono::steady_clock::now();
     constexpr int kRoaReps = 20;
     for (int i = 0; i < kRoaReps; ++i) roa_sims = find_roa(*vacuum, integ, {}, RoaOptions{}).simulations();
     wroa.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / kRoaReps);
+    croa.push_back((process_cpu_s() - cr0) / kRoaReps);
     std::fflush(stdout);
   }
   const double m1 = median(w1), m2 = median(w2), mr = median(wroa);
-  std::printf("vacuum: median wall 1 thread %.3f s (cpu %.3f s), 2 threads %.3f s (target <= 1 s), "
-              "ratio 1/2 threads %.3f, %ld simulations, load average %.2f\n",
-              m1, median(c1), m2, m1 / m2, ref.counts.total(), loadavg1());
+  std::printf("vacuum: median wall 1 thread %.3f s (cpu %.3f s), 2 threads %.3f s (cpu %.3f s summed; "
+              "target <= 1 s wall), ratio 1/2 threads %.3f, %ld simulations, load average %.2f\n",
+              m1, median(c1), m2, median(c2), m1 / m2, ref.counts.total(), loadavg1());
   std::printf("vacuum: slice with scan_growth 0 (2 threads) %.3f s = %.2f x the default slice\n",
               median(wlin), median(wlin) / m2);
-  std::printf("vacuum: one ROA' search (1 thread, %ld simulations) %.4f s; 1-thread slice / ROA' "
-              "search = %.1f\n", roa_sims, mr, m1 / mr);
+  std::printf("vacuum: one ROA' search (1 thread, %ld simulations) %.4f s wall, %.4f s cpu; 1-thread "
+              "slice / ROA' search = %.1f (wall), %.1f (cpu)\n",
+              roa_sims, mr, median(croa), m1 / mr, median(c1) / median(croa));
   std::printf("rays identical for 1 and 2 threads: %s\n", same ? "yes" : "NO");
   for (const std::string& m : media) {
     const auto loop = rb::pm_loop(m, 1e-6);

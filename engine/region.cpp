@@ -210,6 +210,13 @@ int state_component(const ClosedLoop& loop, const std::string& name) {
   throw InputError("unknown state name '" + name + "': the model's states are " + list);
 }
 
+std::vector<double> default_reference_scales(const ClosedLoop& loop) {
+  std::vector<double> s;
+  for (const std::string& u : loop.state_units())
+    s.push_back(u == "m" ? 1e-3 : u == "m/s" ? 1e-2 : u == "A" ? 1e-2 : u == "m*s" ? 1e-5 : 1.0);
+  return s;
+}
+
 void PlaneSpec::validate(int dim) const {
   const std::string range = "[0, " + std::to_string(dim - 1) + "]";
   if (comp_a < 0 || comp_a >= dim)

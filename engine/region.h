@@ -84,6 +84,9 @@ struct RayResult {
 // The index of the state component called `name` (ClosedLoop::state_names()); InputError
 // naming it and the model's state names otherwise.
 int state_component(const ClosedLoop& loop, const std::string& name);
+// Default reference magnitudes from the state units (SI): m → 1 mm, m/s → 10 mm/s,
+// A → 10 mA, m*s → 1e-5 m s (a lead compensator's state ξ ≈ e/p), anything else 1.
+std::vector<double> default_reference_scales(const ClosedLoop& loop);
 
 // A plane through the equilibrium spanned by two distinct state components, with their
 // reference magnitudes (SI units of the components, > 0).

@@ -544,6 +544,8 @@ TEST(OffsetState, EveryModelEquilibriumPlusOffset) {
     ASSERT_EQ(static_cast<int>(loop->state_units().size()), n);
     ASSERT_EQ(static_cast<int>(loop->state_names().size()), n);
     EXPECT_EQ(loop->state_units()[0], "m");
+    EXPECT_EQ(default_reference_scales(*loop)[0], 1e-3);  // 1 mm along the ROA' line
+    EXPECT_EQ(default_reference_scales(*loop)[1], 1e-2);  // 10 mm/s: every model's second state is a velocity
     std::vector<double> eq(n), off(n, 0.0), a(n), b(n), f0(n), f1(n);
     loop->equilibrium_state(eq.data());
     loop->offset_state(off.data(), a.data());
