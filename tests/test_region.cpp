@@ -395,6 +395,10 @@ TEST(MinDisplacement, AnisotropicSquareEveryDirectionAndTheMinimum) {
   EXPECT_GT(m.min_radius, 0.5 - o.search.tol);
   EXPECT_NEAR(std::abs(m.min_offset[1]), 1.0, 2 * o.search.tol);  // SI: y = ±1
   EXPECT_EQ(m.min_offset[0], 0.0);
+  // 1 thread gives the same rays bit for bit.
+  const MinDisplacement m1 = min_displacement(loop, tight(), o, {1});
+  for (int k = 0; k < m.directions(); ++k) EXPECT_EQ(m1.ray[k].radius, m.ray[k].radius) << k;
+  EXPECT_EQ(m1.counts.n, m.counts.n);
 }
 
 // The quasi-random directions are deterministic and spread over the sphere: on the 4-sphere,
