@@ -24,7 +24,6 @@ roasweep_test(test_scheduler test_scheduler.cpp)
 roasweep_test(test_fast_paths test_fast_paths.cpp)
 roasweep_test(test_simulate_cli test_simulate_cli.cpp)
 roasweep_test(test_bad_data test_bad_data.cpp)
-roasweep_test(test_region test_region.cpp)
 
 # Issue 4's end-to-end reliability tests: many CLI runs (kill/resume rounds, output faults)
 # and a 2,400-config corpus; ~1.5 min in Release, a few minutes under the sanitizers. They run
@@ -42,6 +41,8 @@ roasweep_long_test(test_reliability test_reliability.cpp)
 roasweep_long_test(test_config_corpus test_config_corpus.cpp)
 roasweep_test(test_regress test_regress.cpp)
 roasweep_test(test_shard test_shard.cpp)
+# Issue 10: ROA slices, grid, smallest lost displacement, basin fractions, the region file.
+roasweep_test(test_region test_region.cpp)
 if(ROASWEEP_MPI)
   # Only in the optional MPI build (-DROASWEEP_MPI=ON): mpirun -np 2 and 3 on this machine.
   roasweep_test(test_mpi test_mpi.cpp)
