@@ -541,8 +541,7 @@ TEST(OffsetState, EveryModelEquilibriumPlusOffset) {
   const roasweep::FileDataSource data;
   for (const ModelSpec* spec : models()) {
     const auto system = spec->build(default_params(*spec), data);
-    const auto tuning = system->tuning();
-    const auto loop = system->close(tuning ? tuning->default_fixed : 0.0);
+    const auto loop = system->close(1e-6);  // β or ρ = 1e-6 (ignored by the em models)
     const int n = loop->dim();
     SCOPED_TRACE(spec->name);
     ASSERT_EQ(static_cast<int>(loop->state_units().size()), n);
