@@ -107,6 +107,12 @@ void Ce152Loop::initial_state(double d, double* s) const {
   s[2] = plant_.i_e;
 }
 
+void Ce152Loop::equilibrium_state(double* s) const {
+  s[0] = plant_.p.set_point_m;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+}
+
 FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Params& p = plant_.p;
   using A = EventSpec::Action;
