@@ -21,6 +21,11 @@ struct EventSpec {
     stop,     // the run ends with `outcome` when g_i crosses zero in `direction`
     restart,  // a kink of f (e.g. a saturation corner): stop there exactly, restart the
               // multistep method from that point, continue
+    mark,     // the run left the model's valid range (e.g. the range of its fitted data)
+              // when g_i crosses zero in `direction`: recorded in RunResult::
+              // left_valid_range, the run continues unchanged
+    reset,    // an impact (e.g. an end stop): at the crossing the integrator calls
+              // ClosedLoop::reset_state(i, x), then restarts from the new state
   };
   std::string name;
   Action action = Action::stop;
@@ -29,6 +34,7 @@ struct EventSpec {
   // Sign of g on the valid side of a stop surface (+1, −1; 0: not stated). A run whose
   // initial state is already on the other side (or on the surface) ends at t = 0 with
   // `outcome`, without integrating: e.g. a displacement that starts inside the magnet.
+  // For a mark: a run that starts on the other side is marked at t = 0.
   int inside = 0;
 };
 
@@ -45,6 +51,8 @@ class ClosedLoop {
 
   virtual std::span<const EventSpec> events() const = 0;
   virtual void event_functions(const double* x, double* g) const = 0;
+  // For an event with Action::reset: the state just after the impact (in place).
+  virtual void reset_state(int /*event_index*/, double* /*x*/) const {}
 
   // True when x lies inside the model's stated neighbourhood of the equilibrium from which
   // convergence is certain (describe_convergence() states it).

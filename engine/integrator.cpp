@@ -471,6 +471,13 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
         start_event = &events[i];
         start_outcome = events[i].outcome;
       }
+    // A start outside the valid range is marked (EventSpec::Action::mark).
+    for (std::size_t i = 0; i < events.size() && !r.left_valid_range; ++i)
+      if (events[i].action == EventSpec::Action::mark && events[i].inside != 0 &&
+          s.g_scratch[i] * events[i].inside <= 0) {
+        r.left_valid_range = true;
+        r.valid_range_event = events[i].name + " (at the initial state)";
+      }
   }
 
   if (start_event) {
@@ -511,7 +518,7 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
       emit_samples(t);
       if (flag == CV_ROOT_RETURN) {
         CVodeGetRootInfo(s.mem, s.root_info.data());
-        bool restart = false;
+        bool restart = false, reset = false;
         for (std::size_t i = 0; i < events.size(); ++i) {
           if (s.root_info[i] == 0) continue;
           const EventSpec& ev = events[i];
@@ -522,10 +529,22 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
             done = true;
             break;
           }
+          if (ev.action == EventSpec::Action::mark) {
+            if (!r.left_valid_range) {
+              r.left_valid_range = true;
+              r.valid_range_event = ev.name;
+            }
+            continue;
+          }
+          if (ev.action == EventSpec::Action::reset) {
+            loop.reset_state(static_cast<int>(i), yv);
+            reset = true;
+            continue;
+          }
           restart = true;
         }
         if (done) break;
-        if (restart && opt.use_restart_events) {
+        if (reset || (restart && opt.use_restart_events)) {
           // The kink is located to CVODE's root tolerance; restart the multistep history so
           // no step straddles the corner of f.
           // CVodeReInit resets CVODE's counters: bank them first.

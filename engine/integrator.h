@@ -65,8 +65,12 @@ struct RunResult {
   long steps = 0;
   long rhs_evals = 0;
   long jac_evals = 0;
-  long restarts = 0;          // restarts at kinks
+  long restarts = 0;          // restarts at kinks and resets
   std::string event;          // name of the stop event, if one ended the run
+  // A mark event fired (EventSpec::Action::mark): the trajectory left the model's valid
+  // range at some time (or started outside it); the name of the first such event.
+  bool left_valid_range = false;
+  std::string valid_range_event;
   std::string message;        // CVODE flag and message on solver_failure
   Method method = Method::bdf;
 };
