@@ -9,10 +9,8 @@ void ClosedLoop::jacobian(const double*, double*) const {
   throw std::logic_error("ClosedLoop::jacobian called on a model without a Jacobian");
 }
 
-double ClosedLoop::settling_norm(const double* x) const {
-  double s = 0.0;
-  for (int i = 0; i < dim(); ++i) s += x[i] * x[i];
-  return std::sqrt(s);
+void ClosedLoop::equilibrium_state(double* x) const {
+  for (int i = 0; i < dim(); ++i) x[i] = 0.0;
 }
 
 void ClosedLoop::abs_tol_scale(double* scale) const {

@@ -62,8 +62,14 @@ class ClosedLoop {
   // Initial state for a displacement along the ROA' line (SI units of the line's axis).
   virtual void initial_state(double displacement, double* x0) const = 0;
 
-  // Norm used for the settling time; default: Euclidean norm of the state.
-  virtual double settling_norm(const double* x) const;
+  // The equilibrium state (default: the origin) and the index of the state component
+  // along which the ROA' line runs (default 0): the settling time's readings
+  // (engine/tuning.h SettlingNorm) measure the deviation from the equilibrium with them.
+  virtual void equilibrium_state(double* x) const;
+  virtual int line_component() const { return 0; }
+
+  // One line saying what the model's valid range is (its mark events), "" if it has none.
+  virtual std::string describe_valid_range() const { return ""; }
 
   // Per-component scale of the absolute tolerance (default 1 for every component).
   virtual void abs_tol_scale(double* scale) const;

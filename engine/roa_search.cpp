@@ -7,34 +7,89 @@ namespace roasweep {
 
 namespace {
 
+// Runs one displacement along a side (re-running it with a longer horizon while undecided,
+// when asked) and keeps the evidence of the last run.
 struct Prober {
+  Prober(const ClosedLoop& l, Integrator& i, const IntegratorOptions& io, const RoaOptions& ro,
+         int dir, OutcomeCounts& c)
+      : loop(l), integ(i), iopt(io), ropt(ro), direction(dir), counts(c) {}
   const ClosedLoop& loop;
   Integrator& integ;
   const IntegratorOptions& iopt;
+  const RoaOptions& ropt;
   int direction;
   OutcomeCounts& counts;
   long sims = 0;
-  Outcome last = Outcome::undecided;
+  long extended = 0;
+  RunEvidence last;
+  std::vector<double> left_range;  // displacements whose run left the valid range
+
   bool operator()(double d) {
-    const RunResult r = integ.run_displacement(loop, direction * d, iopt);
-    counts.add(r.outcome, r.message);
+    IntegratorOptions o = iopt;
+    RunResult r = integ.run_displacement(loop, direction * d, o);
     ++sims;
-    last = r.outcome;
+    for (int k = 0; ropt.extend_undecided && r.outcome == Outcome::undecided && k < ropt.extend_max;
+         ++k) {
+      o.horizon_s *= ropt.extend_factor;
+      r = integ.run_displacement(loop, direction * d, o);
+      ++sims;
+      ++extended;
+    }
+    counts.add(r.outcome, r.message);
+    last.displacement = d;
+    last.outcome = r.outcome;
+    last.t_end_s = r.t_end;
+    last.horizon_s = o.horizon_s;
+    last.left_valid_range = r.left_valid_range;
+    last.event = r.event;
+    last.valid_range_event = r.valid_range_event;
+    if (r.left_valid_range) left_range.push_back(d);
     return r.outcome == Outcome::converged;
   }
+
+  bool any_left_range_up_to(double boundary) const {
+    for (double d : left_range)
+      if (d <= boundary) return true;
+    return false;
+  }
 };
+
+// Bisects [lo, hi] (lo converges, hi does not, `decided` the evidence at hi) to ropt.tol.
+void bisect(Prober& converges, const RoaOptions& ropt, double& lo, double& hi,
+            RunEvidence& decided) {
+  while (hi - lo > ropt.tol) {
+    const double mid = 0.5 * (lo + hi);
+    if (converges(mid)) {
+      lo = mid;
+    } else {
+      hi = mid;
+      decided = converges.last;
+    }
+  }
+}
+
+void finish_side(RoaSide& side, const Prober& converges, const std::optional<RunEvidence>& decided) {
+  side.decided = decided;
+  if (decided) {
+    side.outside_outcome = decided->outcome;
+    side.horizon_limited = decided->outcome == Outcome::undecided;
+  }
+  side.inside_left_valid_range = converges.any_left_range_up_to(side.boundary);
+  side.extended = converges.extended;
+  side.simulations = converges.sims;
+}
 
 }  // namespace
 
 RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                       const RoaOptions& ropt, int direction, double hint, OutcomeCounts& counts) {
-  Prober converges{loop, integ, iopt, direction, counts};
+  Prober converges(loop, integ, iopt, ropt, direction, counts);
   RoaSide side;
   bool scanned = false;       // plain scan ran: all scan points below `lo` converged
   double lo = 0.0;            // converges (the equilibrium itself)
   double hi = ropt.scan_max;  // not known to fail yet
   bool have_hi = false;
-  Outcome outside = Outcome::undecided;
+  RunEvidence decided;        // the run at hi
 
   if (hint > 0 && hint < ropt.scan_max) {
     // Fast path: expand a bracket geometrically around the hint.
@@ -48,14 +103,14 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
         } else {
           hi = x;
           have_hi = true;
-          outside = converges.last;
+          decided = converges.last;
           break;
         }
       }
     } else {
       hi = hint;
       have_hi = true;
-      outside = converges.last;
+      decided = converges.last;
       for (double x = hint - step;; step *= 2, x = hint - step) {
         if (x <= 0) break;
         if (converges(x)) {
@@ -63,7 +118,7 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
           break;
         }
         hi = x;
-        outside = converges.last;
+        decided = converges.last;
       }
     }
   } else {
@@ -78,7 +133,7 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
       } else {
         hi = x;
         have_hi = true;
-        outside = converges.last;
+        decided = converges.last;
         break;
       }
     }
@@ -88,18 +143,12 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
     side.boundary = lo;
     side.limited = true;
   } else {
-    while (hi - lo > ropt.tol) {
-      const double mid = 0.5 * (lo + hi);
-      if (converges(mid)) {
-        lo = mid;
-      } else {
-        hi = mid;
-        outside = converges.last;
-      }
-    }
+    bisect(converges, ropt, lo, hi, decided);
     side.boundary = lo;
-    side.outside_outcome = outside;
   }
+  // The evidence is that of the bracket; the interval check below does not change it.
+  const std::optional<RunEvidence> evidence =
+      have_hi ? std::optional<RunEvidence>(decided) : std::nullopt;
 
   if (ropt.check_interval) {
     bool interval = true;
@@ -127,7 +176,7 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
     }
     side.interval = interval;
   }
-  side.simulations = converges.sims;
+  finish_side(side, converges, evidence);
   return side;
 }
 
@@ -137,6 +186,114 @@ RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOp
   r.low = find_roa_side(loop, integ, iopt, ropt, -1, hint ? hint->low : 0.0, r.counts);
   r.high = find_roa_side(loop, integ, iopt, ropt, +1, hint ? hint->high : 0.0, r.counts);
   return r;
+}
+
+// --------------------------------------------------------------------------- sensitivity --
+
+std::vector<Perturbation> solver_perturbations(const IntegratorOptions& iopt) {
+  std::vector<Perturbation> v;
+  Perturbation h{"horizon x2", nullptr, iopt};
+  h.iopt.horizon_s *= 2.0;
+  v.push_back(h);
+  Perturbation t{"tolerances /100", nullptr, iopt};
+  t.iopt.rtol /= 100.0;
+  t.iopt.atol /= 100.0;
+  v.push_back(t);
+  return v;
+}
+
+namespace {
+
+// Re-bisection of one side from the nominal bracket [lo, hi] under other loop/options.
+RoaSide rebisect(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
+                 const RoaOptions& ropt, int direction, const RoaSide& nominal,
+                 OutcomeCounts& counts) {
+  if (nominal.limited || !nominal.decided) return nominal;
+  Prober converges(loop, integ, iopt, ropt, direction, counts);
+  RoaSide side;
+  double lo = nominal.boundary, hi = nominal.decided->displacement;
+  RunEvidence decided;
+  bool have_hi = true;
+  const double width = std::max(hi - lo, ropt.tol);
+  if (lo > 0 && !converges(lo)) {
+    // The boundary moved inward: expand downward from lo.
+    hi = lo;
+    decided = converges.last;
+    double step = width;
+    for (;;) {
+      const double x = hi - step;
+      if (x <= 0) {
+        lo = 0.0;
+        break;
+      }
+      if (converges(x)) {
+        lo = x;
+        break;
+      }
+      hi = x;
+      decided = converges.last;
+      step *= 2;
+    }
+  } else if (converges(hi)) {
+    // The boundary moved outward: expand upward from hi.
+    lo = hi;
+    double step = width;
+    have_hi = false;
+    for (;;) {
+      const double x = lo + step;
+      if (x >= ropt.scan_max) break;
+      if (!converges(x)) {
+        hi = x;
+        have_hi = true;
+        decided = converges.last;
+        break;
+      }
+      lo = x;
+      step *= 2;
+    }
+  } else {
+    decided = converges.last;
+  }
+  if (have_hi) {
+    bisect(converges, ropt, lo, hi, decided);
+    side.boundary = lo;
+  } else {
+    side.boundary = lo;
+    side.limited = true;
+  }
+  finish_side(side, converges, have_hi ? std::optional<RunEvidence>(decided) : std::nullopt);
+  return side;
+}
+
+}  // namespace
+
+RoaSensitivity roa_sensitivity(const ClosedLoop& loop, const RoaResult& nominal, Integrator& integ,
+                               const IntegratorOptions& iopt, const RoaOptions& ropt,
+                               const std::vector<Perturbation>& perturbations) {
+  (void)iopt;  // the nominal options; each perturbation carries its own
+  RoaSensitivity s;
+  double lo_min = nominal.low.boundary, lo_max = lo_min;
+  double hi_min = nominal.high.boundary, hi_max = hi_min;
+  RoaOptions ro = ropt;
+  ro.check_interval = false;
+  for (const Perturbation& p : perturbations) {
+    const ClosedLoop& l = p.loop ? *p.loop : loop;
+    PerturbedRoa pr;
+    pr.name = p.name;
+    pr.low = rebisect(l, integ, p.iopt, ro, -1, nominal.low, s.counts);
+    pr.high = rebisect(l, integ, p.iopt, ro, +1, nominal.high, s.counts);
+    lo_min = std::min(lo_min, pr.low.boundary);
+    lo_max = std::max(lo_max, pr.low.boundary);
+    hi_min = std::min(hi_min, pr.high.boundary);
+    hi_max = std::max(hi_max, pr.high.boundary);
+    s.perturbations.push_back(std::move(pr));
+  }
+  s.low_spread = lo_max - lo_min;
+  s.high_spread = hi_max - hi_min;
+  s.low_sensitive = s.low_spread > ropt.tol;
+  s.high_sensitive = s.high_spread > ropt.tol;
+  s.assumption_sensitive = s.low_sensitive || s.high_sensitive;
+  return s;
 }
 
 }  // namespace roasweep

@@ -9,8 +9,20 @@
 // Interval check (optional, plain scan grid): all scan points inside the boundary must
 // converge and none of the scan points beyond it, up to interval_check_factor × boundary,
 // may converge; otherwise the converging set along the line is reported as not an interval.
+//
+// Evidence (ARCHITECTURE.md, "Evidence travels with every result"): each side says which
+// run decided it — the run at the upper end of the final bracket, i.e. the first
+// non-converging run just beyond the boundary — with its Outcome, end time and whether it
+// left the model's valid range (EventSpec::Action::mark), whether any run inside the
+// interval left it, and `horizon_limited` when the deciding run was undecided (the horizon,
+// not the closed loop, ended it). Optionally undecided runs are re-run with a longer
+// horizon before they are classified (extend_undecided), and roa_sensitivity() re-bisects
+// each boundary under perturbed assumptions.
 #pragma once
+#include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "engine/closed_loop.h"
 #include "engine/integrator.h"
@@ -24,6 +36,23 @@ struct RoaOptions {
   double scan_max = 0.05;    // largest displacement tried on each side (m)
   bool check_interval = true;
   double interval_check_factor = 2.0;
+  // Re-run a run that ended undecided with extend_factor × its horizon, at most
+  // extend_max times (default cap: 4² = 16 × IntegratorOptions::horizon_s), before its
+  // Outcome is used. Each re-run starts again from the initial state.
+  bool extend_undecided = false;
+  double extend_factor = 4.0;
+  int extend_max = 2;
+};
+
+// One simulation that decided something, as evidence.
+struct RunEvidence {
+  double displacement = 0.0;   // along the side (≥ 0, SI units of the line)
+  Outcome outcome = Outcome::undecided;
+  double t_end_s = 0.0;
+  double horizon_s = 0.0;      // horizon of the run (after any extension)
+  bool left_valid_range = false;  // RunResult::left_valid_range
+  std::string event;           // stop event that ended the run ("" if none)
+  std::string valid_range_event;  // first valid-range mark ("" if none)
 };
 
 struct RoaSide {
@@ -33,15 +62,24 @@ struct RoaSide {
   double first_gap = 0.0;      // when not an interval: a converging point beyond the boundary
                                // (or a failing point inside it), signed
   Outcome outside_outcome = Outcome::undecided;  // how the first point outside ended
-  long simulations = 0;
+                                                 // (= decided->outcome when decided)
+  // The run at the final bracket's upper end (boundary < displacement ≤ boundary + tol);
+  // empty when the side is limited.
+  std::optional<RunEvidence> decided;
+  bool horizon_limited = false;          // decided->outcome == undecided
+  bool inside_left_valid_range = false;  // some run at a displacement ≤ boundary left the
+                                         // model's valid range
+  long extended = 0;                     // runs re-run with a longer horizon
+  long simulations = 0;                  // including the re-runs
 };
 
 struct RoaResult {
   RoaSide low;   // negative displacements: x_L = low.boundary
   RoaSide high;  // positive displacements: x_H = high.boundary
-  OutcomeCounts counts;
+  OutcomeCounts counts;  // one final Outcome per initial state (re-runs not counted twice)
   long simulations() const { return counts.total(); }
   double payoff() const { return std::min(low.boundary, high.boundary); }  // P = min(x_L, x_H)
+  bool horizon_limited() const { return low.horizon_limited || high.horizon_limited; }
 };
 
 struct RoaHint {
@@ -54,5 +92,41 @@ RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOp
 // One side only; `direction` is −1 or +1.
 RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                       const RoaOptions& ropt, int direction, double hint, OutcomeCounts& counts);
+
+// --------------------------------------------------------------------------- sensitivity --
+
+// One perturbed assumption: a closed loop (null: the nominal one) and solver options.
+struct Perturbation {
+  std::string name;                        // e.g. "horizon x2", "capture_distance x0.8"
+  std::shared_ptr<const ClosedLoop> loop;  // null: the nominal loop
+  IntegratorOptions iopt;
+};
+
+// The engine's own assumptions: horizon × 2 and tolerances (rtol, atol) ÷ 100. A model adds
+// its own (stop thresholds as parameters, e.g. models/model.h assumption_perturbations()).
+std::vector<Perturbation> solver_perturbations(const IntegratorOptions& iopt);
+
+struct PerturbedRoa {
+  std::string name;
+  RoaSide low, high;  // boundary and its evidence under this perturbation
+};
+
+struct RoaSensitivity {
+  std::vector<PerturbedRoa> perturbations;  // in the order given
+  // max − min of each boundary over the nominal result and every perturbation (SI).
+  double low_spread = 0.0, high_spread = 0.0;
+  bool low_sensitive = false, high_sensitive = false;  // spread > RoaOptions::tol
+  bool assumption_sensitive = false;                   // either side
+  OutcomeCounts counts;
+};
+
+// Re-bisects each side of `nominal` (found for `loop` with `iopt`, `ropt`) under every
+// perturbation, starting from the nominal final bracket [boundary, decided->displacement]:
+// both ends are re-simulated; when the boundary has moved out of the bracket, a bracket is
+// expanded geometrically from it (width doubling) and bisected to ropt.tol. A limited side
+// is not re-bisected (its boundary is the scan limit under every perturbation).
+RoaSensitivity roa_sensitivity(const ClosedLoop& loop, const RoaResult& nominal, Integrator& integ,
+                               const IntegratorOptions& iopt, const RoaOptions& ropt,
+                               const std::vector<Perturbation>& perturbations);
 
 }  // namespace roasweep

@@ -7,6 +7,16 @@
 
 namespace roasweep {
 
+const char* settling_norm_name(SettlingNorm n) {
+  return n == SettlingNorm::state_si ? "state_si" : "position";
+}
+
+std::optional<SettlingNorm> settling_norm_from_name(std::string_view name) {
+  if (name == "state_si") return SettlingNorm::state_si;
+  if (name == "position") return SettlingNorm::position;
+  return std::nullopt;
+}
+
 double settling_time(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                      const SettlingOptions& sopt, OutcomeCounts* counts) {
   IntegratorOptions o = iopt;
@@ -14,10 +24,20 @@ double settling_time(const ClosedLoop& loop, Integrator& integ, const Integrator
   o.early_stop = false;
   double threshold = -1.0;
   double last_above = 0.0;
+  const int n = loop.dim();
+  std::vector<double> xe(static_cast<std::size_t>(n));
+  loop.equilibrium_state(xe.data());
+  const int k = loop.line_component();
+  auto deviation = [&](const double* x) {
+    if (sopt.norm == SettlingNorm::position) return std::abs(x[k] - xe[k]);
+    double s = 0.0;
+    for (int i = 0; i < n; ++i) s += (x[i] - xe[i]) * (x[i] - xe[i]);
+    return std::sqrt(s);
+  };
   SampleObserver obs;
   obs.dt = sopt.sample_dt_s;
   obs.on_sample = [&](double t, const double* x) {
-    const double nrm = loop.settling_norm(x);
+    const double nrm = deviation(x);
     if (threshold < 0) threshold = sopt.fraction * nrm;
     if (nrm > threshold) last_above = t;
   };

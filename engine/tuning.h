@@ -2,10 +2,14 @@
 // P = min(x_L, x_H) over a scalar tuning parameter θ > 0 (β for seed 000), searched in
 // log θ, subject to a settling-time constraint T(θ) ≤ T_s.
 //
-// Settling time: simulate from the small displacement `settling_x0` along the ROA' line;
-// T is the last time the loop's settling_norm(x(t)) is above `fraction` × its initial
-// value (sampled every `sample_dt` from CVODE's dense output over `horizon`); +∞ if it is
-// still above at the horizon or the run does not converge.
+// Settling time: simulate from the small displacement `x0` along the ROA' line; T is the
+// last time the deviation ‖x(t) − x_e‖ is above `fraction` × its initial value (sampled
+// every `sample_dt` from CVODE's dense output over `horizon`); +∞ if it is still above at
+// the horizon or the run does not converge. One definition with two readings of "the state
+// vector's magnitude" (seed 000 §III-C), the same for every model (SettlingNorm):
+//   state_si  the Euclidean norm of the whole closed-loop state deviation in SI units
+//             (ClosedLoop::equilibrium_state), the literal reading;
+//   position  |x_k − x_e,k| of the line's component k (ClosedLoop::line_component).
 //
 // Optimiser (deterministic): a coarse grid of `grid_per_decade` points per decade over
 // [lo, hi]; infeasible points (T > T_s) are skipped without an ROA' search; the best
@@ -15,6 +19,8 @@
 #pragma once
 #include <functional>
 #include <memory>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #include "engine/closed_loop.h"
@@ -23,7 +29,12 @@
 
 namespace roasweep {
 
+enum class SettlingNorm { state_si, position };
+const char* settling_norm_name(SettlingNorm n);
+std::optional<SettlingNorm> settling_norm_from_name(std::string_view name);
+
 struct SettlingOptions {
+  SettlingNorm norm = SettlingNorm::state_si;
   double x0 = 1e-4;          // displacement for the settling run (SI): 0.1 mm
   double fraction = 0.02;    // 2 % of the initial norm
   double horizon_s = 5.0;

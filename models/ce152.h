@@ -134,7 +134,11 @@ class FlLqrLoop final : public ClosedLoop {
   bool converged(const double* s) const override;
   std::string describe_convergence() const override;
   void initial_state(double displacement, double* s) const override;
-  double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
+  void equilibrium_state(double* s) const override {
+    s[0] = plant_.p.set_point_m;
+    s[1] = 0.0;
+    s[2] = plant_.i_e;
+  }
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }
@@ -181,7 +185,11 @@ class LqrLoop final : public ClosedLoop {
   bool converged(const double* s) const override;
   std::string describe_convergence() const override;
   void initial_state(double displacement, double* s) const override;
-  double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
+  void equilibrium_state(double* s) const override {
+    s[0] = plant_.p.set_point_m;
+    s[1] = 0.0;
+    s[2] = plant_.i_e;
+  }
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }

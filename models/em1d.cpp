@@ -8,7 +8,7 @@
 namespace roasweep::em1d {
 
 em::Plant make_plant(const Params& p) {
-  if (!(p.capture_gap_m < p.escape_gap_m))
+  if (p.escape_gap_m > 0 && !(p.capture_gap_m < p.escape_gap_m))
     throw InputError("capture_gap must be below escape_gap");
   em::Plant pl;
   pl.s0_m_per_s2 = p.g_m_per_s2;
@@ -18,9 +18,9 @@ em::Plant make_plant(const Params& p) {
   pl.inductance_h = p.inductance_h;
   pl.set_point_m = p.set_point_m;
   pl.x_low_m = p.capture_gap_m;
-  pl.x_high_m = p.escape_gap_m;
+  pl.x_high_m = p.escape_gap_m > 0 ? p.escape_gap_m : std::numeric_limits<double>::infinity();
   pl.low_name = "captured: gap < capture_gap";
-  pl.high_name = "escaped: gap > escape_gap";
+  pl.high_name = "escaped: gap > escape_gap (distance cut)";
   pl.equilibrate("em1d");
   return pl;
 }
@@ -61,8 +61,9 @@ ModelSpec make_spec() {
        "gravitational acceleration g (seed: 9.81)"},
       {"capture_gap", K::number, "mm", "mm", "m", 1e-3, 1.0, 0.0, 1e3, true, "",
        "gap below which a run ends as captured (ASSUMED; the seed gives no geometry)"},
-      {"escape_gap", K::number, "mm", "mm", "m", 1e-3, 30.0, 0.0, 1e4, true, "",
-       "gap above which a run ends as escaped (ASSUMED)"},
+      {"escape_gap", K::number, "mm", "mm", "m", 1e-3, 0.0, 0.0, 1e4, true, "",
+       "optional distance cut: gap above which a run ends as escaped; 0 = off (default: escaped "
+       "only beyond the coil's reach with a bounded drive)"},
   };
   for (auto& q : em::lead_params(4690.0 / std::sqrt(2.0), 34.71, 354.44,
                                  "default: seed 002 (4.3.1) gain 4690 scaled by 1/sqrt(2), RECONSTRUCTED"))
@@ -71,6 +72,7 @@ ModelSpec make_spec() {
   s.default_scan_step = 1e-4;
   s.default_scan_max = 25e-3;
   s.default_tol = 1e-5;
+  s.assumptions = {{"capture_gap", {0.8, 1.2}}, {"escape_gap", {2.0}, true}};
   return s;
 }
 

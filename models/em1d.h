@@ -26,7 +26,7 @@ struct Params {
   double inductance_h = 0.01;
   double g_m_per_s2 = 9.81;
   double capture_gap_m = 1e-3;   // ASSUMED: gap below which the ball is held by the magnet
-  double escape_gap_m = 30e-3;   // ASSUMED: gap beyond which the ball has fallen away
+  double escape_gap_m = 0.0;     // optional distance cut (0 = off); escape is proven instead
 };
 
 em::Plant make_plant(const Params& p);

@@ -8,7 +8,7 @@
 namespace roasweep::em2d {
 
 em::Plant make_vertical_plant(const VerticalParams& p) {
-  if (!(p.capture_gap_m < p.escape_gap_m))
+  if (p.escape_gap_m > 0 && !(p.capture_gap_m < p.escape_gap_m))
     throw InputError("capture_gap must be below escape_gap");
   const Coils& c = p.coils;
   em::Plant pl;
@@ -18,9 +18,9 @@ em::Plant make_vertical_plant(const VerticalParams& p) {
   pl.inductance_h = c.inductance_1_h + c.inductance_2_h;
   pl.set_point_m = p.set_point_m;
   pl.x_low_m = p.capture_gap_m;
-  pl.x_high_m = p.escape_gap_m;
+  pl.x_high_m = p.escape_gap_m > 0 ? p.escape_gap_m : std::numeric_limits<double>::infinity();
   pl.low_name = "captured: gap < capture_gap";
-  pl.high_name = "escaped: gap > escape_gap";
+  pl.high_name = "escaped: gap > escape_gap (distance cut)";
   pl.equilibrate("em2d-vertical");
   return pl;
 }
@@ -124,13 +124,15 @@ ModelSpec make_vertical() {
                       "equilibrium gap x_ve (seed: 10 mm)"});
   s.params.push_back({"capture_gap", K::number, "mm", "mm", "m", 1e-3, 1.0, 0.0, 1e3, true, "",
                       "gap below which a run ends as captured (ASSUMED)"});
-  s.params.push_back({"escape_gap", K::number, "mm", "mm", "m", 1e-3, 30.0, 0.0, 1e4, true, "",
-                      "gap above which a run ends as escaped (ASSUMED)"});
+  s.params.push_back({"escape_gap", K::number, "mm", "mm", "m", 1e-3, 0.0, 0.0, 1e4, true, "",
+                      "optional distance cut: gap above which a run ends as escaped; 0 = off "
+                      "(default: escaped only beyond the coil's reach with a bounded drive)"});
   for (auto& q : em::lead_params(4690.0, 34.71, 354.44, "seed 002 section 4.3.1")) s.params.push_back(q);
   for (auto& q : em::drive_params()) s.params.push_back(q);
   s.default_scan_step = 1e-4;
   s.default_scan_max = 25e-3;
   s.default_tol = 1e-5;
+  s.assumptions = {{"capture_gap", {0.8, 1.2}}, {"escape_gap", {2.0}, true}};
   return s;
 }
 
@@ -161,6 +163,7 @@ ModelSpec make_horizontal() {
   s.default_scan_step = 1e-4;
   s.default_scan_max = 30e-3;
   s.default_tol = 1e-5;
+  s.assumptions = {{"capture_gap", {0.8, 1.2}}};
   return s;
 }
 

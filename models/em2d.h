@@ -39,7 +39,7 @@ struct VerticalParams {
   Coils coils;
   double set_point_m = 0.01;
   double capture_gap_m = 1e-3;  // ASSUMED
-  double escape_gap_m = 30e-3;  // ASSUMED
+  double escape_gap_m = 0.0;    // optional distance cut (0 = off)
 };
 
 struct HorizontalParams {

@@ -63,8 +63,23 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
   using A = EventSpec::Action;
   // Both directions: a displacement that starts beyond a bound and comes back across it
   // passed through the magnet (or fell off) and must not count as converged.
-  events_ = {EventSpec{P.low_name, A::stop, P.low_outcome, 0, +1},
-             EventSpec{P.high_name, A::stop, P.high_outcome, 0, -1}};
+  events_ = {EventSpec{P.low_name, A::stop, P.low_outcome, 0, +1}};
+  has_high_ = std::isfinite(P.x_high_m);
+  if (has_high_) events_.push_back(EventSpec{P.high_name, A::stop, P.high_outcome, 0, -1});
+  // Escape beyond the coil's reach (docs/models.md, "Stop criteria"): for a plant pulled
+  // away by s0 > 0 and only attracted by the driven coil (sA = 0, cB < 0: em1d,
+  // em2d-vertical) with a bounded drive |v| ≤ V, di/dt = (v − R i)/L gives
+  // |i(t)| ≤ I = max(|i(t0)|, V/R) for all t ≥ t0. Beyond x_I = pB + I·sqrt(|cB|/s0) the
+  // pull |cB| i²/(x − pB)² is below s0, so if x > x_I and ẋ ≥ 0 at t0, then ẍ > 0, x keeps
+  // growing and stays beyond x_I > x_e (x_e = pB + i_e sqrt(|cB|/s0) and i_e = v_e/R < V/R):
+  // the ball never returns. With an unbounded drive there is no such bound, and no escape.
+  reach_drive_v_ = std::max(std::abs(drive_.v_min_v), std::abs(drive_.v_max_v));
+  has_reach_ = P.s0_m_per_s2 > 0 && P.sA_m3_per_s2 == 0 && P.cB_m3_per_s2_a2 < 0 &&
+               std::isfinite(reach_drive_v_) && P.high_outcome == Outcome::escaped;
+  if (has_reach_)
+    events_.push_back(EventSpec{"escaped: beyond the coil's reach at the largest current the "
+                                "drive can reach, moving away",
+                                A::stop, Outcome::escaped, +1, -1});
   if (std::isfinite(drive_.v_max_v))
     events_.push_back(EventSpec{"saturation corner v = v_max", A::restart, Outcome::diverged, 0});
   if (std::isfinite(drive_.v_min_v))
@@ -189,8 +204,15 @@ double LeadLoop::voltage(const double* s) const { return voltage_t(s); }
 
 void LeadLoop::event_functions(const double* s, double* g) const {
   g[0] = s[0] - plant_.x_low_m;
-  g[1] = s[0] - plant_.x_high_m;
-  int k = 2;
+  int k = 1;
+  if (has_high_) g[k++] = s[0] - plant_.x_high_m;
+  if (has_reach_) {
+    constexpr double tau = 1.0;  // s: speeds on the scale of distances in min(·, ·)
+    const double I = std::max(std::abs(s[2]), reach_drive_v_ / plant_.resistance_ohm);
+    const double x_reach =
+        plant_.pB_m + I * std::sqrt(-plant_.cB_m3_per_s2_a2 / plant_.s0_m_per_s2);
+    g[k++] = std::min(s[0] - x_reach, tau * s[1]);
+  }
   if (std::isfinite(drive_.v_max_v) || std::isfinite(drive_.v_min_v)) {
     const double e = s[0] - plant_.set_point_m;
     const double v = plant_.v_e - sign_ * lead_.gain_v_per_m *
@@ -247,7 +269,12 @@ void LeadLoop::initial_state(double d, double* s) const {
   s[3] = 0.0;
 }
 
-double LeadLoop::settling_norm(const double* s) const { return std::abs(s[0] - plant_.set_point_m); }
+void LeadLoop::equilibrium_state(double* s) const {
+  s[0] = plant_.set_point_m;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+  s[3] = 0.0;
+}
 
 void LeadLoop::abs_tol_scale(double* scale) const {
   scale[0] = scale[1] = scale[2] = 1.0;

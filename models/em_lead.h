@@ -46,7 +46,7 @@ struct Plant {
   double inductance_h = 0.0;
   double set_point_m = 0.0;      // x_e
   double x_low_m = 0.0;          // x below: run ends with low_outcome
-  double x_high_m = 0.0;         // x above: run ends with high_outcome
+  double x_high_m = 0.0;         // x above: run ends with high_outcome (+inf: no such bound)
   Outcome low_outcome = Outcome::captured;
   Outcome high_outcome = Outcome::escaped;
   std::string low_name = "captured by the magnet", high_name = "escaped (fell away)";
@@ -92,7 +92,7 @@ class LeadLoop final : public ClosedLoop {
   bool converged(const double* s) const override;
   std::string describe_convergence() const override;
   void initial_state(double displacement, double* s) const override;
-  double settling_norm(const double* s) const override;
+  void equilibrium_state(double* s) const override;
   void abs_tol_scale(double* scale) const override;
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i", "xi"}; }
@@ -120,7 +120,11 @@ class LeadLoop final : public ClosedLoop {
   Lead lead_;
   Drive drive_;
   double sign_ = 1.0;              // v − v_e = −sign_ · y_c, sign_ = sgn(a3)
-  std::vector<EventSpec> events_;  // low, high, then saturation corners if finite
+  std::vector<EventSpec> events_;  // low, high (if finite), reach escape (if it applies),
+                                   // then saturation corners if finite
+  bool has_high_ = false;          // x_high_m finite
+  bool has_reach_ = false;         // the escape-beyond-reach criterion applies
+  double reach_drive_v_ = 0.0;     // V = max(|v_min|, |v_max|)
   Vec4 scale_;                     // state scaling for the Lyapunov certificate
   Mat4 P_;                         // Lyapunov matrix of the scaled closed-loop matrix
   double level_ = 0.0;

@@ -74,6 +74,25 @@ double Table::number(std::size_t row, int col) const {
   return v;
 }
 
+std::vector<Perturbation> assumption_perturbations(const ModelSpec& spec, const ParamValues& values,
+                                                   const DataSource& data, double tuning,
+                                                   const IntegratorOptions& iopt) {
+  std::vector<Perturbation> out;
+  for (const AssumptionSpec& a : spec.assumptions) {
+    if (!values.has(a.param)) continue;
+    const double v = values.number(a.param);
+    if (a.skip_if_zero && v == 0.0) continue;
+    for (double f : a.factors) {
+      ParamValues pv = values;
+      pv.set_number(a.param, v * f, values.is_explicit(a.param));
+      std::ostringstream name;
+      name << a.param << " x" << f;
+      out.push_back({name.str(), spec.build(pv, data)->close(tuning), iopt});
+    }
+  }
+  return out;
+}
+
 const ParamSpec* ModelSpec::find(const std::string& param_name) const {
   for (const auto& p : params)
     if (p.name == param_name) return &p;

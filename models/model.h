@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "engine/closed_loop.h"
+#include "engine/roa_search.h"
 
 namespace roasweep {
 
@@ -123,6 +124,14 @@ class System {
   virtual double line_unit_per_si() const { return 1e3; }
 };
 
+// A stop threshold or other modelling assumption that is a parameter of the model, with
+// the perturbations under which ROA' should not move (roa_sensitivity, engine/roa_search.h).
+struct AssumptionSpec {
+  std::string param;            // ParamSpec::name, a number in SI units
+  std::vector<double> factors;  // multiplicative perturbations, e.g. {0.8, 1.2}
+  bool skip_if_zero = false;    // 0 means "off" (an optional cut): nothing to perturb
+};
+
 struct ModelSpec {
   std::string name;      // e.g. "pm_levitation"
   std::string summary;   // one line
@@ -134,7 +143,16 @@ struct ModelSpec {
   double default_scan_step = 2.5e-4;
   double default_scan_max = 0.05;
   double default_tol = 1e-5;
+  // Assumptions perturbed by the sensitivity analysis (beside the solver's own).
+  std::vector<AssumptionSpec> assumptions;
   const ParamSpec* find(const std::string& param_name) const;
 };
+
+// The closed loops of `spec` at `tuning` with each assumption perturbed (one parameter at a
+// time, named "<param> x<factor>"), each with the solver options `iopt`; for
+// roa_sensitivity together with solver_perturbations(iopt).
+std::vector<Perturbation> assumption_perturbations(const ModelSpec& spec, const ParamValues& values,
+                                                   const DataSource& data, double tuning,
+                                                   const IntegratorOptions& iopt);
 
 }  // namespace roasweep

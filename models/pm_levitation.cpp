@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 
@@ -154,19 +155,128 @@ RowVec4 lqr_gains(double a1, double sigma, const Params& p, double beta, double*
   return r.K;
 }
 
+// ------------------------------------------------------------- escape certificates --
+
+namespace {
+
+// Coefficients (ascending) of q(t) = p(s0 + t): repeated synthetic division (Horner).
+std::vector<double> taylor_shift(std::vector<double> a, double s0) {
+  const int n = static_cast<int>(a.size()) - 1;
+  for (int i = 0; i < n; ++i)
+    for (int j = n - 1; j >= i; --j) a[j] += s0 * a[j + 1];
+  return a;
+}
+
+// True when every coefficient is ≥ 0 and the constant one is > 0: then, by Descartes' rule
+// of signs, the polynomial has no root t ≥ 0 and is positive there.
+bool positive_on_half_line(const std::vector<double>& a) {
+  if (!(a[0] > 0)) return false;
+  for (double v : a)
+    if (!(v >= 0)) return false;
+  return true;
+}
+
+}  // namespace
+
+double certified_force_below(const MagnetModel& magnet, double c, double w_from) {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!(c > 0)) return inf;
+  const ScaledPolynomial& P = magnet.inv_b2();
+  const std::vector<double>& a = P.coefficients_scaled();
+  const int n = static_cast<int>(a.size()) - 1;
+  const double h = P.half_width(), ctr = P.center(), kC = magnet.coefficient();
+  // F_m/m = kC p_w / p² with p_w = dp/dw = (dp/ds)/h, so F_m/m < c  ⇔  c p² − (kC/h) dp/ds > 0
+  // wherever p > 0.
+  std::vector<double> q(2 * n + 1, 0.0);
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) q[i + j] += c * a[i] * a[j];
+  for (int i = 1; i <= n; ++i) q[i - 1] -= kC / h * i * a[i];
+  auto certified = [&](double w) {
+    const double s0 = (w - ctr) / h;
+    return positive_on_half_line(taylor_shift(a, s0)) && positive_on_half_line(taylor_shift(q, s0));
+  };
+  const double w_end = 1.0;
+  // Start at the crossing F_m/m = c beyond w_from (the certificate cannot hold before it).
+  double w0 = w_from;
+  if (magnet.accel(w_from) >= c) {
+    const auto root = first_root_in([&](double w) { return magnet.accel(w) - c; }, w_from, w_end,
+                                    2000, 1e-12);
+    if (!root) return inf;
+    w0 = *root;
+  }
+  // Certification is monotone in w (shifting a polynomial with non-negative coefficients
+  // by t > 0 keeps them non-negative): grow a step geometrically, then bisect to 0.01 mm.
+  if (certified(w0)) return w0;
+  double bad = w0, step = 1e-5, good = inf;
+  for (double w = w0 + step; w <= w_end; step *= 2, w = w0 + step) {
+    if (certified(w)) {
+      good = w;
+      break;
+    }
+    bad = w;
+  }
+  if (!std::isfinite(good)) return inf;
+  while (good - bad > 1e-5) {
+    const double mid = 0.5 * (good + bad);
+    (certified(mid) ? good : bad) = mid;
+  }
+  return good;
+}
+
 // ------------------------------------------------------------------------ closed loop --
 
 PmClosedLoop::PmClosedLoop(const Plant& plant, const RowVec4& K, bool printed_sign_of_eq10)
     : plant_(plant), K_(K), printed_sign_(printed_sign_of_eq10) {
   const Params& p = plant_.p;
   sat_limit_ = p.alpha_per_s * p.slew_rate_m_per_s;
+  // Escape criteria: recovery provably impossible (docs/models.md, "Seed 000: stop
+  // criteria"). Write A(w) = a(w − d) = g − F_m(w)/m for the ball's acceleration away from
+  // the magnet at distance w = x − y + d, (4)–(5b).
+  // (i) Servo invariant: by (5d), v̇_y = −α v_y + sat(ξ; αS) ≤ 0 at v_y = S and ≥ 0 at
+  //     v_y = −S, so |v_y| ≤ S for all t once it holds; every ROA' line state has v_y = 0
+  //     (and an end stop only sets v_y = 0).
+  // (ii) Too fast to follow: let w_S be such that A(w′) > σS for all w′ ≥ w_S (the ball's
+  //     terminal speed A/σ exceeds S there; certified_force_below with c = g − σS; none
+  //     when g ≤ σS). If w ≥ w_S and v_x ≥ S at t0 then, while w ≥ w_S,
+  //     v̇_x = −σ v_x + A > σ(S − v_x), so v_x − S > 0 after t0 (Grönwall) and
+  //     ẇ = v_x − v_y > S − S = 0: w keeps growing, stays ≥ w_S, and the ball never returns
+  //     to w = d < w_S. In vacuum (σ = 0) w_S is just beyond d.
+  // (iii) Out of reach at the stroke end: with end stops at y = ±stroke the magnet is never
+  //     nearer than w = x − stroke + d. Let w_g be such that A(w′) > 0 for all w′ ≥ w_g
+  //     (c = g). If x − stroke + d ≥ w_g and v_x ≥ 0 at t0, then w ≥ w_g, A > 0, so
+  //     v̇_x > −σ v_x keeps v_x ≥ 0 and x non-decreasing: the ball never returns to x = 0.
+  // Neither criterion depends on a distance threshold. The optional distance cut
+  // (escape_distance > 0) is a plain threshold and says so in its event name.
+  w_speed_ = certified_force_below(*plant_.magnet, p.g_m_per_s2 - plant_.sigma * p.slew_rate_m_per_s,
+                                   plant_.d);
+  w_reach_ = certified_force_below(*plant_.magnet, p.g_m_per_s2, plant_.d);
   using A = EventSpec::Action;
-  events_ = {EventSpec{"captured: w < capture distance", A::stop, Outcome::captured, -1, +1},
-             EventSpec{"escaped: w > escape distance", A::stop, Outcome::escaped, +1, -1},
-             EventSpec{"saturation corner xi = +alpha S", A::restart, Outcome::diverged, 0},
-             EventSpec{"saturation corner xi = -alpha S", A::restart, Outcome::diverged, 0},
-             EventSpec{"servo travel y > +limit", A::stop, Outcome::diverged, +1, -1},
-             EventSpec{"servo travel y < -limit", A::stop, Outcome::diverged, +1, -1}};
+  auto add = [&](Ev kind, EventSpec ev) {
+    events_.push_back(std::move(ev));
+    kinds_.push_back(kind);
+  };
+  add(Ev::capture, {"captured: w < capture distance", A::stop, Outcome::captured, -1, +1});
+  if (p.physical_escape && std::isfinite(w_speed_))
+    add(Ev::escape_speed, {"escaped: v_x > S beyond w_S (terminal speed above S): the servo cannot "
+                           "follow", A::stop, Outcome::escaped, +1, -1});
+  if (p.physical_escape && p.stroke_m > 0 && std::isfinite(w_reach_))
+    add(Ev::escape_reach, {"escaped: beyond the magnet's reach at the servo's stroke end, moving "
+                           "away", A::stop, Outcome::escaped, +1, -1});
+  if (p.escape_distance_m > 0)
+    add(Ev::escape_cut, {"escaped: w > escape distance (distance cut)", A::stop, Outcome::escaped,
+                         +1, -1});
+  add(Ev::sat_hi, {"saturation corner xi = +alpha S", A::restart, Outcome::diverged, 0});
+  add(Ev::sat_lo, {"saturation corner xi = -alpha S", A::restart, Outcome::diverged, 0});
+  add(Ev::travel_hi, {"servo travel y > +limit", A::stop, Outcome::diverged, +1, -1});
+  add(Ev::travel_lo, {"servo travel y < -limit", A::stop, Outcome::diverged, +1, -1});
+  add(Ev::below_data, {"w below the field data range (force extrapolated)", A::mark,
+                       Outcome::diverged, -1, +1});
+  add(Ev::above_data, {"w above the field data range (force extrapolated)", A::mark,
+                       Outcome::diverged, +1, -1});
+  if (p.stroke_m > 0) {
+    add(Ev::stop_hi, {"servo end stop y = +stroke", A::reset, Outcome::diverged, +1});
+    add(Ev::stop_lo, {"servo end stop y = -stroke", A::reset, Outcome::diverged, -1});
+  }
 
   // Certified neighbourhood: in the coordinates ζ = (x, v_x, ỹ, ṽ_y) the unsaturated loop
   // is exactly ζ̇ = (A − BK)ζ, so every sublevel set of V = ζᵀPζ, (A−BK)ᵀP + P(A−BK) = −I,
@@ -234,6 +344,15 @@ void PmClosedLoop::rhs_t(const T* s, T* ds) const {
   ds[1] = -plant_.sigma * s[1] + (p.g_m_per_s2 - f[0]);      // (5b)
   ds[2] = s[3];                                              // (5c)
   ds[3] = servo_accel(p, s[2], s[3], u);                     // (5d)
+  if (p.stroke_m > 0) {
+    // End stops: the reset events put the rod at rest on the stop; it stays there while
+    // the drive pushes it outward and leaves as soon as the drive reverses.
+    const double y = value(s[2]), vy = value(s[3]), fy = value(ds[3]);
+    if ((y >= p.stroke_m && vy <= 0 && fy >= 0) || (y <= -p.stroke_m && vy >= 0 && fy <= 0)) {
+      ds[2] = T(0.0);
+      ds[3] = T(0.0);
+    }
+  }
 }
 
 void PmClosedLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
@@ -261,12 +380,41 @@ void PmClosedLoop::event_functions(const double* s, double* g) const {
   const Params& p = plant_.p;
   const double w = s[0] - s[2] + plant_.d;
   const double xi = saturation_argument(s);
-  g[0] = w - p.capture_distance_m;
-  g[1] = w - p.escape_distance_m;
-  g[2] = xi - sat_limit_;
-  g[3] = xi + sat_limit_;
-  g[4] = s[2] - p.servo_travel_m;
-  g[5] = -s[2] - p.servo_travel_m;
+  constexpr double tau = 1.0;  // s: puts speeds on the scale of distances in min(·, ·)
+  for (std::size_t i = 0; i < kinds_.size(); ++i) {
+    switch (kinds_[i]) {
+      case Ev::capture: g[i] = w - p.capture_distance_m; break;
+      case Ev::escape_speed:
+        g[i] = std::min(w - w_speed_, tau * (s[1] - p.slew_rate_m_per_s));
+        break;
+      case Ev::escape_reach:
+        g[i] = std::min(s[0] - p.stroke_m + plant_.d - w_reach_, tau * s[1]);
+        break;
+      case Ev::escape_cut: g[i] = w - p.escape_distance_m; break;
+      case Ev::sat_hi: g[i] = xi - sat_limit_; break;
+      case Ev::sat_lo: g[i] = xi + sat_limit_; break;
+      case Ev::travel_hi: g[i] = s[2] - p.servo_travel_m; break;
+      case Ev::travel_lo: g[i] = -s[2] - p.servo_travel_m; break;
+      case Ev::below_data: g[i] = w - plant_.magnet->w_min(); break;
+      case Ev::above_data: g[i] = w - plant_.magnet->w_max(); break;
+      case Ev::stop_hi: g[i] = s[2] - p.stroke_m; break;
+      case Ev::stop_lo: g[i] = s[2] + p.stroke_m; break;
+    }
+  }
+}
+
+void PmClosedLoop::reset_state(int i, double* s) const {
+  // An inelastic impact on an end stop: the rod rests on it.
+  const Ev kind = kinds_.at(static_cast<std::size_t>(i));
+  if (kind == Ev::stop_hi || kind == Ev::stop_lo) {
+    s[2] = kind == Ev::stop_hi ? plant_.p.stroke_m : -plant_.p.stroke_m;
+    s[3] = 0.0;
+  }
+}
+
+std::string PmClosedLoop::describe_valid_range() const {
+  return "w in the field data range [" + mm(plant_.magnet->w_min()) + ", " +
+         mm(plant_.magnet->w_max()) + "] mm (the fitted force is extrapolated outside it)";
 }
 
 Vec4 PmClosedLoop::fl_coordinates(const double* s) const {
@@ -364,8 +512,9 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
   p.susceptibility = v.number("susceptibility");
   p.capture_distance_m = v.number("capture_distance");
   p.escape_distance_m = v.number("escape_distance");
+  p.stroke_m = v.number("stroke");
   p.fit_order = static_cast<int>(std::lround(v.number("fit_order")));
-  if (p.capture_distance_m >= p.escape_distance_m)
+  if (p.escape_distance_m > 0 && p.capture_distance_m >= p.escape_distance_m)
     throw InputError("capture_distance (" + mm(p.capture_distance_m) +
                      " mm) must be below escape_distance (" + mm(p.escape_distance_m) + " mm)");
 
@@ -456,12 +605,17 @@ ModelSpec make_spec() {
        "magnetic susceptibility chi of the ball"},
       {"capture_distance", K::number, "mm", "mm", "m", 1e-3, 10.0, 0.0, 1e4, true, "",
        "w below this ends a run as captured (fitted force invalid)"},
-      {"escape_distance", K::number, "mm", "mm", "m", 1e-3, 150.0, 0.0, 1e4, true, "",
-       "w above this ends a run as escaped"},
+      {"escape_distance", K::number, "mm", "mm", "m", 1e-3, 0.0, 0.0, 1e4, true, "",
+       "optional distance cut: w above this ends a run as escaped; 0 = off (default: runs end "
+       "as escaped only when recovery is provably impossible)"},
+      {"stroke", K::number, "mm", "mm", "m", 1e-3, 0.0, 0.0, 1e4, true, "",
+       "servo stroke: end stops at y = +-stroke from the equilibrium position, the rod held "
+       "there; 0 = unlimited (the seed gives none)"},
   };
   s.default_scan_step = 2.5e-4;
   s.default_scan_max = 0.05;
   s.default_tol = 1e-5;
+  s.assumptions = {{"capture_distance", {0.8, 1.2}}, {"escape_distance", {2.0}, true}};
   return s;
 }
 

@@ -48,10 +48,14 @@ struct Params {
   // Ball and medium, eqs. (3)–(4).
   double radius_m = 0.5e-3;
   double viscosity_pa_s = 0.0;
-  // Validity of the fitted force model.
+  // Stop criteria (docs/models.md, "Seed 000: stop criteria").
   double capture_distance_m = 10e-3;   // w below: captured (fit invalid there)
-  double escape_distance_m = 150e-3;   // w above: escaped
+  double escape_distance_m = 0.0;      // w above: escaped; 0 = no distance cut (default)
+  double stroke_m = 0.0;               // servo end stops at y = ±stroke; 0 = unlimited
   double servo_travel_m = 1.0;         // |y| above: diverged
+  // The escape criteria of docs/models.md (recovery provably impossible). Off only for
+  // studies and tests of those criteria (C++ API, not a model parameter).
+  bool physical_escape = true;
 };
 
 // The fitted magnet: F_m/m and its derivatives as functions of the distance w.
@@ -102,6 +106,12 @@ T servo_accel(const Params& p, const T& y, const T& vy, const T& u) {
   return -p.alpha_per_s * vy + sat;
 }
 
+// The smallest w ≥ w_from (to 0.01 mm) beyond which, provably, the fitted force satisfies
+// F_m(w′)/m < c for every w′ ≥ w (and 1/B² > 0): Descartes' rule of signs on the Taylor
+// coefficients of c p² − kC p′ and of p at w, p the fitted 1/B² (eq. (1)). +∞ if no such
+// w ≤ 1 m. Used by the escape criteria.
+double certified_force_below(const MagnetModel& magnet, double c, double w_from);
+
 // Linearisation (6): A, B; the cost (8) as Q, R, N.
 struct Linearization {
   Mat4 A;
@@ -122,8 +132,10 @@ class PmClosedLoop final : public ClosedLoop {
   void jacobian(const double* s, double* J) const override;
   std::span<const EventSpec> events() const override { return events_; }
   void event_functions(const double* s, double* g) const override;
+  void reset_state(int event_index, double* s) const override;
   bool converged(const double* s) const override;
   std::string describe_convergence() const override;
+  std::string describe_valid_range() const override;
   void initial_state(double x0, double* s) const override;
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v_x", "y", "v_y"}; }
@@ -137,6 +149,11 @@ class PmClosedLoop final : public ClosedLoop {
   const Plant& plant() const { return plant_; }
   const RowVec4& gains() const { return K_; }
   Mat4 closed_loop_matrix() const;  // A − BK of (6)
+  // Distances beyond which the escape criteria hold (see the .cpp): the ball's terminal
+  // speed exceeds S there (∞ when g ≤ σS: the servo outruns the ball everywhere), and the
+  // magnet's pull is below gravity there.
+  double escape_speed_distance() const { return w_speed_; }
+  double reach_distance() const { return w_reach_; }
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
@@ -153,7 +170,12 @@ class PmClosedLoop final : public ClosedLoop {
   RowVec4 K_;
   bool printed_sign_;
   double sat_limit_;  // αS
-  std::array<EventSpec, 6> events_;
+  enum class Ev { capture, escape_speed, escape_reach, escape_cut, sat_hi, sat_lo, travel_hi,
+                  travel_lo, below_data, above_data, stop_hi, stop_lo };
+  std::vector<EventSpec> events_;
+  std::vector<Ev> kinds_;  // kinds_[i] is the criterion of events_[i]
+  double w_speed_ = 0.0;   // escape_speed_distance()
+  double w_reach_ = 0.0;   // reach_distance()
   Mat4 lyap_P_;       // Lyapunov matrix of A − BK, for the convergence neighbourhood
   double lyap_level_ = 0.0;
   double stiffness_ = 0.0;
