@@ -346,9 +346,15 @@ void PmClosedLoop::rhs_t(const T* s, T* ds) const {
   ds[3] = servo_accel(p, s[2], s[3], u);                     // (5d)
   if (p.stroke_m > 0) {
     // End stops: the reset events put the rod at rest on the stop; it stays there while
-    // the drive pushes it outward and leaves as soon as the drive reverses.
+    // the drive pushes it outward and leaves as soon as the drive reverses. "On the stop,
+    // at rest" up to 1 nm and eps_v: a Newton iteration with a reused Jacobian can move y
+    // and v_y by rounding-level amounts off the exact stop, which must not release the rod
+    // (f would jump by αS); a rod arriving at speed (|v_y| ≫ eps_v) is not held before its
+    // reset event. The release, at f_y = 0, is continuous.
+    const double eps_y = 1e-9, eps_v = 1e-6 * p.slew_rate_m_per_s;
     const double y = value(s[2]), vy = value(s[3]), fy = value(ds[3]);
-    if ((y >= p.stroke_m && vy <= 0 && fy >= 0) || (y <= -p.stroke_m && vy >= 0 && fy <= 0)) {
+    if ((y >= p.stroke_m - eps_y && vy <= eps_v && fy >= 0) ||
+        (y <= -p.stroke_m + eps_y && vy >= -eps_v && fy <= 0)) {
       ds[2] = T(0.0);
       ds[3] = T(0.0);
     }
@@ -397,8 +403,11 @@ void PmClosedLoop::event_functions(const double* s, double* g) const {
       case Ev::travel_lo: g[i] = -s[2] - p.servo_travel_m; break;
       case Ev::below_data: g[i] = w - plant_.magnet->w_min(); break;
       case Ev::above_data: g[i] = w - plant_.magnet->w_max(); break;
-      case Ev::stop_hi: g[i] = s[2] - p.stroke_m; break;
-      case Ev::stop_lo: g[i] = s[2] + p.stroke_m; break;
+      // Half a nanometre before the stop, so that g is not identically 0 while the rod
+      // rests exactly on it (CVODE's root finding rejects such functions); the reset puts
+      // the rod on the stop, within the 1 nm the right-hand side allows for "on the stop".
+      case Ev::stop_hi: g[i] = s[2] - (p.stroke_m - 0.5e-9); break;
+      case Ev::stop_lo: g[i] = s[2] + (p.stroke_m - 0.5e-9); break;
     }
   }
 }
