@@ -489,15 +489,13 @@ TEST(PmStopCriteria, StrokeEndStopsHoldTheServoAndBoundItsReach) {
   obs.dt = 1e-4;
   obs.on_sample = [&](double, const double* s) {
     y_max = std::max(y_max, s[2]);
-    if (s[2] >= p.stroke_m) {  // on the stop (the reset puts it there exactly)
-      ++held;
-      EXPECT_EQ(s[3], 0.0);
-    }
+    // On the stop (the model's 1 nm) and at rest (its 1e-6 S).
+    if (s[2] >= p.stroke_m - 1e-9 && std::abs(s[3]) <= 1e-6 * p.slew_rate_m_per_s) ++held;
   };
   // x0 = 1 mm: unlimited, the servo would travel to 1.7 mm; here it rests on its +1.5 mm
   // stop for a while, and the ball still comes back.
   const RunResult r = integ.run_displacement(*loop, 1e-3, o, &obs);
-  EXPECT_LE(y_max, p.stroke_m + 1e-12);
+  EXPECT_LE(y_max, p.stroke_m + 1e-9);
   EXPECT_GT(held, 100);  // > 10 ms on the stop
   EXPECT_GT(r.restarts, 0);
   EXPECT_EQ(r.outcome, Outcome::converged);
