@@ -544,6 +544,15 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
           restart = true;
         }
         if (done) break;
+        if (!reset && !restart) {
+          // Only marks fired: the run continues without a restart, unless a root function
+          // is exactly 0 at the root, which CVODE's next root check (cvRcheck2) would
+          // reject as "root found at and very near t" when the state hardly moves over its
+          // small look-ahead step; a restart re-initialises root finding there.
+          loop.event_functions(yv, s.g_scratch.data());
+          for (std::size_t i = 0; i < events.size() && !reset; ++i)
+            reset = s.g_scratch[i] == 0.0;
+        }
         if (reset || (restart && opt.use_restart_events)) {
           // The kink is located to CVODE's root tolerance; restart the multistep history so
           // no step straddles the corner of f.
