@@ -270,6 +270,24 @@ TEST(Sensitivity, HorizonDecidedBoundaryIsFlagged) {
   EXPECT_NEAR(s.perturbations[0].high.boundary, cubic_converges_within(2.0), ro.tol);
 }
 
+// A mark whose root function is exactly 0 at the root while the state hardly moves over
+// CVODE's look-ahead (corn syrup at 2.5 Pa s, β = 1.6e-10, stroke 50 mm, x0 = −20.25 mm:
+// w crosses the 15 mm edge of the field data at t = 1.7 ms): without the integrator's
+// restart this run ended as a solver failure ("root found at and very near t").
+TEST(IntegratorEvents, MarkWithAnExactlyZeroRootIsNotASolverFailure) {
+  pm::Params p;
+  p.viscosity_pa_s = 2.5;
+  p.stroke_m = 0.05;
+  const pm::Plant plant = pm_plant(p);
+  const pm::PmClosedLoop loop(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, 1.6e-10));
+  Integrator integ;
+  IntegratorOptions o;
+  o.horizon_s = 160.0;
+  const RunResult r = integ.run_displacement(loop, -20.25e-3, o);
+  EXPECT_NE(r.outcome, Outcome::solver_failure) << r.message;
+  EXPECT_TRUE(r.left_valid_range);
+}
+
 // ------------------------------------------------------------------- settling readings --
 
 namespace {
