@@ -9,3 +9,7 @@ target_link_libraries(roasweep_equal_work PRIVATE roasweep_sweeps)
 
 add_executable(roasweep_sweep_scaling sweep_scaling.cpp)
 target_link_libraries(roasweep_sweep_scaling PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
+
+# The study of docs/paper_readings.md (issue 12): markdown tables of ROA' under each reading.
+add_executable(roasweep_paper_readings paper_readings.cpp)
+target_link_libraries(roasweep_paper_readings PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
