@@ -21,6 +21,11 @@ struct EventSpec {
     stop,     // the run ends with `outcome` when g_i crosses zero in `direction`
     restart,  // a kink of f (e.g. a saturation corner): stop there exactly, restart the
               // multistep method from that point, continue
+    mark,     // the run left the model's valid range (e.g. the range of its fitted data)
+              // when g_i crosses zero in `direction`: recorded in RunResult::
+              // left_valid_range, the run continues unchanged
+    reset,    // an impact (e.g. an end stop): at the crossing the integrator calls
+              // ClosedLoop::reset_state(i, x), then restarts from the new state
   };
   std::string name;
   Action action = Action::stop;
@@ -29,6 +34,7 @@ struct EventSpec {
   // Sign of g on the valid side of a stop surface (+1, −1; 0: not stated). A run whose
   // initial state is already on the other side (or on the surface) ends at t = 0 with
   // `outcome`, without integrating: e.g. a displacement that starts inside the magnet.
+  // For a mark: a run that starts on the other side is marked at t = 0.
   int inside = 0;
 };
 
@@ -45,6 +51,8 @@ class ClosedLoop {
 
   virtual std::span<const EventSpec> events() const = 0;
   virtual void event_functions(const double* x, double* g) const = 0;
+  // For an event with Action::reset: the state just after the impact (in place).
+  virtual void reset_state(int /*event_index*/, double* /*x*/) const {}
 
   // True when x lies inside the model's stated neighbourhood of the equilibrium from which
   // convergence is certain (describe_convergence() states it).
@@ -54,8 +62,16 @@ class ClosedLoop {
   // Initial state for a displacement along the ROA' line (SI units of the line's axis).
   virtual void initial_state(double displacement, double* x0) const = 0;
 
-  // Norm used for the settling time; default: Euclidean norm of the state.
-  virtual double settling_norm(const double* x) const;
+  // The equilibrium in the model's state coordinates (dim() values; default:
+  // initial_state(0), the zero displacement along the ROA' line) and the index of the state
+  // component along which the ROA' line runs (default 0): the settling time's readings
+  // (engine/tuning.h SettlingNorm) measure the deviation from the equilibrium with them, and
+  // the arbitrary initial states below are offsets from it.
+  virtual void equilibrium_state(double* x) const;
+  virtual int line_component() const { return 0; }
+
+  // One line saying what the model's valid range is (its mark events), "" if it has none.
+  virtual std::string describe_valid_range() const { return ""; }
 
   // Per-component scale of the absolute tolerance (default 1 for every component).
   virtual void abs_tol_scale(double* scale) const;
@@ -71,9 +87,6 @@ class ClosedLoop {
 
   // ---- Arbitrary initial states (issue 10: ROA slices, smallest lost displacement, basin
   // fractions; engine/region.h). One contiguous block: keep other additions outside it.
-  // The equilibrium in the model's state coordinates (dim() values). Default:
-  // initial_state(0), the zero displacement along the ROA' line.
-  virtual void equilibrium_state(double* x) const;
   // x0 = equilibrium + offset, component by component, in the model's state coordinates and
   // SI units (state_units()). offset = (d, 0, ..., 0) along the line's component gives
   // initial_state(d). The default adds the offset to equilibrium_state().

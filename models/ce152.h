@@ -130,7 +130,6 @@ class Ce152Loop : public ClosedLoop {
   bool has_jacobian() const override { return true; }
   std::span<const EventSpec> events() const override { return events_; }
   void initial_state(double displacement, double* s) const override;
-  double settling_norm(const double* s) const override { return std::abs(s[0] - plant_.p.set_point_m); }
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
   // Issue 10: (x_e, 0, i_e) of (27a).
