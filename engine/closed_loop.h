@@ -7,6 +7,7 @@
 // free of side effects, so one instance may be shared by any number of threads. All
 // mutable solver state lives in the Integrator that runs it.
 #pragma once
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -30,6 +31,18 @@ struct EventSpec {
   // initial state is already on the other side (or on the surface) ends at t = 0 with
   // `outcome`, without integrating: e.g. a displacement that starts inside the magnet.
   int inside = 0;
+};
+
+// A proven inner part of ROA' along the line: every displacement in [−low, high] converges
+// (docs/models.md, "Certified inner intervals"). Proven, not simulated: it depends on no
+// stop threshold, tolerance or horizon. The ROA' search may start its outward scans at
+// `low` / `high` and count scan points inside as converged without simulating them.
+struct CertifiedInterval {
+  double low = 0.0;   // SI units of the line, ≥ 0
+  double high = 0.0;  // SI units of the line, ≥ 0
+  std::string proof;  // one line: what was proven and how
+  long boxes = 0;     // boxes of the interval-arithmetic cover(s) in the final proofs (0: none)
+  double level_low = 0.0, level_high = 0.0;  // Lyapunov levels c of the two sides
 };
 
 class ClosedLoop {
@@ -63,6 +76,11 @@ class ClosedLoop {
   // Fastest time scale of the linearisation at the equilibrium (1/s), used to choose
   // between a stiff and a non-stiff method.
   virtual double stiffness_hint() const = 0;
+
+  // A certified inner interval of ROA', when the model can prove one for this loop; none by
+  // default. Deterministic and thread-safe (models compute it once, lazily, under
+  // std::call_once); a few milliseconds, so it may be asked for every loop of a β search.
+  virtual std::optional<CertifiedInterval> certified_interval() const { return std::nullopt; }
 
   // Named signals along a trajectory, for `roasweep simulate --out`.
   virtual std::vector<std::string> state_names() const;

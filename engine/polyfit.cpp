@@ -72,4 +72,23 @@ void ScaledPolynomial::eval_derivs(double w, double* out, int count) const {
   }
 }
 
+void ScaledPolynomial::eval_derivs(const Interval& w, Interval* out, int count) const {
+  const Interval h = Interval::quotient(1.0, half_);
+  const Interval s = (w - Interval(center_)) * h;
+  Interval d[8];
+  for (int k = 0; k < count; ++k) d[k] = Interval(0.0);
+  for (int j = order(); j >= 0; --j) {
+    for (int k = count - 1; k >= 1; --k) d[k] = d[k] * s + d[k - 1];
+    d[0] = d[0] * s + Interval(c_[j]);
+  }
+  Interval fact(1.0), hk(1.0);
+  for (int k = 0; k < count; ++k) {
+    if (k > 0) {
+      fact *= Interval(static_cast<double>(k));
+      hk *= h;
+    }
+    out[k] = d[k] * fact * hk;
+  }
+}
+
 }  // namespace roasweep

@@ -7,6 +7,8 @@
 #include <span>
 #include <vector>
 
+#include "engine/interval.h"
+
 namespace roasweep {
 
 class ScaledPolynomial {
@@ -28,6 +30,10 @@ class ScaledPolynomial {
   double eval(double w, int k) const;
   // p, p′, …, p^(count−1) at w in one Horner pass (count ≤ 8).
   void eval_derivs(double w, double* out, int count) const;
+  // Interval enclosures of p, p′, …, p^(count−1) over every w in `w` (count ≤ 8): Horner on
+  // the Taylor coefficients in outward-rounded interval arithmetic, for the real polynomial
+  // with the stored (double) coefficients, centre and half-width (engine/interval.h).
+  void eval_derivs(const Interval& w, Interval* out, int count) const;
   // The same with the count known at compile time (unrolled; same arithmetic, so the same
   // values bit for bit). For right-hand sides that call it millions of times.
   template <int Count>

@@ -9,6 +9,7 @@
 #include "engine/dual.h"
 #include "engine/error.h"
 #include "engine/roots.h"
+#include "models/pm_certificate.h"
 
 namespace roasweep::pm {
 
@@ -295,6 +296,14 @@ std::string PmClosedLoop::describe_convergence() const {
 void PmClosedLoop::initial_state(double x0, double* s) const {
   s[0] = x0;
   s[1] = s[2] = s[3] = 0.0;
+}
+
+std::optional<CertifiedInterval> PmClosedLoop::certified_interval() const {
+  // TODO(stroke): pass the stroke limit once Params has one (issue 12 part 2).
+  std::call_once(cert_once_, [this] {
+    if (!printed_sign_) cert_ = FlCertifier(plant_, K_).certify();
+  });
+  return cert_;
 }
 
 void PmClosedLoop::signals(const double* s, double* out) const {

@@ -21,6 +21,8 @@
 #pragma once
 #include <array>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -129,6 +131,9 @@ class PmClosedLoop final : public ClosedLoop {
   std::vector<std::string> state_names() const override { return {"x", "v_x", "y", "v_y"}; }
   std::vector<std::string> signal_names() const override { return {"u", "w", "xi"}; }
   void signals(const double* s, double* out) const override;
+  // Certified inner interval (models/pm_certificate.h), computed on the first call; none for
+  // the printed sign of (10), whose loop is not exactly linear.
+  std::optional<CertifiedInterval> certified_interval() const override;
 
   // Feedback-linearising coordinates (9): (x, v_x, ỹ, ṽ_y).
   Vec4 fl_coordinates(const double* s) const;
@@ -157,6 +162,8 @@ class PmClosedLoop final : public ClosedLoop {
   Mat4 lyap_P_;       // Lyapunov matrix of A − BK, for the convergence neighbourhood
   double lyap_level_ = 0.0;
   double stiffness_ = 0.0;
+  mutable std::once_flag cert_once_;
+  mutable std::optional<CertifiedInterval> cert_;
 };
 
 // Registry entry.

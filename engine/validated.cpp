@@ -1,0 +1,573 @@
+#include "engine/validated.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/care.h"
+
+namespace roasweep::validated {
+
+// ------------------------------------------------------------------ interval matrices --
+
+IMat::IMat(const Mat& m) : IMat(static_cast<int>(m.rows()), static_cast<int>(m.cols())) {
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) (*this)(i, j) = Interval(m(i, j));
+}
+
+Mat IMat::mid() const {
+  Mat m(rows, cols);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) m(i, j) = (*this)(i, j).mid();
+  return m;
+}
+
+IMat operator*(const IMat& A, const IMat& B) {
+  IMat C(A.rows, B.cols);
+  for (int i = 0; i < A.rows; ++i)
+    for (int j = 0; j < B.cols; ++j) {
+      Interval s(0.0);
+      for (int k = 0; k < A.cols; ++k) s += A(i, k) * B(k, j);
+      C(i, j) = s;
+    }
+  return C;
+}
+
+IMat operator+(const IMat& A, const IMat& B) {
+  IMat C(A.rows, A.cols);
+  for (std::size_t k = 0; k < A.a.size(); ++k) C.a[k] = A.a[k] + B.a[k];
+  return C;
+}
+
+IMat operator-(const IMat& A, const IMat& B) {
+  IMat C(A.rows, A.cols);
+  for (std::size_t k = 0; k < A.a.size(); ++k) C.a[k] = A.a[k] - B.a[k];
+  return C;
+}
+
+IMat transpose(const IMat& A) {
+  IMat C(A.cols, A.rows);
+  for (int i = 0; i < A.rows; ++i)
+    for (int j = 0; j < A.cols; ++j) C(j, i) = A(i, j);
+  return C;
+}
+
+double gershgorin_lower(const IMat& S) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < S.rows; ++i) {
+    Interval r = S(i, i);
+    for (int j = 0; j < S.cols; ++j)
+      if (j != i) r -= Interval(S(i, j).mag());
+    best = std::min(best, r.lo);
+  }
+  return best;
+}
+
+bool prove_positive_definite(const IMat& S) {
+  Mat m = S.mid();
+  m = 0.5 * (m + m.transpose());
+  const Eigen::LLT<Mat> llt(m);
+  if (llt.info() != Eigen::Success) return false;
+  const Mat L = llt.matrixL();
+  const Mat X = L.inverse().transpose();  // Xᵀ (mid S) X ≈ I
+  if (!X.allFinite()) return false;
+  const IMat IX(X);
+  const IMat C = transpose(IX) * S * IX;
+  return gershgorin_lower(C) > 0.0;
+}
+
+// ------------------------------------------------------------------ Lyapunov matrices --
+
+double LyapunovCertificate::radius(double c) const {
+  return sqrt(Interval(c) / Interval(g)).hi;
+}
+
+std::vector<Interval> LyapunovCertificate::in_eta(std::span<const Interval> a) const {
+  const int n = static_cast<int>(T.rows());
+  std::vector<Interval> r(n, Interval(0.0));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) r[j] += Interval(T(i, j)) * a[i];
+  return r;
+}
+
+double LyapunovCertificate::bound(std::span<const Interval> a_eta, double c) const {
+  Interval s(0.0);
+  for (const Interval& v : a_eta) s += sqr(v);
+  return (sqrt(s) * Interval(radius(c))).hi;
+}
+
+std::optional<LyapunovCertificate> prove_lyapunov(const IMat& M, const Mat& P_in) {
+  const int n = M.rows;
+  Mat P = 0.5 * (P_in + P_in.transpose());  // exactly symmetric
+  if (!P.allFinite()) return std::nullopt;
+  const IMat IP(P);
+  if (!prove_positive_definite(IP)) return std::nullopt;
+  // S = −(MᵀP + PM) ≻ 0 for every M in the interval matrix.
+  IMat S = transpose(M) * IP + IP * M;
+  for (auto& v : S.a) v = -v;
+  if (!prove_positive_definite(S)) return std::nullopt;
+  const Eigen::LLT<Mat> llt(P);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  LyapunovCertificate cert;
+  cert.P = P;
+  cert.T = Mat(llt.matrixL()).inverse().transpose();  // TᵀPT ≈ I
+  if (!cert.T.allFinite()) return std::nullopt;
+  const IMat IT(cert.T);
+  cert.g = gershgorin_lower(transpose(IT) * IP * IT);
+  if (!(cert.g > 0.0)) return std::nullopt;
+  (void)n;
+  return cert;
+}
+
+// ----------------------------------------------------------- design of the ellipsoid --
+
+namespace {
+
+// Log-barrier Newton method for
+//   minimise τ  s.t.  1 − dᵀPd ≥ 0,  G(P) = −(MᵀP + PM) − εI ⪰ 0,  P ≻ 0,
+//                     τ b_k² − ℓ_kᵀP⁻¹ℓ_k ≥ 0   (k = 1..K)
+// in variables (P upper triangle, τ); all inputs already scaled. Small fixed-capacity
+// matrices (n ≤ 6): no heap allocation in the Newton loop.
+constexpr int kMaxN = 6, kMaxM = kMaxN * (kMaxN + 1) / 2 + 1;
+using SMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxN, kMaxN>;
+using SVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxN, 1>;
+using XVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxM, 1>;
+using HMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxM, kMaxM>;
+
+double trace_prod(const SMat& A, const SMat& B) { return (A.array() * B.transpose().array()).sum(); }
+
+class BarrierSdp {
+ public:
+  BarrierSdp(const Mat& M, const Vec& d, std::span<const OutputLimit> out, double eps)
+      : M_(M), d_(d), eps_(eps), n_(static_cast<int>(M.rows())) {
+    for (const auto& o : out) out_.push_back({SVec(o.ell), o.limit});
+    for (int i = 0; i < n_; ++i)
+      for (int k = i; k < n_; ++k) {
+        idx_[m_] = {i, k};
+        SMat E = SMat::Zero(n_, n_);
+        E(i, k) = 1.0;
+        E(k, i) = 1.0;
+        G_[m_] = -(M_.transpose() * E + E * M_);
+        a_[m_] = d_(i) * d_(k) * (i == k ? 1.0 : 2.0);  // dᵀ E d
+        ++m_;
+      }
+  }
+
+  // Solves from the start point P0 (strictly feasible); returns the best P found.
+  Mat solve(const Mat& P0) {
+    XVec x(m_ + 1);
+    pack(SMat(P0), x);
+    double tau0 = 0;
+    const SMat P0inv = SMat(P0).inverse();
+    for (const auto& o : out_) tau0 = std::max(tau0, o.ell.dot(P0inv * o.ell) / (o.limit * o.limit));
+    x(m_) = 2.0 * tau0 + 1e-300;
+    const double nb = 1.0 + 2.0 * n_ + static_cast<double>(out_.size());  // barrier degree
+    double t = nb / x(m_);
+    XVec best = x;
+    for (int outer = 0; outer < 12; ++outer) {
+      if (!centre(x, t)) break;
+      best = x;
+      if (nb / t < 1e-3 * x(m_)) break;  // P's shape only guides the proof
+      t *= 10.0;
+    }
+    return Mat(unpack(best));
+  }
+
+ private:
+  struct Out {
+    SVec ell;
+    double limit;
+  };
+  void pack(const SMat& P, XVec& x) const {
+    for (int j = 0; j < m_; ++j) x(j) = P(idx_[j].first, idx_[j].second);
+  }
+  SMat unpack(const XVec& x) const {
+    SMat P(n_, n_);
+    for (int j = 0; j < m_; ++j) {
+      P(idx_[j].first, idx_[j].second) = x(j);
+      P(idx_[j].second, idx_[j].first) = x(j);
+    }
+    return P;
+  }
+  SMat gmat(const SMat& P) const {
+    return -(M_.transpose() * P + P * M_) - eps_ * SMat::Identity(n_, n_);
+  }
+
+  // φ(x) at barrier weight t; +inf outside the domain.
+  double value(const XVec& x, double t) const {
+    const SMat P = unpack(x);
+    const double s = 1.0 - d_.dot(P * d_);
+    if (!(s > 0)) return INFINITY;
+    const Eigen::LLT<SMat> lp(P), lg(gmat(P));
+    if (lp.info() != Eigen::Success || lg.info() != Eigen::Success) return INFINITY;
+    double f = t * x(m_) - std::log(s);
+    const SMat Lp = lp.matrixL(), Lg = lg.matrixL();
+    for (int i = 0; i < n_; ++i) f -= 2.0 * (std::log(Lp(i, i)) + std::log(Lg(i, i)));
+    for (const auto& o : out_) {
+      const double h = x(m_) * o.limit * o.limit - o.ell.dot(lp.solve(o.ell));
+      if (!(h > 0)) return INFINITY;
+      f -= std::log(h);
+    }
+    return std::isfinite(f) ? f : INFINITY;
+  }
+
+  void derivatives(const XVec& x, double t, XVec& g, HMat& H) const {
+    const int m = m_;
+    g = XVec::Zero(m + 1);
+    H = HMat::Zero(m + 1, m + 1);
+    g(m) = t;
+    const SMat P = unpack(x);
+    const SMat Pinv = P.inverse();
+    const SMat Ginv = gmat(P).inverse();
+    // −log(1 − dᵀPd)
+    const double s = 1.0 - d_.dot(P * d_);
+    for (int j = 0; j < m; ++j) {
+      g(j) += a_[j] / s;
+      for (int l = 0; l < m; ++l) H(j, l) += a_[j] * a_[l] / (s * s);
+    }
+    // −log det G(P), −log det P: Y_j = G⁻¹ G_j, Z_j = P⁻¹ E_j (E_j has one or two 1s)
+    std::array<SMat, kMaxM> Y, Z;
+    for (int j = 0; j < m; ++j) {
+      const auto [i, k] = idx_[j];
+      Y[j] = Ginv * G_[j];
+      Z[j] = SMat::Zero(n_, n_);
+      Z[j].col(k) += Pinv.col(i);
+      if (i != k) Z[j].col(i) += Pinv.col(k);
+      g(j) -= Y[j].trace() + Z[j].trace();
+    }
+    for (int j = 0; j < m; ++j)
+      for (int l = j; l < m; ++l) {
+        const double v = trace_prod(Y[j], Y[l]) + trace_prod(Z[j], Z[l]);
+        H(j, l) += v;
+        if (l != j) H(l, j) += v;
+      }
+    // −log(τ b² − ℓᵀP⁻¹ℓ)
+    for (const auto& o : out_) {
+      const SVec y = Pinv * o.ell;
+      const double b2 = o.limit * o.limit;
+      const double h = x(m) * b2 - o.ell.dot(y);
+      XVec dh(m + 1);
+      std::array<SVec, kMaxM> u;
+      for (int j = 0; j < m; ++j) {
+        const auto [i, k] = idx_[j];
+        u[j] = SVec::Zero(n_);  // E_j y
+        u[j](i) += y(k);
+        if (i != k) u[j](k) += y(i);
+        dh(j) = y.dot(u[j]);
+      }
+      dh(m) = b2;
+      g -= dh / h;
+      H += dh * dh.transpose() / (h * h);
+      for (int j = 0; j < m; ++j) {
+        const SVec pu = Pinv * u[j];
+        for (int l = 0; l < m; ++l) H(j, l) += 2.0 * u[l].dot(pu) / h;  // −∇²h/h
+      }
+    }
+  }
+
+  // Newton's method with backtracking for fixed t; false if it breaks down.
+  bool centre(XVec& x, double t) const {
+    double f = value(x, t);
+    if (!std::isfinite(f)) return false;
+    for (int it = 0; it < 60; ++it) {
+      XVec g;
+      HMat H;
+      derivatives(x, t, g, H);
+      const Eigen::LDLT<HMat> ldlt(H);
+      const XVec dx = -ldlt.solve(g);
+      if (!dx.allFinite()) return false;
+      const double dec = -g.dot(dx);  // Newton decrement squared
+      if (!(dec >= 0)) return false;
+      if (dec < 1e-7) return true;
+      double step = 1.0;
+      bool moved = false;
+      for (int ls = 0; ls < 60; ++ls, step *= 0.5) {
+        const XVec xn = x + step * dx;
+        const double fn = value(xn, t);
+        if (fn <= f - 0.25 * step * dec) {
+          x = xn;
+          f = fn;
+          moved = true;
+          break;
+        }
+      }
+      if (!moved) return true;  // no progress possible at this precision
+    }
+    return true;
+  }
+
+  SMat M_;
+  SVec d_;
+  std::vector<Out> out_;
+  double eps_;
+  int n_, m_ = 0;
+  std::array<std::pair<int, int>, kMaxM> idx_{};
+  std::array<SMat, kMaxM> G_;
+  std::array<double, kMaxM> a_{};
+};
+
+}  // namespace
+
+Mat design_invariant_ellipsoid(const Mat& M, const Vec& d, std::span<const OutputLimit> outputs,
+                               double margin) {
+  const int n = static_cast<int>(M.rows());
+  const Mat P0 = lyapunov(M, Mat::Identity(n, n));
+  const double s0 = d.dot(P0 * d);
+  const Mat fallback = P0 / s0;
+  if (!P0.allFinite() || !(s0 > 0) || outputs.empty() || n > kMaxN) return fallback;
+  // Scale the coordinates so that the start matrix has unit diagonal: ζ = S ζ̂.
+  Vec sc(n);
+  for (int i = 0; i < n; ++i) {
+    if (!(P0(i, i) > 0)) return fallback;
+    sc(i) = 1.0 / std::sqrt(P0(i, i));
+  }
+  const Mat S = sc.asDiagonal(), Sinv = sc.cwiseInverse().asDiagonal();
+  Mat Mh = Sinv * M * S;
+  Mh /= Mh.norm();  // the Lyapunov inequality is homogeneous in M
+  const Vec dh = Sinv * d;
+  std::vector<OutputLimit> oh;
+  for (const auto& o : outputs) oh.push_back({S * o.ell, o.limit});
+  Mat Ph0 = lyapunov(Mh, Mat::Identity(n, n));
+  const double sh = dh.dot(Ph0 * dh);
+  if (!Ph0.allFinite() || !(sh > 0)) return fallback;
+  Ph0 /= 2.0 * sh;  // dᵀPd = 1/2, and −(MᵀP + PM) = I/(2 sh)
+  BarrierSdp sdp(Mh, dh, oh, margin / (2.0 * sh));
+  const Mat Ph = sdp.solve(Ph0);
+  Mat P = Sinv * Ph * Sinv;
+  const double dd = d.dot(P * d);
+  if (!P.allFinite() || !(dd > 0)) return fallback;
+  P /= dd;
+  return 0.5 * (P + P.transpose());
+}
+
+// ---------------------------------------------------------------------- box covers --
+
+CoverResult cover_ball(int n, double rho, const BoxTest& test, const CoverOptions& opt,
+                       const BoxTest& refute) {
+  CoverResult res;
+  const double rho2 = sqr(Interval(rho)).hi;
+  struct Item {
+    std::vector<Interval> box;
+    int depth;
+  };
+  std::vector<Item> stack;
+  stack.push_back({std::vector<Interval>(n, Interval(-rho, rho)), 0});
+  while (!stack.empty()) {
+    Item it = std::move(stack.back());
+    stack.pop_back();
+    Interval r2(0.0);
+    for (const Interval& v : it.box) r2 += sqr(v);
+    if (r2.lo > rho2) {
+      ++res.skipped;
+      continue;
+    }
+    if (res.tested >= opt.max_boxes) return res;
+    ++res.tested;
+    res.depth = std::max(res.depth, it.depth);
+    if (test(it.box)) {
+      ++res.accepted;
+      continue;
+    }
+    if (refute && refute(it.box)) {
+      res.refuted = true;
+      return res;
+    }
+    if (it.depth >= opt.max_depth) return res;
+    int w = 0;
+    for (int i = 1; i < n; ++i)
+      if (it.box[i].hi - it.box[i].lo > it.box[w].hi - it.box[w].lo) w = i;
+    const double m = it.box[w].mid();
+    Item a{it.box, it.depth + 1}, b{std::move(it.box), it.depth + 1};
+    a.box[w].hi = m;
+    b.box[w].lo = m;
+    stack.push_back(std::move(b));
+    stack.push_back(std::move(a));
+  }
+  res.proven = true;
+  return res;
+}
+
+// -------------------------------------------------------------------- ball slabs --
+
+BallSlabs::BallSlabs(std::span<const Interval> e, double rho) : rho_(rho) {
+  const int n = static_cast<int>(e.size());
+  em_ = Vec(n);
+  Interval er2(0.0), ne2(0.0);
+  for (int i = 0; i < n; ++i) {
+    em_(i) = e[i].mid();
+    er2 += sqr(Interval(next_up(std::max(e[i].hi - em_(i), em_(i) - e[i].lo))));
+    ne2 += sqr(Interval(em_(i)));
+  }
+  // eᵀη ∈ [a, b] for the true e implies emᵀη ∈ [a, b] ± |e − em| rho.
+  widen_ = sqrt(er2) * Interval(rho);
+  ne_ = sqrt(ne2);
+  eh_ = em_.norm() > 0 ? Vec(em_ / em_.norm()) : Vec(Vec::Zero(n));
+}
+
+BallSlabs::Slab BallSlabs::slab(const Interval& range) const {
+  Slab s;
+  const Interval a = Interval(range.lo) - widen_, b = Interval(range.hi) + widen_;
+  if (!(ne_.lo > 0)) {
+    s.whole = a.lo <= 0 && b.hi >= 0;
+    s.empty = !s.whole;
+    return s;
+  }
+  s.t_lo = Interval(std::max(-rho_, (a / ne_).lo));
+  s.t_hi = Interval(std::min(rho_, (b / ne_).hi));
+  s.empty = s.t_lo.lo > s.t_hi.hi;
+  return s;
+}
+
+BallSlabs::Form BallSlabs::form(std::span<const Interval> w) const {
+  const int n = static_cast<int>(w.size());
+  // wᵀη ≤ wmᵀη + |w − wm| rho
+  Form f;
+  Interval wr2(0.0), w2(0.0), wpar(0.0);
+  for (int i = 0; i < n; ++i) {
+    const double wm = w[i].mid();
+    wr2 += sqr(Interval(next_up(std::max(w[i].hi - wm, wm - w[i].lo))));
+    w2 += sqr(Interval(wm));
+    wpar += Interval(wm) * Interval(em_(i));
+  }
+  f.extra = sqrt(wr2) * Interval(rho_);
+  f.w2 = w2;
+  f.wpar = ne_.lo > 0 ? wpar / ne_ : Interval(0.0);
+  Interval wperp2 = w2 - sqr(f.wpar);
+  wperp2.lo = std::max(0.0, wperp2.lo);
+  f.wperp = sqrt(wperp2);
+  return f;
+}
+
+double BallSlabs::max(const Slab& s, const Form& f) const {
+  if (s.empty) return -INFINITY;
+  const Interval R(rho_);
+  const Interval full = R * sqrt(f.w2);
+  if (s.whole) return (full + f.extra).hi;
+  if (!(f.w2.lo > 0)) return f.extra.hi;  // w = 0 up to rounding
+  const Interval tstar = R * f.wpar / sqrt(f.w2);
+  auto value_at = [&](const Interval& t) {
+    Interval r2 = sqr(R) - sqr(t);
+    r2.lo = std::max(0.0, r2.lo);  // |t| ≤ rho holds for the exact end
+    return f.wpar * t + f.wperp * sqrt(r2);
+  };
+  if (tstar.lo > s.t_hi.hi) return (value_at(s.t_hi) + f.extra).hi;  // increasing on the range
+  if (tstar.hi < s.t_lo.lo) return (value_at(s.t_lo) + f.extra).hi;  // decreasing on the range
+  return (full + f.extra).hi;
+}
+
+Vec BallSlabs::argmax(const Slab& s, std::span<const Interval> w) const {
+  const int n = static_cast<int>(w.size());
+  Vec wm(n);
+  for (int i = 0; i < n; ++i) wm(i) = w[i].mid();
+  if (s.empty || wm.norm() == 0) return Vec::Zero(n);
+  if (s.whole) return rho_ * wm / wm.norm();
+  const double wpar = wm.dot(eh_);
+  const Vec perp = wm - wpar * eh_;
+  const double np = perp.norm();
+  const double t = std::clamp(rho_ * wpar / wm.norm(), s.t_lo.mid(), s.t_hi.mid());
+  const double r = std::sqrt(std::max(0.0, rho_ * rho_ - t * t));
+  return t * eh_ + (np > 0 ? Vec(r * perp / np) : Vec(Vec::Zero(n)));
+}
+
+CoverResult cover_range(const Interval& range, const PieceTest& test, const CoverOptions& opt,
+                        const PieceTest& refute) {
+  CoverResult res;
+  std::vector<std::pair<Interval, int>> stack{{range, 0}};
+  while (!stack.empty()) {
+    const auto [X, depth] = stack.back();
+    stack.pop_back();
+    if (res.tested >= opt.max_boxes) return res;
+    ++res.tested;
+    res.depth = std::max(res.depth, depth);
+    if (test(X)) {
+      ++res.accepted;
+      continue;
+    }
+    if (refute && refute(X)) {
+      res.refuted = true;
+      return res;
+    }
+    if (depth >= opt.max_depth) return res;
+    const double m = X.mid();
+    stack.push_back({Interval(m, X.hi), depth + 1});
+    stack.push_back({Interval(X.lo, m), depth + 1});
+  }
+  res.proven = true;
+  return res;
+}
+
+// ------------------------------------------------------------------- level search --
+
+std::optional<LevelResult> largest_proven_level(const std::function<bool(double)>& prove,
+                                                double c_max, double rel_tol, int max_halvings) {
+  LevelResult r;
+  if (!(c_max > 0) || !std::isfinite(c_max)) return std::nullopt;
+  ++r.proofs;
+  if (prove(c_max)) {
+    r.level = c_max;
+    return r;
+  }
+  double hi = c_max, lo = 0.0;
+  for (int k = 1; k <= max_halvings; ++k) {
+    const double c = std::ldexp(c_max, -k);
+    ++r.proofs;
+    if (prove(c)) {
+      lo = c;
+      break;
+    }
+    hi = c;
+  }
+  if (!(lo > 0)) return std::nullopt;
+  const LevelResult f = refine_level(prove, lo, hi, rel_tol);
+  r.level = f.level;
+  r.proofs += f.proofs;
+  return r;
+}
+
+LevelResult refine_level(const std::function<bool(double)>& prove, double lo, double hi,
+                         double rel_tol) {
+  LevelResult r;
+  while (hi > lo * (1.0 + rel_tol)) {
+    const double mid = std::sqrt(lo * hi);
+    if (!(mid > lo && mid < hi)) break;
+    ++r.proofs;
+    (prove(mid) ? lo : hi) = mid;
+  }
+  r.level = lo;
+  return r;
+}
+
+double largest_proven_prefix(const std::function<Interval(Interval)>& enclose,
+                             const std::function<double(double)>& point, double c, double x_max) {
+  if (!(x_max > 0) || !(c > 0)) return 0.0;
+  // Place x̄ where the point values reach c (1 − 1e-7): the first crossing found by
+  // bisection between 0 (g = 0) and x_max.
+  const double target = c * (1.0 - 1e-7);
+  double xbar = x_max;
+  if (!(point(x_max) <= target)) {
+    double lo = 0.0, hi = x_max;
+    for (int k = 0; k < 200 && hi - lo > 1e-15 * x_max; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (point(mid) <= target ? lo : hi) = mid;
+    }
+    xbar = lo;
+  }
+  if (!(xbar > 0)) return 0.0;
+  // Prove g ≤ c on [0, x̄], pieces left to right: the first piece that cannot be proven
+  // (and is too small to split) ends the proven prefix at its left end.
+  std::vector<Interval> stack{Interval(0.0, xbar)};
+  const double min_width = xbar * 1e-12;
+  long pieces = 0;
+  while (!stack.empty()) {
+    const Interval X = stack.back();
+    stack.pop_back();
+    if (++pieces > 20000) return X.lo;
+    if (enclose(X).hi <= c) continue;
+    if (X.hi - X.lo <= min_width) return X.lo;
+    const double m = X.mid();
+    stack.push_back(Interval(m, X.hi));
+    stack.push_back(Interval(X.lo, m));
+  }
+  return xbar;
+}
+
+}  // namespace roasweep::validated

@@ -1,0 +1,113 @@
+// Certified inner ROA' interval of seed 000's feedback-linearised loop (docs/models.md,
+// "Certified inner intervals"; engine/validated.h for the generic machinery).
+//
+// In ζ = Φ(s) = (x, v_x, ỹ, ṽ_y) of (9) the unsaturated loop is exactly ζ̇ = Mζ, M = A − BK of
+// (6)–(7). If on a sublevel set E_c = {ζᵀPζ ≤ c} (MᵀP + PM ≺ 0) every state s = Φ⁻¹(ζ)
+//   (a) leaves the saturation of (5d) inactive: |ξ(s)| ≤ αS,
+//   (b) has a′(x − y) > 0 (so (9) is invertible: x − y = a⁻¹(a′(0)(x − ỹ)) on a domain where a
+//       is proven increasing),
+//   (c) has w = x − y + d strictly inside [max(capture distance, first field sample),
+//       min(escape distance, last field sample)] (no extrapolated force, no stop event),
+//   (d) has |y| below the servo travel limit (and the stroke, when the model has one),
+// then E_c is invariant and every run starting in Φ⁻¹(E_c) converges: ζ(t) = e^{Mt}ζ(0).
+//
+// ξ as a function of ζ: with q = x − y, r = a′(0)/a′(q), h = a″(q)/a′(q), D = ζ2 − ζ4,
+// E = a′(0)(ζ1 − ζ3) = a(q) and Lζ = row 4 of M times ζ, eq. (10) substituted into (5d) gives
+//   ξ = ℓζ + (r − 1)(Lζ − v̇_x − αD) + h r² D²,   ℓζ = Lζ + αζ4,   v̇_x = −σζ2 + E,
+// whose linear part ℓζ is the linearised saturation argument. Only r and h are nonlinear,
+// and they depend on ζ through E alone; so E_c is covered by slabs of E, on which r, h
+// (the magnet polynomial in interval Horner form, a⁻¹ by a verified bracket) are enclosed by
+// interval arithmetic and the linear forms are maximised over the slab in closed form.
+#pragma once
+#include <array>
+#include <optional>
+#include <span>
+
+#include "engine/closed_loop.h"
+#include "engine/interval.h"
+#include "engine/validated.h"
+#include "models/pm_levitation.h"
+
+namespace roasweep::pm {
+
+class FlCertifier {
+ public:
+  // `stroke_m`: servo stroke limit |y| ≤ stroke (infinity: none beyond servo_travel_m).
+  FlCertifier(const Plant& plant, const RowVec4& K,
+              double stroke_m = std::numeric_limits<double>::infinity());
+
+  // a(q), a′(q), …, a^(n)(q) over every q in `q` (a = g − F_m(q + d)/m, eq. (4)), n ≤ 3.
+  void a_derivs(const Interval& q, Interval* out, int n = 3) const;
+  // The domain of q = x − y used: a′ > 0 proven on it, w = q + d inside the valid range.
+  Interval q_domain() const { return qdom_; }
+  // Enclosure of every q in q_domain() with a(q) ∈ e; nullopt when some e ∈ e has no
+  // preimage strictly inside q_domain() (or the bracket cannot be verified).
+  std::optional<Interval> q_of(const Interval& e) const;
+
+  using Box = std::array<Interval, 4>;
+  // Φ⁻¹ over a box of ζ: enclosure of s = (x, v_x, y, v_y); nullopt as for q_of.
+  std::optional<Box> inverse(const Box& zeta) const;
+  // ξ over Φ⁻¹ of a box of ζ (the whole line when the box is not valid).
+  Interval xi(const Box& zeta) const;
+  double sat_limit() const { return sat_limit_.lo; }  // αS rounded down
+
+  // Closed-loop matrix M = A − BK in interval arithmetic (parameters as stored).
+  const validated::IMat& closed_loop() const { return M_; }
+  // The linearised saturation argument ℓ (ℓζ = linear part of ξ), midpoints.
+  Vec ell() const;
+
+  // ξ at one point ζ in floating point (NaN outside the domain): for refutations and
+  // tests only, never for a proof.
+  double xi_point(const Vec4& zeta) const;
+
+  // Proof that (a)–(d) hold on E_c for the Lyapunov matrix of `cert`, by a cover of E_c
+  // with slabs E ∈ [a, b] (validated::max_on_ball_slab): on a slab q, r − 1 and h r² are
+  // enclosed over the slab's E range, and ξ ≤ max over u ∈ [r − 1] of the maximum of the
+  // linear form (ℓ + u m)ζ on the slab + max(h r², 0) max D² (likewise from below).
+  bool prove_level(const validated::LyapunovCertificate& cert, double c,
+                   validated::CoverResult* result = nullptr,
+                   const validated::CoverOptions& opt = {}) const;
+
+  // A proven ellipsoid: its Lyapunov certificate, the level c and the bounds on the line.
+  struct Proof {
+    validated::LyapunovCertificate cert;
+    int design = 0;       // 1, 2: candidates of candidate_matrices(); 0: MᵀP + PM = −I
+    double level = 0.0;   // c
+    long boxes = 0;       // slabs tested in the last successful cover
+    int proofs = 0;       // level proofs attempted
+    double low = 0.0, high = 0.0;  // |x0| certified on each side (m)
+  };
+  // The designed matrices P (floating point; see the .cpp for the two designs).
+  std::vector<Mat> candidate_matrices() const;
+  // Lyapunov proof, coarse level search (5 %) and line bounds for one P.
+  std::optional<Proof> prove_candidate(const Mat& P, int design) const;
+  // Narrows the level of a proof to 0.4 % and recomputes its line bounds.
+  void refine(Proof& proof) const;
+  struct Result {
+    std::optional<Proof> low, high;  // the best proof for each side
+  };
+  Result certify_detail() const;
+  // Both sides; nullopt when no P can be proven a Lyapunov matrix of M.
+  std::optional<CertifiedInterval> certify() const;
+
+  // ζ0(x0) = Φ(x0, 0, 0, 0) = (x0, 0, x0 − a(x0)/a′(0), 0).
+  Vec4 initial_zeta(double x0) const;
+
+ private:
+  struct Forms {  // values of the linear forms over a box
+    Interval z[4], E, D, lin, mf;
+  };
+  Interval xi_from(const Forms& f, const Interval& q) const;
+  double line_bound(const validated::LyapunovCertificate& cert, double level, int direction) const;
+  double q_point(double e) const;  // floating-point a⁻¹(e) on the domain (NaN if none)
+
+  Plant plant_;
+  RowVec4 K_;
+  double y_limit_;
+  Interval a1_, sigma_, W_, Z2_, alpha_, sat_limit_, d_, g_, coef_;
+  validated::IMat M_;
+  std::array<Interval, 4> c_E_, c_D_, c_lin_, c_mf_;  // coefficients in ζ
+  Interval qdom_;
+};
+
+}  // namespace roasweep::pm
