@@ -5,7 +5,8 @@
 // computes its bounds in the default round-to-nearest mode and then moves the lower bound
 // one unit in the last place down and the upper bound one up (next_down / next_up). IEEE 754
 // +, −, ×, ÷ and sqrt are correctly rounded (error ≤ ½ ulp), so the exact real result of the
-// operation on any members of the operands lies inside the computed interval. No rounding
+// operation on any members of the operands lies inside the computed interval. Sums and
+// differences move a bound only when TwoSum shows the rounded sum is not exact. No rounding
 // mode is switched, so the code is thread-safe, independent of the FPU state and
 // deterministic (the same bits on every run and thread count). Transcendental functions
 // are not provided: libm does not guarantee their rounding.
@@ -62,11 +63,27 @@ struct Interval {
 
 inline Interval outward(double l, double h) { return {next_down(l), next_up(h)}; }
 
+// x + y rounded down / up: the rounding error of the sum is known exactly (TwoSum, Knuth),
+// so an exact sum (e.g. 0 + x) is not widened and a sum of non-negative terms stays
+// non-negative.
+inline double add_down(double x, double y) {
+  const double s = x + y;
+  if (!std::isfinite(s)) return std::isnan(s) ? -std::numeric_limits<double>::infinity() : s;
+  const double bb = s - x, err = (x - (s - bb)) + (y - bb);
+  return err < 0 ? next_down(s) : s;
+}
+inline double add_up(double x, double y) {
+  const double s = x + y;
+  if (!std::isfinite(s)) return std::isnan(s) ? std::numeric_limits<double>::infinity() : s;
+  const double bb = s - x, err = (x - (s - bb)) + (y - bb);
+  return err > 0 ? next_up(s) : s;
+}
+
 inline Interval operator+(const Interval& a, const Interval& b) {
-  return outward(a.lo + b.lo, a.hi + b.hi);
+  return {add_down(a.lo, b.lo), add_up(a.hi, b.hi)};
 }
 inline Interval operator-(const Interval& a, const Interval& b) {
-  return outward(a.lo - b.hi, a.hi - b.lo);
+  return {add_down(a.lo, -b.hi), add_up(a.hi, -b.lo)};
 }
 inline Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }  // exact
 

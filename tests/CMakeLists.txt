@@ -24,6 +24,7 @@ roasweep_test(test_scheduler test_scheduler.cpp)
 roasweep_test(test_fast_paths test_fast_paths.cpp)
 roasweep_test(test_simulate_cli test_simulate_cli.cpp)
 roasweep_test(test_bad_data test_bad_data.cpp)
+roasweep_test(test_certified test_certified.cpp)
 
 # Issue 4's end-to-end reliability tests: many CLI runs (kill/resume rounds, output faults)
 # and a 2,400-config corpus; ~1.5 min in Release, a few minutes under the sanitizers. They run

@@ -1,0 +1,383 @@
+// Validated numerics (engine/interval.h, engine/validated.h) and the certified inner ROA'
+// interval of seed 000 (models/pm_certificate.h). Sources of the expected values:
+// error-free transformations of IEEE arithmetic (TwoSum, FMA) for the outward rounding;
+// the model's own floating-point code paths (the fit's Horner evaluation, the dual-number
+// derivatives of MagnetModel, fl_coordinates (9), saturation_argument via the control law
+// (10)) for every enclosure; a Brent root of a(q) = a′(0)(x − ỹ) for Φ⁻¹; the matrix
+// exponential of A − BK for the best linear bound of any invariant set; simulation (find_roa,
+// the Integrator) for the certified interval lying inside ROA'.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <thread>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "engine/care.h"
+#include "engine/integrator.h"
+#include "engine/interval.h"
+#include "engine/roa_search.h"
+#include "engine/roots.h"
+#include "engine/validated.h"
+#include "models/pm_certificate.h"
+#include "test_support.h"
+
+using namespace roasweep;
+using roasweep::testing::pm_plant;
+
+namespace {
+
+// x + err is the exact result of an operation rounded to x; true if it lies in I.
+bool contains_exact(const Interval& I, double x, double err) {
+  // I.lo ≤ x + err ⇔ (x − I.lo) ≥ −err; x − I.lo is exact for neighbouring doubles.
+  return (x - I.lo) >= -err && (I.hi - x) >= err;
+}
+
+double random_double(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> m(-1.0, 1.0);
+  std::uniform_int_distribution<int> e(-30, 30);
+  return std::ldexp(m(rng), e(rng));
+}
+
+}  // namespace
+
+// Each basic operation on point intervals encloses the exact real result: TwoSum and the
+// FMA-based TwoProduct/remainder give the rounding error of the double result exactly.
+TEST(Interval, OutwardRoundingEnclosesExactResults) {
+  std::mt19937_64 rng(12);
+  for (int k = 0; k < 20000; ++k) {
+    const double a = random_double(rng), b = random_double(rng);
+    const Interval A(a), B(b);
+    const double s = a + b, bb = s - a, es = (a - (s - bb)) + (b - bb);  // TwoSum
+    ASSERT_TRUE(contains_exact(A + B, s, es)) << a << " + " << b;
+    const double d = a - b, db = d - a, ed = (a - (d - db)) + (-b - db);
+    ASSERT_TRUE(contains_exact(A - B, d, ed)) << a << " - " << b;
+    const double p = a * b, ep = std::fma(a, b, -p);  // TwoProduct
+    ASSERT_TRUE(contains_exact(A * B, p, ep)) << a << " * " << b;
+    const double q = a / b, r = std::fma(-q, b, a);  // a = q b + r exactly
+    // the exact quotient is q + r/b: its sign relative to q is that of r/b
+    const double eq = r / b;
+    ASSERT_TRUE(contains_exact(A / B, q, eq)) << a << " / " << b;
+    // sqrt: lo² ≤ x ≤ hi² (the sign of a correctly rounded fma is the exact sign)
+    const double x = std::abs(a);
+    const Interval S = sqrt(Interval(x));
+    ASSERT_LE(std::fma(S.lo, S.lo, -x), 0.0) << x;
+    ASSERT_GE(std::fma(S.hi, S.hi, -x), 0.0) << x;
+  }
+}
+
+// Products and quotients of intervals contain the products of their members (sign cases).
+TEST(Interval, ProductOfIntervalsContainsMemberProducts) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 5000; ++k) {
+    double a1 = random_double(rng), a2 = random_double(rng), b1 = random_double(rng),
+           b2 = random_double(rng);
+    const Interval A(std::min(a1, a2), std::max(a1, a2)), B(std::min(b1, b2), std::max(b1, b2));
+    const double x = A.lo + u(rng) * (A.hi - A.lo), y = B.lo + u(rng) * (B.hi - B.lo);
+    if (!A.contains(x) || !B.contains(y)) continue;
+    const double p = x * y, ep = std::fma(x, y, -p);
+    ASSERT_TRUE(contains_exact(A * B, p, ep));
+    if (!B.contains_zero()) {
+      const double q = x / y, r = std::fma(-q, y, x);
+      ASSERT_TRUE(contains_exact(A / B, q, r / y));
+    }
+    const Interval X2 = sqr(A);
+    ASSERT_GE(X2.lo, 0.0);
+    ASSERT_TRUE(contains_exact(X2, x * x, std::fma(x, x, -x * x)));
+  }
+}
+
+TEST(Interval, UndefinedOperationsGiveTheWholeLine) {
+  const Interval z(-1.0, 2.0);
+  EXPECT_FALSE((Interval(1.0) / z).is_finite());
+  EXPECT_FALSE(sqrt(Interval(-1e-300, 1.0)).is_finite());
+  EXPECT_FALSE((Interval(0.0) * Interval::entire()).is_finite());
+  // 1/3 is not a double: its enclosure has positive width and contains it.
+  const Interval third = Interval::quotient(1.0, 3.0);
+  EXPECT_LT(third.lo, third.hi);
+  EXPECT_TRUE(contains_exact(third, 1.0 / 3.0, std::fma(-1.0 / 3.0, 3.0, 1.0) / 3.0));
+}
+
+// Interval Horner of the fitted 1/B² polynomial encloses the double Horner values and the
+// first four derivatives at random points of random intervals (15–50 mm and beyond).
+TEST(PolyfitInterval, EnclosesPointValuesOfFitAndDerivatives) {
+  const pm::Plant plant = pm_plant();
+  const ScaledPolynomial& p = plant.magnet->inv_b2();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> c(0.010, 0.060), lw(-9.0, -2.5), u(0.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const double mid = c(rng), half = std::pow(10.0, lw(rng));
+    const Interval W(mid - half, mid + half);
+    Interval enc[5];
+    p.eval_derivs(W, enc, 5);
+    for (int j = 0; j < 5; ++j) {
+      const double w = W.lo + (0.001 + 0.998 * u(rng)) * (W.hi - W.lo);
+      double v[5];
+      p.eval_derivs(w, v, 5);
+      for (int d = 0; d < 5; ++d) {
+        const double tol = 1e-12 * std::abs(v[d]);  // rounding of the double evaluation
+        ASSERT_GE(v[d], enc[d].lo - tol) << "derivative " << d << " at w = " << w;
+        ASSERT_LE(v[d], enc[d].hi + tol) << "derivative " << d << " at w = " << w;
+      }
+    }
+  }
+  // A point interval is tight: relative width below 1e-13.
+  Interval pt[1];
+  p.eval_derivs(Interval(0.035), pt, 1);
+  EXPECT_LT(pt[0].width(), 1e-13 * std::abs(pt[0].mid()));
+}
+
+namespace {
+
+struct PmCase {
+  pm::Plant plant;
+  RowVec4 K;
+  std::unique_ptr<pm::PmClosedLoop> loop;
+  std::unique_ptr<pm::FlCertifier> cert;
+};
+
+PmCase pm_case(double viscosity, double beta) {
+  pm::Params p;
+  p.viscosity_pa_s = viscosity;
+  PmCase c{pm_plant(p), RowVec4::Zero(), nullptr, nullptr};
+  c.K = pm::lqr_gains(c.plant.a1, c.plant.sigma, c.plant.p, beta);
+  c.loop = std::make_unique<pm::PmClosedLoop>(c.plant, c.K);
+  c.cert = std::make_unique<pm::FlCertifier>(c.plant, c.K);
+  return c;
+}
+
+// s = Φ⁻¹(ζ) by a Brent root of a(q) = a′(0)(ζ1 − ζ3) (independent of the certifier).
+Vec4 inverse_by_brent(const pm::Plant& pl, const Vec4& z) {
+  const double e = pl.a1 * (z(0) - z(2));
+  const double q = brent_root(
+      [&](double qq) {
+        double a[4];
+        pl.a_derivs(qq, a);
+        return a[0] - e;
+      },
+      -0.02, 0.014, 1e-16);
+  double a[4];
+  pl.a_derivs(q, a);
+  Vec4 s;
+  s << z(0), z(1), z(0) - q, z(1) - pl.a1 * (z(1) - z(3)) / a[1];
+  return s;
+}
+
+}  // namespace
+
+// a(q), a′(q), a″(q), a‴(q) enclosures against MagnetModel's dual-number derivatives (a
+// different formula: derivatives of p′/p² in closed form, not the 1/p Taylor recurrence).
+TEST(PmCertificate, MagnetAccelerationEnclosesPointValues) {
+  const PmCase c = pm_case(0.025, 1e-6);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> mid(-0.015, 0.012), lw(-8.0, -3.0), u(0.0, 1.0);
+  for (int k = 0; k < 1000; ++k) {
+    const double m = mid(rng), h = std::pow(10.0, lw(rng));
+    const Interval Q(m - h, m + h);
+    Interval enc[4];
+    c.cert->a_derivs(Q, enc, 3);
+    const double q = Q.lo + (0.001 + 0.998 * u(rng)) * (Q.hi - Q.lo);
+    double a[4];
+    c.plant.a_derivs(q, a);
+    for (int d = 0; d < 4; ++d) {
+      const double tol = 1e-11 * (std::abs(a[d]) + 1e-9);
+      ASSERT_GE(a[d], enc[d].lo - tol) << "a^(" << d << ") at q = " << q;
+      ASSERT_LE(a[d], enc[d].hi + tol) << "a^(" << d << ") at q = " << q;
+    }
+  }
+}
+
+// Φ⁻¹ and ξ over boxes of ζ contain the values at random points of the boxes: the preimage
+// by a Brent root, mapped back by the model's fl_coordinates (9) to check the root, and ξ
+// from the model's control law (10) (saturation_argument).
+TEST(PmCertificate, InverseTransformAndXiEncloseRandomPoints) {
+  for (double visc : {0.0, 1.3806}) {
+    const PmCase c = pm_case(visc, 1e-6);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> px(-3e-3, 3e-3), pv(-30e-3, 30e-3), lw(-7.0, -4.0),
+        u(-1.0, 1.0);
+    int checked = 0;
+    for (int k = 0; k < 300; ++k) {
+      const double s0[4] = {px(rng), pv(rng), px(rng), pv(rng)};
+      const Vec4 z0 = c.loop->fl_coordinates(s0);
+      pm::FlCertifier::Box box;
+      for (int i = 0; i < 4; ++i) {
+        const double r = std::pow(10.0, lw(rng)) * (i % 2 ? 10.0 : 1.0);
+        box[i] = Interval(z0(i) - r, z0(i) + r);
+      }
+      const auto inv = c.cert->inverse(box);
+      ASSERT_TRUE(inv.has_value());
+      const Interval xi = c.cert->xi(box);
+      ASSERT_TRUE(xi.is_finite());
+      for (int j = 0; j < 5; ++j) {
+        Vec4 z;
+        for (int i = 0; i < 4; ++i) z(i) = box[i].mid() + 0.999 * u(rng) * (box[i].hi - box[i].lo) / 2;
+        const Vec4 s = inverse_by_brent(c.plant, z);
+        const Vec4 back = c.loop->fl_coordinates(s.data());
+        ASSERT_LT((back - z).cwiseAbs().maxCoeff(), 1e-12) << "Brent preimage";
+        for (int i = 0; i < 4; ++i) {
+          const double tol = 1e-14 + 1e-12 * std::abs(s(i));
+          ASSERT_GE(s(i), (*inv)[i].lo - tol) << "s" << i;
+          ASSERT_LE(s(i), (*inv)[i].hi + tol) << "s" << i;
+        }
+        const double x = c.loop->saturation_argument(s.data());
+        const double tol = 1e-10 * (std::abs(x) + 1.0);
+        ASSERT_GE(x, xi.lo - tol);
+        ASSERT_LE(x, xi.hi + tol);
+        ASSERT_NEAR(c.cert->xi_point(z), x, tol) << "xi in zeta form vs the control law (10)";
+        ++checked;
+      }
+    }
+    EXPECT_EQ(checked, 1500);
+  }
+}
+
+// The Lyapunov proof accepts P of (A−BK)ᵀP + P(A−BK) = −I and refuses P = I, for which
+// MᵀI + IM = M + Mᵀ has the eigenvalue signs of an unstable quadratic form.
+TEST(PmCertificate, LyapunovProofAcceptsLyapunovMatrixAndRefusesIdentity) {
+  const PmCase c = pm_case(0.0, 1e-6);
+  const Mat M = c.loop->closed_loop_matrix();
+  const Mat P = lyapunov(M, Mat::Identity(4, 4));
+  EXPECT_TRUE(validated::prove_lyapunov(c.cert->closed_loop(), P).has_value());
+  const Eigen::SelfAdjointEigenSolver<Mat> es(M + M.transpose());
+  ASSERT_GT(es.eigenvalues().maxCoeff(), 0.0);
+  EXPECT_FALSE(validated::prove_lyapunov(c.cert->closed_loop(), Mat::Identity(4, 4)).has_value());
+}
+
+// Every invariant set through e1 contains the trajectory e^{Mt} e1, so ℓ reaches at least
+// sup_t |ℓ e^{Mt} e1| on it: x̂ = αS / sup_t |ℓ e^{Mt} e1| bounds every linear certificate.
+// The designed ellipsoid comes within 3 % of that bound (P of MᵀP + PM = −I: 25 % short).
+TEST(PmCertificate, DesignedEllipsoidNearsTheTrajectoryBound) {
+  for (double visc : {0.0, 0.025}) {
+    const PmCase c = pm_case(visc, 1e-6);
+    const Mat M = c.loop->closed_loop_matrix();
+    const Vec l = c.cert->ell();
+    const double S = c.cert->sat_limit();
+    double sup = 0.0;
+    for (int i = 0; i <= 4000; ++i) {
+      const Vec4 z = (M * (i * 1e-3)).exp().col(0);
+      sup = std::max(sup, std::abs(l.dot(z)));
+    }
+    const double bound = S / sup;
+    const validated::OutputLimit out[1] = {{l, S}};
+    const Mat P = validated::design_invariant_ellipsoid(M, Vec4(1, 0, 0, 0), out);
+    ASSERT_NEAR(P(0, 0), 1.0, 1e-9);
+    EXPECT_TRUE(validated::prove_lyapunov(c.cert->closed_loop(), P).has_value());
+    const double x_design = S / std::sqrt(l.dot(P.ldlt().solve(l)));
+    const Mat PI = lyapunov(M, Mat::Identity(4, 4));
+    const double x_lyap = S / std::sqrt(PI(0, 0) * l.dot(PI.ldlt().solve(l)));
+    EXPECT_LE(x_design, bound * (1 + 1e-3)) << "no invariant ellipsoid can do better";
+    EXPECT_GE(x_design, 0.97 * bound);
+    EXPECT_GT(x_design, x_lyap);
+  }
+}
+
+// Exact maximum of a linear form over ball ∩ slab: random points of the set stay below the
+// bound, and the bound is attained (to rounding) at the returned maximiser.
+TEST(BallSlabs, MaximumOfLinearFormIsAnUpperBoundAndAttained) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 300; ++k) {
+    std::array<Interval, 4> w, e;
+    for (int i = 0; i < 4; ++i) w[i] = Interval(nd(rng)), e[i] = Interval(nd(rng));
+    const double rho = 0.1 + u(rng);
+    double en = 0;
+    for (auto& x : e) en += x.lo * x.lo;
+    en = std::sqrt(en);
+    const double a = (2 * u(rng) - 1) * rho * en, b = a + u(rng) * rho * en;
+    const validated::BallSlabs bs(e, rho);
+    const auto sl = bs.slab(Interval(a, b));
+    const double m = bs.max(sl, w);
+    const Vec am = bs.argmax(sl, w);
+    double wam = 0, eam = 0;
+    for (int i = 0; i < 4; ++i) wam += w[i].lo * am(i), eam += e[i].lo * am(i);
+    EXPECT_LE(am.norm(), rho * (1 + 1e-12));
+    EXPECT_GE(eam, a - 1e-9);
+    EXPECT_LE(eam, b + 1e-9);
+    EXPECT_NEAR(wam, m, 1e-9 * (1 + std::abs(m))) << "bound attained";
+    for (int j = 0; j < 200; ++j) {
+      Vec4 x;
+      for (int i = 0; i < 4; ++i) x(i) = nd(rng);
+      x *= rho * std::pow(u(rng), 0.25) / x.norm();
+      double ex = 0, wx = 0;
+      for (int i = 0; i < 4; ++i) ex += e[i].lo * x(i), wx += w[i].lo * x(i);
+      if (ex < a || ex > b) continue;
+      ASSERT_LE(wx, m);
+    }
+  }
+}
+
+// A level whose ellipsoid reaches beyond saturation at a known point is refused: at
+// ζ* = sqrt(c) P⁻¹ℓ/|ℓ|_{P⁻¹} (where ℓζ is largest on E_c) the model's control law gives
+// |ξ| > αS. The proven level itself passes.
+TEST(PmCertificate, LevelWithSaturationInsideIsRefused) {
+  const PmCase c = pm_case(0.025, 1e-6);
+  const auto res = c.cert->certify_detail();
+  ASSERT_TRUE(res.high.has_value());
+  const auto& pr = *res.high;
+  ASSERT_GT(pr.level, 0.0);
+  EXPECT_TRUE(c.cert->prove_level(pr.cert, pr.level));
+  const Vec l = c.cert->ell();
+  const Vec Pl = pr.cert.P.ldlt().solve(l);
+  for (double factor : {1.5, 4.0}) {
+    const double cbad = factor * pr.level;
+    const Vec4 zs = std::sqrt(cbad) * Pl / std::sqrt(l.dot(Pl));
+    ASSERT_LE(zs.dot(pr.cert.P * zs), cbad * (1 + 1e-12));
+    const Vec4 s = inverse_by_brent(c.plant, zs);
+    ASSERT_GT(std::abs(c.loop->saturation_argument(s.data())), c.cert->sat_limit())
+        << "the constructed point must saturate";
+    validated::CoverResult cr;
+    EXPECT_FALSE(c.cert->prove_level(pr.cert, cbad, &cr)) << "factor " << factor;
+  }
+}
+
+// Certified ⊂ ROA' by simulation (find_roa, model defaults) for vacuum and soybean oil at
+// β = 1e-6 and the README's β* = 3.16e-6; every x0 of a fixed-seed sample inside converges.
+TEST(PmCertificate, CertifiedIntervalLiesInsideSimulatedRoa) {
+  Integrator integ;
+  IntegratorOptions io;
+  RoaOptions ro;  // tol 0.01 mm, scan 0.25 mm (pm_levitation defaults)
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (double visc : {0.0, 0.025})
+    for (double beta : {1e-6, 3.16e-6}) {
+      const PmCase c = pm_case(visc, beta);
+      const auto ci = c.loop->certified_interval();
+      ASSERT_TRUE(ci.has_value());
+      EXPECT_GT(ci->low, 0.3e-3);
+      EXPECT_GT(ci->high, 0.3e-3);
+      const RoaResult r = find_roa(*c.loop, integ, io, ro);
+      EXPECT_LE(ci->low, r.low.boundary + ro.tol) << "visc " << visc << " beta " << beta;
+      EXPECT_LE(ci->high, r.high.boundary + ro.tol) << "visc " << visc << " beta " << beta;
+      for (int k = 0; k < 12; ++k) {
+        const double x0 = -ci->low + u(rng) * (ci->low + ci->high);
+        EXPECT_EQ(integ.run_displacement(*c.loop, x0, io).outcome, Outcome::converged)
+            << "x0 = " << x0;
+      }
+      for (double x0 : {-ci->low, ci->high})
+        EXPECT_EQ(integ.run_displacement(*c.loop, x0, io).outcome, Outcome::converged);
+    }
+}
+
+// Computed once (std::call_once), the same bits from any thread; none for the printed sign
+// of (10), whose loop is not exactly linear.
+TEST(PmCertificate, DeterministicCachedAndAbsentForPrintedSign) {
+  const PmCase c = pm_case(0.0, 1e-6);
+  std::optional<CertifiedInterval> a, b;
+  std::thread t1([&] { a = c.loop->certified_interval(); });
+  std::thread t2([&] { b = c.loop->certified_interval(); });
+  t1.join();
+  t2.join();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->low, b->low);
+  EXPECT_EQ(a->high, b->high);
+  const auto fresh = pm::FlCertifier(c.plant, c.K).certify();
+  ASSERT_TRUE(fresh);
+  EXPECT_EQ(fresh->low, a->low);
+  EXPECT_EQ(fresh->high, a->high);
+  EXPECT_FALSE(a->proof.empty());
+  const pm::PmClosedLoop printed(c.plant, c.K, true);
+  EXPECT_FALSE(printed.certified_interval().has_value());
+}
