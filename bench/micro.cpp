@@ -14,6 +14,7 @@
 #include "engine/integrator.h"
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
+#include "models/pm_certificate.h"
 
 namespace rb = roasweep::bench;
 using namespace roasweep;
@@ -124,6 +125,26 @@ void BM_RoaSearch(benchmark::State& st) {
   st.counters["x_H_mm"] = r.high.boundary * 1e3;
 }
 BENCHMARK(BM_RoaSearch)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+// The certified inner interval of one loop (models/pm_certificate.h: ellipsoid designs,
+// Lyapunov proofs, level bisection with slab covers, line bounds), at β = 1e-6, computed
+// afresh each iteration (PmClosedLoop caches it). Compare with BM_RoaSearch of the same
+// medium in the same run. Arg: medium.
+void BM_CertifiedInterval(benchmark::State& st) {
+  const std::string& medium = kMedia[st.range(0)];
+  st.SetLabel(medium);
+  const auto loop = rb::pm_loop(medium, 1e-6);
+  const auto& pm_loop = dynamic_cast<const pm::PmClosedLoop&>(*loop);
+  std::optional<CertifiedInterval> ci;
+  for (auto _ : st) {
+    ci = pm::FlCertifier(pm_loop.plant(), pm_loop.gains()).certify();
+    benchmark::DoNotOptimize(&ci);
+  }
+  st.counters["x_L_cert_mm"] = ci ? ci->low * 1e3 : 0.0;
+  st.counters["x_H_cert_mm"] = ci ? ci->high * 1e3 : 0.0;
+  st.counters["slabs"] = ci ? static_cast<double>(ci->boxes) : 0.0;
+}
+BENCHMARK(BM_CertifiedInterval)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 // One β optimisation (grid + golden section, settling constraint, warm-started ROA'
 // searches, final plain search), vacuum, S = 81.62 mm/s, as `roasweep roa`.

@@ -287,6 +287,7 @@ std::optional<FlCertifier::Proof> FlCertifier::prove_candidate(const Mat& P, int
   // halving and bisection on c (to 5 %) until the full proof succeeds.
   const double b1 = pr.cert.bound(pr.cert.in_eta(c_lin_), 1.0);
   const double c_lin = (S / b1) * (S / b1);
+  pr.level_linear = c_lin;
   validated::CoverOptions opt;
   opt.max_boxes = 400;
   const auto lvl = validated::largest_proven_level(
@@ -360,9 +361,9 @@ double FlCertifier::line_bound(const LyapunovCertificate& cert, double level, in
   return validated::largest_proven_prefix(enclose, point, level, 0.99 * q_end);
 }
 
-std::vector<Mat> FlCertifier::candidate_matrices() const {
-  // Two designs (design_invariant_ellipsoid), each the invariant ellipsoid through e1
-  // (ζ0(x0) = x0 e1 + O(x0²)) that is thinnest relative to limits on linear forms:
+Mat FlCertifier::candidate_matrix(int design) const {
+  // Designs (design_invariant_ellipsoid): the invariant ellipsoid through e1 (ζ0(x0) =
+  // x0 e1 + O(x0²)) that is thinnest relative to limits on linear forms:
   //  1. ℓζ (the linear part of ξ) within αS, and E = a(q) within half its range on the q
   //     domain (the preimage must exist, (b)–(c));
   //  2. in addition the factors of the nonlinear terms, mf = Lζ − v̇_x − αD within
@@ -385,32 +386,31 @@ std::vector<Mat> FlCertifier::candidate_matrices() const {
     return std::isfinite(x) && x > 0 ? std::min(x, 0.9 * q_end) : 1e-4;
   };
   const Vec4 e1(1, 0, 0, 0);
-  std::vector<Mat> cands{validated::design_invariant_ellipsoid(Mm, e1, out)};
+  Mat P = validated::design_invariant_ellipsoid(Mm, e1, out);
   double a0[4];
   plant_.a_derivs(0.0, a0);
   const double kap = std::abs(a0[2]) / plant_.a1, theta = 0.1;
-  if (kap > 0) {
-    double xh = reach(cands[0], out);
-    Mat P;
-    for (int it = 0; it < 2; ++it) {  // x̂ ← sqrt(x̂ · reach(x̂)): damped fixed point
-      auto o = out;
-      o.push_back({lmf, theta * S / (kap * xh)});
-      o.push_back({lD, std::sqrt(theta * S / kap)});
-      P = validated::design_invariant_ellipsoid(Mm, e1, o);
-      xh = std::min(std::sqrt(xh * reach(P, o)), 0.9 * q_end);
-    }
-    cands.push_back(P);
+  if (design != 2 || !(kap > 0)) return P;
+  double xh = reach(P, out);
+  for (int it = 0; it < 2; ++it) {  // x̂ ← sqrt(x̂ · reach(x̂)): damped fixed point
+    auto o = out;
+    o.push_back({lmf, theta * S / (kap * xh)});
+    o.push_back({lD, std::sqrt(theta * S / kap)});
+    P = validated::design_invariant_ellipsoid(Mm, e1, o);
+    xh = std::min(std::sqrt(xh * reach(P, o)), 0.9 * q_end);
   }
-  return cands;
+  return P;
 }
 
 FlCertifier::Result FlCertifier::certify_detail() const {
   Result res;
   if (!(qdom_.lo < 0 && qdom_.hi > 0)) return res;
+  // Design 1; design 2 as well when the nonlinear terms cost design 1 more than 30 % of its
+  // linear level (they do where σ is large); else MᵀP + PM = −I as the last resort.
   std::vector<Proof> proofs;
-  const auto cands = candidate_matrices();
-  for (std::size_t k = 0; k < cands.size(); ++k)
-    if (auto p = prove_candidate(cands[k], static_cast<int>(k) + 1)) proofs.push_back(std::move(*p));
+  if (auto p = prove_candidate(candidate_matrix(1), 1)) proofs.push_back(std::move(*p));
+  if (proofs.empty() || proofs[0].level < 0.7 * proofs[0].level_linear)
+    if (auto p = prove_candidate(candidate_matrix(2), 2)) proofs.push_back(std::move(*p));
   if (proofs.empty())
     if (auto p = prove_candidate(lyapunov(M_.mid(), Mat::Identity(4, 4)), 0))
       proofs.push_back(std::move(*p));

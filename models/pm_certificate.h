@@ -73,12 +73,14 @@ class FlCertifier {
     validated::LyapunovCertificate cert;
     int design = 0;       // 1, 2: candidates of candidate_matrices(); 0: MᵀP + PM = −I
     double level = 0.0;   // c
+    double level_linear = 0.0;  // the level at which the linear part of ξ alone reaches αS
     long boxes = 0;       // slabs tested in the last successful cover
     int proofs = 0;       // level proofs attempted
     double low = 0.0, high = 0.0;  // |x0| certified on each side (m)
   };
-  // The designed matrices P (floating point; see the .cpp for the two designs).
-  std::vector<Mat> candidate_matrices() const;
+  // The designed matrix P (floating point; see the .cpp): design 1, or 2 with limits on
+  // the factors of ξ's nonlinear terms.
+  Mat candidate_matrix(int design) const;
   // Lyapunov proof, coarse level search (5 %) and line bounds for one P.
   std::optional<Proof> prove_candidate(const Mat& P, int design) const;
   // Narrows the level of a proof to 0.4 % and recomputes its line bounds.
