@@ -118,6 +118,40 @@ std::optional<LyapunovCertificate> prove_lyapunov(const IMat& M, const Mat& P_in
   return cert;
 }
 
+bool AnnulusBound::decreasing(double eps, std::span<const double> K) const {
+  if (!(eps > 0) || K.size() != prow.size()) return false;
+  Interval s(0.0);
+  for (std::size_t i = 0; i < K.size(); ++i) s += Interval(prow[i]) * Interval(K[i]);
+  const Interval r_lo(sqrt(Interval(eps) / Interval(lp)).lo);
+  return (Interval(-lq) + Interval(2.0) * s + Interval(2.0) * Interval(pf) / r_lo).hi < 0;
+}
+
+std::optional<AnnulusBound> annulus_bound(const LyapunovCertificate& cert, const IMat& M,
+                                          std::span<const Interval> f0) {
+  const int n = M.rows;
+  const IMat IP(cert.P);
+  IMat Q = transpose(M) * IP + IP * M;
+  for (auto& v : Q.a) v = -v;
+  AnnulusBound ab;
+  ab.lq = gershgorin_lower(Q);
+  if (!(ab.lq > 0)) return std::nullopt;
+  Interval pf2(0.0);
+  for (int i = 0; i < n; ++i) {
+    Interval pf(0.0), row(0.0), rs(0.0);
+    for (int j = 0; j < n; ++j) {
+      pf += IP(i, j) * f0[j];
+      row += sqr(IP(i, j));
+      rs += Interval(IP(i, j).mag());
+    }
+    pf2 += sqr(pf);
+    ab.prow.push_back(sqrt(row).hi);
+    ab.lp = std::max(ab.lp, rs.hi);  // Gershgorin: λ_max(P) ≤ largest row sum of |P|
+  }
+  ab.pf = sqrt(pf2).hi;
+  if (!std::isfinite(ab.pf) || !std::isfinite(ab.lp)) return std::nullopt;
+  return ab;
+}
+
 // ----------------------------------------------------------- design of the ellipsoid --
 
 namespace {

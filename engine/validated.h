@@ -69,6 +69,27 @@ struct LyapunovCertificate {
 // P ≻ 0 and MᵀP + PM ≺ 0 for every M in `M`, proven; nullopt when either proof fails.
 std::optional<LyapunovCertificate> prove_lyapunov(const IMat& M, const Mat& P);
 
+// Annulus certificate for a nonlinear ż = f(z) (z in the coordinates of P, nominal
+// equilibrium z = 0, f(0) ≈ 0 up to rounding of the equilibrium values): with f(z) =
+// f(0) + Mz + r(z), Q = −(MᵀP + PM) and a model's bound |r_i(z)| ≤ K_i |z| on E_c (for
+// example K_i = ½ ‖H_i‖_F w_max from a Hessian bound H_i ≥ |∂²f_i| on a convex set
+// containing E_c and 0, w_max the largest norm on E_c of the components r_i depends on),
+//   V̇ = 2zᵀP f(z) ≤ |z|² (−λ_min(Q) + 2 Σ_i |P_i·| K_i) + 2 |z| |P f(0)|
+// (P_i· the i-th row of P), which is negative on {eps ≤ V ≤ c} when it is at
+// |z| = r_lo = sqrt(eps/λ_max(P)) ≤ |z|. Every bound is computed in interval arithmetic
+// (a stated Lipschitz-type bound: no cover).
+struct AnnulusBound {
+  double lq = 0;  // λ_min(Q), lower bound
+  double pf = 0;  // |P f(0)|, upper bound
+  double lp = 0;  // λ_max(P), upper bound
+  std::vector<double> prow;  // |P_i·|, upper bounds
+  // V̇ < 0 on {eps ≤ V ≤ c}, given K_i valid on E_c, proven.
+  bool decreasing(double eps, std::span<const double> K) const;
+};
+// `M` the interval Jacobian at z = 0, `f0` an enclosure of f(0).
+std::optional<AnnulusBound> annulus_bound(const LyapunovCertificate& cert, const IMat& M,
+                                          std::span<const Interval> f0);
+
 // Design of P (floating point; the result is verified by prove_lyapunov): among P with
 // MᵀP + PM ⪯ −margin·s0·I (s0 the scale of the start point, so the matrix stays strictly
 // Lyapunov) and dᵀPd ≤ 1, the one that minimises max_k (ℓ_k P⁻¹ ℓ_kᵀ)/b_k², i.e. the

@@ -6,6 +6,7 @@
 #include "engine/care.h"
 #include "engine/dual.h"
 #include "engine/error.h"
+#include "models/ce152_certificate.h"
 
 namespace roasweep::ce152 {
 
@@ -222,6 +223,13 @@ void FlLqrLoop::initial_state(double d, double* s) const {
   s[0] = plant_.p.set_point_m + d;
   s[1] = 0.0;
   s[2] = plant_.i_e;
+}
+
+std::optional<CertifiedInterval> FlLqrLoop::certified_interval() const {
+  std::call_once(cert_once_, [this] {
+    if (level_ > 0) cert_ = FlCertifier(plant_, K_, i_floor_).certify();
+  });
+  return cert_;
 }
 
 void FlLqrLoop::signals(const double* s, double* out) const {

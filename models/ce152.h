@@ -31,6 +31,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <vector>
 
 #include "engine/closed_loop.h"
@@ -140,10 +142,16 @@ class FlLqrLoop final : public ClosedLoop {
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }
   void signals(const double* s, double* out) const override;
 
+  // Certified inner interval (models/ce152_certificate.h), computed on the first call.
+  std::optional<CertifiedInterval> certified_interval() const override;
+
   Vec3 fl_coordinates(const double* s) const;
   double control(const double* s) const;  // unsaturated u
   Mat3 closed_loop_matrix() const;        // A − BK
   double lyapunov_level() const { return level_; }
+  double current_floor() const { return i_floor_; }
+  const Plant& plant() const { return plant_; }
+  const RowVec3& gains() const { return K_; }
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
@@ -160,6 +168,8 @@ class FlLqrLoop final : public ClosedLoop {
   double level_ = 0;
   double stiffness_ = 0;
   double i_floor_ = 0;  // current below which the FL law is undefined (stop, diverged)
+  mutable std::once_flag cert_once_;
+  mutable std::optional<CertifiedInterval> cert_;
 };
 
 // Plain LQR, u = sat(u_e − K δ), δ = (x − x_e, v, i − i_e), on the nonlinear plant.

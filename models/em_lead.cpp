@@ -7,6 +7,8 @@
 #include "engine/care.h"
 #include "engine/dual.h"
 #include "engine/error.h"
+#include "engine/interval.h"
+#include "engine/validated.h"
 
 namespace roasweep::em {
 
@@ -236,6 +238,110 @@ std::string LeadLoop::describe_convergence() const {
      << " m s) and A~^T P + P A~ = -I: an invariant ellipsoid on which V decreases along the "
         "nonlinear loop (Hessian bound of the ball acceleration, drive unsaturated)";
   return os.str();
+}
+
+std::optional<CertifiedInterval> LeadLoop::certified_interval() const {
+  std::call_once(cert_once_, [this] {
+    if (!(level_ > 0)) return;
+    using validated::IMat;
+    const Plant& P = plant_;
+    const Interval xe(P.set_point_m), ie(P.i_e), cB(P.cB_m3_per_s2_a2), sA(P.sA_m3_per_s2);
+    const Interval pA(P.pA_m), pB(P.pB_m), R(P.resistance_ohm), L(P.inductance_h);
+    const Interval k(lead_.gain_v_per_m), zz(lead_.zero_per_s), pp(lead_.pole_per_s), sg(sign_);
+    const bool hasA = P.sA_m3_per_s2 != 0.0;
+    // ẍ = s0 + sA/(x − pA)² + cB i²/(x − pB)² over intervals of x, i.
+    auto accel = [&](const Interval& x, const Interval& i) {
+      Interval a = Interval(P.s0_m_per_s2) + cB * sqr(i) / sqr(x - pB);
+      if (hasA) a += sA / sqr(x - pA);
+      return a;
+    };
+    // Jacobian at the nominal equilibrium (x_e, 0, i_e, 0) of δ = (δx, δẋ, δi, ξ).
+    Interval a1 = Interval(-2.0) * cB * sqr(ie) / (sqr(xe - pB) * (xe - pB));
+    if (hasA) a1 -= Interval(2.0) * sA / (sqr(xe - pA) * (xe - pA));
+    const Interval a3 = Interval(2.0) * cB * ie / sqr(xe - pB);
+    IMat M(4, 4);
+    M(0, 1) = Interval(1.0);
+    M(1, 0) = a1;
+    M(1, 2) = a3;
+    M(2, 0) = -(sg * k) / L;
+    M(2, 2) = -R / L;
+    M(2, 3) = -(sg * k * (zz - pp)) / L;
+    M(3, 0) = Interval(1.0);
+    M(3, 3) = -pp;
+    // Certificate coordinates: the converged-set certificate's own, z = S⁻¹δ with S =
+    // scale_ and V = zᵀP_z (ÃᵀP_ + P_Ã = −I): its sublevel set {V ≤ level_} is the
+    // converged set, so eps = level_. (Trajectory-balanced scalings and ellipsoids designed
+    // thin along δx, δi were tried and certify no more: docs/models.md.)
+    const Vec4 sc = scale_;
+    IMat Mz(4, 4);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) Mz(i, j) = M(i, j) * Interval(sc(j)) / Interval(sc(i));
+    const auto cert = validated::prove_lyapunov(Mz, P_);
+    if (!cert) return;
+    const double eps = level_;
+    // f at the nominal equilibrium (≈ 0: rounding of i_e and v_e), in z.
+    const std::array<Interval, 4> f0 = {Interval(0.0), accel(xe, ie) / Interval(sc(1)),
+                                        (Interval(P.v_e) - R * ie) / L / Interval(sc(2)),
+                                        Interval(0.0)};
+    const double v_margin = std::min(drive_.v_max_v - P.v_e, P.v_e - drive_.v_min_v);
+    const std::array<Interval, 4> ell = {-(sg * k) * Interval(sc(0)), Interval(0.0), Interval(0.0),
+                                         -(sg * k * (zz - pp)) * Interval(sc(3))};
+    auto unit = [](int i) {
+      std::array<Interval, 4> e{Interval(0.0), Interval(0.0), Interval(0.0), Interval(0.0)};
+      e[i] = Interval(1.0);
+      return e;
+    };
+    const auto ab = validated::annulus_bound(*cert, Mz, f0);
+    auto prove = [&](double c) {
+      const double bx = (Interval(cert->bound(cert->in_eta(unit(0)), c)) * Interval(sc(0))).hi;
+      const double bi = (Interval(cert->bound(cert->in_eta(unit(2)), c)) * Interval(sc(2))).hi;
+      const Interval X = xe + Interval(-bx, bx);
+      const Interval I = ie + Interval(-bi, bi);
+      // inside the valid range, away from the coils' singular points
+      if (!(X.lo > P.x_low_m && X.hi < P.x_high_m)) return false;
+      if ((X - pB).contains_zero() || (hasA && (X - pA).contains_zero())) return false;
+      if (std::isfinite(v_margin) && !(cert->bound(cert->in_eta(ell), c) < v_margin)) return false;
+      // |∂²ẍ| on the box: xx 6sA/(x−pA)⁴ + 6cB i²/(x−pB)⁴, xi −4cB i/(x−pB)³, ii 2cB/(x−pB)²
+      const Interval dB = X - pB;
+      Interval hxx = Interval(6.0) * cB * sqr(I) / sqr(sqr(dB));
+      if (hasA) hxx += Interval(6.0) * sA / sqr(sqr(X - pA));
+      const Interval hxi = Interval(-4.0) * cB * I / (sqr(dB) * dB);
+      const Interval hii = Interval(2.0) * cB / sqr(dB);
+      // |r_v| ≤ ½ (w_x, w_i)ᵀ |H| (w_x, w_i) ≤ ½ ‖H‖_F w_max |z|, with w = (z1, z3) and
+      // w_max its largest norm on E_c (only x and i enter the ball acceleration).
+      auto hz = [&](const Interval& h, double a, double b) {
+        return Interval(h.mag()) * Interval(a) * Interval(b) / Interval(sc(1));
+      };
+      const Interval hf = sqrt(sqr(hz(hxx, sc(0), sc(0))) + Interval(2.0) * sqr(hz(hxi, sc(0), sc(2))) +
+                               sqr(hz(hii, sc(2), sc(2))));
+      const Interval wmax = sqrt(sqr(Interval(bx) / Interval(sc(0))) + sqr(Interval(bi) / Interval(sc(2))));
+      const double K[4] = {0.0, (Interval(0.5) * hf * wmax).hi, 0.0, 0.0};
+      return ab && ab->decreasing(std::min(eps, c), K);
+    };
+    // Upper end of the search: the level where the box reaches the nearer range bound.
+    const double bx1 = cert->bound(cert->in_eta(unit(0)), 1.0) * sc(0);
+    const double room = std::min(P.set_point_m - P.x_low_m, P.x_high_m - P.set_point_m);
+    const double c_max = (room / bx1) * (room / bx1);
+    const auto lvl = validated::largest_proven_level(prove, c_max, 4e-3, 80);
+    CertifiedInterval ci;
+    if (lvl && lvl->level >= eps && eps > 0) {
+      // V(d e1) = P11 (d/S1)² ≤ c
+      const double d = (Interval(sc(0)) * sqrt(Interval(lvl->level) / Interval(cert->P(0, 0)))).lo;
+      ci.low = ci.high = std::max(0.0, d);
+      ci.level_low = ci.level_high = lvl->level;
+    }
+    std::ostringstream os;
+    os << "x0 e1 in E_c = {z^T P z <= c}, P of the converged-set certificate (linearisation, "
+          "M^T P + P M = -I in scaled coordinates, proven Lyapunov); V' < 0 on {eps <= V <= c} from "
+          "V' <= |z|^2 (-lambda_min(Q) + 2 sum |P_i| K_i) + 2 |z| |P f(0)|, |r_i| <= K_i |z| "
+          "from the Hessian of the ball acceleration on the box of E_c; {V <= eps} is "
+          "the converged set, E_c inside the valid range"
+       << (std::isfinite(v_margin) ? ", drive unsaturated" : "")
+       << ", proven in outward-rounded interval arithmetic";
+    ci.proof = os.str();
+    cert_ = ci;
+  });
+  return cert_;
 }
 
 void LeadLoop::initial_state(double d, double* s) const {

@@ -23,6 +23,8 @@
 #include <array>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,6 +109,12 @@ class LeadLoop final : public ClosedLoop {
   // V(s) = zᵀPz of the certificate and its derivative along the nonlinear rhs.
   double lyapunov_value(const double* s) const;
   double lyapunov_derivative(const double* s) const;
+  // Certified inner interval (docs/models.md): the largest level c of the certificate's
+  // V = zᵀPz for which V̇ < 0 is proven on {level ≤ V ≤ c} (validated::annulus_bound, the
+  // Hessian of the ball acceleration bounded in interval arithmetic on the box of E_c), E_c
+  // lies inside the valid range and the drive stays unsaturated: runs from there reach the
+  // converged set. Computed on the first call.
+  std::optional<CertifiedInterval> certified_interval() const override;
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
@@ -123,6 +131,8 @@ class LeadLoop final : public ClosedLoop {
   std::vector<EventSpec> events_;  // low, high, then saturation corners if finite
   Vec4 scale_;                     // state scaling for the Lyapunov certificate
   Mat4 P_;                         // Lyapunov matrix of the scaled closed-loop matrix
+  mutable std::once_flag cert_once_;
+  mutable std::optional<CertifiedInterval> cert_;
   double level_ = 0.0;
   double stiffness_ = 0.0;
 };

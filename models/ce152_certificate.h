@@ -1,0 +1,56 @@
+// Certified inner ROA' interval of the CE152 feedback-linearised loop (controller `fl`,
+// docs/models.md "Certified inner intervals"; engine/validated.h).
+//
+// In ζ = (δx, v, ζ3), ζ3 = (α − a1 δx)/a3, α = v̇ of (26b), the loop is exactly ζ̇ = Mζ,
+// M = A − BK, wherever the amplifier is unsaturated and i > 0 (models/ce152.h). The inverse
+// map is x = x_e + ζ1, v = ζ2 and the positive root i = sqrt(N/c(x)),
+// N = g + (k_x/m) ζ2|ζ2| + a1 ζ1 + a3 ζ3, c = L0 f f′/m of (25). If on E_c = {ζᵀPζ ≤ c}
+//   (a) x_min < x < 0 (no stop event of the device range),
+//   (b) c(x) > 0 and N > c(x) i_floor² (i above the current at which the run is stopped as
+//       diverged, so the FL law is defined),
+//   (c) with amplifier limits: u_min ≤ u(s) ≤ u_max for the FL control u of the state,
+// then E_c is invariant and every run from Φ⁻¹(E_c) converges. (a) and (b) involve linear
+// forms of ζ and c over the x-range of E_c only, so they are proven directly; (c), nonlinear,
+// by a box cover of E_c (validated::cover_ball) with u in interval arithmetic.
+#pragma once
+#include <array>
+#include <optional>
+
+#include "engine/closed_loop.h"
+#include "engine/interval.h"
+#include "engine/validated.h"
+#include "models/ce152.h"
+
+namespace roasweep::ce152 {
+
+// f, f′, f″ of (25) over every x in `x` (interval arithmetic).
+void f_interval(const Params& p, const Interval& x, Interval out[3]);
+
+class FlCertifier {
+ public:
+  FlCertifier(const Plant& plant, const RowVec3& K, double i_floor);
+
+  using Box = std::array<Interval, 3>;
+  // The state (x, v, i) over a box of ζ; nullopt when N/c is not provably positive.
+  std::optional<Box> inverse(const Box& zeta) const;
+  // The FL control voltage over Φ⁻¹ of a box of ζ (the whole line when undefined).
+  Interval control(const Box& zeta) const;
+  const validated::IMat& closed_loop() const { return M_; }
+
+  // (a)–(c) on E_c for the Lyapunov matrix of `cert`.
+  bool prove_level(const validated::LyapunovCertificate& cert, double c,
+                   validated::CoverResult* cover = nullptr) const;
+  std::optional<CertifiedInterval> certify() const;
+
+ private:
+  Interval c_of(const Interval& x, Interval* dc = nullptr) const;  // c(x), c′(x)
+  Plant plant_;
+  RowVec3 K_;
+  double i_floor_;
+  Interval a1_, a3_, a23_, a33_, b3_, kappa_, g_, xe_;
+  validated::IMat M_;
+  std::array<Interval, 3> c_N_;  // N − g − κ ζ2|ζ2| = c_N · ζ
+  std::array<Interval, 3> c_nu_;  // ν = a23 ζ2 + a33 ζ3 − b3 Kζ (desired ζ̇3)
+};
+
+}  // namespace roasweep::ce152
