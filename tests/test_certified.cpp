@@ -6,9 +6,16 @@
 // (10)) for every enclosure; a Brent root of a(q) = a′(0)(x − ỹ) for Φ⁻¹; the matrix
 // exponential of A − BK for the best linear bound of any invariant set; simulation (find_roa,
 // the Integrator) for the certified interval lying inside ROA'.
+// models/ headers first: <signal.h> (via gtest) defines a macro si_value used in model.h.
+#include "models/ce152.h"
+#include "models/ce152_certificate.h"
+#include "models/registry.h"
+#include "sweeps/data_files.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <thread>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -380,4 +387,116 @@ TEST(PmCertificate, DeterministicCachedAndAbsentForPrintedSign) {
   EXPECT_FALSE(a->proof.empty());
   const pm::PmClosedLoop printed(c.plant, c.K, true);
   EXPECT_FALSE(printed.certified_interval().has_value());
+}
+
+// ------------------------------------------------------------------ other models --
+
+namespace {
+
+std::unique_ptr<System> model_system(const std::string& name, const std::map<std::string, double>& num,
+                                     const std::map<std::string, std::string>& text = {}) {
+  static FileDataSource data;
+  const ModelSpec& spec = find_model(name);
+  ParamValues v = default_params(spec);
+  for (const auto& [k, x] : num) v.set_number(k, x * spec.find(k)->si_per_unit);
+  for (const auto& [k, t] : text) v.set_text(k, t);
+  return spec.build(v, data);
+}
+
+// Certified ⊂ ROA' (find_roa with the model's default search) and a fixed-seed sample of
+// x0 inside converges, for any model loop.
+void expect_certified_inside_roa(const ClosedLoop& loop, const ModelSpec& spec, double min_mm) {
+  const auto ci = loop.certified_interval();
+  ASSERT_TRUE(ci.has_value());
+  EXPECT_GT(std::min(ci->low, ci->high), min_mm * 1e-3) << ci->proof;
+  Integrator integ;
+  IntegratorOptions io;
+  RoaOptions ro;
+  ro.tol = spec.default_tol;
+  ro.scan_step = spec.default_scan_step;
+  ro.scan_max = spec.default_scan_max;
+  const RoaResult r = find_roa(loop, integ, io, ro);
+  EXPECT_LE(ci->low, r.low.boundary + ro.tol);
+  EXPECT_LE(ci->high, r.high.boundary + ro.tol);
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 10; ++k) {
+    const double x0 = -ci->low + u(rng) * (ci->low + ci->high);
+    EXPECT_EQ(integ.run_displacement(loop, x0, io).outcome, Outcome::converged) << "x0 = " << x0;
+  }
+}
+
+}  // namespace
+
+// f of (25) and its derivatives over intervals contain f_derivs' point values.
+TEST(Ce152Certificate, CoilFunctionEnclosesPointValues) {
+  const ce152::Params p;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> mid(-6e-3, 0.0), lw(-8.0, -3.5), u(0.001, 0.999);
+  for (int k = 0; k < 2000; ++k) {
+    const double m = mid(rng), h = std::pow(10.0, lw(rng));
+    const Interval X(m - h, m + h);
+    Interval enc[3];
+    ce152::f_interval(p, X, enc);
+    const double x = X.lo + u(rng) * (X.hi - X.lo);
+    double f[4];
+    ce152::f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
+    for (int d = 0; d < 3; ++d) {
+      const double tol = 1e-12 * (std::abs(f[d]) + 1e-12);
+      ASSERT_GE(f[d], enc[d].lo - tol) << d;
+      ASSERT_LE(f[d], enc[d].hi + tol) << d;
+    }
+  }
+}
+
+// The FL control over a ζ-box contains the loop's own control(s) (its control law) at random
+// states whose FL coordinates (fl_coordinates) lie in the box.
+TEST(Ce152Certificate, ControlEnclosesTheFlLawAtRandomStates) {
+  const auto sys = model_system("ce152", {}, {{"controller", "fl"}});
+  const auto loop = sys->close(3.16e-3);
+  const auto& fl = dynamic_cast<const ce152::FlLqrLoop&>(*loop);
+  const ce152::FlCertifier cert(fl.plant(), fl.gains(), fl.current_floor());
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> dx(-1.5e-3, 1.5e-3), dv(-0.05, 0.05), di(-0.1, 0.1),
+      u(-1.0, 1.0);
+  const double xe = fl.plant().p.set_point_m, ie = fl.plant().i_e;
+  for (int k = 0; k < 500; ++k) {
+    const double s[3] = {xe + dx(rng), dv(rng), ie + di(rng)};
+    const ce152::Vec3 z = fl.fl_coordinates(s);
+    ce152::FlCertifier::Box box;
+    const double r[3] = {2e-6, 1e-4, 1e-6};
+    for (int i = 0; i < 3; ++i) box[i] = Interval(z(i) - r[i], z(i) + r[i]);
+    const Interval U = cert.control(box);
+    const auto inv = cert.inverse(box);
+    ASSERT_TRUE(U.is_finite() && inv.has_value());
+    const double uu = fl.control(s);
+    EXPECT_GE(uu, U.lo - 1e-12);
+    EXPECT_LE(uu, U.hi + 1e-12);
+    for (int i = 0; i < 3; ++i) EXPECT_TRUE((*inv)[i].contains(s[i])) << i;
+  }
+}
+
+// ce152 with controller fl (exact FL): certified ⊂ ROA', with and without amplifier limits.
+TEST(Ce152Certificate, CertifiedIntervalLiesInsideSimulatedRoa) {
+  const ModelSpec& spec = find_model("ce152");
+  for (double rho : {1e-6, 3.16e-3}) {
+    const auto sys = model_system("ce152", {}, {{"controller", "fl"}});
+    expect_certified_inside_roa(*sys->close(rho), spec, 0.3);
+  }
+  const auto lim = model_system("ce152", {{"u_min", 0.0}, {"u_max", 3.0}}, {{"controller", "fl"}});
+  expect_certified_inside_roa(*lim->close(3.16e-3), spec, 0.3);
+  // plain LQR on the nonlinear plant: no certificate (docs/models.md says why)
+  EXPECT_FALSE(model_system("ce152", {})->close(1e-6)->certified_interval().has_value());
+}
+
+// em1d / em2d (lead compensator on the nonlinear plant): the annulus certificate is small
+// but real: inside ROA' and larger than the converged set alone.
+TEST(EmCertificate, CertifiedIntervalLiesInsideSimulatedRoa) {
+  for (const char* name : {"em1d", "em2d-vertical", "em2d-horizontal"}) {
+    const auto sys = model_system(name, {});
+    const auto loop = sys->close(0.0);
+    expect_certified_inside_roa(*loop, find_model(name), 0.004);
+  }
+  const auto lim = model_system("em1d", {{"v_min", 0.0}, {"v_max", 12.0}});
+  expect_certified_inside_roa(*lim->close(0.0), find_model("em1d"), 0.004);
 }
