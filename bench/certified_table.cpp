@@ -13,11 +13,30 @@
 #include "bench/common.h"
 #include "engine/integrator.h"
 #include "engine/roa_search.h"
+#include "models/pm_certificate.h"
+
+#include <unsupported/Eigen/MatrixFunctions>
 
 namespace rb = roasweep::bench;
 using namespace roasweep;
 
 namespace {
+
+// The best bound any certificate through an unsaturated invariant set can give on the line
+// (seed 000): αS / sup_t |ℓ e^{Mt} e1| (the set must contain the linear trajectory).
+double linear_bound(const ClosedLoop& loop) {
+  const auto* pm = dynamic_cast<const pm::PmClosedLoop*>(&loop);
+  if (!pm) return 0.0;
+  const pm::FlCertifier fc(pm->plant(), pm->gains());
+  const Mat M = pm->closed_loop_matrix();
+  const Vec l = fc.ell();
+  const double rate = -M.eigenvalues().real().maxCoeff();
+  const Mat step = (M * (20.0 / rate / 20000)).exp();
+  Vec z = Vec::Unit(4, 0);
+  double sup = 0;
+  for (int k = 0; k <= 20000; ++k, z = step * z) sup = std::max(sup, std::abs(l.dot(z)));
+  return fc.sat_limit() / sup;
+}
 
 void row(const std::string& label, const ClosedLoop& loop, const ModelSpec& spec) {
   const auto ci = loop.certified_interval();
@@ -28,10 +47,12 @@ void row(const std::string& label, const ClosedLoop& loop, const ModelSpec& spec
   ro.scan_step = spec.default_scan_step;
   ro.scan_max = spec.default_scan_max;
   const RoaResult r = find_roa(loop, integ, io, ro);
+  const double lb = linear_bound(loop);
+  const std::string lin = lb > 0 ? " " + std::to_string(lb * 1e3).substr(0, 5) + " |" : "";
   if (ci)
-    std::printf("| %s | [−%.3f, %.3f] | [−%.3f, %.3f] | %.1f %% / %.1f %% |\n", label.c_str(),
+    std::printf("| %s | [−%.3f, %.3f] | [−%.3f, %.3f] | %.1f %% / %.1f %% |%s\n", label.c_str(),
                 ci->low * 1e3, ci->high * 1e3, r.low.boundary * 1e3, r.high.boundary * 1e3,
-                100 * ci->low / r.low.boundary, 100 * ci->high / r.high.boundary);
+                100 * ci->low / r.low.boundary, 100 * ci->high / r.high.boundary, lin.c_str());
   else
     std::printf("| %s | none | [−%.3f, %.3f] | |\n", label.c_str(), r.low.boundary * 1e3,
                 r.high.boundary * 1e3);
@@ -41,8 +62,8 @@ void row(const std::string& label, const ClosedLoop& loop, const ModelSpec& spec
 
 int main() {
   const ModelSpec& pm = find_model("pm_levitation");
-  std::printf("| pm_levitation, S = 81.62 mm/s, r = 0.5 mm | certified (mm) | ROA' (mm) | certified/ROA' L / H |\n");
-  std::printf("| --- | --- | --- | --- |\n");
+  std::printf("| pm_levitation, S = 81.62 mm/s, r = 0.5 mm | certified (mm) | ROA' (mm) | certified/ROA' L / H | linear bound (mm) |\n");
+  std::printf("| --- | --- | --- | --- | --- |\n");
   const std::vector<std::pair<std::string, double>> media = {
       {"vacuum", 3.16e-6}, {"soybean_oil", 3.16e-6}, {"olive_oil", 1.99e-6}, {"corn_syrup", 1e-9}};
   for (const auto& [medium, beta_star] : media)
