@@ -7,6 +7,7 @@
 #   4. DP-floor: CVODE vs fixed-step DP5 at equal accuracy (roasweep_equal_work dp-floor)
 #   5. peers: agreement check and ratio table vs SciPy and Octave (bench/peers/compare.py)
 #   6. sweep benchmark, 1 vs 2 threads         (roasweep_sweep_scaling)
+#   7. certified inner intervals vs ROA'       (roasweep_certified_table)
 # Output goes to the terminal and to bench/results/ (one file per part).
 #
 # Usage: bench/run_all.sh [--quick]     (--quick: shorter microbenchmarks, 1 sweep round)
@@ -44,3 +45,6 @@ echo; echo "== peers =="
 echo; echo "== sweep, 1 vs 2 threads =="
 rounds=3; [ $quick = 1 ] && rounds=1
 "$B/roasweep_sweep_scaling" --rounds "$rounds" | tee "$out/sweep.txt"
+
+echo; echo "== certified inner intervals vs ROA' =="
+"$B/roasweep_certified_table" | tee "$out/certified.txt"
