@@ -61,7 +61,7 @@ class FlCertifier {
   double xi_point(const Vec4& zeta) const;
 
   // Proof that (a)–(d) hold on E_c for the Lyapunov matrix of `cert`, by a cover of E_c
-  // with slabs E ∈ [a, b] (validated::max_on_ball_slab): on a slab q, r − 1 and h r² are
+  // with slabs E ∈ [a, b] (validated::BallSlabs): on a slab q, r − 1 and h r² are
   // enclosed over the slab's E range, and ξ ≤ max over u ∈ [r − 1] of the maximum of the
   // linear form (ℓ + u m)ζ on the slab + max(h r², 0) max D² (likewise from below).
   bool prove_level(const validated::LyapunovCertificate& cert, double c,
@@ -71,7 +71,7 @@ class FlCertifier {
   // A proven ellipsoid: its Lyapunov certificate, the level c and the bounds on the line.
   struct Proof {
     validated::LyapunovCertificate cert;
-    int design = 0;       // 1, 2: candidates of candidate_matrices(); 0: MᵀP + PM = −I
+    int design = 0;       // 1, 2: candidate_matrix(design); 0: MᵀP + PM = −I
     double level = 0.0;   // c
     double level_linear = 0.0;  // the level at which the linear part of ξ alone reaches αS
     long boxes = 0;       // slabs tested in the last successful cover
