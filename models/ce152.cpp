@@ -226,8 +226,14 @@ void FlLqrLoop::initial_state(double d, double* s) const {
 }
 
 std::optional<CertifiedInterval> FlLqrLoop::certified_interval() const {
+  // A failure inside the certifier (none is known) means no certificate, never a result.
   std::call_once(cert_once_, [this] {
-    if (level_ > 0) cert_ = FlCertifier(plant_, K_, i_floor_).certify();
+    if (!(level_ > 0)) return;
+    try {
+      cert_ = FlCertifier(plant_, K_, i_floor_).certify();
+    } catch (const std::exception&) {
+      cert_.reset();
+    }
   });
   return cert_;
 }

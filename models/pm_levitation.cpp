@@ -300,8 +300,14 @@ void PmClosedLoop::initial_state(double x0, double* s) const {
 
 std::optional<CertifiedInterval> PmClosedLoop::certified_interval() const {
   // TODO(stroke): pass the stroke limit once Params has one (issue 12 part 2).
+  // A failure inside the certifier (none is known) means no certificate, never a result.
   std::call_once(cert_once_, [this] {
-    if (!printed_sign_) cert_ = FlCertifier(plant_, K_).certify();
+    if (printed_sign_) return;
+    try {
+      cert_ = FlCertifier(plant_, K_).certify();
+    } catch (const std::exception&) {
+      cert_.reset();
+    }
   });
   return cert_;
 }
