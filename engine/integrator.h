@@ -1,5 +1,5 @@
-// SUNDIALS CVODE behind one RAII class (STYLE.md: Cantera CVodesIntegrator, SUNDIALS
-// cv_kpr). One Integrator per thread; it owns the SUNContext, the state vector, the dense
+// SUNDIALS CVODE behind one RAII class (docs/architecture.md, "The closed-loop seam"; after
+// Cantera's CVodesIntegrator and SUNDIALS cv_kpr). One Integrator per thread; it owns the SUNContext, the state vector, the dense
 // matrix, the linear solver and cvode_mem, and re-initialises them with CVodeReInit for
 // every run of the same size and method — ROA bisection runs thousands of short
 // simulations, so nothing is allocated per run.
@@ -24,6 +24,8 @@ enum class Method {
   adams,      // variable-order Adams–Moulton (1..12), Newton iteration, dense LU
 };
 const char* method_name(Method m);
+// "auto", "bdf", "adams" -> Method; throws std::invalid_argument otherwise.
+Method method_from_name(const std::string& name);
 
 struct IntegratorOptions {
   double rtol = 1e-6;          // relative tolerance

@@ -1,23 +1,18 @@
 #include "models/ce152.h"
+#include "engine/text.h"
 
 #include <algorithm>
 #include <sstream>
 
+#include "engine/autodiff.h"
 #include "engine/care.h"
-#include "engine/dual.h"
 #include "engine/error.h"
+#include "engine/roots.h"
 #include "models/ce152_certificate.h"
 
 namespace roasweep::ce152 {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -26,22 +21,22 @@ Plant make_plant(const Params& p) {
     throw InputError("ce152: l0, coil_length and coil_radius must be > 0");
   const double x = p.set_point_m;
   if (!(x > p.x_min_m && x < 0.0))
-    throw InputError("ce152: set point " + num(x * 1e3) + " mm is outside the device range (" +
-                     num(p.x_min_m * 1e3) + ", 0) mm (Table 1)");
+    throw InputError("ce152: set point " + fmt_num(x * 1e3, "%g") + " mm is outside the device range (" +
+                     fmt_num(p.x_min_m * 1e3, "%g") + ", 0) mm (Table 1)");
   Plant pl;
   pl.p = p;
   double c[3];
   pl.c_derivs(x, c);
   if (!(c[0] > 0))
-    throw InputError("ce152: the coil does not attract the ball at x = " + num(x * 1e3) +
-                     " mm (f f' = " + num(c[0] * p.mass_kg / p.l0_h) +
+    throw InputError("ce152: the coil does not attract the ball at x = " + fmt_num(x * 1e3, "%g") +
+                     " mm (f f' = " + fmt_num(c[0] * p.mass_kg / p.l0_h, "%g") +
                      " <= 0): no equilibrium; the model (25) needs x below l_c/2");
   pl.i_e = std::sqrt(p.g_m_per_s2 / c[0]);  // (27a)
   const double RL = p.load_resistance_ohm();
   pl.u_e = RL * pl.i_e / p.amp_gain;
   if (!(p.u_min_v < pl.u_e && pl.u_e < p.u_max_v))
-    throw InputError("ce152: amplifier limits [" + num(p.u_min_v) + ", " + num(p.u_max_v) +
-                     "] V do not contain the equilibrium control voltage u_e = " + num(pl.u_e) + " V");
+    throw InputError("ce152: amplifier limits [" + fmt_num(p.u_min_v, "%g") + ", " + fmt_num(p.u_max_v, "%g") +
+                     "] V do not contain the equilibrium control voltage u_e = " + fmt_num(pl.u_e, "%g") + " V");
   double f[4];
   f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
   const double Lx = p.l1_h + p.l0_h * f[0] * f[0];
@@ -71,13 +66,49 @@ RowVec3 lqr_gain(const Plant& plant, double rho) {
     const LqrResult r = lqr(A, B, Q, R, N);
     return r.K;
   } catch (const std::exception& e) {
-    throw InputError("ce152: no stabilising LQR gain for rho = " + num(rho) + ": " + e.what());
+    throw InputError("ce152: no stabilising LQR gain for rho = " + fmt_num(rho, "%g") + ": " + e.what());
   }
 }
 
 // ------------------------------------------------------------------------ closed loop --
 
-FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
+void Ce152Loop::set_events(const std::vector<EventSpec>& extra) {
+  const Params& p = plant_.p;
+  using A = EventSpec::Action;
+  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
+             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1}};
+  events_.insert(events_.end(), extra.begin(), extra.end());
+  if (std::isfinite(p.u_max_v))
+    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
+  if (std::isfinite(p.u_min_v))
+    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
+}
+
+Mat3 Ce152Loop::scaled_closed_loop(bool& stable) {
+  const Mat3 Acl = closed_loop_matrix();
+  const auto ev = Acl.eigenvalues();
+  stiffness_ = ev.cwiseAbs().maxCoeff();
+  const double sx = 1e-3;
+  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  stable = ev.real().maxCoeff() < 0;
+  const Mat3 S = scale_.asDiagonal();
+  return scale_.cwiseInverse().asDiagonal() * Acl * S;
+}
+
+void Ce152Loop::saturation_event_values(double u, double* g, int k) const {
+  if (std::isfinite(plant_.p.u_max_v)) g[k++] = u - plant_.p.u_max_v;
+  if (std::isfinite(plant_.p.u_min_v)) g[k++] = u - plant_.p.u_min_v;
+}
+
+Mat3 Ce152Loop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
+
+void Ce152Loop::initial_state(double d, double* s) const {
+  s[0] = plant_.p.set_point_m + d;
+  s[1] = 0.0;
+  s[2] = plant_.i_e;
+}
+
+FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Params& p = plant_.p;
   using A = EventSpec::Action;
   // Smallest current the certified set can reach (c(x) i² ≥ g/2 there, see below), halved.
@@ -88,16 +119,8 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
     cmax = std::max(cmax, c[0]);
   }
   i_floor_ = 0.5 * std::sqrt(0.5 * p.g_m_per_s2 / cmax);
-  // Both directions for the range bounds: a run that starts outside the device range (a
-  // displacement beyond the pad or the coil) ends when it crosses back.
-  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
-             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1},
-             EventSpec{"current below the FL floor (law undefined at i = 0)", A::stop,
-                       Outcome::diverged, -1, +1}};
-  if (std::isfinite(p.u_max_v))
-    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
-  if (std::isfinite(p.u_min_v))
-    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
+  set_events({EventSpec{"current below the FL floor (law undefined at i = 0)", A::stop,
+                        Outcome::diverged, -1, +1}});
 
   // Certificate in ζ, scaled z = S⁻¹ζ; ÃᵀP + PÃ = −I for Ã = S⁻¹(A − BK)S. Where the
   // amplifier is unsaturated and i > 0, ζ̇ = (A − BK)ζ exactly, so every sublevel set of
@@ -106,13 +129,9 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
   // |a1 ζ1 + a3 ζ3| ≤ g/4 and k_x/m v² ≤ g/4) and (c) if the amplifier is limited, the
   // linearised control deviation |Kζ| stays within half its margin to the limits (as for
   // seed 000, this last condition is linearised, not exact).
-  const Mat3 Acl = closed_loop_matrix();
-  const auto ev = Acl.eigenvalues();
-  stiffness_ = ev.cwiseAbs().maxCoeff();
-  const double sx = 1e-3;
-  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  bool stable = false;
+  const Mat3 At = scaled_closed_loop(stable);
   const Mat3 S = scale_.asDiagonal();
-  const Mat3 At = scale_.cwiseInverse().asDiagonal() * Acl * S;
   P_ = lyapunov(At, Mat3::Identity());
   const Mat3 Pinv = P_.inverse();
   auto level_for = [&](const RowVec3& ell_zeta, double lim) {
@@ -127,10 +146,8 @@ FlLqrLoop::FlLqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K
     lvl = std::min(lvl, level_for(RowVec3(0, 1, 0), std::sqrt(0.25 * p.g_m_per_s2 / kappa)));
   const double margin = std::min(p.u_max_v - plant_.u_e, plant_.u_e - p.u_min_v);
   if (std::isfinite(margin)) lvl = std::min(lvl, level_for(K_, 0.5 * margin));
-  level_ = ev.real().maxCoeff() < 0 ? lvl : -1.0;
+  level_ = stable ? lvl : -1.0;
 }
-
-Mat3 FlLqrLoop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
 
 template <class T>
 T FlLqrLoop::control_t(const T* s) const {
@@ -144,7 +161,7 @@ T FlLqrLoop::control_t(const T* s) const {
   T f[4];
   f_derivs(x, p.coil_length_m, p.coil_radius_m, f);
   const double kappa = p.drag_kg_per_m / p.mass_kg;
-  const T av = v < 0.0 ? -v : v;  // |v|
+  const T av = v < 0.0 ? T(-v) : v;  // |v|
   const T alpha = c[0] * i * i - p.g_m_per_s2 - kappa * v * av;  // (26b)
   const T z1 = x - p.set_point_m;
   const T z3 = (alpha - pl.a1 * z1) / pl.a3;
@@ -168,11 +185,7 @@ void FlLqrLoop::rhs_t(const T* s, T* ds) const {
 void FlLqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void FlLqrLoop::jacobian(const double* s, double* J) const {
-  Dual<3> sd[3], dd[3];
-  for (int i = 0; i < 3; ++i) sd[i] = Dual<3>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) J[i + 3 * j] = dd[i].d[j];
+  exact_jacobian<3>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 double FlLqrLoop::control(const double* s) const { return control_t(s); }
@@ -182,12 +195,7 @@ void FlLqrLoop::event_functions(const double* s, double* g) const {
   g[0] = s[0];
   g[1] = s[0] - p.x_min_m;
   g[2] = s[2] - i_floor_;
-  int k = 3;
-  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) {
-    const double u = control(s);
-    if (std::isfinite(p.u_max_v)) g[k++] = u - p.u_max_v;
-    if (std::isfinite(p.u_min_v)) g[k++] = u - p.u_min_v;
-  }
+  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) saturation_event_values(control(s), g, 3);
 }
 
 Vec3 FlLqrLoop::fl_coordinates(const double* s) const {
@@ -219,12 +227,6 @@ std::string FlLqrLoop::describe_convergence() const {
   return os.str();
 }
 
-void FlLqrLoop::initial_state(double d, double* s) const {
-  s[0] = plant_.p.set_point_m + d;
-  s[1] = 0.0;
-  s[2] = plant_.i_e;
-}
-
 std::optional<CertifiedInterval> FlLqrLoop::certified_interval() const {
   // A failure inside the certifier (none is known) means no certificate, never a result.
   std::call_once(cert_once_, [this] {
@@ -247,24 +249,13 @@ void FlLqrLoop::signals(const double* s, double* out) const {
 
 // --------------------------------------------------------------------- plain LQR loop --
 
-LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
+LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Params& p = plant_.p;
-  using A = EventSpec::Action;
-  events_ = {EventSpec{"captured: ball at the coil (x >= 0)", A::stop, Outcome::captured, 0, -1},
-             EventSpec{"escaped: ball on the pad (x <= x_min)", A::stop, Outcome::escaped, 0, +1}};
-  if (std::isfinite(p.u_max_v))
-    events_.push_back(EventSpec{"saturation corner u = u_max", A::restart, Outcome::diverged, 0});
-  if (std::isfinite(p.u_min_v))
-    events_.push_back(EventSpec{"saturation corner u = u_min", A::restart, Outcome::diverged, 0});
-
-  const Mat3 Acl = closed_loop_matrix();
-  const auto ev = Acl.eigenvalues();
-  stiffness_ = ev.cwiseAbs().maxCoeff();
-  const double sx = 1e-3;
-  scale_ << sx, sx * std::sqrt(std::abs(plant_.a1)), sx * std::abs(plant_.a1 / plant_.a3);
+  set_events({});
+  bool stable = false;
+  const Mat3 At = scaled_closed_loop(stable);
   const Mat3 S = scale_.asDiagonal();
-  const Mat3 At = scale_.cwiseInverse().asDiagonal() * Acl * S;
-  if (ev.real().maxCoeff() >= 0) {
+  if (!stable) {
     level_ = -1;
     return;
   }
@@ -318,21 +309,8 @@ LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {
     const double M = pe2 * R2 / s2 + pe3 * R3 / s3;
     return std::sqrt(c / lam_min) <= 0.25 / M;
   };
-  double lo = std::log(1e-24), hi = std::log(1e4);
-  if (feasible(std::exp(hi))) {
-    level_ = std::exp(hi);
-  } else if (!feasible(std::exp(lo))) {
-    level_ = -1;
-  } else {
-    for (int k = 0; k < 60; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(std::exp(mid)) ? lo : hi) = mid;
-    }
-    level_ = std::exp(lo);
-  }
+  level_ = largest_holding(feasible, 1e-24, 1e4, 60);
 }
-
-Mat3 LqrLoop::closed_loop_matrix() const { return plant_.A() - plant_.B() * K_; }
 
 double LqrLoop::control(const double* s) const {
   const Params& p = plant_.p;
@@ -352,23 +330,16 @@ void LqrLoop::rhs_t(const T* s, T* ds) const {
 void LqrLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void LqrLoop::jacobian(const double* s, double* J) const {
-  Dual<3> sd[3], dd[3];
-  for (int i = 0; i < 3; ++i) sd[i] = Dual<3>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) J[i + 3 * j] = dd[i].d[j];
+  exact_jacobian<3>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 void LqrLoop::event_functions(const double* s, double* g) const {
   const Params& p = plant_.p;
   g[0] = s[0];
   g[1] = s[0] - p.x_min_m;
-  int k = 2;
-  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v)) {
-    const double u = plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e));
-    if (std::isfinite(p.u_max_v)) g[k++] = u - p.u_max_v;
-    if (std::isfinite(p.u_min_v)) g[k++] = u - p.u_min_v;
-  }
+  if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v))
+    saturation_event_values(
+        plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e)), g, 2);
 }
 
 double LqrLoop::lyapunov_value(const double* s) const {
@@ -396,12 +367,6 @@ std::string LqrLoop::describe_convergence() const {
   return os.str();
 }
 
-void LqrLoop::initial_state(double d, double* s) const {
-  s[0] = plant_.p.set_point_m + d;
-  s[1] = 0.0;
-  s[2] = plant_.i_e;
-}
-
 void LqrLoop::signals(const double* s, double* out) const {
   out[0] = control(s);
   out[1] = plant_.p.sensor_gain_v_per_m * s[0] + plant_.p.sensor_offset_v;
@@ -417,23 +382,14 @@ class Ce152System final : public System {
   std::vector<Quantity> derived() const override {
     const Params& p = plant_.p;
     return {{"x_e", p.set_point_m, "m", "set position (from the coil's lower edge, up positive)",
-             "x_e_mm", 1e3, "mm"},
+             1e3, "mm"},
             {"y_e", p.sensor_gain_v_per_m * p.set_point_m + p.sensor_offset_v, "V",
-             "sensor voltage at the set position, (26d)", "y_e_v", 1.0, "V"},
-            {"i_e", plant_.i_e, "A", "equilibrium current, (27a)", "i_e_a", 1.0, "A"},
-            {"u_e", plant_.u_e, "V", "equilibrium control voltage R_L i_e/k_a", "u_e_v", 1.0, "V"},
-            {"R_L", p.load_resistance_ohm(), "ohm", "R + R_s (1 + k_a k_s), (21b)", "r_l_ohm", 1.0,
+             "sensor voltage at the set position, (26d)", 1.0, "V"},
+            {"i_e", plant_.i_e, "A", "equilibrium current, (27a)", 1.0, "A"},
+            {"u_e", plant_.u_e, "V", "equilibrium control voltage R_L i_e/k_a", 1.0, "V"},
+            {"R_L", p.load_resistance_ohm(), "ohm", "R + R_s (1 + k_a k_s), (21b)", 1.0,
              "ohm"},
-            {"a1", plant_.a1, "1/s^2", "d(vdot)/dx at the equilibrium", "a1_per_s2", 1.0, "1/s^2"}};
-  }
-  std::optional<TuningSpec> tuning() const override {
-    TuningSpec t;
-    t.name = "rho";
-    t.default_lo = 1e-10;
-    t.default_hi = 1e-2;
-    t.default_fixed = 1e-6;
-    t.help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]";
-    return t;
+            {"a1", plant_.a1, "1/s^2", "d(vdot)/dx at the equilibrium", 1.0, "1/s^2"}};
   }
   std::shared_ptr<const ClosedLoop> close(double rho) const override {
     if (fl_) return std::make_shared<FlLqrLoop>(plant_, lqr_gain(plant_, rho));
@@ -443,7 +399,6 @@ class Ce152System final : public System {
     const RowVec3 K = lqr_gain(plant_, rho);
     return {K(0), K(1), K(2)};
   }
-  std::string line_name() const override { return "x"; }
 
  private:
   Plant plant_;
@@ -476,44 +431,54 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
 
 ModelSpec make_spec() {
   using K = ParamSpec::Kind;
-  const double inf = std::numeric_limits<double>::infinity();
   ModelSpec s;
   s.name = "ce152";
   s.summary = "CE152 solenoid levitation (first-principle model), LQR on the linearisation, optionally through exact feedback linearisation";
   s.source = "seed 003 (Dusek et al. 2023), eqs. (21), (25)-(27), Tables 1-4 (MerStat00)";
   s.build = &build;
+  s.tuning = TuningSpec{.name = "rho", .default_lo = 1e-10, .default_hi = 1e-2,
+                        .default_fixed = 1e-6, .min = 0.0, .max = 1e10,
+                        .help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]"};
   s.params = {
-      {"controller", K::text, "", "", "", 1, NAN, -inf, inf, false, "lqr",
-       "lqr: u = u_e - K dx (LQR on the linearisation); fl: the same LQR gain through exact feedback linearisation",
-       false},
-      {"set_position", K::number, "mm", "mm", "m", 1e-3, -2.85, -1e3, 0.0, false, "",
-       "set position x_e from the coil's lower edge, up positive, in (x_min, 0) (ASSUMED default: mid-range)"},
-      {"mass", K::number, "g", "g", "kg", 1e-3, 8.28, 0.0, 1e6, true, "", "ball mass m (Table 3: 8.28 g)"},
-      {"gravity", K::number, "m/s^2", "m_per_s2", "m/s^2", 1.0, 9.81, 0.0, 1e3, true, "",
-       "gravitational acceleration g (Table 3: 9.81)"},
-      {"l0", K::number, "mH", "mh", "H", 1e-3, 3.300, 0.0, 1e6, true, "",
-       "dynamic coil inductance L0 (Table 4 MerStat00: 3.300 mH)"},
-      {"coil_length", K::number, "mm", "mm", "m", 1e-3, 79.21, 0.0, 1e4, true, "",
-       "coil length l_c (Table 4 MerStat00: 79.21 mm)"},
-      {"coil_radius", K::number, "mm", "mm", "m", 1e-3, 5.973, 0.0, 1e4, true, "",
-       "coil radius r_c (Table 4 MerStat00: 5.973 mm)"},
-      {"drag", K::number, "kg/m", "kg_per_m", "kg/m", 1.0, 0.0, 0.0, 1e3, false, "",
-       "quadratic drag coefficient k_x of (26b) (not given in the paper: default 0)"},
-      {"amp_gain", K::number, "", "", "", 1.0, 100.0, 0.0, 1e6, true, "", "amplifier gain k_a (Table 2: 100)"},
-      {"amp_loop_gain", K::number, "", "", "", 1.0, 13.33, 0.0, 1e6, false, "",
-       "amplifier closed-loop gain k_s (Table 2: 13.33)"},
-      {"sense_resistance", K::number, "ohm", "ohm", "ohm", 1.0, 0.25, 0.0, 1e6, false, "",
-       "amplifier sense resistance R_s (Table 2: 0.25 ohm)"},
-      {"coil_resistance", K::number, "ohm", "ohm", "ohm", 1.0, 3.5, 0.0, 1e6, false, "",
-       "coil resistance R (Table 2: 3.5 ohm)"},
-      {"l1", K::number, "H", "h", "H", 1.0, 0.03, 0.0, 1e3, true, "",
-       "static coil inductance L1 = L_inf (Table 2: 0.03 H)"},
-      {"x_min", K::number, "mm", "mm", "m", 1e-3, -5.7, -1e3, 0.0, true, "",
-       "lowest ball position -(D - d): the ball on the pad (Table 1: -5.7 mm)"},
-      {"u_max", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
-       "upper limit of the amplifier control voltage; unset: unlimited (not given in the paper)"},
-      {"u_min", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
-       "lower limit of the amplifier control voltage; unset: unlimited"},
+      {.name = "controller", .kind = K::text, .default_text = "lqr",
+       .help = "lqr: u = u_e - K dx (LQR on the linearisation); fl: the same LQR gain through exact feedback linearisation",
+       .sweepable = false},
+      {.name = "set_position", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = -2.85, .min = -1e3, .max = 0.0,
+       .help = "set position x_e from the coil's lower edge, up positive, in (x_min, 0) (ASSUMED default: mid-range)"},
+      {.name = "mass", .unit = "g", .si_unit = "kg", .si_per_unit = 1e-3, .default_value = 8.28,
+       .min = 0.0, .max = 1e6, .min_exclusive = true, .help = "ball mass m (Table 3: 8.28 g)"},
+      {.name = "gravity", .unit = "m/s^2", .si_unit = "m/s^2", .default_value = 9.81, .min = 0.0,
+       .max = 1e3, .min_exclusive = true, .help = "gravitational acceleration g (Table 3: 9.81)"},
+      {.name = "l0", .unit = "mH", .si_unit = "H", .si_per_unit = 1e-3, .default_value = 3.300,
+       .min = 0.0, .max = 1e6, .min_exclusive = true,
+       .help = "dynamic coil inductance L0 (Table 4 MerStat00: 3.300 mH)"},
+      {.name = "coil_length", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 79.21, .min = 0.0, .max = 1e4, .min_exclusive = true,
+       .help = "coil length l_c (Table 4 MerStat00: 79.21 mm)"},
+      {.name = "coil_radius", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 5.973, .min = 0.0, .max = 1e4, .min_exclusive = true,
+       .help = "coil radius r_c (Table 4 MerStat00: 5.973 mm)"},
+      {.name = "drag", .unit = "kg/m", .si_unit = "kg/m", .default_value = 0.0, .min = 0.0,
+       .max = 1e3,
+       .help = "quadratic drag coefficient k_x of (26b) (not given in the paper: default 0)"},
+      {.name = "amp_gain", .default_value = 100.0, .min = 0.0, .max = 1e6, .min_exclusive = true,
+       .help = "amplifier gain k_a (Table 2: 100)"},
+      {.name = "amp_loop_gain", .default_value = 13.33, .min = 0.0, .max = 1e6,
+       .help = "amplifier closed-loop gain k_s (Table 2: 13.33)"},
+      {.name = "sense_resistance", .unit = "ohm", .si_unit = "ohm", .default_value = 0.25,
+       .min = 0.0, .max = 1e6, .help = "amplifier sense resistance R_s (Table 2: 0.25 ohm)"},
+      {.name = "coil_resistance", .unit = "ohm", .si_unit = "ohm", .default_value = 3.5,
+       .min = 0.0, .max = 1e6, .help = "coil resistance R (Table 2: 3.5 ohm)"},
+      {.name = "l1", .unit = "H", .si_unit = "H", .default_value = 0.03, .min = 0.0, .max = 1e3,
+       .min_exclusive = true, .help = "static coil inductance L1 = L_inf (Table 2: 0.03 H)"},
+      {.name = "x_min", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3, .default_value = -5.7,
+       .min = -1e3, .max = 0.0, .min_exclusive = true,
+       .help = "lowest ball position -(D - d): the ball on the pad (Table 1: -5.7 mm)"},
+      {.name = "u_max", .unit = "V", .si_unit = "V",
+       .help = "upper limit of the amplifier control voltage; unset: unlimited (not given in the paper)"},
+      {.name = "u_min", .unit = "V", .si_unit = "V",
+       .help = "lower limit of the amplifier control voltage; unset: unlimited"},
   };
   s.default_scan_step = 5e-5;
   s.default_scan_max = 6e-3;

@@ -41,28 +41,32 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
 }
 
 ModelSpec make_spec() {
-  using K = ParamSpec::Kind;
   ModelSpec s;
   s.name = "em1d";
   s.summary = "electromagnet levitating a ball (1-D), lead compensator on the nonlinear plant";
   s.source = "seed 002 (Sorour) section 2.3, eqs. (2.6)-(2.19); compensator of section 4.3.1 rescaled";
   s.build = &build;
   s.params = {
-      {"set_point", K::number, "mm", "mm", "m", 1e-3, 10.0, 0.0, 1e3, true, "",
-       "equilibrium gap x_e between magnet and ball (seed: 10 mm)"},
-      {"mass", K::number, "g", "g", "kg", 1e-3, 8.4, 0.0, 1e6, true, "", "ball mass m (seed: 8.4 g)"},
-      {"coil_constant", K::number, "N*m^2/A^2", "n_m2_per_a2", "N*m^2/A^2", 1.0, 68.823e-6, 0.0,
-       1.0, true, "", "coil constant K_c of f_m = K_c i^2/x^2, eq. (2.2) (seed: 68.823e-6)"},
-      {"resistance", K::number, "ohm", "ohm", "ohm", 1.0, 3.5, 0.0, 1e6, true, "",
-       "coil resistance R (seed: 3.5 ohm)"},
-      {"inductance", K::number, "H", "h", "H", 1.0, 0.01, 0.0, 1e3, true, "",
-       "coil inductance L (seed: 0.01 H)"},
-      {"gravity", K::number, "m/s^2", "m_per_s2", "m/s^2", 1.0, 9.81, 0.0, 1e3, true, "",
-       "gravitational acceleration g (seed: 9.81)"},
-      {"capture_gap", K::number, "mm", "mm", "m", 1e-3, 1.0, 0.0, 1e3, true, "",
-       "gap below which a run ends as captured (ASSUMED; the seed gives no geometry)"},
-      {"escape_gap", K::number, "mm", "mm", "m", 1e-3, 30.0, 0.0, 1e4, true, "",
-       "gap above which a run ends as escaped (ASSUMED)"},
+      {.name = "set_point", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 10.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
+       .help = "equilibrium gap x_e between magnet and ball (seed: 10 mm)"},
+      {.name = "mass", .unit = "g", .si_unit = "kg", .si_per_unit = 1e-3, .default_value = 8.4,
+       .min = 0.0, .max = 1e6, .min_exclusive = true, .help = "ball mass m (seed: 8.4 g)"},
+      {.name = "coil_constant", .unit = "N*m^2/A^2", .si_unit = "N*m^2/A^2",
+       .default_value = 68.823e-6, .min = 0.0, .max = 1.0, .min_exclusive = true,
+       .help = "coil constant K_c of f_m = K_c i^2/x^2, eq. (2.2) (seed: 68.823e-6)"},
+      {.name = "resistance", .unit = "ohm", .si_unit = "ohm", .default_value = 3.5, .min = 0.0,
+       .max = 1e6, .min_exclusive = true, .help = "coil resistance R (seed: 3.5 ohm)"},
+      {.name = "inductance", .unit = "H", .si_unit = "H", .default_value = 0.01, .min = 0.0,
+       .max = 1e3, .min_exclusive = true, .help = "coil inductance L (seed: 0.01 H)"},
+      {.name = "gravity", .unit = "m/s^2", .si_unit = "m/s^2", .default_value = 9.81, .min = 0.0,
+       .max = 1e3, .min_exclusive = true, .help = "gravitational acceleration g (seed: 9.81)"},
+      {.name = "capture_gap", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 1.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
+       .help = "gap below which a run ends as captured (ASSUMED; the seed gives no geometry)"},
+      {.name = "escape_gap", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
+       .default_value = 30.0, .min = 0.0, .max = 1e4, .min_exclusive = true,
+       .help = "gap above which a run ends as escaped (ASSUMED)"},
   };
   for (auto& q : em::lead_params(4690.0 / std::sqrt(2.0), 34.71, 354.44,
                                  "default: seed 002 (4.3.1) gain 4690 scaled by 1/sqrt(2), RECONSTRUCTED"))

@@ -1,25 +1,20 @@
 #include "models/em_lead.h"
+#include "engine/text.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
+#include "engine/autodiff.h"
 #include "engine/care.h"
-#include "engine/dual.h"
 #include "engine/error.h"
 #include "engine/interval.h"
+#include "engine/roots.h"
 #include "engine/validated.h"
 
 namespace roasweep::em {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -28,15 +23,15 @@ std::string num(double v) {
 void Plant::equilibrate(const std::string& what) {
   const double x = set_point_m;
   if (!(x > x_low_m && x < x_high_m))
-    throw InputError(what + ": set point " + num(x * 1e3) + " mm is outside the valid range (" +
-                     num(x_low_m * 1e3) + ", " + num(x_high_m * 1e3) + ") mm");
+    throw InputError(what + ": set point " + fmt_num(x * 1e3, "%g") + " mm is outside the valid range (" +
+                     fmt_num(x_low_m * 1e3, "%g") + ", " + fmt_num(x_high_m * 1e3, "%g") + ") mm");
   const double dA = x - pA_m, dB = x - pB_m;
   // 0 = s0 + sA/dA² + cB i²/dB²  →  i² = −(s0 + sA/dA²) dB²/cB
   const double rest = s0_m_per_s2 + (sA_m3_per_s2 != 0.0 ? sA_m3_per_s2 / (dA * dA) : 0.0);
   const double i2 = -rest * dB * dB / cB_m3_per_s2_a2;
   if (!(i2 > 0) || !std::isfinite(i2))
-    throw InputError(what + ": no equilibrium at the set point " + num(x * 1e3) +
-                     " mm: the driven coil cannot balance an acceleration of " + num(rest) +
+    throw InputError(what + ": no equilibrium at the set point " + fmt_num(x * 1e3, "%g") +
+                     " mm: the driven coil cannot balance an acceleration of " + fmt_num(rest, "%g") +
                      " m/s^2 there (it pulls the other way)");
   i_e = std::sqrt(i2);
   v_e = resistance_ohm * i_e;
@@ -59,8 +54,8 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     : plant_(plant), lead_(lead), drive_(drive) {
   const Plant& P = plant_;
   if (!(drive_.v_min_v < P.v_e && P.v_e < drive_.v_max_v))
-    throw InputError("drive limits [" + num(drive_.v_min_v) + ", " + num(drive_.v_max_v) +
-                     "] V do not contain the equilibrium voltage v_e = " + num(P.v_e) + " V");
+    throw InputError("drive limits [" + fmt_num(drive_.v_min_v, "%g") + ", " + fmt_num(drive_.v_max_v, "%g") +
+                     "] V do not contain the equilibrium voltage v_e = " + fmt_num(P.v_e, "%g") + " V");
   sign_ = P.a3 < 0 ? -1.0 : 1.0;
   using A = EventSpec::Action;
   // Both directions: a displacement that starts beyond a bound and comes back across it
@@ -131,18 +126,7 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     const double zmax = std::sqrt(c / lam_min);
     return zmax <= 0.5 * scale_(1) / (pe2 * H);
   };
-  double lo = std::log(1e-24), hi = std::log(1e4);
-  if (feasible(std::exp(hi))) {
-    level_ = std::exp(hi);
-  } else if (!feasible(std::exp(lo))) {
-    level_ = -1.0;
-  } else {
-    for (int k = 0; k < 80; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(std::exp(mid)) ? lo : hi) = mid;
-    }
-    level_ = std::exp(lo);
-  }
+  level_ = largest_holding(feasible, 1e-24, 1e4, 80);
 }
 
 Mat4 LeadLoop::closed_loop_matrix() const {
@@ -180,11 +164,7 @@ void LeadLoop::rhs_t(const T* s, T* ds) const {
 void LeadLoop::rhs(const double* s, double* ds) const { rhs_t(s, ds); }
 
 void LeadLoop::jacobian(const double* s, double* J) const {
-  Dual<4> sd[4], dd[4];
-  for (int i = 0; i < 4; ++i) sd[i] = Dual<4>::variable(s[i], i);
-  rhs_t(sd, dd);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) J[i + 4 * j] = dd[i].d[j];
+  exact_jacobian<4>([this](const auto* x, auto* dx) { rhs_t(x, dx); }, s, J);
 }
 
 double LeadLoop::voltage(const double* s) const { return voltage_t(s); }
@@ -376,17 +356,16 @@ class LeadSystem final : public System {
   }
   std::vector<Quantity> derived() const override {
     const double abscissa = loop_->closed_loop_matrix().eigenvalues().real().maxCoeff();
-    return {{"x_e", plant_.set_point_m, "m", "set point", "x_e_mm", 1e3, "mm"},
-            {"i_e", plant_.i_e, "A", "equilibrium coil current", "i_e_a", 1.0, "A"},
-            {"v_e", plant_.v_e, "V", "equilibrium drive voltage", "v_e_v", 1.0, "V"},
-            {"a1", plant_.a1, "1/s^2", "d(xddot)/dx at the equilibrium", "a1_per_s2", 1.0, "1/s^2"},
-            {"a3", plant_.a3, "m/(s^2*A)", "d(xddot)/di at the equilibrium", "a3_m_per_s2_a", 1.0,
+    return {{"x_e", plant_.set_point_m, "m", "set point", 1e3, "mm"},
+            {"i_e", plant_.i_e, "A", "equilibrium coil current", 1.0, "A"},
+            {"v_e", plant_.v_e, "V", "equilibrium drive voltage", 1.0, "V"},
+            {"a1", plant_.a1, "1/s^2", "d(xddot)/dx at the equilibrium", 1.0, "1/s^2"},
+            {"a3", plant_.a3, "m/(s^2*A)", "d(xddot)/di at the equilibrium", 1.0,
              "m/(s^2*A)"},
             {"spectral_abscissa", abscissa, "1/s",
-             "largest real part of the linearised closed-loop poles", "spectral_abscissa_per_s",
+             "largest real part of the linearised closed-loop poles",
              1.0, "1/s"}};
   }
-  std::optional<TuningSpec> tuning() const override { return std::nullopt; }
   std::shared_ptr<const ClosedLoop> close(double) const override { return loop_; }
   std::vector<double> gains(double) const override {
     return {lead_.gain_v_per_m, lead_.zero_per_s, lead_.pole_per_s};
@@ -410,7 +389,7 @@ Drive read_drive(const ParamValues& v) {
   if (v.has("v_max")) d.v_max_v = v.number("v_max");
   if (v.has("v_min")) d.v_min_v = v.number("v_min");
   if (!(d.v_min_v < d.v_max_v))
-    throw InputError("v_min (" + num(d.v_min_v) + " V) must be below v_max (" + num(d.v_max_v) +
+    throw InputError("v_min (" + fmt_num(d.v_min_v, "%g") + " V) must be below v_max (" + fmt_num(d.v_max_v, "%g") +
                      " V)");
   return d;
 }
@@ -425,25 +404,25 @@ Lead read_lead(const ParamValues& v) {
 
 std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, double pole_per_s,
                                    const std::string& source) {
-  using K = ParamSpec::Kind;
   return {
-      {"lead_gain", K::number, "V/m", "v_per_m", "V/m", 1.0, gain_v_per_m, 0.0, 1e9, true, "",
-       "lead compensator gain k of C(s) = k (s+z)/(s+p) (" + source + ")"},
-      {"lead_zero", K::number, "1/s", "per_s", "1/s", 1.0, zero_per_s, 0.0, 1e7, true, "",
-       "lead compensator zero z (" + source + ")"},
-      {"lead_pole", K::number, "1/s", "per_s", "1/s", 1.0, pole_per_s, 0.0, 1e7, true, "",
-       "lead compensator pole p (" + source + ")"},
+      {.name = "lead_gain", .unit = "V/m", .si_unit = "V/m", .default_value = gain_v_per_m,
+       .min = 0.0, .max = 1e9, .min_exclusive = true,
+       .help = "lead compensator gain k of C(s) = k (s+z)/(s+p) (" + source + ")"},
+      {.name = "lead_zero", .unit = "1/s", .si_unit = "1/s", .default_value = zero_per_s,
+       .min = 0.0, .max = 1e7, .min_exclusive = true,
+       .help = "lead compensator zero z (" + source + ")"},
+      {.name = "lead_pole", .unit = "1/s", .si_unit = "1/s", .default_value = pole_per_s,
+       .min = 0.0, .max = 1e7, .min_exclusive = true,
+       .help = "lead compensator pole p (" + source + ")"},
   };
 }
 
 std::vector<ParamSpec> drive_params() {
-  using K = ParamSpec::Kind;
-  const double inf = std::numeric_limits<double>::infinity();
   return {
-      {"v_max", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
-       "upper drive-voltage limit (saturation); unset: unlimited (the seed gives none)"},
-      {"v_min", K::number, "V", "v", "V", 1.0, NAN, -inf, inf, false, "",
-       "lower drive-voltage limit (saturation); unset: unlimited"},
+      {.name = "v_max", .unit = "V", .si_unit = "V",
+       .help = "upper drive-voltage limit (saturation); unset: unlimited (the seed gives none)"},
+      {.name = "v_min", .unit = "V", .si_unit = "V",
+       .help = "lower drive-voltage limit (saturation); unset: unlimited"},
   };
 }
 

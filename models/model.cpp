@@ -2,10 +2,10 @@
 
 #include <cerrno>
 #include <cstdlib>
-#include <sstream>
 #include <stdexcept>
 
 #include "engine/error.h"
+#include "engine/text.h"
 
 namespace roasweep {
 
@@ -16,15 +16,11 @@ std::string ParamSpec::cli_flag() const {
   return f;
 }
 
-static std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+std::string ParamSpec::qualified_key() const { return roasweep::qualified_key(name, unit); }
 
 std::string ParamSpec::range_text() const {
-  std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt(min);
-  std::string hi = std::isinf(max) ? "inf)" : fmt(max) + "]";
+  std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt_num(min, "%g");
+  std::string hi = std::isinf(max) ? "inf)" : fmt_num(max, "%g") + "]";
   return lo + ", " + hi + (unit.empty() ? "" : " " + unit);
 }
 
@@ -72,6 +68,12 @@ double Table::number(std::size_t row, int col) const {
     throw InputError(where(row) + ": column '" + colname + "': '" + cell +
                      "' is not a finite number");
   return v;
+}
+
+const ParamSpec* ModelSpec::find_key(const std::string& key) const {
+  for (const auto& p : params)
+    if (p.matches_key(key)) return &p;
+  return nullptr;
 }
 
 const ParamSpec* ModelSpec::find(const std::string& param_name) const {

@@ -1,4 +1,5 @@
 #include "outputs/regress.h"
+#include "engine/text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,15 +7,10 @@
 #include <set>
 #include <sstream>
 
+
 namespace roasweep {
 
 namespace {
-
-std::string fmt(double v, const char* f = "%.9g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 std::string attr_value_text(const ResultAttr& a) {
   switch (a.kind) {
@@ -22,7 +18,7 @@ std::string attr_value_text(const ResultAttr& a) {
     case ResultAttr::Kind::integer: return std::to_string(static_cast<long>(a.number));
     case ResultAttr::Kind::real: break;
   }
-  return fmt(a.number, "%.17g");
+  return fmt_num(a.number, "%.17g");
 }
 
 const ResultDataset* find_dataset(const std::vector<ResultDataset>& v, const std::string& name) {
@@ -100,7 +96,7 @@ void compare_axes(const ResultsFile& b, const ResultsFile& c, RegressReport& r) 
       if (!(std::fabs(db.values[i] - dc.values[i]) <= 1e-12 * std::fabs(db.values[i])) &&
           !same_value(db.values[i], dc.values[i])) {
         r.incomparable.push_back("axis " + db.name + " value " + std::to_string(i) + ": " +
-                                 fmt(db.values[i]) + " in the baseline, " + fmt(dc.values[i]) +
+                                 fmt_num(db.values[i], "%.9g") + " in the baseline, " + fmt_num(dc.values[i], "%.9g") +
                                  " in the candidate");
         break;
       }
@@ -156,8 +152,8 @@ void compare_group(const std::string& group, const std::vector<ResultDataset>& g
         const double allowed = q.tol.allowed(b);
         q.allowed[i] = allowed;
         dev.allowed = allowed;
-        dev.baseline = fmt(b);
-        dev.candidate = fmt(c);
+        dev.baseline = fmt_num(b, "%.9g");
+        dev.candidate = fmt_num(c, "%.9g");
         if (same_value(b, c)) {
           dev.diff = 0;
         } else if (std::isnan(b) || std::isnan(c) || std::isinf(b) || std::isinf(c)) {
@@ -203,8 +199,35 @@ std::string root_attr_text(const ResultsFile& f, const std::string& name) {
   return a ? attr_value_text(*a) : "";
 }
 
+namespace {
+
+// The tolerance a dataset states itself (attributes regress_abs, regress_rel,
+// regress_ignore, written from the result-column schema since format version 2).
+bool stated_tolerance(const std::string& path, const ResultsFile& baseline, Tolerance& t) {
+  const auto slash = path.find('/');
+  if (slash == std::string::npos) return false;
+  const std::string group = path.substr(0, slash), name = path.substr(slash + 1);
+  const auto& sets = group == "derived" ? baseline.derived : baseline.results;
+  for (const ResultDataset& d : sets) {
+    if (d.name != name) continue;
+    const ResultAttr* abs = find_attr(d.attrs, "regress_abs");
+    const ResultAttr* rel = find_attr(d.attrs, "regress_rel");
+    const ResultAttr* ign = find_attr(d.attrs, "regress_ignore");
+    if (!abs && !rel && !ign) return false;
+    t.abs = abs ? abs->number : 0.0;
+    t.rel = rel ? rel->number : 0.0;
+    t.ignore = ign && ign->number != 0;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 Tolerance regress_default_tolerance(const std::string& path, const ResultsFile& baseline) {
   Tolerance t;
+  if (stated_tolerance(path, baseline, t)) return t;
+  // Files written before the schema stated tolerances (format version 1).
   if (path == "results/x_L" || path == "results/x_H" || path == "results/P") {
     const ResultAttr* a = find_attr(baseline.root, "roa_tol_m");
     t.abs = a && a->kind != ResultAttr::Kind::text ? a->number : 0.0;
@@ -242,7 +265,7 @@ std::vector<std::string> point_labels(const ResultsFile& f) {
         s += coord[k] < a.texts.size() ? a.texts[coord[k]] : "?";
       else
         s += coord[k] < a.values.size()
-                 ? fmt(a.values[coord[k]] * (per && per->kind == ResultAttr::Kind::real ? per->number : 1.0), "%.6g")
+                 ? fmt_num(a.values[coord[k]] * (per && per->kind == ResultAttr::Kind::real ? per->number : 1.0), "%.6g")
                  : "?";
     }
     labels[i] = s;
@@ -260,7 +283,8 @@ RegressReport regress(const ResultsFile& b, const ResultsFile& c,
                                root_attr_text(*f, "shard_index") + " of " +
                                root_attr_text(*f, "shard_count") +
                                " of a sweep; merge the shards first (roasweep merge)");
-  for (const char* a : {"format_version", "model", "mode", "axes"}) {
+  // Format versions 1 and 2 hold the same data (2 adds dimension scales): comparable.
+  for (const char* a : {"model", "mode", "axes"}) {
     const std::string vb = root_attr_text(b, a), vc = root_attr_text(c, a);
     if (vb != vc)
       r.incomparable.push_back(std::string(a) + ": '" + vb + "' in the baseline, '" + vc +
@@ -272,7 +296,8 @@ RegressReport regress(const ResultsFile& b, const ResultsFile& c,
   compare_axes(b, c, r);
   if (!r.comparable()) return r;
 
-  for (const char* a : {"program_version", "git_commit", "roa_tol_m", "beta_mode"}) {
+  for (const char* a : {"format_version", "program_version", "git_commit", "roa_tol_m", "beta_mode", "tuning_mode",
+                        "tuning_name"}) {
     const std::string vb = root_attr_text(b, a), vc = root_attr_text(c, a);
     if (vb != vc)
       r.notes.push_back(std::string(a) + " changed: '" + vb + "' (baseline) -> '" + vc + "' (candidate)");

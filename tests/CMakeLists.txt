@@ -25,6 +25,7 @@ roasweep_test(test_fast_paths test_fast_paths.cpp)
 roasweep_test(test_simulate_cli test_simulate_cli.cpp)
 roasweep_test(test_bad_data test_bad_data.cpp)
 roasweep_test(test_certified test_certified.cpp)
+roasweep_test(test_schema test_schema.cpp)
 
 # Issue 4's end-to-end reliability tests: many CLI runs (kill/resume rounds, output faults)
 # and a 2,400-config corpus; ~1.5 min in Release, a few minutes under the sanitizers. They run
@@ -42,8 +43,30 @@ roasweep_long_test(test_reliability test_reliability.cpp)
 roasweep_long_test(test_config_corpus test_config_corpus.cpp)
 roasweep_test(test_regress test_regress.cpp)
 roasweep_test(test_shard test_shard.cpp)
+roasweep_test(test_results_format test_results_format.cpp)
 if(ROASWEEP_MPI)
   # Only in the optional MPI build (-DROASWEEP_MPI=ON): mpirun -np 2 and 3 on this machine.
   roasweep_test(test_mpi test_mpi.cpp)
   target_compile_definitions(test_mpi PRIVATE ROASWEEP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+# README examples are the binary's output (scripts/readme_examples.py --update regenerates).
+add_test(NAME ReadmeExamples.AreTheOutputOfTheBinary
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/readme_examples.py
+                 --binary $<TARGET_FILE:roasweep> --cwd ${PROJECT_SOURCE_DIR} --check
+                 ${PROJECT_SOURCE_DIR}/README.md
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The plot scripts (outputs/plot/) on small real sweeps (tests/plots/*.toml, about 2 s of
+# simulation): each script must exit 0 and write a PNG whose legend shows what the results
+# file says it must (flags, the paper's values, em1d's escape-gap bound, issue 12's
+# quantities). Debian's python3 with h5py and matplotlib (scripts/deps.sh).
+set(ROASWEEP_PLOT_PYTHON /usr/bin/python3 CACHE FILEPATH "python3 with h5py and matplotlib for the plot tests")
+set(plot_dir ${CMAKE_CURRENT_BINARY_DIR}/plots)
+set(plot_check ${CMAKE_CURRENT_SOURCE_DIR}/plots/check_plots.py)
+add_test(NAME plots.setup COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} setup $<TARGET_FILE:roasweep> ${plot_dir})
+set_tests_properties(plots.setup PROPERTIES FIXTURES_SETUP plot_results TIMEOUT 120)
+foreach(check fig5 fig6 fig7 em1d future baselines compare regress)
+  add_test(NAME plots.${check} COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} ${check} ${plot_dir})
+  set_tests_properties(plots.${check} PROPERTIES FIXTURES_REQUIRED plot_results TIMEOUT 120)
+endforeach()

@@ -4,7 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+#include <type_traits>
 
+#include "engine/autodiff.h"
+#include "engine/text.h"
 #include "engine/integrator.h"
 #include "engine/polyfit.h"
 #include "engine/roa_search.h"
@@ -196,6 +202,67 @@ TEST(PolyFit, RecoversExactPolynomialOnWideScaledRange) {
     EXPECT_NEAR(d[2], 1 - 0.06 * x, 1e-8 * std::abs(1 - 0.06 * x) + 1e-9);
     EXPECT_NEAR(d[3], -0.06, 1e-9);
   }
+}
+
+// engine/autodiff.h on f(s) = (s0 s1, s0 / s1, sqrt(s0) + 3 − s1, |−s1|): the Jacobian by
+// hand (d/ds of each component) at s = (4, −2); AD evaluates the same products, so each
+// entry equals the hand formula to within one rounding.
+TEST(AutoDiff, ExactJacobianMatchesTheDerivativesByHand) {
+  const auto f = [](const auto* s, auto* ds) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(s[0])>>;
+    using std::sqrt;
+    ds[0] = s[0] * s[1];
+    ds[1] = s[0] / s[1];
+    ds[2] = sqrt(s[0]) + 3.0 - s[1];
+    const T m = -s[1];
+    ds[3] = m < 0.0 ? T(-m) : m;
+  };
+  const double s[4] = {4.0, -2.0, 0.0, 0.0};
+  double J[16];
+  exact_jacobian<4>(f, s, J);
+  const double x = s[0], y = s[1];
+  const double want[4][4] = {{y, x, 0, 0},
+                             {1 / y, -x / (y * y), 0, 0},
+                             {0.5 / std::sqrt(x), -1, 0, 0},
+                             {0, -1, 0, 0}};  // −y = 2 > 0, so |−y| = −y, d/dy = −1
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      EXPECT_NEAR(J[i + 4 * j], want[i][j], 1e-15 * std::abs(want[i][j])) << i << "," << j;
+  // value() strips the derivatives and is the identity on doubles.
+  EXPECT_EQ(value(ad_variable<2>(1.5, 1)), 1.5);
+  EXPECT_EQ(ad_variable<2>(1.5, 1).derivatives()(1), 1.0);
+  EXPECT_EQ(value(2.5), 2.5);
+}
+
+// fmt_num prints what std::ostream prints at the same precision (C++ [facet.num.put.virtuals]:
+// the %g conversion with the stream's precision), and 17 digits read back exactly.
+TEST(Format, MatchesTheStreamAndRoundTrips) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double v : {0.0, 1.0 / 3.0, -2.5e-7, 35.32933227, 1e21, 123456789.0, inf, -inf,
+                   std::numeric_limits<double>::quiet_NaN(), 4.9e-324}) {
+    for (int digits : {6, 10}) {
+      std::ostringstream os;
+      os.precision(digits);
+      os << v;
+      EXPECT_EQ(fmt_num(v, ("%." + std::to_string(digits) + "g").c_str()), os.str()) << v << " " << digits;
+    }
+  }
+  EXPECT_EQ(fmt_num(1.0 / 3.0, "%g"), "0.333333");
+  const double x = 0.1 + 0.2;
+  EXPECT_EQ(std::strtod(fmt_num(x, "%.17g").c_str(), nullptr), x);
+}
+
+// largest_holding on the predicate c <= 2.5 over [1e-24, 1e4]: 60 halvings of the log range
+// (ln 1e28 = 64.5) leave a bracket of 64.5 / 2^60 in ln c, so the result is 2.5 to within
+// 1e-16 relative, from below; the two ends of the range are returned as documented.
+TEST(Roots, LargestHoldingFindsTheThresholdFromBelow) {
+  long calls = 0;
+  const double c = largest_holding([&](double x) { ++calls; return x <= 2.5; }, 1e-24, 1e4, 60);
+  EXPECT_LE(c, 2.5);
+  EXPECT_NEAR(c, 2.5, 4 * 2.5e-16);
+  EXPECT_EQ(calls, 62);
+  EXPECT_EQ(largest_holding([](double) { return true; }, 1e-24, 1e4, 60), std::exp(std::log(1e4)));
+  EXPECT_EQ(largest_holding([](double) { return false; }, 1e-24, 1e4, 60), -1.0);
 }
 
 TEST(Roots, BrentFindsCubeRoot) {

@@ -1,0 +1,131 @@
+#include "sweeps/api.h"
+
+#include <chrono>
+
+#include "engine/error.h"
+#include "engine/text.h"
+#include "engine/tuning.h"
+#include "models/registry.h"
+#include "sweeps/data_files.h"
+#include "sweeps/results_schema.h"
+
+namespace roasweep {
+
+Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, double x0, double sample_dt,
+                               const SampleSink& on_sample) {
+  FileDataSource data;
+  const auto system = spec.build(conf.params, data);
+  Integrator integ;
+  Trajectory t;
+  if (spec.tuning) {
+    t.tuning = conf.solve.fixed_tuning;
+    if (conf.solve.optimize) {
+      const LoopFactory make = [&](double th) { return system->close(th); };
+      t.tuning = optimize_tuning(make, integ, conf.solve.integ, conf.solve.roa, conf.solve.tuning).theta;
+      t.tuning_optimized = true;
+    }
+  }
+  const auto loop = system->close(t.tuning);
+  t.state_names = loop->state_names();
+  const IntegratorOptions& opt = conf.solve.integ;
+  SampleObserver obs;
+  obs.dt = sample_dt;
+  if (on_sample) obs.on_sample = [&](double time, const double* x) { on_sample(*loop, time, x); };
+  // The solver's first-run set-up (CVODE memory, the dense matrix) outside the timed run.
+  IntegratorOptions warm = opt;
+  warm.horizon_s = std::min(opt.horizon_s, 1e-6);
+  integ.run_displacement(*loop, x0, warm);
+  const auto t0 = std::chrono::steady_clock::now();
+  t.run = integ.run_displacement(*loop, x0, opt, on_sample ? &obs : nullptr);
+  t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return t;
+}
+
+nlohmann::ordered_json trajectory_json(const ModelSpec& spec, const Configured& conf, double x0,
+                                       const Trajectory& t, const std::string& out_path) {
+  const IntegratorOptions& opt = conf.solve.integ;
+  const RunResult& r = t.run;
+  nlohmann::ordered_json o;
+  o["model"] = spec.name;
+  for (const ParamSpec& p : spec.params)
+    if (p.kind == ParamSpec::Kind::text && !p.is_path) o[p.name] = conf.params.text(p.name);
+  o[qualified_key("x0", spec.line_unit)] = x0 / spec.line_si_per_unit;
+  if (spec.tuning) {
+    o[spec.tuning->name] = t.tuning;
+    o[spec.tuning->name + "_optimized"] = t.tuning_optimized;
+  }
+  o["method"] = method_name(r.method);
+  o["rtol"] = opt.rtol;
+  o["atol"] = opt.atol;
+  o["horizon_s"] = opt.horizon_s;
+  o["early_stop"] = opt.early_stop;
+  o["outcome"] = std::string(outcome_name(r.outcome));
+  o["event"] = r.event;
+  o["t_end_s"] = r.t_end;
+  o["steps"] = r.steps;
+  o["rhs_evals"] = r.rhs_evals;
+  o["jac_evals"] = r.jac_evals;
+  o["restarts"] = r.restarts;
+  o["wall_time_s"] = t.wall_s;
+  o["final_state"] = r.x_end;
+  if (!r.message.empty()) o["message"] = r.message;
+  if (!out_path.empty()) o["out"] = out_path;
+  return o;
+}
+
+namespace {
+
+// The model named by "model" and the other settings, configured as the CLI would.
+std::pair<const ModelSpec*, Configured> configure_request(std::map<std::string, std::string> kv,
+                                                          std::map<std::string, std::string>* extra,
+                                                          const std::vector<std::string>& extra_keys) {
+  const ModelSpec* spec = &find_model("pm_levitation");
+  if (auto it = kv.find("model"); it != kv.end()) {
+    spec = &find_model(it->second);
+    kv.erase(it);
+  }
+  for (const std::string& k : extra_keys)
+    if (auto it = kv.find(k); it != kv.end()) {
+      (*extra)[k] = it->second;
+      kv.erase(it);
+    }
+  return {spec, configure_from_text(*spec, kv)};
+}
+
+}  // namespace
+
+std::string roa_json(const std::map<std::string, std::string>& settings) {
+  const auto [spec, conf] = configure_request(settings, nullptr, {});
+  FileDataSource data;
+  Integrator integ;
+  const PointResult r = solve_point(*spec, conf.params, data, conf.solve, integ);
+  const ResultSchema schema = result_schema(*spec, r.derived, conf.solve);
+  return point_json(schema, PointView{*spec, conf.params, conf.solve, r}).dump(2);
+}
+
+SimulateOutput simulate(const std::map<std::string, std::string>& settings) {
+  std::map<std::string, std::string> extra;
+  const auto [spec, conf] = configure_request(settings, &extra, {"x0", "x0_" + unit_token(find_model(
+      settings.count("model") ? settings.at("model") : "pm_levitation").line_unit), "sample_dt", "sample_dt_s"});
+  std::string x0_text;
+  for (const auto& [k, v] : extra)
+    if (k.rfind("x0", 0) == 0) x0_text = v;
+  if (x0_text.empty()) throw InputError("x0: required (the initial displacement along the ROA' line, " + spec->line_unit + ")");
+  const Setting x0s{.name = "x0", .unit = spec->line_unit, .si_per_unit = spec->line_si_per_unit, .range = Range{-1e6, 1e6}};
+  const double x0 = parse_setting_text(x0s, x0_text, "x0").si;
+  std::string dt_text = "0.001";
+  for (const auto& [k, v] : extra)
+    if (k.rfind("sample_dt", 0) == 0) dt_text = v;
+  const Setting dts{.name = "sample_dt", .unit = "s", .range = Range{1e-9, 1e6}};
+  const double dt = parse_setting_text(dts, dt_text, "sample_dt").si;
+  SimulateOutput out;
+  const Trajectory t = simulate_trajectory(*spec, conf, x0, dt, [&](const ClosedLoop& loop, double time, const double* x) {
+    out.t.push_back(time);
+    out.states.insert(out.states.end(), x, x + loop.dim());
+  });
+  out.state_names = t.state_names;
+  out.json = trajectory_json(*spec, conf, x0, t, "").dump(2);
+  return out;
+}
+
+}  // namespace roasweep
