@@ -19,3 +19,5 @@ target_link_libraries(roasweep_region_slice PRIVATE roasweep_sweeps OpenMP::Open
 # The study of docs/paper_readings.md (issue 12): markdown tables of ROA' under each reading.
 add_executable(roasweep_paper_readings paper_readings.cpp)
 target_link_libraries(roasweep_paper_readings PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
+add_executable(roasweep_certified_table certified_table.cpp)
+target_link_libraries(roasweep_certified_table PRIVATE roasweep_sweeps)

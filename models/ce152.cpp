@@ -8,6 +8,7 @@
 #include "engine/care.h"
 #include "engine/error.h"
 #include "engine/roots.h"
+#include "models/ce152_certificate.h"
 
 namespace roasweep::ce152 {
 
@@ -230,6 +231,19 @@ std::string FlLqrLoop::describe_convergence() const {
              ? " and the linearised control within half its margin to the amplifier limits"
              : "");
   return os.str();
+}
+
+std::optional<CertifiedInterval> FlLqrLoop::certified_interval() const {
+  // A failure inside the certifier (none is known) means no certificate, never a result.
+  std::call_once(cert_once_, [this] {
+    if (!(level_ > 0)) return;
+    try {
+      cert_ = FlCertifier(plant_, K_, i_floor_).certify();
+    } catch (const std::exception&) {
+      cert_.reset();
+    }
+  });
+  return cert_;
 }
 
 void FlLqrLoop::signals(const double* s, double* out) const {

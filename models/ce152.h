@@ -31,6 +31,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <vector>
 
 #include "engine/closed_loop.h"
@@ -139,6 +141,8 @@ class Ce152Loop : public ClosedLoop {
 
   Mat3 closed_loop_matrix() const;  // A − BK
   double lyapunov_level() const { return level_; }
+  const Plant& plant() const { return plant_; }
+  const RowVec3& gains() const { return K_; }
 
  protected:
   Ce152Loop(const Plant& plant, const RowVec3& K) : plant_(plant), K_(K) {}
@@ -172,8 +176,12 @@ class FlLqrLoop final : public Ce152Loop {
   std::string describe_convergence() const override;
   void signals(const double* s, double* out) const override;
 
+  // Certified inner interval (models/ce152_certificate.h), computed on the first call.
+  std::optional<CertifiedInterval> certified_interval() const override;
+
   Vec3 fl_coordinates(const double* s) const;
   double control(const double* s) const;  // unsaturated u
+  double current_floor() const { return i_floor_; }
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
@@ -183,6 +191,8 @@ class FlLqrLoop final : public Ce152Loop {
   T control_t(const T* s) const;
 
   double i_floor_ = 0;  // current below which the FL law is undefined (stop, diverged)
+  mutable std::once_flag cert_once_;
+  mutable std::optional<CertifiedInterval> cert_;
 };
 
 // Plain LQR, u = sat(u_e − K δ), δ = (x − x_e, v, i − i_e), on the nonlinear plant.

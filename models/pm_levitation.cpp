@@ -11,6 +11,7 @@
 #include "engine/error.h"
 #include "engine/text.h"
 #include "engine/roots.h"
+#include "models/pm_certificate.h"
 
 namespace roasweep::pm {
 
@@ -445,6 +446,20 @@ void PmClosedLoop::initial_state(double x0, double* s) const {
 }
 
 void PmClosedLoop::equilibrium_state(double* s) const { s[0] = s[1] = s[2] = s[3] = 0.0; }
+
+std::optional<CertifiedInterval> PmClosedLoop::certified_interval() const {
+  // A failure inside the certifier (none is known) means no certificate, never a result.
+  std::call_once(cert_once_, [this] {
+    if (printed_sign_) return;
+    try {
+      const double stroke = plant_.p.stroke_m > 0 ? plant_.p.stroke_m : std::numeric_limits<double>::infinity();
+      cert_ = FlCertifier(plant_, K_, stroke).certify();
+    } catch (const std::exception&) {
+      cert_.reset();
+    }
+  });
+  return cert_;
+}
 
 void PmClosedLoop::signals(const double* s, double* out) const {
   double xi;

@@ -24,6 +24,7 @@ roasweep_test(test_scheduler test_scheduler.cpp)
 roasweep_test(test_fast_paths test_fast_paths.cpp)
 roasweep_test(test_simulate_cli test_simulate_cli.cpp)
 roasweep_test(test_bad_data test_bad_data.cpp)
+roasweep_test(test_certified test_certified.cpp)
 roasweep_test(test_schema test_schema.cpp)
 roasweep_test(test_trust test_trust.cpp)
 
