@@ -8,12 +8,12 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
-#include <utility>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <type_traits>
+#include <utility>
 
 namespace roasweep {
 
@@ -36,12 +36,51 @@ std::string flag_name(int flag) {
   return s;
 }
 
+// A failing CVODE call: caught in Integrator::run and reported as the run's
+// solver_failure (never escapes the Integrator).
+class CvodeError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 void check_flag(int flag, const char* fn) {
   if (flag < 0) {
-    throw std::runtime_error(std::string("CVODE: ") + fn + " failed with flag " +
-                             std::to_string(flag) + " (" + flag_name(flag) + ")");
+    throw CvodeError(std::string("CVODE: ") + fn + " failed with flag " +
+                     std::to_string(flag) + " (" + flag_name(flag) + ")");
   }
 }
+
+template <class T>
+T* check_ptr(T* p, const char* fn) {
+  if (!p) throw CvodeError(std::string("CVODE: ") + fn + " failed (returned null)");
+  return p;
+}
+
+// Owners of the SUNDIALS objects, each freed by its own destructor function.
+struct NVectorFree {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct MatrixFree {
+  void operator()(SUNMatrix A) const { SUNMatDestroy(A); }
+};
+struct LinSolFree {
+  void operator()(SUNLinearSolver S) const { SUNLinSolFree(S); }
+};
+struct NonlinSolFree {
+  void operator()(SUNNonlinearSolver S) const { SUNNonlinSolFree(S); }
+};
+struct CvodeFree {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+struct ContextFree {
+  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+};
+using NVectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVectorFree>;
+using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree>;
+using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolFree>;
+using NonlinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinSolFree>;
+using CvodePtr = std::unique_ptr<void, CvodeFree>;
+using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree>;
 
 // Plain-loop N_Vector operations for small serial vectors (IntegratorOptions::
 // small_vector_ops). Same arithmetic per element as the serial module's general case;
@@ -226,8 +265,7 @@ int free_solver(SUNLinearSolver S) {
 }
 
 SUNLinearSolver create(SUNContext ctx) {
-  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
-  if (!S) throw std::runtime_error("SUNLinSolNewEmpty failed");
+  SUNLinearSolver S = check_ptr(SUNLinSolNewEmpty(ctx), "SUNLinSolNewEmpty");
   S->content = new Content;
   S->ops->gettype = get_type;
   S->ops->getid = get_id;
@@ -244,14 +282,16 @@ SUNLinearSolver create(SUNContext ctx) {
 }  // namespace
 
 struct Integrator::Impl {
-  SUNContext ctx = nullptr;
-  // Current CVODE instance (recreated only when dimension or method change).
-  void* mem = nullptr;
-  N_Vector y = nullptr;
-  N_Vector atol = nullptr;
-  SUNMatrix A = nullptr;
-  SUNLinearSolver LS = nullptr;
-  SUNNonlinearSolver NLS = nullptr;  // fixed-point iteration (Adams fast path) or null
+  // Declared in destruction order reversed: cvode_mem goes first, the context last.
+  ContextPtr ctx;
+  // Current CVODE instance (recreated only when dimension, method or fast paths change).
+  NVectorPtr y;
+  NVectorPtr atol;
+  NVectorPtr dky;  // dense output for a SampleObserver
+  MatrixPtr A;
+  LinSolPtr LS;
+  NonlinSolPtr NLS;  // fixed-point iteration (Adams fast path) or null
+  CvodePtr mem;
   int dim = -1;
   Method method = Method::bdf;
   bool fixed_point = false;
@@ -260,33 +300,27 @@ struct Integrator::Impl {
   bool small_lu_on = false;
   bool has_jac = false;
 
-  // Per-run data seen by the trampolines.
+  // Per-run data seen by the trampolines; sized once per loop, reused across runs.
   const ClosedLoop* loop = nullptr;
   std::exception_ptr pending;
   std::string last_error;
   std::vector<double> g_scratch;
   std::vector<int> root_info;
+  std::vector<int> root_dirs;
 
   Impl() {
-    if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
-  }
-  ~Impl() {
-    free_solver();
-    SUNContext_Free(&ctx);
+    SUNContext c = nullptr;
+    if (SUNContext_Create(nullptr, &c) != 0) throw std::runtime_error("SUNContext_Create failed");
+    ctx.reset(c);
   }
   void free_solver() {
-    if (mem) CVodeFree(&mem);
-    if (NLS) SUNNonlinSolFree(NLS);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (y) N_VDestroy(y);
-    if (atol) N_VDestroy(atol);
-    mem = nullptr;
-    NLS = nullptr;
-    LS = nullptr;
-    A = nullptr;
-    y = nullptr;
-    atol = nullptr;
+    mem.reset();
+    NLS.reset();
+    LS.reset();
+    A.reset();
+    dky.reset();
+    atol.reset();
+    y.reset();
     dim = -1;
   }
 
@@ -324,84 +358,195 @@ struct Integrator::Impl {
   }
   static void err_cb(int error_code, const char* module, const char* function, char* msg,
                      void* ud) {
+    // Only on an error path (a run that is about to fail): allocating here is fine.
     auto* self = static_cast<Impl*>(ud);
     self->last_error = std::string(module ? module : "CVODE") + "::" +
                        (function ? function : "?") + " (" + std::to_string(error_code) +
                        "): " + (msg ? msg : "");
   }
 
-  // Create or re-initialise CVODE for `loop` starting at x0.
+  // Creates the CVODE instance for dimension n and method m (all set-up calls checked).
+  void create(int n, Method m, const IntegratorOptions& opt, bool fp, bool lu) {
+    free_solver();
+    y.reset(check_ptr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
+    atol.reset(check_ptr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
+    dky.reset(check_ptr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
+    // Before CVodeInit: CVODE clones y for all its work vectors, which inherit the ops.
+    check_flag(N_VEnableFusedOps_Serial(y.get(), opt.fused_vector_ops ? SUNTRUE : SUNFALSE),
+               "N_VEnableFusedOps_Serial");
+    if (opt.small_vector_ops) small_ops::install(y.get(), opt.fused_vector_ops);
+    N_VConst(0.0, y.get());
+    mem.reset(check_ptr(CVodeCreate(m == Method::adams ? CV_ADAMS : CV_BDF, ctx.get()),
+                        "CVodeCreate"));
+    check_flag(CVodeSetErrHandlerFn(mem.get(), err_cb, this), "CVodeSetErrHandlerFn");
+    check_flag(CVodeInit(mem.get(), rhs_cb, 0.0, y.get()), "CVodeInit");
+    if (fp) {
+      NLS.reset(check_ptr(SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get()), "SUNNonlinSol_FixedPoint"));
+      check_flag(CVodeSetNonlinearSolver(mem.get(), NLS.get()), "CVodeSetNonlinearSolver");
+    } else {
+      A.reset(check_ptr(SUNDenseMatrix(n, n, ctx.get()), "SUNDenseMatrix"));
+      LS.reset(check_ptr(lu ? small_lu::create(ctx.get()) : SUNLinSol_Dense(y.get(), A.get(), ctx.get()),
+                         lu ? "small_lu::create" : "SUNLinSol_Dense"));
+      check_flag(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver");
+    }
+    check_flag(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
+    dim = n;
+    method = m;
+    fixed_point = fp;
+    fused = opt.fused_vector_ops;
+    small = opt.small_vector_ops;
+    small_lu_on = lu;
+    has_jac = false;
+  }
+
+  // Create or re-initialise CVODE for `loop` starting at x0; returns 1 when it was created.
+  // Throws CvodeError when a CVODE call fails.
   long prepare(const ClosedLoop& l, const double* x0, Method m, const IntegratorOptions& opt) {
     long created = 0;
     const int n = l.dim();
     const bool fp = m == Method::adams && opt.adams_fixed_point;
     const bool jac = !fp && l.has_jacobian();
     const bool lu = opt.small_dense_lu && n <= small_lu::kMaxDim;
-    if (mem == nullptr || n != dim || m != method || fp != fixed_point ||
-        opt.fused_vector_ops != fused || opt.small_vector_ops != small || lu != small_lu_on) {
-      free_solver();
-      y = N_VNew_Serial(n, ctx);
-      atol = N_VNew_Serial(n, ctx);
-      // Before CVodeInit: CVODE clones y for all its work vectors, which inherit the ops.
-      check_flag(N_VEnableFusedOps_Serial(y, opt.fused_vector_ops ? SUNTRUE : SUNFALSE),
-                 "N_VEnableFusedOps_Serial");
-      if (opt.small_vector_ops) small_ops::install(y, opt.fused_vector_ops);
-      std::copy(x0, x0 + n, N_VGetArrayPointer(y));
-      mem = CVodeCreate(m == Method::adams ? CV_ADAMS : CV_BDF, ctx);
-      if (!mem) throw std::runtime_error("CVodeCreate failed");
-      check_flag(CVodeSetErrHandlerFn(mem, err_cb, this), "CVodeSetErrHandlerFn");
-      check_flag(CVodeInit(mem, rhs_cb, 0.0, y), "CVodeInit");
-      if (fp) {
-        NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
-        if (!NLS) throw std::runtime_error("SUNNonlinSol_FixedPoint failed");
-        check_flag(CVodeSetNonlinearSolver(mem, NLS), "CVodeSetNonlinearSolver");
-      } else {
-        A = SUNDenseMatrix(n, n, ctx);
-        LS = lu ? small_lu::create(ctx) : SUNLinSol_Dense(y, A, ctx);
-        check_flag(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
-      }
-      check_flag(CVodeSetUserData(mem, this), "CVodeSetUserData");
-      dim = n;
-      method = m;
-      fixed_point = fp;
-      fused = opt.fused_vector_ops;
-      small = opt.small_vector_ops;
-      small_lu_on = lu;
-      has_jac = false;
-      created = 1;
-    } else {
-      std::copy(x0, x0 + n, N_VGetArrayPointer(y));
-      check_flag(CVodeReInit(mem, 0.0, y), "CVodeReInit");
-    }
-    if (!fp && (jac != has_jac || created)) {
-      check_flag(CVodeSetJacFn(mem, jac ? jac_cb : nullptr), "CVodeSetJacFn");
-      has_jac = jac;
-    }
-    const int default_order = m == Method::adams ? 12 : 5;
-    check_flag(CVodeSetMaxOrd(mem, opt.max_order > 0 ? std::min(opt.max_order, default_order)
-                                                     : default_order),
-               "CVodeSetMaxOrd");
-    l.abs_tol_scale(N_VGetArrayPointer(atol));
-    N_VScale(opt.atol, atol, atol);
-    check_flag(CVodeSVtolerances(mem, opt.rtol, atol), "CVodeSVtolerances");
-    check_flag(CVodeSetMaxNumSteps(mem, opt.max_steps), "CVodeSetMaxNumSteps");
-    check_flag(CVodeSetMaxStep(mem, opt.max_step_s), "CVodeSetMaxStep");
-    check_flag(CVodeSetStopTime(mem, opt.horizon_s), "CVodeSetStopTime");
-    check_flag(CVodeSetMaxHnilWarns(mem, -1), "CVodeSetMaxHnilWarns");
-    const int nev = static_cast<int>(l.events().size());
-    check_flag(CVodeRootInit(mem, nev, nev > 0 ? root_cb : nullptr), "CVodeRootInit");
-    if (nev > 0) {
-      std::vector<int> dirs(nev);
-      for (int i = 0; i < nev; ++i) dirs[i] = l.events()[i].direction;
-      check_flag(CVodeSetRootDirection(mem, dirs.data()), "CVodeSetRootDirection");
-    }
-    root_info.assign(nev, 0);
     loop = &l;
     pending = nullptr;
+    if (!mem || n != dim || m != method || fp != fixed_point || opt.fused_vector_ops != fused ||
+        opt.small_vector_ops != small || lu != small_lu_on) {
+      create(n, m, opt, fp, lu);
+      created = 1;
+    }
+    std::copy(x0, x0 + n, N_VGetArrayPointer(y.get()));
+    check_flag(CVodeReInit(mem.get(), 0.0, y.get()), "CVodeReInit");
+    if (!fp && (jac != has_jac || created)) {
+      check_flag(CVodeSetJacFn(mem.get(), jac ? jac_cb : nullptr), "CVodeSetJacFn");
+      has_jac = jac;
+    }
+    void* cv = mem.get();
+    const int default_order = m == Method::adams ? 12 : 5;
+    check_flag(CVodeSetMaxOrd(cv, opt.max_order > 0 ? std::min(opt.max_order, default_order)
+                                                    : default_order),
+               "CVodeSetMaxOrd");
+    l.abs_tol_scale(N_VGetArrayPointer(atol.get()));
+    N_VScale(opt.atol, atol.get(), atol.get());
+    check_flag(CVodeSVtolerances(cv, opt.rtol, atol.get()), "CVodeSVtolerances");
+    check_flag(CVodeSetMaxNumSteps(cv, opt.max_steps), "CVodeSetMaxNumSteps");
+    check_flag(CVodeSetMaxStep(cv, opt.max_step_s), "CVodeSetMaxStep");
+    check_flag(CVodeSetStopTime(cv, opt.horizon_s), "CVodeSetStopTime");
+    check_flag(CVodeSetMaxHnilWarns(cv, -1), "CVodeSetMaxHnilWarns");
+    const auto events = l.events();
+    const int nev = static_cast<int>(events.size());
+    check_flag(CVodeRootInit(cv, nev, nev > 0 ? root_cb : nullptr), "CVodeRootInit");
+    if (nev > 0) {
+      root_dirs.resize(events.size());
+      for (int i = 0; i < nev; ++i) root_dirs[i] = events[i].direction;
+      check_flag(CVodeSetRootDirection(cv, root_dirs.data()), "CVodeSetRootDirection");
+    }
+    root_info.assign(events.size(), 0);
+    g_scratch.resize(events.size());
     last_error.clear();
     return created;
   }
+
+  // The integration loop on CVODE (after the checks at the initial state).
+  void cvode_run(const ClosedLoop& l, const IntegratorOptions& opt, const SampleObserver* observer,
+                 RunResult& r);
 };
+
+namespace {
+
+// CVODE's counters (reset by CVodeReInit) added to the result.
+void bank_counters(void* mem, bool has_ls, RunResult& r) {
+  long v = 0;
+  CVodeGetNumSteps(mem, &v);
+  r.steps += v;
+  v = 0;
+  CVodeGetNumRhsEvals(mem, &v);
+  r.rhs_evals += v;
+  v = 0;
+  if (has_ls) CVodeGetNumJacEvals(mem, &v);  // no linear solver on the fixed-point path
+  r.jac_evals += v;
+}
+
+}  // namespace
+
+void Integrator::Impl::cvode_run(const ClosedLoop& l, const IntegratorOptions& opt,
+                                 const SampleObserver* observer, RunResult& r) {
+  const int n = l.dim();
+  const auto events = l.events();
+  void* cv = mem.get();
+  N_Vector yv_n = y.get();
+  double* yv = N_VGetArrayPointer(yv_n);
+  double next_sample = observer ? observer->dt : 0.0;
+  auto emit_samples = [&](double t_now) {
+    if (!observer) return;
+    while (next_sample <= t_now) {
+      if (CVodeGetDky(cv, next_sample, 0, dky.get()) == CV_SUCCESS)
+        observer->on_sample(next_sample, N_VGetArrayPointer(dky.get()));
+      next_sample += observer->dt;
+    }
+  };
+  double t = 0.0;
+  long calls = 0;
+  for (;;) {
+    if (++calls > opt.max_steps) {
+      // In CV_ONE_STEP mode CVODE's own mxstep applies per call; the per-run budget is
+      // enforced here, reported under CVODE's flag name for the same condition.
+      r.outcome = Outcome::solver_failure;
+      r.message = "CV_TOO_MUCH_WORK: step budget of " + std::to_string(opt.max_steps) +
+                  " internal steps used up at t = " + std::to_string(t) + " s";
+      break;
+    }
+    const int flag = CVode(cv, opt.horizon_s, yv_n, &t, CV_ONE_STEP);
+    if (pending) std::rethrow_exception(pending);
+    if (flag < 0) {
+      r.outcome = Outcome::solver_failure;
+      r.message = flag_name(flag) + ": " + last_error;
+      break;
+    }
+    bool finite = true;
+    for (int i = 0; i < n; ++i) finite = finite && std::isfinite(yv[i]);
+    if (!finite) {
+      r.outcome = Outcome::diverged;
+      r.event = "non-finite state";
+      break;
+    }
+    emit_samples(t);
+    if (flag == CV_ROOT_RETURN) {
+      check_flag(CVodeGetRootInfo(cv, root_info.data()), "CVodeGetRootInfo");
+      bool restart = false, stop = false;
+      for (std::size_t i = 0; i < events.size(); ++i) {
+        if (root_info[i] == 0) continue;
+        const EventSpec& ev = events[i];
+        if (ev.direction != 0 && ev.direction != root_info[i]) continue;
+        if (ev.action == EventSpec::Action::stop) {
+          r.outcome = ev.outcome;
+          r.event = ev.name;
+          stop = true;
+          break;
+        }
+        restart = true;
+      }
+      if (stop) break;
+      if (restart && opt.use_restart_events) {
+        // The kink is located to CVODE's root tolerance; restart the multistep history so
+        // no step straddles the corner of f. CVodeReInit resets CVODE's counters: bank them.
+        bank_counters(cv, LS != nullptr, r);
+        check_flag(CVodeReInit(cv, t, yv_n), "CVodeReInit");
+        ++r.restarts;
+      }
+    }
+    if (opt.early_stop && l.converged(yv)) {
+      r.outcome = Outcome::converged;
+      break;
+    }
+    if (flag == CV_TSTOP_RETURN || t >= opt.horizon_s) {
+      r.outcome = l.converged(yv) ? Outcome::converged : Outcome::undecided;
+      break;
+    }
+  }
+  r.t_end = t;
+  r.x_end.assign(yv, yv + n);
+  bank_counters(cv, LS != nullptr, r);
+}
 
 Integrator::Integrator() : impl_(std::make_unique<Impl>()) {}
 Integrator::~Integrator() = default;
@@ -411,150 +556,95 @@ Method Integrator::choose_method(const ClosedLoop& loop, const IntegratorOptions
   return loop.stiffness_hint() > opt.stiff_threshold_per_s ? Method::bdf : Method::adams;
 }
 
+void Integrator::warm_up(const ClosedLoop& loop, const IntegratorOptions& opt) {
+  if (loop.dim() < 1 || loop.dim() > kMaxDim) return;  // run() reports it
+  double x0[kMaxDim];
+  loop.initial_state(0.0, x0);
+  Impl& s = *impl_;
+  try {
+    creations_ += s.prepare(loop, x0, choose_method(loop, opt), opt);
+    // CVODE allocates the rest of its memory in the first CVode call after CVodeInit
+    // (linear-solver and root-finding set-up): take one step from the equilibrium.
+    double t = 0.0;
+    CVode(s.mem.get(), opt.horizon_s, s.y.get(), &t, CV_ONE_STEP);
+    s.pending = nullptr;
+  } catch (const CvodeError&) {
+    s.free_solver();  // the next run retries and reports the failure
+  }
+}
+
+void Integrator::run_displacement(const ClosedLoop& loop, double displacement,
+                                  const IntegratorOptions& opt, RunResult& out,
+                                  const SampleObserver* observer) {
+  double x0[kMaxDim];
+  if (loop.dim() < 1 || loop.dim() > kMaxDim)
+    throw std::logic_error("state dimension " + std::to_string(loop.dim()) + " outside [1, " +
+                           std::to_string(kMaxDim) + "]");
+  loop.initial_state(displacement, x0);
+  run(loop, x0, opt, out, observer);
+}
+
 RunResult Integrator::run_displacement(const ClosedLoop& loop, double displacement,
                                        const IntegratorOptions& opt,
                                        const SampleObserver* observer) {
-  double x0[64];
-  if (loop.dim() > 64) throw std::logic_error("state dimension above 64");
-  loop.initial_state(displacement, x0);
-  return run(loop, x0, opt, observer);
+  RunResult r;
+  run_displacement(loop, displacement, opt, r, observer);
+  return r;
 }
 
 RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
                           const SampleObserver* observer) {
-  Impl& s = *impl_;
   RunResult r;
-  r.method = choose_method(loop, opt);
-  creations_ += s.prepare(loop, x0, r.method, opt);
+  run(loop, x0, opt, r, observer);
+  return r;
+}
+
+void Integrator::run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
+                     RunResult& r, const SampleObserver* observer) {
+  Impl& s = *impl_;
   const int n = loop.dim();
-  const auto events = loop.events();
-  double* yv = N_VGetArrayPointer(s.y);
-
-  N_Vector dky = nullptr;
-  double next_sample = 0.0;
-  if (observer) {
-    dky = N_VNew_Serial(n, s.ctx);
-    observer->on_sample(0.0, x0);
-    next_sample = observer->dt;
-  }
-  auto emit_samples = [&](double t_now) {
-    if (!observer) return;
-    while (next_sample <= t_now) {
-      if (CVodeGetDky(s.mem, next_sample, 0, dky) == CV_SUCCESS)
-        observer->on_sample(next_sample, N_VGetArrayPointer(dky));
-      next_sample += observer->dt;
-    }
-  };
-
-  long acc_steps = 0, acc_rhs = 0, acc_jac = 0;
-  auto bank_counters = [&] {
-    long v = 0;
-    CVodeGetNumSteps(s.mem, &v);
-    acc_steps += v;
-    v = 0;
-    CVodeGetNumRhsEvals(s.mem, &v);
-    acc_rhs += v;
-    v = 0;
-    if (s.LS) CVodeGetNumJacEvals(s.mem, &v);  // no linear solver on the fixed-point path
-    acc_jac += v;
-  };
+  if (n < 1 || n > kMaxDim)
+    throw std::logic_error("state dimension " + std::to_string(n) + " outside [1, " +
+                           std::to_string(kMaxDim) + "]");
+  r.outcome = Outcome::undecided;
+  r.t_end = 0.0;
+  r.x_end.assign(x0, x0 + n);
+  r.steps = r.rhs_evals = r.jac_evals = r.restarts = 0;
+  r.event.clear();
+  r.message.clear();
+  r.method = choose_method(loop, opt);
+  if (observer) observer->on_sample(0.0, x0);
 
   // A start beyond a stop surface ends at once (EventSpec::inside).
-  Outcome start_outcome = Outcome::undecided;
+  const auto events = loop.events();
   const EventSpec* start_event = nullptr;
   if (!events.empty()) {
     s.g_scratch.resize(events.size());
     loop.event_functions(x0, s.g_scratch.data());
     for (std::size_t i = 0; i < events.size() && !start_event; ++i)
       if (events[i].action == EventSpec::Action::stop && events[i].inside != 0 &&
-          s.g_scratch[i] * events[i].inside <= 0) {
+          s.g_scratch[i] * events[i].inside <= 0)
         start_event = &events[i];
-        start_outcome = events[i].outcome;
-      }
   }
-
   if (start_event) {
-    r.outcome = start_outcome;
-    r.event = start_event->name + " (at the initial state)";
+    r.outcome = start_event->outcome;
+    r.event = start_event->name;
+    r.event += " (at the initial state)";
   } else if (opt.early_stop && loop.converged(x0)) {
     r.outcome = Outcome::converged;
   } else {
-    double t = 0.0;
-    bool done = false;
-    long calls = 0;
-    while (!done) {
-      if (++calls > opt.max_steps) {
-        // In CV_ONE_STEP mode CVODE's own mxstep applies per call; the per-run budget is
-        // enforced here, reported under CVODE's flag name for the same condition.
-        r.outcome = Outcome::solver_failure;
-        r.message = "CV_TOO_MUCH_WORK: step budget of " + std::to_string(opt.max_steps) +
-                    " internal steps used up at t = " + std::to_string(t) + " s";
-        break;
-      }
-      const int flag = CVode(s.mem, opt.horizon_s, s.y, &t, CV_ONE_STEP);
-      if (s.pending) {
-        if (dky) N_VDestroy(dky);
-        std::rethrow_exception(s.pending);
-      }
-      if (flag < 0) {
-        r.outcome = Outcome::solver_failure;
-        r.message = flag_name(flag) + ": " + s.last_error;
-        break;
-      }
-      bool finite = true;
-      for (int i = 0; i < n; ++i) finite = finite && std::isfinite(yv[i]);
-      if (!finite) {
-        r.outcome = Outcome::diverged;
-        r.event = "non-finite state";
-        break;
-      }
-      emit_samples(t);
-      if (flag == CV_ROOT_RETURN) {
-        CVodeGetRootInfo(s.mem, s.root_info.data());
-        bool restart = false;
-        for (std::size_t i = 0; i < events.size(); ++i) {
-          if (s.root_info[i] == 0) continue;
-          const EventSpec& ev = events[i];
-          if (ev.direction != 0 && ev.direction != s.root_info[i]) continue;
-          if (ev.action == EventSpec::Action::stop) {
-            r.outcome = ev.outcome;
-            r.event = ev.name;
-            done = true;
-            break;
-          }
-          restart = true;
-        }
-        if (done) break;
-        if (restart && opt.use_restart_events) {
-          // The kink is located to CVODE's root tolerance; restart the multistep history so
-          // no step straddles the corner of f.
-          // CVodeReInit resets CVODE's counters: bank them first.
-          bank_counters();
-          check_flag(CVodeReInit(s.mem, t, s.y), "CVodeReInit");
-          ++r.restarts;
-        }
-      }
-      if (opt.early_stop && loop.converged(yv)) {
-        r.outcome = Outcome::converged;
-        break;
-      }
-      if (flag == CV_TSTOP_RETURN || t >= opt.horizon_s) {
-        r.outcome = loop.converged(yv) ? Outcome::converged : Outcome::undecided;
-        break;
-      }
+    try {
+      creations_ += s.prepare(loop, x0, r.method, opt);
+      s.cvode_run(loop, opt, observer, r);
+    } catch (const CvodeError& e) {
+      // One failed simulation, not a failed sweep point; fresh CVODE memory next time.
+      s.free_solver();
+      r.outcome = Outcome::solver_failure;
+      r.message = e.what();
+      if (!s.last_error.empty()) r.message += ": " + s.last_error;
     }
-    r.t_end = t;
   }
-  r.x_end.assign(yv, yv + n);
-  if (observer) {
-    observer->on_sample(r.t_end, yv);
-    N_VDestroy(dky);
-  }
-  bank_counters();
-  r.steps = acc_steps;
-  r.rhs_evals = acc_rhs;
-  r.jac_evals = acc_jac;
-  return r;
+  if (observer) observer->on_sample(r.t_end, r.x_end.data());
 }
 
 }  // namespace roasweep

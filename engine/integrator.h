@@ -1,11 +1,22 @@
-// SUNDIALS CVODE behind one RAII class (STYLE.md: Cantera CVodesIntegrator, SUNDIALS
-// cv_kpr). One Integrator per thread; it owns the SUNContext, the state vector, the dense
-// matrix, the linear solver and cvode_mem, and re-initialises them with CVodeReInit for
-// every run of the same size and method — ROA bisection runs thousands of short
-// simulations, so nothing is allocated per run.
+// SUNDIALS CVODE behind one RAII class (docs/architecture.md, "the integrator"; modelled on
+// Cantera's CVodesIntegrator and SUNDIALS' cv_kpr). One Integrator per thread; it owns the
+// SUNContext, the state and work vectors, the dense matrix, the linear solver and
+// cvode_mem (each in a unique_ptr with its SUNDIALS destructor), and re-initialises them
+// with CVodeReInit for every run of the same size and method — ROA bisection runs
+// thousands of short simulations.
 //
-// Callbacks are extern "C"-style trampolines that never let an exception cross into C:
-// an exception from the model is stored and rethrown after CVode returns.
+// Allocation contract: run(loop, x0, opt, RunResult& out, observer) allocates nothing once
+// the Integrator has run (or warm_up()) the same loop size and method and `out` has held
+// a result of that loop before (tests/test_alloc.cpp counts operator new and malloc). The
+// by-value overloads are the same run plus the returned RunResult's own storage (x_end,
+// and the event name when it is longer than the small-string buffer).
+//
+// Failures: a CVODE error flag during the run, and any failing CVODE set-up call
+// (CVodeCreate, CVodeInit, CVodeReInit, CVodeSVtolerances, ...), end the run as one
+// Outcome::solver_failure whose message names the call, the flag and CVODE's own text; the
+// Integrator recreates its CVODE memory on the next run. Callbacks are extern "C"-style
+// trampolines that never let an exception cross into C: an exception from the model is
+// stored and rethrown after CVode returns (a model bug is not a solver failure).
 #pragma once
 #include <exception>
 #include <functional>
@@ -85,15 +96,31 @@ class Integrator {
   Integrator(const Integrator&) = delete;
   Integrator& operator=(const Integrator&) = delete;
 
-  // One simulation from the initial state x0 (dim() values).
+  // One simulation from the initial state x0 (dim() values), into `out` (every field is
+  // overwritten; its vector and string storage is reused: no allocation, see above).
+  void run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
+           RunResult& out, const SampleObserver* observer = nullptr);
+  // One simulation from loop.initial_state(displacement), into `out`.
+  void run_displacement(const ClosedLoop& loop, double displacement,
+                        const IntegratorOptions& opt, RunResult& out,
+                        const SampleObserver* observer = nullptr);
+  // The same, returning a new RunResult (which allocates its x_end).
   RunResult run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
                 const SampleObserver* observer = nullptr);
-  // One simulation from loop.initial_state(displacement).
   RunResult run_displacement(const ClosedLoop& loop, double displacement,
                              const IntegratorOptions& opt,
                              const SampleObserver* observer = nullptr);
 
+  // Creates (or keeps) the solver memory that a run of `loop` with `opt` needs, without
+  // integrating, so that the first timed run allocates nothing (first-run costs out of a
+  // measurement such as `simulate`'s wall_s). A failing CVODE set-up call is reported by
+  // the next run as its solver_failure, not thrown here.
+  void warm_up(const ClosedLoop& loop, const IntegratorOptions& opt);
+
   static Method choose_method(const ClosedLoop& loop, const IntegratorOptions& opt);
+
+  // Largest state dimension a loop may have.
+  static constexpr int kMaxDim = 64;
 
   // Number of times CVODE memory was (re)created, for tests of the reuse contract.
   long creations() const { return creations_; }

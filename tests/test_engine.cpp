@@ -217,6 +217,40 @@ TEST(Outcomes, SolverFailureFromCvodeItself) {
   EXPECT_EQ(integ.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
 }
 
+// A failing CVODE set-up call is one solver_failure with the call's name, CVODE's flag and
+// its message, not an exception (CVodeSVtolerances refuses rtol < 0, CVodeSetMaxStep a
+// negative step bound: CVODE's documented CV_ILL_INPUT cases); the Integrator recovers.
+TEST(Outcomes, FailingCvodeSetupCallIsOneSolverFailure) {
+  const auto loop = pm_loop();
+  Integrator integ;
+  ASSERT_EQ(integ.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
+  IntegratorOptions bad_rtol;
+  bad_rtol.rtol = -1.0;
+  RunResult r;
+  EXPECT_NO_THROW(r = integ.run_displacement(*loop, 1e-3, bad_rtol));  // re-initialisation
+  EXPECT_EQ(r.outcome, Outcome::solver_failure);
+  EXPECT_NE(r.message.find("CVodeSVtolerances"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("CV_ILL_INPUT"), std::string::npos) << r.message;
+  Integrator fresh;
+  IntegratorOptions bad_step;
+  bad_step.max_step_s = -1.0;
+  EXPECT_NO_THROW(r = fresh.run_displacement(*loop, 1e-3, bad_step));  // creation
+  EXPECT_EQ(r.outcome, Outcome::solver_failure);
+  EXPECT_NE(r.message.find("CVodeSetMaxStep"), std::string::npos) << r.message;
+  // Both recover, and an ROA' search with the bad options counts failures instead of throwing.
+  EXPECT_EQ(integ.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
+  EXPECT_EQ(fresh.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
+  RoaOptions ro;
+  ro.check_interval = false;
+  RoaResult roa;
+  EXPECT_NO_THROW(roa = find_roa(*loop, integ, bad_rtol, ro));
+  // Every run that integrated failed; only the displacements so small that the initial
+  // state is already in the convergence neighbourhood converged (no integration).
+  EXPECT_GT(roa.counts[Outcome::solver_failure], 0);
+  EXPECT_EQ(roa.counts[Outcome::solver_failure] + roa.counts[Outcome::converged], roa.simulations());
+  EXPECT_NE(roa.counts.first_failure.find("CVodeSVtolerances"), std::string::npos);
+}
+
 // A displacement that starts beyond a stop surface (EventSpec::inside) ends at t = 0 with
 // that surface's Outcome instead of integrating from an invalid state: 30 mm towards the
 // magnet puts the ball at w = 5.3 mm, below the 10 mm capture distance.

@@ -188,7 +188,8 @@ TEST(FastPaths, IntegratorIsReusedAcrossRunsAndAllocatesLittlePerRun) {
   const long before = g_allocs.load();
   for (int i = 0; i < 20; ++i) integ.run_displacement(*loop, (0.5 + 0.05 * i) * 1e-3, io);
   EXPECT_EQ(integ.creations(), 1);
-  // Per run: the result's final-state vector and the root-direction array only.
+  // Per run: the returned result's own storage only (x_end, and a long event name);
+  // the run into a reused RunResult allocates nothing (tests/test_alloc.cpp).
   EXPECT_LE(g_allocs.load() - before, 20 * 3);
 }
 
