@@ -20,7 +20,8 @@
 //       integrator (to measure each one): --bdf | --adams,
 //       --fixed-point (Adams with fixed-point iteration instead of Newton + dense LU),
 //       --no-fused, --no-small-ops, --no-small-lu, --max-order=Q, --no-restart (no restart at the
-//       saturation kinks).
+//       saturation kinks); --no-roa leaves the ROA' search out (for instruction counts of
+//       the trajectories alone).
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -192,11 +193,11 @@ int dp_floor() {
 }
 
 int engine(const std::vector<double>& agree_mm, const std::vector<double>& work_mm, int reps,
-           const IntegratorOptions& base) {
+           const IntegratorOptions& base, bool with_roa) {
   const auto loop = rb::pm_loop("vacuum", 1e-6);
   Integrator integ;
   IntegratorOptions def = base;  // the engine's defaults: 10 s horizon, early stop
-  std::printf("{\n  \"tool\": \"roasweep (CVODE %s)\",\n  \"agree\": [",
+  std::printf("{\n  \"tool\": \"roasweep (%s)\",\n  \"agree\": [",
               roasweep::method_name(Integrator::choose_method(*loop, def)));
   for (std::size_t i = 0; i < agree_mm.size(); ++i) {
     const RunResult r = integ.run_displacement(*loop, agree_mm[i] * 1e-3, def);
@@ -222,8 +223,9 @@ int engine(const std::vector<double>& agree_mm, const std::vector<double>& work_
     }
     tw.push_back(seconds_since(t0) / work_mm.size());
   }
-  std::printf("  \"work_per_trajectory_s\": %.9g,\n  \"work_rhs_evals_per_trajectory\": %.1f,\n",
-              median(tw), static_cast<double>(rhs) / work_mm.size());
+  std::printf("  \"work_per_trajectory_s\": %.9g,\n  \"work_rhs_evals_per_trajectory\": %.1f%s\n",
+              median(tw), static_cast<double>(rhs) / work_mm.size(), with_roa ? "," : "\n}");
+  if (!with_roa) return 0;
   roasweep::RoaOptions ro;  // model defaults: tol 0.01 mm, scan 0.25 mm, max 50 mm
   ro.check_interval = false;
   std::vector<double> tr;
@@ -246,6 +248,7 @@ int main(int argc, char** argv) {
     std::vector<double> agree, work;
     int reps = 5;
     IntegratorOptions base;
+    bool with_roa = true;
     for (int i = 2; i < argc; ++i) {
       const std::string a = argv[i];
       if (a.rfind("--agree=", 0) == 0) agree = rb::parse_list(a.substr(8));
@@ -259,6 +262,7 @@ int main(int argc, char** argv) {
       else if (a.rfind("--max-order=", 0) == 0) base.max_order = std::stoi(a.substr(12));
       else if (a.rfind("--work=", 0) == 0) work = rb::parse_list(a.substr(7));
       else if (a.rfind("--reps=", 0) == 0) reps = std::stoi(a.substr(7));
+      else if (a == "--no-roa") with_roa = false;
       else {
         std::fprintf(stderr, "unknown argument %s\n", a.c_str());
         return 2;
@@ -268,11 +272,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "engine: --work=LIST is required\n");
       return 2;
     }
-    return engine(agree, work, reps, base);
+    return engine(agree, work, reps, base, with_roa);
   }
   std::fprintf(stderr,
                "usage: %s dp-floor | engine --agree=MM,... --work=MM,... [--reps=N] [--bdf|--adams] "
                "[--fixed-point] [--no-fused] [--no-small-ops] [--no-small-lu] [--max-order=Q] "
-               "[--no-restart]\n", argv[0]);
+               "[--no-restart] [--no-roa]\n", argv[0]);
   return 2;
 }

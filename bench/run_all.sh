@@ -4,7 +4,10 @@
 #      python3-scipy and octave for the peers, valgrind for the profiles), idempotently;
 #   2. configures and builds the release preset (benchmarks included);
 #   3. Google Benchmark microbenchmarks      (build/release/bench/roasweep_micro)
-#   4. DP-floor: CVODE vs fixed-step DP5 at equal accuracy (roasweep_equal_work dp-floor)
+#   4. DP-floor: CVODE vs fixed-step DP5 at equal accuracy (roasweep_equal_work dp-floor),
+#      and the floor program of issue 14 (bench/floor/floor.cc, built with g++ as its header
+#      says) beside the engine's equal-work benchmark in the same run, with their ratio
+#      (bench/floor_ratio.sh; also bench/floor/floor_lanes.cc)
 #   5. peers: agreement check and ratio table vs SciPy and Octave (bench/peers/compare.py)
 #   6. sweep benchmark, 1 vs 2 threads         (roasweep_sweep_scaling)
 # Output goes to the terminal and to bench/results/ (one file per part).
@@ -36,6 +39,10 @@ min_time=0.5; [ $quick = 1 ] && min_time=0.1
 
 echo; echo "== DP-floor =="
 "$B/roasweep_equal_work" dp-floor | tee "$out/dp_floor.txt"
+
+echo; echo "== floor program beside the engine (equal work, same run) =="
+rounds_f=7; [ $quick = 1 ] && rounds_f=3
+bench/floor_ratio.sh build/release "$rounds_f" | tee "$out/floor_ratio.txt"
 
 echo; echo "== peers =="
 /usr/bin/python3 bench/peers/compare.py --engine "$B/roasweep_equal_work" \
