@@ -1,5 +1,7 @@
 #include "engine/integrator.h"
 
+#include "engine/dopri5.h"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -22,6 +24,7 @@ const char* method_name(Method m) {
     case Method::automatic: return "auto";
     case Method::bdf: return "bdf";
     case Method::adams: return "adams";
+    case Method::dopri5: return "dopri5";
   }
   return "?";
 }
@@ -308,6 +311,8 @@ struct Integrator::Impl {
   std::vector<int> root_info;
   std::vector<int> root_dirs;
 
+  detail::Dopri5 dp5;  // the explicit path (Method::dopri5)
+
   Impl() {
     SUNContext c = nullptr;
     if (SUNContext_Create(nullptr, &c) != 0) throw std::runtime_error("SUNContext_Create failed");
@@ -553,7 +558,8 @@ Integrator::~Integrator() = default;
 
 Method Integrator::choose_method(const ClosedLoop& loop, const IntegratorOptions& opt) {
   if (opt.method != Method::automatic) return opt.method;
-  return loop.stiffness_hint() > opt.stiff_threshold_per_s ? Method::bdf : Method::adams;
+  if (loop.stiffness_hint() > opt.stiff_threshold_per_s) return Method::bdf;
+  return opt.nonstiff_method == Method::adams ? Method::adams : Method::dopri5;
 }
 
 void Integrator::warm_up(const ClosedLoop& loop, const IntegratorOptions& opt) {
@@ -561,8 +567,14 @@ void Integrator::warm_up(const ClosedLoop& loop, const IntegratorOptions& opt) {
   double x0[kMaxDim];
   loop.initial_state(0.0, x0);
   Impl& s = *impl_;
+  const Method m = choose_method(loop, opt);
+  s.g_scratch.resize(loop.events().size());  // the checks at the initial state
+  if (m == Method::dopri5) {
+    s.dp5.reserve(loop);
+    return;
+  }
   try {
-    creations_ += s.prepare(loop, x0, choose_method(loop, opt), opt);
+    creations_ += s.prepare(loop, x0, m, opt);
     // CVODE allocates the rest of its memory in the first CVode call after CVodeInit
     // (linear-solver and root-finding set-up): take one step from the equilibrium.
     double t = 0.0;
@@ -633,15 +645,19 @@ void Integrator::run(const ClosedLoop& loop, const double* x0, const IntegratorO
   } else if (opt.early_stop && loop.converged(x0)) {
     r.outcome = Outcome::converged;
   } else {
-    try {
-      creations_ += s.prepare(loop, x0, r.method, opt);
-      s.cvode_run(loop, opt, observer, r);
-    } catch (const CvodeError& e) {
-      // One failed simulation, not a failed sweep point; fresh CVODE memory next time.
-      s.free_solver();
-      r.outcome = Outcome::solver_failure;
-      r.message = e.what();
-      if (!s.last_error.empty()) r.message += ": " + s.last_error;
+    if (r.method == Method::dopri5) {
+      s.dp5.run(loop, x0, opt, observer, r);
+    } else {
+      try {
+        creations_ += s.prepare(loop, x0, r.method, opt);
+        s.cvode_run(loop, opt, observer, r);
+      } catch (const CvodeError& e) {
+        // One failed simulation, not a failed sweep point; fresh CVODE memory next time.
+        s.free_solver();
+        r.outcome = Outcome::solver_failure;
+        r.message = e.what();
+        if (!s.last_error.empty()) r.message += ": " + s.last_error;
+      }
     }
   }
   if (observer) observer->on_sample(r.t_end, r.x_end.data());

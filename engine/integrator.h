@@ -30,9 +30,10 @@
 namespace roasweep {
 
 enum class Method {
-  automatic,  // BDF + Newton + dense LU when the loop is stiff, else Adams (see choose_method)
-  bdf,        // variable-order BDF (1..5), Newton iteration, dense LU, model Jacobian if any
-  adams,      // variable-order Adams–Moulton (1..12), Newton iteration, dense LU
+  automatic,  // BDF when the loop is stiff, else IntegratorOptions::nonstiff_method
+  bdf,        // CVODE: variable-order BDF (1..5), Newton iteration, dense LU, model Jacobian
+  adams,      // CVODE: variable-order Adams–Moulton (1..12), Newton iteration, dense LU
+  dopri5,     // explicit Dormand–Prince 5(4), Hairer's control and dense output (engine/dopri5.h)
 };
 const char* method_name(Method m);
 
@@ -43,8 +44,13 @@ struct IntegratorOptions {
   long max_steps = 500000;     // internal steps per run before solver_failure
   double max_step_s = 0.0;     // 0: no limit
   Method method = Method::automatic;
-  // automatic: BDF when stiffness_hint() × horizon-independent time scale exceeds this.
+  // automatic: BDF when stiffness_hint() (the loop's fastest rate, 1/s) exceeds this ...
   double stiff_threshold_per_s = 400.0;
+  // ... else this (dopri5 or adams). dopri5: for a 4-state loop CVODE's per-step overhead
+  // is most of the cost, and the explicit pair with plain arrays needs ~4x the rhs
+  // evaluations at a fraction of the cost (bench/README.md, "per-step overhead"); adams is
+  // the reference path it is checked against (tests/test_dopri5.cpp).
+  Method nonstiff_method = Method::dopri5;
   bool early_stop = true;      // end as converged as soon as converged(x) holds
   bool use_restart_events = true;  // honour EventSpec::Action::restart (kinks)
   // Fast paths (each checked against the plain path in tests/test_fast_paths.cpp):

@@ -100,7 +100,7 @@ Counts run_pass(Integrator& integ, const ClosedLoop& loop, const std::vector<Cas
 }
 
 void expect_second_pass_allocates_nothing(const ClosedLoop& loop, const std::vector<Case>& cases,
-                                          long min_restarts, long min_stops) {
+                                          long min_restarts, long min_stops, bool cvode = true) {
   Integrator integ;
   RunResult r;
   long samples = 0;
@@ -120,7 +120,7 @@ void expect_second_pass_allocates_nothing(const ClosedLoop& loop, const std::vec
     EXPECT_EQ(second.mallocs, 0) << "malloc/calloc/realloc calls in the second pass";
   }
   EXPECT_EQ(samples, samples_first);  // the observer saw the same runs
-  EXPECT_EQ(integ.creations(), 1);
+  EXPECT_EQ(integ.creations(), cvode ? 1 : 0);
 }
 
 IntegratorOptions full_horizon(IntegratorOptions o) {
@@ -141,9 +141,14 @@ std::vector<Case> vacuum_cases(Method m) {
   return c;
 }
 
+TEST(Alloc, Dopri5RunsAllocateNothingAfterTheFirstPass) {
+  const auto loop = pm_loop("vacuum", 1e-6);
+  ASSERT_EQ(Integrator::choose_method(*loop, IntegratorOptions{}), Method::dopri5);
+  expect_second_pass_allocates_nothing(*loop, vacuum_cases(Method::dopri5), 1, 3, false);
+}
+
 TEST(Alloc, AdamsRunsAllocateNothingAfterTheFirstPass) {
   const auto loop = pm_loop("vacuum", 1e-6);
-  ASSERT_EQ(Integrator::choose_method(*loop, IntegratorOptions{}), Method::adams);
   expect_second_pass_allocates_nothing(*loop, vacuum_cases(Method::adams), 1, 3);
 }
 
@@ -165,7 +170,8 @@ TEST(Alloc, StiffLoopRunsAllocateNothingAfterTheFirstPass) {
 TEST(Alloc, WarmUpMovesTheFirstRunsAllocationsOut) {
   const auto loop = pm_loop("vacuum", 1e-6);
   Integrator integ;
-  const IntegratorOptions o;
+  IntegratorOptions o;
+  o.method = Method::adams;
   RunResult r;
   r.x_end.reserve(4);
   r.event.reserve(64);
@@ -179,6 +185,19 @@ TEST(Alloc, WarmUpMovesTheFirstRunsAllocationsOut) {
     EXPECT_EQ(after.mallocs - before.mallocs, 0);
   }
   EXPECT_EQ(integ.creations(), 1);
+  // The same for the DOPRI5 path (its event buffers).
+  Integrator d;
+  IntegratorOptions od;
+  od.method = Method::dopri5;
+  d.warm_up(*loop, od);
+  const Counts b2 = counts_now();
+  d.run_displacement(*loop, 1.2e-3, od, r);
+  const Counts a2 = counts_now();
+  EXPECT_EQ(r.outcome, Outcome::converged);
+  EXPECT_EQ(a2.news - b2.news, 0);
+  if (kCountsMalloc) {
+    EXPECT_EQ(a2.mallocs - b2.mallocs, 0);
+  }
 }
 
 }  // namespace

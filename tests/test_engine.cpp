@@ -83,6 +83,7 @@ TEST(Outcomes, SolverFailureCarriesCvodeMessage) {
   const auto loop = pm_loop();
   Integrator integ;
   IntegratorOptions o;
+  o.method = Method::adams;
   o.max_steps = 3;
   const RunResult r = integ.run_displacement(*loop, 1e-3, o);
   EXPECT_EQ(r.outcome, Outcome::solver_failure);
@@ -208,6 +209,7 @@ TEST(Outcomes, SolverFailureFromCvodeItself) {
   const auto loop = pm_loop();
   Integrator integ;
   IntegratorOptions o;
+  o.method = Method::adams;
   o.rtol = 1e-30;  // below unit roundoff: CVODE refuses ("too much accuracy requested")
   o.atol = 1e-40;
   const RunResult r = integ.run_displacement(*loop, 1e-3, o);
@@ -223,8 +225,10 @@ TEST(Outcomes, SolverFailureFromCvodeItself) {
 TEST(Outcomes, FailingCvodeSetupCallIsOneSolverFailure) {
   const auto loop = pm_loop();
   Integrator integ;
-  ASSERT_EQ(integ.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
-  IntegratorOptions bad_rtol;
+  IntegratorOptions adams;
+  adams.method = Method::adams;
+  ASSERT_EQ(integ.run_displacement(*loop, 0.5e-3, adams).outcome, Outcome::converged);
+  IntegratorOptions bad_rtol = adams;
   bad_rtol.rtol = -1.0;
   RunResult r;
   EXPECT_NO_THROW(r = integ.run_displacement(*loop, 1e-3, bad_rtol));  // re-initialisation
@@ -232,14 +236,14 @@ TEST(Outcomes, FailingCvodeSetupCallIsOneSolverFailure) {
   EXPECT_NE(r.message.find("CVodeSVtolerances"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("CV_ILL_INPUT"), std::string::npos) << r.message;
   Integrator fresh;
-  IntegratorOptions bad_step;
+  IntegratorOptions bad_step = adams;
   bad_step.max_step_s = -1.0;
   EXPECT_NO_THROW(r = fresh.run_displacement(*loop, 1e-3, bad_step));  // creation
   EXPECT_EQ(r.outcome, Outcome::solver_failure);
   EXPECT_NE(r.message.find("CVodeSetMaxStep"), std::string::npos) << r.message;
   // Both recover, and an ROA' search with the bad options counts failures instead of throwing.
-  EXPECT_EQ(integ.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
-  EXPECT_EQ(fresh.run_displacement(*loop, 0.5e-3, IntegratorOptions{}).outcome, Outcome::converged);
+  EXPECT_EQ(integ.run_displacement(*loop, 0.5e-3, adams).outcome, Outcome::converged);
+  EXPECT_EQ(fresh.run_displacement(*loop, 0.5e-3, adams).outcome, Outcome::converged);
   RoaOptions ro;
   ro.check_interval = false;
   RoaResult roa;

@@ -78,6 +78,8 @@ TEST(FastPaths, AdamsAndBdfGiveTheSameOutcomesAndRoa) {
 
 TEST(FastPaths, AutomaticMethodChoosesBdfOnlyForStiffLoops) {
   IntegratorOptions o;
+  EXPECT_EQ(Integrator::choose_method(*pm_loop("vacuum", 1e-6), o), Method::dopri5);
+  o.nonstiff_method = Method::adams;
   EXPECT_EQ(Integrator::choose_method(*pm_loop("vacuum", 1e-6), o), Method::adams);
   EXPECT_EQ(Integrator::choose_method(*pm_loop("corn_syrup", 1e-6), o), Method::bdf);
 }
@@ -99,10 +101,12 @@ TEST(FastPaths, FixedPointAndNewtonAdamsAgree) {
 TEST(FastPaths, VectorOpsAndOrderCapDoNotChangeResults) {
   const auto loop = pm_loop("vacuum", 1e-6);
   IntegratorOptions plain;
+  plain.method = Method::adams;  // CVODE's fast paths
   plain.fused_vector_ops = false;
   plain.small_vector_ops = false;
   plain.max_order = 0;  // CVODE's maximum (Adams 12)
-  const IntegratorOptions fast;  // defaults: fused ops, small-vector loops, order cap 5
+  IntegratorOptions fast;  // defaults: fused ops, small-vector loops, order cap 5
+  fast.method = Method::adams;
   ASSERT_TRUE(fast.fused_vector_ops && fast.small_vector_ops);
   Integrator a, b;
   for (double x0 : kVacuumX0) {
@@ -183,7 +187,8 @@ TEST(FastPaths, ModelCallbacksDoNotAllocate) {
 TEST(FastPaths, IntegratorIsReusedAcrossRunsAndAllocatesLittlePerRun) {
   const auto loop = pm_loop("vacuum", 1e-6);
   Integrator integ;
-  const IntegratorOptions io;
+  IntegratorOptions io;
+  io.method = Method::adams;  // CVODE memory (the DOPRI5 path has none to create)
   integ.run_displacement(*loop, 1e-3, io);
   const long before = g_allocs.load();
   for (int i = 0; i < 20; ++i) integ.run_displacement(*loop, (0.5 + 0.05 * i) * 1e-3, io);
@@ -252,6 +257,7 @@ TEST(FastPaths, SmallDenseLuMatchesSundialsDenseSolver) {
     SCOPED_TRACE(medium);
     const auto loop = pm_loop(medium, 1e-6);
     IntegratorOptions lib, fast;
+    lib.nonstiff_method = fast.nonstiff_method = Method::adams;  // CVODE in vacuum too
     lib.small_dense_lu = false;
     ASSERT_TRUE(fast.small_dense_lu);
     Integrator a, b;

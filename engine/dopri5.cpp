@@ -1,0 +1,423 @@
+#include "engine/dopri5.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <string>
+
+namespace roasweep::detail {
+
+namespace {
+
+// Dormand & Prince (1980), the coefficients of Hairer's DOPRI5.
+constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
+constexpr double a21 = 1.0 / 5;
+constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
+constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
+constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
+                 a54 = -212.0 / 729;
+constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
+                 a65 = -5103.0 / 18656;
+constexpr double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192, a75 = -2187.0 / 6784,
+                 a76 = 11.0 / 84;
+constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
+                 e6 = 22.0 / 525, e7 = -1.0 / 40;
+// Continuous extension of order 4 (Hairer's dense output of DOPRI5).
+constexpr double d1 = -12715105075.0 / 11282082432.0, d3 = 87487479700.0 / 32700410799.0,
+                 d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
+                 d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
+// Step-size control (Hairer's defaults): safety, bounds of the step ratio, PI exponent.
+constexpr double kSafe = 0.9, kFacMin = 0.2, kFacMax = 10.0, kBeta = 0.04;
+constexpr double kExpo1 = 0.2 - kBeta * 0.75;
+constexpr double kUround = DBL_EPSILON;
+
+signed char sign_of(double g) { return g > 0 ? 1 : (g < 0 ? -1 : 0); }
+
+// Whether the move of g from side `s0` to the value g1 is a crossing that `ev` watches;
+// *rising tells the direction.
+bool crossing(signed char s0, double g1, const EventSpec& ev, bool* rising) {
+  if (s0 == 0) return false;
+  const bool up = s0 < 0 && g1 >= 0, down = s0 > 0 && g1 <= 0;
+  if (!up && !down) return false;
+  if (ev.direction > 0 && !up) return false;
+  if (ev.direction < 0 && !down) return false;
+  *rising = up;
+  return true;
+}
+
+}  // namespace
+
+void Dopri5::reserve(const ClosedLoop& loop) {
+  const std::size_t ne = loop.events().size();
+  g0_.resize(ne);
+  g1_.resize(ne);
+  gt_.resize(ne);
+  sgn_.resize(ne);
+  theta_.resize(ne);
+}
+
+void Dopri5::run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
+                 const SampleObserver* observer, RunResult& r) {
+  switch (loop.dim()) {
+    case 2: return run_n<2>(loop, x0, opt, observer, r);
+    case 3: return run_n<3>(loop, x0, opt, observer, r);
+    case 4: return run_n<4>(loop, x0, opt, observer, r);
+    case 6: return run_n<6>(loop, x0, opt, observer, r);
+    default: return run_n<0>(loop, x0, opt, observer, r);
+  }
+}
+
+template <int N>
+void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
+                   const SampleObserver* observer, RunResult& r) {
+  const int n = N > 0 ? N : loop.dim();
+  double* y = buf_;
+  double* y1 = buf_ + kMax;
+  double* yt = buf_ + 2 * kMax;
+  double* k1 = buf_ + 3 * kMax;
+  double* k2 = buf_ + 4 * kMax;
+  double* k3 = buf_ + 5 * kMax;
+  double* k4 = buf_ + 6 * kMax;
+  double* k5 = buf_ + 7 * kMax;
+  double* k6 = buf_ + 8 * kMax;
+  double* k7 = buf_ + 9 * kMax;
+  double* atol = buf_ + 10 * kMax;
+  double* rc = buf_ + 11 * kMax;  // 5 rows of the continuous extension
+  const double rtol = opt.rtol;
+  const double horizon = opt.horizon_s;
+  const double hmax = opt.max_step_s > 0 ? std::min(opt.max_step_s, horizon) : horizon;
+
+  auto fail = [&](const std::string& what) {
+    r.outcome = Outcome::solver_failure;
+    r.message = "DOPRI5: " + what;
+  };
+  // Set-up checks (the CVODE path's CVodeSVtolerances / CVodeSetMaxStep refusals).
+  loop.abs_tol_scale(atol);
+  bool atol_ok = opt.atol >= 0, some_atol = false;
+  for (int i = 0; i < n; ++i) {
+    atol[i] *= opt.atol;
+    atol_ok = atol_ok && atol[i] >= 0;
+    some_atol = some_atol || atol[i] > 0;
+  }
+  if (!(rtol >= 0) || !atol_ok || (rtol == 0 && !some_atol)) {
+    fail("illegal tolerances (rtol = " + std::to_string(rtol) + ", atol = " +
+         std::to_string(opt.atol) + "): rtol and every atol must be >= 0, not all 0");
+    return;
+  }
+  if (rtol > 0 && rtol < 10 * kUround) {
+    fail("too much accuracy requested: rtol = " + std::to_string(rtol) +
+         " is below 10 unit round-offs");
+    return;
+  }
+  if (!(opt.max_step_s >= 0) || !(horizon > 0)) {
+    fail("illegal step bound or horizon (max_step_s = " + std::to_string(opt.max_step_s) +
+         ", horizon_s = " + std::to_string(horizon) + ")");
+    return;
+  }
+
+  const auto events = loop.events();
+  const std::size_t ne = events.size();
+  reserve(loop);
+  const bool restarts_on = opt.use_restart_events;
+  auto watched = [&](std::size_t i) {
+    return events[i].action == EventSpec::Action::stop || restarts_on;
+  };
+
+  long nfe = 0;
+  auto f = [&](const double* x, double* dx) {
+    loop.rhs(x, dx);
+    ++nfe;
+  };
+  // Weighted RMS norm with the weights of the error test at y.
+  auto wnorm = [&](const double* v, const double* ref) {
+    double s = 0;
+    for (int i = 0; i < n; ++i) {
+      const double q = v[i] / (atol[i] + rtol * std::abs(ref[i]));
+      s += q * q;
+    }
+    return std::sqrt(s / n);
+  };
+  // One Dormand–Prince step of size h from (y, k1): y1, k2..k7; returns the error norm.
+  auto attempt = [&](double h) {
+    for (int i = 0; i < n; ++i) yt[i] = y[i] + h * a21 * k1[i];
+    f(yt, k2);
+    for (int i = 0; i < n; ++i) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
+    f(yt, k3);
+    for (int i = 0; i < n; ++i) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
+    f(yt, k4);
+    for (int i = 0; i < n; ++i)
+      yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
+    f(yt, k5);
+    for (int i = 0; i < n; ++i)
+      yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
+    f(yt, k6);
+    for (int i = 0; i < n; ++i)
+      y1[i] = y[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
+    f(y1, k7);
+    double s = 0;
+    for (int i = 0; i < n; ++i) {
+      const double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
+      const double q = e / (atol[i] + rtol * std::max(std::abs(y[i]), std::abs(y1[i])));
+      s += q * q;
+    }
+    return std::sqrt(s / n);
+  };
+  // Continuous extension of the last attempted step (from y with size h).
+  auto make_dense = [&](double h) {
+    double* r1 = rc;
+    double* r2 = rc + kMax;
+    double* r3 = rc + 2 * kMax;
+    double* r4 = rc + 3 * kMax;
+    double* r5 = rc + 4 * kMax;
+    for (int i = 0; i < n; ++i) {
+      const double ydiff = y1[i] - y[i];
+      const double bspl = h * k1[i] - ydiff;
+      r1[i] = y[i];
+      r2[i] = ydiff;
+      r3[i] = bspl;
+      r4[i] = ydiff - h * k7[i] - bspl;
+      r5[i] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
+    }
+  };
+  auto interp = [&](double th, double* out) {
+    const double th1 = 1.0 - th;
+    for (int i = 0; i < n; ++i)
+      out[i] = rc[i] + th * (rc[kMax + i] +
+                             th1 * (rc[2 * kMax + i] + th * (rc[3 * kMax + i] + th1 * rc[4 * kMax + i])));
+  };
+  double next_sample = observer ? observer->dt : 0.0;
+  // Samples in (t, t + th_end·h] of the step whose dense output is in rc.
+  auto emit_samples = [&](double t, double h, double t_end) {
+    if (!observer) return;
+    while (next_sample <= t_end) {
+      interp((next_sample - t) / h, yt);
+      observer->on_sample(next_sample, yt);
+      next_sample += observer->dt;
+    }
+  };
+  // Root of event i on the step's continuous extension, θ in (0, 1] (Illinois variant of
+  // regula falsi; returns the end of the final bracket on the far side of the surface, as
+  // CVODE does).
+  auto locate = [&](std::size_t i, double ga, double gb, double theta_tol) {
+    double a = 0.0, b = 1.0;
+    if (gb == 0.0) return 1.0;
+    // No sign change over the step from its start (the surface was on the step's start,
+    // e.g. right after a restart there): the root is at the start.
+    if (ga == 0.0 || (ga > 0) == (gb > 0)) return theta_tol;
+    int side = 0;
+    for (int it = 0; it < 100 && b - a > theta_tol; ++it) {
+      double c = b - gb * (b - a) / (gb - ga);
+      const double guard = 0.1 * theta_tol;
+      if (!(c > a + guard && c < b - guard)) c = 0.5 * (a + b);
+      interp(c, yt);
+      loop.event_functions(yt, gt_.data());
+      const double gc = gt_[i];
+      if (gc == 0.0) return c;
+      if ((gc > 0) == (gb > 0)) {
+        b = c;
+        gb = gc;
+        if (side == -1) ga *= 0.5;
+        side = -1;
+      } else {
+        a = c;
+        ga = gc;
+        if (side == +1) gb *= 0.5;
+        side = +1;
+      }
+    }
+    return b;
+  };
+  auto finite_state = [&](const double* v) {
+    bool ok = true;
+    for (int i = 0; i < n; ++i) ok = ok && std::isfinite(v[i]);
+    return ok;
+  };
+
+  double t = 0.0;
+  for (int i = 0; i < n; ++i) y[i] = x0[i];
+  f(y, k1);
+  if (ne) {
+    loop.event_functions(y, g0_.data());
+    for (std::size_t i = 0; i < ne; ++i) sgn_[i] = sign_of(g0_[i]);
+  }
+  // Initial step (Hairer's HINIT): h0 from the sizes of y and f, one explicit Euler step
+  // to estimate the second derivative, h = min(100 h0, (0.01 / max(|f|, |f'|))^(1/5)).
+  double h;
+  {
+    const double dn0 = wnorm(y, y), dn1 = wnorm(k1, y);
+    double h0 = (dn0 <= 1e-10 || dn1 <= 1e-10) ? 1e-6 : 0.01 * (dn0 / dn1);
+    h0 = std::min(h0, hmax);
+    for (int i = 0; i < n; ++i) y1[i] = y[i] + h0 * k1[i];
+    f(y1, k2);
+    for (int i = 0; i < n; ++i) yt[i] = k2[i] - k1[i];
+    const double dn2 = wnorm(yt, y) / h0;
+    const double der = std::max(std::abs(dn2), dn1);
+    const double h1 = der <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / der, 0.2);
+    h = std::min({100 * h0, h1, hmax});
+  }
+
+  long attempts = 0, steps = 0;
+  double facold = 1e-4;
+  bool at_root = false;  // ended on a located stop surface (t_end, x_end set there)
+  bool rejected = false;
+  for (;;) {
+    if (++attempts > opt.max_steps) {
+      fail("TOO_MUCH_WORK: step budget of " + std::to_string(opt.max_steps) +
+           " steps used up at t = " + std::to_string(t) + " s");
+      break;
+    }
+    bool last = false;
+    if (t + 1.01 * h >= horizon) {
+      h = horizon - t;
+      last = true;
+    }
+    if (!(h > 10 * kUround * std::max(std::abs(t), 1e-3 * horizon))) {
+      fail("step size " + std::to_string(h) + " s below round-off at t = " + std::to_string(t) +
+           " s (error test failed repeatedly)");
+      break;
+    }
+    const double err = attempt(h);
+    if (!(err <= 1.0)) {  // rejected (or a non-finite error estimate)
+      const double fac11 = std::isfinite(err) ? std::pow(err, kExpo1) : 1.0 / kFacMin;
+      h /= std::min(1.0 / kFacMin, fac11 / kSafe);
+      rejected = true;
+      continue;
+    }
+    ++steps;
+    // Step-size proposal for the next step (PI control, Hairer's DOPRI5).
+    const double fac11 = std::pow(err, kExpo1);
+    double fac = fac11 / std::pow(facold, kBeta);
+    fac = std::max(1.0 / kFacMax, std::min(1.0 / kFacMin, fac / kSafe));
+    double h_new = std::min(h / fac, hmax);
+    if (rejected) h_new = std::min(h_new, h);
+    bool dense = false;
+
+    // Events: sign changes at the end of the step, located on the continuous extension.
+    if (ne) {
+      loop.event_functions(y1, g1_.data());
+      bool any = false;
+      for (std::size_t i = 0; i < ne; ++i) {
+        bool rising = false;
+        theta_[i] = 2.0;
+        if (watched(i) && crossing(sgn_[i], g1_[i], events[i], &rising)) {
+          if (!dense) {
+            make_dense(h);
+            dense = true;
+          }
+          theta_[i] = -1.0;  // located below
+          any = true;
+        }
+      }
+      if (any) {
+        const double theta_tol = 100 * kUround * (std::abs(t) + std::abs(h)) / h;
+        double th_min = 2.0;
+        for (std::size_t i = 0; i < ne; ++i)
+          if (theta_[i] < 0) {
+            theta_[i] = locate(i, g0_[i], g1_[i], theta_tol);
+            th_min = std::min(th_min, theta_[i]);
+          }
+        const EventSpec* stop = nullptr;
+        bool restart = false;
+        for (std::size_t i = 0; i < ne; ++i) {
+          if (theta_[i] > th_min + theta_tol) continue;  // a later root (or none)
+          if (events[i].action == EventSpec::Action::stop) {
+            if (!stop) stop = &events[i];
+          } else {
+            restart = true;
+          }
+        }
+        if (stop) {
+          const double t_root = t + th_min * h;
+          emit_samples(t, h, t_root);
+          interp(th_min, yt);
+          r.outcome = stop->outcome;
+          r.event = stop->name;
+          r.t_end = t_root;
+          r.x_end.assign(yt, yt + n);
+          at_root = true;
+          break;
+        }
+        if (restart && th_min > theta_tol) {
+          // Retake the step to end on the kink: no step straddles the corner of f.
+          const double h_k = th_min * h;
+          const double err_k = attempt(h_k);
+          if (!(err_k <= 1.0)) {  // not expected (a shorter, smooth step): shrink and retry
+            h = 0.5 * h_k;
+            rejected = true;
+            continue;
+          }
+          ++steps;
+          make_dense(h_k);
+          emit_samples(t, h_k, t + h_k);
+          t += h_k;
+          for (int i = 0; i < n; ++i) {
+            y[i] = y1[i];
+            k1[i] = k7[i];
+          }
+          loop.event_functions(y, g0_.data());
+          for (std::size_t i = 0; i < ne; ++i) {
+            if (theta_[i] <= th_min + theta_tol) {
+              sgn_[i] = sign_of(g1_[i]) != 0 ? sign_of(g1_[i]) : static_cast<signed char>(-sgn_[i]);
+            } else if (const signed char s = sign_of(g0_[i]); s != 0) {
+              sgn_[i] = s;
+            }
+          }
+          ++r.restarts;
+          if (!finite_state(y)) {
+            r.outcome = Outcome::diverged;
+            r.event = "non-finite state";
+            break;
+          }
+          if (opt.early_stop && loop.converged(y)) {
+            r.outcome = Outcome::converged;
+            break;
+          }
+          facold = std::max(err, 1e-4);
+          rejected = false;
+          h = h_new;
+          continue;
+        }
+      }
+    }
+
+    // Accept the full step.
+    if (observer && next_sample <= t + h) {
+      if (!dense) make_dense(h);
+      emit_samples(t, h, t + h);
+    }
+    t = last ? horizon : t + h;
+    for (int i = 0; i < n; ++i) {
+      y[i] = y1[i];
+      k1[i] = k7[i];
+    }
+    for (std::size_t i = 0; i < ne; ++i) {
+      g0_[i] = g1_[i];
+      if (const signed char s = sign_of(g1_[i]); s != 0) sgn_[i] = s;
+    }
+    if (!finite_state(y)) {
+      r.outcome = Outcome::diverged;
+      r.event = "non-finite state";
+      break;
+    }
+    if (opt.early_stop && loop.converged(y)) {
+      r.outcome = Outcome::converged;
+      break;
+    }
+    if (last) {
+      r.outcome = loop.converged(y) ? Outcome::converged : Outcome::undecided;
+      break;
+    }
+    facold = std::max(err, 1e-4);
+    rejected = false;
+    h = h_new;
+  }
+  if (!at_root) {
+    r.t_end = t;
+    r.x_end.assign(y, y + n);
+  }
+  r.steps = steps;
+  r.rhs_evals = nfe;
+  r.jac_evals = 0;
+}
+
+}  // namespace roasweep::detail
