@@ -1,6 +1,7 @@
 #include "engine/tuning.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -42,6 +43,7 @@ struct Evaluator {
   const TuningEvaluation& eval(double lg) {
     if (auto it = by_log.find(lg); it != by_log.end()) return it->second;
     TuningEvaluation e;
+    const long sims0 = out.counts.total();
     e.theta = std::pow(10.0, lg);
     const auto loop = make_loop(e.theta);
     e.settling_s = settling_time(*loop, integ, iopt, topt.settling, &out.counts);
@@ -64,6 +66,7 @@ struct Evaluator {
       e.x_L = roa.low.boundary;
       e.x_H = roa.high.boundary;
     }
+    e.simulations = out.counts.total() - sims0;
     out.evaluations.push_back(e);
     return by_log.emplace(lg, e).first->second;
   }
@@ -82,11 +85,9 @@ void finish(const LoopFactory& make_loop, double theta, Integrator& integ,
   out.counts += out.roa.counts;
 }
 
-}  // namespace
-
-TuningResult optimize_tuning(const LoopFactory& make_loop, Integrator& integ,
-                             const IntegratorOptions& iopt, const RoaOptions& ropt,
-                             const TuningOptions& topt) {
+TuningResult classic_search(const LoopFactory& make_loop, Integrator& integ,
+                            const IntegratorOptions& iopt, const RoaOptions& ropt,
+                            const TuningOptions& topt) {
   TuningResult out;
   Evaluator ev{make_loop, integ, iopt, ropt, topt, out, {}};
   const double a = std::log10(topt.lo), b = std::log10(topt.hi);
@@ -150,6 +151,247 @@ TuningResult optimize_tuning(const LoopFactory& make_loop, Integrator& integ,
     }
   }
   finish(make_loop, std::pow(10.0, best_lg), integ, iopt, ropt, topt, out);
+  return out;
+}
+
+// TuningSearch::fast (see tuning.h). The payoff of a candidate θ is measured on the lattice
+// of displacements k·tol: Λ(θ) = the largest k at which both sides converge (the ROA' search
+// itself assumes the converging set along the line is an interval; the final plain search
+// with the interval check still reports it when it is not). Comparisons on the lattice are
+// exact at the bisection resolution and cheap: "θ beats the best" is "both sides converge at
+// level Λ_best + 1", usually settled by one simulation.
+class FastSearch {
+ public:
+  FastSearch(const LoopFactory& make_loop, Integrator& integ, const IntegratorOptions& iopt,
+             const RoaOptions& ropt, const TuningOptions& topt, TuningResult& out)
+      : make_loop_(make_loop), integ_(integ), iopt_(iopt), ropt_(ropt), topt_(topt), out_(out),
+        q_(ropt.tol * topt.lattice_fraction),
+        kmax_(static_cast<int>(std::floor(ropt.scan_max / q_))) {}
+
+  TuningResult& run() {
+    const double a = std::log10(topt_.lo), b = std::log10(topt_.hi);
+    const int n = std::max(2, static_cast<int>(std::ceil((b - a) * topt_.grid_per_decade)) + 1);
+    std::vector<double> grid(n);
+    for (int i = 0; i < n; ++i) grid[i] = a + (b - a) * i / (n - 1);
+
+    // Grid, from the largest θ down: the first feasible point is measured from scratch;
+    // every other one first has to show that it beats the best.
+    int best = -1;
+    for (int i = n - 1; i >= 0; --i) {
+      if (best < 0) {
+        if (!feasible(grid[i])) continue;
+        best = i;
+        const int k0 = std::max(1, static_cast<int>(ropt_.scan_step / q_));
+        measure(grid[i], k0, -1, k0 / 2);
+        continue;
+      }
+      if (consider(grid[i])) best = i;
+    }
+    if (best < 0) return infeasible();
+    out_.feasible = true;
+
+    // Refinement on the neighbouring grid cells: a bracket [lo, hi] around the best point,
+    // shrunk by golden-section probes into its larger part until it is log10_tol wide; a
+    // probe replaces the best only when its lattice payoff is higher (an improvement that
+    // the bisection tolerance resolves).
+    double lo = grid[std::max(0, best - 1)], hi = grid[std::min(n - 1, best + 1)];
+    const double gr = 0.5 * (3.0 - std::sqrt(5.0));  // 0.381966
+    while (hi - lo > topt_.log10_tol) {
+      const double c = best_lg_;
+      const bool up = hi - c >= c - lo;
+      const double x = up ? c + gr * (hi - c) : c - gr * (c - lo);
+      if (x == c) break;
+      if (consider(x)) {
+        (up ? lo : hi) = c;
+      } else {
+        (up ? hi : lo) = x;
+      }
+    }
+    // The reported evaluation at θ*: the plain search with the caller's RoaOptions, as
+    // the classic search's final step.
+    const auto loop = make_loop_(std::pow(10.0, best_lg_));
+    out_.theta = std::pow(10.0, best_lg_);
+    out_.settling_s = settling_.at(best_lg_);
+    out_.roa = find_roa(*loop, integ_, iopt_, ropt_);
+    out_.counts += out_.roa.counts;
+    return out_;
+  }
+
+ private:
+  struct Bounds {
+    int conv = 0;                                // largest level known to converge (0: x = 0)
+    int fail = std::numeric_limits<int>::max();  // smallest level known not to
+  };
+
+  // Settling time at log θ (cached); true when it meets T_s.
+  bool feasible(double lg) {
+    auto it = settling_.find(lg);
+    if (it == settling_.end()) {
+      const auto loop = make_loop_(std::pow(10.0, lg));
+      it = settling_.emplace(lg, settling_time(*loop, integ_, iopt_, topt_.settling, &out_.counts)).first;
+    }
+    return it->second <= topt_.settling_max_s;
+  }
+
+  // Whether the run from level k on side `dir` (−1: x_L, +1: x_H) at log θ converges
+  // (each level simulated at most once).
+  bool converges(double lg, int dir, int k) {
+    Bounds& bd = bounds_[lg][dir > 0];
+    if (k <= bd.conv) return true;
+    if (k >= bd.fail) return false;
+    const auto loop = make_loop_(std::pow(10.0, lg));
+    integ_.run_displacement(*loop, dir * k * q_, iopt_, run_);
+    out_.counts.add(run_.outcome, run_.message);
+    const bool ok = run_.outcome == Outcome::converged;
+    if (ok) bd.conv = k;
+    else bd.fail = k;
+    return ok;
+  }
+
+  // The largest level ≤ cap that converges on side dir, from a guess k0: a bracket expanded
+  // geometrically from first_step, then bisected.
+  int side_level(double lg, int dir, int k0, int cap, int first_step) {
+    k0 = std::clamp(k0, 1, std::max(1, cap));
+    if (cap < 1) return 0;
+    int lo, hi;
+    int step = std::max(1, first_step);
+    if (converges(lg, dir, k0)) {
+      lo = k0;
+      for (;;) {
+        const int k = lo + step;
+        if (k >= cap) {
+          if (converges(lg, dir, cap)) return cap;
+          hi = cap;
+          break;
+        }
+        if (!converges(lg, dir, k)) {
+          hi = k;
+          break;
+        }
+        lo = k;
+        step *= 2;
+      }
+    } else {
+      hi = k0;
+      for (;;) {
+        const int k = hi - step;
+        if (k <= 0) {
+          lo = 0;
+          break;
+        }
+        if (converges(lg, dir, k)) {
+          lo = k;
+          break;
+        }
+        hi = k;
+        step *= 2;
+      }
+    }
+    while (hi - lo > 1) {
+      const int mid = lo + (hi - lo) / 2;
+      if (converges(lg, dir, mid)) lo = mid;
+      else hi = mid;
+    }
+    return lo;
+  }
+
+  // Λ(θ) from a guess k0, the side that limited the best measured first; becomes the best
+  // when it is higher (or when there is none yet).
+  // first_step: of the bracket expansion (small when k0 comes from a nearby θ).
+  int measure(double lg, int k0, int first, int first_step) {
+    TuningEvaluation e;
+    e.theta = std::pow(10.0, lg);
+    const long sims0 = out_.counts.total();
+    const int ka = side_level(lg, first, k0, kmax_, first_step);
+    int level = ka, limiting = first;
+    if (!converges(lg, -first, ka)) {
+      level = side_level(lg, -first, ka - 1, ka - 1, first_step);
+      limiting = -first;
+    }
+    if (level > best_level_) {
+      best_level_ = level;
+      best_lg_ = lg;
+      best_side_ = limiting;
+    }
+    e.settling_s = settling_.at(lg);
+    e.feasible = true;
+    e.payoff = level * q_;
+    e.simulations = out_.counts.total() - sims0;
+    out_.evaluations.push_back(e);
+    return level;
+  }
+
+  // A candidate: "beats the best" (usually one simulation), then the settling constraint;
+  // measured when both hold. True when it became the best. (Testing the settling first
+  // towards larger θ, where it usually binds, was measured: the same 150 simulations per
+  // fig5 point.)
+  bool consider(double lg) {
+    const long sims0 = out_.counts.total();
+    const int k = best_level_ + 1;
+    auto beats = [&] {
+      return k <= kmax_ && converges(lg, best_side_, k) && converges(lg, -best_side_, k);
+    };
+    const bool candidate = beats() && feasible(lg);
+    if (candidate) {
+      const long before = out_.counts.total();
+      measure(lg, k, best_side_, kWarmStep);
+      out_.evaluations.back().simulations += before - sims0;
+      return best_lg_ == lg;
+    }
+    TuningEvaluation e;
+    e.theta = std::pow(10.0, lg);
+    const auto it = settling_.find(lg);
+    e.settling_s = it != settling_.end() ? it->second : std::numeric_limits<double>::quiet_NaN();
+    e.feasible = e.settling_s <= topt_.settling_max_s;
+    e.excluded = true;
+    e.simulations = out_.counts.total() - sims0;
+    out_.evaluations.push_back(e);
+    return false;
+  }
+
+  // No θ met the constraint: as the classic search, report the shortest settling time.
+  TuningResult& infeasible() {
+    out_.feasible = false;
+    double tmin = std::numeric_limits<double>::infinity(), lg_min = std::log10(topt_.lo);
+    for (const auto& [lg, t] : settling_) {
+      TuningEvaluation e;
+      e.theta = std::pow(10.0, lg);
+      e.settling_s = t;
+      out_.evaluations.push_back(e);
+      if (t < tmin) {
+        tmin = t;
+        lg_min = lg;
+      }
+    }
+    finish(make_loop_, std::pow(10.0, lg_min), integ_, iopt_, ropt_, topt_, out_);
+    return out_;
+  }
+
+  const LoopFactory& make_loop_;
+  Integrator& integ_;
+  const IntegratorOptions& iopt_;
+  const RoaOptions& ropt_;
+  const TuningOptions& topt_;
+  TuningResult& out_;
+  static constexpr int kWarmStep = 2;  // first expansion step from the best's level
+  const double q_;   // lattice spacing
+  const int kmax_;  // the lattice ends at scan_max
+  RunResult run_;
+  std::map<double, double> settling_;                 // log θ → settling time
+  std::map<double, std::array<Bounds, 2>> bounds_;    // log θ → per side (x_L, x_H)
+  double best_lg_ = 0.0;
+  int best_level_ = -1;
+  int best_side_ = -1;
+};
+
+}  // namespace
+
+TuningResult optimize_tuning(const LoopFactory& make_loop, Integrator& integ,
+                             const IntegratorOptions& iopt, const RoaOptions& ropt,
+                             const TuningOptions& topt) {
+  if (topt.search == TuningSearch::classic) return classic_search(make_loop, integ, iopt, ropt, topt);
+  TuningResult out;
+  FastSearch(make_loop, integ, iopt, ropt, topt, out).run();
   return out;
 }
 

@@ -7,11 +7,23 @@
 // value (sampled every `sample_dt` from CVODE's dense output over `horizon`); +∞ if it is
 // still above at the horizon or the run does not converge.
 //
-// Optimiser (deterministic): a coarse grid of `grid_per_decade` points per decade over
-// [lo, hi]; infeasible points (T > T_s) are skipped without an ROA' search; the best
-// feasible grid point is refined by golden-section search on its neighbouring grid cells
-// to `log10_tol`. ROA' searches are warm-started from the nearest evaluated θ. The final θ*
-// is re-evaluated with the plain scan and interval check.
+// Optimisers (deterministic; TuningOptions::search). Both use a coarse grid of
+// `grid_per_decade` points per decade over [lo, hi], refine around the best feasible grid
+// point on its neighbouring grid cells to `log10_tol`, and end with the plain ROA' search
+// (scan and interval check, the caller's RoaOptions) at θ*, which is the reported ROA'.
+//  * classic (the search before issue 14): every grid point gets a settling run and, when
+//    feasible (T ≤ T_s), an ROA' search warm-started from the nearest evaluated θ; then
+//    golden-section search on P with such evaluations. ~406 simulations per fig5 point.
+//  * fast (default): P is compared on the lattice of displacements k·q (q = tol ×
+//    lattice_fraction): Λ(θ) = the largest k at which both sides converge. The grid is
+//    visited from the largest θ down; the first feasible point is measured; every other
+//    candidate must first show that it beats the best — both sides converge at level
+//    Λ_best + 1, usually decided by one simulation — before its settling run and its
+//    measurement (a bracket walk from Λ_best + 1). The refinement is a golden-section
+//    bracket around the best in which a probe wins only with a higher Λ, so it stops
+//    moving where P(θ) is flat at the lattice resolution. ~150 simulations per fig5 point;
+//    β* may differ from the classic search's where P is flat (bench/README.md, "the β
+//    search": P within the tolerance at 199 of 200 fig5 points).
 #pragma once
 #include <functional>
 #include <memory>
@@ -33,7 +45,17 @@ struct SettlingOptions {
 double settling_time(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                      const SettlingOptions& sopt, OutcomeCounts* counts = nullptr);
 
+// The optimiser of optimize_tuning (see its description above the function).
+enum class TuningSearch {
+  classic,  // grid, golden section on P to log10_tol (the search before issue 14)
+  fast,     // lattice comparisons, candidates excluded by one simulation (see above)
+};
+
 struct TuningOptions {
+  TuningSearch search = TuningSearch::fast;
+  // fast search: spacing of the payoff lattice as a fraction of the ROA' tolerance
+  // (1: P within 1.6 tol of the classic search at 11 fig5 points; 0.5: at 1 point).
+  double lattice_fraction = 0.5;
   double lo = 1e-10;
   double hi = 1e-2;
   int grid_per_decade = 2;
@@ -47,6 +69,10 @@ struct TuningEvaluation {
   double settling_s = 0.0;
   bool feasible = false;
   double x_L = 0.0, x_H = 0.0;  // only when feasible
+  double payoff = 0.0;          // fast search: Λ·tol, the lattice payoff (x_L, x_H unset)
+  long simulations = 0;         // spent on this evaluation (settling run + ROA' search)
+  bool excluded = false;        // fast search: shown by one or two simulations not to beat
+                                // the best (no payoff measured)
 };
 
 struct TuningResult {

@@ -24,6 +24,7 @@ roasweep_test(test_scheduler test_scheduler.cpp)
 roasweep_test(test_fast_paths test_fast_paths.cpp)
 roasweep_test(test_alloc test_alloc.cpp)
 roasweep_test(test_dopri5 test_dopri5.cpp)
+roasweep_test(test_tuning_search test_tuning_search.cpp)
 roasweep_test(test_simulate_cli test_simulate_cli.cpp)
 roasweep_test(test_bad_data test_bad_data.cpp)
 
