@@ -9,3 +9,6 @@ target_link_libraries(roasweep_equal_work PRIVATE roasweep_sweeps)
 
 add_executable(roasweep_sweep_scaling sweep_scaling.cpp)
 target_link_libraries(roasweep_sweep_scaling PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
+
+add_executable(roasweep_figure figure_driver.cpp)
+target_link_libraries(roasweep_figure PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
