@@ -21,7 +21,8 @@
 //       --fixed-point (Adams with fixed-point iteration instead of Newton + dense LU),
 //       --no-fused, --no-small-ops, --no-small-lu, --max-order=Q, --no-restart (no restart at the
 //       saturation kinks); --no-roa leaves the ROA' search out (for instruction counts of
-//       the trajectories alone).
+//       the trajectories alone); --medium=NAME --beta=B another loop than vacuum, 1e-6;
+//       --early-stop the work trajectories stop at convergence (as in a search).
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -193,8 +194,9 @@ int dp_floor() {
 }
 
 int engine(const std::vector<double>& agree_mm, const std::vector<double>& work_mm, int reps,
-           const IntegratorOptions& base, bool with_roa) {
-  const auto loop = rb::pm_loop("vacuum", 1e-6);
+           const IntegratorOptions& base, bool with_roa, const std::string& medium, double beta,
+           bool early_stop) {
+  const auto loop = rb::pm_loop(medium, beta);
   Integrator integ;
   IntegratorOptions def = base;  // the engine's defaults: 10 s horizon, early stop
   std::printf("{\n  \"tool\": \"roasweep (%s)\",\n  \"agree\": [",
@@ -206,6 +208,7 @@ int engine(const std::vector<double>& agree_mm, const std::vector<double>& work_
   }
   std::printf("],\n");
   IntegratorOptions o = equal_work_options();
+  o.early_stop = early_stop;
   o.method = base.method;
   o.adams_fixed_point = base.adams_fixed_point;
   o.fused_vector_ops = base.fused_vector_ops;
@@ -214,17 +217,24 @@ int engine(const std::vector<double>& agree_mm, const std::vector<double>& work_
   o.max_order = base.max_order;
   o.use_restart_events = base.use_restart_events;
   std::vector<double> tw;
-  long rhs = 0;
+  long rhs = 0, steps = 0, jacs = 0;
   for (int r = 0; r < reps; ++r) {
     const auto t0 = Clock::now();
     for (double x : work_mm) {
       const RunResult rr = integ.run_displacement(*loop, x * 1e-3, o);
-      if (r == 0) rhs += rr.rhs_evals;
+      if (r == 0) {
+        rhs += rr.rhs_evals;
+        steps += rr.steps;
+        jacs += rr.jac_evals;
+      }
     }
     tw.push_back(seconds_since(t0) / work_mm.size());
   }
-  std::printf("  \"work_per_trajectory_s\": %.9g,\n  \"work_rhs_evals_per_trajectory\": %.1f%s\n",
-              median(tw), static_cast<double>(rhs) / work_mm.size(), with_roa ? "," : "\n}");
+  std::printf("  \"work_per_trajectory_s\": %.9g,\n  \"work_rhs_evals_per_trajectory\": %.1f,\n"
+              "  \"work_steps_per_trajectory\": %.1f,\n  \"work_jac_evals_per_trajectory\": %.1f%s\n",
+              median(tw), static_cast<double>(rhs) / work_mm.size(),
+              static_cast<double>(steps) / work_mm.size(), static_cast<double>(jacs) / work_mm.size(),
+              with_roa ? "," : "\n}");
   if (!with_roa) return 0;
   roasweep::RoaOptions ro;  // model defaults: tol 0.01 mm, scan 0.25 mm, max 50 mm
   ro.check_interval = false;
@@ -248,12 +258,15 @@ int main(int argc, char** argv) {
     std::vector<double> agree, work;
     int reps = 5;
     IntegratorOptions base;
-    bool with_roa = true;
+    bool with_roa = true, early = false;
+    std::string medium = "vacuum";
+    double beta = 1e-6;
     for (int i = 2; i < argc; ++i) {
       const std::string a = argv[i];
       if (a.rfind("--agree=", 0) == 0) agree = rb::parse_list(a.substr(8));
       else if (a == "--bdf") base.method = roasweep::Method::bdf;
       else if (a == "--adams") base.method = roasweep::Method::adams;
+      else if (a == "--dopri5") base.method = roasweep::Method::dopri5;
       else if (a == "--no-fused") base.fused_vector_ops = false;
       else if (a == "--no-small-ops") base.small_vector_ops = false;
       else if (a == "--no-small-lu") base.small_dense_lu = false;
@@ -263,6 +276,9 @@ int main(int argc, char** argv) {
       else if (a.rfind("--work=", 0) == 0) work = rb::parse_list(a.substr(7));
       else if (a.rfind("--reps=", 0) == 0) reps = std::stoi(a.substr(7));
       else if (a == "--no-roa") with_roa = false;
+      else if (a == "--early-stop") early = true;
+      else if (a.rfind("--medium=", 0) == 0) medium = a.substr(9);
+      else if (a.rfind("--beta=", 0) == 0) beta = std::stod(a.substr(7));
       else {
         std::fprintf(stderr, "unknown argument %s\n", a.c_str());
         return 2;
@@ -272,11 +288,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "engine: --work=LIST is required\n");
       return 2;
     }
-    return engine(agree, work, reps, base, with_roa);
+    return engine(agree, work, reps, base, with_roa, medium, beta, early);
   }
   std::fprintf(stderr,
-               "usage: %s dp-floor | engine --agree=MM,... --work=MM,... [--reps=N] [--bdf|--adams] "
+               "usage: %s dp-floor | engine --agree=MM,... --work=MM,... [--reps=N] [--bdf|--adams|--dopri5] "
                "[--fixed-point] [--no-fused] [--no-small-ops] [--no-small-lu] [--max-order=Q] "
-               "[--no-restart] [--no-roa]\n", argv[0]);
+               "[--no-restart] [--no-roa] [--medium=NAME] [--beta=B] [--early-stop]\n", argv[0]);
   return 2;
 }

@@ -1,24 +1,30 @@
 // A figure sweep (e.g. sweeps/configs/fig5.toml: 200 points, β optimised) through the
-// engine API, without the runner's journal and file output, for before/after measurements
+// engine API, without the runner's file output (its journal emulated with --journal), for
+// before/after measurements
 // of the engine's levers in one run (bench/README.md):
 //
 //   roasweep_figure CONFIG.toml [--variants A,B,...] [--threads T1,T2,...] [--rounds R]
-//                   [--points N] [--costs FILE]
+//                   [--points N] [--costs FILE] [--journal FILE]
 //
 // A variant is a '+'-joined list of switches over the config's settings:
 //   base      the config's settings (today's defaults)
 //   adams     non-stiff loops on CVODE Adams (the path before the DOPRI5 lever)
 //   classic   the β search before the search lever (TuningOptions::search = classic)
 //   fileorder the scheduler's plain index order (before the schedule lever)
+//   blockingdone  the journal write on the worker, serialised (the scheduler's done() in a
+//             critical section, before the schedule lever); with --journal FILE only
 // e.g. --variants adams+classic+fileorder,base. Each variant runs with every thread count
 // of --threads, alternating (R rounds), with the scheduler of the sweep runner
 // (engine/scheduler.h run_jobs, one Integrator per thread). Printed: wall time, simulations
 // (total and per point), the CPU time of each thread, whether the results depend on the
 // thread count, and, against the first variant, max |Δ| of x_L, x_H and P (and how far β*
 // moved). --costs FILE writes each point's CPU time, simulations and results to FILE.VARIANT
-// (first round) for schedule studies; --points N keeps the first N points.
+// (first round) for schedule studies; --points N keeps the first N points; --journal FILE
+// appends and fdatasyncs a record per point to FILE, as the sweep runner's journal does.
+#include <fcntl.h>
 #include <omp.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -26,6 +32,7 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -63,7 +70,28 @@ struct PointOut {
 
 struct Variant {
   std::string name;
-  bool adams = false, classic = false, fileorder = false;
+  bool adams = false, classic = false, fileorder = false, blockingdone = false;
+};
+
+// The runner's journal, emulated: one ~300-byte record appended and fdatasync'd per point
+// (outputs/journal.cpp does the same in the scheduler's done()).
+class Journal {
+ public:
+  explicit Journal(const std::string& path) : fd_(path.empty() ? -1 : ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644)) {}
+  ~Journal() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  void append(std::size_t i) {
+    if (fd_ < 0) return;
+    char rec[320];
+    std::memset(rec, 'x', sizeof rec);
+    std::snprintf(rec, 32, "%zu ", i);
+    rec[sizeof rec - 1] = '\n';
+    if (::write(fd_, rec, sizeof rec) < 0 || ::fdatasync(fd_) != 0) std::perror("journal");
+  }
+
+ private:
+  int fd_;
 };
 
 struct Run {
@@ -84,13 +112,20 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return v;
 }
 
-// Placeholder cost estimate (replaced below once measured).
-double point_cost_estimate(const ModelSpec&, const ParamValues&, const DataSource&, const SolveSettings&) {
-  return 1.0;
+// What the sweep runner would pass to cost_order: the engine's per-simulation cost hint of
+// the point's loop at its default tuning (no simulation).
+double point_cost_estimate(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
+                           const SolveSettings& st) {
+  const auto system = spec.build(params, data);
+  const auto tspec = system->tuning();
+  const auto loop = system->close(tspec ? tspec->default_fixed : 0.0);
+  return Integrator::cost_hint(*loop, st.integ);
 }
 
 Run run_variant(const SweepConfig& cfg, std::size_t npts, const DataSource& data, const Variant& v,
-                int threads) {
+                int threads, const std::string& journal_path) {
+  Journal journal(journal_path);
+  std::mutex journal_mu;
   SolveSettings st = cfg.settings;
   if (v.adams) st.integ.nonstiff_method = Method::adams;
   if (v.classic) st.tuning.search = TuningSearch::classic;
@@ -122,10 +157,20 @@ Run run_variant(const SweepConfig& cfg, std::size_t npts, const DataSource& data
         PointOut o{pr.tuning, pr.roa.low.boundary, pr.roa.high.boundary, pr.roa.payoff(),
                    thread_cpu_s() - c0, pr.counts.total(), pr.roa.counts.total(), pr.status,
                    pr.optimized};
+        if (v.blockingdone) {
+          // The scheduler before issue 14: done() inside a critical section on the worker
+          // that ran the job, so a worker waits while another one journals.
+          std::lock_guard<std::mutex> lock(journal_mu);
+          journal.append(i);
+        }
         run.thread_cpu[tid] = thread_cpu_s() - cpu0[tid];
         return o;
       },
-      [&](std::size_t i, PointOut o) { run.pts[i] = o; }, [] { return false; },
+      [&](std::size_t i, PointOut o) {
+        if (!v.blockingdone) journal.append(i);
+        run.pts[i] = o;
+      },
+      [] { return false; },
       v.fileorder ? nullptr : &order);
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;
@@ -151,7 +196,7 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: %s CONFIG.toml [--variants A,B] [--threads 1,2] [--rounds R] "
-                         "[--points N] [--costs FILE]\n", argv[0]);
+                         "[--points N] [--costs FILE] [--journal FILE]\n", argv[0]);
     return 2;
   }
   std::vector<std::string> vnames = {"base"};
@@ -160,6 +205,7 @@ int main(int argc, char** argv) {
   std::size_t max_points = 0;
   std::string costs_path;
   long trace = -1;
+  std::string journal_path;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -177,6 +223,7 @@ int main(int argc, char** argv) {
     else if (a == "--points") max_points = std::stoul(next());
     else if (a == "--costs") costs_path = next();
     else if (a == "--trace") trace = std::stol(next());
+    else if (a == "--journal") journal_path = next();
     else {
       std::fprintf(stderr, "unknown argument %s\n", a.c_str());
       return 2;
@@ -189,6 +236,7 @@ int main(int argc, char** argv) {
       if (s == "adams") v.adams = true;
       else if (s == "classic") v.classic = true;
       else if (s == "fileorder") v.fileorder = true;
+      else if (s == "blockingdone") v.blockingdone = true;
       else if (s != "base") {
         std::fprintf(stderr, "unknown variant switch %s\n", s.c_str());
         return 2;
@@ -233,7 +281,7 @@ int main(int argc, char** argv) {
   for (int r = 0; r < rounds; ++r) {
     for (std::size_t vi = 0; vi < variants.size(); ++vi) {
       for (int th : thread_counts) {
-        const Run run = run_variant(cfg, npts, data, variants[vi], th);
+        const Run run = run_variant(cfg, npts, data, variants[vi], th, journal_path);
         long sims = 0, opt_pts = 0, opt_sims = 0, final_sims = 0;
         for (const auto& p : run.pts) {
           sims += p.sims;

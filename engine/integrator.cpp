@@ -562,6 +562,10 @@ Method Integrator::choose_method(const ClosedLoop& loop, const IntegratorOptions
   return opt.nonstiff_method == Method::adams ? Method::adams : Method::dopri5;
 }
 
+double Integrator::cost_hint(const ClosedLoop& loop, const IntegratorOptions& opt) {
+  return choose_method(loop, opt) == Method::dopri5 ? 1.0 : 6.0;
+}
+
 void Integrator::warm_up(const ClosedLoop& loop, const IntegratorOptions& opt) {
   if (loop.dim() < 1 || loop.dim() > kMaxDim) return;  // run() reports it
   double x0[kMaxDim];

@@ -125,6 +125,12 @@ class Integrator {
 
   static Method choose_method(const ClosedLoop& loop, const IntegratorOptions& opt);
 
+  // Relative cost of one simulation of `loop` with `opt`, known without simulating (for a
+  // cost-ordered schedule, engine/scheduler.h cost_order): 1 on the DOPRI5 path, 6 on
+  // CVODE's (fig5, measured: 0.8 ms per corn-syrup BDF simulation against 0.10–0.13 ms per
+  // DOPRI5 simulation in the non-stiff media).
+  static double cost_hint(const ClosedLoop& loop, const IntegratorOptions& opt);
+
   // Largest state dimension a loop may have.
   static constexpr int kMaxDim = 64;
 

@@ -209,7 +209,7 @@ class FastSearch {
     }
     // The reported evaluation at θ*: the plain search with the caller's RoaOptions, as
     // the classic search's final step.
-    const auto loop = make_loop_(std::pow(10.0, best_lg_));
+    const auto loop = loop_at(best_lg_);
     out_.theta = std::pow(10.0, best_lg_);
     out_.settling_s = settling_.at(best_lg_);
     out_.roa = find_roa(*loop, integ_, iopt_, ropt_);
@@ -223,12 +223,21 @@ class FastSearch {
     int fail = std::numeric_limits<int>::max();  // smallest level known not to
   };
 
+  // The closed loop at log θ (the last one built is kept: the searches simulate one θ
+  // several times in a row, and building a loop solves the Riccati equation).
+  const std::shared_ptr<const ClosedLoop>& loop_at(double lg) {
+    if (!loop_ || lg != loop_lg_) {
+      loop_ = make_loop_(std::pow(10.0, lg));
+      loop_lg_ = lg;
+    }
+    return loop_;
+  }
+
   // Settling time at log θ (cached); true when it meets T_s.
   bool feasible(double lg) {
     auto it = settling_.find(lg);
     if (it == settling_.end()) {
-      const auto loop = make_loop_(std::pow(10.0, lg));
-      it = settling_.emplace(lg, settling_time(*loop, integ_, iopt_, topt_.settling, &out_.counts)).first;
+      it = settling_.emplace(lg, settling_time(*loop_at(lg), integ_, iopt_, topt_.settling, &out_.counts)).first;
     }
     return it->second <= topt_.settling_max_s;
   }
@@ -239,8 +248,7 @@ class FastSearch {
     Bounds& bd = bounds_[lg][dir > 0];
     if (k <= bd.conv) return true;
     if (k >= bd.fail) return false;
-    const auto loop = make_loop_(std::pow(10.0, lg));
-    integ_.run_displacement(*loop, dir * k * q_, iopt_, run_);
+    integ_.run_displacement(*loop_at(lg), dir * k * q_, iopt_, run_);
     out_.counts.add(run_.outcome, run_.message);
     const bool ok = run_.outcome == Outcome::converged;
     if (ok) bd.conv = k;
@@ -377,6 +385,8 @@ class FastSearch {
   const double q_;   // lattice spacing
   const int kmax_;  // the lattice ends at scan_max
   RunResult run_;
+  std::shared_ptr<const ClosedLoop> loop_;
+  double loop_lg_ = 0.0;
   std::map<double, double> settling_;                 // log θ → settling time
   std::map<double, std::array<Bounds, 2>> bounds_;    // log θ → per side (x_L, x_H)
   double best_lg_ = 0.0;

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace roasweep {
@@ -50,6 +52,59 @@ TEST(Scheduler, AJobExceptionIsRethrownAfterTheRun) {
                    [](std::size_t, std::size_t) {}, [] { return false; }),
                std::runtime_error);
   EXPECT_EQ(ran.load(), 4);  // one thread: jobs 0-3 ran, the failure stopped the rest
+}
+
+// A slow done() (a journal's fdatasync) does not hold up the other worker: while done() of
+// the first finished job waits for 5 more jobs to finish (for at most 10 s), the other
+// thread keeps taking jobs. With done() in a critical section the other thread would block
+// after one job and the wait would time out.
+TEST(Scheduler, ASlowDoneDoesNotStallTheOtherWorker) {
+  std::atomic<int> finished{0};
+  bool first = true, saw_progress = false;
+  std::vector<std::size_t> order_seen;
+  run_jobs(
+      60, 2,
+      [&](std::size_t i, Integrator&) {
+        ++finished;
+        return i;
+      },
+      [&](std::size_t i, std::size_t) {
+        order_seen.push_back(i);
+        if (!first) return;
+        first = false;
+        const int at_start = finished.load();
+        for (int k = 0; k < 10000 && finished.load() < at_start + 5; ++k)
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        saw_progress = finished.load() >= at_start + 5;
+      },
+      [] { return false; });
+  EXPECT_TRUE(saw_progress);
+  EXPECT_EQ(order_seen.size(), 60u);  // every result still reaches done(), once
+  std::vector<int> count(60, 0);
+  for (std::size_t i : order_seen) ++count[i];
+  for (int c : count) EXPECT_EQ(c, 1);
+}
+
+// Jobs start in the given order (one thread: done() sees them in it); cost_order puts the
+// largest cost first, ties in index order.
+TEST(Scheduler, JobsStartInTheGivenOrder) {
+  const std::vector<double> cost = {1, 5, 3, 5, 0.5};
+  const JobOrder order = cost_order(cost.size(), [&](std::size_t i) { return cost[i]; });
+  EXPECT_EQ(order, (JobOrder{1, 3, 2, 0, 4}));
+  std::vector<std::size_t> seen;
+  run_jobs(
+      cost.size(), 1, [](std::size_t i, Integrator&) { return i; },
+      [&](std::size_t i, std::size_t r) {
+        EXPECT_EQ(i, r);
+        seen.push_back(i);
+      },
+      [] { return false; }, &order);
+  EXPECT_EQ(seen, order);
+  JobOrder bad = {0, 1};
+  EXPECT_THROW(run_jobs(
+                   cost.size(), 1, [](std::size_t i, Integrator&) { return i; },
+                   [](std::size_t, std::size_t) {}, [] { return false; }, &bad),
+               std::logic_error);
 }
 
 }  // namespace
