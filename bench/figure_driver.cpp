@@ -13,6 +13,8 @@
 //   fileorder the scheduler's plain index order (before the schedule lever)
 //   blockingdone  the journal write on the worker, serialised (the scheduler's done() in a
 //             critical section, before the schedule lever); with --journal FILE only
+//   warmK     warm starts (TuningWarmStart): every K-th value of the last axis solved cold,
+//             the others from their nearest such anchor along it (two passes)
 // e.g. --variants adams+classic+fileorder,base. Each variant runs with every thread count
 // of --threads, alternating (R rounds), with the scheduler of the sweep runner
 // (engine/scheduler.h run_jobs, one Integrator per thread). Printed: wall time, simulations
@@ -71,6 +73,7 @@ struct PointOut {
 struct Variant {
   std::string name;
   bool adams = false, classic = false, fileorder = false, blockingdone = false;
+  int warm = 0;  // warmK: warm starts from every K-th point along the last axis
 };
 
 // The runner's journal, emulated: one ~300-byte record appended and fdatasync'd per point
@@ -139,39 +142,80 @@ Run run_variant(const SweepConfig& cfg, std::size_t npts, const DataSource& data
   if (!v.fileorder) order = cost_order(npts, [&](std::size_t i) {
     return point_cost_estimate(*cfg.spec, cfg.points[i].params, data, st);
   });
+  // Warm starts (variant warmK): pass 1 solves the anchors (every K-th value of the last,
+  // fastest axis) cold, pass 2 every other point from its nearest anchor along that axis
+  // (ties: the lower one). Which anchor a point uses depends only on its coordinates.
+  std::vector<std::size_t> pass1, pass2;
+  std::vector<std::size_t> anchor(npts, 0);
+  for (std::size_t i = 0; i < npts; ++i) {
+    const SweepPoint& pt = cfg.points[i];
+    const std::size_t c = pt.coords.empty() ? i : pt.coords.back();
+    const std::size_t size = cfg.axes.empty() ? npts : cfg.axes.back().size();
+    if (v.warm <= 0 || c % v.warm == 0) {
+      pass1.push_back(i);
+      continue;
+    }
+    std::size_t a = (c / v.warm) * v.warm;
+    if (c - a > static_cast<std::size_t>(v.warm) / 2 && a + v.warm < size) a += v.warm;
+    anchor[i] = i - c + a;
+    pass2.push_back(i);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<double> cpu0(threads, -1.0);
-  run_jobs(
-      npts, threads,
-      [&](std::size_t i, Integrator& integ) {
-        const int tid = omp_get_thread_num();
-        if (cpu0[tid] < 0) cpu0[tid] = thread_cpu_s();
-        const double c0 = thread_cpu_s();
-        SolveSettings s = st;
-        const SweepPoint& pt = cfg.points[i];
-        if (pt.fixed_tuning) {
-          s.optimize = false;
-          s.fixed_tuning = pt.tuning;
-        }
-        const PointResult pr = solve_point(*cfg.spec, pt.params, data, s, integ);
-        PointOut o{pr.tuning, pr.roa.low.boundary, pr.roa.high.boundary, pr.roa.payoff(),
-                   thread_cpu_s() - c0, pr.counts.total(), pr.roa.counts.total(), pr.status,
-                   pr.optimized};
-        if (v.blockingdone) {
-          // The scheduler before issue 14: done() inside a critical section on the worker
-          // that ran the job, so a worker waits while another one journals.
-          std::lock_guard<std::mutex> lock(journal_mu);
-          journal.append(i);
-        }
-        run.thread_cpu[tid] = thread_cpu_s() - cpu0[tid];
-        return o;
-      },
-      [&](std::size_t i, PointOut o) {
-        if (!v.blockingdone) journal.append(i);
-        run.pts[i] = o;
-      },
-      [] { return false; },
-      v.fileorder ? nullptr : &order);
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::vector<std::size_t>& todo = pass == 0 ? pass1 : pass2;
+    JobOrder sub;
+    if (!v.fileorder) {
+      for (std::size_t k : order)
+        if (std::binary_search(todo.begin(), todo.end(), k)) sub.push_back(k);
+    }
+    // Positions in `todo` in the cost order.
+    JobOrder pos;
+    for (std::size_t k : sub) pos.push_back(static_cast<std::size_t>(
+        std::lower_bound(todo.begin(), todo.end(), k) - todo.begin()));
+    run_jobs(
+        todo.size(), threads,
+        [&](std::size_t j, Integrator& integ) {
+          const std::size_t i = todo[j];
+          const int tid = omp_get_thread_num();
+          if (cpu0[tid] < 0) cpu0[tid] = thread_cpu_s();
+          const double c0 = thread_cpu_s();
+          SolveSettings s = st;
+          const SweepPoint& pt = cfg.points[i];
+          if (pt.fixed_tuning) {
+            s.optimize = false;
+            s.fixed_tuning = pt.tuning;
+          }
+          PointOut o;
+          if (pass == 1) {
+            const PointOut& an = run.pts[anchor[i]];
+            const TuningWarmStart warm{an.beta, an.x_L, an.x_H};
+            const auto system = cfg.spec->build(pt.params, data);
+            const LoopFactory make = [&](double th) { return system->close(th); };
+            const TuningResult tr = optimize_tuning(make, integ, s.integ, s.roa, s.tuning, &warm);
+            o = {tr.theta, tr.roa.low.boundary, tr.roa.high.boundary, tr.roa.payoff(),
+                 thread_cpu_s() - c0, tr.counts.total(), tr.roa.counts.total(), 0, true};
+          } else {
+            const PointResult pr = solve_point(*cfg.spec, pt.params, data, s, integ);
+            o = {pr.tuning, pr.roa.low.boundary, pr.roa.high.boundary, pr.roa.payoff(),
+                 thread_cpu_s() - c0, pr.counts.total(), pr.roa.counts.total(), pr.status,
+                 pr.optimized};
+          }
+          if (v.blockingdone) {
+            // The scheduler before issue 14: done() inside a critical section on the worker
+            // that ran the job, so a worker waits while another one journals.
+            std::lock_guard<std::mutex> lock(journal_mu);
+            journal.append(i);
+          }
+          run.thread_cpu[tid] = thread_cpu_s() - cpu0[tid];
+          return o;
+        },
+        [&](std::size_t j, PointOut o) {
+          if (!v.blockingdone) journal.append(todo[j]);
+          run.pts[todo[j]] = o;
+        },
+        [] { return false; }, v.fileorder ? nullptr : &pos);
+  }
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;
 }
@@ -237,6 +281,7 @@ int main(int argc, char** argv) {
       else if (s == "classic") v.classic = true;
       else if (s == "fileorder") v.fileorder = true;
       else if (s == "blockingdone") v.blockingdone = true;
+      else if (s.rfind("warm", 0) == 0 && s.size() > 4) v.warm = std::stoi(s.substr(4));
       else if (s != "base") {
         std::fprintf(stderr, "unknown variant switch %s\n", s.c_str());
         return 2;

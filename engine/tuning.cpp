@@ -163,8 +163,9 @@ TuningResult classic_search(const LoopFactory& make_loop, Integrator& integ,
 class FastSearch {
  public:
   FastSearch(const LoopFactory& make_loop, Integrator& integ, const IntegratorOptions& iopt,
-             const RoaOptions& ropt, const TuningOptions& topt, TuningResult& out)
-      : make_loop_(make_loop), integ_(integ), iopt_(iopt), ropt_(ropt), topt_(topt), out_(out),
+             const RoaOptions& ropt, const TuningOptions& topt, const TuningWarmStart* warm,
+             TuningResult& out)
+      : make_loop_(make_loop), integ_(integ), iopt_(iopt), ropt_(ropt), topt_(topt), warm_(warm), out_(out),
         q_(ropt.tol * topt.lattice_fraction),
         kmax_(static_cast<int>(std::floor(ropt.scan_max / q_))) {}
 
@@ -174,34 +175,71 @@ class FastSearch {
     std::vector<double> grid(n);
     for (int i = 0; i < n; ++i) grid[i] = a + (b - a) * i / (n - 1);
 
-    // Grid, from the largest θ down: the first feasible point is measured from scratch;
-    // every other one first has to show that it beats the best.
+    // Warm start (a solved neighbour's θ* and ROA'): measured first, from its payoff.
+    // When its θ* is infeasible here, its payoff is still the guess for the first grid
+    // measurement.
+    bool warm_best = false;
+    int cold_k0 = std::max(1, static_cast<int>(ropt_.scan_step / q_)), cold_step = cold_k0 / 2;
+    int cold_side = -1;
+    if (warm_ && warm_->theta >= topt_.lo && warm_->theta <= topt_.hi &&
+        std::min(warm_->x_L, warm_->x_H) > 0) {
+      const double lw = std::log10(warm_->theta);
+      cold_k0 = std::max(1, static_cast<int>(std::min(warm_->x_L, warm_->x_H) / q_));
+      cold_step = kWarmStep;
+      cold_side = warm_->x_L <= warm_->x_H ? -1 : +1;
+      if (feasible(lw)) {
+        measure(lw, cold_k0, cold_side, cold_step);
+        warm_best = true;
+      }
+    }
+    // Grid, from the largest θ down: the first feasible point is measured from scratch
+    // (unless there is a warm start); every other one first has to show that it beats the
+    // best.
     int best = -1;
     for (int i = n - 1; i >= 0; --i) {
-      if (best < 0) {
+      if (best_level_ < 0) {
         if (!feasible(grid[i])) continue;
         best = i;
-        const int k0 = std::max(1, static_cast<int>(ropt_.scan_step / q_));
-        measure(grid[i], k0, -1, k0 / 2);
+        measure(grid[i], cold_k0, cold_side, cold_step);
         continue;
       }
-      if (consider(grid[i])) best = i;
+      // Above the best (warm start) the settling constraint is the likelier obstacle.
+      if (consider(grid[i], /*settling_first=*/grid[i] > best_lg_)) {
+        best = i;
+        warm_best = false;
+      }
     }
-    if (best < 0) return infeasible();
+    if (best_level_ < 0) return infeasible();
     out_.feasible = true;
 
     // Refinement on the neighbouring grid cells: a bracket [lo, hi] around the best point,
     // shrunk by golden-section probes into its larger part until it is log10_tol wide; a
     // probe replaces the best only when its lattice payoff is higher (an improvement that
-    // the bisection tolerance resolves).
-    double lo = grid[std::max(0, best - 1)], hi = grid[std::min(n - 1, best + 1)];
+    // the bisection tolerance resolves). Around a warm start that no grid point beat, the
+    // bracket starts a quarter cell wide on each side once its ends are shown not to beat
+    // it (else the usual bracket around the end that did).
+    double lo, hi;
+    const double cell = (b - a) / (n - 1);
+    if (warm_best) {
+      const double c = best_lg_;
+      lo = std::max(a, c - 0.25 * cell);
+      hi = std::min(b, c + 0.25 * cell);
+      if (consider(hi, true) || consider(lo, false)) {
+        warm_best = false;
+        lo = std::max(a, best_lg_ - cell);
+        hi = std::min(b, best_lg_ + cell);
+      }
+    } else {
+      lo = grid[std::max(0, best - 1)];
+      hi = grid[std::min(n - 1, best + 1)];
+    }
     const double gr = 0.5 * (3.0 - std::sqrt(5.0));  // 0.381966
     while (hi - lo > topt_.log10_tol) {
       const double c = best_lg_;
       const bool up = hi - c >= c - lo;
       const double x = up ? c + gr * (hi - c) : c - gr * (c - lo);
       if (x == c) break;
-      if (consider(x)) {
+      if (consider(x, /*settling_first=*/false)) {
         (up ? lo : hi) = c;
       } else {
         (up ? hi : lo) = x;
@@ -329,17 +367,17 @@ class FastSearch {
     return level;
   }
 
-  // A candidate: "beats the best" (usually one simulation), then the settling constraint;
-  // measured when both hold. True when it became the best. (Testing the settling first
-  // towards larger θ, where it usually binds, was measured: the same 150 simulations per
-  // fig5 point.)
-  bool consider(double lg) {
+  // A candidate: "beats the best" (usually one simulation) and the settling constraint, in
+  // either order (the order changes the cost, not the result; cold, both orders were
+  // measured at 150 simulations per fig5 point); measured when both hold. True when it
+  // became the best.
+  bool consider(double lg, bool settling_first) {
     const long sims0 = out_.counts.total();
     const int k = best_level_ + 1;
     auto beats = [&] {
       return k <= kmax_ && converges(lg, best_side_, k) && converges(lg, -best_side_, k);
     };
-    const bool candidate = beats() && feasible(lg);
+    const bool candidate = settling_first ? feasible(lg) && beats() : beats() && feasible(lg);
     if (candidate) {
       const long before = out_.counts.total();
       measure(lg, k, best_side_, kWarmStep);
@@ -380,6 +418,7 @@ class FastSearch {
   const IntegratorOptions& iopt_;
   const RoaOptions& ropt_;
   const TuningOptions& topt_;
+  const TuningWarmStart* warm_;
   TuningResult& out_;
   static constexpr int kWarmStep = 2;  // first expansion step from the best's level
   const double q_;   // lattice spacing
@@ -398,10 +437,10 @@ class FastSearch {
 
 TuningResult optimize_tuning(const LoopFactory& make_loop, Integrator& integ,
                              const IntegratorOptions& iopt, const RoaOptions& ropt,
-                             const TuningOptions& topt) {
+                             const TuningOptions& topt, const TuningWarmStart* warm) {
   if (topt.search == TuningSearch::classic) return classic_search(make_loop, integ, iopt, ropt, topt);
   TuningResult out;
-  FastSearch(make_loop, integ, iopt, ropt, topt, out).run();
+  FastSearch(make_loop, integ, iopt, ropt, topt, warm, out).run();
   return out;
 }
 

@@ -86,9 +86,21 @@ struct TuningResult {
 
 using LoopFactory = std::function<std::shared_ptr<const ClosedLoop>(double theta)>;
 
+// What a point can take from a solved neighbour (e.g. the previous point along a sweep
+// axis): its θ* and the ROA' there. With it the fast search measures the neighbour's θ*
+// first (from its payoff: a few simulations instead of a cold bracket) and, when no grid
+// point beats it, refines in a quarter-cell bracket around it. The result then depends on
+// the neighbour's result: a runner must fix which neighbour each point uses independently
+// of threads, shards and resume (docs/architecture.md; the integration note of issue 14).
+// Ignored by the classic search.
+struct TuningWarmStart {
+  double theta = 0.0;           // the neighbour's θ*
+  double x_L = 0.0, x_H = 0.0;  // its ROA' boundaries at θ* (SI)
+};
+
 TuningResult optimize_tuning(const LoopFactory& make_loop, Integrator& integ,
                              const IntegratorOptions& iopt, const RoaOptions& ropt,
-                             const TuningOptions& topt);
+                             const TuningOptions& topt, const TuningWarmStart* warm = nullptr);
 
 // ROA' and settling time at a fixed θ (no optimisation), plain path with interval check.
 TuningResult evaluate_fixed(const LoopFactory& make_loop, double theta, Integrator& integ,

@@ -107,6 +107,37 @@ TEST(TuningSearch, BothSearchesFindTheAnalyticOptimumOnTheConstraint) {
   EXPECT_LT(2 * sims[1], sims[0]) << "fast " << sims[1] << ", classic " << sims[0];
 }
 
+// A warm start from a neighbour's answer (here: the cold optimum with θ* 10 % off, as from
+// the next point of a sweep) finds the same optimum, within the tolerances above, with
+// fewer simulations, whether the neighbour's θ* is feasible here (10 % lower) or not (10 %
+// higher: only its payoff is used); a warm start outside [lo, hi] is ignored (the cold
+// search, identically).
+TEST(TuningSearch, WarmStartFindsTheSameOptimumWithFewerSimulations) {
+  const SettlingOptions so;
+  const double lg_star = brent_root(
+      [&](double lg) { return exact_settling(std::pow(10.0, lg), so.x0) - 1.0; }, -3.0, 1.0, 1e-10);
+  const LoopFactory make = [](double th) { return std::make_shared<BistableLoop>(th); };
+  const RoaOptions ro = roa_options();
+  const TuningOptions to = search_options(TuningSearch::fast);
+  Integrator integ;
+  const TuningResult cold = optimize_tuning(make, integ, IntegratorOptions{}, ro, to);
+  for (double f : {1 / 1.1, 1.1}) {
+    SCOPED_TRACE(f);
+    const TuningWarmStart warm{cold.theta * f, cold.roa.low.boundary, cold.roa.high.boundary};
+    const TuningResult w = optimize_tuning(make, integ, IntegratorOptions{}, ro, to, &warm);
+    ASSERT_TRUE(w.feasible);
+    EXPECT_NEAR(std::log10(w.theta), lg_star, 2 * to.log10_tol + 0.02);
+    const double p_star = b_low(std::pow(10.0, lg_star));
+    EXPECT_LE(w.roa.payoff(), p_star + 5e-7);
+    EXPECT_GE(w.roa.payoff(), p_star - 2 * ro.tol);
+    EXPECT_LT(w.counts.total(), cold.counts.total());
+  }
+  const TuningWarmStart outside{to.hi * 10, 1e-3, 1e-3};
+  const TuningResult o = optimize_tuning(make, integ, IntegratorOptions{}, ro, to, &outside);
+  EXPECT_EQ(o.theta, cold.theta);
+  EXPECT_EQ(o.counts.total(), cold.counts.total());
+}
+
 // No θ meets T_s: both report the θ with the shortest settling time (the smallest here, as
 // T grows with θ), flagged infeasible, with the plain ROA' there.
 TEST(TuningSearch, InfeasibleEverywhereReportsTheShortestSettlingTime) {
