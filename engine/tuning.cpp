@@ -203,8 +203,11 @@ class FastSearch {
         measure(grid[i], cold_k0, cold_side, cold_step);
         continue;
       }
-      // Above the best (warm start) the settling constraint is the likelier obstacle.
-      if (consider(grid[i], /*settling_first=*/grid[i] > best_lg_)) {
+      // Above the best (warm start) the settling constraint is the likelier obstacle. On a
+      // tie the smaller θ wins, as in the classic search's grid (first maximum from below):
+      // where P(θ) is flat, β* stays where the classic search put it.
+      const bool above = grid[i] > best_lg_;
+      if (consider(grid[i], /*settling_first=*/above, /*tie_wins=*/!above)) {
         best = i;
         warm_best = false;
       }
@@ -234,6 +237,8 @@ class FastSearch {
       hi = grid[std::min(n - 1, best + 1)];
     }
     const double gr = 0.5 * (3.0 - std::sqrt(5.0));  // 0.381966
+    double report_lg = best_lg_;
+    int report_level = best_level_;
     while (hi - lo > topt_.log10_tol) {
       const double c = best_lg_;
       const bool up = hi - c >= c - lo;
@@ -241,12 +246,17 @@ class FastSearch {
       if (x == c) break;
       if (consider(x, /*settling_first=*/false)) {
         (up ? lo : hi) = c;
+        if (best_level_ >= report_level + kMinGain) {
+          report_lg = best_lg_;
+          report_level = best_level_;
+        }
       } else {
         (up ? hi : lo) = x;
       }
     }
     // The reported evaluation at θ*: the plain search with the caller's RoaOptions, as
     // the classic search's final step.
+    best_lg_ = report_lg;
     const auto loop = loop_at(best_lg_);
     out_.theta = std::pow(10.0, best_lg_);
     out_.settling_s = settling_.at(best_lg_);
@@ -344,7 +354,8 @@ class FastSearch {
   // Λ(θ) from a guess k0, the side that limited the best measured first; becomes the best
   // when it is higher (or when there is none yet).
   // first_step: of the bracket expansion (small when k0 comes from a nearby θ).
-  int measure(double lg, int k0, int first, int first_step) {
+  // tie_wins: an equal level also makes θ the best.
+  int measure(double lg, int k0, int first, int first_step, bool tie_wins = false) {
     TuningEvaluation e;
     e.theta = std::pow(10.0, lg);
     const long sims0 = out_.counts.total();
@@ -354,7 +365,7 @@ class FastSearch {
       level = side_level(lg, -first, ka - 1, ka - 1, first_step);
       limiting = -first;
     }
-    if (level > best_level_) {
+    if (level > best_level_ || (tie_wins && level == best_level_)) {
       best_level_ = level;
       best_lg_ = lg;
       best_side_ = limiting;
@@ -370,17 +381,17 @@ class FastSearch {
   // A candidate: "beats the best" (usually one simulation) and the settling constraint, in
   // either order (the order changes the cost, not the result; cold, both orders were
   // measured at 150 simulations per fig5 point); measured when both hold. True when it
-  // became the best.
-  bool consider(double lg, bool settling_first) {
+  // became the best (with tie_wins, also at an equal level).
+  bool consider(double lg, bool settling_first, bool tie_wins = false) {
     const long sims0 = out_.counts.total();
-    const int k = best_level_ + 1;
+    const int k = best_level_ + (tie_wins ? 0 : 1);
     auto beats = [&] {
       return k <= kmax_ && converges(lg, best_side_, k) && converges(lg, -best_side_, k);
     };
     const bool candidate = settling_first ? feasible(lg) && beats() : beats() && feasible(lg);
     if (candidate) {
       const long before = out_.counts.total();
-      measure(lg, k, best_side_, kWarmStep);
+      measure(lg, k, best_side_, kWarmStep, tie_wins);
       out_.evaluations.back().simulations += before - sims0;
       return best_lg_ == lg;
     }
@@ -421,6 +432,14 @@ class FastSearch {
   const TuningWarmStart* warm_;
   TuningResult& out_;
   static constexpr int kWarmStep = 2;  // first expansion step from the best's level
+  // The refinement moves its bracket on any higher level, but the reported θ* follows it
+  // only once the gain over the grid's best is at least this many levels: P*(θ) >
+  // P*(best) + q then holds for the true payoffs (levels are floors of P*/q), so β* does
+  // not move for gains the bisection cannot resolve (reporting every 1-level gain moved β*
+  // at 65 of the 200 fig5 points, and with it x_H by up to 1.8 mm, for P gains under
+  // 0.008 mm; requiring 2 levels per bracket step instead stalled the walk to the settling
+  // constraint, P 0.016-0.023 mm short at 8 olive-oil points).
+  static constexpr int kMinGain = 2;
   const double q_;   // lattice spacing
   const int kmax_;  // the lattice ends at scan_max
   RunResult run_;

@@ -19,11 +19,13 @@
 //    visited from the largest θ down; the first feasible point is measured; every other
 //    candidate must first show that it beats the best — both sides converge at level
 //    Λ_best + 1, usually decided by one simulation — before its settling run and its
-//    measurement (a bracket walk from Λ_best + 1). The refinement is a golden-section
-//    bracket around the best in which a probe wins only with a higher Λ, so it stops
-//    moving where P(θ) is flat at the lattice resolution. ~150 simulations per fig5 point;
-//    β* may differ from the classic search's where P is flat (bench/README.md, "the β
-//    search": P within the tolerance at 199 of 200 fig5 points).
+//    measurement (a bracket walk from Λ_best + 1); on a tie the smaller θ wins, as in the
+//    classic grid. The refinement is a golden-section bracket around the best that moves
+//    on any higher Λ; the reported θ* follows it only for a gain of 2 levels (P*(θ) >
+//    P*(best) + q), so β* stays put where P(θ) is flat at the bisection resolution.
+//    150 simulations per fig5 point (classic: 406); P within the tolerance of the classic
+//    search at 199 of 200 fig5 points; β* moves where P is flat, and x_H with it
+//    (bench/README.md, "the β search").
 #pragma once
 #include <functional>
 #include <memory>
@@ -53,8 +55,9 @@ enum class TuningSearch {
 
 struct TuningOptions {
   TuningSearch search = TuningSearch::fast;
-  // fast search: spacing of the payoff lattice as a fraction of the ROA' tolerance
-  // (1: P within 1.6 tol of the classic search at 11 fig5 points; 0.5: at 1 point).
+  // fast search: spacing of the payoff lattice as a fraction of the ROA' tolerance (in the
+  // first version of the search, 1 left |ΔP| > tol against the classic search at 11 fig5
+  // points, 0.5 at 1 point).
   double lattice_fraction = 0.5;
   double lo = 1e-10;
   double hi = 1e-2;
