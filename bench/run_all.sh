@@ -10,6 +10,8 @@
 #      (bench/floor_ratio.sh; also bench/floor/floor_lanes.cc)
 #   5. peers: agreement check and ratio table vs SciPy and Octave (bench/peers/compare.py)
 #   6. sweep benchmark, 1 vs 2 threads         (roasweep_sweep_scaling)
+#   7. fig5 through the engine API, the engine before and after issue 14's levers, 1 and 2
+#      threads in the same run (roasweep_figure; skipped with --quick)
 # Output goes to the terminal and to bench/results/ (one file per part).
 #
 # Usage: bench/run_all.sh [--quick]     (--quick: shorter microbenchmarks, 1 sweep round)
@@ -51,3 +53,11 @@ echo; echo "== peers =="
 echo; echo "== sweep, 1 vs 2 threads =="
 rounds=3; [ $quick = 1 ] && rounds=1
 "$B/roasweep_sweep_scaling" --rounds "$rounds" | tee "$out/sweep.txt"
+
+if [ $quick = 0 ]; then
+  echo; echo "== fig5, before / after the issue-14 levers, 1 and 2 threads =="
+  "$B/roasweep_figure" sweeps/configs/fig5.toml --variants adams+classic+fileorder+blockingdone,base \
+    --threads 1,2 --journal "$out/fig5_journal_probe" --costs "$out/fig5_costs" | tee "$out/fig5_levers.txt"
+  rm -f "$out/fig5_journal_probe"
+  /usr/bin/python3 bench/schedule_model.py "$out/fig5_costs.base" | tee -a "$out/fig5_levers.txt"
+fi
