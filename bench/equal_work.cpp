@@ -230,6 +230,10 @@ int engine(const std::vector<double>& agree_mm, const std::vector<double>& work_
     }
     tw.push_back(seconds_since(t0) / work_mm.size());
   }
+  double total = 0;
+  for (double x : tw) total += x;
+  // The mean over all repetitions: one long window, as the floor program times itself.
+  std::printf("  \"work_mean_per_trajectory_s\": %.9g,\n", total / tw.size());
   std::printf("  \"work_per_trajectory_s\": %.9g,\n  \"work_rhs_evals_per_trajectory\": %.1f,\n"
               "  \"work_steps_per_trajectory\": %.1f,\n  \"work_jac_evals_per_trajectory\": %.1f%s\n",
               median(tw), static_cast<double>(rhs) / work_mm.size(),

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Per-trajectory cost of the engine on the equal-work case against the floor program
 # (bench/floor/README.md), measured side by side: R rounds, each running the floor
-# (2000 trajectories) and then the engine's equal-work benchmark (12 trajectories x N
-# repetitions); prints each round and the ratio of the medians. Also runs floor_lanes.
+# (2000 trajectories, timed as one window) and then the engine's equal-work benchmark
+# (12 trajectories x 167 repetitions, also one window: the mean per trajectory, so that
+# both see the same share of a loaded machine); prints each round and the ratio of the
+# medians. Also runs floor_lanes.
 #
 # Usage: bench/floor_ratio.sh [BUILD_DIR] [ROUNDS] [-- extra roasweep_equal_work args]
 #   BUILD_DIR defaults to build/release (roasweep_equal_work must be built there).
@@ -20,8 +22,8 @@ work=0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0,1.1,1.2
 f_all=() e_all=()
 for r in $(seq 1 "$rounds"); do
   f=$("$B/bench/floor" | sed -n 's/.*per_trajectory_s=\([^ ]*\).*/\1/p')
-  ej=$("$B/bench/roasweep_equal_work" engine --work=$work --reps=15 "${extra[@]}")
-  e=$(echo "$ej" | sed -n 's/.*"work_per_trajectory_s": \([^,]*\),.*/\1/p')
+  ej=$("$B/bench/roasweep_equal_work" engine --work=$work --reps=167 --no-roa "${extra[@]}")
+  e=$(echo "$ej" | sed -n 's/.*"work_mean_per_trajectory_s": \([^,]*\),.*/\1/p')
   rhs=$(echo "$ej" | sed -n 's/.*"work_rhs_evals_per_trajectory": \([^,]*\),.*/\1/p')
   tool=$(echo "$ej" | sed -n 's/.*"tool": "\([^"]*\)".*/\1/p')
   awk -v r="$r" -v f="$f" -v e="$e" -v t="$tool" -v n="$rhs" -v l="$(cut -d' ' -f1 /proc/loadavg)" \

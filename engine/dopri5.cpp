@@ -257,7 +257,11 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
   }
 
   long attempts = 0, steps = 0;
-  double facold = 1e-4;
+  // Logarithm of the previous accepted step's error (Hairer's facold, bounded below by
+  // 1e-4): err^expo1 / facold^beta is evaluated as one exp of logarithms, one log per step
+  // instead of two pow calls (7.6 % of the equal-work instructions were pow).
+  const double kLogFacoldMin = std::log(1e-4);
+  double log_facold = kLogFacoldMin;
   bool at_root = false;  // ended on a located stop surface (t_end, x_end set there)
   bool rejected = false;
   for (;;) {
@@ -278,15 +282,15 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
     }
     const double err = attempt(h);
     if (!(err <= 1.0)) {  // rejected (or a non-finite error estimate)
-      const double fac11 = std::isfinite(err) ? std::pow(err, kExpo1) : 1.0 / kFacMin;
+      const double fac11 = std::isfinite(err) ? std::exp(kExpo1 * std::log(err)) : 1.0 / kFacMin;
       h /= std::min(1.0 / kFacMin, fac11 / kSafe);
       rejected = true;
       continue;
     }
     ++steps;
     // Step-size proposal for the next step (PI control, Hairer's DOPRI5).
-    const double fac11 = std::pow(err, kExpo1);
-    double fac = fac11 / std::pow(facold, kBeta);
+    const double log_err = std::log(std::max(err, 1e-300));
+    double fac = std::exp(kExpo1 * log_err - kBeta * log_facold);
     fac = std::max(1.0 / kFacMax, std::min(1.0 / kFacMin, fac / kSafe));
     double h_new = std::min(h / fac, hmax);
     if (rejected) h_new = std::min(h_new, h);
@@ -372,7 +376,7 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
             r.outcome = Outcome::converged;
             break;
           }
-          facold = std::max(err, 1e-4);
+          log_facold = std::max(log_err, kLogFacoldMin);
           rejected = false;
           h = h_new;
           continue;
@@ -407,7 +411,7 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
       r.outcome = loop.converged(y) ? Outcome::converged : Outcome::undecided;
       break;
     }
-    facold = std::max(err, 1e-4);
+    log_facold = std::max(log_err, kLogFacoldMin);
     rejected = false;
     h = h_new;
   }

@@ -438,7 +438,9 @@ class FastSearch {
   // not move for gains the bisection cannot resolve (reporting every 1-level gain moved β*
   // at 65 of the 200 fig5 points, and with it x_H by up to 1.8 mm, for P gains under
   // 0.008 mm; requiring 2 levels per bracket step instead stalled the walk to the settling
-  // constraint, P 0.016-0.023 mm short at 8 olive-oil points).
+  // constraint, P 0.016-0.023 mm short at 8 olive-oil points; a gain of 3 levels moved
+  // β* at 6 instead of 17 fig7 points but left |ΔP| > tol at 6 instead of 3 points of the
+  // three figures).
   static constexpr int kMinGain = 2;
   const double q_;   // lattice spacing
   const int kmax_;  // the lattice ends at scan_max
