@@ -87,9 +87,11 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
   const double horizon = opt.horizon_s;
   const double hmax = opt.max_step_s > 0 ? std::min(opt.max_step_s, horizon) : horizon;
 
-  auto fail = [&](const std::string& what) {
+  // Failures are reported under the CVODE flag name of the same condition (one vocabulary
+  // for solver_message whichever path ran), then "DOPRI5:" and the detail.
+  auto fail = [&](const char* flag, const std::string& what) {
     r.outcome = Outcome::solver_failure;
-    r.message = "DOPRI5: " + what;
+    r.message = std::string(flag) + ": DOPRI5: " + what;
   };
   // Set-up checks (the CVODE path's CVodeSVtolerances / CVodeSetMaxStep refusals).
   loop.abs_tol_scale(atol);
@@ -100,17 +102,17 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
     some_atol = some_atol || atol[i] > 0;
   }
   if (!(rtol >= 0) || !atol_ok || (rtol == 0 && !some_atol)) {
-    fail("illegal tolerances (rtol = " + std::to_string(rtol) + ", atol = " +
+    fail("CV_ILL_INPUT", "illegal tolerances (rtol = " + std::to_string(rtol) + ", atol = " +
          std::to_string(opt.atol) + "): rtol and every atol must be >= 0, not all 0");
     return;
   }
   if (rtol > 0 && rtol < 10 * kUround) {
-    fail("too much accuracy requested: rtol = " + std::to_string(rtol) +
+    fail("CV_TOO_MUCH_ACC", "too much accuracy requested: rtol = " + std::to_string(rtol) +
          " is below 10 unit round-offs");
     return;
   }
   if (!(opt.max_step_s >= 0) || !(horizon > 0)) {
-    fail("illegal step bound or horizon (max_step_s = " + std::to_string(opt.max_step_s) +
+    fail("CV_ILL_INPUT", "illegal step bound or horizon (max_step_s = " + std::to_string(opt.max_step_s) +
          ", horizon_s = " + std::to_string(horizon) + ")");
     return;
   }
@@ -266,7 +268,7 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
   bool rejected = false;
   for (;;) {
     if (++attempts > opt.max_steps) {
-      fail("TOO_MUCH_WORK: step budget of " + std::to_string(opt.max_steps) +
+      fail("CV_TOO_MUCH_WORK", "step budget of " + std::to_string(opt.max_steps) +
            " steps used up at t = " + std::to_string(t) + " s");
       break;
     }
@@ -276,7 +278,7 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
       last = true;
     }
     if (!(h > 10 * kUround * std::max(std::abs(t), 1e-3 * horizon))) {
-      fail("step size " + std::to_string(h) + " s below round-off at t = " + std::to_string(t) +
+      fail("CV_ERR_FAILURE", "step size " + std::to_string(h) + " s below round-off at t = " + std::to_string(t) +
            " s (error test failed repeatedly)");
       break;
     }

@@ -16,7 +16,8 @@
 //  * early stop on convergence after every accepted step; the horizon is hit exactly;
 //  * SampleObserver: samples from the continuous extension;
 //  * failures (step budget, step size below round-off, bad tolerances) are one
-//    Outcome::solver_failure with a message.
+//    Outcome::solver_failure with a message under the CVODE flag name of the same
+//    condition (CV_TOO_MUCH_WORK, CV_ERR_FAILURE, CV_ILL_INPUT, CV_TOO_MUCH_ACC).
 // CVODE stays the reference path; tests/test_dopri5.cpp checks this one against it.
 #pragma once
 #include <vector>

@@ -256,6 +256,7 @@ TEST(Dopri5, ExactSolutionsOfALinearLoop) {
   EXPECT_NEAR(s.x_end[0], 0.5, 1e-12);
 }
 
+// Each under the CVODE flag name of the same condition (one vocabulary for solver_message).
 TEST(Dopri5, FailuresAreOneSolverFailureWithAMessage) {
   const auto loop = pm_loop("vacuum", 1e-6);
   Integrator d;
@@ -263,18 +264,18 @@ TEST(Dopri5, FailuresAreOneSolverFailureWithAMessage) {
   o.max_steps = 3;
   RunResult r = d.run_displacement(*loop, 1e-3, o);
   EXPECT_EQ(r.outcome, Outcome::solver_failure);
-  EXPECT_NE(r.message.find("TOO_MUCH_WORK"), std::string::npos) << r.message;
+  EXPECT_EQ(r.message.rfind("CV_TOO_MUCH_WORK: DOPRI5", 0), 0u) << r.message;
   o = with_method(Method::dopri5);
   o.rtol = -1;
   r = d.run_displacement(*loop, 1e-3, o);
   EXPECT_EQ(r.outcome, Outcome::solver_failure);
-  EXPECT_NE(r.message.find("tolerances"), std::string::npos) << r.message;
+  EXPECT_EQ(r.message.rfind("CV_ILL_INPUT: DOPRI5: illegal tolerances", 0), 0u) << r.message;
   o = with_method(Method::dopri5);
   o.rtol = 1e-30;
   o.atol = 1e-40;
   r = d.run_displacement(*loop, 1e-3, o);
   EXPECT_EQ(r.outcome, Outcome::solver_failure);
-  EXPECT_NE(r.message.find("accuracy"), std::string::npos) << r.message;
+  EXPECT_EQ(r.message.rfind("CV_TOO_MUCH_ACC: DOPRI5: too much accuracy", 0), 0u) << r.message;
   EXPECT_EQ(d.run_displacement(*loop, 1e-3, with_method(Method::dopri5)).outcome, Outcome::converged);
 }
 
