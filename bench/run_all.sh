@@ -4,10 +4,15 @@
 #      python3-scipy and octave for the peers, valgrind for the profiles), idempotently;
 #   2. configures and builds the release preset (benchmarks included);
 #   3. Google Benchmark microbenchmarks      (build/release/bench/roasweep_micro)
-#   4. DP-floor: CVODE vs fixed-step DP5 at equal accuracy (roasweep_equal_work dp-floor)
+#   4. DP-floor: CVODE vs fixed-step DP5 at equal accuracy (roasweep_equal_work dp-floor),
+#      and the floor program of issue 14 (bench/floor/floor.cc, built with g++ as its header
+#      says) beside the engine's equal-work benchmark in the same run, with their ratio
+#      (bench/floor_ratio.sh; also bench/floor/floor_lanes.cc)
 #   5. peers: agreement check and ratio table vs SciPy and Octave (bench/peers/compare.py)
 #   6. sweep benchmark, 1 vs 2 threads         (roasweep_sweep_scaling)
-#   7. certified inner intervals vs ROA'       (roasweep_certified_table)
+#   8. certified inner intervals vs ROA'       (roasweep_certified_table)
+#   7. fig5 through the engine API, the engine before and after issue 14's levers, 1 and 2
+#      threads in the same run (roasweep_figure; skipped with --quick)
 # Output goes to the terminal and to bench/results/ (one file per part).
 #
 # Usage: bench/run_all.sh [--quick]     (--quick: shorter microbenchmarks, 1 sweep round)
@@ -38,6 +43,10 @@ min_time=0.5; [ $quick = 1 ] && min_time=0.1
 echo; echo "== DP-floor =="
 "$B/roasweep_equal_work" dp-floor | tee "$out/dp_floor.txt"
 
+echo; echo "== floor program beside the engine (equal work, same run) =="
+rounds_f=7; [ $quick = 1 ] && rounds_f=3
+bench/floor_ratio.sh build/release "$rounds_f" | tee "$out/floor_ratio.txt"
+
 echo; echo "== peers =="
 /usr/bin/python3 bench/peers/compare.py --engine "$B/roasweep_equal_work" \
   --json "$out/peers.json" | tee "$out/peers.txt"
@@ -48,3 +57,10 @@ rounds=3; [ $quick = 1 ] && rounds=1
 
 echo; echo "== certified inner intervals vs ROA' =="
 "$B/roasweep_certified_table" | tee "$out/certified.txt"
+if [ $quick = 0 ]; then
+  echo; echo "== fig5, before / after the issue-14 levers, 1 and 2 threads =="
+  "$B/roasweep_figure" sweeps/configs/fig5.toml --variants adams+classic+fileorder+blockingdone,base \
+    --threads 1,2 --journal "$out/fig5_journal_probe" --costs "$out/fig5_costs" | tee "$out/fig5_levers.txt"
+  rm -f "$out/fig5_journal_probe"
+  /usr/bin/python3 bench/schedule_model.py "$out/fig5_costs.base" | tee -a "$out/fig5_levers.txt"
+fi

@@ -1,11 +1,22 @@
-// SUNDIALS CVODE behind one RAII class (docs/architecture.md, "The closed-loop seam"; after
-// Cantera's CVodesIntegrator and SUNDIALS cv_kpr). One Integrator per thread; it owns the SUNContext, the state vector, the dense
-// matrix, the linear solver and cvode_mem, and re-initialises them with CVodeReInit for
-// every run of the same size and method — ROA bisection runs thousands of short
-// simulations, so nothing is allocated per run.
+// SUNDIALS CVODE behind one RAII class (docs/architecture.md, "the integrator"; modelled on
+// Cantera's CVodesIntegrator and SUNDIALS' cv_kpr). One Integrator per thread; it owns the
+// SUNContext, the state and work vectors, the dense matrix, the linear solver and
+// cvode_mem (each in a unique_ptr with its SUNDIALS destructor), and re-initialises them
+// with CVodeReInit for every run of the same size and method — ROA bisection runs
+// thousands of short simulations.
 //
-// Callbacks are extern "C"-style trampolines that never let an exception cross into C:
-// an exception from the model is stored and rethrown after CVode returns.
+// Allocation contract: run(loop, x0, opt, RunResult& out, observer) allocates nothing once
+// the Integrator has run (or warm_up()) the same loop size and method and `out` has held
+// a result of that loop before (tests/test_alloc.cpp counts operator new and malloc). The
+// by-value overloads are the same run plus the returned RunResult's own storage (x_end,
+// and the event name when it is longer than the small-string buffer).
+//
+// Failures: a CVODE error flag during the run, and any failing CVODE set-up call
+// (CVodeCreate, CVodeInit, CVodeReInit, CVodeSVtolerances, ...), end the run as one
+// Outcome::solver_failure whose message names the call, the flag and CVODE's own text; the
+// Integrator recreates its CVODE memory on the next run. Callbacks are extern "C"-style
+// trampolines that never let an exception cross into C: an exception from the model is
+// stored and rethrown after CVode returns (a model bug is not a solver failure).
 #pragma once
 #include <exception>
 #include <functional>
@@ -19,9 +30,10 @@
 namespace roasweep {
 
 enum class Method {
-  automatic,  // BDF + Newton + dense LU when the loop is stiff, else Adams (see choose_method)
-  bdf,        // variable-order BDF (1..5), Newton iteration, dense LU, model Jacobian if any
-  adams,      // variable-order Adams–Moulton (1..12), Newton iteration, dense LU
+  automatic,  // BDF when the loop is stiff, else IntegratorOptions::nonstiff_method
+  bdf,        // CVODE: variable-order BDF (1..5), Newton iteration, dense LU, model Jacobian
+  adams,      // CVODE: variable-order Adams–Moulton (1..12), Newton iteration, dense LU
+  dopri5,     // explicit Dormand–Prince 5(4), Hairer's control and dense output (engine/dopri5.h)
 };
 const char* method_name(Method m);
 // "auto", "bdf", "adams" -> Method; throws std::invalid_argument otherwise.
@@ -34,8 +46,13 @@ struct IntegratorOptions {
   long max_steps = 500000;     // internal steps per run before solver_failure
   double max_step_s = 0.0;     // 0: no limit
   Method method = Method::automatic;
-  // automatic: BDF when stiffness_hint() × horizon-independent time scale exceeds this.
+  // automatic: BDF when stiffness_hint() (the loop's fastest rate, 1/s) exceeds this ...
   double stiff_threshold_per_s = 400.0;
+  // ... else this (dopri5 or adams). dopri5: for a 4-state loop CVODE's per-step overhead
+  // is most of the cost, and the explicit pair with plain arrays needs ~4x the rhs
+  // evaluations at a fraction of the cost (bench/README.md, "per-step overhead"); adams is
+  // the reference path it is checked against (tests/test_dopri5.cpp).
+  Method nonstiff_method = Method::dopri5;
   bool early_stop = true;      // end as converged as soon as converged(x) holds
   bool use_restart_events = true;  // honour EventSpec::Action::restart (kinks)
   // Fast paths (each checked against the plain path in tests/test_fast_paths.cpp):
@@ -91,15 +108,37 @@ class Integrator {
   Integrator(const Integrator&) = delete;
   Integrator& operator=(const Integrator&) = delete;
 
-  // One simulation from the initial state x0 (dim() values).
+  // One simulation from the initial state x0 (dim() values), into `out` (every field is
+  // overwritten; its vector and string storage is reused: no allocation, see above).
+  void run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
+           RunResult& out, const SampleObserver* observer = nullptr);
+  // One simulation from loop.initial_state(displacement), into `out`.
+  void run_displacement(const ClosedLoop& loop, double displacement,
+                        const IntegratorOptions& opt, RunResult& out,
+                        const SampleObserver* observer = nullptr);
+  // The same, returning a new RunResult (which allocates its x_end).
   RunResult run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
                 const SampleObserver* observer = nullptr);
-  // One simulation from loop.initial_state(displacement).
   RunResult run_displacement(const ClosedLoop& loop, double displacement,
                              const IntegratorOptions& opt,
                              const SampleObserver* observer = nullptr);
 
+  // Creates (or keeps) the solver memory that a run of `loop` with `opt` needs, without
+  // integrating, so that the first timed run allocates nothing (first-run costs out of a
+  // measurement such as `simulate`'s wall_s). A failing CVODE set-up call is reported by
+  // the next run as its solver_failure, not thrown here.
+  void warm_up(const ClosedLoop& loop, const IntegratorOptions& opt);
+
   static Method choose_method(const ClosedLoop& loop, const IntegratorOptions& opt);
+
+  // Relative cost of one simulation of `loop` with `opt`, known without simulating (for a
+  // cost-ordered schedule, engine/scheduler.h cost_order): 1 on the DOPRI5 path, 6 on
+  // CVODE's (fig5, measured: 0.8 ms per corn-syrup BDF simulation against 0.10–0.13 ms per
+  // DOPRI5 simulation in the non-stiff media).
+  static double cost_hint(const ClosedLoop& loop, const IntegratorOptions& opt);
+
+  // Largest state dimension a loop may have.
+  static constexpr int kMaxDim = 64;
 
   // Number of times CVODE memory was (re)created, for tests of the reuse contract.
   long creations() const { return creations_; }

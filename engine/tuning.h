@@ -11,11 +11,25 @@
 //             (ClosedLoop::equilibrium_state), the literal reading;
 //   position  |x_k − x_e,k| of the line's component k (ClosedLoop::line_component).
 //
-// Optimiser (deterministic): a coarse grid of `grid_per_decade` points per decade over
-// [lo, hi]; infeasible points (T > T_s) are skipped without an ROA' search; the best
-// feasible grid point is refined by golden-section search on its neighbouring grid cells
-// to `log10_tol`. ROA' searches are warm-started from the nearest evaluated θ. The final θ*
-// is re-evaluated with the plain scan and interval check.
+// Optimisers (deterministic; TuningOptions::search). Both use a coarse grid of
+// `grid_per_decade` points per decade over [lo, hi], refine around the best feasible grid
+// point on its neighbouring grid cells to `log10_tol`, and end with the plain ROA' search
+// (scan and interval check, the caller's RoaOptions) at θ*, which is the reported ROA'.
+//  * classic (the search before issue 14): every grid point gets a settling run and, when
+//    feasible (T ≤ T_s), an ROA' search warm-started from the nearest evaluated θ; then
+//    golden-section search on P with such evaluations. ~406 simulations per fig5 point.
+//  * fast (default): P is compared on the lattice of displacements k·q (q = tol ×
+//    lattice_fraction): Λ(θ) = the largest k at which both sides converge. The grid is
+//    visited from the largest θ down; the first feasible point is measured; every other
+//    candidate must first show that it beats the best — both sides converge at level
+//    Λ_best + 1, usually decided by one simulation — before its settling run and its
+//    measurement (a bracket walk from Λ_best + 1); on a tie the smaller θ wins, as in the
+//    classic grid. The refinement is a golden-section bracket around the best that moves
+//    on any higher Λ; the reported θ* follows it only for a gain of 2 levels (P*(θ) >
+//    P*(best) + q), so β* stays put where P(θ) is flat at the bisection resolution.
+//    150 simulations per fig5 point (classic: 406); P within the tolerance of the classic
+//    search at 199 of 200 fig5 points; β* moves where P is flat, and x_H with it
+//    (bench/README.md, "the β search").
 #pragma once
 #include <functional>
 #include <memory>
@@ -44,7 +58,18 @@ struct SettlingOptions {
 double settling_time(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                      const SettlingOptions& sopt, OutcomeCounts* counts = nullptr);
 
+// The optimiser of optimize_tuning (see its description above the function).
+enum class TuningSearch {
+  classic,  // grid, golden section on P to log10_tol (the search before issue 14)
+  fast,     // lattice comparisons, candidates excluded by one simulation (see above)
+};
+
 struct TuningOptions {
+  TuningSearch search = TuningSearch::fast;
+  // fast search: spacing of the payoff lattice as a fraction of the ROA' tolerance (in the
+  // first version of the search, 1 left |ΔP| > tol against the classic search at 11 fig5
+  // points, 0.5 at 1 point).
+  double lattice_fraction = 0.5;
   double lo = 1e-10;
   double hi = 1e-2;
   int grid_per_decade = 2;
@@ -58,6 +83,10 @@ struct TuningEvaluation {
   double settling_s = 0.0;
   bool feasible = false;
   double x_L = 0.0, x_H = 0.0;  // only when feasible
+  double payoff = 0.0;          // fast search: Λ·tol, the lattice payoff (x_L, x_H unset)
+  long simulations = 0;         // spent on this evaluation (settling run + ROA' search)
+  bool excluded = false;        // fast search: shown by one or two simulations not to beat
+                                // the best (no payoff measured)
 };
 
 struct TuningResult {
@@ -71,9 +100,21 @@ struct TuningResult {
 
 using LoopFactory = std::function<std::shared_ptr<const ClosedLoop>(double theta)>;
 
+// What a point can take from a solved neighbour (e.g. the previous point along a sweep
+// axis): its θ* and the ROA' there. With it the fast search measures the neighbour's θ*
+// first (from its payoff: a few simulations instead of a cold bracket) and, when no grid
+// point beats it, refines in a quarter-cell bracket around it. The result then depends on
+// the neighbour's result: a runner must fix which neighbour each point uses independently
+// of threads, shards and resume (docs/architecture.md; the integration note of issue 14).
+// Ignored by the classic search.
+struct TuningWarmStart {
+  double theta = 0.0;           // the neighbour's θ*
+  double x_L = 0.0, x_H = 0.0;  // its ROA' boundaries at θ* (SI)
+};
+
 TuningResult optimize_tuning(const LoopFactory& make_loop, Integrator& integ,
                              const IntegratorOptions& iopt, const RoaOptions& ropt,
-                             const TuningOptions& topt);
+                             const TuningOptions& topt, const TuningWarmStart* warm = nullptr);
 
 // ROA' and settling time at a fixed θ (no optimisation), plain path with interval check.
 TuningResult evaluate_fixed(const LoopFactory& make_loop, double theta, Integrator& integ,

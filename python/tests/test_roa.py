@@ -84,7 +84,7 @@ def test_simulate_samples_the_trajectory_the_cli_writes(tmp_path):
 def test_another_python_thread_runs_while_roa_computes():
     """The GIL is released inside roa(): a spinning Python thread keeps counting during the
     call. With the GIL held it could count only in the switch intervals around the call
-    (<= ~2 ms of a ~0.3 s call); released, for a large share of it even on one free core.
+    (<= ~2 ms of a ~0.2 s call); released, for a large share of it even on one free core.
     The threshold is a tenth of the spinner's own rate (measured alone, just before) over
     the call's duration: a ratio within one run, not an absolute time."""
     import sys
@@ -109,14 +109,14 @@ def test_another_python_thread_runs_while_roa_computes():
         th.start()
         go.set()
         start_ticks, start = ticks[0], time.perf_counter()
-        roasweep.roa(medium="soybean_oil")  # beta optimised: ~400 simulations in C++
+        roasweep.roa(medium="corn_syrup")  # beta optimised, BDF: ~0.2 s in C++
         call_s = time.perf_counter() - start
         during = ticks[0] - start_ticks
         done.set()
         th.join()
     finally:
         sys.setswitchinterval(old)
-    assert call_s > 0.05, call_s  # long enough to tell the two cases apart
+    assert call_s > 0.02, call_s  # long enough to tell the two cases apart
     assert during > 0.1 * rate * call_s, (during, rate, call_s)
 
 
