@@ -37,6 +37,10 @@ struct EventSpec {
   // `outcome`, without integrating: e.g. a displacement that starts inside the magnet.
   // For a mark: a run that starts on the other side is marked at t = 0.
   int inside = 0;
+  // A stop at a threshold the user or the model chose (a distance cut, a travel bound), not
+  // at a proven outcome: a boundary it decides is flagged threshold_limited
+  // (docs/architecture.md, "Evidence travels with every result").
+  bool threshold = false;
 };
 
 // A proven inner part of ROA' along the line: every displacement in [−low, high] converges

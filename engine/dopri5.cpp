@@ -348,6 +348,7 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
           interp(th_min, yt);
           r.outcome = stop->outcome;
           r.event = stop->name;
+          r.threshold = stop->threshold;
           r.t_end = t_root;
           r.x_end.assign(yt, yt + n);
           at_root = true;

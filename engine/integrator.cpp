@@ -531,6 +531,7 @@ void Integrator::Impl::cvode_run(const ClosedLoop& l, const IntegratorOptions& o
         if (ev.action == EventSpec::Action::stop) {
           r.outcome = ev.outcome;
           r.event = ev.name;
+          r.threshold = ev.threshold;
           stop = true;
           break;
         }
@@ -662,6 +663,7 @@ void Integrator::run(const ClosedLoop& loop, const double* x0, const IntegratorO
   r.x_end.assign(x0, x0 + n);
   r.steps = r.rhs_evals = r.jac_evals = r.restarts = 0;
   r.event.clear();
+  r.threshold = false;
   r.message.clear();
   r.left_valid_range = false;
   r.valid_range_event.clear();
@@ -690,6 +692,7 @@ void Integrator::run(const ClosedLoop& loop, const double* x0, const IntegratorO
   if (start_event) {
     r.outcome = start_event->outcome;
     r.event = start_event->name;
+    r.threshold = start_event->threshold;
     r.event += " (at the initial state)";
   } else if (opt.early_stop && loop.converged(x0)) {
     r.outcome = Outcome::converged;

@@ -86,6 +86,7 @@ struct RunResult {
   long jac_evals = 0;
   long restarts = 0;          // restarts at kinks and resets
   std::string event;          // name of the stop event, if one ended the run
+  bool threshold = false;     // that stop event is a threshold (EventSpec::threshold)
   // A mark event fired (EventSpec::Action::mark): the trajectory left the model's valid
   // range at some time (or started outside it); the name of the first such event.
   bool left_valid_range = false;

@@ -23,15 +23,16 @@ struct Prober {
   long extended = 0;
   RunEvidence last;
   std::vector<double> left_range;  // displacements whose run left the valid range
+  RunResult r;                     // reused: a run allocates nothing after the first
 
   bool operator()(double d) {
     IntegratorOptions o = iopt;
-    RunResult r = integ.run_displacement(loop, direction * d, o);
+    integ.run_displacement(loop, direction * d, o, r);
     ++sims;
     for (int k = 0; ropt.extend_undecided && r.outcome == Outcome::undecided && k < ropt.extend_max;
          ++k) {
       o.horizon_s *= ropt.extend_factor;
-      r = integ.run_displacement(loop, direction * d, o);
+      integ.run_displacement(loop, direction * d, o, r);
       ++sims;
       ++extended;
     }
@@ -42,6 +43,7 @@ struct Prober {
     last.horizon_s = o.horizon_s;
     last.left_valid_range = r.left_valid_range;
     last.event = r.event;
+    last.threshold = r.threshold;
     last.valid_range_event = r.valid_range_event;
     if (r.left_valid_range) left_range.push_back(d);
     return r.outcome == Outcome::converged;
@@ -73,6 +75,7 @@ void finish_side(RoaSide& side, const Prober& converges, const std::optional<Run
   if (decided) {
     side.outside_outcome = decided->outcome;
     side.horizon_limited = decided->outcome == Outcome::undecided;
+    side.threshold_limited = decided->threshold;
   }
   side.inside_left_valid_range = converges.any_left_range_up_to(side.boundary);
   side.extended = converges.extended;
@@ -123,9 +126,14 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
     }
   } else {
     // Plain path: scan outward from the equilibrium (this visits every scan point inside the
-    // boundary, so the inside half of the interval check below is already done).
+    // boundary, so the inside half of the interval check below is already done). Scan
+    // points up to a proven bound converge without simulation; the scan grid is the same.
     scanned = true;
-    for (int k = 1;; ++k) {
+    const double proven = std::min(direction < 0 ? ropt.start_low : ropt.start_high, ropt.scan_max);
+    side.proven = proven;
+    const int k0 = proven > 0 ? static_cast<int>(std::floor(proven / ropt.scan_step)) + 1 : 1;
+    if (proven > 0) lo = proven;
+    for (int k = k0;; ++k) {
       const double x = std::min(k * ropt.scan_step, ropt.scan_max);
       if (converges(x)) {
         lo = x;
@@ -183,8 +191,16 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
 RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                    const RoaOptions& ropt, const RoaHint* hint) {
   RoaResult r;
-  r.low = find_roa_side(loop, integ, iopt, ropt, -1, hint ? hint->low : 0.0, r.counts);
-  r.high = find_roa_side(loop, integ, iopt, ropt, +1, hint ? hint->high : 0.0, r.counts);
+  RoaOptions o = ropt;
+  if (ropt.certify && !hint) {
+    r.certified = loop.certified_interval();
+    if (r.certified) {
+      o.start_low = std::max(o.start_low, r.certified->low);
+      o.start_high = std::max(o.start_high, r.certified->high);
+    }
+  }
+  r.low = find_roa_side(loop, integ, iopt, o, -1, hint ? hint->low : 0.0, r.counts);
+  r.high = find_roa_side(loop, integ, iopt, o, +1, hint ? hint->high : 0.0, r.counts);
   return r;
 }
 

@@ -42,6 +42,13 @@ struct RoaOptions {
   bool extend_undecided = false;
   double extend_factor = 4.0;
   int extend_max = 2;
+  // Proven inner bounds (ClosedLoop::certified_interval, SI ≥ 0; 0: none): every
+  // displacement up to start_low / start_high converges, so the plain scan of that side
+  // starts beyond it and its scan points inside are counted converged without simulation.
+  double start_low = 0.0, start_high = 0.0;
+  // find_roa without a hint: take start_low/high from the loop's certified interval
+  // (computed then; cached by the loop) and report it in RoaResult::certified.
+  bool certify = false;
 };
 
 // One simulation that decided something, as evidence.
@@ -52,6 +59,7 @@ struct RunEvidence {
   double horizon_s = 0.0;      // horizon of the run (after any extension)
   bool left_valid_range = false;  // RunResult::left_valid_range
   std::string event;           // stop event that ended the run ("" if none)
+  bool threshold = false;      // that event is a stop threshold (EventSpec::threshold)
   std::string valid_range_event;  // first valid-range mark ("" if none)
 };
 
@@ -67,6 +75,8 @@ struct RoaSide {
   // empty when the side is limited.
   std::optional<RunEvidence> decided;
   bool horizon_limited = false;          // decided->outcome == undecided
+  bool threshold_limited = false;        // decided by a stop threshold (decided->threshold)
+  double proven = 0.0;                   // the proven start of the scan (RoaOptions::start_*)
   bool inside_left_valid_range = false;  // some run at a displacement ≤ boundary left the
                                          // model's valid range
   long extended = 0;                     // runs re-run with a longer horizon
@@ -80,6 +90,8 @@ struct RoaResult {
   long simulations() const { return counts.total(); }
   double payoff() const { return std::min(low.boundary, high.boundary); }  // P = min(x_L, x_H)
   bool horizon_limited() const { return low.horizon_limited || high.horizon_limited; }
+  bool threshold_limited() const { return low.threshold_limited || high.threshold_limited; }
+  std::optional<CertifiedInterval> certified;  // of the loop, when the search used it
 };
 
 struct RoaHint {

@@ -81,6 +81,7 @@ struct Evaluator {
       if (near) hint = {near->x_L, near->x_H};
       RoaOptions fast = ropt;
       fast.check_interval = false;
+      fast.certify = false;  // only the final search reports (and starts from) the certificate
       const RoaResult roa = find_roa(*loop, integ, iopt, fast, near ? &hint : nullptr);
       out.counts += roa.counts;
       e.x_L = roa.low.boundary;
@@ -274,6 +275,17 @@ class FastSearch {
         (up ? hi : lo) = x;
       }
     }
+    // The settling constraint as the optimum's edge: when no feasible θ above the best was
+    // measured and the nearest one known to be infeasible lies within one grid cell, P(θ)
+    // may still rise up to the constraint (corn syrup, small balls: steeply). The edge is
+    // located by bisection on the settling time alone (one simulation per step) to
+    // kEdgeTol decades, and its feasible end is a candidate like any other.
+    if (const auto edge = constraint_edge(cell)) {
+      if (consider(*edge, /*settling_first=*/false) && best_level_ >= report_level + kMinGain) {
+        report_lg = best_lg_;
+        report_level = best_level_;
+      }
+    }
     // The reported evaluation at θ*: the plain search with the caller's RoaOptions, as
     // the classic search's final step.
     best_lg_ = report_lg;
@@ -426,6 +438,26 @@ class FastSearch {
     return false;
   }
 
+  // The feasible end of the settling constraint's edge above the best, when it is within
+  // one grid cell and nothing feasible above the best was measured (see run()).
+  std::optional<double> constraint_edge(double cell) {
+    double inf = std::numeric_limits<double>::infinity();
+    for (const auto& [lg, t] : settling_)
+      if (lg > best_lg_ && t > topt_.settling_max_s) inf = std::min(inf, lg);
+    if (!(inf - best_lg_ <= cell)) return std::nullopt;
+    for (const auto& [lg, t] : settling_)
+      if (lg > best_lg_ && lg < inf && t <= topt_.settling_max_s && bounds_.count(lg)) return std::nullopt;
+    double lo = best_lg_, hi = inf;
+    for (const auto& [lg, t] : settling_)  // the tightest bracket already known
+      if (lg > lo && lg < hi) (t <= topt_.settling_max_s ? lo : hi) = lg;
+    if (hi - lo <= kEdgeTol) return lo > best_lg_ ? std::optional<double>(lo) : std::nullopt;
+    while (hi - lo > kEdgeTol) {
+      const double mid = 0.5 * (lo + hi);
+      (feasible(mid) ? lo : hi) = mid;
+    }
+    return lo > best_lg_ ? std::optional<double>(lo) : std::nullopt;
+  }
+
   // No θ met the constraint: as the classic search, report the shortest settling time.
   TuningResult& infeasible() {
     out_.feasible = false;
@@ -462,6 +494,7 @@ class FastSearch {
   // β* at 6 instead of 17 fig7 points but left |ΔP| > tol at 6 instead of 3 points of the
   // three figures).
   static constexpr int kMinGain = 2;
+  static constexpr double kEdgeTol = 0.002;  // decades: the settling edge's bisection
   const double q_;   // lattice spacing
   const int kmax_;  // the lattice ends at scan_max
   RunResult run_;

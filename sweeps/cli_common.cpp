@@ -86,8 +86,17 @@ void add_settings_options(CLI::App& sub, SettingsArgs& a, const ModelSpec& spec)
     const Setting* sp = &s;
     const std::string group = group_of(s, spec);
     if (s.kind == SettingKind::boolean) {
-      sub.add_flag_function(s.cli_flag(), [&a, sp](std::int64_t) { a.raw[sp] = "true"; a.flag[sp] = sp->cli_flag(); },
-                            s.help_text())
+      // --name (true), --name true|false, --name=false, or --no-name.
+      sub.add_option_function<std::string>(
+             s.cli_flag(),
+             [&a, sp](const std::string& v) {
+               a.raw[sp] = v.empty() ? "true" : v;
+               a.flag[sp] = sp->cli_flag();
+             },
+             s.help_text())
+          ->expected(0, 1)
+          ->default_str("")
+          ->type_name("[true|false]")
           ->group(group);
       const std::string no = "--no-" + dashed(s.name);
       sub.add_flag_function(no, [&a, sp, no](std::int64_t) { a.raw[sp] = "false"; a.flag[sp] = no; },

@@ -15,6 +15,14 @@ const std::vector<StatusBitInfo>& status_bits() {
       {kStatusScanLimit, "scan_limit", "a side converged up to scan_max: its boundary is a lower bound"},
       {kStatusSolverFailure, "solver_failure", "some simulations ended in solver_failure (see message)"},
       {kStatusError, "error", "the point could not be evaluated (see message)"},
+      {kStatusHorizonLimited, "horizon_limited",
+       "a boundary was decided by a run still undecided at the horizon (try extend_undecided or a longer horizon)"},
+      {kStatusThresholdLimited, "threshold_limited",
+       "a boundary was decided by a stop threshold (a distance cut, a travel bound), not by the closed loop"},
+      {kStatusExtrapolated, "extrapolated",
+       "a run inside ROA' left the model's valid range: the convergence claimed there rests on an extrapolated model"},
+      {kStatusAssumptionSensitive, "assumption_sensitive",
+       "a boundary moved by more than the bisection tolerance under a perturbed assumption"},
   };
   return bits;
 }
@@ -32,6 +40,10 @@ SolveSettings default_settings(const ModelSpec& spec) {
   s.roa.scan_step = spec.default_scan_step;
   s.roa.scan_max = spec.default_scan_max;
   s.roa.tol = spec.default_tol;
+  // The project's defaults (the settings table states the same; tested): the proven inner
+  // interval starts each scan, undecided runs get a longer horizon before they decide.
+  s.roa.certify = true;
+  s.roa.extend_undecided = true;
   return s;
 }
 
@@ -76,6 +88,23 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   if ((pr.roa.low.interval && !*pr.roa.low.interval) || (pr.roa.high.interval && !*pr.roa.high.interval))
     pr.status |= kStatusNotInterval;
   if (pr.roa.low.limited || pr.roa.high.limited) pr.status |= kStatusScanLimit;
+  if (pr.roa.horizon_limited()) pr.status |= kStatusHorizonLimited;
+  if (pr.roa.threshold_limited()) pr.status |= kStatusThresholdLimited;
+  // The interval's claim (these displacements converge) rests on the model outside its valid
+  // range when a run inside it left the range. A deciding run that left it on its way to a
+  // capture is reported per side (x_L_extrapolated), not flagged: sensitivity to the capture
+  // threshold tests that decision.
+  for (const RoaSide* s : {&pr.roa.low, &pr.roa.high})
+    if (s->inside_left_valid_range) pr.status |= kStatusExtrapolated;
+  if (st.sensitivity) {
+    std::vector<Perturbation> perturb = solver_perturbations(st.integ);
+    for (Perturbation& p : assumption_perturbations(spec, params, data, tr.theta, st.integ)) perturb.push_back(p);
+    RoaOptions ro = st.roa;
+    ro.certify = false;
+    pr.sensitivity = roa_sensitivity(*make(tr.theta), pr.roa, integ, st.integ, ro, perturb);
+    pr.counts += pr.sensitivity->counts;
+    if (pr.sensitivity->assumption_sensitive) pr.status |= kStatusAssumptionSensitive;
+  }
   if (pr.counts[Outcome::solver_failure] > 0) {
     pr.status |= kStatusSolverFailure;
     pr.solver_message = pr.counts.first_failure;

@@ -18,6 +18,7 @@ struct SolveSettings {
   TuningOptions tuning;
   bool optimize = true;      // optimise the tuning parameter (β) when the model has one
   double fixed_tuning = 0;   // used when !optimize (0: the model's default)
+  bool sensitivity = false;  // re-bisect each boundary under perturbed assumptions
 };
 
 // Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on
@@ -29,6 +30,13 @@ enum StatusBits : int {
   kStatusScanLimit = 4,           // a side converged up to scan_max (boundary is a lower bound)
   kStatusSolverFailure = 8,       // some simulations ended in solver_failure
   kStatusError = 16,              // the point could not be evaluated (message says why)
+  kStatusHorizonLimited = 32,     // a boundary was decided by a run undecided at the horizon
+  kStatusThresholdLimited = 64,   // a boundary was decided by a stop threshold (a distance cut,
+                                  // a travel bound), not by the closed loop
+  kStatusExtrapolated = 128,      // a run inside ROA' (whose convergence the interval claims)
+                                  // left the model's valid range (force extrapolated)
+  kStatusAssumptionSensitive = 256,  // a boundary moved by more than the bisection tolerance
+                                     // under a perturbed assumption (sensitivity)
 };
 // Bit k's name and meaning, in bit order (the one list the text, JSON, HDF5 legend and
 // `info` use).
@@ -48,7 +56,8 @@ struct PointResult {
   bool feasible = true;
   double settling_s = 0.0;
   std::vector<double> gains;
-  RoaResult roa;
+  RoaResult roa;                            // roa.certified: the proven inner interval
+  std::optional<RoaSensitivity> sensitivity;  // when SolveSettings::sensitivity
   OutcomeCounts counts;
   double wall_s = 0.0;
   std::optional<PaperRoa> paper;

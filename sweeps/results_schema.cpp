@@ -139,6 +139,153 @@ void roa_columns(const ModelSpec& spec, const SolveSettings& st, std::vector<Res
   cols.push_back(iv);
 }
 
+// What decided each side (engine/roa_search.h RoaSide: the run at the final bracket's upper
+// end), the proven inner interval and the sensitivity spread.
+void evidence_columns(const ModelSpec& spec, const SolveSettings& st, std::vector<ResultColumn>& cols) {
+  std::vector<std::string> outcomes;
+  for (int i = 0; i < kNumOutcomes; ++i) outcomes.emplace_back(outcome_name(static_cast<Outcome>(i)));
+  outcomes.push_back("none");  // a side that converged up to the scan limit
+  const double per_si = 1.0 / spec.line_si_per_unit;
+  for (const auto& [s, low] : {std::pair{"x_L", true}, std::pair{"x_H", false}}) {
+    const std::string side = s;
+    auto get = [low](const PointView& v) -> const RoaSide& { return low ? v.result.roa.low : v.result.roa.high; };
+    ResultColumn d;
+    d.name = side + "_decided_by";
+    d.type = ColumnType::enumeration;
+    d.legend = outcomes;
+    d.description = "Outcome of the run that decided " + side + ": the first non-converging run at the final "
+                    "bracket (captured, escaped, diverged: the closed loop; undecided: the horizon); none: "
+                    "converged up to the scan limit";
+    d.number = [get](const PointView& v) {
+      const RoaSide& r = get(v);
+      return r.decided ? static_cast<double>(r.decided->outcome) : static_cast<double>(kNumOutcomes);
+    };
+    d.label = side + " decided by";
+    d.text_view = [get, per_si, unit = spec.line_unit](const PointView& v) {
+      const RoaSide& r = get(v);
+      if (!r.decided) return std::string("none: converged up to the scan limit (a lower bound)");
+      std::string t = std::string(outcome_name(r.decided->outcome)) + " at " +
+                      fmt_num(r.decided->displacement * per_si, "%.3f") + " " + unit + " after " +
+                      fmt_num(r.decided->t_end_s, "%.3g") + " s";
+      if (!r.decided->event.empty()) t += " (" + r.decided->event + ")";
+      if (r.decided->left_valid_range) t += "; left the valid range (" + r.decided->valid_range_event + ")";
+      if (r.inside_left_valid_range) t += "; runs inside the interval left the valid range too";
+      if (r.horizon_limited)
+        t += "\n    still undecided at the " + fmt_num(r.decided->horizon_s, "%g") +
+             " s horizon: the horizon, not the loop, decided it; try --extend-undecided or --horizon " +
+             fmt_num(4 * r.decided->horizon_s, "%g");
+      return t;
+    };
+    cols.push_back(d);
+    ResultColumn t;
+    t.name = side + "_decided_t";
+    t.unit = "s";
+    t.description = "end time of the run that decided " + side + "; NaN: none";
+    t.number = [get](const PointView& v) { return get(v).decided ? get(v).decided->t_end_s : NAN; };
+    t.regress_rel = 5e-2;
+    t.views = kViewFile | kViewJson;
+    cols.push_back(t);
+    ResultColumn e;
+    e.name = side + "_decided_event";
+    e.type = ColumnType::text;
+    e.description = "stop event that ended the run that decided " + side + " (\"\" if none)";
+    e.text = [get](const PointView& v) { return get(v).decided ? get(v).decided->event : std::string(); };
+    e.views = kViewFile | kViewJson;
+    cols.push_back(e);
+    ResultColumn x;
+    x.name = side + "_extrapolated";
+    x.type = ColumnType::flag;
+    x.description = "1 if the run that decided " + side + " left the model's valid range (force extrapolated)";
+    x.number = [get](const PointView& v) { return get(v).decided && get(v).decided->left_valid_range ? 1.0 : 0.0; };
+    x.views = kViewFile | kViewJson;
+    cols.push_back(x);
+    ResultColumn i;
+    i.name = side + "_inside_extrapolated";
+    i.type = ColumnType::flag;
+    i.description = "1 if a run inside [0, " + side + "] left the model's valid range";
+    i.number = [get](const PointView& v) { return get(v).inside_left_valid_range ? 1.0 : 0.0; };
+    i.views = kViewFile | kViewJson;
+    cols.push_back(i);
+  }
+  for (const auto& [s, low] : {std::pair{"x_L", true}, std::pair{"x_H", false}}) {
+    ResultColumn c;
+    c.name = std::string(s) + "_certified";
+    c.unit = spec.line_si_unit;
+    c.display_unit = spec.line_unit;
+    c.display_per_si = per_si;
+    c.description = "proven inner bound of ROA' (every displacement up to it converges: interval "
+                    "arithmetic, docs/models.md); NaN: no certificate";
+    c.number = [low](const PointView& v) {
+      const auto& ci = v.result.roa.certified;
+      return ci ? (low ? ci->low : ci->high) : NAN;
+    };
+    c.regress_rel = 5e-3;
+    c.views = kViewFile | kViewJson;
+    cols.push_back(c);
+  }
+  ResultColumn cl;
+  cl.name = "certified";
+  cl.type = ColumnType::text;
+  cl.description = "what the certified inner interval proves and how";
+  cl.text = [](const PointView& v) { return v.result.roa.certified ? v.result.roa.certified->proof : std::string(); };
+  cl.views = kViewJson | kViewText;
+  cl.json_key = "certified_proof";
+  cl.json_omit_empty = true;
+  cl.label = "certified";
+  cl.text_view = [per_si, unit = spec.line_unit, st](const PointView& v) -> std::string {
+    const auto& ci = v.result.roa.certified;
+    if (!ci) return st.roa.certify ? "none (no proof for this loop)" : "";
+    return "[-" + fmt_num(ci->low * per_si, "%.3f") + ", " + fmt_num(ci->high * per_si, "%.3f") + "] " + unit +
+           "  (proven: " + ci->proof + ")";
+  };
+  cols.push_back(cl);
+  for (const auto& [s, low] : {std::pair{"x_L", true}, std::pair{"x_H", false}}) {
+    ResultColumn c;
+    c.name = std::string(s) + "_spread";
+    c.unit = spec.line_si_unit;
+    c.display_unit = spec.line_unit;
+    c.display_per_si = per_si;
+    c.description = "max - min of the boundary over the nominal result and every perturbed assumption "
+                    "(sensitivity); NaN: not computed";
+    c.number = [low](const PointView& v) {
+      const auto& s = v.result.sensitivity;
+      return s ? (low ? s->low_spread : s->high_spread) : NAN;
+    };
+    c.regress_abs = st.roa.tol;
+    c.views = kViewFile | kViewJson;
+    c.json_omit_empty = true;
+    cols.push_back(c);
+  }
+  ResultColumn sv;
+  sv.name = "sensitivity";
+  sv.type = ColumnType::text;
+  sv.description = "the boundaries under each perturbed assumption";
+  sv.text = [per_si](const PointView& v) -> std::string {
+    if (!v.result.sensitivity) return "";
+    std::string t;
+    for (const PerturbedRoa& p : v.result.sensitivity->perturbations)
+      t += (t.empty() ? "" : "; ") + p.name + ": [-" + fmt_num(p.low.boundary * per_si, "%.3f") + ", " +
+           fmt_num(p.high.boundary * per_si, "%.3f") + "]";
+    return t;
+  };
+  sv.views = kViewJson | kViewText;
+  sv.json_omit_empty = true;
+  sv.label = "sensitivity";
+  sv.text_view = [per_si, unit = spec.line_unit](const PointView& v) -> std::string {
+    const auto& s = v.result.sensitivity;
+    if (!s) return "";
+    std::string t = "spread x_L " + fmt_num(s->low_spread * per_si, "%.3f") + " " + unit + ", x_H " +
+                    fmt_num(s->high_spread * per_si, "%.3f") + " " + unit + " over " +
+                    std::to_string(s->perturbations.size()) + " perturbed assumptions" +
+                    (s->assumption_sensitive ? " (ASSUMPTION SENSITIVE)" : "");
+    for (const PerturbedRoa& p : s->perturbations)
+      t += "\n    " + p.name + ": [-" + fmt_num(p.low.boundary * per_si, "%.3f") + ", " +
+           fmt_num(p.high.boundary * per_si, "%.3f") + "] " + unit;
+    return t;
+  };
+  cols.push_back(sv);
+}
+
 void paper_columns(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
   for (const auto& [name, high] : {std::pair{"paper_x_L", false}, std::pair{"paper_x_H", true}}) {
     ResultColumn c;
@@ -187,6 +334,15 @@ void count_columns(std::vector<ResultColumn>& cols) {
     return std::to_string(v.result.counts.total()) + " (" + oc + ")";
   };
   cols.push_back(sims);
+  ResultColumn ext;
+  ext.name = "count_extended";
+  ext.type = ColumnType::integer;
+  ext.description = "runs re-run with a longer horizon because they were undecided (extend_undecided)";
+  ext.number = [](const PointView& v) {
+    return static_cast<double>(v.result.roa.low.extended + v.result.roa.high.extended);
+  };
+  ext.views = kViewFile | kViewJson;
+  cols.push_back(ext);
   for (int i = 0; i < kNumOutcomes; ++i) {
     const std::string o(outcome_name(static_cast<Outcome>(i)));
     ResultColumn c;
@@ -348,6 +504,7 @@ ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& d
   if (spec.tuning) tuning_columns(*spec.tuning, cols);
   gains_column(cols);
   roa_columns(spec, st, cols);
+  evidence_columns(spec, st, cols);
   paper_columns(spec, cols);
   settling_columns(cols);
   count_columns(cols);

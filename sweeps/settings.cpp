@@ -98,6 +98,20 @@ Setting boolean(std::string section, std::string name, bool def, std::string hel
   return s;
 }
 
+Setting choice(std::string section, std::string name, std::vector<std::string> choices, std::string def,
+               std::string help, std::function<void(Configured&, const std::string&)> set) {
+  Setting s;
+  s.section = std::move(section);
+  s.name = std::move(name);
+  s.kind = SettingKind::choice;
+  s.choices = std::move(choices);
+  s.default_value = SettingValue{.text = def};
+  s.default_text = def;
+  s.help = std::move(help);
+  s.apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.text); };
+  return s;
+}
+
 Setting from_param(const ParamSpec& p) {
   Setting s;
   s.section = "model";
@@ -153,6 +167,12 @@ void add_tuning_rows(const TuningSpec& t, std::vector<Setting>& rows) {
   rows.push_back(real("controller", t.name + "_max", "", 1.0, range, t.default_hi,
                       "upper bound of the " + t.name + " search",
                       [](Configured& c, double v) { c.solve.tuning.hi = v; }, legacy_max));
+  rows.push_back(choice("controller", t.name + "_search", {"fast", "classic"}, "fast",
+                        "optimiser of " + t.name + ": fast (payoff lattice, about 150 simulations per "
+                        "point) or classic (grid + golden section, about 400; the search before issue 14)",
+                        [](Configured& c, const std::string& v) {
+                          c.solve.tuning.search = v == "classic" ? TuningSearch::classic : TuningSearch::fast;
+                        }));
 }
 
 }  // namespace
@@ -168,6 +188,13 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
                       "settling-time constraint T_s of the tuning: T(tuning) <= T_s",
                       [](Configured& c, double v) { c.solve.tuning.settling_max_s = v; },
                       {"settling_max_s"}));
+  rows.push_back(choice("controller", "settling_norm", {"state_si", "position"}, "state_si",
+                        "what the settling time measures: state_si, the Euclidean norm of the whole "
+                        "state's deviation in SI units (the literal reading of seed 000 section III-C), "
+                        "or position, |x - x_e| along the line (docs/paper_readings.md)",
+                        [](Configured& c, const std::string& v) {
+                          c.solve.tuning.settling.norm = *settling_norm_from_name(v);
+                        }));
   rows.push_back(real("controller", "settling_x0", lu, lsi, {0, 1e3, true, false}, 0.1,
                       "initial displacement along the ROA' line of the settling-time run",
                       [](Configured& c, double v) { c.solve.tuning.settling.x0 = v; },
@@ -188,6 +215,18 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
                          "resolution (inside: every scan point converges; outside: none up to 2x "
                          "the boundary)",
                          [](Configured& c, bool v) { c.solve.roa.check_interval = v; }));
+  rows.push_back(boolean("roa", "certify", true,
+                         "prove an inner interval of ROA' (docs/models.md, certified inner intervals), "
+                         "report it, and start each side's scan beyond it (points inside are not simulated)",
+                         [](Configured& c, bool v) { c.solve.roa.certify = v; }));
+  rows.push_back(boolean("roa", "extend_undecided", true,
+                         "re-run a run still undecided at the horizon with 4x the horizon, at most twice "
+                         "(16x), before it decides anything",
+                         [](Configured& c, bool v) { c.solve.roa.extend_undecided = v; }));
+  rows.push_back(boolean("roa", "sensitivity", false,
+                         "re-bisect each boundary under perturbed assumptions (horizon x2, tolerances /100, "
+                         "the model's stop thresholds) and report the spread (about 30 more simulations)",
+                         [](Configured& c, bool v) { c.solve.sensitivity = v; }));
 
   rows.push_back(real("simulation", "rtol", "", 1.0, {1e-14, 1e-1}, 1e-6, "CVODE relative tolerance",
                       [](Configured& c, double v) { c.solve.integ.rtol = v; }));
@@ -202,15 +241,20 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
     m.section = "simulation";
     m.name = "method";
     m.kind = SettingKind::choice;
-    m.choices = {"auto", "bdf", "adams"};
+    m.choices = {"auto", "bdf", "adams", "dopri5"};
     m.default_value = SettingValue{.text = "auto"};
     m.default_text = "auto";
-    m.help = "integration method: auto (BDF when the loop is stiff, else Adams), bdf, adams";
+    m.help = "integration method: auto (BDF when the loop is stiff, else nonstiff_method), bdf and adams "
+             "(CVODE), dopri5 (explicit Dormand-Prince 5(4))";
     m.apply = [](Configured& c, const SettingValue& v, bool) {
       c.solve.integ.method = method_from_name(v.text);
     };
     rows.push_back(m);
   }
+  rows.push_back(choice("simulation", "nonstiff_method", {"dopri5", "adams"}, "dopri5",
+                        "integrator of non-stiff loops under method auto: dopri5, or adams (CVODE, the path "
+                        "before issue 14; auto takes it for loops with impacts, e.g. servo end stops)",
+                        [](Configured& c, const std::string& v) { c.solve.integ.nonstiff_method = method_from_name(v); }));
   {
     Setting m = real("simulation", "max_steps", "", 1.0, {1, 1e9}, 500000,
                      "CVODE internal step budget per simulation (beyond: solver_failure)",

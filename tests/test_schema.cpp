@@ -141,6 +141,14 @@ TEST(SettingsSchema, DefaultsEqualTheEngineDefaults) {
     EXPECT_EQ(c.solve.roa.tol, d.roa.tol) << m->name;
     EXPECT_EQ(c.solve.roa.scan_step, d.roa.scan_step) << m->name;
     EXPECT_EQ(c.solve.roa.scan_max, d.roa.scan_max) << m->name;
+    EXPECT_EQ(c.solve.roa.certify, d.roa.certify) << m->name;
+    EXPECT_EQ(c.solve.roa.extend_undecided, d.roa.extend_undecided) << m->name;
+    EXPECT_EQ(c.solve.roa.check_interval, d.roa.check_interval) << m->name;
+    EXPECT_EQ(c.solve.integ.method, d.integ.method) << m->name;
+    EXPECT_EQ(c.solve.integ.nonstiff_method, d.integ.nonstiff_method) << m->name;
+    EXPECT_EQ(c.solve.tuning.search, d.tuning.search) << m->name;
+    EXPECT_EQ(c.solve.tuning.settling.norm, d.tuning.settling.norm) << m->name;
+    EXPECT_EQ(c.solve.sensitivity, d.sensitivity) << m->name;
     EXPECT_EQ(c.solve.tuning.lo, d.tuning.lo) << m->name;
     EXPECT_EQ(c.solve.tuning.hi, d.tuning.hi) << m->name;
     EXPECT_EQ(c.solve.tuning.settling_max_s, d.tuning.settling_max_s) << m->name;
@@ -286,7 +294,8 @@ TEST(CliSchema, RoaExitsOneWhenTheResultCarriesAFlag) {
   // Olive oil, r = 0.05 mm: no beta meets T_s = 1 s (README, Fig. 6): flagged, exit 1.
   const auto r = run_command(roasweep_cmd("roa --radius 0.05 --medium olive_oil --json"));
   EXPECT_EQ(r.status, 1) << r.out << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "settling_infeasible");
+  const std::string status = nlohmann::json::parse(r.out)["status"];
+  EXPECT_NE(status.find("settling_infeasible"), std::string::npos) << status;
 }
 
 class RunPaths : public ::testing::Test {

@@ -396,7 +396,9 @@ class Trends : public ::testing::Test {
     const RunResult r = run_cli("run " + quote((dir_.path / (name + ".toml")).string()) + " --quiet -o " +
                                     quote(out.string()) + " " + args,
                                 dir_.path / "err");
-    EXPECT_EQ(r.status, 0) << r.err;
+    // 0, or 1 when points carry status flags (e.g. corn syrup: extrapolated); the file is written.
+    EXPECT_TRUE(r.status == 0 || r.status == 1) << r.err;
+    EXPECT_TRUE(fs::exists(out)) << r.err;
     return out;
   }
   TempDir dir_;

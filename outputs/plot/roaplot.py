@@ -503,7 +503,7 @@ def _draw_decided(ax, x, s, sides, f, colour, book):
         d = np.asarray(d).astype(np.int64)
         for code in sorted(set(d.ravel().tolist())):
             name = names.get(code, f"code {code}")
-            if name in REAL_INSTABILITY:
+            if name in REAL_INSTABILITY or name == "none":  # none: scan limit (its status marks it)
                 continue
             mask = (d == code) & np.isfinite(v)
             if not mask.any():

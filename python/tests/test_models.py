@@ -35,8 +35,11 @@ def test_every_setting_matches_roa_help(registry):
     for m in registry.values():
         lines = cli("roa", "--model", m["name"], "--help").stdout.splitlines()
         for s in m["settings"]:
-            line = next((l for l in lines if l.startswith("  " + s["cli_flag"] + " ")), None)
-            assert line is not None, f"{m['name']}: {s['cli_flag']} not in roa --help"
+            at = next((i for i, l in enumerate(lines) if l.startswith("  " + s["cli_flag"] + " ")), None)
+            assert at is not None, f"{m['name']}: {s['cli_flag']} not in roa --help"
+            # CLI11 puts the help on the next line when the flag's column is full.
+            line = " ".join(l.strip() for l in lines[at:at + 2] if l.startswith("  " + s["cli_flag"]) or
+                            not l.lstrip().startswith("-"))
             assert s["help"] in line
             if "range" in s:
                 lo_hi = s["range"][: len(s["range"]) - len(s["unit"])].strip() if s["unit"] else s["range"]

@@ -76,6 +76,9 @@ def add_future(src, dst):
             dec = np.full(v.shape, 2 if side == "x_H" else 1, dtype=np.int8)  # escaped / captured
             if side == "x_H":
                 dec.flat[-1] = 4  # the last point's upper side: undecided
+            for name in ("_decided_by", "_spread", "_certified"):
+                if side + name in res:
+                    del res[side + name]  # written by this build already: replace by made-up values
             ds = res.create_dataset(side + "_decided_by", data=dec)
             ds.attrs["units"] = ""
             ds.attrs["legend"] = legend
@@ -125,8 +128,15 @@ def expected(h5):
             must_not.append("bounded by")
         for side in ("x_L", "x_H"):
             if side + "_decided_by" in res:
-                must.append("side decided by undecided (not an instability)")
-                must_not += ["side decided by escaped", "side decided by captured"]
+                ds = res[side + "_decided_by"]
+                names = {}
+                for part in s(ds.attrs["legend"]).split(","):
+                    code, name = part.split()[:2]
+                    names[int(code)] = name
+                present = {names.get(int(c), "?") for c in np.unique(ds[()])}
+                for name in present - {"captured", "escaped", "diverged", "none"}:
+                    must.append(f"side decided by {name.replace('_', ' ')} (not an instability)")
+                must_not += ["side decided by escaped", "side decided by captured", "side decided by none"]
             if side + "_certified" in res:
                 must.append("certified inner interval")
             if side + "_spread" in res:
