@@ -26,16 +26,16 @@ struct Prober {
   RunResult r;                     // reused: a run allocates nothing after the first
 
   bool operator()(double d) {
+    // Extending an undecided run to extend_factor^extend_max × the horizon is one run with
+    // that horizon: a run ends at its first stop event or at convergence (early stop)
+    // whatever the horizon, so only the runs still undecided at the base horizon go on
+    // (they are the ones counted as extended), without repeating their first part.
     IntegratorOptions o = iopt;
+    const bool extend = ropt.extend_undecided && o.early_stop;
+    if (extend) o.horizon_s *= std::pow(ropt.extend_factor, ropt.extend_max);
     integ.run_displacement(loop, direction * d, o, r);
     ++sims;
-    for (int k = 0; ropt.extend_undecided && r.outcome == Outcome::undecided && k < ropt.extend_max;
-         ++k) {
-      o.horizon_s *= ropt.extend_factor;
-      integ.run_displacement(loop, direction * d, o, r);
-      ++sims;
-      ++extended;
-    }
+    if (extend && r.t_end > iopt.horizon_s) ++extended;
     counts.add(r.outcome, r.message);
     last.displacement = d;
     last.outcome = r.outcome;

@@ -21,6 +21,7 @@ em::Plant make_plant(const Params& p) {
   pl.x_high_m = p.escape_gap_m > 0 ? p.escape_gap_m : std::numeric_limits<double>::infinity();
   pl.low_name = "captured: gap < capture_gap";
   pl.high_name = "escaped: gap > escape_gap (distance cut)";
+  pl.high_threshold = true;
   pl.equilibrate("em1d");
   return pl;
 }

@@ -62,7 +62,7 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
   // passed through the magnet (or fell off) and must not count as converged.
   events_ = {EventSpec{P.low_name, A::stop, P.low_outcome, 0, +1}};
   has_high_ = std::isfinite(P.x_high_m);
-  if (has_high_) events_.push_back(EventSpec{P.high_name, A::stop, P.high_outcome, 0, -1});
+  if (has_high_) events_.push_back(EventSpec{P.high_name, A::stop, P.high_outcome, 0, -1, P.high_threshold});
   // Escape beyond the coil's reach (docs/models.md, "Stop criteria"): for a plant pulled
   // away by s0 > 0 and only attracted by the driven coil (sA = 0, cB < 0: em1d,
   // em2d-vertical) with a bounded drive |v| ≤ V, di/dt = (v − R i)/L gives

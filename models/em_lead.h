@@ -52,6 +52,7 @@ struct Plant {
   Outcome low_outcome = Outcome::captured;
   Outcome high_outcome = Outcome::escaped;
   std::string low_name = "captured by the magnet", high_name = "escaped (fell away)";
+  bool high_threshold = false;   // the high bound is a distance cut (EventSpec::threshold)
   // Equilibrium, filled by equilibrate().
   double i_e = 0.0, v_e = 0.0;
   double a1 = 0.0, a3 = 0.0;     // ∂ẍ/∂x, ∂ẍ/∂i at the equilibrium

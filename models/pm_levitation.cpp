@@ -259,11 +259,13 @@ PmClosedLoop::PmClosedLoop(const Plant& plant, const RowVec4& K, bool printed_si
                            "away", A::stop, Outcome::escaped, +1, -1});
   if (p.escape_distance_m > 0)
     add(Ev::escape_cut, {"escaped: w > escape distance (distance cut)", A::stop, Outcome::escaped,
-                         +1, -1});
+                         +1, -1, /*threshold=*/true});
   add(Ev::sat_hi, {"saturation corner xi = +alpha S", A::restart, Outcome::diverged, 0});
   add(Ev::sat_lo, {"saturation corner xi = -alpha S", A::restart, Outcome::diverged, 0});
-  add(Ev::travel_hi, {"servo travel y > +limit", A::stop, Outcome::diverged, +1, -1});
-  add(Ev::travel_lo, {"servo travel y < -limit", A::stop, Outcome::diverged, +1, -1});
+  // The 1 m travel bound is a threshold (no stroke is given: the rod is unlimited), not a
+  // proof that the loop diverges: a boundary it decides is flagged threshold_limited.
+  add(Ev::travel_hi, {"servo travel y > +limit", A::stop, Outcome::diverged, +1, -1, /*threshold=*/true});
+  add(Ev::travel_lo, {"servo travel y < -limit", A::stop, Outcome::diverged, +1, -1, /*threshold=*/true});
   add(Ev::below_data, {"w below the field data range (force extrapolated)", A::mark,
                        Outcome::diverged, -1, +1});
   add(Ev::above_data, {"w above the field data range (force extrapolated)", A::mark,
