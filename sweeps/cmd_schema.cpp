@@ -27,6 +27,8 @@ std::string range_cell(const Setting& s) {
     case SettingKind::boolean: return "true, false";
     case SettingKind::choice: return join(s.choices);
     case SettingKind::text: return s.is_path ? "path" : "text";
+    case SettingKind::numbers:
+      return (s.count > 0 ? std::to_string(s.count) : std::string("a list of")) + " numbers in " + s.range.text("");
   }
   return "";
 }

@@ -134,6 +134,15 @@ SettingValue setting_value(const Ctx& c, const Setting& s, const toml::node& n, 
       case SettingKind::choice:
       case SettingKind::text:
         return parse_setting_text(s, get_string(c, n, where), at, base_dir);
+      case SettingKind::numbers: {
+        if (n.is_string()) return parse_setting_text(s, get_string(c, n, where), at);
+        const toml::array* arr = n.as_array();
+        if (!arr)
+          c.fail(line_of(n), where, std::string("wrong type: expected an array of numbers, got ") + type_name(n));
+        std::vector<double> user;
+        for (const toml::node& e : *arr) user.push_back(get_number(c, e, where));
+        return check_setting_numbers(s, user, at);
+      }
     }
   } catch (const InputError& e) {
     throw InputError(printable(e.what()));

@@ -29,7 +29,10 @@ std::string Setting::cli_flag() const {
   return f;
 }
 
-std::string Setting::qualified_key() const { return roasweep::qualified_key(name, unit); }
+// A list's values may carry one unit per component ("mm, mm/s"): its one key is the name.
+std::string Setting::qualified_key() const {
+  return kind == SettingKind::numbers ? name : roasweep::qualified_key(name, unit);
+}
 
 bool Setting::matches(const std::string& key) const {
   if (key == name || key == qualified_key()) return true;
@@ -46,6 +49,7 @@ std::string Setting::type_name() const {
     case SettingKind::choice: return join(choices, "|");
     case SettingKind::text: return is_path ? "PATH" : "TEXT";
     case SettingKind::tuning: return "NUMBER|optimize";
+    case SettingKind::numbers: return "LIST";
   }
   return "";
 }
@@ -61,6 +65,11 @@ std::string Setting::help_text() const {
     case SettingKind::boolean: h += "true|false"; break;
     case SettingKind::choice: h += join(choices, ", "); break;
     case SettingKind::text: h += is_path ? "path, relative to the config file" : "text"; break;
+    case SettingKind::numbers:
+      h += (unit.empty() ? std::string("dimensionless") : unit) + "; " +
+           (count > 0 ? std::to_string(count) : std::string("a list of")) + " numbers, comma-separated, each in " +
+           range.text("");
+      break;
   }
   h += "; default " + (default_text.empty() ? std::string("unset") : default_text) + "]";
   return h;
@@ -250,9 +259,50 @@ SettingValue check_setting_number(const Setting& s, double v, const std::string&
   return SettingValue{.si = v * s.si_per_unit};
 }
 
+SettingValue check_setting_numbers(const Setting& s, const std::vector<double>& user, const std::string& where) {
+  if (user.empty() || (s.count > 0 && user.size() != static_cast<std::size_t>(s.count)))
+    throw InputError(where + ": " + std::to_string(user.size()) + " numbers given; allowed " +
+                     (s.count > 0 ? "exactly " + std::to_string(s.count) : std::string("at least 1")) +
+                     (s.unit.empty() ? std::string() : " (" + s.unit + ")"));
+  SettingValue v;
+  for (std::size_t i = 0; i < user.size(); ++i) {
+    if (!s.range.contains(user[i]))
+      throw InputError(where + " value " + std::to_string(i + 1) + " = " + fmt_num(user[i]) +
+                       " is out of range; allowed " + s.range.text(""));
+    v.numbers.push_back(user[i] * s.si_per_unit);
+  }
+  return v;
+}
+
+namespace {
+
+// "1, 10,1e-3" -> its numbers; an empty element is an error naming its position.
+std::vector<double> parse_number_list(const std::string& text, const std::string& where) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto b = item.find_first_not_of(" \t");
+    const auto e = item.find_last_not_of(" \t");
+    item = b == std::string::npos ? std::string() : item.substr(b, e - b + 1);
+    if (item.empty())
+      throw InputError(where + " = '" + text + "': value " + std::to_string(out.size() + 1) +
+                       " is empty; give comma-separated numbers");
+    out.push_back(parse_number(item, where + " value " + std::to_string(out.size() + 1)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
 SettingValue parse_setting_text(const Setting& s, const std::string& text, const std::string& where,
                                 const std::string& base_dir) {
   switch (s.kind) {
+    case SettingKind::numbers:
+      return check_setting_numbers(s, parse_number_list(text, where), where);
     case SettingKind::real:
     case SettingKind::integer:
       return check_setting_number(s, parse_number(text, where), where);

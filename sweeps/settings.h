@@ -39,6 +39,8 @@ enum class SettingKind {
   choice,   // one of `choices`
   text,     // free text (a model's text parameter; a path when is_path)
   tuning,   // the controller's tuning parameter: a number in range, or "optimize"
+  numbers,  // a list of finite numbers in the user unit, each in range (TOML: an array;
+            // CLI, Python, TOML string: comma-separated text "1, 10, 1, 10")
 };
 
 // A validated value of one setting.
@@ -47,6 +49,7 @@ struct SettingValue {
   bool boolean = false;
   bool optimize = false;  // tuning: "optimize"
   std::string text;       // choice, text (paths resolved)
+  std::vector<double> numbers;  // numbers (SI)
 };
 
 // What the settings configure: the model's parameters and how a point is solved.
@@ -65,6 +68,7 @@ struct Setting {
   std::optional<SettingValue> default_value;  // exact; none = unset unless given
   std::string default_text;  // the default as a user would read it in --help and docs
   std::vector<std::string> choices;
+  int count = 0;        // numbers: exactly this many values (0: any number >= 1)
   std::string help;
   std::vector<std::string> aliases;  // legacy keys, accepted (the qualified key always is)
   bool sweepable = false;            // may be a [[sweep.axis]] key
@@ -93,6 +97,10 @@ SettingValue parse_setting_text(const Setting& s, const std::string& text, const
                                 const std::string& base_dir = "");
 // Checks a number already parsed (TOML numbers) and converts it to SI.
 SettingValue check_setting_number(const Setting& s, double user_value, const std::string& where);
+// The same for a list of numbers (TOML arrays) of a numbers setting: the count, then every
+// value's range ("WHERE value 2 = ... is out of range; allowed ...").
+SettingValue check_setting_numbers(const Setting& s, const std::vector<double>& user_values,
+                                   const std::string& where);
 
 // Parses a whole string as a finite double; throws InputError "WHAT = 'TEXT' is not a
 // finite number".

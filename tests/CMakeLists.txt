@@ -50,6 +50,8 @@ roasweep_test(test_shard test_shard.cpp)
 roasweep_test(test_results_format test_results_format.cpp)
 # Issue 10: ROA slices, grid, smallest lost displacement, basin fractions, the region file.
 roasweep_test(test_region test_region.cpp)
+# Issue 10 through the schema: [analysis] settings, roasweep slice, analyses in sweeps.
+roasweep_test(test_analysis test_analysis.cpp)
 if(ROASWEEP_MPI)
   # Only in the optional MPI build (-DROASWEEP_MPI=ON): mpirun -np 2 and 3 on this machine.
   roasweep_test(test_mpi test_mpi.cpp)

@@ -69,7 +69,10 @@ def _setting_text(key, value):
         return repr(value)  # shortest text that reads back as the same double
     if isinstance(value, str):
         return value
-    raise TypeError(f"roasweep: setting {key}: expected a number, bool or string, "
+    if isinstance(value, (list, tuple)) and value and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+        return ",".join(repr(v) for v in value)  # a list setting (scales, basin_low, ...)
+    raise TypeError(f"roasweep: setting {key}: expected a number, bool, string or list of numbers, "
                     f"got {type(value).__name__}")
 
 

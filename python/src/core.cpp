@@ -40,18 +40,20 @@ py::dict setting_dict(const Setting& s) {
   py::dict d;
   d["name"] = s.name;
   d["section"] = s.section;
-  static const char* kinds[] = {"real", "integer", "boolean", "choice", "text", "tuning"};
+  static const char* kinds[] = {"real", "integer", "boolean", "choice", "text", "tuning", "numbers"};
   d["kind"] = kinds[static_cast<int>(s.kind)];
   d["unit"] = s.unit;
   d["qualified_key"] = s.qualified_key();
   d["aliases"] = s.aliases;
   d["cli_flag"] = s.cli_flag();
   d["default"] = s.default_text.empty() ? py::object(py::none()) : py::object(py::str(s.default_text));
-  if (s.kind == SettingKind::real || s.kind == SettingKind::integer || s.kind == SettingKind::tuning) {
+  if (s.kind == SettingKind::real || s.kind == SettingKind::integer || s.kind == SettingKind::tuning ||
+      s.kind == SettingKind::numbers) {
     d["min"] = number_or_none(s.range.min);
     d["max"] = number_or_none(s.range.max);
     d["range"] = s.range.text(s.unit);
   }
+  if (s.kind == SettingKind::numbers) d["count"] = s.count;  // 0: any number of values
   if (!s.choices.empty()) d["choices"] = s.choices;
   d["help"] = s.help;
   d["sweepable"] = s.sweepable;

@@ -138,8 +138,12 @@ def test_keyword_arguments_become_the_text_a_config_holds():
                                 early_stop=False, s=81.62 * 1e-3))
     assert s == {"model": "em1d", "radius_mm": "0.3", "beta": "1e-06", "slew_rate_mm_per_s": "120",
                  "early_stop": "false", "s": "0.08162000000000001"}  # repr: round-trips exactly
-    with pytest.raises(TypeError, match="setting radius_mm: expected a number, bool or string"):
-        roasweep._settings(dict(radius_mm=[0.3]))
+    # A list of numbers is a list setting's comma-separated text (scales, basin_low, ...).
+    assert roasweep._settings(dict(scales=[1, 10.5, 1e-3])) == {"scales": "1,10.5,0.001"}
+    with pytest.raises(TypeError, match="setting radius_mm: expected a number, bool, string or list of numbers"):
+        roasweep._settings(dict(radius_mm={"r": 0.3}))
+    with pytest.raises(TypeError, match="setting scales: expected"):
+        roasweep._settings(dict(scales=[1, "a"]))
 
 
 def test_roa_passes_text_settings_and_returns_the_json_as_a_dict(monkeypatch):
