@@ -30,6 +30,7 @@ std::string group_of(const Setting& s, const ModelSpec& spec) {
   if (s.section == "model") return "Model parameters of " + spec.name;
   if (s.section == "controller") return "Controller tuning";
   if (s.section == "roa") return "ROA' search";
+  if (s.section == "analysis") return "Analysis beyond the line (slices, basins)";
   return "Simulation";
 }
 

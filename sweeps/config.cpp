@@ -305,7 +305,7 @@ const ModelSpec& read_model_name(const Ctx& c, const toml::table* model) {
   return find_model("pm_levitation");
 }
 
-// [model], [controller], [roa], [simulation]: every setting through the schema.
+// [model], [controller], [roa], [simulation], [analysis]: every setting through the schema.
 void read_settings(const Ctx& c, const toml::table& root, SweepConfig& cfg) {
   const toml::table* model = section(c, root, "model");
   cfg.spec = &read_model_name(c, model);
@@ -316,7 +316,7 @@ void read_settings(const Ctx& c, const toml::table& root, SweepConfig& cfg) {
     read_section(c, *model, "model", table, {"name"}, given, cfg);
   }
   int last_line = 1;
-  for (const char* sec : {"controller", "roa", "simulation"})
+  for (const char* sec : {"controller", "roa", "simulation", "analysis"})
     if (const toml::table* t = section(c, root, sec)) {
       read_section(c, *t, sec, table, {}, given, cfg);
       last_line = static_cast<int>(t->source().begin.line);
@@ -437,7 +437,7 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
     throw InputError(path + ":" + std::to_string(e.source().begin.line) + ": TOML syntax error: " +
                      printable(e.description()));
   }
-  check_keys(c, root, "top level", {"model", "controller", "roa", "simulation", "sweep", "output"});
+  check_keys(c, root, "top level", {"model", "controller", "roa", "simulation", "analysis", "sweep", "output"});
   SweepConfig cfg;
   cfg.path = path;
   cfg.text = text;

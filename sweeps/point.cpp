@@ -80,6 +80,7 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
     pr.status |= kStatusSolverFailure;
     pr.solver_message = pr.counts.first_failure;
   }
+  run_point_analysis(*make(tr.theta), st, integ, pr);  // [analysis] at the tuning used
   pr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return pr;
 }

@@ -9,6 +9,7 @@
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
 #include "models/model.h"
+#include "sweeps/analysis.h"
 
 namespace roasweep {
 
@@ -18,6 +19,7 @@ struct SolveSettings {
   TuningOptions tuning;
   bool optimize = true;      // optimise the tuning parameter (β) when the model has one
   double fixed_tuning = 0;   // used when !optimize (0: the model's default)
+  AnalysisSettings analysis;  // [analysis]: what the point computes after ROA' (issue 10)
 };
 
 // Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on
@@ -55,6 +57,7 @@ struct PointResult {
   std::string convergence;
   std::string solver_message;  // first solver_failure message, if any
   std::string error;           // when kStatusError
+  std::optional<RegionSummary> region;  // the [analysis] summary (none for analysis = roa)
   int status = kStatusOk;
 };
 

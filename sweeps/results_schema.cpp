@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "engine/text.h"
+#include "sweeps/analysis.h"
 
 namespace roasweep {
 
@@ -351,6 +352,7 @@ ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& d
   paper_columns(spec, cols);
   settling_columns(cols);
   count_columns(cols);
+  analysis_columns(spec, st, cols);  // [analysis] summaries (sweeps/analysis.h)
   status_columns(cols);
   run_columns(cols);
   return ResultSchema{std::move(cols)};

@@ -7,6 +7,7 @@
 
 #include "engine/error.h"
 #include "engine/text.h"
+#include "sweeps/analysis.h"
 
 namespace roasweep {
 
@@ -231,6 +232,7 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
                          "end a run as converged as soon as it enters the certified neighbourhood "
                          "(false: integrate the whole horizon, decide there)",
                          [](Configured& c, bool v) { c.solve.integ.early_stop = v; }));
+  add_analysis_settings(spec, rows);  // [analysis] (issue 10; sweeps/analysis.h)
   return rows;
 }
 
@@ -355,6 +357,7 @@ void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, co
     throw InputError(name(row(t + "_min")) + " = " + fmt_num(st.tuning.lo) + " must be below " +
                      name(row(t + "_max")) + " = " + fmt_num(st.tuning.hi));
   }
+  check_analysis_settings(spec, table, c, name);
 }
 
 Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,

@@ -1,0 +1,123 @@
+// The analyses beyond the ROA' line (issue 10; engine/region.h) as part of the two schemas
+// (docs/architecture.md, "One schema, many views"): the [analysis] settings rows, the
+// per-point result columns of their scalar summaries, and the step of a point that runs
+// the chosen analysis at the tuning the point used (after its tuning and ROA' search).
+//
+// Settings (section "analysis"; docs/regions.md lists them): the analysis (roa, slice,
+// grid, min_displacement, basin_fraction), the plane (two state names), the reference
+// magnitudes of the state components, the ray search, the grid box and refinement, the
+// sphere directions, and the basin box, sample count and seed. State quantities are given
+// in thousandths of the SI unit of each component (mm, mm/s, mA, mm*s): one factor, 1e-3,
+// converts every one of them to SI. The state names and units come from the model's closed
+// loop at its default parameters (state_layout): every check that needs them runs before
+// any work, with the settings' own names in the message; a point whose loop has other
+// states is refused as the same InputError.
+//
+// Per point, RegionExec{0, &integ}: serial on the job's Integrator (a sweep parallelises
+// over points), so a point's summary is a function of the point alone (bit-identical for
+// any thread count, shard split or resume).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/closed_loop.h"
+#include "engine/integrator.h"
+#include "engine/region.h"
+#include "models/model.h"
+
+namespace roasweep {
+
+struct Setting;
+struct Configured;
+struct SolveSettings;
+struct PointResult;
+struct ResultColumn;
+
+enum class AnalysisKind { roa, slice, grid, min_displacement, basin_fraction };
+const char* analysis_name(AnalysisKind k);  // "roa", "slice", ...
+const std::vector<std::string>& analysis_names();
+
+// The [analysis] settings, SI (state quantities) as configured. Empty vectors and an empty
+// plane mean the defaults, which depend on the loop's states (resolved by plan_analysis).
+struct AnalysisSettings {
+  AnalysisKind kind = AnalysisKind::roa;
+  std::string plane;               // "a,b": two state names; "" = the first two components
+  std::vector<double> scales;      // per component, SI, >= 0; empty = default_reference_scales
+  int rays = 64;
+  RaySearchOptions search;         // scaled units (reference magnitudes)
+  std::vector<double> grid_box;    // a_lo, a_hi, b_lo, b_hi (SI); empty = +-3 scales of the plane
+  int grid_coarse = 16;
+  int grid_levels = 4;
+  bool grid_levels_given = false;
+  std::vector<double> grid_resolution;  // finest cell (a, b), SI; empty = grid_levels decides
+  bool grid_split_on_outcome = false;
+  int directions = 256;
+  bool include_axes = true;
+  std::vector<double> basin_low, basin_high;  // SI per component; empty = -scales / +scales
+  long basin_samples = 1000;
+  std::uint64_t basin_seed = 1;
+};
+
+// The state components of a model's loops: names, SI units, default reference magnitudes,
+// the ROA' line's component.
+struct StateLayout {
+  std::vector<std::string> names, units;
+  std::vector<double> default_scales;  // default_reference_scales (SI)
+  int line_component = 0;
+  int dim() const { return static_cast<int>(names.size()); }
+};
+StateLayout layout_of(const ClosedLoop& loop);
+// The layout of `spec`'s loop at its default parameters and tuning, built once per process;
+// nullptr when those do not build (then the checks that need it run at each point).
+const StateLayout* state_layout(const ModelSpec& spec);
+// "mm" for "m", "mm/s" for "m/s", "mA" for "A", "mm*s" for "m*s": the unit the settings and
+// the text / JSON views show a state component in (its SI unit / 1000).
+std::string milli_unit(const std::string& si_unit);
+
+// What an analysis runs: the engine options, resolved and checked.
+struct AnalysisPlan {
+  AnalysisKind kind = AnalysisKind::roa;
+  std::vector<double> scales;  // SI, per component
+  SliceOptions slice;          // plane (components, their scales), rays, search
+  GridOptions grid;
+  MinDisplacementOptions min_displacement;
+  BasinOptions basin;
+};
+// Resolves the defaults against `layout` and checks every value (InputError naming the
+// setting by `name(setting_name)`: the CLI flag, the config's file:line key, or the name).
+AnalysisPlan plan_analysis(const StateLayout& layout, const AnalysisSettings& a,
+                           const std::function<std::string(const std::string&)>& name = nullptr);
+
+// The analysis's full result (the region file holds it) and its scalar summary.
+struct AnalysisRun {
+  AnalysisPlan plan;
+  std::optional<RaySlice> slice;
+  std::optional<GridSlice> grid;
+  std::optional<MinDisplacement> min_displacement;
+  std::optional<BasinResult> basin;
+  RegionSummary summary;
+};
+// Runs plan.kind (nothing for roa) on `loop`. Throws InputError when the loop's states do
+// not fit the settings.
+AnalysisRun run_analysis(const ClosedLoop& loop, const AnalysisSettings& a, const IntegratorOptions& iopt,
+                         const RegionExec& exec);
+
+// ---- schema hooks ---------------------------------------------------------------------
+
+// The [analysis] rows of settings_for(spec) (sweeps/settings.cpp).
+void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows);
+// The checks of the [analysis] values that involve several settings or the model's states
+// (from check_settings).
+void check_analysis_settings(const ModelSpec& spec, const std::vector<Setting>& table, const Configured& c,
+                             const std::function<std::string(const Setting&)>& name);
+// The result columns of the analysis summaries (from result_schema): none when the analysis
+// is roa; otherwise every summary column, NaN (integers -1) where it does not apply.
+void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vector<ResultColumn>& cols);
+// The analysis of a point, at the tuning it used (from solve_point): pr.region, and the
+// solver_failure status bit and message when an analysis run failed.
+void run_point_analysis(const ClosedLoop& loop, const SolveSettings& st, Integrator& integ, PointResult& pr);
+
+}  // namespace roasweep
