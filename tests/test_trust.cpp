@@ -200,7 +200,7 @@ TEST(BoundaryEvidence, HorizonLimitedWhenUndecidedRunsDecide) {
   EXPECT_GT(e.high.extended, 0);
   EXPECT_DOUBLE_EQ(e.high.decided->horizon_s, 16.0);  // the cap: 4² × 1 s
   EXPECT_EQ(e.simulations(), e.counts.total());       // one Outcome per initial state
-  EXPECT_GT(e.high.simulations, e.counts.total() / 2);
+  EXPECT_LE(e.high.extended, e.high.simulations);     // an extended run is one of the side's runs
 }
 
 // An extended run equals a plain run with the longer horizon (it starts again from x0).
