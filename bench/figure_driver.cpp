@@ -13,6 +13,8 @@
 //   fileorder the scheduler's plain index order (before the schedule lever)
 //   blockingdone  the journal write on the worker, serialised (the scheduler's done() in a
 //             critical section, before the schedule lever); with --journal FILE only
+//   nocertify no certified start of the scans (RoaOptions::certify off, before the
+//             certified-start lever of issues 12/14)
 //   warmK     warm starts (TuningWarmStart): every K-th value of the last axis solved cold,
 //             the others from their nearest such anchor along it (two passes)
 // e.g. --variants adams+classic+fileorder,base. Each variant runs with every thread count
@@ -72,7 +74,7 @@ struct PointOut {
 
 struct Variant {
   std::string name;
-  bool adams = false, classic = false, fileorder = false, blockingdone = false;
+  bool adams = false, classic = false, fileorder = false, blockingdone = false, nocertify = false;
   int warm = 0;  // warmK: warm starts from every K-th point along the last axis
 };
 
@@ -132,6 +134,7 @@ Run run_variant(const SweepConfig& cfg, std::size_t npts, const DataSource& data
   SolveSettings st = cfg.settings;
   if (v.adams) st.integ.nonstiff_method = Method::adams;
   if (v.classic) st.tuning.search = TuningSearch::classic;
+  if (v.nocertify) st.roa.certify = false;
   Run run;
   run.pts.resize(npts);
   run.thread_cpu.assign(threads, 0.0);
@@ -281,6 +284,7 @@ int main(int argc, char** argv) {
       else if (s == "classic") v.classic = true;
       else if (s == "fileorder") v.fileorder = true;
       else if (s == "blockingdone") v.blockingdone = true;
+      else if (s == "nocertify") v.nocertify = true;
       else if (s.rfind("warm", 0) == 0 && s.size() > 4) v.warm = std::stoi(s.substr(4));
       else if (s != "base") {
         std::fprintf(stderr, "unknown variant switch %s\n", s.c_str());
@@ -298,6 +302,7 @@ int main(int argc, char** argv) {
       SolveSettings st = cfg.settings;
       if (v.adams) st.integ.nonstiff_method = Method::adams;
       if (v.classic) st.tuning.search = TuningSearch::classic;
+      if (v.nocertify) st.roa.certify = false;
       const auto system = cfg.spec->build(pt.params, data);
       LoopFactory make = [&](double th) { return system->close(th); };
       Integrator integ;

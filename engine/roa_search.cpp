@@ -5,18 +5,25 @@
 
 namespace roasweep {
 
+IntegratorOptions classifying_options(const IntegratorOptions& iopt, const RoaOptions& ropt) {
+  IntegratorOptions o = iopt;
+  if (ropt.extend_undecided && o.early_stop) o.horizon_s *= std::pow(ropt.extend_factor, ropt.extend_max);
+  return o;
+}
+
 namespace {
 
-// Runs one displacement along a side (re-running it with a longer horizon while undecided,
-// when asked) and keeps the evidence of the last run.
+// Runs one displacement along a side (with the longer horizon for undecided runs, when
+// asked) and keeps the evidence of the last run.
 struct Prober {
   Prober(const ClosedLoop& l, Integrator& i, const IntegratorOptions& io, const RoaOptions& ro,
          int dir, OutcomeCounts& c)
-      : loop(l), integ(i), iopt(io), ropt(ro), direction(dir), counts(c) {}
+      : loop(l), integ(i), iopt(io), ropt(ro), classify(classifying_options(io, ro)), direction(dir), counts(c) {}
   const ClosedLoop& loop;
   Integrator& integ;
   const IntegratorOptions& iopt;
   const RoaOptions& ropt;
+  const IntegratorOptions classify;  // iopt with the extended horizon (extend_undecided)
   int direction;
   OutcomeCounts& counts;
   long sims = 0;
@@ -26,21 +33,16 @@ struct Prober {
   RunResult r;                     // reused: a run allocates nothing after the first
 
   bool operator()(double d) {
-    // Extending an undecided run to extend_factor^extend_max × the horizon is one run with
-    // that horizon: a run ends at its first stop event or at convergence (early stop)
-    // whatever the horizon, so only the runs still undecided at the base horizon go on
-    // (they are the ones counted as extended), without repeating their first part.
-    IntegratorOptions o = iopt;
-    const bool extend = ropt.extend_undecided && o.early_stop;
-    if (extend) o.horizon_s *= std::pow(ropt.extend_factor, ropt.extend_max);
-    integ.run_displacement(loop, direction * d, o, r);
+    // Extending an undecided run is one run at the extended horizon (classifying_options);
+    // the runs that went on past the base horizon are the ones counted as extended.
+    integ.run_displacement(loop, direction * d, classify, r);
     ++sims;
-    if (extend && r.t_end > iopt.horizon_s) ++extended;
+    if (r.t_end > iopt.horizon_s) ++extended;
     counts.add(r.outcome, r.message);
     last.displacement = d;
     last.outcome = r.outcome;
     last.t_end_s = r.t_end;
-    last.horizon_s = o.horizon_s;
+    last.horizon_s = classify.horizon_s;
     last.left_valid_range = r.left_valid_range;
     last.event = r.event;
     last.threshold = r.threshold;

@@ -101,6 +101,12 @@ struct RoaHint {
 RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                    const RoaOptions& ropt, const RoaHint* hint = nullptr);
 
+// The options of one classifying run under ropt: with extend_undecided (and early stop),
+// the horizon extend_factor^extend_max × iopt's. A run ends at its first stop event or at
+// convergence whatever the horizon, so this one run equals re-running an undecided run
+// with the longer horizons; only runs still undecided at iopt's horizon go on.
+IntegratorOptions classifying_options(const IntegratorOptions& iopt, const RoaOptions& ropt);
+
 // One side only; `direction` is −1 or +1.
 RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                       const RoaOptions& ropt, int direction, double hint, OutcomeCounts& counts);

@@ -187,6 +187,7 @@ class FastSearch {
              const RoaOptions& ropt, const TuningOptions& topt, const TuningWarmStart* warm,
              TuningResult& out)
       : make_loop_(make_loop), integ_(integ), iopt_(iopt), ropt_(ropt), topt_(topt), warm_(warm), out_(out),
+        extended_(classifying_options(iopt, ropt)),
         q_(ropt.tol * topt.lattice_fraction),
         kmax_(static_cast<int>(std::floor(ropt.scan_max / q_))) {}
 
@@ -328,7 +329,10 @@ class FastSearch {
     Bounds& bd = bounds_[lg][dir > 0];
     if (k <= bd.conv) return true;
     if (k >= bd.fail) return false;
-    integ_.run_displacement(*loop_at(lg), dir * k * q_, iopt_, run_);
+    // With extend_undecided, one run at the extended horizon, as the ROA' search's prober
+    // (engine/roa_search.cpp): the lattice payoff is then the payoff the final search
+    // reports (a horizon-limited comparison put corn syrup's beta* off the classic one).
+    integ_.run_displacement(*loop_at(lg), dir * k * q_, extended_, run_);
     out_.counts.add(run_.outcome, run_.message);
     const bool ok = run_.outcome == Outcome::converged;
     if (ok) bd.conv = k;
@@ -495,6 +499,7 @@ class FastSearch {
   // three figures).
   static constexpr int kMinGain = 2;
   static constexpr double kEdgeTol = 0.002;  // decades: the settling edge's bisection
+  const IntegratorOptions extended_;  // iopt_ with the extended horizon (classifying_options)
   const double q_;   // lattice spacing
   const int kmax_;  // the lattice ends at scan_max
   RunResult run_;
