@@ -478,6 +478,8 @@ def _draw_spread(ax, x, s, sides, f, colour, book):
         sp = np.asarray(sp, float)
         y = sign * v * f
         ok = np.isfinite(y) & np.isfinite(sp)
+        if not ok.any():  # sensitivity off: the columns are NaN, nothing to draw or list
+            continue
         ax.fill_between(x, y - sp * f, y + sp * f, where=ok, color=colour, alpha=0.2, lw=0, zorder=1)
         book.add_mark(("spread",), Patch(facecolor="0.5", alpha=0.35, lw=0),
                       "±spread: sensitivity to the stop assumptions")
@@ -547,10 +549,11 @@ def set_labels(ax, r):
     ax.set_ylabel(f"ROA' boundaries  -x_L (below), x_H (above)  [{unit}]" if unit else "ROA' boundaries -x_L, x_H")
 
 
-def finish(fig, ax, out, title, book, notes=(), source=None):
+def finish(fig, ax, out, title, book, notes=(), source=None, other_labels=()):
     """Zero line, grid, title, the legend (below the axes) and the notes (under it), then
     writes OUT. The PNG's text chunks carry the title, the legend labels ('Legend', one
-    per line), the notes and the source file. Returns the legend labels."""
+    per line; then other_labels, the legends of other panels), the notes and the source
+    file. Returns the legend labels."""
     ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
     ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
@@ -563,7 +566,7 @@ def finish(fig, ax, out, title, book, notes=(), source=None):
         bottom = min(0.3, (0.14 + 0.135 * lines) / fig.get_figheight())
         fig.text(0.01, 0.01, wrapped, fontsize=7, va="bottom", ha="left", color="0.2")
     fig.tight_layout(rect=(0, bottom, 1, 1))
-    labels = book.labels()
+    labels = book.labels() + list(other_labels)
     meta = {"Title": title, "Software": "roasweep outputs/plot", "Legend": "\n".join(labels),
             "Comment": "\n".join(notes)}
     if source:

@@ -5,7 +5,8 @@
                                       `regress --json` report, and two files with the
                                       optional quantities of newer results files added
   check_plots.py CHECK DIR            runs one plot script on them (CHECK: fig5, fig6, fig7,
-                                      em1d, future, baselines, compare, regress)
+                                      em1d, future, baselines, compare, regress,
+                                      analysis)
 
 Every plot check runs the script as a user would (a subprocess), requires exit status 0
 and a PNG, and compares the legend the script wrote into the PNG's text chunk 'Legend'
@@ -26,7 +27,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PLOT = os.path.join(HERE, "..", "..", "outputs", "plot")
-CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small"]
+CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small", "basin_small"]
 PY = sys.executable
 failures = []
 
@@ -58,6 +59,11 @@ def setup(roasweep, d):
         sys.exit(f"roasweep regress: exit {p.returncode}: {p.stderr}")
     with open(os.path.join(d, "fig5_small.regress.json"), "w") as f:
         f.write(p.stdout)
+    # A region file of `roasweep slice` (32 rays in (x, v_x), soybean oil).
+    rc = subprocess.run([roasweep, "slice", "--medium", "soybean_oil", "--beta", "3.16e-6", "--rays", "32", "-o",
+                         os.path.join(d, "slice_small.h5"), "--force"], capture_output=True).returncode
+    if rc not in (0, 1):
+        sys.exit(f"roasweep slice: exit {rc}")
     add_future(os.path.join(d, "fig6_small.h5"), os.path.join(d, "future6.h5"))
     add_future(os.path.join(d, "fig5_small.h5"), os.path.join(d, "future5.h5"))
 
@@ -139,8 +145,8 @@ def expected(h5):
                 must_not += ["side decided by escaped", "side decided by captured", "side decided by none"]
             if side + "_certified" in res:
                 must.append("certified inner interval")
-            if side + "_spread" in res:
-                must.append("±spread")
+            if side + "_spread" in res and np.isfinite(res[side + "_spread"][()]).any():
+                must.append("±spread")  # NaN everywhere when sensitivity is off: nothing to draw
     return must, must_not
 
 
@@ -246,6 +252,18 @@ def main(argv):
                     want = f"[-{1e3 * pxL[idx]:.1f}, {1e3 * pxH[idx]:.1f}]"
                     check(any(ln.startswith(name) and want in ln for ln in p.stdout.splitlines()),
                           f"compare_paper.py: no row of {name} with the paper's {want}:\n{p.stdout}")
+    elif what == "analysis":
+        h5 = h("basin_small")
+        with h5py.File(h5, "r") as f:
+            flagged = bool((f["results/status"][()] != 0).any())
+            n = int(f["results/basin_samples"][()].max())
+        extra = [f"basin-stability fraction ({n} samples per point)", "Wilson 95 % interval", "soybean oil"]
+        run_plot("plot_analysis.py", h5, png, extra + (["flagged point: "] if flagged else []))
+        slice_png = os.path.join(d, "slice_small.png")
+        p = subprocess.run([PY, os.path.join(PLOT, "plot_slice.py"), h("slice_small"), slice_png],
+                           capture_output=True, text=True)
+        check(p.returncode == 0, f"plot_slice.py: exit {p.returncode}: {p.stderr}")
+        png_check(slice_png)
     elif what == "regress":
         rep = os.path.join(d, "fig5_small.regress.json")
         with open(rep) as f:
