@@ -521,6 +521,7 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
   p.capture_distance_m = v.number("capture_distance");
   p.escape_distance_m = v.number("escape_distance");
   p.stroke_m = v.number("stroke");
+  p.servo_travel_m = v.number("travel_limit");
   p.fit_order = static_cast<int>(std::lround(v.number("fit_order")));
   if (p.escape_distance_m > 0 && p.capture_distance_m >= p.escape_distance_m)
     throw InputError("capture_distance (" + mm(p.capture_distance_m) +
@@ -627,11 +628,16 @@ ModelSpec make_spec() {
        .min = 0.0, .max = 1e4,
        .help = "servo stroke: end stops at y = +-stroke from the equilibrium position, the rod held "
                "there; 0 = unlimited (the seed gives none)"},
+      {.name = "travel_limit", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3, .default_value = 1000.0,
+       .min = 0.0, .max = 1e6, .min_exclusive = true,
+       .help = "servo travel |y| beyond this ends a run as diverged: a threshold, not physics (the seed "
+               "gives no stroke; a side it decides is flagged threshold_limited, and the sensitivity "
+               "analysis doubles it)"},
   };
   s.default_scan_step = 2.5e-4;
   s.default_scan_max = 0.05;
   s.default_tol = 1e-5;
-  s.assumptions = {{"capture_distance", {0.8, 1.2}}, {"escape_distance", {2.0}, true}};
+  s.assumptions = {{"capture_distance", {0.8, 1.2}}, {"escape_distance", {2.0}, true}, {"travel_limit", {2.0}}};
   return s;
 }
 

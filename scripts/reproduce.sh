@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates seed 000's Figs. 5, 6 and 7: installs missing Debian packages, builds the
 # Release configuration, runs the three shipped sweeps into results/ (fig{5,6,7}.h5) and
-# draws results/fig{5,6,7}.png, then prints the paper's quoted ROA' values (section IV,
+# draws results/fig{5,6,7}.png, the other seeds' sweeps, the region analyses (basin
+# fraction and slice area against S, two slices: results/basin_vs_slew.png, ...), then prints the paper's quoted ROA' values (section IV,
 # S = 81.62 mm/s) beside the matching points, the section IV table for every medium, and
 # the total wall time.
 #
@@ -48,6 +49,34 @@ for cfg in em1d_set_point em2d_vertical_gain em2d_horizontal_current ce152_set_p
   if [ "$rc" -eq 1 ]; then status=1; fi
   echo "reproduce: $cfg sweep: $(secs "$t0") s"
   "$py" outputs/plot/plot_sweep.py "results/$cfg.h5" "results/$cfg.png"
+done
+
+# Beyond the line (issue 10): the basin-stability fraction and the (x, v_x) slice area
+# against the slew rate, and two slices of the seed-000 rig at S = 81.62 mm/s (soybean
+# oil: (x, v_x) and (x, y)), each with ROA' and the certified interval on its x axis.
+for cfg in basin_vs_slew slice_area_vs_slew; do
+  t0=$(ms)
+  set +e
+  "$bin" run "sweeps/configs/$cfg.toml" -o "results/$cfg.h5" --force --quiet "${threads[@]}"
+  rc=$?
+  set -e
+  if [ "$rc" -gt 1 ]; then echo "reproduce: $cfg sweep failed (exit $rc)" >&2; exit "$rc"; fi
+  if [ "$rc" -eq 1 ]; then status=1; fi
+  echo "reproduce: $cfg sweep: $(secs "$t0") s"
+  "$py" outputs/plot/plot_analysis.py "results/$cfg.h5" "results/$cfg.png"
+done
+for plane in x,v_x x,y; do
+  name="slice_soybean_${plane/,/_}"
+  t0=$(ms)
+  set +e
+  "$bin" slice --medium soybean_oil --plane "$plane" --rays 64 -o "results/$name.h5" --force "${threads[@]}" \
+    > "results/$name.txt"
+  rc=$?
+  set -e
+  if [ "$rc" -gt 1 ]; then echo "reproduce: slice $plane failed (exit $rc)" >&2; exit "$rc"; fi
+  if [ "$rc" -eq 1 ]; then status=1; fi
+  echo "reproduce: slice ($plane), soybean oil: $(secs "$t0") s; $(grep -m1 '^  area' "results/$name.txt" | sed 's/^ *//')"
+  "$py" outputs/plot/plot_slice.py "results/$name.h5" "results/$name.png"
 done
 
 echo

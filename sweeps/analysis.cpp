@@ -648,7 +648,9 @@ void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
 
 void run_point_analysis(const ClosedLoop& loop, const SolveSettings& st, Integrator& integ, PointResult& pr) {
   if (st.analysis.kind == AnalysisKind::roa) return;
-  const AnalysisRun run = run_analysis(loop, st.analysis, st.integ, RegionExec{0, &integ});
+  // Runs classified as the ROA' search classifies them: undecided runs extended
+  // (extend_undecided), so a ray along the line agrees with ROA' (engine/roa_search.h).
+  const AnalysisRun run = run_analysis(loop, st.analysis, classifying_options(st.integ, st.roa), RegionExec{0, &integ});
   pr.region = run.summary;
   if (run.summary.counts[Outcome::solver_failure] > 0) {
     pr.status |= kStatusSolverFailure;

@@ -416,7 +416,9 @@ int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   PointResult point = solve_point(spec, conf.params, data, st, integ);
   const auto loop = spec.build(conf.params, data)->close(point.tuning);
   const int threads = c.threads > 0 ? c.threads : omp_get_max_threads();
-  const AnalysisRun run = run_analysis(*loop, conf.solve.analysis, conf.solve.integ, RegionExec{threads, nullptr});
+  // Runs classified as the ROA' search classifies them (undecided runs extended).
+  const AnalysisRun run = run_analysis(*loop, conf.solve.analysis, classifying_options(conf.solve.integ, conf.solve.roa),
+                                       RegionExec{threads, nullptr});
   point.region = run.summary;
   if (run.summary.counts[Outcome::solver_failure] > 0) {
     point.status |= kStatusSolverFailure;

@@ -84,7 +84,7 @@ namespace fs = std::filesystem;
 
 nlohmann::json json_of(const std::string& args) {
   const auto r = run_command(roasweep_cmd(args + " --json"));
-  EXPECT_EQ(r.status, 0) << args << "\n" << r.err;
+  EXPECT_LE(r.status, 1) << args << "\n" << r.err;  // 1: a result that carries a status flag
   return nlohmann::json::parse(r.out);
 }
 
@@ -93,8 +93,12 @@ nlohmann::json json_of(const std::string& args) {
 // their radii are x_H and x_L to the two tolerances (ray_tol 0.01 reference magnitudes =
 // 0.01 mm at the default 1 mm scale of x, and the ROA' tol 0.01 mm); the slice's header
 // is the roa result itself (the same tuning and ROA').
-TEST(SliceCommand, AxisRaysOfTheXvPlaneAreRoaLineOfTheSamePoint) {
-  const std::string point = "--medium soybean_oil --beta 3.16e-6";
+// Corn syrup is the case where runs are undecided at the 10 s horizon: the rays classify
+// them as the line search does (extended), or the -x ray would stop at 10.4 mm.
+class SliceCommand : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SliceCommand, AxisRaysOfTheXvPlaneAreRoaLineOfTheSamePoint) {
+  const std::string point = GetParam();
   const nlohmann::json roa = json_of("roa " + point);
   const nlohmann::json s = json_of("slice " + point + " --plane x,v_x --rays 16");
   EXPECT_EQ(s["x_L_mm"], roa["x_L_mm"]);
@@ -111,9 +115,12 @@ TEST(SliceCommand, AxisRaysOfTheXvPlaneAreRoaLineOfTheSamePoint) {
   EXPECT_LT(s["slice"]["certified_low_mm"].get<double>(), roa["x_L_mm"].get<double>());
 }
 
+INSTANTIATE_TEST_SUITE_P(Media, SliceCommand,
+                         ::testing::Values("--medium soybean_oil --beta 3.16e-6", "--medium corn_syrup --beta 1.05e-9"));
+
 // Source: the engine's MinDisplacement includes the directions +-e_x, so its minimum is at
 // most the ROA' line's shorter side (in reference magnitudes: 1 mm for x).
-TEST(SliceCommand, SmallestLostDisplacementIsNotLargerThanTheLine) {
+TEST(SliceCli, SmallestLostDisplacementIsNotLargerThanTheLine) {
   const nlohmann::json s =
       json_of("slice --medium vacuum --beta 1e-6 --analysis min_displacement --min-displacement-directions 16");
   EXPECT_EQ(s["min_displacement"]["directions"], 16 + 8);  // 8 axis directions first
@@ -121,7 +128,7 @@ TEST(SliceCommand, SmallestLostDisplacementIsNotLargerThanTheLine) {
   EXPECT_GT(s["min_displacement"]["min_radius"].get<double>(), 0.0);
 }
 
-TEST(SliceCommand, BadPlaneNamesTheStatesAndExitsTwo) {
+TEST(SliceCli, BadPlaneNamesTheStatesAndExitsTwo) {
   auto r = run_command(roasweep_cmd("slice --plane x,vx"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("'vx' is not a state of the model (did you mean 'v_x'?); the states are x, v_x, y, v_y"),
