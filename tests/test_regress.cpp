@@ -81,7 +81,7 @@ TEST(Regress, DetectsAnInjectedDriftInOnePointAndOneQuantity) {
   EXPECT_EQ(r.status, 1) << r.out << r.err;
   EXPECT_NE(r.out.find("DRIFT: 1 value out of tolerance at 1 of"), std::string::npos) << r.out;
   // The row names the point (index and axis values) and the quantity.
-  const auto row = r.out.find("\n      4  medium=soybean_oil, slew_rate_mm_per_s=81.62");
+  const auto row = r.out.find("\n      4  medium=soybean_oil, slew_rate=81.62");
   ASSERT_NE(row, std::string::npos) << r.out;
   EXPECT_NE(r.out.find("results/x_H", row), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("results/x_L ", row), std::string::npos) << r.out;

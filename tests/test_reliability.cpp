@@ -40,7 +40,7 @@ values = ["vacuum", "soybean_oil"]
 [[sweep.axis]]
 key = "slew_rate_mm_per_s"
 start = 30
-stop = 200
+stop = 160  # all 40 points ok (status 0): soybean oil is extrapolated from 173 mm/s up
 count = 20
 )";
 constexpr std::size_t kPoints = 40;
@@ -52,8 +52,12 @@ class Reliability : public ::testing::Test {
     write(config(), kSweep);
     const CliResult r = run_cli("run " + quote(config().string()) + " --quiet --threads 2 -o " + quote(ref().string()),
                                 dir_->path / "err");
-    ASSERT_EQ(r.status, 0) << r.err;
+    if (r.status != 0) setup_error_ = "reference run: exit " + std::to_string(r.status) + ": " + r.err;
   }
+  // A failure of the shared setup fails every test of the suite (an ASSERT in
+  // SetUpTestSuite would make gtest skip them, and ctest would count them as skipped).
+  void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << "suite setup failed: " << setup_error_; }
+  static inline std::string setup_error_;
   static void TearDownTestSuite() {
     delete dir_;
     dir_ = nullptr;

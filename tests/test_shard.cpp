@@ -59,13 +59,23 @@ class Shards : public ::testing::Test {
     std::ofstream(cfg()) << kSweep;
     std::ofstream(other_cfg()) << kSweep << "# another config text\n";
     auto r = run_command(roasweep_cmd("run " + cfg() + " --quiet --threads 2 -o " + p("single.h5")));
-    ASSERT_EQ(r.status, 0) << r.err;
+    if (r.status != 0) {
+      setup_error_ = "single run: exit " + std::to_string(r.status) + ": " + r.err;
+      return;
+    }
     for (int i = 0; i < 3; ++i) {
       r = run_command(roasweep_cmd("run " + cfg() + " --quiet --threads 1 --shard " + std::to_string(i) +
                                    "/3 -o " + shard(i)));
-      ASSERT_EQ(r.status, 0) << r.err;
+      if (r.status != 0) {
+        setup_error_ = "shard " + std::to_string(i) + ": exit " + std::to_string(r.status) + ": " + r.err;
+        return;
+      }
     }
   }
+  // A failure of the shared setup fails every test of the suite (an ASSERT in
+  // SetUpTestSuite would make gtest skip them, and ctest would count them as skipped).
+  void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << "suite setup failed: " << setup_error_; }
+  static inline std::string setup_error_;
   static void TearDownTestSuite() {
     std::error_code ec;
     fs::remove_all(*dir_, ec);

@@ -199,7 +199,7 @@ values = ["vacuum", "soybean_oil"]
 [[sweep.axis]]
 key = "slew_rate_mm_per_s"
 start = 30
-stop = 200
+stop = 160  # all 40 points ok (status 0): soybean oil is extrapolated from 173 mm/s up
 count = 20
 )";
 
@@ -211,12 +211,17 @@ class SweepRuns : public ::testing::Test {
     const RunResult r2 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 2 -o " +
                                      quote(ref2().string()),
                                  dir_->path / "err");
-    ASSERT_EQ(r2.status, 0) << r2.err;
+    if (r2.status != 0) return fail_setup("run --threads 2: exit " + std::to_string(r2.status) + ": " + r2.err);
     const RunResult r1 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 1 -o " +
                                      quote(ref1().string()),
                                  dir_->path / "err");
-    ASSERT_EQ(r1.status, 0) << r1.err;
+    if (r1.status != 0) return fail_setup("run --threads 1: exit " + std::to_string(r1.status) + ": " + r1.err);
   }
+  // A failure of the shared setup fails every test of the suite (an ASSERT in
+  // SetUpTestSuite would make gtest skip them, and ctest would count them as skipped).
+  static void fail_setup(const std::string& why) { setup_error_ = why; }
+  void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << "suite setup failed: " << setup_error_; }
+  static inline std::string setup_error_;
   static void TearDownTestSuite() {
     delete dir_;
     dir_ = nullptr;
@@ -319,7 +324,7 @@ TEST_F(SweepRuns, InfoSummarisesAResultsFile) {
   std::string out;
   const RunResult r = run_cli("info " + quote(ref2().string()), dir_->path / "einfo", &out);
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* s : {"roasweep-results version 2", "dimensions: medium x slew_rate\n", "slew_rate: 20 values from 0.03 to 0.2 m/s",
+  for (const char* s : {"roasweep-results version 2", "dimensions: medium x slew_rate\n", "slew_rate: 20 values from 0.03 to 0.16 m/s",
                         "medium: 2 values {vacuum, soybean_oil}", "x_L", "float64 (2, 20)",
                         "status: 40 of 40 points ok"})
     EXPECT_NE(out.find(s), std::string::npos) << s << " not in:\n" << out;

@@ -605,7 +605,8 @@ TEST(PmDecidedBy, CornSyrupIsHorizonLimitedUntilExtended) {
 // ---------------------------------------------------------- seed 000: sensitivity --
 
 // Vacuum, β = 1e-6 (a real instability on both sides): no perturbation of the horizon,
-// the tolerances or the capture distance (±20 %) moves a boundary beyond the tolerance.
+// the tolerances, the capture distance (±20 %) or the servo travel bound (×2) moves a
+// boundary beyond the tolerance.
 TEST(PmSensitivity, VacuumBoundariesDoNotMove) {
   static FileDataSource data;
   const ModelSpec& spec = pm::spec();
@@ -617,8 +618,9 @@ TEST(PmSensitivity, VacuumBoundariesDoNotMove) {
   const RoaResult nominal = find_roa(*loop, integ, o, ro);
   std::vector<Perturbation> ps = solver_perturbations(o);
   for (auto& p : assumption_perturbations(spec, v, data, 1e-6, o)) ps.push_back(p);
-  ASSERT_EQ(ps.size(), 4u);  // horizon, tolerances, capture x0.8, x1.2 (no escape cut set)
+  ASSERT_EQ(ps.size(), 5u);  // horizon, tolerances, capture x0.8, x1.2, travel x2 (no escape cut set)
   EXPECT_EQ(ps[2].name, "capture_distance x0.8");
+  EXPECT_EQ(ps[4].name, "travel_limit x2");
   const RoaSensitivity s = roa_sensitivity(*loop, nominal, integ, o, ro, ps);
   EXPECT_LE(s.low_spread, ro.tol);
   EXPECT_LE(s.high_spread, ro.tol);
@@ -642,8 +644,9 @@ TEST(PmSensitivity, CornSyrupWithTheOldCutIsFlagged) {
   EXPECT_EQ(nominal.low.decided->outcome, Outcome::escaped);
   EXPECT_NEAR(nominal.low.boundary, 4.109e-3, 1e-5);  // main before issue 12 (README table)
   const auto ps = assumption_perturbations(spec, v, data, 1e-9, o);
-  ASSERT_EQ(ps.size(), 3u);
+  ASSERT_EQ(ps.size(), 4u);
   EXPECT_EQ(ps[2].name, "escape_distance x2");
+  EXPECT_EQ(ps[3].name, "travel_limit x2");
   const RoaSensitivity s = roa_sensitivity(*loop, nominal, integ, o, ro, ps);
   EXPECT_GT(s.low_spread, 1e-3);
   EXPECT_TRUE(s.low_sensitive);
