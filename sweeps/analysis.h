@@ -39,6 +39,12 @@ struct ResultColumn;
 enum class AnalysisKind { roa, slice, grid, min_displacement, basin_fraction };
 const char* analysis_name(AnalysisKind k);  // "roa", "slice", ...
 const std::vector<std::string>& analysis_names();
+AnalysisKind analysis_kind(const std::string& name);  // InputError listing the names
+
+// State quantities of the [analysis] settings are in thousandths of the SI unit of each
+// component (mm, mm/s, mA, mm*s): SI = value x kMilli.
+inline constexpr double kMilli = 1e-3;
+std::string milli_text(double si, const char* format = "%g");  // an SI value in the milli unit
 
 // The [analysis] settings, SI (state quantities) as configured. Empty vectors and an empty
 // plane mean the defaults, which depend on the loop's states (resolved by plan_analysis).
