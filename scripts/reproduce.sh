@@ -39,7 +39,9 @@ done
 
 # The other seeds' systems: one sweep per model (sweeps/configs/), plotted by the generic
 # one-axis plotter.
-for cfg in em1d_set_point em2d_vertical_gain em2d_horizontal_current ce152_set_position; do
+# One shipped sweep config into results/NAME.h5, drawn by PLOTTER into results/NAME.png.
+sweep() {
+  local cfg=$1 plotter=$2 t0 rc
   t0=$(ms)
   set +e
   "$bin" run "sweeps/configs/$cfg.toml" -o "results/$cfg.h5" --force --quiet "${threads[@]}"
@@ -48,22 +50,17 @@ for cfg in em1d_set_point em2d_vertical_gain em2d_horizontal_current ce152_set_p
   if [ "$rc" -gt 1 ]; then echo "reproduce: $cfg sweep failed (exit $rc)" >&2; exit "$rc"; fi
   if [ "$rc" -eq 1 ]; then status=1; fi
   echo "reproduce: $cfg sweep: $(secs "$t0") s"
-  "$py" outputs/plot/plot_sweep.py "results/$cfg.h5" "results/$cfg.png"
+  "$py" "outputs/plot/$plotter" "results/$cfg.h5" "results/$cfg.png"
+}
+for cfg in em1d_set_point em2d_vertical_gain em2d_horizontal_current ce152_set_position; do
+  sweep "$cfg" plot_sweep.py
 done
 
 # Beyond the line (issue 10): the basin-stability fraction and the (x, v_x) slice area
 # against the slew rate, and two slices of the seed-000 rig at S = 81.62 mm/s (soybean
 # oil: (x, v_x) and (x, y)), each with ROA' and the certified interval on its x axis.
 for cfg in basin_vs_slew slice_area_vs_slew; do
-  t0=$(ms)
-  set +e
-  "$bin" run "sweeps/configs/$cfg.toml" -o "results/$cfg.h5" --force --quiet "${threads[@]}"
-  rc=$?
-  set -e
-  if [ "$rc" -gt 1 ]; then echo "reproduce: $cfg sweep failed (exit $rc)" >&2; exit "$rc"; fi
-  if [ "$rc" -eq 1 ]; then status=1; fi
-  echo "reproduce: $cfg sweep: $(secs "$t0") s"
-  "$py" outputs/plot/plot_analysis.py "results/$cfg.h5" "results/$cfg.png"
+  sweep "$cfg" plot_analysis.py
 done
 for plane in x,v_x x,y; do
   name="slice_soybean_${plane/,/_}"

@@ -26,6 +26,7 @@
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"
 #include "sweeps/results_schema.h"
+#include "sweeps/run_results.h"
 #include "sweeps/run_files.h"
 #include "sweeps/version.h"
 
@@ -41,21 +42,6 @@ struct SliceCmd {
   std::string out;
   int threads = 0;
 };
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
-}
-
-std::string host_name() {
-  char b[256] = {0};
-  if (::gethostname(b, sizeof b - 1) != 0) return "unknown";
-  return b;
-}
 
 // --grid and --analysis agree; the analysis the command runs goes into the given settings.
 void choose_analysis(SliceCmd& c) {

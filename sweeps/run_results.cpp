@@ -9,8 +9,6 @@
 
 namespace roasweep {
 
-namespace {
-
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -25,6 +23,8 @@ std::string host_name() {
   if (::gethostname(b, sizeof b - 1) != 0) return "unknown";
   return b;
 }
+
+namespace {
 
 ResultDataset axis_dataset(const SweepAxis& a) {
   ResultDataset d;

@@ -13,6 +13,10 @@
 
 namespace roasweep {
 
+// Provenance of an output file: the UTC time now (ISO 8601, seconds) and this host's name.
+std::string utc_now();
+std::string host_name();
+
 // The schema of a sweep's points: the model's columns with the derived quantities of the
 // first point whose model builds (all points of one model report the same ones).
 ResultSchema sweep_schema(const SweepConfig& cfg, const DataSource& data);

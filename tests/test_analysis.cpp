@@ -28,14 +28,7 @@
 namespace roasweep {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 // A list setting as the analysis rows declare them: two values in mm, each in [0, 10].
 Setting list_setting() {

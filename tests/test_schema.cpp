@@ -63,14 +63,7 @@ std::string config_with(const ModelSpec& spec, const Setting& s, const std::stri
   return text + "[sweep]\n[[sweep.axis]]\nkey = \"" + axis_key;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 // Values just outside each finite bound of a range.
 std::vector<double> outside(const Range& r) {

@@ -4,14 +4,27 @@
 
 #include <array>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
+
+#include "engine/error.h"
 
 #include "models/pm_levitation.h"
 #include "models/registry.h"
 #include "sweeps/data_files.h"
 
 namespace roasweep::testing {
+
+// The message of the InputError f throws ("" when it throws none).
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 // The default seed 000 parameters, optionally modified.
 inline ParamValues pm_params() { return default_params(pm::spec()); }
