@@ -329,6 +329,17 @@ void hard_link(hid_t src_loc, const std::string& src_name, hid_t dst_loc, const 
         "link '" + dst_name + "' to '" + src_name + "'");
 }
 
+bool is_group(hid_t loc, const std::string& name) {
+#if H5_VERSION_GE(1, 12, 0)
+  H5O_info2_t info;
+  check(H5Oget_info_by_name3(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT), "object info of '" + name + "'");
+#else
+  H5O_info_t info;
+  check(H5Oget_info_by_name2(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT), "object info of '" + name + "'");
+#endif
+  return info.type == H5O_TYPE_GROUP;
+}
+
 std::string object_id(hid_t loc, const std::string& name) {
 #if H5_VERSION_GE(1, 12, 0)
   H5O_info2_t info;

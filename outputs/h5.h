@@ -54,6 +54,7 @@ Handle create_group(hid_t loc, const std::string& name);
 Handle open_group(hid_t loc, const std::string& name);
 bool exists(hid_t loc, const std::string& path);
 std::vector<std::string> members(hid_t group);  // in name order
+bool is_group(hid_t loc, const std::string& name);  // a group (else a dataset or other object)
 
 // Attributes (scalar) on any object.
 void write_attr(hid_t obj, const std::string& name, const std::string& value);

@@ -16,6 +16,7 @@
 
 #include "outputs/fault.h"
 #include "outputs/file_io.h"
+#include "outputs/slice_file.h"
 
 namespace roasweep {
 
@@ -404,6 +405,60 @@ void print_results_summary(const std::string& path, std::ostream& os) {
           ++shown;
         }
       }
+    }
+  }
+}
+
+}  // namespace roasweep
+
+namespace roasweep {
+
+// `roasweep info` of a region file (outputs/slice_file.h): provenance, then each group's
+// datasets with shape, range and units, and the counts of every enumeration (legend).
+void print_region_summary(const std::string& path, std::ostream& os) {
+  h5::Handle file = h5::open_file_read(path);
+  os << path << ": " << kRegionFormat << " version " << attr_text(file, "format_version") << "\n";
+  os << "provenance:\n";
+  for (const std::string& a : h5::attr_names(file)) {
+    if (a == "format" || a == "format_version") continue;
+    os << "  " << a << std::string(a.size() < 16 ? 16 - a.size() : 1, ' ') << attr_text(file, a) << "\n";
+  }
+  for (const std::string& g : h5::members(file)) {
+    if (!h5::is_group(file, g)) continue;
+    h5::Handle grp = h5::open_group(file, g);
+    os << "/" << g << ":\n";
+    for (const std::string& a : h5::attr_names(grp))
+      os << "  @" << a << std::string(a.size() < 21 ? 21 - a.size() : 1, ' ') << attr_text(grp, a) << "\n";
+    for (const std::string& name : h5::members(grp)) {
+      if (h5::is_group(grp, name)) continue;
+      const h5::DatasetInfo info = h5::dataset_info(grp, name);
+      h5::Handle ds = h5::open_dataset(grp, name);
+      os << "  " << name << std::string(name.size() < 22 ? 22 - name.size() : 1, ' ') << info.type_name << " "
+         << shape_text(info.dims);
+      if (!info.is_string) {
+        const std::vector<double> v = h5::read_numbers(grp, name);
+        double lo = INFINITY, hi = -INFINITY;
+        for (double x : v)
+          if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+        if (lo <= hi) os << "  [" << fmt_num(lo, "%g") << ", " << fmt_num(hi, "%g") << "]";
+        if (h5::has_attr(ds, "units")) os << " " << attr_text(ds, "units");
+        const bool per_outcome = name.size() > 7 && name.compare(name.size() - 7, 7, "_counts") == 0;
+        if (per_outcome && h5::has_attr(ds, "legend")) {  // one count per legend entry
+          std::string c;
+          for (const auto& [code, label] : parse_legend(attr_text(ds, "legend")))
+            if (code >= 0 && static_cast<std::size_t>(code) < v.size() && v[static_cast<std::size_t>(code)] != 0)
+              c += (c.empty() ? "" : ", ") + label + " " + fmt_num(v[static_cast<std::size_t>(code)], "%g");
+          if (!c.empty()) os << "  {" << c << "}";
+        } else if (h5::has_attr(ds, "legend")) {  // an enumeration per element: how many of each
+          std::map<long, long> counts;
+          for (double x : v) ++counts[std::isfinite(x) ? static_cast<long>(x) : -1];
+          std::string c;
+          for (const auto& [code, label] : parse_legend(attr_text(ds, "legend")))
+            if (counts.count(code)) c += (c.empty() ? "" : ", ") + label + " " + std::to_string(counts[code]);
+          if (!c.empty()) os << "  {" << c << "}";
+        }
+      }
+      os << "\n";
     }
   }
 }

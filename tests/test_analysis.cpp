@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -130,6 +131,31 @@ TEST(SliceCli, BadPlaneNamesTheStatesAndExitsTwo) {
   r = run_command(roasweep_cmd("slice --plane x,x"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("'x' is given twice"), std::string::npos) << r.err;
+}
+
+// The region file of `slice -o`, summarised by `info`: its format, every group, and per-ray
+// Outcome counts that add up to the rays (source: the slice's own text output).
+TEST(SliceCli, InfoSummarisesARegionFile) {
+  const fs::path dir = fs::temp_directory_path() / ("roasweep-region-info-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string out = (dir / "r.h5").string();
+  auto r = run_command(roasweep_cmd("slice --medium soybean_oil --beta 3.16e-6 --rays 12 -o " + out));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("output            " + out), std::string::npos) << r.out;
+  r = run_command(roasweep_cmd("info " + out));
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* s : {"roasweep-region version 1", "program         roasweep slice", "/slice:", "/state:",
+                        "radius ", "outcome_counts"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << " not in:\n" << r.out;
+  const auto at = r.out.find("\n  outcome ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string row = r.out.substr(at, r.out.find('\n', at + 1) - at);
+  long rays = 0;
+  for (const char* o : {"converged ", "captured ", "escaped ", "diverged ", "undecided "})
+    if (const auto k = row.find(o); k != std::string::npos) rays += std::stol(row.substr(k + std::strlen(o)));
+  EXPECT_EQ(rays, 12) << row;
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 // ------------------------------------------------------------- analyses in sweeps --
