@@ -7,6 +7,9 @@
 # the total wall time.
 #
 # Usage: ./scripts/reproduce.sh [--threads N]      (default: all cores)
+# Exit status: 0 when every file and figure was written (points may carry status flags:
+# they are results, counted at the end), 1 when a point had a solver failure or could not
+# be evaluated, 2+ when a step failed.
 # Existing results/fig*.h5 are overwritten (--force).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,9 +33,9 @@ for fig in 5 6 7; do
   "$bin" run "sweeps/configs/fig$fig.toml" -o "results/fig$fig.h5" --force "${threads[@]}"
   rc=$?
   set -e
-  # 1 = written, but some points had solver failures or errors (see /results/status).
+  # 1 = written, some points carry status flags (counted below; solver failures and
+  # errors make the script's exit status 1, the other flags are results).
   if [ "$rc" -gt 1 ]; then echo "reproduce: fig$fig sweep failed (exit $rc)" >&2; exit "$rc"; fi
-  if [ "$rc" -eq 1 ]; then status=1; fi
   echo "reproduce: fig$fig sweep: $(secs "$t0") s"
   "$py" "outputs/plot/plot_fig$fig.py" "results/fig$fig.h5" "results/fig$fig.png"
 done
@@ -48,7 +51,6 @@ sweep() {
   rc=$?
   set -e
   if [ "$rc" -gt 1 ]; then echo "reproduce: $cfg sweep failed (exit $rc)" >&2; exit "$rc"; fi
-  if [ "$rc" -eq 1 ]; then status=1; fi
   echo "reproduce: $cfg sweep: $(secs "$t0") s"
   "$py" "outputs/plot/$plotter" "results/$cfg.h5" "results/$cfg.png"
 }
@@ -71,10 +73,36 @@ for plane in x,v_x x,y; do
   rc=$?
   set -e
   if [ "$rc" -gt 1 ]; then echo "reproduce: slice $plane failed (exit $rc)" >&2; exit "$rc"; fi
-  if [ "$rc" -eq 1 ]; then status=1; fi
+  if [ "$rc" -eq 1 ]; then echo "reproduce: slice $plane: $(grep -m1 '^  status' "results/$name.txt")"; fi
   echo "reproduce: slice ($plane), soybean oil: $(secs "$t0") s; $(grep -m1 '^  area' "results/$name.txt" | sed 's/^ *//')"
   "$py" outputs/plot/plot_slice.py "results/$name.h5" "results/$name.png"
 done
+
+# Status flags per results file: what they mean is in the legend of /results/status
+# (roasweep info FILE). Solver failures and unevaluable points fail the script.
+echo
+echo "Status flags (points per flag; roasweep info FILE for each point):"
+written=(results/fig5.h5 results/fig6.h5 results/fig7.h5 results/em1d_set_point.h5 results/em2d_vertical_gain.h5
+         results/em2d_horizontal_current.h5 results/ce152_set_position.h5 results/basin_vs_slew.h5
+         results/slice_area_vs_slew.h5)
+"$py" - "${written[@]}" <<'PY' || status=1
+import sys
+import h5py
+bad = False
+for path in sys.argv[1:]:
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("format", b"") not in (b"roasweep-results", "roasweep-results"):
+            continue
+        st = f["results/status"][()].ravel()
+        legend = f["results/status"].attrs["legend"]
+        legend = legend.decode() if isinstance(legend, bytes) else str(legend)
+        names = {int(p.split()[0]): p.split()[1] for p in legend.split(", ")}
+        counts = {n: int(((st & b) != 0).sum()) for b, n in names.items() if b and ((st & b) != 0).any()}
+        text = ", ".join(f"{n} {c}" for n, c in counts.items()) or "none"
+        print(f"  {path}: {len(st)} points, {int((st == 0).sum())} ok; {text}")
+        bad = bad or any(n in counts for n in ("solver_failure", "error"))
+sys.exit(1 if bad else 0)
+PY
 
 echo
 echo "Paper (seed 000, section IV) beside our points; the magnet field is RECONSTRUCTED (data/README.md):"
