@@ -327,10 +327,17 @@ void run_point_analysis(const ClosedLoop& loop, const SolveSettings& st, Integra
   // (extend_undecided), so a ray along the line agrees with ROA' (engine/roa_search.h).
   const AnalysisRun run = run_analysis(loop, st.analysis, classifying_options(st.integ, st.roa), RegionExec{0, &integ});
   pr.region = run.summary;
-  if (run.summary.counts[Outcome::solver_failure] > 0) {
+  flag_analysis(run.summary, pr);
+}
+
+void flag_analysis(const RegionSummary& summary, PointResult& pr) {
+  if (summary.counts[Outcome::solver_failure] > 0) {
     pr.status |= kStatusSolverFailure;
-    if (pr.solver_message.empty()) pr.solver_message = run.summary.counts.first_failure;
+    if (pr.solver_message.empty()) pr.solver_message = summary.counts.first_failure;
   }
+  // A run undecided at the extended horizon counted as not converging: the region it
+  // bounds rests on the horizon.
+  if (summary.counts[Outcome::undecided] > 0) pr.status |= kStatusHorizonLimited;
 }
 
 }  // namespace roasweep

@@ -125,5 +125,8 @@ void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
 // The analysis of a point, at the tuning it used (from solve_point): pr.region, and the
 // solver_failure status bit and message when an analysis run failed.
 void run_point_analysis(const ClosedLoop& loop, const SolveSettings& st, Integrator& integ, PointResult& pr);
+// The status bits an analysis sets on its point: solver_failure (and its message) when a run
+// failed, horizon_limited when a run ended undecided at the extended horizon.
+void flag_analysis(const RegionSummary& summary, PointResult& pr);
 
 }  // namespace roasweep

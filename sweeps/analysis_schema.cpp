@@ -342,6 +342,18 @@ void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
     };
     cols.push_back(c);
   }
+  {
+    ResultColumn c;
+    c.name = "analysis_undecided";
+    c.type = ColumnType::integer;
+    c.description = "runs of the analysis still undecided at the (extended) horizon, each counted as not "
+                    "converging: > 0 sets the status bit horizon_limited";
+    c.number = [](const PointView& v) {
+      return v.result.region ? static_cast<double>(v.result.region->counts[Outcome::undecided]) : -1.0;
+    };
+    c.views = kViewFile | kViewJson;
+    cols.push_back(c);
+  }
   // One text line of the summary (roa's text view).
   ResultColumn t;
   t.name = "analysis_summary";

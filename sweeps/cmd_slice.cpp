@@ -406,10 +406,7 @@ int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   const AnalysisRun run = run_analysis(*loop, conf.solve.analysis, classifying_options(conf.solve.integ, conf.solve.roa),
                                        RegionExec{threads, nullptr});
   point.region = run.summary;
-  if (run.summary.counts[Outcome::solver_failure] > 0) {
-    point.status |= kStatusSolverFailure;
-    if (point.solver_message.empty()) point.solver_message = run.summary.counts.first_failure;
-  }
+  flag_analysis(run.summary, point);
   const StateLayout layout = layout_of(*loop);
   const bool on_line = run.plan.slice.plane.comp_a == loop->line_component();
   std::optional<CertifiedInterval> certified;

@@ -16,7 +16,8 @@ const std::vector<StatusBitInfo>& status_bits() {
       {kStatusSolverFailure, "solver_failure", "some simulations ended in solver_failure (see message)"},
       {kStatusError, "error", "the point could not be evaluated (see message)"},
       {kStatusHorizonLimited, "horizon_limited",
-       "a boundary was decided by a run still undecided at the horizon (try extend_undecided or a longer horizon)"},
+       "a boundary was decided by a run still undecided at the horizon, or [analysis] runs ended undecided "
+       "(counted as not converging; try extend_undecided or a longer horizon)"},
       {kStatusThresholdLimited, "threshold_limited",
        "a boundary was decided by a stop threshold (a distance cut, a travel bound), not by the closed loop"},
       {kStatusExtrapolated, "extrapolated",

@@ -122,6 +122,23 @@ TEST(SliceCli, SmallestLostDisplacementIsNotLargerThanTheLine) {
   EXPECT_GT(s["min_displacement"]["min_radius"].get<double>(), 0.0);
 }
 
+// Source: the rays' own Outcomes. With a 0.2 s horizon (3.2 s extended) corn syrup's slow
+// runs end undecided: the rays they decide are counted and the point is flagged
+// horizon_limited, never passed off as a boundary of the closed loop.
+TEST(SliceCli, UndecidedAnalysisRunsFlagThePoint) {
+  const nlohmann::json s = json_of("slice --medium corn_syrup --beta 1.05e-9 --rays 8 --horizon 0.2");
+  long undecided_rays = 0;
+  for (const auto& o : s["slice"]["outcome"]) undecided_rays += o == "undecided";
+  EXPECT_GT(undecided_rays, 0);
+  EXPECT_GE(s["analysis_undecided"].get<long>(), undecided_rays);
+  EXPECT_EQ(s["analysis_undecided"].get<long>(), s["slice"]["outcomes"]["undecided"].get<long>());
+  EXPECT_NE(s["status"].get<std::string>().find("horizon_limited"), std::string::npos) << s["status"];
+  // The default horizon decides every ray of the same slice: no flag from the analysis.
+  const nlohmann::json d = json_of("slice --medium corn_syrup --beta 1.05e-9 --rays 8");
+  EXPECT_EQ(d["analysis_undecided"], 0);
+  EXPECT_EQ(d["status"].get<std::string>().find("horizon_limited"), std::string::npos) << d["status"];
+}
+
 TEST(SliceCli, BadPlaneNamesTheStatesAndExitsTwo) {
   auto r = run_command(roasweep_cmd("slice --plane x,vx"));
   EXPECT_EQ(r.status, 2);
