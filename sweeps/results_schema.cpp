@@ -33,6 +33,24 @@ std::string line_value(const PointView& v, double si, const char* f = "%.3f") {
   return fmt_num(si / v.spec.line_si_per_unit, f);
 }
 
+// A per-point length along the ROA' line: SI unit in the file, the model's line unit shown
+// (x_L, x_H, P, their certified bounds and spreads, the paper's values).
+ResultColumn line_length_column(const ModelSpec& spec, std::string name, std::string description) {
+  ResultColumn c;
+  c.name = std::move(name);
+  c.unit = spec.line_si_unit;
+  c.display_unit = spec.line_unit;
+  c.display_per_si = 1.0 / spec.line_si_per_unit;
+  c.description = std::move(description);
+  c.views = kViewFile | kViewJson;
+  return c;
+}
+
+// "[-low, high]" of an interval given in SI, in the display unit (per_si), 3 decimals.
+std::string interval_text(double low, double high, double per_si) {
+  return "[-" + fmt_num(low * per_si, "%.3f") + ", " + fmt_num(high * per_si, "%.3f") + "]";
+}
+
 std::string side_note(const PointView& v, const RoaSide& s) {
   std::string n;
   if (s.limited) n += " (converged up to the scan limit: a lower bound)";
@@ -78,18 +96,10 @@ void tuning_columns(const TuningSpec& t, std::vector<ResultColumn>& cols) {
 
 // x_L, x_H, P, and the text line that shows them.
 void roa_columns(const ModelSpec& spec, const SolveSettings& st, std::vector<ResultColumn>& cols) {
-  const std::string lu = spec.line_unit;
-  const double per_si = 1.0 / spec.line_si_per_unit;
   auto boundary = [&](const char* name, const char* desc, std::function<double(const PointResult&)> get) {
-    ResultColumn c;
-    c.name = name;
-    c.unit = spec.line_si_unit;
-    c.display_unit = lu;
-    c.display_per_si = per_si;
-    c.description = desc;
+    ResultColumn c = line_length_column(spec, name, desc);
     c.number = [get](const PointView& v) { return get(v.result); };
     c.regress_abs = st.roa.tol;
-    c.views = kViewFile | kViewJson;
     cols.push_back(c);
   };
   boundary("x_L", "ROA' lower side: the loop converges from every displacement in [-x_L, 0] (to within tol)",
@@ -209,19 +219,14 @@ void evidence_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
     cols.push_back(i);
   }
   for (const auto& [s, low] : {std::pair{"x_L", true}, std::pair{"x_H", false}}) {
-    ResultColumn c;
-    c.name = std::string(s) + "_certified";
-    c.unit = spec.line_si_unit;
-    c.display_unit = spec.line_unit;
-    c.display_per_si = per_si;
-    c.description = "proven inner bound of ROA' (every displacement up to it converges: interval "
-                    "arithmetic, docs/models.md); NaN: no certificate";
+    ResultColumn c = line_length_column(spec, std::string(s) + "_certified",
+                                        "proven inner bound of ROA' (every displacement up to it converges: "
+                                        "interval arithmetic, docs/models.md); NaN: no certificate");
     c.number = [low](const PointView& v) {
       const auto& ci = v.result.roa.certified;
       return ci ? (low ? ci->low : ci->high) : NAN;
     };
     c.regress_rel = 5e-3;
-    c.views = kViewFile | kViewJson;
     cols.push_back(c);
   }
   ResultColumn cl;
@@ -236,24 +241,18 @@ void evidence_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
   cl.text_view = [per_si, unit = spec.line_unit, st](const PointView& v) -> std::string {
     const auto& ci = v.result.roa.certified;
     if (!ci) return st.roa.certify ? "none (no proof for this loop)" : "";
-    return "[-" + fmt_num(ci->low * per_si, "%.3f") + ", " + fmt_num(ci->high * per_si, "%.3f") + "] " + unit +
-           "  (proven: " + ci->proof + ")";
+    return interval_text(ci->low, ci->high, per_si) + " " + unit + "  (proven: " + ci->proof + ")";
   };
   cols.push_back(cl);
   for (const auto& [s, low] : {std::pair{"x_L", true}, std::pair{"x_H", false}}) {
-    ResultColumn c;
-    c.name = std::string(s) + "_spread";
-    c.unit = spec.line_si_unit;
-    c.display_unit = spec.line_unit;
-    c.display_per_si = per_si;
-    c.description = "max - min of the boundary over the nominal result and every perturbed assumption "
-                    "(sensitivity); NaN: not computed";
+    ResultColumn c = line_length_column(spec, std::string(s) + "_spread",
+                                        "max - min of the boundary over the nominal result and every perturbed "
+                                        "assumption (sensitivity); NaN: not computed");
     c.number = [low](const PointView& v) {
       const auto& s = v.result.sensitivity;
       return s ? (low ? s->low_spread : s->high_spread) : NAN;
     };
     c.regress_abs = st.roa.tol;
-    c.views = kViewFile | kViewJson;
     c.json_omit_empty = true;
     cols.push_back(c);
   }
@@ -265,8 +264,7 @@ void evidence_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
     if (!v.result.sensitivity) return "";
     std::string t;
     for (const PerturbedRoa& p : v.result.sensitivity->perturbations)
-      t += (t.empty() ? "" : "; ") + p.name + ": [-" + fmt_num(p.low.boundary * per_si, "%.3f") + ", " +
-           fmt_num(p.high.boundary * per_si, "%.3f") + "]";
+      t += (t.empty() ? "" : "; ") + p.name + ": " + interval_text(p.low.boundary, p.high.boundary, per_si);
     return t;
   };
   sv.views = kViewJson | kViewText;
@@ -280,8 +278,7 @@ void evidence_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
                     std::to_string(s->perturbations.size()) + " perturbed assumptions" +
                     (s->assumption_sensitive ? " (ASSUMPTION SENSITIVE)" : "");
     for (const PerturbedRoa& p : s->perturbations)
-      t += "\n    " + p.name + ": [-" + fmt_num(p.low.boundary * per_si, "%.3f") + ", " +
-           fmt_num(p.high.boundary * per_si, "%.3f") + "] " + unit;
+      t += "\n    " + p.name + ": " + interval_text(p.low.boundary, p.high.boundary, per_si) + " " + unit;
     return t;
   };
   cols.push_back(sv);
@@ -289,16 +286,11 @@ void evidence_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
 
 void paper_columns(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
   for (const auto& [name, high] : {std::pair{"paper_x_L", false}, std::pair{"paper_x_H", true}}) {
-    ResultColumn c;
-    c.name = name;
-    c.unit = spec.line_si_unit;
-    c.display_unit = spec.line_unit;
-    c.display_per_si = 1.0 / spec.line_si_per_unit;
-    c.description = std::string(high ? "x_H" : "x_L") + " quoted by the model's source paper for this point; NaN if none";
+    ResultColumn c = line_length_column(spec, name, std::string(high ? "x_H" : "x_L") +
+                                                          " quoted by the model's source paper for this point; NaN if none");
     c.number = [high](const PointView& v) {
       return v.result.paper ? (high ? v.result.paper->x_H : v.result.paper->x_L) : NAN;
     };
-    c.views = kViewFile | kViewJson;
     c.json_omit_empty = true;
     cols.push_back(c);
   }
