@@ -93,6 +93,7 @@ RayResult search_ray(Probe&& probe, const RaySearchOptions& o) {
     }
   }
   res.radius = lo;
+  res.lost = hi;
   res.outcome = outside;
   // Second crossing: scan points beyond the boundary up to beyond_factor × boundary.
   const double end = std::min(o.scan_max, o.beyond_factor * std::max(res.radius, o.scan_step));
@@ -332,6 +333,14 @@ double GridSlice::area_outer() const {
     if (c.outcome == static_cast<int>(Outcome::converged) || c.boundary) s += cell_area(c);
   return s;
 }
+long GridSlice::clipped_vertices() const {
+  long k = 0;
+  for (std::size_t p = 0; p < point_outcome.size(); ++p)
+    if (point_outcome[p] == Outcome::converged &&
+        (point_i[p] == 0 || point_i[p] == n || point_j[p] == 0 || point_j[p] == n))
+      ++k;
+  return k;
+}
 double GridSlice::area_estimate() const {
   double s = 0;
   for (const GridCell& c : leaves) s += cell_area(c) * c.converged_corners / 4.0;
@@ -479,6 +488,13 @@ void MinDisplacementOptions::validate(int dim) const {
                      ": must be in [0, 1000000]");
   if (directions == 0 && !include_axes)
     throw InputError("min_displacement directions = 0 without the axes: no direction to search");
+  if (refine_starts < 0 || refine_starts > 1000)
+    throw InputError("min_displacement refine_starts = " + std::to_string(refine_starts) + ": must be in [0, 1000]");
+  if (!positive(refine_step) || refine_step > 0.5 * std::numbers::pi)
+    throw InputError("min_displacement refine_step = " + num(refine_step) + ": must be in (0, pi/2] rad");
+  if (refine_max_probes < 1 || refine_max_probes > 1000000)
+    throw InputError("min_displacement refine_max_probes = " + std::to_string(refine_max_probes) +
+                     ": must be in [1, 1000000]");
   search.validate();
 }
 
@@ -517,6 +533,94 @@ std::vector<double> sphere_directions(const MinDisplacementOptions& opt, int dim
   return dirs;
 }
 
+namespace {
+
+// The pattern search on the sphere of MinDisplacementOptions (region.h) from direction d0
+// with its ray search r0. Deterministic: polls in a fixed order, first improvement.
+RefinedDirection refine_direction(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
+                                  const MinDisplacementOptions& opt, const double* d0, const RayResult& r0) {
+  const int n = loop.dim();
+  const auto un = static_cast<std::size_t>(n);
+  std::vector<int> comps;
+  for (int i = 0; i < n; ++i)
+    if (opt.scales[static_cast<std::size_t>(i)] > 0) comps.push_back(i);
+  RefinedDirection out;
+  out.direction.assign(d0, d0 + n);
+  out.ray = r0;
+  double h = opt.refine_step;
+  long probes = 0;
+  std::vector<double> offset(un), x0(un), cand(un);
+  const std::size_t m = comps.size();
+  if (m < 2 || (out.ray.flags & kRayLimited)) {  // a point (1-D) or nothing lost: nothing to refine
+    out.step = h;
+    out.converged = true;
+    return out;
+  }
+  std::vector<std::vector<double>> basis;
+  auto tangent_basis = [&](const std::vector<double>& d) {
+    basis.clear();
+    for (int c : comps) {
+      if (basis.size() + 1 >= m) break;
+      std::vector<double> t(un, 0.0);
+      t[static_cast<std::size_t>(c)] = 1.0;
+      auto project_out = [&](const std::vector<double>& u) {
+        double dot = 0;
+        for (int q : comps) dot += t[static_cast<std::size_t>(q)] * u[static_cast<std::size_t>(q)];
+        for (int q : comps) t[static_cast<std::size_t>(q)] -= dot * u[static_cast<std::size_t>(q)];
+      };
+      project_out(d);
+      for (const auto& b : basis) project_out(b);
+      double norm = 0;
+      for (int q : comps) norm += t[static_cast<std::size_t>(q)] * t[static_cast<std::size_t>(q)];
+      norm = std::sqrt(norm);
+      if (norm < 1e-6) continue;
+      for (int q : comps) t[static_cast<std::size_t>(q)] /= norm;
+      basis.push_back(std::move(t));
+    }
+  };
+  while (h * out.ray.radius > opt.search.tol && probes < opt.refine_max_probes) {
+    tangent_basis(out.direction);
+    bool moved = false;
+    for (std::size_t j = 0; j < basis.size() && !moved && probes < opt.refine_max_probes; ++j)
+      for (double sign : {1.0, -1.0}) {
+        double norm = 0;
+        for (int q : comps) {
+          const auto uq = static_cast<std::size_t>(q);
+          cand[uq] = std::cos(h) * out.direction[uq] + sign * std::sin(h) * basis[j][uq];
+          norm += cand[uq] * cand[uq];
+        }
+        norm = std::sqrt(norm);
+        for (int q : comps) cand[static_cast<std::size_t>(q)] /= norm;
+        // One start at the current radius: if it converges the poll is no improvement
+        // (for a converging set that is an interval along the poll).
+        const double r = out.ray.radius;
+        for (int i = 0; i < n; ++i)
+          offset[static_cast<std::size_t>(i)] = r * cand[static_cast<std::size_t>(i)] * opt.scales[static_cast<std::size_t>(i)];
+        ++probes;
+        if (simulate_offset(loop, integ, iopt, offset.data(), x0.data(), out.counts) == Outcome::converged) continue;
+        const RayResult rr = search_direction(loop, integ, iopt, cand.data(), opt.scales.data(), opt.search);
+        probes += rr.counts.total();
+        out.counts += rr.counts;
+        if (rr.radius < out.ray.radius) {
+          OutcomeCounts keep = rr.counts;
+          out.ray = rr;
+          out.ray.counts = keep;
+          out.direction = cand;
+          ++out.moves;
+          moved = true;
+          break;
+        }
+        if (probes >= opt.refine_max_probes) break;
+      }
+    if (!moved) h *= 0.5;
+  }
+  out.step = h;
+  out.converged = h * out.ray.radius <= opt.search.tol;
+  return out;
+}
+
+}  // namespace
+
 MinDisplacement min_displacement(const ClosedLoop& loop, const IntegratorOptions& iopt,
                                  const MinDisplacementOptions& opt, const RegionExec& exec) {
   const int dim = loop.dim();
@@ -532,15 +636,40 @@ MinDisplacement min_displacement(const ClosedLoop& loop, const IntegratorOptions
   });
   for (std::size_t k = 0; k < n; ++k) {
     md.counts += md.ray[k].counts;
-    if (md.argmin < 0 || md.ray[k].radius < md.min_radius) {
+    if (md.argmin < 0 || md.ray[k].radius < md.sample_min_radius) {
       md.argmin = static_cast<int>(k);
-      md.min_radius = md.ray[k].radius;
+      md.sample_min_radius = md.ray[k].radius;
     }
   }
-  md.min_offset.resize(static_cast<std::size_t>(dim));
-  const double* d = md.direction.data() + static_cast<std::size_t>(md.argmin) * static_cast<std::size_t>(dim);
-  for (int i = 0; i < dim; ++i)
-    md.min_offset[static_cast<std::size_t>(i)] = md.min_radius * d[i] * opt.scales[static_cast<std::size_t>(i)];
+  const auto udim = static_cast<std::size_t>(dim);
+  md.min_radius = md.sample_min_radius;
+  md.min_ray = md.ray[static_cast<std::size_t>(md.argmin)];
+  md.min_direction.assign(md.direction.begin() + static_cast<long>(static_cast<std::size_t>(md.argmin) * udim),
+                          md.direction.begin() + static_cast<long>((static_cast<std::size_t>(md.argmin) + 1) * udim));
+  // Local searches from the best sampled directions (ties: lower index), one job each.
+  std::vector<std::size_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return md.ray[a].radius < md.ray[b].radius; });
+  const std::size_t starts = std::min(n, static_cast<std::size_t>(opt.refine_starts));
+  md.refined.resize(starts);
+  for_each_job(starts, exec, [&](std::size_t j, Integrator& integ) {
+    const std::size_t k = order[j];
+    md.refined[j] = refine_direction(loop, integ, iopt, opt, md.direction.data() + k * udim, md.ray[k]);
+    md.refined[j].start = static_cast<int>(k);
+  });
+  for (std::size_t j = 0; j < starts; ++j) {
+    md.counts += md.refined[j].counts;
+    if (md.refined[j].ray.radius < md.min_radius) {
+      md.min_refined = static_cast<int>(j);
+      md.min_radius = md.refined[j].ray.radius;
+      md.min_ray = md.refined[j].ray;
+      md.min_direction = md.refined[j].direction;
+    }
+  }
+  md.min_offset.resize(udim);
+  for (std::size_t i = 0; i < udim; ++i)
+    md.min_offset[i] = md.min_radius * md.min_direction[i] * opt.scales[i];
   return md;
 }
 
@@ -686,6 +815,7 @@ void summarize(const RaySlice& s, RegionSummary& out) {
   }
   out.slice_min_radius = lo;
   out.slice_max_radius = hi;
+  out.region_limited = out.region_limited || out.slice_rays_limited > 0;
   out.counts += s.counts;
 }
 
@@ -693,14 +823,21 @@ void summarize(const GridSlice& g, RegionSummary& out) {
   out.grid_area = g.area_estimate();
   out.grid_area_inner = g.area_inner();
   out.grid_area_outer = g.area_outer();
+  out.grid_clipped_vertices = g.clipped_vertices();
+  out.grid_box = {g.opt.a_lo, g.opt.a_hi, g.opt.b_lo, g.opt.b_hi};
+  out.region_limited = out.region_limited || out.grid_clipped_vertices > 0;
   out.counts += g.counts;
 }
 
 void summarize(const MinDisplacement& m, RegionSummary& out) {
   out.min_displacement = m.min_radius;
   out.min_displacement_direction = m.argmin;
-  if (m.argmin >= 0) out.min_displacement_outcome = static_cast<int>(m.ray[static_cast<std::size_t>(m.argmin)].outcome);
+  out.min_displacement_sampled = m.sample_min_radius;
+  out.min_displacement_offset = m.min_offset;
+  if (m.argmin >= 0) out.min_displacement_outcome = static_cast<int>(m.min_ray.outcome);
   for (const RayResult& r : m.ray) out.ray_flags |= r.flags;
+  for (const RefinedDirection& r : m.refined) out.ray_flags |= r.ray.flags;
+  out.region_limited = out.region_limited || (m.min_ray.flags & kRayLimited) != 0;
   out.counts += m.counts;
 }
 
@@ -709,6 +846,8 @@ void summarize(const BasinResult& b, RegionSummary& out) {
   out.basin_low = b.wilson_low();
   out.basin_high = b.wilson_high();
   out.basin_samples = b.samples();
+  out.basin_box_low = b.opt.low;
+  out.basin_box_high = b.opt.high;
   out.counts += b.counts;
 }
 

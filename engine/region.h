@@ -75,6 +75,8 @@ struct RayResult {
   Outcome outcome = Outcome::converged;  // how the nearest failing start beyond ended
                                          // (converged when limited)
   std::uint8_t flags = 0;
+  double lost = kRegionNaN;  // scaled radius of the nearest start beyond that did not converge
+                             // (radius < lost <= radius + tol; NaN when limited)
   double gap = kRegionNaN;  // not_interval: a converging scaled radius beyond the boundary
   OutcomeCounts counts;     // the simulations of this ray
 };
@@ -165,6 +167,9 @@ struct GridSlice {
   double area_inner() const;
   double area_outer() const;
   double area_estimate() const;
+  // Converged vertices on the box's edge (i or j at 0 or n): the converged set reaches the
+  // box, so it may extend beyond it and the areas are of the part inside (lower bounds).
+  long clipped_vertices() const;
 };
 
 GridSlice grid_slice(const ClosedLoop& loop, const IntegratorOptions& iopt,
@@ -178,12 +183,41 @@ GridSlice grid_slice(const ClosedLoop& loop, const IntegratorOptions& iopt,
 // displaced component when include_axes (so the result is never larger than the ROA'
 // line's radius on the axes). Along each direction the boundary radius is found as for a
 // ray; the minimum over directions is the smallest displacement that is lost.
+//
+// Local refinement (refine_starts > 0): sampling directions gives an upper bound on the
+// minimum that is only as good as the sample. From each of the refine_starts sampled
+// directions of smallest radius (ties: lower index) a derivative-free pattern search on the
+// sphere follows: with the current direction d (radius r) and an orthonormal basis t_1..t_{m−1}
+// of the tangent space at d (Gram–Schmidt of the displaced axes projected onto it, in axis
+// order), the 2(m−1) polls d' = normalise(cos h·d ± sin h·t_j) are tried in order; a poll
+// whose start at radius r does not converge gets the full ray search, and it replaces d when
+// its radius is smaller (first improvement). A sweep of polls without improvement halves
+// h. The search ends when h·r ≤ tol (the step on the sphere is below the radial tolerance),
+// or after refine_max_probes simulations. Each start is one job: deterministic and
+// independent of the thread count. The result is the smallest radius found over the sample
+// and the refined directions: the radius of a start that converged with a failing start
+// within tol beyond it — an upper bound on the true smallest lost displacement (a smaller
+// one may lie in a direction neither the sample nor the local searches reached).
 struct MinDisplacementOptions {
   std::vector<double> scales;  // per state component, SI, ≥ 0; 0: component not displaced
   int directions = 256;        // quasi-random directions (≥ 0; total ≥ 1)
   bool include_axes = true;
+  int refine_starts = 4;       // local searches from the best sampled directions (0: none)
+  double refine_step = 0.25;   // initial pattern step h on the sphere, rad (0, π/2]
+  int refine_max_probes = 400; // simulations per local search at most
   RaySearchOptions search;
   void validate(int dim) const;
+};
+
+// One local search from a sampled direction.
+struct RefinedDirection {
+  int start = -1;                 // index of the sampled direction it started from
+  std::vector<double> direction;  // the best direction it reached (dim values, unit, scaled)
+  RayResult ray;                  // its ray search
+  int moves = 0;                  // accepted improvements
+  double step = 0.0;              // the pattern step h at the end, rad
+  bool converged = false;         // ended by h·r ≤ tol (false: by refine_max_probes)
+  OutcomeCounts counts;           // every simulation of this search
 };
 
 struct MinDisplacement {
@@ -191,10 +225,15 @@ struct MinDisplacement {
   int dim = 0;
   std::vector<double> direction;  // rows of dim values: unit vectors in scaled coordinates
   std::vector<RayResult> ray;
-  int argmin = -1;                   // the direction of the smallest radius (first on ties)
-  double min_radius = kRegionNaN;    // scaled
+  int argmin = -1;                   // the sampled direction of the smallest radius (first on ties)
+  double sample_min_radius = kRegionNaN;  // its radius, scaled: the minimum over the sample alone
+  std::vector<RefinedDirection> refined;  // the local searches, in start order
+  int min_refined = -1;              // the local search that found the minimum (-1: the sample)
+  double min_radius = kRegionNaN;    // scaled: smallest radius found (an upper bound, see above)
+  std::vector<double> min_direction; // its unit direction (dim values, scaled)
+  RayResult min_ray;                 // its ray search (outcome: how the failing start ended)
   std::vector<double> min_offset;    // SI offset of that boundary point (dim values)
-  OutcomeCounts counts;
+  OutcomeCounts counts;              // the sample's and the local searches' simulations
   int directions() const { return static_cast<int>(ray.size()); }
 };
 
@@ -260,10 +299,23 @@ struct RegionSummary {
   long slice_rays_not_interval = 0, slice_rays_limited = 0;
   double grid_area = kRegionNaN, grid_area_inner = kRegionNaN, grid_area_outer = kRegionNaN;
   double min_displacement = kRegionNaN;   // scaled radius
-  int min_displacement_direction = -1;    // index into the direction set
+  int min_displacement_direction = -1;    // index into the direction set (best sampled)
   int min_displacement_outcome = -1;      // Outcome of the failing start that decided it
+  double min_displacement_sampled = kRegionNaN;  // the sample's minimum before refinement
+  std::vector<double> min_displacement_offset;   // SI offset of the minimiser (dim values)
+  std::vector<double> min_displacement_state;    // equilibrium + that offset (SI; set by the
+                                                 // caller, who has the loop)
+  long grid_clipped_vertices = 0;         // GridSlice::clipped_vertices
+  std::vector<double> grid_box;           // a_lo, a_hi, b_lo, b_hi (SI) the grid used
   double basin_fraction = kRegionNaN, basin_low = kRegionNaN, basin_high = kRegionNaN;
   long basin_samples = 0;
+  std::vector<double> basin_box_low, basin_box_high;  // the box sampled (SI, dim values)
+  // The result is limited by what the analysis looked at, not by the region: a slice ray
+  // converged up to scan_max (the area is a lower bound), the grid's converged set reaches
+  // its box (the areas are of the part inside), the smallest lost displacement found no lost
+  // start up to scan_max, or the basin box does not contain ROA' along the line (set by the
+  // caller, who knows ROA').
+  bool region_limited = false;
   std::uint8_t ray_flags = 0;  // OR of every ray's flags (RayFlag) of the analyses summarised
   OutcomeCounts counts;        // simulations of the analyses summarised
 };

@@ -220,6 +220,12 @@ bool FlLqrLoop::converged(const double* s) const {
   return z.dot(P_ * z) <= level_;
 }
 
+std::string FlLqrLoop::describe_valid_range() const {
+  return "coil current i > 0 (the seed's model (10b)); runs stop (diverged) at the current floor i = " +
+         fmt_num(i_floor_, "%.4g") + " A, the project's choice (half the smallest current on the certified set, "
+         "where the linearising law is defined), not a bound of the seed";
+}
+
 std::string FlLqrLoop::describe_convergence() const {
   std::ostringstream os;
   if (level_ <= 0) return "none: A - BK is not stable";
@@ -257,7 +263,13 @@ void FlLqrLoop::signals(const double* s, double* out) const {
 
 LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Params& p = plant_.p;
-  set_events({});
+  using A = EventSpec::Action;
+  // The seed's model (10b) holds for 0 < i only (the force law is derived for a current in
+  // one direction); the linear law may drive i through 0. The run goes on (c(x) i² is even
+  // in i, so the ODE stays defined) and is marked: a run inside ROA' that does so flags the
+  // point extrapolated, as pm_levitation's force outside its field data.
+  set_events({EventSpec{"current i <= 0: outside the seed's model (10b), which needs 0 < i", A::mark,
+                        Outcome::diverged, -1, +1}});
   bool stable = false;
   const Mat3 At = scaled_closed_loop(stable);
   const Mat3 S = scale_.asDiagonal();
@@ -343,9 +355,10 @@ void LqrLoop::event_functions(const double* s, double* g) const {
   const Params& p = plant_.p;
   g[0] = s[0];
   g[1] = s[0] - p.x_min_m;
+  g[2] = s[2];  // the valid-range mark at i = 0
   if (std::isfinite(p.u_max_v) || std::isfinite(p.u_min_v))
     saturation_event_values(
-        plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e)), g, 2);
+        plant_.u_e - (K_(0) * (s[0] - p.set_point_m) + K_(1) * s[1] + K_(2) * (s[2] - plant_.i_e)), g, 3);
 }
 
 double LqrLoop::lyapunov_value(const double* s) const {
@@ -371,6 +384,10 @@ std::string LqrLoop::describe_convergence() const {
         "loop (second-order remainders bounded on the ellipsoid's box), inside half the device "
         "range, amplifier unsaturated";
   return os.str();
+}
+
+std::string LqrLoop::describe_valid_range() const {
+  return "coil current i > 0 (the seed's model (10b)); a run that drives i to 0 or below is marked (extrapolated)";
 }
 
 void LqrLoop::signals(const double* s, double* out) const {

@@ -173,6 +173,7 @@ class FlLqrLoop final : public Ce152Loop {
   void jacobian(const double* s, double* J) const override;
   void event_functions(const double* s, double* g) const override;
   bool converged(const double* s) const override;
+  std::string describe_valid_range() const override;
   std::string describe_convergence() const override;
   void signals(const double* s, double* out) const override;
 
@@ -210,6 +211,7 @@ class LqrLoop final : public Ce152Loop {
   void event_functions(const double* s, double* g) const override;
   bool converged(const double* s) const override;
   std::string describe_convergence() const override;
+  std::string describe_valid_range() const override;
   void signals(const double* s, double* out) const override;
 
   double control(const double* s) const;  // saturated u

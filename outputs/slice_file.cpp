@@ -73,11 +73,12 @@ void put_search(hid_t g, const RaySearchOptions& s) {
 
 // Per-ray datasets shared by /slice and /min_displacement.
 void put_rays(hid_t g, const std::vector<RayResult>& rays) {
-  std::vector<double> radius, gap, sims;
+  std::vector<double> radius, lost, gap, sims;
   std::vector<Outcome> outcome;
   std::vector<std::uint8_t> flags;
   for (const RayResult& r : rays) {
     radius.push_back(r.radius);
+    lost.push_back(r.lost);
     gap.push_back(r.gap);
     sims.push_back(static_cast<double>(r.counts.total()));
     outcome.push_back(r.outcome);
@@ -86,6 +87,9 @@ void put_rays(hid_t g, const std::vector<RayResult>& rays) {
   put1(g, "radius", radius, DType::f64, "1",
        "boundary radius along each ray in scaled coordinates (reference magnitudes): every "
        "scanned start up to it converged, within the bisection tolerance tol");
+  put1(g, "lost", lost, DType::f64, "1",
+       "scaled radius of that nearest start beyond the boundary that did not converge (radius < lost <= radius + "
+       "tol); NaN for a limited ray");
   put_outcomes(g, "outcome", outcome, "Outcome of the nearest failing start beyond the boundary (converged: limited)");
   h5::Handle f = put1(g, "flags", as_doubles(flags), DType::i8, "", "ray flags (bits)");
   h5::write_attr(f, "legend", ray_flag_legend());
@@ -123,6 +127,20 @@ void write_slice(hid_t file, const RegionFile& f) {
   h5::write_attr(g, "area_scaled", s.area_scaled());
   put1(g, "angle", s.angle, DType::f64, "rad", "ray angle from +a towards +b in scaled coordinates");
   put_rays(g, s.ray);
+  std::vector<double> limited;
+  long n_limited = 0;
+  for (const RayResult& r : s.ray) {
+    limited.push_back((r.flags & kRayLimited) ? 1.0 : 0.0);
+    n_limited += (r.flags & kRayLimited) != 0;
+  }
+  put1(g, "limited", limited, DType::i8, "",
+       "1: the ray converged up to scan_max, its radius (and the polygon's edges to its neighbours) is a lower "
+       "bound, not a boundary");
+  attr_int(g, "rays_limited", n_limited);
+  h5::write_attr(g, "area_kind", n_limited ? "lower_bound" : "boundary");
+  h5::write_attr(g, "area_kind_legend",
+                 "boundary: the polygon of the ray boundaries, each to tol; lower_bound: some rays are limited by "
+                 "scan_max (dataset limited), the region extends beyond the polygon");
   put1(g, "boundary_a", s.boundary_a, DType::f64, ua,
        "boundary polygon (ray order): offset of component a (" + f.state_names[static_cast<std::size_t>(a)] +
            ") from the equilibrium");
@@ -156,6 +174,11 @@ void write_grid(hid_t file, const RegionFile& f) {
   h5::write_attr(g, "area_inner", gs.area_inner());
   h5::write_attr(g, "area_outer", gs.area_outer());
   h5::write_attr(g, "area_estimate", gs.area_estimate());
+  attr_int(g, "clipped_vertices", gs.clipped_vertices());
+  h5::write_attr(g, "area_kind", gs.clipped_vertices() ? "lower_bound" : "boundary");
+  h5::write_attr(g, "area_kind_legend",
+                 "boundary: the converged set lies inside the box (inner <= area <= outer); lower_bound: converged "
+                 "vertices on the box's edge (clipped_vertices), the areas are of the part inside the box");
   std::vector<double> pa, pb;
   for (std::size_t k = 0; k < gs.point_i.size(); ++k) {
     pa.push_back(gs.a_of(gs.point_i[k]));
@@ -197,9 +220,20 @@ void write_min_displacement(hid_t file, const RegionFile& f) {
                  "(bases 2, 3, 5, ...; indices 1, 2, ...) mapped by Box-Muller and normalised");
   put_search(g, m.opt.search);
   h5::write_attr(g, "min_radius", m.min_radius);
+  h5::write_attr(g, "min_radius_description",
+                 "smallest lost displacement found (an upper bound on the true minimum): the smallest boundary "
+                 "radius over the sampled directions and the local searches from the best of them, scaled");
+  h5::write_attr(g, "min_radius_kind", (m.min_ray.flags & kRayLimited) ? "lower_bound" : "upper_bound");
+  h5::write_attr(g, "sampled_min_radius", m.sample_min_radius);
   attr_int(g, "argmin", m.argmin);
-  if (m.argmin >= 0)
-    h5::write_attr(g, "min_outcome", std::string(outcome_name(m.ray[static_cast<std::size_t>(m.argmin)].outcome)));
+  attr_int(g, "min_refined", m.min_refined);
+  attr_int(g, "refine_starts", m.opt.refine_starts);
+  h5::write_attr(g, "refine_step", m.opt.refine_step);
+  attr_int(g, "refine_max_probes", m.opt.refine_max_probes);
+  h5::write_attr(g, "refine_method",
+                 "pattern search on the sphere from the best sampled directions: polls cos h d +- sin h t_j on an "
+                 "orthonormal tangent basis, first improvement, h halved after a sweep without one, until h r <= tol");
+  if (m.argmin >= 0) h5::write_attr(g, "min_outcome", std::string(outcome_name(m.min_ray.outcome)));
   put1(g, "scales", m.opt.scales, DType::f64, units,
        "reference magnitude of each state component (0: not displaced); units per component");
   put(g, "direction", {static_cast<hsize_t>(m.directions()), static_cast<hsize_t>(m.dim)}, m.direction,
@@ -207,6 +241,31 @@ void write_min_displacement(hid_t file, const RegionFile& f) {
   put_rays(g, m.ray);
   put1(g, "min_offset", m.min_offset, DType::f64, units,
        "offset from the equilibrium of the smallest lost displacement's boundary point; units per component");
+  if (!m.min_direction.empty())
+    put1(g, "min_direction", m.min_direction, DType::f64, "1", "unit direction of the smallest lost displacement found");
+  if (f.equilibrium.size() == m.min_offset.size()) {
+    std::vector<double> x(m.min_offset.size());
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = f.equilibrium[i] + m.min_offset[i];
+    put1(g, "min_state", x, DType::f64, units,
+         "initial state of that boundary point (equilibrium + min_offset; `simulate --state` replays it); units per "
+         "component");
+  }
+  std::vector<double> rs, rr, rm, rc, rsim, rdir;
+  for (const RefinedDirection& d : m.refined) {
+    rs.push_back(d.start);
+    rr.push_back(d.ray.radius);
+    rm.push_back(d.moves);
+    rc.push_back(d.converged ? 1 : 0);
+    rsim.push_back(static_cast<double>(d.counts.total()));
+    rdir.insert(rdir.end(), d.direction.begin(), d.direction.end());
+  }
+  put1(g, "refined_start", rs, DType::i64, "1", "local search: index of the sampled direction it started from");
+  put1(g, "refined_radius", rr, DType::f64, "1", "local search: the smallest boundary radius it reached, scaled");
+  put1(g, "refined_moves", rm, DType::i64, "1", "local search: accepted improvements");
+  put1(g, "refined_converged", rc, DType::i8, "", "local search: 1 ended with the step below tol, 0 by the probe budget");
+  put1(g, "refined_simulations", rsim, DType::i64, "1", "local search: simulations");
+  put(g, "refined_direction", {static_cast<hsize_t>(m.refined.size()), static_cast<hsize_t>(m.dim)}, rdir, DType::f64,
+      "1", "local search: the direction it reached (rows, unit vectors in scaled coordinates)");
   put_counts(g, m.counts);
 }
 
@@ -220,8 +279,9 @@ void write_basin(hid_t file, const RegionFile& f) {
   attr_int(g, "end", b.end);
   attr_int(g, "converged", b.converged());
   h5::write_attr(g, "fraction", b.fraction());
-  h5::write_attr(g, "wilson_low", b.wilson_low());
-  h5::write_attr(g, "wilson_high", b.wilson_high());
+  h5::write_attr(g, "ci_low", b.wilson_low());
+  h5::write_attr(g, "ci_high", b.wilson_high());
+  h5::write_attr(g, "ci_method", "Wilson score interval");
   h5::write_attr(g, "confidence", 0.95);
   h5::write_attr(g, "generator",
                  "Philox4x32-10, key = seed, counter = (sample index, component / 2); component i = "

@@ -18,11 +18,14 @@
 //                           (SI), area_units, area_scaled, simulations
 //     angle                 rad, ray k at 2πk/rays from +a towards +b (scaled coordinates)
 //     radius                scaled radius of each ray's boundary ("1": reference magnitudes)
+//     lost                  scaled radius of the nearest failing start beyond it (NaN: limited)
 //     outcome               int8: the Outcome that decided each ray; attribute `legend`
 //     flags                 int8: RayFlag bits; attribute `legend`
 //     gap                   scaled radius of a converging start beyond the boundary (NaN)
 //     simulations           int64 per ray
 //     boundary_a, boundary_b   the boundary polygon, SI offsets of components a and b
+//     limited               int8 per ray: 1 if it converged up to scan_max (a lower bound);
+//                           attributes rays_limited, area_kind (boundary | lower_bound)
 //     outcome_counts        int64 (6): simulations per Outcome; attribute `legend`
 //     roa_x_L, roa_x_H      (optional) ROA' = [−x_L, x_H] of the line search at the same
 //                           settings, SI, both ≥ 0, along component a
@@ -31,7 +34,8 @@
 //   /grid/                  attributes: comp_a, comp_b, name_a, name_b, unit_a, unit_b,
 //                           a_lo, a_hi, b_lo, b_hi (SI), coarse, levels, n, rounds,
 //                           split_on_outcome, area_inner, area_outer, area_estimate (SI),
-//                           area_units, simulations
+//                           area_units, simulations, clipped_vertices (converged vertices on
+//                           the box's edge), area_kind (boundary | lower_bound)
 //     point_a, point_b, point_outcome   every evaluated vertex (SI offsets; int8)
 //     leaf_a_lo, leaf_a_hi, leaf_b_lo, leaf_b_hi   the leaf cells (SI offsets)
 //     leaf_outcome          int8: the Outcome all perimeter samples share, −1 if not
@@ -39,14 +43,19 @@
 //     leaf_converged_corners   int8, 0..4
 //     outcome_counts
 //   /min_displacement/      attributes: directions, include_axes, the ray search settings,
-//                           min_radius (scaled), argmin, min_outcome, simulations
+//                           min_radius (scaled; the smallest found, an upper bound on the
+//                           true minimum), min_radius_kind, sampled_min_radius, argmin,
+//                           min_refined, refine_*, min_outcome, simulations
 //     scales                SI reference magnitudes per component (0: not displaced)
 //     direction             (n, dim) unit vectors in scaled coordinates
 //     radius, outcome, flags, gap, simulations   per direction, as for /slice
 //     min_offset            SI offset of the smallest lost displacement's boundary point
+//     min_direction, min_state   its unit direction; equilibrium + min_offset (SI)
+//     refined_start, refined_radius, refined_moves, refined_converged,
+//     refined_simulations, refined_direction   the local searches
 //     outcome_counts
 //   /basin/                 attributes: seed (decimal text, uint64), samples (of the whole
-//                           run), begin, end, converged, fraction, wilson_low, wilson_high,
+//                           run), begin, end, converged, fraction, ci_low, ci_high (Wilson),
 //                           confidence (0.95), generator
 //     low, high             the box, SI offsets per component
 //     sample_outcome        int8 per sample begin..end−1

@@ -1,6 +1,7 @@
 #include "sweeps/analysis.h"
 
 #include <cctype>
+#include <cstdlib>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -91,6 +92,48 @@ std::string milli_unit(const std::string& u) {
   return "m" + u;
 }
 
+std::string state_assignments(const std::vector<std::string>& names, const std::vector<std::string>& units,
+                              const std::vector<double>& si) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size() && i < si.size(); ++i) {
+    (void)units;
+    s += (i ? "," : "") + names[i] + "=" + milli_text(si[i], "%.10g");
+  }
+  return s;
+}
+
+std::vector<double> parse_state_assignments(const StateLayout& L, const std::string& text,
+                                            const std::vector<double>& base, const std::string& flag) {
+  std::vector<double> x = base;
+  std::vector<bool> seen(L.names.size(), false);
+  std::string units;
+  for (std::size_t i = 0; i < L.names.size(); ++i) units += (i ? ", " : "") + L.names[i] + " in " + milli_unit(L.units[i]);
+  if (trim(text).empty())
+    throw InputError(flag + ": give NAME=VALUE,... with the model's states (" + units + ")");
+  for (const std::string& item : split_commas(text)) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos)
+      throw InputError(flag + " = '" + text + "': '" + item + "' is not NAME=VALUE; the states are " + units);
+    const std::string name = trim(item.substr(0, eq)), value = trim(item.substr(eq + 1));
+    int c = -1;
+    for (std::size_t i = 0; i < L.names.size(); ++i)
+      if (L.names[i] == name) c = static_cast<int>(i);
+    if (c < 0)
+      throw InputError(flag + ": '" + name + "' is not a state of the model" + state_suggestion(name, L.names) +
+                       "; the states are " + units);
+    const auto uc = static_cast<std::size_t>(c);
+    if (seen[uc]) throw InputError(flag + ": '" + name + "' is given twice");
+    seen[uc] = true;
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v) || std::abs(v) > 1e9)
+      throw InputError(flag + ": " + name + " = '" + value + "' is not a finite number (" + milli_unit(L.units[uc]) +
+                       ", |value| <= 1e9)");
+    x[uc] = v * kMilli;
+  }
+  return x;
+}
+
 StateLayout layout_of(const ClosedLoop& loop) {
   StateLayout l;
   l.names = loop.state_names();
@@ -123,6 +166,8 @@ const StateLayout* state_layout(const ModelSpec& spec) {
 
 namespace {
 
+}  // namespace
+
 // What the plan's parts share: the model's states, the settings, how a setting is named
 // in messages.
 struct PlanInput {
@@ -132,6 +177,9 @@ struct PlanInput {
   int dim;
   std::string states;
 };
+void grid_levels_of_resolution(const PlanInput& in, AnalysisPlan& p);
+
+namespace {
 
 // Reference magnitudes and the plane: two different state names, both scaled.
 void plan_plane(const PlanInput& in, AnalysisPlan& p) {
@@ -192,6 +240,7 @@ void plan_grid(const PlanInput& in, AnalysisPlan& p) {
   const auto ua = static_cast<std::size_t>(p.slice.plane.comp_a), ub = static_cast<std::size_t>(p.slice.plane.comp_b);
   // The grid: box, coarse cells, levels or resolution.
   std::vector<double> box = a.grid_box;
+  p.grid_box_default = box.empty();
   if (box.empty()) box = {-3 * p.scales[ua], 3 * p.scales[ua], -3 * p.scales[ub], 3 * p.scales[ub]};
   for (int k = 0; k < 2; ++k) {
     const double lo = box[static_cast<std::size_t>(2 * k)], hi = box[static_cast<std::size_t>(2 * k + 1)];
@@ -208,9 +257,17 @@ void plan_grid(const PlanInput& in, AnalysisPlan& p) {
   p.grid.coarse = a.grid_coarse;
   p.grid.levels = a.grid_levels;
   p.grid.split_on_outcome = a.grid_split_on_outcome;
+  if (!a.grid_resolution.empty() && a.grid_levels_given)
+    throw InputError("give either " + N("grid_levels") + " or " + N("grid_resolution") + ", not both");
+  grid_levels_of_resolution(in, p);
+}
+
+}  // namespace
+
+// grid_resolution → levels for the plan's box (again when run_analysis derives the box).
+void grid_levels_of_resolution(const PlanInput& in, AnalysisPlan& p) {
+  [[maybe_unused]] const auto& [L, a, N, dim, states] = in;
   if (!a.grid_resolution.empty()) {
-    if (a.grid_levels_given)
-      throw InputError("give either " + N("grid_levels") + " or " + N("grid_resolution") + ", not both");
     const double ra = a.grid_resolution[0], rb = a.grid_resolution[1];
     const double ca = (p.grid.a_hi - p.grid.a_lo) / p.grid.coarse, cb = (p.grid.b_hi - p.grid.b_lo) / p.grid.coarse;
     int levels = -1;
@@ -229,6 +286,8 @@ void plan_grid(const PlanInput& in, AnalysisPlan& p) {
                      N("grid_coarse") + ")");
 }
 
+namespace {
+
 // The sphere of the smallest lost displacement.
 void plan_min_displacement(const PlanInput& in, AnalysisPlan& p) {
   [[maybe_unused]] const auto& [L, a, N, dim, states] = in;
@@ -239,6 +298,7 @@ void plan_min_displacement(const PlanInput& in, AnalysisPlan& p) {
   p.min_displacement.scales = p.scales;
   p.min_displacement.directions = a.directions;
   p.min_displacement.include_axes = a.include_axes;
+  p.min_displacement.refine_starts = a.refine_starts;
   p.min_displacement.search = a.search;
 }
 
@@ -252,6 +312,7 @@ void plan_basin(const PlanInput& in, AnalysisPlan& p) {
                        std::to_string(dim) + " state components (" + states + ")");
   p.basin.low = a.basin_low;
   p.basin.high = a.basin_high;
+  p.basin_box_default = a.basin_low.empty() && a.basin_high.empty();
   if (p.basin.low.empty())
     for (double x : p.scales) p.basin.low.push_back(-x);
   if (p.basin.high.empty()) p.basin.high = p.scales;
@@ -294,27 +355,71 @@ AnalysisPlan plan_analysis(const StateLayout& L, const AnalysisSettings& a,
 }
 
 AnalysisRun run_analysis(const ClosedLoop& loop, const AnalysisSettings& a, const IntegratorOptions& iopt,
-                         const RegionExec& exec) {
+                         const RegionExec& exec, std::optional<LineInterval> roa) {
   AnalysisRun r;
-  r.plan = plan_analysis(layout_of(loop), a);
+  const StateLayout L = layout_of(loop);
+  r.plan = plan_analysis(L, a);
+  AnalysisPlan& p = r.plan;
+  const auto line = static_cast<std::size_t>(L.line_component);
+  const bool have_roa = roa && roa->x_L > 0 && roa->x_H > 0 && std::isfinite(roa->x_L) && std::isfinite(roa->x_H);
   switch (a.kind) {
     case AnalysisKind::roa: break;
     case AnalysisKind::slice:
-      r.slice = ray_slice(loop, iopt, r.plan.slice, exec);
+      r.slice = ray_slice(loop, iopt, p.slice, exec);
       summarize(*r.slice, r.summary);
       break;
-    case AnalysisKind::grid:
-      r.grid = grid_slice(loop, iopt, r.plan.grid, exec);
+    case AnalysisKind::grid: {
+      OutcomeCounts pilot_counts;
+      if (p.grid_box_default) {
+        // The box from a pilot ray slice (kBoxMargin on every side).
+        SliceOptions so = p.slice;
+        so.rays = kPilotRays;
+        const RaySlice pilot = ray_slice(loop, iopt, so, exec);
+        pilot_counts = pilot.counts;
+        double alo = 0, ahi = 0, blo = 0, bhi = 0;
+        for (std::size_t k = 0; k < pilot.ray.size(); ++k) {
+          alo = std::min(alo, pilot.boundary_a[k]);
+          ahi = std::max(ahi, pilot.boundary_a[k]);
+          blo = std::min(blo, pilot.boundary_b[k]);
+          bhi = std::max(bhi, pilot.boundary_b[k]);
+        }
+        // At least one reference magnitude on each side (a region smaller than that is
+        // still seen by the grid's coarse cells).
+        const double sa = p.slice.plane.scale_a, sb = p.slice.plane.scale_b;
+        p.grid.a_lo = std::min(kBoxMargin * alo, -sa);
+        p.grid.a_hi = std::max(kBoxMargin * ahi, sa);
+        p.grid.b_lo = std::min(kBoxMargin * blo, -sb);
+        p.grid.b_hi = std::max(kBoxMargin * bhi, sb);
+        const PlanInput in{L, a, [](const char* s) { return std::string(s); }, L.dim(), join(L.names)};
+        grid_levels_of_resolution(in, p);
+        p.grid.validate(L.dim());
+      }
+      r.grid = grid_slice(loop, iopt, p.grid, exec);
+      r.grid->counts += pilot_counts;
       summarize(*r.grid, r.summary);
       break;
+    }
     case AnalysisKind::min_displacement:
       r.min_displacement = min_displacement(loop, iopt, r.plan.min_displacement, exec);
       summarize(*r.min_displacement, r.summary);
+      r.summary.min_displacement_state.resize(r.summary.min_displacement_offset.size());
+      loop.offset_state(r.summary.min_displacement_offset.data(), r.summary.min_displacement_state.data());
       break;
-    case AnalysisKind::basin_fraction:
-      r.basin = basin_fraction(loop, iopt, r.plan.basin, exec);
+    case AnalysisKind::basin_fraction: {
+      if (p.basin_box_default && have_roa) {
+        const double R = std::max(roa->x_L, roa->x_H) / p.scales[line];
+        for (std::size_t i = 0; i < p.scales.size(); ++i) {
+          p.basin.low[i] = i == line ? -kBoxMargin * roa->x_L : -kBoxMargin * R * p.scales[i];
+          p.basin.high[i] = i == line ? kBoxMargin * roa->x_H : kBoxMargin * R * p.scales[i];
+        }
+        p.basin.validate(L.dim());
+      }
+      r.basin = basin_fraction(loop, iopt, p.basin, exec);
       summarize(*r.basin, r.summary);
+      if (have_roa && (p.basin.low[line] > -roa->x_L || p.basin.high[line] < roa->x_H))
+        r.summary.region_limited = true;  // the box clips ROA' along the line
       break;
+    }
   }
   return r;
 }
@@ -325,7 +430,8 @@ void run_point_analysis(const ClosedLoop& loop, const SolveSettings& st, Integra
   if (st.analysis.kind == AnalysisKind::roa) return;
   // Runs classified as the ROA' search classifies them: undecided runs extended
   // (extend_undecided), so a ray along the line agrees with ROA' (engine/roa_search.h).
-  const AnalysisRun run = run_analysis(loop, st.analysis, classifying_options(st.integ, st.roa), RegionExec{0, &integ});
+  const AnalysisRun run = run_analysis(loop, st.analysis, classifying_options(st.integ, st.roa), RegionExec{0, &integ},
+                                       LineInterval{pr.roa.low.boundary, pr.roa.high.boundary});
   pr.region = run.summary;
   flag_analysis(run.summary, pr);
 }
@@ -338,6 +444,8 @@ void flag_analysis(const RegionSummary& summary, PointResult& pr) {
   // A run undecided at the extended horizon counted as not converging: the region it
   // bounds rests on the horizon.
   if (summary.counts[Outcome::undecided] > 0) pr.status |= kStatusHorizonLimited;
+  // Limited by the scan limit or the box, not by the region (RegionSummary::region_limited).
+  if (summary.region_limited) pr.status |= kStatusRegionLimited;
 }
 
 }  // namespace roasweep

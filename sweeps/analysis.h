@@ -54,7 +54,7 @@ struct AnalysisSettings {
   std::vector<double> scales;      // per component, SI, >= 0; empty = default_reference_scales
   int rays = 64;
   RaySearchOptions search;         // scaled units (reference magnitudes)
-  std::vector<double> grid_box;    // a_lo, a_hi, b_lo, b_hi (SI); empty = +-3 scales of the plane
+  std::vector<double> grid_box;    // a_lo, a_hi, b_lo, b_hi (SI); empty = from the point (run_analysis)
   int grid_coarse = 16;
   int grid_levels = 4;
   bool grid_levels_given = false;
@@ -62,7 +62,8 @@ struct AnalysisSettings {
   bool grid_split_on_outcome = false;
   int directions = 256;
   bool include_axes = true;
-  std::vector<double> basin_low, basin_high;  // SI per component; empty = -scales / +scales
+  int refine_starts = 4;           // local searches from the best sampled directions
+  std::vector<double> basin_low, basin_high;  // SI per component; empty = from the point (run_analysis)
   long basin_samples = 1000;
   std::uint64_t basin_seed = 1;
 };
@@ -82,6 +83,14 @@ const StateLayout* state_layout(const ModelSpec& spec);
 // "mm" for "m", "mm/s" for "m/s", "mA" for "A", "mm*s" for "m*s": the unit the settings and
 // the text / JSON views show a state component in (its SI unit / 1000).
 std::string milli_unit(const std::string& si_unit);
+// "x=1.234,v_x=-5.6,...": a state (SI) in the milli units, the form `simulate --state` reads
+// (%.10g: replays to the printed precision).
+std::string state_assignments(const std::vector<std::string>& names, const std::vector<std::string>& units,
+                              const std::vector<double>& si);
+// The inverse: NAME=VALUE,... (milli units) against the layout; components not named keep
+// `base` (SI). InputError naming the item, the state names (did you mean) and the units.
+std::vector<double> parse_state_assignments(const StateLayout& layout, const std::string& text,
+                                            const std::vector<double>& base, const std::string& flag);
 
 // What an analysis runs: the engine options, resolved and checked.
 struct AnalysisPlan {
@@ -91,7 +100,20 @@ struct AnalysisPlan {
   GridOptions grid;
   MinDisplacementOptions min_displacement;
   BasinOptions basin;
+  // The boxes were not given: run_analysis derives them from the point (below); until then
+  // they are placeholders (+-3 scales of the plane, +-scales).
+  bool grid_box_default = false, basin_box_default = false;
 };
+
+// Default boxes from the point (margin kBoxMargin = 1.25 on every side):
+// - grid: the bounding box of a pilot ray slice of kPilotRays rays in the plane (the same ray
+//   search; it contains ROA' on the +-a rays when a is the line's component), times the margin;
+//   its simulations are counted with the analysis's;
+// - basin: along the line's component [-1.25 x_L, 1.25 x_H] (ROA'); every other displaced
+//   component +-1.25 max(x_L, x_H) in its reference magnitudes (the same scaled extent);
+//   +-scales when ROA' is empty or not known.
+inline constexpr double kBoxMargin = 1.25;
+inline constexpr int kPilotRays = 16;
 // Resolves the defaults against `layout` and checks every value (InputError naming the
 // setting by `name(setting_name)`: the CLI flag, the config's file:line key, or the name).
 AnalysisPlan plan_analysis(const StateLayout& layout, const AnalysisSettings& a,
@@ -108,8 +130,13 @@ struct AnalysisRun {
 };
 // Runs plan.kind (nothing for roa) on `loop`. Throws InputError when the loop's states do
 // not fit the settings.
+// `roa`: the point's ROA' (x_L, x_H, SI) for the default basin box and the basin's clipping
+// check (RegionSummary::region_limited when the box does not contain [-x_L, x_H]).
+struct LineInterval {
+  double x_L = 0, x_H = 0;
+};
 AnalysisRun run_analysis(const ClosedLoop& loop, const AnalysisSettings& a, const IntegratorOptions& iopt,
-                         const RegionExec& exec);
+                         const RegionExec& exec, std::optional<LineInterval> roa = std::nullopt);
 
 // ---- schema hooks ---------------------------------------------------------------------
 

@@ -68,7 +68,8 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
   std::string default_scales = "1 mm, 10 mm/s, 10 mA, 0.01 mm*s by unit";
   std::string default_plane = "the first two states";
   std::string states = "the model's states";
-  std::string low_text = "-scales", high_text = "+scales";
+  std::string low_text = "from the point: -1.25 x_L along the line, -1.25 max(x_L, x_H) in reference magnitudes in the others",
+              high_text = "from the point: +1.25 x_H along the line, +1.25 max(x_L, x_H) in the others";
   int dim = 0;
   if (L) {
     std::vector<std::string> u;
@@ -124,7 +125,8 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                         "second-crossing scan beyond the boundary up to this factor times it (a converging start "
                         "there flags the ray not an interval)",
                         [](AnalysisSettings& a, double v) { a.search.beyond_factor = v; }));
-  rows.push_back(list("grid_box", plane_units, 4, Range{-1e9, 1e9}, "+-3 scales of the plane's components",
+  rows.push_back(list("grid_box", plane_units, 4, Range{-1e9, 1e9},
+                      "from the point: the bounding box of a 16-ray pilot slice, 1.25 times on every side",
                       "grid: the box of the plane as offsets from the equilibrium: a_low, a_high, b_low, b_high",
                       [](AnalysisSettings& a, const std::vector<double>& v) { a.grid_box = v; }));
   rows.push_back(number("grid_coarse", SettingKind::integer, Range{1, 1024}, 16,
@@ -153,6 +155,11 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                       "min_displacement: also search +-e_i of every displaced component first (so the result "
                       "never exceeds the ROA' line's radius)",
                       [](AnalysisSettings& a, bool v) { a.include_axes = v; }));
+  rows.push_back(number("min_displacement_refine", SettingKind::integer, Range{0, 1000}, 4,
+                        "min_displacement: local searches on the sphere from this many best sampled directions "
+                        "(pattern search with a halving step until the step is below ray_tol; 0: the sample "
+                        "alone)",
+                        [](AnalysisSettings& a, double v) { a.refine_starts = static_cast<int>(std::lround(v)); }));
   rows.push_back(list("basin_low", comp_units, dim, Range{-1e9, 1e9}, low_text,
                       "basin_fraction: low corner of the box of offsets from the equilibrium, per state component "
                       "(low = high: the component is fixed)",
@@ -287,6 +294,25 @@ void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
           [](const RegionSummary& r) { return static_cast<double>(r.slice_rays_not_interval); });
   integer("slice_rays_limited", "rays of the slice that converged up to ray_scan_max (lower bounds)", K::slice,
           [](const RegionSummary& r) { return static_cast<double>(r.slice_rays_limited); });
+  auto area_kind = [&](const std::string& name, AnalysisKind applies, const std::string& desc) {
+    if (applies != kind) return;
+    ResultColumn c;
+    c.name = name;
+    c.type = ColumnType::enumeration;
+    c.description = desc + " (analysis = " + analysis_name(applies) + ")";
+    c.legend = {"boundary", "lower_bound", "none"};
+    c.number = [](const PointView& v) { return v.result.region ? (v.result.region->region_limited ? 1.0 : 0.0) : 2.0; };
+    c.views = kViewFile | kViewJson;
+    cols.push_back(c);
+  };
+  area_kind("slice_area_kind", K::slice,
+            "what slice_area is: boundary (every ray's boundary found to ray_tol) or lower_bound (some rays "
+            "converged up to ray_scan_max: status region_limited)");
+  area_kind("grid_area_kind", K::grid,
+            "what the grid areas are: boundary (the converged set lies inside the box) or lower_bound (it reaches "
+            "the box's edge, the areas are of the part inside: status region_limited)");
+  integer("grid_clipped_vertices", "converged grid vertices on the box's edge (> 0: the box clips the region)",
+          K::grid, [](const RegionSummary& r) { return static_cast<double>(r.grid_clipped_vertices); });
   real("grid_area", area_unit, area_display, area_per_si,
        "converged area of the grid slice: sum of leaf areas x converged corners / 4", K::grid,
        [](const RegionSummary& r) { return r.grid_area; }, 0, 0.02);
@@ -297,8 +323,12 @@ void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
        "grid_area_inner + the boundary leaves (an upper estimate)", K::grid,
        [](const RegionSummary& r) { return r.grid_area_outer; }, 0, 0.02);
   real("min_displacement", "1", "", 1.0,
-       "smallest lost displacement: the minimum boundary radius over the directions, in reference magnitudes",
+       "smallest lost displacement found (an upper bound on the true minimum): the smallest boundary radius over "
+       "the sampled directions and the local searches from the best of them, in reference magnitudes",
        K::min_displacement, [](const RegionSummary& r) { return r.min_displacement; }, tol, 0);
+  real("min_displacement_sampled", "1", "", 1.0,
+       "the smallest boundary radius over the sampled directions alone (before the local searches), in reference "
+       "magnitudes", K::min_displacement, [](const RegionSummary& r) { return r.min_displacement_sampled; }, tol, 0);
   integer("min_displacement_direction",
           "index of the direction of the smallest lost displacement (axes first, then Halton points; not "
           "compared by regress: near-equal directions may trade places)",
@@ -321,12 +351,38 @@ void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
   }
   real("basin_fraction", "1", "", 1.0, "fraction of the box's Monte Carlo samples that converged", K::basin_fraction,
        [](const RegionSummary& r) { return r.basin_fraction; }, 0.01, 0);
-  real("basin_low", "1", "", 1.0, "lower end of the Wilson 95 % interval of basin_fraction", K::basin_fraction,
+  real("basin_ci_low", "1", "", 1.0, "lower end of the Wilson 95 % interval of basin_fraction", K::basin_fraction,
        [](const RegionSummary& r) { return r.basin_low; }, 0.01, 0);
-  real("basin_high", "1", "", 1.0, "upper end of the Wilson 95 % interval of basin_fraction", K::basin_fraction,
+  real("basin_ci_high", "1", "", 1.0, "upper end of the Wilson 95 % interval of basin_fraction", K::basin_fraction,
        [](const RegionSummary& r) { return r.basin_high; }, 0.01, 0);
   integer("basin_samples", "Monte Carlo samples of basin_fraction", K::basin_fraction,
           [](const RegionSummary& r) { return static_cast<double>(r.basin_samples); });
+  // Per state component (names and units from the model's default loop): the minimising
+  // initial state, the basin box, the grid box; what `simulate --state` and the settings
+  // replay.
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string u = units[i], du = milli_unit(units[i]);
+    auto at = [i](const std::vector<double>& v) { return i < v.size() ? v[i] : NAN; };
+    real("min_displacement_state_" + names[i], u, du, 1e3,
+         "initial state " + names[i] + " of the smallest lost displacement found (equilibrium + offset; "
+         "`simulate --state` replays it)",
+         K::min_displacement, [at](const RegionSummary& r) { return at(r.min_displacement_state); }, 0, 0);
+    if (kind == K::min_displacement) cols.back().regress_ignore = true;  // near-equal minima may trade places
+    real("basin_box_low_" + names[i], u, du, 1e3, "low corner of the basin box sampled, offset of " + names[i] +
+         " from the equilibrium", K::basin_fraction, [at](const RegionSummary& r) { return at(r.basin_box_low); }, 0, 0.02);
+    real("basin_box_high_" + names[i], u, du, 1e3, "high corner of the basin box sampled, offset of " + names[i] +
+         " from the equilibrium", K::basin_fraction, [at](const RegionSummary& r) { return at(r.basin_box_high); }, 0, 0.02);
+  }
+  if (plan) {
+    const auto ca = static_cast<std::size_t>(plan->slice.plane.comp_a), cb = static_cast<std::size_t>(plan->slice.plane.comp_b);
+    const char* ends[4] = {"low", "high", "low", "high"};
+    for (std::size_t k = 0; k < 4; ++k) {
+      const std::size_t c = k < 2 ? ca : cb;
+      real("grid_box_" + names[c] + "_" + ends[k], units[c], milli_unit(units[c]), 1e3,
+           std::string(ends[k]) + " end of the grid box along " + names[c] + " (offset from the equilibrium)", K::grid,
+           [k](const RegionSummary& r) { return k < r.grid_box.size() ? r.grid_box[k] : NAN; }, 0, 0.02);
+    }
+  }
   {
     ResultColumn c;
     c.name = "analysis_simulations";
@@ -361,23 +417,30 @@ void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
   t.views = kViewText;
   t.label = kname == "min_displacement" ? "min displacement" : kname == "basin_fraction" ? "basin fraction" : kname;
   const std::string scales_text = plan ? milli_list(plan->scales, units) : std::string();
-  t.text_view = [kind, plan, plane_text, area_display, scales_text](const PointView& v) -> std::string {
+  t.text_view = [kind, plan, plane_text, area_display, scales_text, names, units](const PointView& v) -> std::string {
     if (!v.result.region) return "-";
     const RegionSummary& r = *v.result.region;
     const std::string au = area_display.empty() ? "" : " " + area_display;
     switch (kind) {
       case K::slice:
         return "(" + plane_text + "), " + std::to_string(plan ? plan->slice.rays : 0) + " rays: area " +
-               fmt_num(r.slice_area * 1e6, "%.6g") + au + ", radius " + fmt_num(r.slice_min_radius, "%.4g") + " to " +
-               fmt_num(r.slice_max_radius, "%.4g") + " reference magnitudes, " + std::to_string(r.slice_rays_limited) +
-               " limited, " + std::to_string(r.slice_rays_not_interval) + " not an interval";
+               fmt_num(r.slice_area * 1e6, "%.6g") + au + (r.region_limited ? " (a lower bound)" : "") + ", radius " +
+               fmt_num(r.slice_min_radius, "%.4g") + " to " + fmt_num(r.slice_max_radius, "%.4g") +
+               " reference magnitudes, " + std::to_string(r.slice_rays_limited) + " limited, " +
+               std::to_string(r.slice_rays_not_interval) + " not an interval";
       case K::grid:
         return "(" + plane_text + "): area " + fmt_num(r.grid_area * 1e6, "%.6g") + au + " (inner " +
-               fmt_num(r.grid_area_inner * 1e6, "%.6g") + ", outer " + fmt_num(r.grid_area_outer * 1e6, "%.6g") + ")";
+               fmt_num(r.grid_area_inner * 1e6, "%.6g") + ", outer " + fmt_num(r.grid_area_outer * 1e6, "%.6g") + ")" +
+               (r.region_limited ? ", lower bounds: the converged set reaches the box (" +
+                                       std::to_string(r.grid_clipped_vertices) + " vertices on its edge)"
+                                 : "");
       case K::min_displacement:
-        return fmt_num(r.min_displacement, "%.4g") + " reference magnitudes (" + scales_text + "), direction " +
-               std::to_string(r.min_displacement_direction) + ", " +
-               (r.min_displacement_outcome >= 0 ? std::string(outcome_name(static_cast<Outcome>(r.min_displacement_outcome))) : std::string("?"));
+        return fmt_num(r.min_displacement, "%.4g") + " reference magnitudes (" + scales_text +
+               "; smallest found, an upper bound on the true minimum), then " +
+               (r.min_displacement_outcome >= 0 ? std::string(outcome_name(static_cast<Outcome>(r.min_displacement_outcome))) : std::string("?")) +
+               (r.min_displacement_state.size() == names.size() && !names.empty()
+                    ? "; --state " + state_assignments(names, units, r.min_displacement_state)
+                    : std::string());
       case K::basin_fraction:
         return fmt_num(r.basin_fraction, "%.4g") + " (Wilson 95 % [" + fmt_num(r.basin_low, "%.4g") + ", " +
                fmt_num(r.basin_high, "%.4g") + "]) of " + std::to_string(r.basin_samples) + " samples";

@@ -7,12 +7,13 @@
 #include "engine/tuning.h"
 #include "models/registry.h"
 #include "sweeps/data_files.h"
+#include "sweeps/analysis.h"
 #include "sweeps/results_schema.h"
 
 namespace roasweep {
 
 Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, double x0, double sample_dt,
-                               const SampleSink& on_sample) {
+                               const SampleSink& on_sample, const std::string& state) {
   FileDataSource data;
   const auto system = spec.build(conf.params, data);
   Integrator integ;
@@ -27,6 +28,16 @@ Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, do
   }
   const auto loop = system->close(t.tuning);
   t.state_names = loop->state_names();
+  t.state_units = loop->state_units();
+  t.equilibrium.resize(static_cast<std::size_t>(loop->dim()));
+  loop->equilibrium_state(t.equilibrium.data());
+  t.initial_state.resize(t.equilibrium.size());
+  if (!state.empty()) {
+    t.initial_state = parse_state_assignments(layout_of(*loop), state, t.equilibrium, "--state");
+    t.from_state = true;
+  } else {
+    loop->initial_state(x0, t.initial_state.data());
+  }
   const IntegratorOptions& opt = conf.solve.integ;
   SampleObserver obs;
   obs.dt = sample_dt;
@@ -34,9 +45,9 @@ Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, do
   // The solver's first-run set-up (CVODE memory, the dense matrix) outside the timed run.
   IntegratorOptions warm = opt;
   warm.horizon_s = std::min(opt.horizon_s, 1e-6);
-  integ.run_displacement(*loop, x0, warm);
+  integ.run(*loop, t.initial_state.data(), warm);
   const auto t0 = std::chrono::steady_clock::now();
-  t.run = integ.run_displacement(*loop, x0, opt, on_sample ? &obs : nullptr);
+  t.run = integ.run(*loop, t.initial_state.data(), opt, on_sample ? &obs : nullptr);
   t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return t;
 }
@@ -49,7 +60,12 @@ nlohmann::ordered_json trajectory_json(const ModelSpec& spec, const Configured& 
   o["model"] = spec.name;
   for (const ParamSpec& p : spec.params)
     if (p.kind == ParamSpec::Kind::text && !p.is_path) o[p.name] = conf.params.text(p.name);
-  o[qualified_key("x0", spec.line_unit)] = x0 / spec.line_si_per_unit;
+  if (!t.from_state) o[qualified_key("x0", spec.line_unit)] = x0 / spec.line_si_per_unit;
+  nlohmann::ordered_json init;
+  for (std::size_t i = 0; i < t.initial_state.size() && i < t.state_names.size(); ++i)
+    init[qualified_key(t.state_names[i], milli_unit(t.state_units[i]))] = t.initial_state[i] / kMilli;
+  o["initial_state"] = init;
+  o["state"] = state_assignments(t.state_names, t.state_units, t.initial_state);
   if (spec.tuning) {
     o[spec.tuning->name] = t.tuning;
     o[spec.tuning->name + "_optimized"] = t.tuning_optimized;
@@ -96,6 +112,7 @@ std::pair<const ModelSpec*, Configured> configure_request(std::map<std::string, 
 
 std::string roa_json(const std::map<std::string, std::string>& settings) {
   const auto [spec, conf] = configure_request(settings, nullptr, {});
+  if (conf.solve.analysis.kind != AnalysisKind::roa) return analysis_point_json(*spec, conf, 0);
   FileDataSource data;
   Integrator integ;
   const PointResult r = solve_point(*spec, conf.params, data, conf.solve, integ);
@@ -106,23 +123,30 @@ std::string roa_json(const std::map<std::string, std::string>& settings) {
 SimulateOutput simulate(const std::map<std::string, std::string>& settings) {
   std::map<std::string, std::string> extra;
   const auto [spec, conf] = configure_request(settings, &extra, {"x0", "x0_" + unit_token(find_model(
-      settings.count("model") ? settings.at("model") : "pm_levitation").line_unit), "sample_dt", "sample_dt_s"});
-  std::string x0_text;
+      settings.count("model") ? settings.at("model") : "pm_levitation").line_unit), "sample_dt", "sample_dt_s", "state"});
+  std::string x0_text, state_text;
   for (const auto& [k, v] : extra)
     if (k.rfind("x0", 0) == 0) x0_text = v;
-  if (x0_text.empty()) throw InputError("x0: required (the initial displacement along the ROA' line, " + spec->line_unit + ")");
+  if (auto it = extra.find("state"); it != extra.end()) state_text = it->second;
+  if (x0_text.empty() && state_text.empty())
+    throw InputError("x0 or state: one is required (x0: the initial displacement along the ROA' line, " +
+                     spec->line_unit + "; state: NAME=VALUE,... in the model's state names)");
+  if (!x0_text.empty() && !state_text.empty()) throw InputError("give either x0 or state, not both");
   const Setting x0s{.name = "x0", .unit = spec->line_unit, .si_per_unit = spec->line_si_per_unit, .range = Range{-1e6, 1e6}};
-  const double x0 = parse_setting_text(x0s, x0_text, "x0").si;
+  const double x0 = x0_text.empty() ? 0.0 : parse_setting_text(x0s, x0_text, "x0").si;
   std::string dt_text = "0.001";
   for (const auto& [k, v] : extra)
     if (k.rfind("sample_dt", 0) == 0) dt_text = v;
   const Setting dts{.name = "sample_dt", .unit = "s", .range = Range{1e-9, 1e6}};
   const double dt = parse_setting_text(dts, dt_text, "sample_dt").si;
   SimulateOutput out;
-  const Trajectory t = simulate_trajectory(*spec, conf, x0, dt, [&](const ClosedLoop& loop, double time, const double* x) {
-    out.t.push_back(time);
-    out.states.insert(out.states.end(), x, x + loop.dim());
-  });
+  const Trajectory t = simulate_trajectory(
+      *spec, conf, x0, dt,
+      [&](const ClosedLoop& loop, double time, const double* x) {
+        out.t.push_back(time);
+        out.states.insert(out.states.end(), x, x + loop.dim());
+      },
+      state_text);
   out.state_names = t.state_names;
   out.json = trajectory_json(*spec, conf, x0, t, "").dump(2);
   return out;

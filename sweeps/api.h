@@ -25,21 +25,32 @@ struct Trajectory {
   bool tuning_optimized = false;
   RunResult run;
   double wall_s = 0;  // the timed run alone (tuning and the solver's first set-up excluded)
-  std::vector<std::string> state_names;
+  std::vector<std::string> state_names, state_units;
+  std::vector<double> initial_state;  // SI, the run's start (from x0 or the given state)
+  std::vector<double> equilibrium;    // SI
+  bool from_state = false;            // started from a given state (not x0 along the line)
 };
 using SampleSink = std::function<void(const ClosedLoop&, double t, const double* x)>;
+// `state` (not empty): the initial state as NAME=VALUE,... in the model's state names and
+// milli units (mm, mm/s, mA, mm*s: the form every analysis prints), components not named at
+// the equilibrium; then x0 is not used. InputError naming the item otherwise.
 Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, double x0_si, double sample_dt,
-                               const SampleSink& on_sample = nullptr);
+                               const SampleSink& on_sample = nullptr, const std::string& state = "");
 // simulate's JSON (keys: docs/schema.md, "simulate").
 nlohmann::ordered_json trajectory_json(const ModelSpec& spec, const Configured& conf, double x0_si,
                                        const Trajectory& t, const std::string& out_path);
 
 // `roa --json` of settings given as text; "model" selects the model (default
-// pm_levitation). Throws InputError.
+// pm_levitation). Throws InputError. With an analysis other than roa, `slice --json`:
+// the point's keys and the analysis's details (rays, grid cells and vertices, the
+// minimising state, basin samples), the analysis on all threads.
 std::string roa_json(const std::map<std::string, std::string>& settings);
+// `slice --json` of a configured point (sweeps/cmd_slice.cpp); threads 0: all cores.
+std::string analysis_point_json(const ModelSpec& spec, const Configured& conf, int threads);
 
 // `simulate --json` and the sampled trajectory; settings as for roa_json plus "x0" (the
-// model's line unit, required) and "sample_dt" (s, default 1e-3).
+// model's line unit) or "state" (NAME=VALUE,... as for simulate --state; one of the two is
+// required) and "sample_dt" (s, default 1e-3).
 struct SimulateOutput {
   std::string json;
   std::vector<double> t;

@@ -1,5 +1,6 @@
 // `roasweep simulate`: one closed-loop trajectory from the initial state of a displacement
-// x0 along the ROA' line, e.g. (x0, 0, 0, 0) for pm_levitation. It takes the same model,
+// x0 along the ROA' line, e.g. (x0, 0, 0, 0) for pm_levitation, or from any initial state
+// --state NAME=VALUE,... (the model's state names, milli units; what analyses print). It takes the same model,
 // controller and solver settings as `roa` (the settings schema), so the tuning is the one
 // `roa` would use — optimised unless fixed. Prints the Outcome, the solver's work (steps,
 // right-hand-side and Jacobian evaluations) and the wall time of the integration alone
@@ -20,6 +21,7 @@
 #include "engine/error.h"
 #include "engine/text.h"
 #include "engine/tuning.h"
+#include "sweeps/analysis.h"
 #include "sweeps/api.h"
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"
@@ -31,6 +33,7 @@ namespace {
 struct SimulateCmd {
   SettingsArgs settings;
   std::string x0_text;  // in the model's line unit
+  std::string state_text;  // NAME=VALUE,... (milli units)
   std::string out;
   bool force = false;
   std::string sample_dt_text = "0.001";
@@ -90,7 +93,11 @@ void print_text(const ModelSpec& spec, const Configured& conf, const Trajectory&
   std::cout << "roasweep simulate: " << spec.name << " (" << spec.source << ")\n";
   for (const ParamSpec& p : spec.params)
     if (p.kind == ParamSpec::Kind::text && !p.is_path) line(p.name, conf.params.text(p.name));
-  line("x0", fmt_num(x0 / spec.line_si_per_unit, "%.6g") + " " + spec.line_unit);
+  if (!t.from_state) line("x0", fmt_num(x0 / spec.line_si_per_unit, "%.6g") + " " + spec.line_unit);
+  std::string units;
+  for (std::size_t i = 0; i < t.state_units.size(); ++i) units += (i ? ", " : "") + milli_unit(t.state_units[i]);
+  line("initial state", "--state " + state_assignments(t.state_names, t.state_units, t.initial_state) + " (" + units + ")");
+  line("equilibrium", state_assignments(t.state_names, t.state_units, t.equilibrium));
   if (spec.tuning)
     line(spec.tuning->name, fmt_num(t.tuning, "%.6g") + (t.tuning_optimized ? " (optimised, as roa does)" : " (fixed)"));
   line("solver", std::string(method_name(r.method)) + ", rtol " + fmt_num(opt.rtol, "%.3g") + ", atol " +
@@ -116,11 +123,15 @@ int run_simulate(SimulateCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   const Configured conf = resolve_settings(c.settings, sub);
   const Setting x0s{.name = "x0", .unit = spec.line_unit, .si_per_unit = spec.line_si_per_unit,
                     .range = Range{-1e6, 1e6}};
-  const double x0 = parse_setting_text(x0s, c.x0_text, "--x0").si;
+  if (c.x0_text.empty() == c.state_text.empty())
+    throw InputError(c.x0_text.empty() ? "give --x0 (a displacement along the ROA' line, " + spec.line_unit +
+                                             ") or --state NAME=VALUE,... (any initial state)"
+                                       : "give either --x0 or --state, not both");
+  const double x0 = c.x0_text.empty() ? 0.0 : parse_setting_text(x0s, c.x0_text, "--x0").si;
   const Setting dts{.name = "sample_dt", .unit = "s", .range = Range{1e-9, 1e6}};
   const double dt = parse_setting_text(dts, c.sample_dt_text, "--sample-dt").si;
   CsvSeries csv(c);
-  const Trajectory t = simulate_trajectory(spec, conf, x0, dt, csv.sink());
+  const Trajectory t = simulate_trajectory(spec, conf, x0, dt, csv.sink(), c.state_text);
   csv.close(c.out);
   if (c.json) std::cout << trajectory_json(spec, conf, x0, t, c.out).dump(2) << "\n";
   else print_text(spec, conf, t, x0, dt, c.out);
@@ -132,15 +143,26 @@ int run_simulate(SimulateCmd& c, const CLI::App& sub, const ModelSpec& spec) {
 void add_simulate_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec) {
   auto cmd = std::make_shared<SimulateCmd>();
   CLI::App* sub = app.add_subcommand(
-      "simulate", "one closed-loop trajectory from the initial state of displacement x0, with the "
-                  "settings and tuning 'roa' would use");
+      "simulate", "one closed-loop trajectory from the initial state of displacement x0 (or any --state), "
+                  "with the settings and tuning 'roa' would use");
   sub->allow_extras();
   add_settings_options(*sub, cmd->settings, spec);
   const std::string g = "Trajectory";
   sub->add_option("--x0", cmd->x0_text,
                   option_help("initial displacement along the ROA' line (pm_levitation: state (x0, 0, 0, 0)); "
-                              "required", spec.line_unit, "[-1e+06, 1e+06]", ""))
-      ->required()->type_name(spec.line_unit)->group(g);
+                              "this or --state", spec.line_unit, "[-1e+06, 1e+06]", ""))
+      ->type_name(spec.line_unit)->group(g);
+  std::string state_help = "the initial state as NAME=VALUE,... in the model's state names and thousandths of "
+                           "their SI units";
+  if (const StateLayout* L = state_layout(spec)) {
+    state_help += " (";
+    for (std::size_t i = 0; i < L->names.size(); ++i)
+      state_help += (i ? ", " : "") + L->names[i] + " in " + milli_unit(L->units[i]);
+    state_help += ")";
+  }
+  state_help += "; components not named stay at the equilibrium. Every state `slice` reports (--state ...) "
+                "replays here. This or --x0";
+  sub->add_option("--state", cmd->state_text, state_help)->type_name("NAME=VALUE,...")->group(g);
   sub->add_option("--out", cmd->out, "write the time series (t, state, signals) to this CSV file")
       ->type_name("PATH")->group(g);
   sub->add_flag("--force", cmd->force, "overwrite the --out file if it exists")->group(g);

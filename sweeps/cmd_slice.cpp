@@ -23,6 +23,7 @@
 #include "engine/text.h"
 #include "outputs/slice_file.h"
 #include "sweeps/analysis.h"
+#include "sweeps/api.h"
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"
 #include "sweeps/results_schema.h"
@@ -50,7 +51,7 @@ void choose_analysis(SliceCmd& c) {
   const auto given = c.settings.raw.find(s);
   if (given == c.settings.raw.end()) {
     c.settings.raw[s] = c.grid ? "grid" : "slice";
-    c.settings.flag[s] = c.grid ? "--grid" : "--analysis";
+    c.settings.flag[s] = s->cli_flag();
     return;
   }
   if (given->second == "roa")
@@ -68,6 +69,7 @@ struct SliceOutput {
   const ResultSchema& schema;
   const AnalysisRun& run;
   const StateLayout& layout;
+  const ClosedLoop& loop;
   std::optional<CertifiedInterval> certified;  // along the plane's first component (the line's)
   bool on_line = false;                        // the plane's first component is the ROA' line's
   int threads = 1;
@@ -106,8 +108,24 @@ std::string offset_text(const StateLayout& l, const std::vector<int>& comps, con
   return "(" + names + ") = (" + values + ")";
 }
 
+// The initial state equilibrium + offset (SI, dim values) as `simulate --state` reads it.
+std::string replay_text(const ClosedLoop& loop, const StateLayout& l, const std::vector<double>& offset) {
+  std::vector<double> x(offset.size());
+  loop.offset_state(offset.data(), x.data());
+  return "--state " + state_assignments(l.names, l.units, x);
+}
+
 void line(std::ostream& os, const std::string& k, const std::string& v) {
   os << "  " << k << std::string(k.size() < 18 ? 18 - k.size() : 1, ' ') << v << "\n";
+}
+
+std::string shell_quote(const std::string& v) {
+  if (!v.empty() && v.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.,:/+-=@") ==
+                        std::string::npos)
+    return v;
+  std::string q = "'";
+  for (char ch : v) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
 }
 
 std::string search_text(const RaySearchOptions& s) {
@@ -123,8 +141,13 @@ void print_slice_text(const SliceOutput& o, const RaySlice& s, std::ostream& os)
   line(os, "scales", fmt_num(milli(s.plane.scale_a), "%g") + " " + mu(l, a) + ", " + fmt_num(milli(s.plane.scale_b), "%g") +
                          " " + mu(l, b) + " (reference magnitudes: radii are in these)");
   line(os, "rays", std::to_string(s.ray.size()) + "; " + search_text(s.search));
+  long limited_rays = 0;
+  for (const RayResult& r : s.ray) limited_rays += (r.flags & kRayLimited) != 0;
   line(os, "area", fmt_num(s.area() * 1e6, "%.6g") + " " + mu(l, a) + "*" + mu(l, b) + " (" +
-                       fmt_num(s.area_scaled(), "%.6g") + " in reference magnitudes squared)");
+                       fmt_num(s.area_scaled(), "%.6g") + " in reference magnitudes squared): " +
+                       (limited_rays ? "a lower bound, " + std::to_string(limited_rays) +
+                                           " rays converged up to ray_scan_max (status region_limited)"
+                                     : std::string("the polygon of the ray boundaries, each to ray_tol")));
   std::size_t kmin = 0, kmax = 0;
   for (std::size_t k = 0; k < s.ray.size(); ++k) {
     if (s.ray[k].radius < s.ray[kmin].radius) kmin = k;
@@ -136,6 +159,14 @@ void print_slice_text(const SliceOutput& o, const RaySlice& s, std::ostream& os)
                         offset_text(l, {a, b}, {s.boundary_a[k], s.boundary_b[k]}) + ", " +
                         (r.flags & kRayLimited ? std::string("converged up to ray_scan_max (limited)")
                                                : "then " + std::string(outcome_name(r.outcome))));
+    std::vector<double> off(static_cast<std::size_t>(o.loop.dim()), 0.0);
+    off[static_cast<std::size_t>(a)] = s.boundary_a[k];
+    off[static_cast<std::size_t>(b)] = s.boundary_b[k];
+    line(os, "", "converges: " + replay_text(o.loop, l, off));
+    if (std::isfinite(r.lost) && r.radius > 0) {
+      for (double& x : off) x *= r.lost / r.radius;
+      line(os, "", "lost: " + replay_text(o.loop, l, off));
+    }
   }
   const auto [plus, minus] = axis_rays(s);
   if (!std::isnan(plus)) {
@@ -167,9 +198,10 @@ void print_grid_text(const SliceOutput& o, const GridSlice& g, std::ostream& os)
   const int a = g.opt.plane.comp_a, b = g.opt.plane.comp_b;
   const std::string au = mu(l, a) + "*" + mu(l, b);
   os << " grid in (" << nm(l, a) << ", " << nm(l, b) << "):\n";
-  line(os, "box", nm(l, a) + " [" + fmt_num(milli(g.opt.a_lo), "%g") + ", " + fmt_num(milli(g.opt.a_hi), "%g") + "] " +
-                      mu(l, a) + ", " + nm(l, b) + " [" + fmt_num(milli(g.opt.b_lo), "%g") + ", " +
-                      fmt_num(milli(g.opt.b_hi), "%g") + "] " + mu(l, b));
+  line(os, "box", nm(l, a) + " [" + fmt_num(milli(g.opt.a_lo), "%.4g") + ", " + fmt_num(milli(g.opt.a_hi), "%.4g") + "] " +
+                      mu(l, a) + ", " + nm(l, b) + " [" + fmt_num(milli(g.opt.b_lo), "%.4g") + ", " +
+                      fmt_num(milli(g.opt.b_hi), "%.4g") + "] " + mu(l, b) +
+                      (o.run.plan.grid_box_default ? " (from the point: a 16-ray pilot slice's extent x 1.25)" : " (given)"));
   const double ca = (g.opt.a_hi - g.opt.a_lo) / g.n, cb = (g.opt.b_hi - g.opt.b_lo) / g.n;
   line(os, "cells", std::to_string(g.opt.coarse) + " coarse per side, " + std::to_string(g.opt.levels) +
                         " levels: finest " + fmt_num(milli(ca), "%.4g") + " " + mu(l, a) + " x " +
@@ -179,7 +211,11 @@ void print_grid_text(const SliceOutput& o, const GridSlice& g, std::ostream& os)
   line(os, "leaves", std::to_string(g.leaves.size()) + " (" + std::to_string(boundary) + " on the boundary), " +
                          std::to_string(g.point_outcome.size()) + " vertices in " + std::to_string(g.rounds) + " rounds");
   line(os, "area", fmt_num(g.area_estimate() * 1e6, "%.6g") + " " + au + " (inner " +
-                       fmt_num(g.area_inner() * 1e6, "%.6g") + ", outer " + fmt_num(g.area_outer() * 1e6, "%.6g") + ")");
+                       fmt_num(g.area_inner() * 1e6, "%.6g") + ", outer " + fmt_num(g.area_outer() * 1e6, "%.6g") + ")" +
+                       (g.clipped_vertices() ? ": lower bounds, the converged set reaches the box (" +
+                                                   std::to_string(g.clipped_vertices()) +
+                                                   " converged vertices on its edge; status region_limited)"
+                                             : ": the converged set lies inside the box"));
   if (o.certified)
     line(os, "certified", "[-" + fmt_num(milli(o.certified->low), "%.3f") + ", " + fmt_num(milli(o.certified->high), "%.3f") +
                               "] " + mu(l, a) + " along " + nm(l, a));
@@ -197,7 +233,7 @@ void print_min_text(const SliceOutput& o, const MinDisplacement& m, std::ostream
   line(os, "directions", std::to_string(m.directions()) + (m.opt.include_axes ? " (the axes first, then " : " (") +
                              std::to_string(m.opt.directions) + " Halton points); " + search_text(m.opt.search));
   if (m.argmin >= 0) {
-    const RayResult& r = m.ray[static_cast<std::size_t>(m.argmin)];
+    const RayResult& r = m.min_ray;
     std::vector<int> comps;
     std::vector<double> off;
     for (int i = 0; i < m.dim; ++i)
@@ -205,9 +241,30 @@ void print_min_text(const SliceOutput& o, const MinDisplacement& m, std::ostream
         comps.push_back(i);
         off.push_back(m.min_offset[static_cast<std::size_t>(i)]);
       }
-    line(os, "min radius", fmt_num(m.min_radius, "%.4g") + " reference magnitudes at direction " +
-                               std::to_string(m.argmin) + ": " + offset_text(l, comps, off) + ", then " +
-                               std::string(outcome_name(r.outcome)));
+    line(os, "sampled", fmt_num(m.sample_min_radius, "%.4g") + " reference magnitudes at direction " +
+                            std::to_string(m.argmin) + " (the smallest over the sampled directions)");
+    long moves = 0, sims = 0, unconverged = 0;
+    for (const RefinedDirection& d : m.refined) {
+      moves += d.moves;
+      sims += d.counts.total();
+      unconverged += !d.converged;
+    }
+    line(os, "refined", std::to_string(m.refined.size()) + " local searches from the best sampled directions: " +
+                            std::to_string(moves) + " moves, " + std::to_string(sims) + " simulations" +
+                            (unconverged ? ", " + std::to_string(unconverged) + " stopped by the probe budget"
+                                         : ", each to a step below ray_tol"));
+    line(os, "min radius", fmt_num(m.min_radius, "%.4g") +
+                               " reference magnitudes: the smallest lost displacement found (an upper bound on the "
+                               "true minimum), at " + offset_text(l, comps, off) + ", then " +
+                               (r.flags & kRayLimited ? std::string("nothing lost up to ray_scan_max (a lower bound; status region_limited)")
+                                                      : std::string(outcome_name(r.outcome))));
+    line(os, "converges", replay_text(o.loop, l, m.min_offset) + " (the last converging start)");
+    if (std::isfinite(r.lost)) {
+      std::vector<double> lost(m.min_offset.size());
+      for (std::size_t i = 0; i < lost.size(); ++i) lost[i] = m.min_offset[i] * (r.lost / m.min_radius);
+      line(os, "lost", replay_text(o.loop, l, lost) + " (the start within ray_tol beyond it, " +
+                           std::string(outcome_name(r.outcome)) + ")");
+    }
   }
   if (o.on_line)
     line(os, "ROA'", "[-" + fmt_num(milli(o.point.roa.low.boundary), "%.3f") + ", " +
@@ -225,7 +282,12 @@ void print_basin_text(const SliceOutput& o, const BasinResult& b, std::ostream& 
   for (std::size_t i = 0; i < b.opt.low.size(); ++i)
     box += (i ? ", " : "") + nm(l, static_cast<int>(i)) + " [" + fmt_num(milli(b.opt.low[i]), "%g") + ", " +
            fmt_num(milli(b.opt.high[i]), "%g") + "] " + mu(l, static_cast<int>(i));
-  line(os, "box", box);
+  line(os, "box", box + (o.run.plan.basin_box_default && o.point.roa.low.boundary > 0 && o.point.roa.high.boundary > 0
+                              ? " (from the point: ROA' x 1.25 along the line, the same scaled extent in the others)"
+                              : o.run.plan.basin_box_default ? " (+-scales: ROA' is empty)" : " (given)"));
+  if (o.run.summary.region_limited)
+    line(os, "clipped", "the box does not contain ROA' along the line (status region_limited): the fraction is of "
+                        "the box, not of the region");
   line(os, "samples", std::to_string(b.samples()) + " (Philox4x32-10, seed " + std::to_string(b.opt.seed) + ")");
   line(os, "fraction", fmt_num(b.fraction(), "%.4g") + " (" + std::to_string(b.converged()) + " converged; Wilson 95 % [" +
                            fmt_num(b.wilson_low(), "%.4g") + ", " + fmt_num(b.wilson_high(), "%.4g") + "])");
@@ -266,6 +328,14 @@ nlohmann::ordered_json analysis_json(const SliceOutput& o) {
     }
     v[qualified_key("area", mu(l, a) + "*" + mu(l, b))] = s.area() * 1e6;
     v["area_scaled"] = s.area_scaled();
+    long lim = 0;
+    std::vector<int> limited;
+    for (const RayResult& r : s.ray) {
+      limited.push_back((r.flags & kRayLimited) ? 1 : 0);
+      lim += limited.back();
+    }
+    v["limited"] = limited;
+    v["area_kind"] = lim ? "lower_bound" : "boundary";
     if (o.certified) {
       v[unit_key("certified_low", a)] = milli(o.certified->low);
       v[unit_key("certified_high", a)] = milli(o.certified->high);
@@ -291,6 +361,36 @@ nlohmann::ordered_json analysis_json(const SliceOutput& o) {
     long boundary = 0;
     for (const GridCell& c : g.leaves) boundary += c.boundary;
     v["boundary_leaves"] = boundary;
+    v["box_from_point"] = o.run.plan.grid_box_default;
+    v["clipped_vertices"] = g.clipped_vertices();
+    {
+      std::vector<double> pa, pb, alo, ahi, blo, bhi;
+      std::vector<std::string> po, lo;
+      std::vector<int> lb;
+      for (std::size_t k = 0; k < g.point_i.size(); ++k) {
+        pa.push_back(milli(g.a_of(g.point_i[k])));
+        pb.push_back(milli(g.b_of(g.point_j[k])));
+        po.emplace_back(outcome_name(g.point_outcome[k]));
+      }
+      for (const GridCell& c : g.leaves) {
+        alo.push_back(milli(g.a_of(c.i)));
+        ahi.push_back(milli(g.a_of(c.i + c.size)));
+        blo.push_back(milli(g.b_of(c.j)));
+        bhi.push_back(milli(g.b_of(c.j + c.size)));
+        lo.emplace_back(c.outcome >= 0 ? outcome_name(static_cast<Outcome>(c.outcome)) : "mixed");
+        lb.push_back(c.boundary ? 1 : 0);
+      }
+      v[unit_key("vertex_" + nm(l, a), a)] = pa;
+      v[unit_key("vertex_" + nm(l, b), b)] = pb;
+      v["vertex_outcome"] = po;
+      v[unit_key("cell_" + nm(l, a) + "_low", a)] = alo;
+      v[unit_key("cell_" + nm(l, a) + "_high", a)] = ahi;
+      v[unit_key("cell_" + nm(l, b) + "_low", b)] = blo;
+      v[unit_key("cell_" + nm(l, b) + "_high", b)] = bhi;
+      v["cell_outcome"] = lo;
+      v["cell_boundary"] = lb;
+    }
+    v["area_kind"] = g.clipped_vertices() ? "lower_bound" : "boundary";
     v[qualified_key("area", au)] = g.area_estimate() * 1e6;
     v[qualified_key("area_inner", au)] = g.area_inner() * 1e6;
     v[qualified_key("area_outer", au)] = g.area_outer() * 1e6;
@@ -303,13 +403,33 @@ nlohmann::ordered_json analysis_json(const SliceOutput& o) {
     nlohmann::ordered_json v;
     v["directions"] = m.directions();
     v["min_radius"] = m.min_radius;
+    v["min_radius_kind"] = (m.min_ray.flags & kRayLimited) ? "lower_bound" : "upper_bound";
+    v["sampled_min_radius"] = m.sample_min_radius;
     v["argmin"] = m.argmin;
+    v["min_refined"] = m.min_refined;
     if (m.argmin >= 0) {
-      v["outcome"] = std::string(outcome_name(m.ray[static_cast<std::size_t>(m.argmin)].outcome));
-      nlohmann::ordered_json off;
-      for (int i = 0; i < m.dim; ++i) off[unit_key(nm(l, i), i)] = milli(m.min_offset[static_cast<std::size_t>(i)]);
+      v["outcome"] = std::string(outcome_name(m.min_ray.outcome));
+      nlohmann::ordered_json off, st;
+      std::vector<double> x(m.min_offset.size());
+      o.loop.offset_state(m.min_offset.data(), x.data());
+      for (int i = 0; i < m.dim; ++i) {
+        off[unit_key(nm(l, i), i)] = milli(m.min_offset[static_cast<std::size_t>(i)]);
+        st[unit_key(nm(l, i), i)] = milli(x[static_cast<std::size_t>(i)]);
+      }
       v["min_offset"] = off;
+      v["min_state"] = st;
+      v["replay_converges"] = replay_text(o.loop, l, m.min_offset);
+      if (std::isfinite(m.min_ray.lost) && m.min_radius > 0) {
+        std::vector<double> lost(m.min_offset.size());
+        for (std::size_t i = 0; i < lost.size(); ++i) lost[i] = m.min_offset[i] * (m.min_ray.lost / m.min_radius);
+        v["replay_lost"] = replay_text(o.loop, l, lost);
+      }
     }
+    nlohmann::ordered_json refined = nlohmann::ordered_json::array();
+    for (const RefinedDirection& d : m.refined)
+      refined.push_back({{"start", d.start}, {"radius", d.ray.radius}, {"moves", d.moves}, {"step_rad", d.step},
+                         {"converged", d.converged}, {"simulations", d.counts.total()}});
+    v["refined"] = refined;
     nlohmann::ordered_json sc;
     for (int i = 0; i < m.dim; ++i) sc[unit_key(nm(l, i), i)] = milli(m.opt.scales[static_cast<std::size_t>(i)]);
     v["scales"] = sc;
@@ -326,12 +446,17 @@ nlohmann::ordered_json analysis_json(const SliceOutput& o) {
     }
     v["low"] = lo;
     v["high"] = hi;
+    v["box_from_point"] = o.run.plan.basin_box_default;
+    v["box_clips_roa"] = o.run.summary.region_limited;
     v["samples"] = b.samples();
     v["seed"] = b.opt.seed;
     v["converged"] = b.converged();
     v["fraction"] = b.fraction();
-    v["wilson_low"] = b.wilson_low();
-    v["wilson_high"] = b.wilson_high();
+    v["ci_low"] = b.wilson_low();
+    v["ci_high"] = b.wilson_high();
+    std::vector<std::string> so;
+    for (Outcome oc : b.outcome) so.emplace_back(outcome_name(oc));
+    v["sample_outcome"] = so;
     v["outcomes"] = counts_json(b.counts);
     j["basin"] = v;
   }
@@ -340,8 +465,18 @@ nlohmann::ordered_json analysis_json(const SliceOutput& o) {
 
 RegionFile region_file(const SliceOutput& o, const ClosedLoop& loop, const SliceCmd& c) {
   RegionFile f;
-  std::string given;
-  for (const auto& [s, text] : c.settings.raw) given += (given.empty() ? "" : " ") + c.settings.flag.at(s) + " " + text;
+  // A command line that replays the run: `roasweep slice` with --model and every given
+  // setting under its own flag, in table order (values shell-quoted where needed).
+  std::string given = "roasweep slice --model " + o.spec.name;
+  for (const Setting& s : c.settings.table) {
+    const auto it = c.settings.raw.find(&s);
+    if (it != c.settings.raw.end()) given += " " + s.cli_flag() + " " + shell_quote(it->second);
+  }
+  if (c.settings.optimize_flag && o.spec.tuning) {
+    std::string t = o.spec.tuning->name;
+    for (char& ch : t) ch = ch == '_' ? '-' : ch;
+    given += " --optimize-" + t;
+  }
   f.root = {
       ResultAttr::txt("program", "roasweep slice"),
       ResultAttr::txt("program_version", kVersion),
@@ -386,35 +521,53 @@ RegionFile region_file(const SliceOutput& o, const ClosedLoop& loop, const Slice
   return f;
 }
 
-int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
+// The point as roa solves it (tuning, ROA'), then its analysis on `threads` threads.
+struct SliceSolved {
+  PointResult point;
+  std::shared_ptr<const ClosedLoop> loop;
+  AnalysisRun run;
+  StateLayout layout;
+  bool on_line = false;
+  std::optional<CertifiedInterval> certified;
+};
+
+SliceSolved solve_slice(const ModelSpec& spec, const Configured& conf, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
+  SliceSolved r;
+  FileDataSource data;
+  Integrator integ;
+  // The point as roa solves it (tuning, ROA'); the analysis runs below on all threads.
+  SolveSettings st = conf.solve;
+  st.analysis.kind = AnalysisKind::roa;
+  r.point = solve_point(spec, conf.params, data, st, integ);
+  r.loop = spec.build(conf.params, data)->close(r.point.tuning);
+  // Runs classified as the ROA' search classifies them (undecided runs extended).
+  r.run = run_analysis(*r.loop, conf.solve.analysis, classifying_options(conf.solve.integ, conf.solve.roa),
+                       RegionExec{threads, nullptr}, LineInterval{r.point.roa.low.boundary, r.point.roa.high.boundary});
+  r.point.region = r.run.summary;
+  flag_analysis(r.run.summary, r.point);
+  r.layout = layout_of(*r.loop);
+  r.on_line = r.run.plan.slice.plane.comp_a == r.loop->line_component();
+  if (r.on_line && (r.run.slice || r.run.grid)) r.certified = r.loop->certified_interval();
+  r.point.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   choose_analysis(c);
   if (!c.out.empty()) {
     if (file_exists(c.out) && !c.force) throw InputError("-o " + c.out + " exists; give --force to overwrite it");
     check_output_path(c.out, "", "-o: ");
   }
   const Configured conf = resolve_settings(c.settings, sub);
-  FileDataSource data;
-  Integrator integ;
-  // The point as roa solves it (tuning, ROA'); the analysis runs below on all threads.
-  SolveSettings st = conf.solve;
-  st.analysis.kind = AnalysisKind::roa;
-  PointResult point = solve_point(spec, conf.params, data, st, integ);
-  const auto loop = spec.build(conf.params, data)->close(point.tuning);
   const int threads = c.threads > 0 ? c.threads : omp_get_max_threads();
-  // Runs classified as the ROA' search classifies them (undecided runs extended).
-  const AnalysisRun run = run_analysis(*loop, conf.solve.analysis, classifying_options(conf.solve.integ, conf.solve.roa),
-                                       RegionExec{threads, nullptr});
-  point.region = run.summary;
-  flag_analysis(run.summary, point);
-  const StateLayout layout = layout_of(*loop);
-  const bool on_line = run.plan.slice.plane.comp_a == loop->line_component();
-  std::optional<CertifiedInterval> certified;
-  if (on_line && (run.slice || run.grid)) certified = loop->certified_interval();
-  point.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
+  const SliceSolved solved = solve_slice(spec, conf, threads);
+  const PointResult& point = solved.point;
+  const AnalysisRun& run = solved.run;
+  const auto& loop = solved.loop;
   const ResultSchema schema = result_schema(spec, point.derived, conf.solve);
-  const SliceOutput o{spec, conf, point, schema, run, layout, certified, on_line, threads};
+  const SliceOutput o{spec,          conf,         point,           schema, run, solved.layout, *loop,
+                      solved.certified, solved.on_line, threads};
   if (!c.out.empty()) write_region_file(c.out, region_file(o, *loop, c));
   const PointView v{spec, conf.params, conf.solve, point};
   if (c.json) {
@@ -441,6 +594,18 @@ int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
 }
 
 }  // namespace
+
+std::string analysis_point_json(const ModelSpec& spec, const Configured& conf, int threads) {
+  if (threads <= 0) threads = omp_get_max_threads();
+  const SliceSolved solved = solve_slice(spec, conf, threads);
+  const ResultSchema schema = result_schema(spec, solved.point.derived, conf.solve);
+  const SliceOutput o{spec,          conf,         solved.point,    schema, solved.run, solved.layout, *solved.loop,
+                      solved.certified, solved.on_line, threads};
+  nlohmann::ordered_json j = point_json(schema, PointView{spec, conf.params, conf.solve, solved.point});
+  for (const auto& [k, val] : analysis_json(o).items()) j[k] = val;
+  j["threads"] = threads;
+  return j.dump(2);
+}
 
 void add_slice_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec) {
   auto cmd = std::make_shared<SliceCmd>();

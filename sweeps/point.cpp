@@ -24,6 +24,11 @@ const std::vector<StatusBitInfo>& status_bits() {
        "a run inside ROA' left the model's valid range: the convergence claimed there rests on an extrapolated model"},
       {kStatusAssumptionSensitive, "assumption_sensitive",
        "a boundary moved by more than the bisection tolerance under a perturbed assumption"},
+      {kStatusRegionLimited, "region_limited",
+       "an [analysis] result is limited by what it looked at, not by the region: a slice ray converged up to "
+       "ray_scan_max (the area is a lower bound), the grid's converged set reaches its box (the areas are of "
+       "the part inside), no lost start up to ray_scan_max (min_displacement), or the basin box does not "
+       "contain ROA' along the line"},
   };
   return bits;
 }
@@ -84,7 +89,11 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   pr.roa = tr.roa;
   pr.counts = tr.counts;
   pr.gains = system->gains(tr.theta);
-  pr.convergence = make(tr.theta)->describe_convergence();
+  {
+    const auto loop = make(tr.theta);
+    pr.convergence = loop->describe_convergence();
+    pr.valid_range = loop->describe_valid_range();
+  }
   if (!tr.feasible) pr.status |= kStatusSettlingInfeasible;
   if ((pr.roa.low.interval && !*pr.roa.low.interval) || (pr.roa.high.interval && !*pr.roa.high.interval))
     pr.status |= kStatusNotInterval;

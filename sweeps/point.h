@@ -39,6 +39,8 @@ enum StatusBits : int {
                                   // left the model's valid range (force extrapolated)
   kStatusAssumptionSensitive = 256,  // a boundary moved by more than the bisection tolerance
                                      // under a perturbed assumption (sensitivity)
+  kStatusRegionLimited = 512,  // an [analysis] result is limited by its scan limit or box, not
+                               // by the region (areas are lower bounds; RegionSummary)
 };
 // Bit k's name and meaning, in bit order (the one list the text, JSON, HDF5 legend and
 // `info` use).
@@ -64,6 +66,7 @@ struct PointResult {
   double wall_s = 0.0;
   std::optional<PaperRoa> paper;
   std::string convergence;
+  std::string valid_range;     // ClosedLoop::describe_valid_range ("" if the model states none)
   std::string solver_message;  // first solver_failure message, if any
   std::string error;           // when kStatusError
   std::optional<RegionSummary> region;  // the [analysis] summary (none for analysis = roa)

@@ -476,6 +476,13 @@ void run_columns(std::vector<ResultColumn>& cols) {
   c.text = [](const PointView& v) { return v.result.convergence; };
   c.views = kViewJson;
   cols.push_back(c);
+  ResultColumn vr;
+  vr.name = "valid_range";
+  vr.type = ColumnType::text;
+  vr.description = "where the model holds and what a run outside it does (marked: status extrapolated; or a named stop)";
+  vr.text = [](const PointView& v) { return v.result.valid_range; };
+  vr.views = kViewJson;
+  cols.push_back(vr);
   ResultColumn w;
   w.name = "wall_time";
   w.unit = "s";

@@ -7,6 +7,7 @@
 // Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
 // si_value, which would clash with a parameter name in models/model.h.
 #include "engine/error.h"
+#include "outputs/h5.h"
 #include "outputs/results_file.h"
 #include "sweeps/settings.h"
 
@@ -122,6 +123,117 @@ TEST(SliceCli, SmallestLostDisplacementIsNotLargerThanTheLine) {
   EXPECT_GT(s["min_displacement"]["min_radius"].get<double>(), 0.0);
 }
 
+// Source: the slice's own rays. The minimum over the sphere of the state is at most the
+// smallest ray of any plane through the equilibrium with the same reference magnitudes; on
+// soybean oil the (x, y) plane's 135 degree ray is below the sample's minimum, and the local
+// searches reach below it.
+TEST(SliceCli, SmallestLostDisplacementIsNotAboveAnySlicesSmallestRay) {
+  const std::string point = "--medium soybean_oil --beta 3.16e-6";
+  const nlohmann::json xy = json_of("slice " + point + " --plane x,y --rays 8 --threads 2");
+  double smallest = INFINITY;
+  for (const auto& r : xy["slice"]["radius"]) smallest = std::min(smallest, r.get<double>());
+  const nlohmann::json m = json_of("slice " + point + " --analysis min_displacement --threads 2");
+  const auto& md = m["min_displacement"];
+  EXPECT_LE(md["min_radius"].get<double>(), smallest + 0.01) << md.dump();
+  EXPECT_LE(md["min_radius"].get<double>(), md["sampled_min_radius"].get<double>());
+  EXPECT_EQ(md["min_radius_kind"], "upper_bound");
+  // The minimiser replays: its last converging start converges, the start beyond does not.
+  const auto conv = run_command(roasweep_cmd("simulate " + point + " " + md["replay_converges"].get<std::string>() +
+                                             " --json"));
+  ASSERT_EQ(conv.status, 0) << conv.err;
+  EXPECT_EQ(nlohmann::json::parse(conv.out)["outcome"], "converged");
+  const auto lost = run_command(roasweep_cmd("simulate " + point + " " + md["replay_lost"].get<std::string>() +
+                                             " --json"));
+  ASSERT_EQ(lost.status, 0) << lost.err;
+  EXPECT_NE(nlohmann::json::parse(lost.out)["outcome"], "converged");
+  EXPECT_EQ(nlohmann::json::parse(lost.out)["outcome"], md["outcome"]);
+}
+
+// Source: the rays' flags. With a scan limit of 3 reference magnitudes, soybean oil's
+// (x, v_x) rays towards the long diagonal tongue converge up to it: they are limited, the
+// area is a lower bound and the point carries region_limited.
+TEST(SliceCli, LimitedRaysMakeTheAreaALowerBound) {
+  const nlohmann::json s = json_of("slice --medium soybean_oil --beta 3.16e-6 --rays 8 --ray-scan-max 3 --threads 2");
+  long limited = 0;
+  for (const auto& f : s["slice"]["limited"]) limited += f.get<int>();
+  EXPECT_GT(limited, 0);
+  EXPECT_EQ(s["slice_rays_limited"], limited);
+  EXPECT_EQ(s["slice"]["area_kind"], "lower_bound");
+  EXPECT_EQ(s["slice_area_kind"], "lower_bound");
+  EXPECT_NE(s["status"].get<std::string>().find("region_limited"), std::string::npos) << s["status"];
+}
+
+// Source: ROA' of the same point. The default grid box comes from the point and contains
+// ROA' along x with the 1.25 margin; the default basin box is ROA' x 1.25 along x.
+TEST(SliceCli, DefaultBoxesCoverRoa) {
+  const std::string point = "--medium soybean_oil --beta 3.16e-6";
+  const nlohmann::json g = json_of("slice " + point + " --grid --grid-coarse 4 --grid-levels 1 --threads 2");
+  const double xl = g["x_L_mm"].get<double>(), xh = g["x_H_mm"].get<double>();
+  EXPECT_TRUE(g["grid"]["box_from_point"].get<bool>());
+  EXPECT_LE(g["grid"]["box"][0].get<double>(), -1.25 * xl + 0.02);
+  EXPECT_GE(g["grid"]["box"][1].get<double>(), 1.25 * xh - 0.02);
+  EXPECT_EQ(g["grid"]["area_kind"], g["grid"]["clipped_vertices"].get<long>() ? "lower_bound" : "boundary");
+  const nlohmann::json b = json_of("slice " + point + " --analysis basin_fraction --basin-samples 64 --threads 2");
+  EXPECT_TRUE(b["basin"]["box_from_point"].get<bool>());
+  EXPECT_NEAR(b["basin"]["low"]["x_mm"].get<double>(), -1.25 * b["x_L_mm"].get<double>(), 1e-9);
+  EXPECT_NEAR(b["basin"]["high"]["x_mm"].get<double>(), 1.25 * b["x_H_mm"].get<double>(), 1e-9);
+  EXPECT_FALSE(b["basin"]["box_clips_roa"].get<bool>());
+  EXPECT_LT(b["basin"]["fraction"].get<double>(), 1.0);  // not the trivial fraction of a box inside ROA'
+}
+
+// Source: the file itself. The region file's `settings` attribute is a command line that
+// re-runs the same analysis: run it again and every ray comes out the same.
+TEST(SliceCli, RegionFileSettingsReplayTheRun) {
+  const fs::path dir = fs::temp_directory_path() / ("roasweep-replay-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string a = (dir / "a.h5").string(), b = (dir / "b.h5").string();
+  const auto r = run_command(roasweep_cmd("slice --medium vacuum --beta 1e-6 --grid --grid-coarse 4 --grid-levels 1 "
+                                          "--grid-box=-2,2,-20,20 --threads 2 -o " + a));
+  ASSERT_LE(r.status, 1) << r.err;
+  const std::string settings = h5::read_attr_string(h5::open_file_read(a), "settings");
+  ASSERT_EQ(settings.rfind("roasweep slice --model pm_levitation", 0), 0u) << settings;
+  EXPECT_EQ(settings.find("--grid grid"), std::string::npos) << settings;
+  const auto r2 = run_command(roasweep_cmd(settings.substr(std::string("roasweep ").size()) + " --threads 2 -o " + b));
+  ASSERT_LE(r2.status, 1) << r2.err << "\n" << settings;
+  h5::Handle fa = h5::open_file_read(a), fb = h5::open_file_read(b);
+  EXPECT_EQ(h5::read_attr_string(fb, "settings"), settings);
+  EXPECT_EQ(h5::read_numbers(fa, "grid/point_outcome"), h5::read_numbers(fb, "grid/point_outcome"));
+  EXPECT_EQ(h5::read_numbers(fa, "grid/point_a"), h5::read_numbers(fb, "grid/point_a"));
+  EXPECT_EQ(h5::read_attr_number(h5::open_group(fa, "grid"), "a_lo"), -2e-3);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
+// Source: seed 003's model (10b), valid for 0 < i. The plain LQR law drives the coil current
+// below 0 on runs inside ROA' (measured: -0.41 A from -2.85 mm at rho = 1e-6): those runs
+// carry the valid-range mark, so the point is flagged extrapolated as pm_levitation's force
+// outside its data is; the FL law stops at its current floor, which says it is the
+// project's choice.
+TEST(ValidRange, Ce152LqrCurrentBelowZeroIsMarkedExtrapolated) {
+  const nlohmann::json lqr = json_of("roa --model ce152 --controller lqr --rho 1e-6");
+  EXPECT_TRUE(lqr["x_H_inside_extrapolated"].get<bool>());
+  EXPECT_NE(lqr["status"].get<std::string>().find("extrapolated"), std::string::npos) << lqr["status"];
+  EXPECT_NE(lqr["valid_range"].get<std::string>().find("i > 0"), std::string::npos);
+  const nlohmann::json fl = json_of("roa --model ce152 --controller fl");
+  EXPECT_NE(fl["valid_range"].get<std::string>().find("the project's choice"), std::string::npos) << fl["valid_range"];
+}
+
+// Source: the state names of the model (the table --plane uses). A misspelt name is one
+// line naming the model's states.
+TEST(SimulateState, NamesAreTheModelsStates) {
+  const auto r = run_command(roasweep_cmd("simulate --medium vacuum --beta 1e-6 --state vx=1"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("did you mean 'v_x'"), std::string::npos) << r.err;
+  const auto both = run_command(roasweep_cmd("simulate --medium vacuum --beta 1e-6 --state x=1 --x0 1"));
+  EXPECT_EQ(both.status, 2);
+  // --x0 1 and --state x=1 are the same start on the line.
+  const nlohmann::json a = nlohmann::json::parse(run_command(roasweep_cmd("simulate --medium vacuum --beta 1e-6 --x0 1 --json")).out);
+  const nlohmann::json b = nlohmann::json::parse(
+      run_command(roasweep_cmd("simulate --medium vacuum --beta 1e-6 --state x=1 --json")).out);
+  EXPECT_EQ(a["final_state"], b["final_state"]);
+  EXPECT_EQ(a["initial_state"], b["initial_state"]);
+}
+
 // Source: the rays' own Outcomes. With a 0.2 s horizon (3.2 s extended) corn syrup's slow
 // runs end undecided: the rays they decide are counted and the point is flagged
 // horizon_limited, never passed off as a boundary of the closed loop.
@@ -205,14 +317,14 @@ class AnalysisSweeps : public ::testing::TestWithParam<const char*> {
 TEST_P(AnalysisSweeps, ThreadsShardsAndResumeGiveTheSameDatasets) {
   const std::string cfg = p("sweep.toml");
   auto r = run_command(roasweep_cmd("run " + cfg + " --quiet --threads 2 -o " + p("single.h5")));
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_LE(r.status, 1) << r.err;  // 1: points flagged (region_limited)
   const ResultsFile f = read_results(p("single.h5"));
   ASSERT_TRUE(std::any_of(f.results.begin(), f.results.end(),
                           [](const ResultDataset& x) { return x.name == "analysis_simulations"; }));
   for (int i = 0; i < 2; ++i) {
     r = run_command(roasweep_cmd("run " + cfg + " --quiet --threads 1 --shard " + std::to_string(i) + "/2 -o " +
                                  p("s" + std::to_string(i) + ".h5")));
-    ASSERT_EQ(r.status, 0) << r.err;
+    ASSERT_LE(r.status, 1) << r.err;  // 1: points flagged (region_limited)
   }
   r = run_command(roasweep_cmd("merge " + p("merged.h5") + " " + p("s1.h5") + " " + p("s0.h5")));
   ASSERT_EQ(r.status, 0) << r.err;
@@ -224,7 +336,7 @@ TEST_P(AnalysisSweeps, ThreadsShardsAndResumeGiveTheSameDatasets) {
   ASSERT_NE(r.status, 0) << r.err;
   ASSERT_FALSE(fs::exists(p("resumed.h5")));
   r = run_command(roasweep_cmd("run " + cfg + " --quiet --threads 2 --resume -o " + p("resumed.h5")));
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_LE(r.status, 1) << r.err;  // 1: points flagged (region_limited)
   d = differences(p("single.h5"), p("resumed.h5"));
   EXPECT_TRUE(d.empty()) << d.size() << " differences, first: " << d.front();
 
@@ -259,8 +371,10 @@ TEST(AnalysisSweepPoint, BasinFractionEqualsTheSliceCommandsOfTheSamePoint) {
   EXPECT_EQ(frac->values.at(0), s["basin"]["fraction"].get<double>());
   EXPECT_EQ(s["basin"]["samples"], 200);
   // The Wilson interval brackets the fraction (analytic property).
-  EXPECT_LE(s["basin"]["wilson_low"].get<double>(), s["basin"]["fraction"].get<double>());
-  EXPECT_GE(s["basin"]["wilson_high"].get<double>(), s["basin"]["fraction"].get<double>());
+  EXPECT_LE(s["basin"]["ci_low"].get<double>(), s["basin"]["fraction"].get<double>());
+  EXPECT_GE(s["basin"]["ci_high"].get<double>(), s["basin"]["fraction"].get<double>());
+  EXPECT_EQ(s["basin_ci_low"], s["basin"]["ci_low"]);
+  EXPECT_EQ(s["basin_ci_high"], s["basin"]["ci_high"]);
   std::error_code ec;
   fs::remove_all(dir, ec);
 }

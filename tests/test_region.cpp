@@ -401,6 +401,92 @@ TEST(MinDisplacement, AnisotropicSquareEveryDirectionAndTheMinimum) {
   EXPECT_EQ(m1.counts.n, m.counts.n);
 }
 
+// ẋ = −x (1 − V(x)), V = xᵀQx with Q = I/16 + (15/16) u uᵀ, |u| = 1: along any ray
+// V̇ = −2V(1 − V), so the region of attraction is exactly the ellipsoid V < 1, the boundary
+// along a unit direction d is at r(d) = 1/√(dᵀQd) = 1/√(1/16 + (15/16)(d·u)²), and the
+// smallest lost displacement is 1, along ±u (analytic). u = (1, 0.7, −0.4)/‖·‖ is on no
+// axis and, with 8 quasi-random directions, near none of the sample.
+class TiltedEllipsoid final : public ClosedLoop {
+ public:
+  TiltedEllipsoid() {
+    const double n = std::sqrt(1.0 + 0.49 + 0.16);
+    u_ = {1.0 / n, 0.7 / n, -0.4 / n};
+  }
+  int dim() const override { return 3; }
+  double V(const double* x) const {
+    double du = 0, xx = 0;
+    for (int i = 0; i < 3; ++i) {
+      du += u_[static_cast<std::size_t>(i)] * x[i];
+      xx += x[i] * x[i];
+    }
+    return xx / 16.0 + 15.0 / 16.0 * du * du;
+  }
+  void rhs(const double* x, double* dx) const override {
+    const double f = 1.0 - V(x);
+    for (int i = 0; i < 3; ++i) dx[i] = -x[i] * f;
+  }
+  std::span<const EventSpec> events() const override { return events_; }
+  void event_functions(const double* x, double* g) const override { g[0] = V(x) - 4.0; }
+  bool converged(const double* x) const override { return V(x) < 0.01; }
+  std::string describe_convergence() const override { return "V < 0.01"; }
+  void initial_state(double d, double* x) const override {
+    x[0] = d;
+    x[1] = x[2] = 0;
+  }
+  double stiffness_hint() const override { return 1.0; }
+  double exact_radius(const double* d) const {
+    double du = 0;
+    for (int i = 0; i < 3; ++i) du += u_[static_cast<std::size_t>(i)] * d[i];
+    return 1.0 / std::sqrt(1.0 / 16.0 + 15.0 / 16.0 * du * du);
+  }
+  std::array<double, 3> u_{};
+
+ private:
+  std::array<EventSpec, 1> events_{EventSpec{"V >= 4", A::stop, Outcome::escaped, +1, -1}};
+};
+
+// The local searches find the minimum the sample misses: within 1 % of the analytic 1 and
+// of a dense sample (2048 directions, no refinement: an independent estimate by the plain
+// direction search), never above the sample, and the same for 1 and 2 threads.
+TEST(MinDisplacement, RefinementFindsTheTiltedMinimum) {
+  TiltedEllipsoid loop;
+  MinDisplacementOptions o;
+  o.scales = {1.0, 1.0, 1.0};
+  o.directions = 8;
+  o.search.scan_step = 0.05;
+  o.search.scan_growth = 0;
+  o.search.tol = 0.002;
+  o.search.scan_max = 5;
+  o.refine_starts = 0;
+  const MinDisplacement sampled = min_displacement(loop, tight(), o, {2});
+  o.refine_starts = 3;
+  const MinDisplacement m = min_displacement(loop, tight(), o, {2});
+  EXPECT_GT(sampled.min_radius, 1.05);  // the sample alone overstates the minimum by > 5 %
+  EXPECT_EQ(m.sample_min_radius, sampled.min_radius);
+  EXPECT_LE(m.min_radius, sampled.min_radius);
+  EXPECT_GE(m.min_radius, 1.0 - o.search.tol);  // a radius that converged is inside
+  EXPECT_LE(m.min_radius, 1.01);
+  EXPECT_GE(m.min_refined, 0);
+  // Its direction is ±u and its ray is the analytic boundary there.
+  double du = 0;
+  for (int i = 0; i < 3; ++i) du += m.min_direction[static_cast<std::size_t>(i)] * loop.u_[static_cast<std::size_t>(i)];
+  EXPECT_GT(std::abs(du), 0.99);
+  EXPECT_NEAR(m.min_radius, loop.exact_radius(m.min_direction.data()), o.search.tol);
+  EXPECT_NEAR(std::hypot(std::hypot(m.min_offset[0], m.min_offset[1]), m.min_offset[2]), m.min_radius, 1e-12);
+  // Dense sample: 2048 directions without refinement.
+  MinDisplacementOptions dense = o;
+  dense.directions = 2048;
+  dense.refine_starts = 0;
+  const MinDisplacement d = min_displacement(loop, tight(), dense, {2});
+  EXPECT_LE(m.min_radius, d.min_radius * 1.01);
+  EXPECT_GE(m.min_radius, d.min_radius * 0.98);
+  // Thread-count independent, bit for bit.
+  const MinDisplacement m1 = min_displacement(loop, tight(), o, {1});
+  EXPECT_EQ(m1.min_radius, m.min_radius);
+  EXPECT_EQ(m1.min_direction, m.min_direction);
+  EXPECT_EQ(m1.counts.n, m.counts.n);
+}
+
 // The quasi-random directions are deterministic and spread over the sphere: on the 4-sphere,
 // 512 of them have mean ≈ 0 and second moments ≈ I/4 (uniform sphere), to a few 1/√n.
 TEST(MinDisplacement, DirectionsCoverTheSphere) {

@@ -45,7 +45,7 @@ def main(path, out):
     if isinstance(medium, str):
         colour = roaplot.medium_colours([medium])[medium]
     if kind == "basin_fraction":
-        y, lo, hi = r.get("basin_fraction"), r.get("basin_low"), r.get("basin_high")
+        y, lo, hi = r.get("basin_fraction"), r.get("basin_ci_low"), r.get("basin_ci_high")
         n = int(np.nanmax(r.get("basin_samples")))
         h, = top.plot(x, y, "o-", color=colour)
         book.add_series(h, f"basin-stability fraction ({n} samples per point)")

@@ -15,6 +15,7 @@ Use Debian's /usr/bin/python3 with PYTHONPATH=<build>/python (e.g. build/release
 """
 import json as _json
 
+from ._region import open_region
 from ._results import open_results
 
 try:
@@ -23,7 +24,7 @@ except ImportError as _e:  # the pure-Python parts work without the extension
     _core = None
     _core_error = _e
 
-__all__ = ["open_results", "models", "model", "roa", "simulate", "InputError"]
+__all__ = ["open_results", "open_region", "models", "model", "roa", "simulate", "InputError"]
 
 
 def _need_core(what):
