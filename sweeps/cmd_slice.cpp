@@ -523,6 +523,8 @@ RegionFile region_file(const SliceOutput& o, const ClosedLoop& loop, const Slice
 
 // The point as roa solves it (tuning, ROA'), then its analysis on `threads` threads.
 struct SliceSolved {
+  // The loop may refer to the data its model was built from: kept alive with it.
+  std::shared_ptr<FileDataSource> data = std::make_shared<FileDataSource>();
   PointResult point;
   std::shared_ptr<const ClosedLoop> loop;
   AnalysisRun run;
@@ -534,7 +536,7 @@ struct SliceSolved {
 SliceSolved solve_slice(const ModelSpec& spec, const Configured& conf, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   SliceSolved r;
-  FileDataSource data;
+  FileDataSource& data = *r.data;
   Integrator integ;
   // The point as roa solves it (tuning, ROA'); the analysis runs below on all threads.
   SolveSettings st = conf.solve;
@@ -602,7 +604,8 @@ std::string analysis_point_json(const ModelSpec& spec, const Configured& conf, i
   const SliceOutput o{spec,          conf,         solved.point,    schema, solved.run, solved.layout, *solved.loop,
                       solved.certified, solved.on_line, threads};
   nlohmann::ordered_json j = point_json(schema, PointView{spec, conf.params, conf.solve, solved.point});
-  for (const auto& [k, val] : analysis_json(o).items()) j[k] = val;
+  const nlohmann::ordered_json details = analysis_json(o);  // outlives the loop over its items
+  for (const auto& [k, val] : details.items()) j[k] = val;
   j["threads"] = threads;
   return j.dump(2);
 }

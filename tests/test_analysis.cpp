@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "outputs/h5.h"
 #include "outputs/results_file.h"
+#include "sweeps/api.h"
 #include "sweeps/settings.h"
 
 #include <gtest/gtest.h>
@@ -202,6 +203,16 @@ TEST(SliceCli, RegionFileSettingsReplayTheRun) {
   EXPECT_EQ(h5::read_attr_number(h5::open_group(fa, "grid"), "a_lo"), -2e-3);
   std::error_code ec;
   fs::remove_all(dir, ec);
+}
+
+// Source: `slice --json` of the same settings. The library entry point behind Python's
+// roa(analysis=...) returns the same details (rays, the minimiser).
+TEST(SliceApi, RoaJsonWithAnAnalysisIsSliceJson) {
+  const nlohmann::json api = nlohmann::json::parse(roa_json(
+      {{"model", "pm_levitation"}, {"medium", "vacuum"}, {"beta", "1e-6"}, {"analysis", "slice"}, {"rays", "8"}}));
+  const nlohmann::json cli = json_of("slice --medium vacuum --beta 1e-6 --rays 8");
+  EXPECT_EQ(api["slice"]["radius"], cli["slice"]["radius"]);
+  EXPECT_EQ(api["slice"]["limited"], cli["slice"]["limited"]);
 }
 
 // Source: seed 003's model (10b), valid for 0 < i. The plain LQR law drives the coil current

@@ -53,7 +53,8 @@ TEST(ModelsCli, RoaJsonForEachModel) {
   };
   for (const Case& c : cases) {
     const Result r = run(std::string("roa ") + c.args + " --json");
-    ASSERT_EQ(r.status, 0) << c.args << "\n" << r.out;
+    // 1: a flag (ce152 lqr: extrapolated, the current goes through 0 on runs inside ROA')
+    ASSERT_LE(r.status, 1) << c.args << "\n" << r.out;
     EXPECT_NEAR(field(r.out, c.key), c.value, c.tol) << c.args;
     EXPECT_GT(field(r.out, "x_L_mm"), 0.0) << c.args;
     EXPECT_GT(field(r.out, "x_H_mm"), 0.0) << c.args;
