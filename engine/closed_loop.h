@@ -104,6 +104,9 @@ class ClosedLoop {
 
   // Named signals along a trajectory, for `roasweep simulate --out`.
   virtual std::vector<std::string> state_names() const;
+  // Other names accepted for each component (element i for component i; older spellings such
+  // as `v` for `v_x`); none by default. Outputs and messages use state_names() only.
+  virtual std::vector<std::vector<std::string>> state_aliases() const { return {}; }
   virtual std::vector<std::string> signal_names() const { return {}; }
   virtual void signals(const double* /*x*/, double* /*out*/) const {}
 

@@ -8,6 +8,7 @@
 
 #include "engine/error.h"
 #include "engine/scheduler.h"
+#include "engine/text.h"
 
 namespace roasweep {
 
@@ -202,12 +203,17 @@ std::string ray_flags_text(std::uint8_t flags) {
 
 int state_component(const ClosedLoop& loop, const std::string& name) {
   const std::vector<std::string> names = loop.state_names();
+  const std::vector<std::vector<std::string>> aliases = loop.state_aliases();
   std::string list;
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == name) return static_cast<int>(i);
     list += (i ? ", " : "") + names[i];
   }
-  throw InputError("unknown state name '" + name + "': the model's states are " + list);
+  for (std::size_t i = 0; i < aliases.size() && i < names.size(); ++i)
+    for (const std::string& a : aliases[i])
+      if (a == name) return static_cast<int>(i);
+  throw InputError("unknown state name '" + name + "'" + did_you_mean(name, names) + ": the model's states are " +
+                   list);
 }
 
 std::vector<double> default_reference_scales(const ClosedLoop& loop) {

@@ -380,6 +380,15 @@ void LqrLoop::signals(const double* s, double* out) const {
 
 // ----------------------------------------------------------------------------- system --
 
+const std::vector<StateSpec>& states() {
+  static const std::vector<StateSpec> s = {
+      {"x", "m", "ball position (distance from the coil, (21))", {}},
+      {"v_x", "m/s", "ball velocity dx/dt", {"v"}},
+      {"i", "A", "coil current", {}},
+  };
+  return s;
+}
+
 namespace {
 
 class Ce152System final : public System {
@@ -439,6 +448,7 @@ ModelSpec make_spec() {
   using K = ParamSpec::Kind;
   ModelSpec s;
   s.name = "ce152";
+  s.states = states();
   s.summary = "CE152 solenoid levitation (first-principle model), LQR on the linearisation, optionally through exact feedback linearisation";
   s.source = "seed 003 (Dusek et al. 2023), eqs. (21), (25)-(27), Tables 1-4 (MerStat00)";
   s.build = &build;

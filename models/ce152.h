@@ -126,6 +126,9 @@ RowVec3 lqr_gain(const Plant& plant, double rho);
 // What both ce152 loops share: the state (x, v, i) started at the equilibrium current, the
 // signals (u, y), the range and saturation stop events, the closed-loop matrix A − BK and
 // its scaled Lyapunov certificate (scale_, P_, level_).
+// The state of both ce152 loops: (x, v_x, i).
+const std::vector<StateSpec>& states();
+
 class Ce152Loop : public ClosedLoop {
  public:
   int dim() const override { return 3; }
@@ -133,10 +136,11 @@ class Ce152Loop : public ClosedLoop {
   std::span<const EventSpec> events() const override { return events_; }
   void initial_state(double displacement, double* s) const override;
   double stiffness_hint() const override { return stiffness_; }
-  std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
+  std::vector<std::string> state_names() const override { return state_names_of(states()); }
+  std::vector<std::vector<std::string>> state_aliases() const override { return state_aliases_of(states()); }
   // Issue 10: (x_e, 0, i_e) of (27a).
   void equilibrium_state(double* s) const override;
-  std::vector<std::string> state_units() const override { return {"m", "m/s", "A"}; }
+  std::vector<std::string> state_units() const override { return state_units_of(states()); }
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }
 
   Mat3 closed_loop_matrix() const;  // A − BK

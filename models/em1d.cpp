@@ -44,6 +44,7 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
 ModelSpec make_spec() {
   ModelSpec s;
   s.name = "em1d";
+  s.states = em::lead_states();
   s.summary = "electromagnet levitating a ball (1-D), lead compensator on the nonlinear plant";
   s.source = "seed 002 (Sorour) section 2.3, eqs. (2.6)-(2.19); compensator of section 4.3.1 rescaled";
   s.build = &build;

@@ -122,6 +122,7 @@ std::unique_ptr<System> build_horizontal(const ParamValues& v, const DataSource&
 ModelSpec make_vertical() {
   ModelSpec s;
   s.name = "em2d-vertical";
+  s.states = em::lead_states();
   s.summary = "two solenoids in series, vertical axis, seed lead compensator on the nonlinear plant";
   s.source = "seed 002 (Sorour) section 2.4.1, eqs. (2.31)-(2.46), compensator (4.3.1)";
   s.build = &build_vertical;
@@ -148,6 +149,7 @@ ModelSpec make_vertical() {
 ModelSpec make_horizontal() {
   ModelSpec s;
   s.name = "em2d-horizontal";
+  s.states = em::lead_states();
   s.summary = "two solenoids, horizontal axis: coil 1 at constant current, coil 2 driven, seed lead compensator";
   s.source = "seed 002 (Sorour) section 2.4.2, eqs. (2.47)-(2.75) with the force signs corrected, compensator (4.3.2)";
   s.build = &build_horizontal;

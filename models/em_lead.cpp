@@ -444,6 +444,16 @@ std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, doubl
   };
 }
 
+const std::vector<StateSpec>& lead_states() {
+  static const std::vector<StateSpec> s = {
+      {"x", "m", "ball position along the model's axis (distance from the coil face)", {}},
+      {"v_x", "m/s", "ball velocity dx/dt", {"v"}},
+      {"i", "A", "coil current", {}},
+      {"xi", "m*s", "lead compensator state (xi' = -p xi + e)", {}},
+  };
+  return s;
+}
+
 std::vector<ParamSpec> drive_params() {
   return {
       {.name = "v_max", .unit = "V", .si_unit = "V",

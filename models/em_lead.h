@@ -81,6 +81,9 @@ struct Drive {
   double v_max_v = std::numeric_limits<double>::infinity();
 };
 
+// The state of the lead-compensated loops (em1d, em2d): (x, v_x, i, xi).
+const std::vector<StateSpec>& lead_states();
+
 class LeadLoop final : public ClosedLoop {
  public:
   // Throws InputError when the drive limits exclude v_e or the linear loop is unstable.
@@ -97,10 +100,11 @@ class LeadLoop final : public ClosedLoop {
   void initial_state(double displacement, double* s) const override;
   void abs_tol_scale(double* scale) const override;
   double stiffness_hint() const override { return stiffness_; }
-  std::vector<std::string> state_names() const override { return {"x", "v", "i", "xi"}; }
+  std::vector<std::string> state_names() const override { return state_names_of(lead_states()); }
+  std::vector<std::vector<std::string>> state_aliases() const override { return state_aliases_of(lead_states()); }
   // Issue 10: (x_e, 0, i_e, 0); the compensator state xi (xi' = -p xi + e) is in m*s.
   void equilibrium_state(double* s) const override;
-  std::vector<std::string> state_units() const override { return {"m", "m/s", "A", "m*s"}; }
+  std::vector<std::string> state_units() const override { return state_units_of(lead_states()); }
   std::vector<std::string> signal_names() const override { return {"voltage", "error"}; }
   void signals(const double* s, double* out) const override;
 

@@ -70,6 +70,24 @@ double Table::number(std::size_t row, int col) const {
   return v;
 }
 
+std::vector<std::string> state_names_of(const std::vector<StateSpec>& states) {
+  std::vector<std::string> v;
+  for (const StateSpec& s : states) v.push_back(s.name);
+  return v;
+}
+
+std::vector<std::string> state_units_of(const std::vector<StateSpec>& states) {
+  std::vector<std::string> v;
+  for (const StateSpec& s : states) v.push_back(s.unit);
+  return v;
+}
+
+std::vector<std::vector<std::string>> state_aliases_of(const std::vector<StateSpec>& states) {
+  std::vector<std::vector<std::string>> v;
+  for (const StateSpec& s : states) v.push_back(s.aliases);
+  return v;
+}
+
 const ParamSpec* ModelSpec::find_key(const std::string& key) const {
   for (const auto& p : params)
     if (p.matches_key(key)) return &p;

@@ -132,6 +132,20 @@ struct AssumptionSpec {
   bool skip_if_zero = false;    // 0 means "off" (an optional cut): nothing to perturb
 };
 
+// One state component of a model's closed loop, the one table its loop's state_names(),
+// state_units() and state_aliases() come from and that `models()` and `roasweep schema`
+// list. One name per quantity across models: x, y positions; v_x, v_y their velocities;
+// i a coil current; xi a compensator state. `aliases`: older names accepted as the same.
+struct StateSpec {
+  std::string name;
+  std::string unit;  // SI
+  std::string meaning;
+  std::vector<std::string> aliases;
+};
+std::vector<std::string> state_names_of(const std::vector<StateSpec>& states);
+std::vector<std::string> state_units_of(const std::vector<StateSpec>& states);
+std::vector<std::vector<std::string>> state_aliases_of(const std::vector<StateSpec>& states);
+
 struct ModelSpec {
   std::string name;      // e.g. "pm_levitation"
   std::string summary;   // one line
@@ -145,6 +159,8 @@ struct ModelSpec {
   std::string line_unit = "mm";
   std::string line_si_unit = "m";
   double line_si_per_unit = 1e-3;
+  // The closed loop's state components (its loops report the same table).
+  std::vector<StateSpec> states;
   // Builds the system; throws InputError naming the parameter and value when invalid.
   std::unique_ptr<System> (*build)(const ParamValues&, const DataSource&) = nullptr;
   // ROA' search defaults suited to the model's scale (SI).

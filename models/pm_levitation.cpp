@@ -470,6 +470,16 @@ void PmClosedLoop::signals(const double* s, double* out) const {
   out[2] = xi;
 }
 
+const std::vector<StateSpec>& states() {
+  static const std::vector<StateSpec> s = {
+      {"x", "m", "ball position from the equilibrium (the line of ROA')", {}},
+      {"v_x", "m/s", "ball velocity dx/dt", {}},
+      {"y", "m", "magnet position from the equilibrium (the servo's output)", {}},
+      {"v_y", "m/s", "magnet velocity dy/dt (slew-rate limited)", {}},
+  };
+  return s;
+}
+
 // ------------------------------------------------------------------------ registry --
 
 namespace {
@@ -582,6 +592,7 @@ ModelSpec make_spec() {
   using K = ParamSpec::Kind;
   ModelSpec s;
   s.name = "pm_levitation";
+  s.states = states();
   s.summary = "permanent magnet on a slew-rate-limited linear servo, LQR + feedback linearisation";
   s.source = "seed 000 (Shariatmadari & Komaee), eqs. (1)-(11)";
   s.build = &build;

@@ -124,6 +124,9 @@ Linearization linearize(const Plant& plant);
 RowVec4 lqr_gains(double a1, double sigma, const Params& p, double beta,
                   double* residual = nullptr);
 
+// The state of the closed loop (5): (x, v_x, y, v_y), ball and magnet.
+const std::vector<StateSpec>& states();
+
 class PmClosedLoop final : public ClosedLoop {
  public:
   PmClosedLoop(const Plant& plant, const RowVec4& K, bool printed_sign_of_eq10 = false);
@@ -140,10 +143,10 @@ class PmClosedLoop final : public ClosedLoop {
   std::string describe_valid_range() const override;
   void initial_state(double x0, double* s) const override;
   double stiffness_hint() const override { return stiffness_; }
-  std::vector<std::string> state_names() const override { return {"x", "v_x", "y", "v_y"}; }
+  std::vector<std::string> state_names() const override { return state_names_of(states()); }
   // Issue 10: the equilibrium of (5) is s = 0 (x, y measured from it).
   void equilibrium_state(double* s) const override;
-  std::vector<std::string> state_units() const override { return {"m", "m/s", "m", "m/s"}; }
+  std::vector<std::string> state_units() const override { return state_units_of(states()); }
   std::vector<std::string> signal_names() const override { return {"u", "w", "xi"}; }
   void signals(const double* s, double* out) const override;
   // Certified inner interval (models/pm_certificate.h), computed on the first call; none for

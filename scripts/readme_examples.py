@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""README examples generated from the binary, so they cannot go stale (issue 13).
+"""README examples and tables generated from the binary, so they cannot go stale.
 
 A block in README.md (or any Markdown file given) of the form
 
@@ -8,7 +8,15 @@ A block in README.md (or any Markdown file given) of the form
     ... the command's output ...
     ```
 
-holds the stdout of `roasweep roa --medium soybean_oil` verbatim. `--update` reruns every
+holds the stdout of `roasweep roa --medium soybean_oil` verbatim; a Markdown table of the form
+
+    <!-- table: schema --table exit -->
+    | exit | meaning |
+    ...
+    <!-- end table -->
+
+holds the stdout of `roasweep schema --table exit` (the exit rule, the status flags, the JSON
+keys: one table in the code, every document shows its output). `--update` reruns every
 command and rewrites the blocks; `--check` (the ctest test) reruns them and fails on any
 difference, except the wall-time lines (a measurement), which only need to be present.
 
@@ -22,6 +30,7 @@ import subprocess
 import sys
 
 BLOCK = re.compile(r"(<!-- example: (?P<cmd>.+?) -->\n```text\n)(?P<body>.*?)(```)", re.S)
+TABLE = re.compile(r"(<!-- table: (?P<cmd>.+?) -->\n)(?P<body>.*?)(<!-- end table -->)", re.S)
 VOLATILE = re.compile(r"wall time|wall_time_s")
 
 
@@ -59,10 +68,10 @@ def main():
                 print(f"{path}: example '{m.group('cmd')}' is stale; now it prints:\n{out}", file=sys.stderr)
             return m.group(1) + out + m.group(4)
 
-        new = BLOCK.sub(replace, text)
+        new = TABLE.sub(replace, BLOCK.sub(replace, text))
         if a.update and new != text:
             open(path, "w", encoding="utf-8").write(new)
-        print(f"{path}: {found} examples {'checked' if a.check else 'updated'}")
+        print(f"{path}: {found} examples and tables {'checked' if a.check else 'updated'}")
     return 1 if failed else 0
 
 

@@ -91,9 +91,19 @@ std::string milli_unit(const std::string& u) {
   return "m" + u;
 }
 
+int StateLayout::index(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  for (std::size_t i = 0; i < aliases.size() && i < names.size(); ++i)
+    for (const std::string& a : aliases[i])
+      if (a == name) return static_cast<int>(i);
+  return -1;
+}
+
 StateLayout layout_of(const ClosedLoop& loop) {
   StateLayout l;
   l.names = loop.state_names();
+  l.aliases = loop.state_aliases();
   l.units = loop.state_units();
   l.default_scales = default_reference_scales(loop);
   l.line_component = loop.line_component();
@@ -133,6 +143,8 @@ struct PlanInput {
   std::string states;
 };
 
+bool uses_plane(AnalysisKind k) { return k == AnalysisKind::slice || k == AnalysisKind::grid; }
+
 // Reference magnitudes and the plane: two different state names, both scaled.
 void plan_plane(const PlanInput& in, AnalysisPlan& p) {
   [[maybe_unused]] const auto& [L, a, N, dim, states] = in;
@@ -142,7 +154,9 @@ void plan_plane(const PlanInput& in, AnalysisPlan& p) {
                      std::to_string(dim) + " state components (" + states + ")");
   p.scales = a.scales.empty() ? L.default_scales : a.scales;
 
-  // The plane: two different state names.
+  // The plane: two different state names; only slice and grid have one (the other analyses
+  // keep the default plane and do not check the scales against it).
+  if (!uses_plane(a.kind)) return;
   const std::string plane = a.plane.empty() ? L.names[0] + "," + L.names[1] : a.plane;
   const std::vector<std::string> items = split_commas(plane);
   if (items.size() != 2)
@@ -150,8 +164,7 @@ void plan_plane(const PlanInput& in, AnalysisPlan& p) {
                      L.names[0] + "," + L.names[1] + "'); the model's states are " + states);
   int comp[2] = {-1, -1};
   for (int k = 0; k < 2; ++k) {
-    for (int i = 0; i < dim; ++i)
-      if (L.names[static_cast<std::size_t>(i)] == items[static_cast<std::size_t>(k)]) comp[k] = i;
+    comp[k] = L.index(items[static_cast<std::size_t>(k)]);
     if (comp[k] < 0)
       throw InputError(N("plane") + " = '" + plane + "': '" + items[static_cast<std::size_t>(k)] +
                        "' is not a state of the model" + state_suggestion(items[static_cast<std::size_t>(k)], L.names) +
@@ -281,7 +294,7 @@ AnalysisPlan plan_analysis(const StateLayout& L, const AnalysisSettings& a,
   p.kind = a.kind;
   plan_plane(in, p);
   plan_search(in, p);
-  plan_grid(in, p);
+  if (uses_plane(a.kind)) plan_grid(in, p);
   plan_min_displacement(in, p);
   plan_basin(in, p);
   // The engine's own checks, as a net under the ones above.
@@ -325,7 +338,8 @@ void run_point_analysis(const ClosedLoop& loop, const SolveSettings& st, Integra
   if (st.analysis.kind == AnalysisKind::roa) return;
   // Runs classified as the ROA' search classifies them: undecided runs extended
   // (extend_undecided), so a ray along the line agrees with ROA' (engine/roa_search.h).
-  const AnalysisRun run = run_analysis(loop, st.analysis, classifying_options(st.integ, st.roa), RegionExec{0, &integ});
+  const RegionExec exec = st.analysis_threads > 0 ? RegionExec{st.analysis_threads, nullptr} : RegionExec{0, &integ};
+  const AnalysisRun run = run_analysis(loop, st.analysis, classifying_options(st.integ, st.roa), exec);
   pr.region = run.summary;
   flag_analysis(run.summary, pr);
 }

@@ -71,9 +71,12 @@ struct AnalysisSettings {
 // the ROA' line's component.
 struct StateLayout {
   std::vector<std::string> names, units;
+  std::vector<std::vector<std::string>> aliases;  // ClosedLoop::state_aliases (older names)
   std::vector<double> default_scales;  // default_reference_scales (SI)
   int line_component = 0;
   int dim() const { return static_cast<int>(names.size()); }
+  // The component called `name` or one of its aliases; -1 if none.
+  int index(const std::string& name) const;
 };
 StateLayout layout_of(const ClosedLoop& loop);
 // The layout of `spec`'s loop at its default parameters and tuning, built once per process;

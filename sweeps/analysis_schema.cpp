@@ -2,6 +2,7 @@
 // summaries (sweeps/analysis.h, "schema hooks"; docs/architecture.md, "One schema, many
 // views"). The analyses themselves: sweeps/analysis.cpp and engine/region.h.
 #include <cmath>
+#include <utility>
 #include <optional>
 
 #include "engine/error.h"
@@ -167,6 +168,25 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                         "basin_fraction: key of the counter-based generator (Philox4x32-10): sample k is a "
                         "function of (seed, k) alone",
                         [](AnalysisSettings& a, double v) { a.basin_seed = static_cast<std::uint64_t>(v); }));
+  // Where each row applies (Setting::analyses; `analysis` itself everywhere), by the rows'
+  // naming rule: grid_* rows are the grid's, min_displacement_* the smallest lost
+  // displacement's, basin_* the basin fraction's, ray_* the ray search's (slice and
+  // min_displacement); the others are listed. No [analysis] row applies to `simulate`.
+  const std::vector<std::pair<std::string, std::vector<std::string>>> where = {
+      {"plane", {"slice", "grid"}},
+      {"scales", {"slice", "grid", "min_displacement", "basin_fraction"}},
+      {"rays", {"slice"}},
+      {"ray_", {"slice", "min_displacement"}},
+      {"grid_", {"grid"}},
+      {"min_displacement_", {"min_displacement"}},
+      {"basin_", {"basin_fraction"}},
+  };
+  for (Setting& s : rows) {
+    if (s.section != "analysis") continue;
+    s.simulate = false;
+    for (const auto& [key, kinds] : where)
+      if (s.name == key || (key.back() == '_' && s.name.rfind(key, 0) == 0)) s.analyses = kinds;
+  }
 }
 
 void check_analysis_settings(const ModelSpec& spec, const std::vector<Setting>& table, const Configured& c,

@@ -1,6 +1,7 @@
 #include "sweeps/api.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "engine/error.h"
 #include "engine/text.h"
@@ -78,7 +79,8 @@ namespace {
 // The model named by "model" and the other settings, configured as the CLI would.
 std::pair<const ModelSpec*, Configured> configure_request(std::map<std::string, std::string> kv,
                                                           std::map<std::string, std::string>* extra,
-                                                          const std::vector<std::string>& extra_keys) {
+                                                          const std::vector<std::string>& extra_keys,
+                                                          const std::string& command = "") {
   const ModelSpec* spec = &find_model("pm_levitation");
   if (auto it = kv.find("model"); it != kv.end()) {
     spec = &find_model(it->second);
@@ -89,13 +91,27 @@ std::pair<const ModelSpec*, Configured> configure_request(std::map<std::string, 
       (*extra)[k] = it->second;
       kv.erase(it);
     }
-  return {spec, configure_from_text(*spec, kv)};
+  return {spec, configure_from_text(*spec, kv, "", command)};
+}
+
+// "threads" (an [analysis]'s worker threads, a whole number >= 1) taken out of `kv`; 0 if
+// not given.
+int take_threads(std::map<std::string, std::string>& kv) {
+  const auto it = kv.find("threads");
+  if (it == kv.end()) return 0;
+  const Setting ts{.name = "threads", .kind = SettingKind::integer, .range = Range{1, 4096}};
+  const int n = static_cast<int>(std::lround(parse_setting_text(ts, it->second, "threads").si));
+  kv.erase(it);
+  return n;
 }
 
 }  // namespace
 
 std::string roa_json(const std::map<std::string, std::string>& settings) {
-  const auto [spec, conf] = configure_request(settings, nullptr, {});
+  std::map<std::string, std::string> kv = settings;
+  const int threads = take_threads(kv);
+  auto [spec, conf] = configure_request(kv, nullptr, {});
+  conf.solve.analysis_threads = threads;
   FileDataSource data;
   Integrator integ;
   const PointResult r = solve_point(*spec, conf.params, data, conf.solve, integ);
@@ -103,10 +119,37 @@ std::string roa_json(const std::map<std::string, std::string>& settings) {
   return point_json(schema, PointView{*spec, conf.params, conf.solve, r}).dump(2);
 }
 
+std::string result_columns_json(const std::map<std::string, std::string>& settings) {
+  std::map<std::string, std::string> kv = settings;
+  take_threads(kv);
+  const auto [spec, conf] = configure_request(kv, nullptr, {});
+  std::vector<Quantity> derived;
+  try {
+    FileDataSource data;
+    derived = spec->build(conf.params, data)->derived();
+  } catch (const std::exception&) {
+    // roa_json reports the same error; the columns then have no derived rows.
+  }
+  nlohmann::ordered_json cols = nlohmann::ordered_json::array();
+  for (const ResultColumn& c : result_schema(*spec, derived, conf.solve).columns) {
+    if (!(c.views & kViewJson)) continue;
+    nlohmann::ordered_json o;
+    o["key"] = c.key();
+    o["group"] = c.json_group;
+    o["name"] = c.name;
+    o["unit"] = c.type == ColumnType::real || c.type == ColumnType::numbers ? c.unit : "";
+    o["display_unit"] = c.shown_unit();
+    o["display_per_si"] = c.display_per_si;
+    o["description"] = c.description;
+    cols.push_back(o);
+  }
+  return cols.dump();
+}
+
 SimulateOutput simulate(const std::map<std::string, std::string>& settings) {
   std::map<std::string, std::string> extra;
   const auto [spec, conf] = configure_request(settings, &extra, {"x0", "x0_" + unit_token(find_model(
-      settings.count("model") ? settings.at("model") : "pm_levitation").line_unit), "sample_dt", "sample_dt_s"});
+      settings.count("model") ? settings.at("model") : "pm_levitation").line_unit), "sample_dt", "sample_dt_s"}, "simulate");
   std::string x0_text;
   for (const auto& [k, v] : extra)
     if (k.rfind("x0", 0) == 0) x0_text = v;

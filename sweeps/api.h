@@ -48,4 +48,10 @@ struct SimulateOutput {
 };
 SimulateOutput simulate(const std::map<std::string, std::string>& settings);
 
+// The JSON keys roa_json gives for `settings`, as a JSON array of {key, group (the object
+// it is nested in, "" = top level), name, unit (SI; "" for flags, counts, texts),
+// display_unit, display_per_si, description}: what a caller needs to convert the values
+// to SI. Throws InputError as roa_json does.
+std::string result_columns_json(const std::map<std::string, std::string>& settings);
+
 }  // namespace roasweep

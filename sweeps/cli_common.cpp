@@ -5,6 +5,7 @@
 #include "engine/error.h"
 #include "engine/text.h"
 #include "models/registry.h"
+#include "sweeps/point.h"
 
 namespace roasweep {
 
@@ -22,6 +23,21 @@ std::string option_help(const std::string& help, const std::string& unit, const 
   if (!range.empty()) h += (unit.empty() ? "" : "; ") + range;
   return h + (unit.empty() && range.empty() ? "" : "; ") + "default " +
          (default_text.empty() ? std::string("unset") : default_text) + "]";
+}
+
+void add_fail_on_option(CLI::App& sub, std::string& text) {
+  std::vector<std::string> names;
+  for (const StatusBitInfo& b : status_bits()) names.push_back(b.name);
+  sub.add_option("--fail-on", text,
+                 option_help("exit 1 also when a point carries one of these status flags (for CI): a "
+                             "comma-separated list of " + join(names) + ", or any",
+                             "", "", "only " + [] {
+                               std::vector<std::string> f;
+                               for (const StatusBitInfo& b : status_bits())
+                                 if (b.fails) f.push_back(b.name);
+                               return join(f);
+                             }()))
+      ->type_name("FLAG,...");
 }
 
 namespace {
@@ -85,7 +101,9 @@ void add_settings_options(CLI::App& sub, SettingsArgs& a, const ModelSpec& spec)
       ->type_name("NAME");
   for (const Setting& s : a.table) {
     const Setting* sp = &s;
-    const std::string group = group_of(s, spec);
+    // Settings the command does not use stay parseable (for the error naming where they
+    // apply) but are hidden from its --help (CLI11: an empty group).
+    const std::string group = a.command == "simulate" && !s.simulate ? std::string() : group_of(s, spec);
     if (s.kind == SettingKind::boolean) {
       // --name (true), --name true|false, --name=false, or --no-name.
       sub.add_option_function<std::string>(
@@ -143,7 +161,8 @@ Configured resolve_settings(SettingsArgs& a, const CLI::App& sub) {
       throw InputError("give either " + t->cli_flag() + " or --optimize-" + dashed(t->name) + ", not both");
     if (t) given[t] = SettingValue{.optimize = true};
   }
-  return configure(*a.spec, a.table, given, [](const Setting& s) { return s.cli_flag(); });
+  return configure(*a.spec, a.table, given, [&a](const Setting& s) { return a.flag.count(&s) ? a.flag.at(&s) : s.cli_flag(); },
+                   a.command);
 }
 
 }  // namespace roasweep

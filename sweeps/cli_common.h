@@ -24,6 +24,10 @@ const ModelSpec& model_from_args(const std::vector<std::string>& args);
 std::string option_help(const std::string& help, const std::string& unit, const std::string& range,
                         const std::string& default_text);
 
+// --fail-on FLAG,...: the status flags that make the command exit 1 besides the failing
+// ones (sweeps/point.h, status_bits). Help lists every flag and the exit rule.
+void add_fail_on_option(CLI::App& sub, std::string& text);
+
 struct SettingsArgs {
   const ModelSpec* spec = nullptr;
   std::vector<Setting> table;
@@ -31,6 +35,7 @@ struct SettingsArgs {
   std::map<const Setting*, std::string> flag;  // the spelling used, for messages
   bool optimize_flag = false;                 // --optimize-<tuning>
   std::string model_name;                     // --model (already resolved into spec)
+  std::string command;                        // "simulate" refuses settings it does not use
 };
 
 // Registers --model and one flag per setting of `spec` on `sub` (which must allow extras:

@@ -13,6 +13,7 @@ void add_roa_command(CLI::App& app, std::function<int()>& action, const ModelSpe
   struct RoaCmd {
     SettingsArgs settings;
     bool json = false;
+    std::string fail_on;
   };
   auto cmd = std::make_shared<RoaCmd>();
   CLI::App* sub = app.add_subcommand(
@@ -20,11 +21,12 @@ void add_roa_command(CLI::App& app, std::function<int()>& action, const ModelSpe
   sub->allow_extras();
   add_settings_options(*sub, cmd->settings, spec);
   sub->add_flag("--json", cmd->json, "print one JSON object instead of text (keys: docs/schema.md)");
+  add_fail_on_option(*sub, cmd->fail_on);
   sub->footer("Values in the units stated per flag (lengths mm, slew rate mm/s, viscosity Pa*s); SI "
-              "inside.\nExit status: 0 ok, 1 a result that carries a status flag (no feasible "
-              "tuning, not an interval, scan limit, solver failures), 2 bad input.");
+              "inside.\n" + status_exit_help());
   sub->callback([cmd, &action, sub, &spec] {
     action = [cmd, sub, &spec]() -> int {
+      const int fail_on = parse_fail_on(cmd->fail_on);
       const Configured c = resolve_settings(cmd->settings, *sub);
       FileDataSource data;
       Integrator integ;
@@ -35,7 +37,7 @@ void add_roa_command(CLI::App& app, std::function<int()>& action, const ModelSpe
         std::cout << point_json(schema, v).dump(2) << "\n";
       else
         print_point_text(schema, v, std::cout);
-      return r.status != kStatusOk ? 1 : 0;
+      return exit_status_for(r.status, fail_on);
     };
   });
 }

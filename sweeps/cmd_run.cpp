@@ -60,6 +60,7 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
   struct RunCmd {
     std::string config;
     std::string shard;
+    std::string fail_on;
     RunOptions opt;
   };
   auto cmd = std::make_shared<RunCmd>();
@@ -87,6 +88,7 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
                   "with 'roasweep merge' [default output: the config's output name with "
                   ".shardI-of-N before .h5]")
       ->type_name("I/N");
+  add_fail_on_option(*sub, cmd->fail_on);
   sub->add_flag("-q,--quiet", cmd->opt.quiet, "no progress output on stderr");
   sub->add_flag("--dry-run", cmd->opt.dry_run,
                 "check the config, the models of every point and the output path as a run "
@@ -100,9 +102,9 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
       "Every finished point is appended to OUTPUT.journal (fsync'd) so that a crash or kill "
       "loses only the points in flight; the HDF5 file is written atomically at the end and "
       "the journal removed.\nSIGINT/SIGTERM: finish the points in flight, keep the journal, "
-      "exit 130 (SIGINT) or 143 (SIGTERM).\nExit status: 0 all points ok, 1 some points with solver failures or errors "
-      "(file still written), 2 bad config or output path (nothing written, no simulation), "
-      "3 internal error, 4 output failure during the run (disk full, directory removed or "
+      "exit 130 (SIGINT) or 143 (SIGTERM).\n" + status_exit_help() +
+      " For run: 1 means the file was still written; 2 a bad config or output path (nothing "
+      "written, no simulation), 4 output failure during the run (disk full, directory removed or "
       "read-only: OUTPUT not written, finished points kept in OUTPUT.journal), 130/143 "
       "interrupted.");
   sub->callback([cmd, &action] {
@@ -116,11 +118,13 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
           return 2;
         }
         RunOptions wopt = cmd->opt;
+        wopt.fail_on = parse_fail_on(cmd->fail_on);
         return run_over_mpi(worker_cfg, wopt);
       }
 #endif
-      const SweepConfig cfg = load_config(cmd->config);
       RunOptions opt = cmd->opt;
+      opt.fail_on = parse_fail_on(cmd->fail_on);
+      const SweepConfig cfg = load_config(cmd->config);
       if (!cmd->shard.empty()) {
         parse_shard(cmd->shard, opt);
         if (opt.output.empty()) opt.output = shard_output_name(cfg.output, opt);

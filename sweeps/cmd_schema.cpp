@@ -1,8 +1,10 @@
 // `roasweep schema`: the settings and result-column tables as Markdown — the reference
 // docs/schema.md is this command's output (a test compares them), so the documentation of
 // every key, unit, range, default and result quantity cannot drift from the code.
+#include <algorithm>
 #include <iostream>
 
+#include "engine/error.h"
 #include "engine/text.h"
 #include "models/registry.h"
 #include "sweeps/commands.h"
@@ -33,6 +35,23 @@ std::string range_cell(const Setting& s) {
   return "";
 }
 
+void print_states(const ModelSpec& spec, std::ostream& os) {
+  os << "| state | unit (SI) | shown in | also accepted | meaning |\n| --- | --- | --- | --- | --- |\n";
+  for (const StateSpec& s : spec.states) {
+    std::vector<std::string> also;
+    for (const std::string& a : s.aliases) also.push_back("`" + a + "`");
+    os << "| `" << s.name << "` | " << s.unit << " | " << milli_unit(s.unit) << " | " << join(also) << " | "
+       << cell(s.meaning) << " |\n";
+  }
+}
+
+void print_status(std::ostream& os) {
+  os << "| bit | flag | exit | meaning |\n| --- | --- | --- | --- |\n";
+  for (const StatusBitInfo& b : status_bits())
+    os << "| " << b.bit << " | `" << b.name << "` | " << (b.fails ? "1" : "0 (1 with --fail-on)") << " | "
+       << cell(b.meaning) << " |\n";
+}
+
 void print_settings(const ModelSpec& spec, std::ostream& os) {
   os << "| section | key | unit | allowed | default | also accepted | meaning |\n"
         "| --- | --- | --- | --- | --- | --- | --- |\n";
@@ -43,7 +62,8 @@ void print_settings(const ModelSpec& spec, std::ostream& os) {
       if (a != s.qualified_key()) also.push_back("`" + a + "`");
     os << "| " << s.section << " | `" << s.name << "`" << (s.sweepable ? " (axis)" : "") << " | "
        << (s.unit.empty() ? "" : s.unit) << " | " << cell(range_cell(s)) << " | " << cell(s.default_text)
-       << " | " << join(also) << " | " << cell(s.help) << " |\n";
+       << " | " << join(also) << " | " << cell(s.help) << (s.analyses.empty() ? "" : " (analysis " + join(s.analyses, ", ") + ")")
+       << (s.simulate ? "" : "; not simulate") << " |\n";
   }
 }
 
@@ -79,6 +99,48 @@ std::string tolerance_text(const ResultColumn& c) {
   return s;
 }
 
+ResultSchema default_schema(const ModelSpec& spec) {
+  std::vector<Quantity> derived;
+  try {
+    FileDataSource data;
+    derived = spec.build(default_params(spec), data)->derived();
+  } catch (const std::exception&) {
+    // A model whose defaults do not build has no derived rows to show.
+  }
+  return result_schema(spec, derived, default_settings(spec));
+}
+
+// The keys of `roa --json` (README's table is this output).
+void print_json_keys(const ModelSpec& spec, std::ostream& os) {
+  os << "| key | shown in | meaning |\n| --- | --- | --- |\n";
+  for (const ResultColumn& c : default_schema(spec).columns) {
+    if (!(c.views & kViewJson)) continue;
+    os << "| `" << (c.json_group.empty() ? "" : c.json_group + ".") << c.key() << "` | " << c.shown_unit() << " | "
+       << cell(c.description) << " |\n";
+  }
+}
+
+// The exit status of every command (README's and docs/failures.md's table is this output).
+void print_exit(std::ostream& os) {
+  std::vector<std::string> fail, info;
+  for (const StatusBitInfo& b : status_bits()) (b.fails ? fail : info).push_back("`" + std::string(b.name) + "`");
+  os << "| exit | meaning |\n| --- | --- |\n"
+     << "| 0 | completed: every point has a valid result; flags that qualify it (" << join(info)
+     << ") are information in the results, not failures |\n"
+     << "| 1 | results written, but some point has no valid result (" << join(fail)
+     << ": `roasweep info` lists them with CVODE's message), or carries a flag named by `--fail-on FLAG,...` "
+        "(`roa`, `slice`, `run`; `any`: every flag); `simulate`: the run ended in `solver_failure`; `regress`: "
+        "drift |\n"
+     << "| 2 | bad input (flag, config, data file, output path, a setting that does not apply to the command or "
+        "analysis) or, for `regress`/`merge`, files not comparable: one line on stderr naming the file, line, "
+        "key/value and allowed range; nothing simulated, no file written |\n"
+     << "| 3 | internal error (a bug: please report it with the command line) |\n"
+     << "| 4 | output failure during a run (disk full, output directory removed or read-only): the run stops, "
+        "the results file is not written, finished points stay in the journal for `--resume` |\n"
+     << "| 130 / 143 | SIGINT / SIGTERM: points in flight are finished and journaled, `--resume` completes the run "
+        "|\n";
+}
+
 void print_columns(const ModelSpec& spec, std::ostream& os) {
   std::vector<Quantity> derived;
   try {
@@ -99,12 +161,32 @@ void print_columns(const ModelSpec& spec, std::ostream& os) {
 
 void add_schema_command(CLI::App& app, std::function<int()>& action, const ModelSpec&) {
   auto only = std::make_shared<std::string>();
+  auto table = std::make_shared<std::string>();
   CLI::App* sub = app.add_subcommand(
       "schema", "print the settings and result-column tables of every model (or of --model) as "
                 "Markdown: the reference docs/schema.md");
   sub->add_option("--model", *only, "only this model")->type_name("NAME");
-  sub->callback([only, &action] {
-    action = [only]() -> int {
+  sub->add_option("--table", *table,
+                  "print only one table: status (the status flags and their exit), exit (the exit status), "
+                  "states, settings, columns or json (the keys of 'roa --json'; of --model, default "
+                  "pm_levitation)")
+      ->type_name("NAME");
+  sub->callback([only, table, &action] {
+    action = [only, table]() -> int {
+      if (!table->empty()) {
+        const std::vector<std::string> tables{"status", "exit", "states", "settings", "columns", "json"};
+        if (std::find(tables.begin(), tables.end(), *table) == tables.end())
+          throw InputError("--table '" + *table + "' is not a table" + did_you_mean(*table, tables) +
+                           "; allowed: " + join(tables));
+        const ModelSpec& m = find_model(only->empty() ? "pm_levitation" : *only);
+        if (*table == "status") print_status(std::cout);
+        else if (*table == "exit") print_exit(std::cout);
+        else if (*table == "states") print_states(m, std::cout);
+        else if (*table == "settings") print_settings(m, std::cout);
+        else if (*table == "columns") print_columns(m, std::cout);
+        else print_json_keys(m, std::cout);
+        return 0;
+      }
       std::cout << "# roasweep settings and results, per model\n\n"
                    "Generated by `roasweep schema` (a test checks that this file equals its output).\n"
                    "Every setting has one name: the TOML key in its section, the CLI flag (underscores\n"
@@ -112,11 +194,21 @@ void add_schema_command(CLI::App& app, std::function<int()>& action, const Model
                    "value is in the unit shown. The unit-qualified key (`scan_step_mm`) and the legacy\n"
                    "names listed are accepted as the same setting. Result quantities are stored in SI\n"
                    "in HDF5 (attribute `units`; `display_unit`, `display_per_si` give the shown unit)\n"
-                   "and shown in the display unit in JSON (key = name + unit) and text.\n";
+                   "and shown in the display unit in JSON (key = name + unit) and text.\n"
+                   "\n## Status flags and exit status\n\n"
+                   "A point's `status` is `ok` (0) or the sum of these bits (`+`-joined names in JSON and\n"
+                   "text). A flag whose exit is 1 means the point has no valid result; the others qualify\n"
+                   "a valid result and are information (exit 0) unless `--fail-on` names them.\n\n";
+      print_status(std::cout);
+      std::cout << "\n";
+      print_exit(std::cout);
       for (const ModelSpec* m : models()) {
         if (!only->empty() && m->name != *only) continue;
         std::cout << "\n## " << m->name << "\n\n" << m->summary << " (" << m->source << ").\n\n### Settings\n\n";
         print_settings(*m, std::cout);
+        std::cout << "\n### State\n\nThe closed loop's state components (`--plane`, region files, `simulate` "
+                     "output), in SI; settings and text show them in thousandths (the `shown in` unit).\n\n";
+        print_states(*m, std::cout);
         std::cout << "\n### Result columns\n\n";
         print_columns(*m, std::cout);
       }

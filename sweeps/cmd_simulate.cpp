@@ -135,6 +135,7 @@ void add_simulate_command(CLI::App& app, std::function<int()>& action, const Mod
       "simulate", "one closed-loop trajectory from the initial state of displacement x0, with the "
                   "settings and tuning 'roa' would use");
   sub->allow_extras();
+  cmd->settings.command = "simulate";
   add_settings_options(*sub, cmd->settings, spec);
   const std::string g = "Trajectory";
   sub->add_option("--x0", cmd->x0_text,

@@ -41,6 +41,7 @@ struct SliceCmd {
   bool force = false;
   std::string out;
   int threads = 0;
+  std::string fail_on;
 };
 
 // --grid and --analysis agree; the analysis the command runs goes into the given settings.
@@ -394,6 +395,7 @@ int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
     check_output_path(c.out, "", "-o: ");
   }
   const Configured conf = resolve_settings(c.settings, sub);
+  parse_fail_on(c.fail_on);  // checked before any simulation
   FileDataSource data;
   Integrator integ;
   // The point as roa solves it (tuning, ROA'); the analysis runs below on all threads.
@@ -437,7 +439,7 @@ int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
     line(std::cout, "threads", std::to_string(threads) + " (results do not depend on it)");
     if (!c.out.empty()) line(std::cout, "output", c.out + " (outputs/plot/plot_slice.py draws it)");
   }
-  return point.status != kStatusOk ? 1 : 0;
+  return exit_status_for(point.status, parse_fail_on(c.fail_on));
 }
 
 }  // namespace
@@ -462,9 +464,9 @@ void add_slice_command(CLI::App& app, std::function<int()>& action, const ModelS
                   "worker threads (OpenMP), one ray, vertex or block of samples per job; results do not depend "
                   "on it [default: all cores, OMP_NUM_THREADS if set]")
       ->check(CLI::Range(1, 4096))->group(g);
+  add_fail_on_option(*sub, cmd->fail_on);
   sub->footer("Plane and state quantities in thousandths of the SI unit of each component (mm, mm/s, mA, mm*s); "
-              "radii in reference magnitudes (--scales).\nExit status: 0 ok, 1 a result that carries a status "
-              "flag (as roa; solver failures of the analysis too), 2 bad input.");
+              "radii in reference magnitudes (--scales).\n" + status_exit_help());
   sub->callback([cmd, &action, sub, &spec] {
     action = [cmd, sub, &spec]() -> int { return run_slice(*cmd, *sub, spec); };
   });

@@ -1,5 +1,6 @@
 #include "sweeps/point.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "engine/error.h"
@@ -13,8 +14,8 @@ const std::vector<StatusBitInfo>& status_bits() {
        "no tuning in the bounds met the settling-time constraint"},
       {kStatusNotInterval, "not_interval", "the converging set along the line is not an interval"},
       {kStatusScanLimit, "scan_limit", "a side converged up to scan_max: its boundary is a lower bound"},
-      {kStatusSolverFailure, "solver_failure", "some simulations ended in solver_failure (see message)"},
-      {kStatusError, "error", "the point could not be evaluated (see message)"},
+      {kStatusSolverFailure, "solver_failure", "some simulations ended in solver_failure (see message)", true},
+      {kStatusError, "error", "the point could not be evaluated (see message)", true},
       {kStatusHorizonLimited, "horizon_limited",
        "a boundary was decided by a run still undecided at the horizon, or [analysis] runs ended undecided "
        "(counted as not converging; try extend_undecided or a longer horizon)"},
@@ -26,6 +27,54 @@ const std::vector<StatusBitInfo>& status_bits() {
        "a boundary moved by more than the bisection tolerance under a perturbed assumption"},
   };
   return bits;
+}
+
+int failing_status_bits() {
+  int m = 0;
+  for (const StatusBitInfo& b : status_bits())
+    if (b.fails) m |= b.bit;
+  return m;
+}
+
+int parse_fail_on(const std::string& text, const std::string& flag) {
+  std::vector<std::string> names{"any"};
+  for (const StatusBitInfo& b : status_bits()) names.push_back(b.name);
+  int m = 0;
+  if (text.empty()) return 0;  // not given: the failing flags alone
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    std::string name = text.substr(start, comma - start);
+    name.erase(0, name.find_first_not_of(" \t"));
+    name.erase(name.find_last_not_of(" \t") + 1);
+    start = comma + 1;
+    if (name == "any") {
+      for (const StatusBitInfo& b : status_bits()) m |= b.bit;
+      continue;
+    }
+    const auto it = std::find_if(status_bits().begin(), status_bits().end(),
+                                 [&](const StatusBitInfo& b) { return name == b.name; });
+    if (it == status_bits().end())
+      throw InputError(flag + " '" + text + "': '" + name + "' is not a status flag" + did_you_mean(name, names) +
+                       "; allowed: " + join(names));
+    m |= it->bit;
+  }
+  return m;
+}
+
+int exit_status_for(int status, int fail_on) { return (status & (failing_status_bits() | fail_on)) != 0 ? 1 : 0; }
+
+std::string status_exit_help() {
+  std::vector<std::string> fail, info;
+  std::string t = "Status flags of a point (in the result's status; '" + std::string("exit 1") +
+                  "': the point has no valid result):";
+  for (const StatusBitInfo& b : status_bits()) {
+    (b.fails ? fail : info).push_back(b.name);
+    t += "\n  " + std::string(b.name) + (b.fails ? " (exit 1)" : "") + ": " + b.meaning;
+  }
+  return t + "\nExit status: 0 completed (flags that qualify a valid result are information: " + join(info) +
+         "), 1 a point has no valid result (" + join(fail) +
+         ") or carries a flag named by --fail-on, 2 bad input, 3 internal error.";
 }
 
 std::string status_text(int s) {

@@ -20,11 +20,15 @@ struct SolveSettings {
   bool optimize = true;      // optimise the tuning parameter (β) when the model has one
   double fixed_tuning = 0;   // used when !optimize (0: the model's default)
   bool sensitivity = false;  // re-bisect each boundary under perturbed assumptions
-  AnalysisSettings analysis;  // [analysis]: what the point computes after ROA' (issue 10)
+  AnalysisSettings analysis;  // [analysis]: what the point computes after ROA'
+  // Threads of the [analysis] of one point (Python roa(threads=N)); 0: serially on the
+  // point's Integrator (a sweep job). Results do not depend on it.
+  int analysis_threads = 0;
 };
 
 // Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on
-// the result: `roa` and `run` exit with status 1 (docs/failures.md).
+// the result; the flags whose point has no valid result (StatusBitInfo::fails) make `roa`,
+// `slice` and `run` exit 1, the others are information (exit 0) unless named by --fail-on.
 enum StatusBits : int {
   kStatusOk = 0,
   kStatusSettlingInfeasible = 1,  // no tuning in the bounds met the settling constraint
@@ -46,9 +50,23 @@ struct StatusBitInfo {
   int bit;
   const char* name;
   const char* meaning;
+  // The point has no valid result (a run could not be completed, the point could not be
+  // evaluated): the commands exit 1. The other flags qualify a valid result (a bound, what
+  // decided it, the model's range) and are information: exit 0 unless --fail-on names them.
+  bool fails = false;
 };
 const std::vector<StatusBitInfo>& status_bits();
 std::string status_text(int status);  // "ok" or "a+b"
+
+// The exit rule of the commands that report points (roa, slice, run): the bits that fail.
+int failing_status_bits();
+// --fail-on's value: a comma-separated list of flag names (or `any`) -> their bits, added to
+// the failing ones. Throws InputError naming `flag`, the bad name and the allowed names.
+int parse_fail_on(const std::string& text, const std::string& flag = "--fail-on");
+// 0, or 1 when `status` (the union of the points' bits) has a failing bit or one of `fail_on`.
+int exit_status_for(int status, int fail_on);
+// The exit rule as text for --help: every flag, whether it fails, what it means.
+std::string status_exit_help();
 
 struct PointResult {
   std::vector<Quantity> derived;

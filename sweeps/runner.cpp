@@ -173,7 +173,12 @@ std::vector<JournalRecord> write_output(const SweepConfig& cfg, const ResultSche
 int report(const SweepConfig& cfg, const RunOptions& opt, const RunPlan& p, const std::vector<JournalRecord>& recs,
            std::ostream& log) {
   std::size_t ok = 0;
-  for (const JournalRecord& r : recs) ok += static_cast<int>(r.number("status", kStatusError)) == kStatusOk;
+  int all = 0;  // the union of the points' status bits
+  for (const JournalRecord& r : recs) {
+    const int s = static_cast<int>(r.number("status", kStatusError));
+    ok += s == kStatusOk;
+    all |= s;
+  }
   if (!opt.quiet) {
     log << "roasweep: wrote " << p.out << ": " << recs.size() << " points";
     if (sharded(opt)) log << " (shard " << shard_text(opt) << " of " << cfg.points.size() << ")";
@@ -181,7 +186,7 @@ int report(const SweepConfig& cfg, const RunOptions& opt, const RunPlan& p, cons
     if (ok != recs.size()) log << ", " << recs.size() - ok << " with status flags (roasweep info " << p.out << ")";
     log << "\n";
   }
-  return ok == recs.size() ? 0 : 1;
+  return exit_status_for(all, opt.fail_on);
 }
 
 }  // namespace

@@ -48,6 +48,7 @@ struct RunOptions {
   bool force = false;            // overwrite an existing output / discard a journal
   std::string output;            // overrides [output] path when non-empty
   double progress_every_s = 5.0; // plain progress line interval when stderr is not a TTY
+  int fail_on = 0;               // status bits that exit 1 besides the failing ones (--fail-on)
   bool dry_run = false;          // every check of a real run (config, models, output path,
                                  // journal), then return 0 before anything is written
   // --shard I/N: compute only the points k with k mod N == I and write a shard file

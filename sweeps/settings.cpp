@@ -1,5 +1,6 @@
 #include "sweeps/settings.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -179,7 +180,7 @@ void add_tuning_rows(const TuningSpec& t, std::vector<Setting>& rows) {
                       [](Configured& c, double v) { c.solve.tuning.hi = v; }, legacy_max));
   rows.push_back(choice("controller", t.name + "_search", {"fast", "classic"}, "fast",
                         "optimiser of " + t.name + ": fast (payoff lattice, about 150 simulations per "
-                        "point) or classic (grid + golden section, about 400; the search before issue 14)",
+                        "point) or classic (grid + golden section, about 400 simulations; the reference the fast one is tested against)",
                         [](Configured& c, const std::string& v) {
                           c.solve.tuning.search = v == "classic" ? TuningSearch::classic : TuningSearch::fast;
                         }));
@@ -262,8 +263,8 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
     rows.push_back(m);
   }
   rows.push_back(choice("simulation", "nonstiff_method", {"dopri5", "adams"}, "dopri5",
-                        "integrator of non-stiff loops under method auto: dopri5, or adams (CVODE, the path "
-                        "before issue 14; auto takes it for loops with impacts, e.g. servo end stops)",
+                        "integrator of non-stiff loops under method auto: dopri5, or adams (CVODE's "
+                        "Adams-Moulton; auto takes it for loops with impacts, e.g. servo end stops)",
                         [](Configured& c, const std::string& v) { c.solve.integ.nonstiff_method = method_from_name(v); }));
   {
     Setting m = real("simulation", "max_steps", "", 1.0, {1, 1e9}, 500000,
@@ -404,8 +405,34 @@ void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, co
   check_analysis_settings(spec, table, c, name);
 }
 
+namespace {
+
+// A given setting the configured run does not use: an error naming where it applies.
+void check_applicable(const std::vector<Setting>& table, const std::map<const Setting*, SettingValue>& given,
+                      const Configured& c, const SettingNamer& name, const std::string& command) {
+  const std::string kind = analysis_name(c.solve.analysis.kind);
+  for (const Setting& row : table) {
+    if (!given.count(&row)) continue;
+    const Setting* s = &row;
+    if (command == "simulate" && !s->simulate)
+      throw InputError(name(*s) + " does not apply to simulate (one trajectory, no [analysis]); it applies to " +
+                       (s->analyses.empty() ? std::string("roa, slice and run")
+                                            : "slice and run with analysis " + join(s->analyses, " or ")));
+    if (s->analyses.empty() ||
+        std::find(s->analyses.begin(), s->analyses.end(), kind) != s->analyses.end())
+      continue;
+    throw InputError(name(*s) + " applies only to analysis " + join(s->analyses, " or ") + ", not to analysis " +
+                     kind + (kind == "roa" ? " (the default: the ROA' line alone; choose one with the analysis "
+                                             "setting, or run 'roasweep slice')"
+                                           : ""));
+  }
+}
+
+}  // namespace
+
 Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
-                     const std::map<const Setting*, SettingValue>& given, const SettingNamer& name) {
+                     const std::map<const Setting*, SettingValue>& given, const SettingNamer& name,
+                     const std::string& command) {
   Configured c;
   c.solve = default_settings(spec);
   for (const Setting& s : table) {
@@ -413,12 +440,13 @@ Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
     if (it != given.end()) s.apply(c, it->second, true);
     else if (s.default_value) s.apply(c, *s.default_value, false);
   }
+  check_applicable(table, given, c, name, command);
   check_settings(spec, table, c, name);
   return c;
 }
 
 Configured configure_from_text(const ModelSpec& spec, const std::map<std::string, std::string>& kv,
-                               const std::string& base_dir) {
+                               const std::string& base_dir, const std::string& command) {
   const std::vector<Setting> table = settings_for(spec);
   std::map<const Setting*, SettingValue> given;
   std::vector<std::string> names;
@@ -431,7 +459,7 @@ Configured configure_from_text(const ModelSpec& spec, const std::map<std::string
     if (given.count(s)) throw InputError(k + ": " + s->name + " is given twice");
     given[s] = parse_setting_text(*s, v, k, base_dir);
   }
-  return configure(spec, table, given, [](const Setting& s) { return s.name; });
+  return configure(spec, table, given, [](const Setting& s) { return s.name; }, command);
 }
 
 }  // namespace roasweep

@@ -73,6 +73,11 @@ struct Setting {
   std::vector<std::string> aliases;  // legacy keys, accepted (the qualified key always is)
   bool sweepable = false;            // may be a [[sweep.axis]] key
   bool is_path = false;              // text naming a file, relative to the config's folder
+  // Where the setting applies, checked in one place (configure): the [analysis] analyses
+  // that use it (empty: all, or not an analysis setting), and whether `simulate` (one
+  // trajectory, no analysis) does. A given setting that does not apply is an error.
+  std::vector<std::string> analyses;
+  bool simulate = true;
   std::function<void(Configured&, const SettingValue&, bool given)> apply;
 
   std::string cli_flag() const;                     // "--scan-step"
@@ -112,8 +117,11 @@ using SettingNamer = std::function<std::string(const Setting&)>;
 // Applies `given` (setting -> value) over the defaults of every setting, then the checks
 // that involve several settings (scan_step <= scan_max, tuning_min < tuning_max, ...), so a
 // configuration is valid before any work starts. Throws InputError naming the settings.
+// `command`: the command the settings are for ("simulate" refuses the settings it does
+// not use; "" = roa, slice, run, Python roa).
 Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
-                     const std::map<const Setting*, SettingValue>& given, const SettingNamer& name);
+                     const std::map<const Setting*, SettingValue>& given, const SettingNamer& name,
+                     const std::string& command = "");
 
 // The same checks on already-configured settings (the options-struct IsValid).
 void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, const Configured& c,
@@ -122,6 +130,6 @@ void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, co
 // Key -> text inputs (Python keywords, tests): every key resolved against the table (with
 // "did you mean"), parsed, configured. Throws InputError.
 Configured configure_from_text(const ModelSpec& spec, const std::map<std::string, std::string>& kv,
-                               const std::string& base_dir = "");
+                               const std::string& base_dir = "", const std::string& command = "");
 
 }  // namespace roasweep

@@ -58,11 +58,13 @@ if(ROASWEEP_MPI)
   target_compile_definitions(test_mpi PRIVATE ROASWEEP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 
-# README examples are the binary's output (scripts/readme_examples.py --update regenerates).
+# README examples and tables (and docs/sweeps.md's, docs/failures.md's) are the binary's output
+# (scripts/readme_examples.py --update regenerates).
 add_test(NAME ReadmeExamples.AreTheOutputOfTheBinary
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/readme_examples.py
                  --binary $<TARGET_FILE:roasweep> --cwd ${PROJECT_SOURCE_DIR} --check
-                 ${PROJECT_SOURCE_DIR}/README.md
+                 ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/docs/sweeps.md
+                 ${PROJECT_SOURCE_DIR}/docs/failures.md
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # The plot scripts (outputs/plot/) on small real sweeps (tests/plots/*.toml, about 2 s of

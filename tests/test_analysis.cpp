@@ -1,4 +1,4 @@
-// Issue 10 through the schema: the list setting kind (SettingKind::numbers), the [analysis]
+// The region analyses through the schema: the list setting kind (SettingKind::numbers), the [analysis]
 // settings (sweeps/analysis.h), `roasweep slice`, and analyses inside sweeps (journal,
 // resume, shards, threads). Sources of the expected values: the settings rows themselves
 // (ranges, counts, units), `roasweep roa` of the same parameters (the +x / -x rays of the
@@ -150,6 +150,73 @@ TEST(SliceCli, BadPlaneNamesTheStatesAndExitsTwo) {
   EXPECT_NE(r.err.find("'x' is given twice"), std::string::npos) << r.err;
 }
 
+// A setting the run does not use is an error (exit 2) naming where it applies; the check is
+// the settings table's (Setting::analyses, Setting::simulate), the same for flags and configs.
+TEST(SliceCli, InapplicableSettingsAreErrorsNamingWhereTheyApply) {
+  auto r = run_command(roasweep_cmd("roa --rays 8"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--rays applies only to analysis slice, not to analysis roa"), std::string::npos) << r.err;
+  r = run_command(roasweep_cmd("slice --analysis basin_fraction --rays 8"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--rays applies only to analysis slice, not to analysis basin_fraction"), std::string::npos)
+      << r.err;
+  r = run_command(roasweep_cmd("slice --grid --min-displacement-directions 8"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--min-displacement-directions applies only to analysis min_displacement"), std::string::npos)
+      << r.err;
+  r = run_command(roasweep_cmd("simulate --x0 1 --analysis slice --plane x,y"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--analysis does not apply to simulate"), std::string::npos) << r.err;
+  r = run_command(roasweep_cmd("simulate --x0 1 --plane x,y"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--plane does not apply to simulate (one trajectory, no [analysis]); it applies to slice and "
+                       "run with analysis slice or grid"),
+            std::string::npos)
+      << r.err;
+  // simulate's --help does not offer them.
+  r = run_command(roasweep_cmd("simulate --help"));
+  EXPECT_EQ(r.out.find("--plane"), std::string::npos);
+  // A config: analysis = "slice" with basin_samples, named by file and line.
+  const fs::path dir = fs::temp_directory_path() / ("roasweep-inapplicable-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string cfg = (dir / "c.toml").string();
+  std::ofstream(cfg) << "[analysis]\nanalysis = \"slice\"\nbasin_samples = 10\n"
+                        "[sweep]\n[[sweep.axis]]\nkey = \"slew_rate\"\nvalues = [40]\n";
+  r = run_command(roasweep_cmd("run " + cfg + " --dry-run"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(cfg + ":3: [analysis] basin_samples applies only to analysis basin_fraction, not to analysis "
+                             "slice"),
+            std::string::npos)
+      << r.err;
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
+// --scales may leave a component undisplaced for min_displacement: no plane is checked.
+TEST(SliceCli, ScalesAreNotCheckedAgainstAPlaneMinDisplacementDoesNotHave) {
+  const auto r = run_command(roasweep_cmd("slice --analysis min_displacement --scales 0,10,1,10 "
+                                          "--min-displacement-directions 4 --beta 3.16e-6 --medium soybean_oil"));
+  EXPECT_LE(r.status, 1) << r.err;
+  const auto g = run_command(roasweep_cmd("slice --scales 0,10,1,10 --rays 4"));  // the (x, v_x) plane: x is 0
+  EXPECT_EQ(g.status, 2);
+  EXPECT_NE(g.err.find("reference magnitude of the plane's component 'x' is 0"), std::string::npos) << g.err;
+}
+
+// One name per quantity across models: the ball's velocity is v_x everywhere; em's and
+// ce152's former name v is its alias.
+TEST(SliceCli, StateNamesAreOnePerQuantityWithTheOldNamesAsAliases) {
+  for (const char* model : {"ce152", "em1d"}) {
+    auto r = run_command(roasweep_cmd(std::string("slice --model ") + model + " --plane v_x,x --rays 4 --json"));
+    ASSERT_LE(r.status, 1) << model << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["plane"], "v_x,x") << model;
+    r = run_command(roasweep_cmd(std::string("slice --model ") + model + " --plane x,v --rays 4 --json"));
+    ASSERT_LE(r.status, 1) << model << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["plane"], "x,v_x") << model << ": the alias is reported by its name";
+  }
+  const auto s = run_command(roasweep_cmd("schema --table states --model ce152"));
+  EXPECT_NE(s.out.find("| `v_x` | m/s | mm/s | `v` |"), std::string::npos) << s.out;
+}
+
 // The region file of `slice -o`, summarised by `info`: its format, every group, and per-ray
 // Outcome counts that add up to the rays (source: the slice's own text output).
 TEST(SliceCli, InfoSummarisesARegionFile) {
@@ -186,11 +253,15 @@ class AnalysisSweeps : public ::testing::TestWithParam<const char*> {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("roasweep-analysis-" + std::to_string(::getpid()) + "-" + GetParam());
     fs::create_directories(dir_);
+    // Only the settings the analysis uses (the others would be refused: they do not apply).
+    const std::string kind = GetParam();
+    const std::string keys = kind == "slice"              ? "rays = 12\n"
+                             : kind == "min_displacement" ? "min_displacement_directions = 8\n"
+                             : kind == "basin_fraction"   ? "basin_samples = 96\nbasin_low = [-3, -30, -3, -30]\n"
+                                                            "basin_high = [3, 30, 3, 30]\n"
+                                                          : "grid_coarse = 4\ngrid_levels = 2\n";
     std::ofstream(p("sweep.toml")) << "[model]\nmedium = \"soybean_oil\"\n[controller]\nbeta = 3.16e-6\n"
-                                      "[analysis]\nanalysis = \"" << GetParam() << "\"\nrays = 12\n"
-                                      "min_displacement_directions = 8\nbasin_samples = 96\n"
-                                      "basin_low = [-3, -30, -3, -30]\nbasin_high = [3, 30, 3, 30]\n"
-                                      "grid_coarse = 4\ngrid_levels = 2\n"
+                                      "[analysis]\nanalysis = \"" << kind << "\"\n" << keys <<
                                       "[sweep]\nmode = \"grid\"\n[[sweep.axis]]\nkey = \"slew_rate\"\n"
                                       "values = [40, 80, 120, 160]\n";
   }

@@ -283,12 +283,34 @@ TEST(CliSchema, HelpIsPerModelAndInOneFormat) {
   EXPECT_NE(ce.out.find("--optimize-rho"), std::string::npos);
 }
 
-TEST(CliSchema, RoaExitsOneWhenTheResultCarriesAFlag) {
-  // Olive oil, r = 0.05 mm: no beta meets T_s = 1 s (README, Fig. 6): flagged, exit 1.
+TEST(CliSchema, InformationFlagsExitZeroFailOnMakesThemExitOne) {
+  // Olive oil, r = 0.05 mm: no beta meets T_s = 1 s (README, Fig. 6): flagged, but the ROA'
+  // at the best-settling beta is a valid result: exit 0; --fail-on names it: exit 1.
   const auto r = run_command(roasweep_cmd("roa --radius 0.05 --medium olive_oil --json"));
-  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
   const std::string status = nlohmann::json::parse(r.out)["status"];
   EXPECT_NE(status.find("settling_infeasible"), std::string::npos) << status;
+  EXPECT_EQ(run_command(roasweep_cmd("roa --radius 0.05 --medium olive_oil --fail-on settling_infeasible")).status, 1);
+  EXPECT_EQ(run_command(roasweep_cmd("roa --radius 0.05 --medium olive_oil --fail-on extrapolated,any")).status, 1);
+  EXPECT_EQ(run_command(roasweep_cmd("roa --radius 0.05 --medium olive_oil --fail-on scan_limit")).status, 0);
+  const auto bad = run_command(roasweep_cmd("roa --fail-on extrapolate"));
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("'extrapolate' is not a status flag (did you mean 'extrapolated'?)"), std::string::npos)
+      << bad.err;
+}
+
+TEST(CliSchema, HelpOfEveryPointCommandListsEveryFlagAndTheExitRuleOfTheTable) {
+  // The one table (status_bits) says which flags fail; every --help shows it.
+  for (const char* cmd : {"roa", "slice", "run"}) {
+    const auto h = run_command(roasweep_cmd(std::string(cmd) + " --help"));
+    ASSERT_EQ(h.status, 0) << cmd;
+    EXPECT_NE(h.out.find("--fail-on"), std::string::npos) << cmd;
+    for (const StatusBitInfo& b : status_bits()) {
+      const std::string entry = "  " + std::string(b.name) + (b.fails ? " (exit 1): " : ": ");
+      EXPECT_NE(h.out.find(entry), std::string::npos) << cmd << " --help lacks " << entry << "\n" << h.out;
+    }
+  }
+  EXPECT_EQ(failing_status_bits(), kStatusSolverFailure | kStatusError);
 }
 
 class RunPaths : public ::testing::Test {
@@ -342,10 +364,13 @@ TEST_F(RunPaths, RelativeDataPathsAreTheConfigsAndABadOneIsReportedAtItsLine) {
   expect_exit2("run " + bad.string() + " --dry-run -o " + (dir_ / "o.h5").string(), bad.string() + ":2: [model] field_data");
 }
 
-TEST_F(RunPaths, RunExitsOneWhenAPointCarriesAFlagAndInfoOnAMissingFileSaysSo) {
+TEST_F(RunPaths, RunExitsZeroForInformationFlagsOneWithFailOnAndInfoOnAMissingFileSaysSo) {
   const fs::path cfg = write("f.toml", "[model]\nmedium = \"olive_oil\"\n[sweep]\n[[sweep.axis]]\nkey = \"radius\"\nvalues = [0.05]\n");
   const auto r = run_command(roasweep_cmd("run " + cfg.string() + " -o " + (dir_ / "f.h5").string() + " --quiet"));
-  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(r.status, 0) << r.err;
+  const auto f = run_command(roasweep_cmd("run " + cfg.string() + " -o " + (dir_ / "f.h5").string() +
+                                          " --quiet --force --fail-on settling_infeasible"));
+  EXPECT_EQ(f.status, 1) << f.err;
   const auto info = run_command(roasweep_cmd("info " + (dir_ / "f.h5").string()));
   EXPECT_NE(info.out.find("settling_infeasible 1"), std::string::npos) << info.out;
   expect_exit2("info " + (dir_ / "missing.h5").string(), "No such file or directory");
