@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Exploring roasweep results from Python (issue 11): a sweep file as an xarray.Dataset,
+"""Exploring roasweep results from Python: a sweep file as an xarray.Dataset,
 selection by label, a plot, and single ROA' evaluations beside a sweep.
 
     ./scripts/reproduce.sh            # or: roasweep run sweeps/configs/fig5.toml -o results/fig5.h5
@@ -7,8 +7,8 @@ selection by label, a plot, and single ROA' evaluations beside a sweep.
         [--fig5 results/fig5.h5] [--fig6 results/fig6.h5] [--out results/explore.png]
 
 Debian's /usr/bin/python3 with python3-xarray, python3-h5netcdf, python3-matplotlib.
-Part 1 needs only the results file. Part 2 calls roasweep.roa and NEEDS the compiled entry
-point roasweep._core.roa_json (issue 11, part 2); without it, part 2 says so and is skipped.
+Part 1 needs only the results file. Part 2 calls roasweep.roa, which needs the compiled
+module roasweep._core; without it, part 2 says so and is skipped.
 """
 import argparse
 import sys
@@ -58,8 +58,8 @@ def part1_fig5(path, out):
 
 
 def part2_fig6(path, radii_mm):
-    """NEEDS roasweep.roa (issue 11, part 2): ROA' at a few radii, one call each with the
-    sweep's own beta at that point, beside the fig6 sweep's values."""
+    """ROA' at a few radii by roasweep.roa, one call each with the sweep's own beta at that
+    point (SI in, SI out: the package's unit rule), beside the fig6 sweep's values."""
     ds = roasweep.open_results(path)
     tol_mm = ds.attrs["roa_tol_m"] * 1e3
     medium = ds.attrs.get("model.medium", "olive_oil")
@@ -71,12 +71,12 @@ def part2_fig6(path, radii_mm):
         at = ds.sel(radius=r * 1e-3, method="nearest")
         r_mm = float(at.radius) * 1e3
         try:
-            one = roasweep.roa(model="pm_levitation", medium=medium, radius_mm=r_mm,
-                               beta=float(at.beta), tol_mm=tol_mm)
-        except (NotImplementedError, ImportError) as e:  # no roa_json / no _core in this build
+            one = roasweep.roa(model="pm_levitation", medium=medium, radius=at.radius.values,
+                               beta=at.beta.values, tol=ds.attrs["roa_tol_m"])
+        except ImportError as e:  # no roasweep._core in this build
             print(f"  part 2 skipped: {e}")
             return None
-        rows.append((r_mm, float(at.x_L) * 1e3, one["x_L_mm"], float(at.x_H) * 1e3, one["x_H_mm"]))
+        rows.append((r_mm, float(at.x_L) * 1e3, one.x_L * 1e3, float(at.x_H) * 1e3, one.x_H * 1e3))
         print(f"  {r_mm:7.3f} {float(at.beta):9.3g} {rows[-1][1]:10.3f} {rows[-1][2]:9.3f} "
               f"{rows[-1][3]:10.3f} {rows[-1][4]:9.3f}")
     worst = max(max(abs(a - b), abs(c - d)) for _, a, b, c, d in rows)

@@ -2,36 +2,58 @@
 control systems, and sweeps of them (docs/python.md).
 
     import roasweep
-    ds = roasweep.open_results("results/fig5.h5")       # an xarray.Dataset
+    ds = roasweep.open_results("results/fig5.h5")       # an xarray.Dataset, SI
     ds.x_L.sel(medium="corn_syrup", slew_rate=0.04)      # metres; axes in SI
-    roasweep.models()                                    # parameters, units, ranges, defaults
+    r = roasweep.roa(medium="soybean_oil", radius=0.5e-3)
+    r.x_H, r["x_H_mm"], r.flags                          # 0.00466 (m), 4.66 (mm), []
+    roasweep.models()                                    # parameters, settings, states
 
-Pure Python (NumPy, h5py, xarray): open_results. Compiled (roasweep._core, pybind11; built
-into the build tree by CMake with ROASWEEP_PYTHON=ON): models(), and roa() / simulate()
-once the C++ entry points exist. Bad input raises InputError, a ValueError whose message is
-the CLI's.
+The unit rule: every number is in SI unless its name carries a unit. `radius=0.5e-3` is
+metres, `radius_mm=0.5` millimetres (the settings schema's unit-qualified key, as in
+configs); `r.x_L` is metres, `r["x_L_mm"]` millimetres (the key of `roasweep roa --json`);
+open_results and time series are SI. Numbers may be Python or NumPy scalars, lists may be
+lists, tuples or NumPy arrays.
+
+Pure Python (NumPy, h5py, xarray): open_results. Compiled (roasweep._core, pybind11, built
+by CMake into <build>/python): models(), roa(), simulate(). Bad input raises InputError, a
+ValueError whose message is the CLI's.
 
 Use Debian's /usr/bin/python3 with PYTHONPATH=<build>/python (e.g. build/release/python).
 """
 import json as _json
+import numbers as _numbers
+import os as _os
+import sys as _sys
 
 from ._results import open_results
 
-try:
-    from . import _core
-except ImportError as _e:  # the pure-Python parts work without the extension
-    _core = None
-    _core_error = _e
+__all__ = ["open_results", "models", "model", "roa", "simulate", "Result", "InputError"]
 
-__all__ = ["open_results", "models", "model", "roa", "simulate", "InputError"]
+
+def _load_core():
+    """(module, None), or (None, why it is missing: what to build and where)."""
+    try:
+        from . import _core
+        return _core, None
+    except ImportError as e:
+        here = _os.path.dirname(_os.path.abspath(__file__))
+        built = [n for n in _os.listdir(here) if n.startswith("_core") and n.endswith((".so", ".pyd"))]
+        if not built:
+            return None, (
+                f"the compiled module roasweep._core is not built in {here}. Build it with "
+                "`cmake --build --preset release --target roasweep_python_core` (./scripts/reproduce.sh "
+                "and ./scripts/test.sh do) and put the build's python folder on PYTHONPATH "
+                "(PYTHONPATH=build/release/python), not the source folder python/")
+        return None, (f"roasweep._core ({built[0]} in {here}) did not import: {e}; rebuild it for this "
+                      f"Python ({_sys.executable}, {_sys.version.split()[0]})")
+
+
+_core, _core_error = _load_core()
 
 
 def _need_core(what):
     if _core is None:
-        raise ImportError(
-            f"roasweep.{what} needs the compiled module roasweep._core, which did not import "
-            f"({_core_error}); build it with CMake (ROASWEEP_PYTHON=ON) and put "
-            "<build>/python on PYTHONPATH")
+        raise ImportError(f"roasweep.{what}: {_core_error}")
     return _core
 
 
@@ -46,12 +68,16 @@ else:
 
 
 def models():
-    """Every registered model as a dict: name, summary, source, parameters (a list of dicts:
-    name, kind "number"/"text", unit (what configs and keyword arguments use), si_unit,
-    si_per_unit, default (in unit; None if unset), min, max (None: unbounded),
-    min_exclusive, range (text), config_key, cli_flag, help, sweepable), tuning (name,
-    help, search_min, search_max, fixed_default, exclusive_min; None for a model without
-    a tuning parameter) and roa_defaults (scan_step_m, scan_max_m, tol_m)."""
+    """Every registered model as a dict: name, summary, source, parameters (name, kind
+    "number"/"text", unit (what configs and unit-qualified keywords use), si_unit,
+    si_per_unit, default (in unit; None if unset), min, max, min_exclusive, range,
+    config_key, cli_flag, help, sweepable), settings (every keyword roa()/simulate() take:
+    name, section, kind, unit, si_per_unit, qualified_key, aliases, range, default, help,
+    analyses (the [analysis] kinds it applies to; [] all), simulate (whether simulate()
+    takes it)), states (the closed loop's state components: name, unit (SI), meaning,
+    aliases), tuning (name, help, search_min, search_max, fixed_default, exclusive_min; None
+    without a tuning parameter), roa_defaults (scan_step_m, scan_max_m, tol_m) and
+    line_unit."""
     return _need_core("models").models()
 
 
@@ -61,17 +87,43 @@ def model(name):
     return _need_core("model").model(name)
 
 
+# ---- keyword arguments ------------------------------------------------------------------
+
+def _is_bool(v):
+    return isinstance(v, bool) or type(v).__name__ == "bool_"  # NumPy's bool_
+
+
+def _is_number(v):
+    return isinstance(v, _numbers.Real) and not _is_bool(v)
+
+
+def _number_text(v):
+    """The shortest text that reads back as the same double (NumPy scalars as their value)."""
+    if isinstance(v, _numbers.Integral):
+        return str(int(v))
+    return repr(float(v))
+
+
+def _plain(value):
+    """NumPy arrays and 0-d arrays as lists and scalars; tuples as lists."""
+    if hasattr(value, "tolist") and hasattr(value, "ndim"):
+        return value.tolist() if value.ndim else value.item()
+    if isinstance(value, tuple):
+        return list(value)
+    return value
+
+
 def _setting_text(key, value):
     """A keyword argument as the text a config file or flag would hold."""
-    if isinstance(value, bool):
+    value = _plain(value)
+    if _is_bool(value):
         return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)  # shortest text that reads back as the same double
+    if _is_number(value):
+        return _number_text(value)
     if isinstance(value, str):
         return value
-    if isinstance(value, (list, tuple)) and value and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-        return ",".join(repr(v) for v in value)  # a list setting (scales, basin_low, ...)
+    if isinstance(value, list) and value and all(_is_number(v) for v in value):
+        return ",".join(_number_text(v) for v in value)  # a list setting (scales, basin_low, ...)
     raise TypeError(f"roasweep: setting {key}: expected a number, bool, string or list of numbers, "
                     f"got {type(value).__name__}")
 
@@ -80,39 +132,190 @@ def _settings(kwargs):
     return {k: _setting_text(k, v) for k, v in kwargs.items()}
 
 
-def roa(**settings):
-    """ROA' of one configuration, as `roasweep roa --json` prints it: a dict with the same
-    keys and units (x_L_mm, x_H_mm, P_mm, d_mm, beta, status, ...).
+def _scaled(value, factor):
+    value = _plain(value)
+    if isinstance(value, list):
+        return [v / factor if _is_number(v) else v for v in value]
+    return value / factor if _is_number(value) else value
 
-    Keyword arguments are settings by their config names with the unit in the name, e.g.
-    roa(model="pm_levitation", medium="olive_oil", radius_mm=0.3, beta=1e-6);
-    beta omitted: optimised. The GIL is released while it runs.
 
-    NEEDS the C++ entry point roa_json (issue 11, part 2: provided with the schema rewrite
-    of sweeps/); until then this raises NotImplementedError."""
+def _schema_units(kwargs, extra=()):
+    """The unit rule on inputs: a keyword that is a setting's plain name and has a unit is
+    SI, given to the schema as its unit-qualified key in the schema's unit (radius=5e-4 ->
+    radius_mm=0.5). Unit-qualified keys, aliases and dimensionless settings pass unchanged.
+    `extra`: (name, unit, si_per_unit) of keywords that are not settings (simulate's x0).
+    Returns (settings as text, {sent key: (keyword, value)} of the converted ones)."""
     core = _need_core("roa")
-    if not hasattr(core, "roa_json"):
-        raise NotImplementedError(
-            "roasweep.roa: this build's roasweep._core has no roa_json yet (issue 11, part 2)")
-    return _json.loads(core.roa_json(_settings(settings)))
+    spec = core.model(str(kwargs.get("model", "pm_levitation"))) if hasattr(core, "model") else None
+    by_name = {}
+    if spec is not None:
+        for s in spec["settings"]:
+            if s.get("unit") and s.get("si_per_unit", 1.0) != 1.0 and s["kind"] in ("real", "numbers"):
+                by_name[s["name"]] = (s["qualified_key"], s["si_per_unit"])
+    for name, unit, factor in extra:
+        if factor != 1.0:
+            by_name[name] = (f"{name}_{unit}", factor)
+    out, converted = {}, {}
+    for k, v in kwargs.items():
+        if k in by_name:
+            key, factor = by_name[k]
+            out[key] = _setting_text(k, _scaled(v, factor))
+            converted[key] = (k, v)
+        else:
+            out[k] = _setting_text(k, v)
+    return out, converted
+
+
+def _call(fn, settings, converted):
+    """fn(settings); an InputError about a converted keyword says how it was read."""
+    try:
+        return fn(settings)
+    except ValueError as e:
+        msg = str(e)
+        for key, (k, v) in converted.items():
+            if msg.startswith(key + " ") or msg.startswith(key + ":"):
+                raise InputError(f"{msg} ({k}={v!r} is SI, read as {key}={settings[key]}; give {key}= "
+                                 "for a value in that unit)") from None
+        raise
+
+
+# ---- results ----------------------------------------------------------------------------
+
+class Result(dict):
+    """One evaluation. As a dict it is the JSON of the CLI (`roasweep roa --json`): keys with
+    the unit in the name (r["x_L_mm"]), nested objects (r["outcomes"]["converged"]).
+    Attributes follow the unit rule: r.x_L is SI (metres), r.count_converged a count,
+    r.flags the status flags as a list; r.units[name] and r.descriptions[name] say what
+    each attribute is. to_dict() gives a plain copy of the JSON."""
+
+    def __init__(self, data, columns=()):
+        super().__init__(data)
+        si, units, desc = {}, {}, {}
+        for c in columns:
+            holder = data.get(c["group"], {}) if c["group"] else data
+            if not isinstance(holder, dict) or c["key"] not in holder:
+                continue
+            v = holder[c["key"]]
+            f = c["display_per_si"] or 1.0
+            if c["unit"] and f != 1.0:
+                v = [x / f if _is_number(x) else x for x in v] if isinstance(v, list) else (
+                    v / f if _is_number(v) else v)
+            si[c["name"]] = v
+            units[c["name"]] = c["unit"]
+            desc[c["name"]] = c["description"]
+        object.__setattr__(self, "_si", si)
+        object.__setattr__(self, "units", units)
+        object.__setattr__(self, "descriptions", desc)
+
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        si = object.__getattribute__(self, "_si")
+        if name in si:
+            return si[name]
+        if name == "flags":
+            st = self.get("status", "ok")
+            return [] if st == "ok" else str(st).split("+")
+        if name in self:
+            return self[name]
+        import difflib
+        near = difflib.get_close_matches(name, list(si) + [k for k in self if isinstance(k, str)], n=1)
+        raise AttributeError(f"roasweep result has no '{name}'" + (f" (did you mean '{near[0]}'?)" if near else ""))
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(object.__getattribute__(self, "_si")) | {"flags"})
+
+    def to_dict(self):
+        """The JSON of the CLI as a plain dict (a deep copy)."""
+        return _json.loads(_json.dumps(dict(self)))
+
+    def __repr__(self):
+        st = self.get("status", "")
+        keys = ", ".join(f"{k}={v!r}" for k, v in list(object.__getattribute__(self, "_si").items())[:6])
+        return f"roasweep.Result({keys}, ..., status={st!r})"
+
+
+def roa(**settings):
+    return _roa(settings)
+
+
+def _roa(settings):
+    core = _need_core("roa")
+    text, converted = _schema_units(settings)
+    data = _call(core.roa_json, text, converted)
+    columns = _json.loads(core.result_columns(text)) if hasattr(core, "result_columns") else []
+    return Result(_json.loads(data), columns)
 
 
 def simulate(**settings):
-    """One trajectory, as `roasweep simulate --json` reports it, plus its time series:
-    a dict with the JSON keys and "t" (s, a NumPy array of n) and "state" (n x dim, SI),
-    "state_names".
-
-    NEEDS the C++ entry point simulate (issue 11, part 2); until then this raises
-    NotImplementedError."""
     core = _need_core("simulate")
-    if not hasattr(core, "simulate"):
-        raise NotImplementedError(
-            "roasweep.simulate: this build's roasweep._core has no simulate yet (issue 11, part 2)")
     import numpy as np
 
-    text, t, names, states = core.simulate(_settings(settings))
-    out = _json.loads(text)
+    spec = core.model(str(settings.get("model", "pm_levitation"))) if hasattr(core, "model") else None
+    unit = spec["line_unit"] if spec else "mm"
+    text, converted = _schema_units(settings, [("x0", unit, spec.get("line_si_per_unit", 1e-3) if spec else 1e-3)])
+    js, t, names, states = _call(core.simulate, text, converted)
+    out = Result(_json.loads(js))
     out["t"] = np.asarray(t)
     out["state_names"] = list(names)
     out["state"] = np.asarray(states).reshape(len(out["t"]), len(names))
     return out
+
+
+_ROA_DOC = """ROA' of one configuration, as `roasweep roa` computes it: a Result (a dict of the
+CLI's JSON, keys with the unit in the name, plus SI attributes: r.x_L, r.x_H in metres,
+r.flags, r.to_dict()).
+
+Keyword arguments are the settings of the schema (`roasweep schema`, docs/schema.md), by
+name: SI unless the name carries a unit (radius=0.5e-3 or radius_mm=0.5); an omitted
+tuning (beta, rho) is optimised. model= selects the model (default pm_levitation);
+threads=N runs an [analysis] (analysis="slice", ...) on N threads (results do not depend
+on it). The GIL is released while it runs. Bad input: InputError (a ValueError) with the
+CLI's message.
+"""
+
+_SIMULATE_DOC = """One trajectory, as `roasweep simulate` runs it: a Result with the JSON keys
+of `roasweep simulate --json` and "t" (s, a NumPy array of n), "state" (n x dim, SI),
+"state_names".
+
+x0 is the initial displacement along the ROA' line (SI: x0=1e-3, or x0_mm=1.0);
+sample_dt the sampling interval (s, default 1e-3); the other keywords are the settings
+below (SI unless the name carries a unit), without the [analysis] ones.
+"""
+
+
+def _settings_doc(name, for_simulate):
+    """The settings of model `name` as docstring lines (generated from the schema)."""
+    lines = []
+    for s in model(name)["settings"]:
+        if for_simulate and not s.get("simulate", True):
+            continue
+        unit = s.get("unit") or ""
+        if unit and s.get("si_per_unit", 1.0) != 1.0 and s["kind"] in ("real", "numbers"):
+            key = f"{s['name']} (SI) or {s['qualified_key']} ({unit})"
+        else:
+            key = s["name"] + (f" ({unit})" if unit else "")
+        default = s.get("default")
+        where = f"; analysis {', '.join(s['analyses'])}" if s.get("analyses") else ""
+        shown = "unset" if default is None else f"{default} {unit}" if unit and default[:1].isdigit() else default
+        lines.append(f"    {key}: {s['help']} [default {shown}{where}]")
+    return "\n".join(lines)
+
+
+def _document():
+    roa.__doc__ = _ROA_DOC
+    simulate.__doc__ = _SIMULATE_DOC
+    if _core is None:
+        note = f"\n(The settings are listed once roasweep._core imports: {_core_error}.)\n"
+        roa.__doc__ += note
+        simulate.__doc__ += note
+        return
+    names = [m["name"] for m in models()]
+    tail = f"\nOther models ({', '.join(n for n in names if n != 'pm_levitation')}): roasweep.model(NAME)['settings'].\n"
+    roa.__doc__ += "\nSettings of pm_levitation (generated from the schema):\n" + _settings_doc(
+        "pm_levitation", False) + "\n" + tail
+    simulate.__doc__ += "\nSettings of pm_levitation (generated from the schema):\n" + _settings_doc(
+        "pm_levitation", True) + "\n" + tail
+
+
+_document()

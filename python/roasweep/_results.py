@@ -26,8 +26,15 @@ def _value(v):
     return v
 
 
-def _attrs(obj):
-    return {k: _value(v) for k, v in obj.attrs.items() if k not in _LAYOUT_ATTRS}
+def _attrs(obj, name=None):
+    """The attributes of a dataset; with `name`, long_name is the short name (a plot label)
+    and description the full sentence (the file's long_name when it has no description)."""
+    a = {k: _value(v) for k, v in obj.attrs.items() if k not in _LAYOUT_ATTRS}
+    if name is not None and "long_name" in a:  # version 2 (version 1 files have none)
+        if not a.get("description"):
+            a["description"] = a["long_name"]
+        a["long_name"] = name
+    return a
 
 
 def _data(ds):
@@ -51,13 +58,14 @@ def open_results(path):
     """Opens a roasweep results file as an xarray.Dataset (loaded into memory).
 
     - Coordinates: the sweep axes under their names (medium as strings; numbers in SI, e.g.
-      slew_rate in m/s, radius in m), with the attributes units, long_name, description,
+      slew_rate in m/s, radius in m), with the attributes units, long_name (the short name,
+      what plots label an axis with), description (the sentence),
       config_key, config_unit and config_per_si (config value = SI value x config_per_si).
       grid: one dimension per axis. zip: one dimension named after the first axis, the
       other axes as coordinates along it. A shard file: the dimension point_index (flat
       index in the whole sweep), every axis as a coordinate along it.
-    - Data variables: every quantity of /results and /derived (SI, with units, long_name,
-      description and any other attribute, e.g. the bits of status), in file order. A
+    - Data variables: every quantity of /results and /derived (SI, with units, long_name
+      (short), description and any other attribute, e.g. the bits of status), in file order. A
       quantity whose name is taken (by an axis, as a swept beta is next to /results/beta,
       or by the other group) is named "<group>_<name>" ("results_beta"); attrs["hdf5_path"]
       always gives the dataset it came from.
@@ -122,7 +130,7 @@ def open_results(path):
         axis_values = {name: _data(d) for name, d in axes.items()}
         if shard is not None:
             k = shard[()].astype(np.int64)
-            coords["point_index"] = ("point_index", k, _attrs(shard))
+            coords["point_index"] = ("point_index", k, _attrs(shard, "point_index"))
             if zip_mode:
                 per_axis = {name: v[k] for name, v in axis_values.items()}
             else:
@@ -130,13 +138,13 @@ def open_results(path):
                 idx = np.unravel_index(k, shape)
                 per_axis = {name: axis_values[name][i] for name, i in zip(order, idx)}
             for name in order:
-                coords[name] = ("point_index", per_axis[name], _attrs(axes[name]))
+                coords[name] = ("point_index", per_axis[name], _attrs(axes[name], name))
         elif zip_mode:
             for name in order:
-                coords[name] = (dims[0], axis_values[name], _attrs(axes[name]))
+                coords[name] = (dims[0], axis_values[name], _attrs(axes[name], name))
         else:
             for name in order:
-                coords[name] = (name, axis_values[name], _attrs(axes[name]))
+                coords[name] = (name, axis_values[name], _attrs(axes[name], name))
 
         data_vars = {}
         taken = set(coords)
@@ -144,7 +152,7 @@ def open_results(path):
             for name, d in members:
                 key = name if name not in taken else f"{group}_{name}"
                 taken.add(key)
-                attrs = _attrs(d)
+                attrs = _attrs(d, name)
                 attrs["hdf5_path"] = f"/{group}/{name}"
                 data_vars[key] = (dims, _data(d), attrs)
 

@@ -1,4 +1,4 @@
-// roasweep._core: the compiled part of the Python package roasweep (issue 11). The pure-Python
+// roasweep._core: the compiled part of the Python package roasweep. The pure-Python
 // parts (open_results, the keyword-argument front ends) live in python/roasweep/.
 //
 // Rules for every binding here:
@@ -7,7 +7,9 @@
 //     with the GIL held. Two Python threads can then run roasweep calls in parallel.
 //   - InputError (engine/error.h: anything the user can fix) becomes roasweep.InputError, a
 //     subclass of ValueError, with the CLI's one-line message unchanged.
-//   - Units: what the CLI and configs say (ParamSpec: user unit and factor to SI).
+//   - Units: these functions take and give what the CLI and configs do (the settings' user
+//     units, JSON keys with the unit in the name); the package converts to its rule (SI
+//     unless a name carries a unit: docs/python.md) from the factors given here.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -55,8 +57,11 @@ py::dict setting_dict(const Setting& s) {
   }
   if (s.kind == SettingKind::numbers) d["count"] = s.count;  // 0: any number of values
   if (!s.choices.empty()) d["choices"] = s.choices;
+  d["si_per_unit"] = s.si_per_unit;  // value in `unit` x si_per_unit = SI
   d["help"] = s.help;
   d["sweepable"] = s.sweepable;
+  d["analyses"] = s.analyses;  // the analyses it applies to ([]: all)
+  d["simulate"] = s.simulate;  // whether simulate() takes it
   return d;
 }
 
@@ -113,6 +118,17 @@ py::dict model_dict(const ModelSpec& s) {
   roa["tol_m"] = s.default_tol;
   d["roa_defaults"] = roa;
   d["line_unit"] = s.line_unit;
+  d["line_si_per_unit"] = s.line_si_per_unit;
+  py::list states;  // the closed loop's state components (models/model.h, StateSpec)
+  for (const StateSpec& st : s.states) {
+    py::dict sd;
+    sd["name"] = st.name;
+    sd["unit"] = st.unit;  // SI
+    sd["meaning"] = st.meaning;
+    sd["aliases"] = st.aliases;
+    states.append(sd);
+  }
+  d["states"] = states;
   return d;
 }
 
@@ -127,6 +143,11 @@ py::dict one_model(const std::string& name) { return model_dict(find_model(name)
 std::string roa_json_nogil(const std::map<std::string, std::string>& settings) {
   py::gil_scoped_release nogil;
   return roa_json(settings);
+}
+
+std::string result_columns_nogil(const std::map<std::string, std::string>& settings) {
+  py::gil_scoped_release nogil;
+  return result_columns_json(settings);
 }
 
 py::tuple simulate_nogil(const std::map<std::string, std::string>& settings) {
@@ -158,6 +179,9 @@ PYBIND11_MODULE(_core, m) {
   m.def("roa_json", &roa_json_nogil, py::arg("settings"),
         "roa --json of settings given as name -> text (the CLI's names and validation); the "
         "GIL is released while it runs.");
+  m.def("result_columns", &result_columns_nogil, py::arg("settings"),
+        "JSON array of the keys roa_json gives for these settings: key, group, name, unit (SI), "
+        "display_unit, display_per_si, description.");
   m.def("simulate", &simulate_nogil, py::arg("settings"),
         "(json, t, state_names, states) of simulate --json and its trajectory sampled every "
         "sample_dt; the GIL is released while it runs.");

@@ -1,4 +1,4 @@
-"""roasweep.roa and roasweep.simulate against the CLI (issue 11, acceptance point 2).
+"""roasweep.roa and roasweep.simulate against the CLI.
 
 Source: `roasweep roa --json` / `roasweep simulate --json` with the same settings (the same
 evaluation: equal values). The GIL test checks that another Python thread runs while roa()
@@ -12,10 +12,8 @@ import roasweep
 from conftest import cli
 
 core = roasweep._core
-needs_roa = pytest.mark.skipif(core is None or not hasattr(core, "roa_json"),
-                               reason="roasweep._core.roa_json not bound yet (issue 11 part 2)")
-needs_simulate = pytest.mark.skipif(core is None or not hasattr(core, "simulate"),
-                                    reason="roasweep._core.simulate not bound yet (issue 11 part 2)")
+needs_roa = pytest.mark.skipif(core is None, reason="roasweep._core not built")
+needs_simulate = needs_roa
 
 # (keyword arguments of roasweep.roa, the same as CLI flags)
 CASES = [
@@ -126,18 +124,16 @@ def test_a_bad_keyword_gets_did_you_mean():
         roasweep.roa(slewrate=100)
 
 
-def test_without_the_entry_points_roa_says_what_is_missing():
-    if core is not None and hasattr(core, "roa_json"):
-        pytest.skip("roa_json is bound")
-    with pytest.raises((NotImplementedError, ImportError), match="roa"):
-        roasweep.roa(medium="soybean_oil")
-
-
 def test_keyword_arguments_become_the_text_a_config_holds():
     s = roasweep._settings(dict(model="em1d", radius_mm=0.3, beta=1e-6, slew_rate_mm_per_s=120,
                                 early_stop=False, s=81.62 * 1e-3))
     assert s == {"model": "em1d", "radius_mm": "0.3", "beta": "1e-06", "slew_rate_mm_per_s": "120",
                  "early_stop": "false", "s": "0.08162000000000001"}  # repr: round-trips exactly
+    # NumPy scalars, arrays and tuples as Python numbers and lists.
+    import numpy as np
+    assert roasweep._settings(dict(rays=np.int64(8), tol_mm=np.float64(0.05), scales=np.array([1.0, 10.0]),
+                                   basin_low=(1, 2), early_stop=np.bool_(False))) == {
+        "rays": "8", "tol_mm": "0.05", "scales": "1.0,10.0", "basin_low": "1,2", "early_stop": "false"}
     # A list of numbers is a list setting's comma-separated text (scales, basin_low, ...).
     assert roasweep._settings(dict(scales=[1, 10.5, 1e-3])) == {"scales": "1,10.5,0.001"}
     with pytest.raises(TypeError, match="setting radius_mm: expected a number, bool, string or list of numbers"):
@@ -149,12 +145,26 @@ def test_keyword_arguments_become_the_text_a_config_holds():
 def test_roa_passes_text_settings_and_returns_the_json_as_a_dict(monkeypatch):
     seen = {}
 
-    class FakeCore:  # stands in for the lead's roa_json: the wrapper's contract only
+    class FakeCore:  # stands in for roasweep._core: the wrapper's contract only
+        @staticmethod
+        def model(name):
+            return {"settings": [{"name": "radius", "unit": "mm", "si_per_unit": 1e-3, "kind": "real",
+                                  "qualified_key": "radius_mm"}]}
+
         @staticmethod
         def roa_json(settings):
             seen.update(settings)
             return '{"x_L_mm": 1.5, "status": "ok"}'
 
+        @staticmethod
+        def result_columns(settings):
+            return ('[{"key": "x_L_mm", "group": "", "name": "x_L", "unit": "m", "display_unit": "mm", '
+                    '"display_per_si": 1000.0, "description": "low side"}]')
+
     monkeypatch.setattr(roasweep, "_core", FakeCore)
-    assert roasweep.roa(medium="olive_oil", radius_mm=0.3) == {"x_L_mm": 1.5, "status": "ok"}
+    r = roasweep.roa(medium="olive_oil", radius_mm=0.3)
+    assert r == {"x_L_mm": 1.5, "status": "ok"} and r.x_L == 1.5e-3 and r.flags == []
     assert seen == {"medium": "olive_oil", "radius_mm": "0.3"}
+    seen.clear()
+    roasweep.roa(radius=0.3e-3)  # SI: the schema's unit-qualified key in its unit
+    assert seen == {"radius_mm": "0.3"}
