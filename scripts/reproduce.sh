@@ -8,8 +8,8 @@
 #
 # Usage: ./scripts/reproduce.sh [--threads N]      (default: all cores)
 # Exit status: 0 when every file and figure was written (points may carry status flags:
-# they are results, counted at the end), 1 when a point had a solver failure or could not
-# be evaluated, 2+ when a step failed.
+# they are results, counted at the end), 1 when a point had no valid result (solver_failure,
+# error: the exit rule of roasweep, README "Failure behaviour"), 2+ when a step failed.
 # Existing results/fig*.h5 are overwritten (--force).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,7 +21,11 @@ secs() { local d=$(( $(ms) - $1 )); printf '%d.%01d' $((d / 1000)) $(((d % 1000)
 start=$(ms)
 ./scripts/deps.sh
 cmake --preset release >/dev/null
-cmake --build --preset release -j "$(nproc)" --target roasweep
+# The CLI, and the Python module roasweep._core when the build has it (ROASWEEP_PYTHON, on
+# when pybind11 and python3-dev are installed: scripts/deps.sh installs them).
+targets=(roasweep)
+if grep -q '^ROASWEEP_PYTHON:BOOL=ON' build/release/CMakeCache.txt; then targets+=(roasweep_python_core); fi
+cmake --build --preset release -j "$(nproc)" --target "${targets[@]}"
 bin=build/release/sweeps/roasweep
 py=/usr/bin/python3   # Debian's python3 with h5py and matplotlib (not a pyenv on PATH)
 mkdir -p results
@@ -33,8 +37,8 @@ for fig in 5 6 7; do
   "$bin" run "sweeps/configs/fig$fig.toml" -o "results/fig$fig.h5" --force "${threads[@]}"
   rc=$?
   set -e
-  # 1 = written, some points carry status flags (counted below; solver failures and
-  # errors make the script's exit status 1, the other flags are results).
+  # 1 = written, some point has no valid result (solver_failure, error): counted below,
+  # the script's exit status is then 1; the other flags are results (exit 0).
   if [ "$rc" -gt 1 ]; then echo "reproduce: fig$fig sweep failed (exit $rc)" >&2; exit "$rc"; fi
   echo "reproduce: fig$fig sweep: $(secs "$t0") s"
   "$py" "outputs/plot/plot_fig$fig.py" "results/fig$fig.h5" "results/fig$fig.png"
@@ -58,7 +62,7 @@ for cfg in em1d_set_point em2d_vertical_gain em2d_horizontal_current ce152_set_p
   sweep "$cfg" plot_sweep.py
 done
 
-# Beyond the line (issue 10): the basin-stability fraction and the (x, v_x) slice area
+# Beyond the line: the basin-stability fraction and the (x, v_x) slice area
 # against the slew rate, and two slices of the seed-000 rig at S = 81.62 mm/s (soybean
 # oil: (x, v_x) and (x, y)), each with ROA' and the certified interval on its x axis.
 for cfg in basin_vs_slew slice_area_vs_slew; do
@@ -73,19 +77,23 @@ for plane in x,v_x x,y; do
   rc=$?
   set -e
   if [ "$rc" -gt 1 ]; then echo "reproduce: slice $plane failed (exit $rc)" >&2; exit "$rc"; fi
-  if [ "$rc" -eq 1 ]; then echo "reproduce: slice $plane: $(grep -m1 '^  status' "results/$name.txt")"; fi
+  echo "reproduce: slice $plane: $(grep -m1 '^  status' "results/$name.txt" | sed 's/^ *//')"
+  if [ "$rc" -eq 1 ]; then status=1; fi
   echo "reproduce: slice ($plane), soybean oil: $(secs "$t0") s; $(grep -m1 '^  area' "results/$name.txt" | sed 's/^ *//')"
   "$py" outputs/plot/plot_slice.py "results/$name.h5" "results/$name.png"
 done
 
 # Status flags per results file: what they mean is in the legend of /results/status
-# (roasweep info FILE). Solver failures and unevaluable points fail the script.
+# (roasweep info FILE). The flags that fail the script are those whose exit is 1 in the
+# binary's own status table (roasweep schema --table status: solver_failure, error).
+failing=$("$bin" schema --table status | awk -F'|' '$4 ~ /^ *1 *$/ {gsub(/[` ]/, "", $3); print $3}' | paste -sd,)
 echo
 echo "Status flags (points per flag; roasweep info FILE for each point):"
 written=(results/fig5.h5 results/fig6.h5 results/fig7.h5 results/em1d_set_point.h5 results/em2d_vertical_gain.h5
          results/em2d_horizontal_current.h5 results/ce152_set_position.h5 results/basin_vs_slew.h5
          results/slice_area_vs_slew.h5)
-"$py" - "${written[@]}" <<'PY' || status=1
+FAILING="$failing" "$py" - "${written[@]}" <<'PY' || status=1
+import os
 import sys
 import h5py
 bad = False
@@ -100,7 +108,7 @@ for path in sys.argv[1:]:
         counts = {n: int(((st & b) != 0).sum()) for b, n in names.items() if b and ((st & b) != 0).any()}
         text = ", ".join(f"{n} {c}" for n, c in counts.items()) or "none"
         print(f"  {path}: {len(st)} points, {int((st == 0).sum())} ok; {text}")
-        bad = bad or any(n in counts for n in ("solver_failure", "error"))
+        bad = bad or any(n in counts for n in os.environ["FAILING"].split(","))
 sys.exit(1 if bad else 0)
 PY
 

@@ -44,21 +44,39 @@ MEDIUM_COLOURS = {
 SPARE_COLOURS = ["#56B4E9", "#000000", "#F0E442", "#999999"]
 DEFAULT_COLOUR = "#0072B2"
 
-# Open markers of the status bits, by bit value (a bit not listed takes a spare marker).
-STATUS_MARKERS = {1: "o", 2: "s", 4: "^", 8: "X", 16: "x"}
-SPARE_MARKERS = ["p", "h", "*", "P", "8"]
-# A few words after a status name in the legend (the name itself is read from the file).
+# One marker per status flag, by flag name (the names are read from the file's legend), the
+# same in every figure: distinct shapes, and open or filled so that similar outlines (the
+# pentagon and the hexagon) differ in fill too. A flag not listed takes a spare marker.
+STATUS_STYLE = {
+    "settling_infeasible": ("o", "open"),
+    "not_interval": ("s", "open"),
+    "scan_limit": ("^", "open"),
+    "solver_failure": ("X", "filled"),
+    "error": ("x", "line"),
+    "horizon_limited": ("P", "open"),
+    "threshold_limited": ("H", "filled"),
+    "extrapolated": ("p", "open"),
+    "assumption_sensitive": ("*", "open"),
+    "region_limited": ("d", "filled"),
+}
+SPARE_MARKERS = ["8", "h", "v", "D"]
+# A few words after a flag's name in the legend (the name itself is read from the file).
 STATUS_HINTS = {
     "settling_infeasible": "no tuning met T_s",
     "not_interval": "converging set not an interval",
     "scan_limit": "converged up to scan_max: a lower bound",
     "solver_failure": "a run's solver failed",
     "error": "point not evaluated, drawn at 0",
+    "horizon_limited": "decided by a run undecided at the horizon",
+    "threshold_limited": "decided by a stop threshold, not the loop",
+    "extrapolated": "a run inside left the model's valid range",
+    "assumption_sensitive": "moves under a perturbed assumption",
+    "region_limited": "an [analysis] result is a bound",
 }
 # Outcomes that are an instability of the closed loop; a side decided by any other
 # outcome (undecided, solver_failure, or a name a newer file adds) is marked.
 REAL_INSTABILITY = {"captured", "escaped", "diverged"}
-DECIDED_MARKERS = ["v", "<", ">", "d", "h"]
+DECIDED_MARKERS = ["<", ">", "4", "3", "1"]  # none of STATUS_STYLE's
 
 # Sides that can sit on a model's stop threshold instead of on an instability: the side,
 # the bound as a function of the point's parameters (SI), and the legend text.
@@ -434,6 +452,34 @@ def draw_roa(ax, x, s, colour, label, book):
     _draw_bounds(ax, x, s, sides, f, colour, book)
 
 
+def status_style(name, spare):
+    """(marker, fill) of a flag: STATUS_STYLE, else the next spare marker (open)."""
+    return STATUS_STYLE.get(name) or (next(spare, "D"), "open")
+
+
+def _side_of_flag(s, name, side, v):
+    """Where a flag belongs on one side: a boolean per point, or None when the file does not
+    say (the flag is then drawn on both sides)."""
+    decided = s.get(side + "_decided_by")
+    names = s.legend(side + "_decided_by") if decided is not None else {}
+    decided_name = (np.vectorize(lambda c: names.get(int(c), ""), otypes=[object])(np.asarray(decided))
+                    if decided is not None else None)
+    if name == "scan_limit" and decided_name is not None:
+        return decided_name == "none"
+    if name == "horizon_limited" and decided_name is not None:
+        return decided_name == "undecided"
+    if name == "not_interval" and s.get(side + "_interval") is not None:
+        return np.asarray(s.get(side + "_interval")).astype(int) == 0
+    if name == "extrapolated" and s.get(side + "_inside_extrapolated") is not None:
+        return np.asarray(s.get(side + "_inside_extrapolated")).astype(int) == 1
+    if name == "threshold_limited" and s.get(side + "_threshold_limited") is not None:
+        return np.asarray(s.get(side + "_threshold_limited")).astype(int) == 1
+    if name == "assumption_sensitive" and s.get(side + "_spread") is not None:
+        sp = np.asarray(s.get(side + "_spread"), float)
+        return np.isfinite(sp) & (sp > 2 * s.r.tol())
+    return None
+
+
 def _draw_status(ax, x, s, sides, f, status, colour, book):
     if not status.any():
         return
@@ -442,16 +488,26 @@ def _draw_status(ax, x, s, sides, f, status, colour, book):
     spare = iter(SPARE_MARKERS)
     for bit in bits:
         mask = (status & bit) != 0
+        name = names.get(bit, f"bit {bit}")
+        marker, fill = status_style(name, spare)
         if not mask.any():
             continue
-        marker = STATUS_MARKERS.get(bit) or next(spare, "D")
-        for sign, v in sides.values():
+        per_side = {side: _side_of_flag(s, name, side, v) for side, (_, v) in sides.items()}
+        known = [m for m in per_side.values() if m is not None]
+        anywhere = np.logical_or.reduce(known) if known else np.zeros(mask.shape, bool)
+        for side, (sign, v) in sides.items():
+            on = per_side[side]
+            # On this side where the file says so; on both where it does not say for the point.
+            here = mask & (on | ~anywhere if on is not None else np.ones(mask.shape, bool))
+            if not here.any():
+                continue
             y = np.where(np.isfinite(v), sign * v * f, 0.0)  # a point without a value at 0
-            ax.plot(x[mask], y[mask], marker, ls="none", mfc="none", mec=colour, mew=1.5, ms=8, zorder=4)
-        name = names.get(bit, f"bit {bit}")
+            ax.plot(x[here], y[here], marker, ls="none", mfc=colour if fill == "filled" else "none", mec=colour,
+                    color=colour, mew=1.5, ms=8, zorder=4)
         hint = STATUS_HINTS.get(name)
-        book.add_mark(("status", bit), _proxy(marker, mew=1.5),
-                      f"status {bit}: {name}" + (f" ({hint})" if hint else ""))
+        book.add_mark(("status", bit), _proxy(marker, mew=1.5, mfc="0.25" if fill == "filled" else "none",
+                                              color="0.25"),
+                      f"{name}" + (f": {hint}" if hint else ""))
 
 
 def _draw_paper(ax, x, s, f, colour, book):
@@ -488,7 +544,7 @@ def _draw_spread(ax, x, s, sides, f, colour, book):
 def _draw_certified(ax, x, s, sides, f, colour, book):
     for side, (sign, _) in sides.items():
         c = s.get(side + "_certified")
-        if c is None:
+        if c is None or not np.isfinite(np.asarray(c, float)).any():  # none proven: nothing drawn or listed
             continue
         ax.plot(x, sign * np.asarray(c, float) * f, "--", color=colour, lw=1.1, zorder=2)
         book.add_mark(("certified",), Line2D([], [], ls="--", color="0.25", lw=1.1),
@@ -549,23 +605,52 @@ def set_labels(ax, r):
     ax.set_ylabel(f"ROA' boundaries  -x_L (below), x_H (above)  [{unit}]" if unit else "ROA' boundaries -x_L, x_H")
 
 
-def finish(fig, ax, out, title, book, notes=(), source=None, other_labels=()):
-    """Zero line, grid, title, the legend (below the axes) and the notes (under it), then
-    writes OUT. The PNG's text chunks carry the title, the legend labels ('Legend', one
+def legend_below(fig, ax, handles, labels, floor=0.0, **kw):
+    """A figure legend under the axes' labels, never over them: anchored below the axes'
+    tight box (tick labels and x label included); the axes are shrunk from below until the
+    legend's bottom clears `floor` (figure fraction: the notes under it). Returns it."""
+    if not handles:
+        return None
+    kw.setdefault("fontsize", 7.5)
+    longest = max(len(t) for t in labels)
+    kw.setdefault("ncol", 3 if longest < 34 else 2 if longest < 66 else 1)
+    leg = None
+    for _ in range(4):
+        if leg is not None:
+            leg.remove()
+        r = fig.canvas.get_renderer()
+        box = ax.get_tightbbox(r).transformed(fig.transFigure.inverted())
+        leg = fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, box.y0 - 0.008), frameon=False,
+                         borderaxespad=0.0, **kw)
+        lb = leg.get_window_extent(r).transformed(fig.transFigure.inverted())
+        if floor + 0.004 <= lb.y0 <= floor + 0.03:
+            break
+        pos = ax.get_position()
+        need = floor + 0.012 - lb.y0  # > 0: shrink the axes from below; < 0: give them the room back
+        ax.set_position([pos.x0, pos.y0 + need, pos.width, max(0.1, pos.height - need)])
+    return leg
+
+
+def finish(fig, ax, out, title, book, notes=(), source=None, other_labels=(), title_ax=None):
+    """Zero line, grid, title, the legend (below the axes' labels) and the notes (under it),
+    then writes OUT. The PNG's text chunks carry the title, the legend labels ('Legend', one
     per line; then other_labels, the legends of other panels), the notes and the source
     file. Returns the legend labels."""
     ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
-    ax.set_title(title, fontsize=10)
+    (title_ax or ax).set_title(textwrap.fill(title, int(fig.get_figwidth() * 12)), fontsize=10)
     ax.grid(True, alpha=0.3)
-    book.draw(ax)
     bottom = 0.0
     if notes:
         width = int(fig.get_figwidth() * 72 / (0.52 * 7))  # characters of 7 pt text across the figure
         wrapped = "\n".join(textwrap.fill(n, width) for n in notes)
         lines = wrapped.count("\n") + 1
-        bottom = min(0.3, (0.14 + 0.135 * lines) / fig.get_figheight())
+        bottom = min(0.3, (0.06 + 0.135 * lines) / fig.get_figheight())
         fig.text(0.01, 0.01, wrapped, fontsize=7, va="bottom", ha="left", color="0.2")
-    fig.tight_layout(rect=(0, bottom, 1, 1))
+    entries = book.entries()
+    fig.tight_layout(rect=(0, bottom + (0.22 if entries else 0.0), 1, 1))
+    if entries:
+        h, l = zip(*entries)
+        legend_below(fig, ax, list(h), list(l), floor=bottom)
     labels = book.labels() + list(other_labels)
     meta = {"Title": title, "Software": "roasweep outputs/plot", "Legend": "\n".join(labels),
             "Comment": "\n".join(notes)}
@@ -578,8 +663,12 @@ def finish(fig, ax, out, title, book, notes=(), source=None, other_labels=()):
 
 
 def title_of(r, what, extra=()):
-    """'ROA' vs WHAT (fixed parameters..., tuning)'."""
-    parts = [p for p in extra if p]
+    """'ROA' vs WHAT (model, medium, S, fixed parameters..., tuning)': the figure names its
+    model, the medium and slew rate when they are fixed, and the tuning."""
+    parts = [r.model]
+    for p in [r.fixed("medium"), r.fixed("slew_rate")] + list(extra):
+        if p and p not in parts:
+            parts.append(p)
     t = r.tuning_text()
     if t:
         parts.append(t)

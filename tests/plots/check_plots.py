@@ -10,8 +10,8 @@
 
 Every plot check runs the script as a user would (a subprocess), requires exit status 0
 and a PNG, and compares the legend the script wrote into the PNG's text chunk 'Legend'
-with what the results file says it must show: every status bit a point carries (names
-from /results/status's legend attribute), the paper's values where paper_x_L is finite,
+with what the results file says it must show: every status flag a point carries, named by
+flag (names from /results/status's legend attribute), no flag that no point carries, the paper's values where paper_x_L is finite,
 em1d's escape-gap bound where x_H = escape_gap - x_e (escape_gap from /model, x_e from the
 axis, within 2 tol). The expectations are computed here from the file with h5py, not with
 the plotting helpers.
@@ -59,18 +59,24 @@ def setup(roasweep, d):
         sys.exit(f"roasweep regress: exit {p.returncode}: {p.stderr}")
     with open(os.path.join(d, "fig5_small.regress.json"), "w") as f:
         f.write(p.stdout)
-    # A region file of `roasweep slice` (32 rays in (x, v_x), soybean oil).
-    rc = subprocess.run([roasweep, "slice", "--medium", "soybean_oil", "--beta", "3.16e-6", "--rays", "32", "-o",
-                         os.path.join(d, "slice_small.h5"), "--force"], capture_output=True).returncode
-    if rc not in (0, 1):
-        sys.exit(f"roasweep slice: exit {rc}")
+    # Region files of `roasweep slice`, one per kind: 32 rays in (x, v_x), a coarse grid, a
+    # smallest lost displacement over 16 directions, a basin fraction of 40 samples (soybean oil).
+    common = ["--medium", "soybean_oil", "--beta", "3.16e-6", "--force", "--threads", "2"]
+    for name, extra in (("slice_small", ["--rays", "32"]),
+                        ("grid_small", ["--grid", "--grid-coarse", "6", "--grid-levels", "1"]),
+                        ("min_small", ["--analysis", "min_displacement", "--min-displacement-directions", "16"]),
+                        ("basin_region_small", ["--analysis", "basin_fraction", "--basin-samples", "40"])):
+        rc = subprocess.run([roasweep, "slice", *common, *extra, "-o", os.path.join(d, name + ".h5")],
+                            capture_output=True).returncode
+        if rc not in (0, 1):
+            sys.exit(f"roasweep slice {' '.join(extra)}: exit {rc}")
     add_future(os.path.join(d, "fig6_small.h5"), os.path.join(d, "future6.h5"))
     add_future(os.path.join(d, "fig5_small.h5"), os.path.join(d, "future5.h5"))
 
 
 def add_future(src, dst):
-    """A copy of SRC with the quantities of issue 12 (decided-by enumerations, spreads,
-    certified inner interval) and the axes attached as HDF5 dimension scales (issue 11).
+    """A copy of SRC with the optional quantities of newer files (decided-by enumerations,
+    spreads, certified inner interval) and the axes attached as HDF5 dimension scales.
     The added values are made up from x_L, x_H (fractions of them): they exercise the
     drawing, they are not results."""
     shutil.copyfile(src, dst)
@@ -121,7 +127,8 @@ def expected(h5):
             code, name = part.split()[:2]
             legend[int(code)] = name
         for bit, name in legend.items():
-            (must if np.any(status & bit) else must_not).append(f"status {bit}: {name}")
+            (must if np.any(status & bit) else must_not).append(f"{name}:")
+        must_not.append("status ")  # flags are named, never numbered
         paper = np.isfinite(res["paper_x_L"][()]).any() or np.isfinite(res["paper_x_H"][()]).any()
         (must if paper else must_not).append("paper (seed 000 §IV)")
         model = s(f.attrs["model"])
@@ -143,8 +150,9 @@ def expected(h5):
                 for name in present - {"captured", "escaped", "diverged", "none"}:
                     must.append(f"side decided by {name.replace('_', ' ')} (not an instability)")
                 must_not += ["side decided by escaped", "side decided by captured", "side decided by none"]
-            if side + "_certified" in res:
-                must.append("certified inner interval")
+            if side + "_certified" in res:  # listed only where one is drawn (finite somewhere)
+                drawn = np.isfinite(res[side + "_certified"][()]).any()
+                (must if drawn else must_not).append("certified inner interval")
             if side + "_spread" in res and np.isfinite(res[side + "_spread"][()]).any():
                 must.append("±spread")  # NaN everywhere when sensitivity is off: nothing to draw
     return must, must_not
@@ -213,6 +221,108 @@ def draw_check(d):
     plt.close(fig)
 
 
+def region_checks(d):
+    """plot_slice.py draws every kind of region file, names what it draws (limited rays only
+    when the file has them), titles the model, medium, slew rate and tuning, and its --help
+    exits 0."""
+    p = subprocess.run([PY, os.path.join(PLOT, "plot_slice.py"), "--help"], capture_output=True, text=True)
+    check(p.returncode == 0 and "Usage" in p.stdout, f"plot_slice.py --help: exit {p.returncode}")
+    for name, want in (("slice_small", ["boundary of the ray slice", "ROA' ["]),
+                       ("grid_small", ["grid: converged cells", "grid: boundary cells"]),
+                       ("min_small", ["minimum "]),
+                       ("basin_region_small", ["converging fraction ", "box: x ["])):
+        h5 = os.path.join(d, name + ".h5")
+        png = os.path.join(d, name + ".png")
+        p = subprocess.run([PY, os.path.join(PLOT, "plot_slice.py"), h5, png], capture_output=True, text=True)
+        check(p.returncode == 0, f"plot_slice.py {name}: exit {p.returncode}: {p.stderr}")
+        meta = png_check(png)
+        labels = meta.get("Legend", "").split("\n")
+        for w in want:
+            check(any(lab.startswith(w) for lab in labels), f"plot_slice.py {name}: no legend entry '{w}' in {labels}")
+        title = meta.get("Title", "")
+        for w in ("pm_levitation", "soybean oil", "S = 81.62 mm/s", "beta = 3.16e-06"):
+            check(w in title, f"plot_slice.py {name}: title lacks '{w}': {title!r}")
+        if name == "slice_small":
+            with h5py.File(h5, "r") as f:
+                limited = int(((f["slice/flags"][()] & 1) != 0).sum())
+            has = any("limited ray: converged up to ray_scan_max" in lab for lab in labels)
+            check(has == (limited > 0), f"plot_slice.py: {limited} limited rays, legend {labels}")
+
+
+def marker_check(d):
+    """One marker per flag, distinct in shape and fill, none shared with the decided-by marks;
+    the same flag gets the same marker in Fig. 5 and Fig. 6 (drawn in-process); markers of a
+    side flag only on its side; the legend does not overlap the axis labels."""
+    sys.path.insert(0, PLOT)
+    import roaplot
+    import matplotlib.pyplot as plt
+    styles = list(roaplot.STATUS_STYLE.values())
+    check(len(set(styles)) == len(styles), f"two flags share a marker: {styles}")
+    check(len({m for m, _ in styles}) == len(styles), f"two flags share a shape: {styles}")
+    check(not ({m for m, _ in styles} & set(roaplot.DECIDED_MARKERS)), "a flag marker is a decided-by marker")
+    check(roaplot.STATUS_STYLE["extrapolated"][1] != roaplot.STATUS_STYLE["threshold_limited"][1],
+          "pentagon and hexagon differ in fill")
+    seen = {}
+    for fig_name in ("fig5_small", "fig6_small"):
+        r = roaplot.Results(os.path.join(d, fig_name + ".h5"))
+        names = r.legend("status")
+        fig, ax = plt.subplots()
+        book = roaplot.LegendBook()
+        x = np.arange(r.shape[-1], dtype=float)
+        rows = [(i, slice(None)) for i in range(r.shape[0])] if len(r.shape) == 2 else [slice(None)]
+        for idx in rows:
+            roaplot.draw_roa(ax, x, r.series(idx), "#000000", "s", book)
+        for (kind, *rest), (h, label) in book.marks.items():
+            if kind == "status":
+                name = names[rest[0]]
+                got = (h.get_marker(), "filled" if h.get_markerfacecolor() not in ("none",) else "open")
+                want = roaplot.STATUS_STYLE.get(name)
+                if want:
+                    check(got[0] == want[0], f"{fig_name}: {name} drawn as {got}, table says {want}")
+                    check(seen.setdefault(name, got) == got, f"{name}: {seen[name]} in one figure, {got} in another")
+        plt.close(fig)
+    # scan_limit on its side only: a copy of fig6_small whose first point's upper side is
+    # limited (decided by none) and carries the scan_limit bit.
+    import shutil
+    src, dst = os.path.join(d, "fig6_small.h5"), os.path.join(d, "side_check.h5")
+    shutil.copyfile(src, dst)
+    with h5py.File(dst, "r+") as f:
+        res = f["results"]
+        res["status"][0] = 4
+        leg = "0 none, 1 converged, 2 captured, 3 escaped, 4 diverged, 5 undecided, 6 solver_failure"
+        for side, code in (("x_L", 2), ("x_H", 0)):
+            if side + "_decided_by" in res:
+                del res[side + "_decided_by"]
+            ds = res.create_dataset(side + "_decided_by", data=np.full(res["x_L"].shape, 2, np.int8))
+            ds[0] = code
+            ds.attrs["legend"] = leg
+    r = roaplot.Results(dst)
+    fig, ax = plt.subplots()
+    book = roaplot.LegendBook()
+    roaplot.draw_roa(ax, np.arange(r.shape[0], dtype=float), r.series(), "#000000", "s", book)
+    ys = [y for ln in ax.lines if ln.get_marker() == "^" for y in ln.get_ydata()]
+    check(len(ys) == 1 and ys[0] > 0, f"scan_limit drawn at {ys}: want one marker, on the x_H side")
+    plt.close(fig)
+    # The legend below the x label, not over it (Fig. 5 as plot_fig5.py draws it).
+    import plot_fig5
+    kept = []
+    close = roaplot.plt.close
+    roaplot.plt.close = kept.append
+    try:
+        plot_fig5.main(os.path.join(d, "fig5_small.h5"), os.path.join(d, "overlap_check.png"))
+    finally:
+        roaplot.plt.close = close
+    fig = kept[0]
+    rd = fig.canvas.get_renderer()
+    leg = fig.legends[0].get_window_extent(rd)
+    ax = fig.axes[0]
+    for art in [ax.xaxis.label] + ax.get_xticklabels():
+        bb = art.get_window_extent(rd)
+        check(not leg.overlaps(bb) or not art.get_text(), f"the legend overlaps '{art.get_text()}'")
+    check(leg.y0 >= 0, "the legend leaves the figure")
+    plt.close(fig)
+
+
 def main(argv):
     if len(argv) >= 4 and argv[1] == "setup":
         setup(argv[2], argv[3])
@@ -229,6 +339,7 @@ def main(argv):
         meta = run_plot("plot_fig6.py", h("fig6_small"), png, ["olive oil"])
         notes_check(meta, "RECONSTRUCTED")
         draw_check(d)
+        marker_check(d)
     elif what == "fig7":
         run_plot("plot_fig7.py", h("fig7_small"), png, ["soybean oil"])
     elif what == "em1d":
@@ -258,12 +369,9 @@ def main(argv):
             flagged = bool((f["results/status"][()] != 0).any())
             n = int(f["results/basin_samples"][()].max())
         extra = [f"basin-stability fraction ({n} samples per point)", "Wilson 95 % interval", "soybean oil"]
-        run_plot("plot_analysis.py", h5, png, extra + (["flagged point: "] if flagged else []))
-        slice_png = os.path.join(d, "slice_small.png")
-        p = subprocess.run([PY, os.path.join(PLOT, "plot_slice.py"), h("slice_small"), slice_png],
-                           capture_output=True, text=True)
-        check(p.returncode == 0, f"plot_slice.py: exit {p.returncode}: {p.stderr}")
-        png_check(slice_png)
+        del flagged  # every flag a point carries is named by expected()
+        run_plot("plot_analysis.py", h5, png, extra)
+        region_checks(d)
     elif what == "regress":
         rep = os.path.join(d, "fig5_small.regress.json")
         with open(rep) as f:
