@@ -31,7 +31,7 @@ from matplotlib.patches import Patch, Rectangle  # noqa: E402
 OUTCOME_COLOURS = ["tab:green", "tab:red", "tab:blue", "tab:purple", "tab:gray", "black"]
 OUTCOME_NAMES = ["converged", "captured", "escaped", "diverged", "undecided", "solver_failure"]
 LIMITED, NOT_INTERVAL, SOLVER_FAILURE = 1, 2, 4
-LIMITED_TEXT = "limited ray: converged up to ray_scan_max (a lower bound, not the boundary)"
+LIMITED_TEXT = "converged up to ray_scan_max (a lower bound, not the boundary)"
 
 
 def text(v):
@@ -117,8 +117,9 @@ def draw_slice(ax, s, fa, fb, handles):
     if solid_drawn:
         handles.append(Line2D([], [], color="tab:green", lw=1.2, label="boundary of the ray slice"))
     if dashed_drawn:
+        n_lim = int(limited.sum())
         handles.append(Line2D([], [], color="tab:green", lw=1.4, ls="--",
-                              label=f"{int(limited.sum())} {LIMITED_TEXT}"))
+                              label=f"edges at {n_lim} limited ray{'' if n_lim == 1 else 's'}: {LIMITED_TEXT}"))
     oc, fl = np.asarray(s["outcome"]).astype(int), np.asarray(s["flags"]).astype(int)
     for o in sorted(set(oc.tolist())):
         sel = (oc == o) & ~limited

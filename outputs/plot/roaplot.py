@@ -452,6 +452,13 @@ def draw_roa(ax, x, s, colour, label, book):
     _draw_bounds(ax, x, s, sides, f, colour, book)
 
 
+def open_size(name):
+    """Marker size of an open flag mark: three sizes by the flag's row in STATUS_STYLE, so
+    that open marks of one point nest instead of covering each other."""
+    names = list(STATUS_STYLE)
+    return 8.5 + 1.5 * ((names.index(name) if name in names else 0) % 3)
+
+
 def status_style(name, spare):
     """(marker, fill) of a flag: STATUS_STYLE, else the next spare marker (open)."""
     return STATUS_STYLE.get(name) or (next(spare, "D"), "open")
@@ -486,6 +493,10 @@ def _draw_status(ax, x, s, sides, f, status, colour, book):
     names = s.legend("status")
     bits = sorted(set(names) | {1 << k for k in range(31) if np.any(status & (1 << k))})
     spare = iter(SPARE_MARKERS)
+    flagged = status != 0
+    for sign, v in sides.values():  # the values of flagged points (the line is broken there)
+        ok = flagged & np.isfinite(v)
+        ax.plot(x[ok], sign * v[ok] * f, "o", ls="none", color=colour, ms=2.2, zorder=3)
     for bit in bits:
         mask = (status & bit) != 0
         name = names.get(bit, f"bit {bit}")
@@ -502,8 +513,11 @@ def _draw_status(ax, x, s, sides, f, status, colour, book):
             if not here.any():
                 continue
             y = np.where(np.isfinite(v), sign * v * f, 0.0)  # a point without a value at 0
-            ax.plot(x[here], y[here], marker, ls="none", mfc=colour if fill == "filled" else "none", mec=colour,
-                    color=colour, mew=1.5, ms=8, zorder=4)
+            # Filled marks small and on top, open ones larger around them: flags at the same
+            # point stay visible together.
+            filled = fill == "filled"
+            ax.plot(x[here], y[here], marker, ls="none", mfc=colour if filled else "none", mec=colour,
+                    color=colour, mew=1.5, ms=5.5 if filled else open_size(name), zorder=5 if filled else 4)
         hint = STATUS_HINTS.get(name)
         book.add_mark(("status", bit), _proxy(marker, mew=1.5, mfc="0.25" if fill == "filled" else "none",
                                               color="0.25"),

@@ -245,7 +245,7 @@ def region_checks(d):
         if name == "slice_small":
             with h5py.File(h5, "r") as f:
                 limited = int(((f["slice/flags"][()] & 1) != 0).sum())
-            has = any("limited ray: converged up to ray_scan_max" in lab for lab in labels)
+            has = any("limited ray" in lab and "converged up to ray_scan_max" in lab for lab in labels)
             check(has == (limited > 0), f"plot_slice.py: {limited} limited rays, legend {labels}")
 
 
