@@ -60,6 +60,8 @@ std::string config_with(const ModelSpec& spec, const Setting& s, const std::stri
   std::string text = "[model]\nname = \"" + spec.name + "\"\n";
   if (s.section == "model") text += s.name + " = " + value + "\n";
   else text += "[" + s.section + "]\n" + s.name + " = " + value + "\n";
+  // A setting of some analyses only is given with the first of them (else it does not apply).
+  if (!s.analyses.empty()) text += "analysis = \"" + s.analyses.front() + "\"\n";
   return text + "[sweep]\n[[sweep.axis]]\nkey = \"" + axis_key;
 }
 
@@ -93,7 +95,9 @@ TEST(SettingsSchema, ConfigAndCliAcceptExactlyTheSameRangesForEverySettingOfEver
       if (s.default_value && s.kind != SettingKind::tuning) {
         const std::string v = s.default_text;
         Configured from_cli, from_cfg;
-        EXPECT_EQ(error_of([&] { from_cli = cli_configure(*m, {s.cli_flag(), v}); }), "") << m->name << " " << s.name;
+        std::vector<std::string> flags = {s.cli_flag(), v};
+        if (!s.analyses.empty()) flags.insert(flags.end(), {"--analysis", s.analyses.front()});
+        EXPECT_EQ(error_of([&] { from_cli = cli_configure(*m, flags); }), "") << m->name << " " << s.name;
         SweepConfig cfg;
         EXPECT_EQ(error_of([&] { cfg = parse_config(config_with(*m, s, v), "t.toml"); }), "") << m->name << " " << s.name;
       }
