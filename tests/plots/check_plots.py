@@ -27,7 +27,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PLOT = os.path.join(HERE, "..", "..", "outputs", "plot")
-CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small", "basin_small"]
+CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small", "basin_small", "zip_small", "grid2_small"]
 PY = sys.executable
 failures = []
 
@@ -371,6 +371,14 @@ def main(argv):
         extra = [f"basin-stability fraction ({n} samples per point)", "Wilson 95 % interval", "soybean oil"]
         del flagged  # every flag a point carries is named by expected()
         run_plot("plot_analysis.py", h5, png, extra)
+        # A zip sweep: the zipped second axis is drawn and named, not hidden.
+        meta = run_plot("plot_analysis.py", h("zip_small"), os.path.join(d, "zip_small.png"),
+                        ["area of the (x,v_x) ray slice"])
+        check("zipped with radius" in meta.get("Title", ""), f"zip sweep: title {meta.get('Title')!r}")
+        # A two-axis grid: one line per value of the first axis, in both panels.
+        run_plot("plot_analysis.py", h("grid2_small"), os.path.join(d, "grid2_small.png"),
+                 ["medium = vacuum: basin-stability fraction", "medium = soybean oil: basin-stability fraction",
+                  "medium = vacuum", "medium = soybean oil"])
         region_checks(d)
     elif what == "regress":
         rep = os.path.join(d, "fig5_small.regress.json")
