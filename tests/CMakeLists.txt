@@ -1,60 +1,88 @@
-# One GoogleTest executable per area; every test file states the source of its expected values.
+# The GoogleTest suite: every test file states the source of its expected values.
+#
+# A new test file is ONE line in roasweep_test_sources (kept sorted): all of them are linked
+# into the one executable roasweep_tests (one link instead of one per file, which is what
+# costs under the sanitizers). ctest still lists every test by its name (Suite.Test).
+# Only a file that cannot share a process image gets an executable of its own (below: the
+# files that replace the global operator new) or goes into roasweep_long_test_sources.
 include(GoogleTest)
-function(roasweep_test name)
-  add_executable(${name} ${ARGN})
+
+set(roasweep_test_sources
+  test_analysis.cpp
+  test_bad_data.cpp
+  test_care.cpp
+  test_ce152.cpp
+  test_certified.cpp
+  test_cli_roa.cpp
+  test_config.cpp
+  test_dopri5.cpp
+  test_em_models.cpp
+  test_engine.cpp
+  test_journal.cpp
+  test_models_cli.cpp
+  test_pm_model.cpp
+  test_region.cpp
+  test_regress.cpp
+  test_results_format.cpp
+  test_scheduler.cpp
+  test_schema.cpp
+  test_shard.cpp
+  test_simulate_cli.cpp
+  test_sweep_runs.cpp
+  test_trust.cpp
+  test_tuning_search.cpp
+)
+
+# The end-to-end reliability tests: many CLI runs (kill/resume rounds, output faults) and a
+# 2,400-config corpus; ~1.5 min in Release, a few minutes under the sanitizers. They run in
+# both passes of scripts/test.sh; label "long" so that a pass can skip them (ctest -LE long).
+set(roasweep_long_test_sources
+  test_config_corpus.cpp
+  test_reliability.cpp
+)
+
+# Headers every test file parses, precompiled once for all test executables
+# (target_precompile_headers; the others reuse the one of roasweep_tests):
+# GoogleTest, Eigen, nlohmann/json and the standard library. Project headers stay out of it,
+# so a test file still has to include what it uses.
+set(roasweep_test_pch
+  <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp>
+  <algorithm> <cmath> <filesystem> <fstream> <functional> <map> <memory> <sstream> <string>
+  <vector>)
+
+# roasweep_test_executable(NAME SOURCES f.cpp... [TIMEOUT s] [LABELS l...])
+function(roasweep_test_executable name)
+  cmake_parse_arguments(arg "" "TIMEOUT" "SOURCES;LABELS" ${ARGN})
+  if(NOT arg_TIMEOUT)
+    set(arg_TIMEOUT 600)
+  endif()
+  add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     ROASWEEP_BINARY="$<TARGET_FILE:roasweep>"
     ROASWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(ROASWEEP_PCH AND name STREQUAL "roasweep_tests")
+    target_precompile_headers(${name} PRIVATE ${roasweep_test_pch})
+  elseif(ROASWEEP_PCH)
+    target_precompile_headers(${name} REUSE_FROM roasweep_tests)  # same flags: one .gch
+  endif()
   add_dependencies(${name} roasweep)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(props TIMEOUT ${arg_TIMEOUT})
+  if(arg_LABELS)
+    list(APPEND props LABELS ${arg_LABELS})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
-roasweep_test(test_care test_care.cpp)
-roasweep_test(test_pm_model test_pm_model.cpp)
-roasweep_test(test_engine test_engine.cpp)
-roasweep_test(test_cli_roa test_cli_roa.cpp)
-roasweep_test(test_em_models test_em_models.cpp)
-roasweep_test(test_ce152 test_ce152.cpp)
-roasweep_test(test_models_cli test_models_cli.cpp)
-roasweep_test(test_config test_config.cpp)
-roasweep_test(test_journal test_journal.cpp)
-roasweep_test(test_sweep_runs test_sweep_runs.cpp)
-roasweep_test(test_scheduler test_scheduler.cpp)
-roasweep_test(test_fast_paths test_fast_paths.cpp)
-roasweep_test(test_alloc test_alloc.cpp)
-roasweep_test(test_dopri5 test_dopri5.cpp)
-roasweep_test(test_tuning_search test_tuning_search.cpp)
-roasweep_test(test_simulate_cli test_simulate_cli.cpp)
-roasweep_test(test_bad_data test_bad_data.cpp)
-roasweep_test(test_certified test_certified.cpp)
-roasweep_test(test_schema test_schema.cpp)
-roasweep_test(test_trust test_trust.cpp)
-
-# Issue 4's end-to-end reliability tests: many CLI runs (kill/resume rounds, output faults)
-# and a 2,400-config corpus; ~1.5 min in Release, a few minutes under the sanitizers. They run
-# in both passes of scripts/test.sh; label "long" so that a pass can skip them (ctest -LE long).
-function(roasweep_long_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE
-    ROASWEEP_BINARY="$<TARGET_FILE:roasweep>"
-    ROASWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(${name} roasweep)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS long)
-endfunction()
-roasweep_long_test(test_reliability test_reliability.cpp)
-roasweep_long_test(test_config_corpus test_config_corpus.cpp)
-roasweep_test(test_regress test_regress.cpp)
-roasweep_test(test_shard test_shard.cpp)
-roasweep_test(test_results_format test_results_format.cpp)
-# Issue 10: ROA slices, grid, smallest lost displacement, basin fractions, the region file.
-roasweep_test(test_region test_region.cpp)
-# Issue 10 through the schema: [analysis] settings, roasweep slice, analyses in sweeps.
-roasweep_test(test_analysis test_analysis.cpp)
+roasweep_test_executable(roasweep_tests SOURCES ${roasweep_test_sources})
+roasweep_test_executable(roasweep_long_tests SOURCES ${roasweep_long_test_sources}
+                         TIMEOUT 900 LABELS long)
+# Each of these replaces the global operator new with a counting one: a process of its own.
+roasweep_test_executable(test_alloc SOURCES test_alloc.cpp)
+roasweep_test_executable(test_fast_paths SOURCES test_fast_paths.cpp)
 if(ROASWEEP_MPI)
   # Only in the optional MPI build (-DROASWEEP_MPI=ON): mpirun -np 2 and 3 on this machine.
-  roasweep_test(test_mpi test_mpi.cpp)
+  roasweep_test_executable(test_mpi SOURCES test_mpi.cpp)
   target_compile_definitions(test_mpi PRIVATE ROASWEEP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 
@@ -67,7 +95,7 @@ add_test(NAME ReadmeExamples.AreTheOutputOfTheBinary
 
 # The plot scripts (outputs/plot/) on small real sweeps (tests/plots/*.toml, about 2 s of
 # simulation): each script must exit 0 and write a PNG whose legend shows what the results
-# file says it must (flags, the paper's values, em1d's escape-gap bound, issue 12's
+# file says it must (flags, the paper's values, em1d's escape-gap bound, the
 # quantities). Debian's python3 with h5py and matplotlib (scripts/deps.sh).
 set(ROASWEEP_PLOT_PYTHON /usr/bin/python3 CACHE FILEPATH "python3 with h5py and matplotlib for the plot tests")
 set(plot_dir ${CMAKE_CURRENT_BINARY_DIR}/plots)
