@@ -234,14 +234,11 @@ std::string FlLqrLoop::describe_convergence() const {
 }
 
 std::optional<CertifiedInterval> FlLqrLoop::certified_interval() const {
-  // A failure inside the certifier (none is known) means no certificate, never a result.
+  // The certifier says "no certificate" by returning none; it throws nothing by design, so
+  // an exception from it is a bug and propagates.
   std::call_once(cert_once_, [this] {
     if (!(level_ > 0)) return;
-    try {
-      cert_ = FlCertifier(plant_, K_, i_floor_).certify();
-    } catch (const std::exception&) {
-      cert_.reset();
-    }
+    cert_ = FlCertifier(plant_, K_, i_floor_).certify();
   });
   return cert_;
 }

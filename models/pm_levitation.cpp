@@ -63,8 +63,6 @@ void MagnetModel::accel_t(const T& w, T out[3]) const {
 }
 
 void MagnetModel::accel(double w, double out[4]) const {
-  double pv[5];
-  poly_.eval_derivs(w, pv, 5);
   const AutoDiff<1> wd = ad_variable<1>(w, 0);
   AutoDiff<1> f[3];
   accel_t(wd, f);
@@ -450,15 +448,12 @@ void PmClosedLoop::initial_state(double x0, double* s) const {
 void PmClosedLoop::equilibrium_state(double* s) const { s[0] = s[1] = s[2] = s[3] = 0.0; }
 
 std::optional<CertifiedInterval> PmClosedLoop::certified_interval() const {
-  // A failure inside the certifier (none is known) means no certificate, never a result.
+  // The certifier says "no certificate" by returning none; it throws nothing by design, so
+  // an exception from it is a bug and propagates.
   std::call_once(cert_once_, [this] {
     if (printed_sign_) return;
-    try {
-      const double stroke = plant_.p.stroke_m > 0 ? plant_.p.stroke_m : std::numeric_limits<double>::infinity();
-      cert_ = FlCertifier(plant_, K_, stroke).certify();
-    } catch (const std::exception&) {
-      cert_.reset();
-    }
+    const double stroke = plant_.p.stroke_m > 0 ? plant_.p.stroke_m : std::numeric_limits<double>::infinity();
+    cert_ = FlCertifier(plant_, K_, stroke).certify();
   });
   return cert_;
 }
