@@ -13,10 +13,10 @@ target_link_libraries(roasweep_equal_work PRIVATE roasweep_sweeps)
 add_executable(roasweep_sweep_scaling sweep_scaling.cpp)
 target_link_libraries(roasweep_sweep_scaling PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
 
-# Issue 10: a 64-ray (x, v_x) slice of the vacuum loop on 1 and 2 threads (engine/region.h).
+# A 64-ray (x, v_x) slice of the vacuum loop on 1 and 2 threads (engine/region.h).
 add_executable(roasweep_region_slice region_slice.cpp)
 target_link_libraries(roasweep_region_slice PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
-# The study of docs/paper_readings.md (issue 12): markdown tables of ROA' under each reading.
+# The study of docs/paper_readings.md: markdown tables of ROA' under each reading.
 add_executable(roasweep_paper_readings paper_readings.cpp)
 target_link_libraries(roasweep_paper_readings PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
 add_executable(roasweep_certified_table certified_table.cpp)

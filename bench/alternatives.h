@@ -1,4 +1,4 @@
-// The other side of each library comparison of issue 13 ("Libraries"), so that
+// The other side of each library comparison (bench/README.md, "Libraries"), so that
 // bench/micro.cpp times library and hand-written code side by side in one run
 // (bench/README.md, "Libraries"): the hand-written code a library replaced (verbatim from
 // the engine before the change), and the library candidates that were not adopted. Not

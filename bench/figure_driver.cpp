@@ -14,7 +14,7 @@
 //   blockingdone  the journal write on the worker, serialised (the scheduler's done() in a
 //             critical section, before the schedule lever); with --journal FILE only
 //   nocertify no certified start of the scans (RoaOptions::certify off, before the
-//             certified-start lever of issues 12/14)
+//             certified-start lever)
 //   warmK     warm starts (TuningWarmStart): every K-th value of the last axis solved cold,
 //             the others from their nearest such anchor along it (two passes)
 // e.g. --variants adams+classic+fileorder,base. Each variant runs with every thread count
@@ -205,7 +205,7 @@ Run run_variant(const SweepConfig& cfg, std::size_t npts, const DataSource& data
                  pr.optimized};
           }
           if (v.blockingdone) {
-            // The scheduler before issue 14: done() inside a critical section on the worker
+            // The former scheduler: done() inside a critical section on the worker
             // that ran the job, so a worker waits while another one journals.
             std::lock_guard<std::mutex> lock(journal_mu);
             journal.append(i);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Memory soak (issue 4, "Memory"): one long sweep of >= 100,000 simulations, resident memory
+# Memory soak: one long sweep of >= 100,000 simulations, resident memory
 # (VmRSS of /proc/PID/status) sampled while it runs, and the figure that matters reported:
 # the growth of RSS between the first and the last tenth of the run (by points journaled).
 #

@@ -1,4 +1,4 @@
-// The readings of seed 000's ROA' study, side by side (docs/paper_readings.md, issue 12).
+// The readings of seed 000's ROA' study, side by side (docs/paper_readings.md).
 //
 //   roasweep_paper_readings [--threads N] [TABLE...]
 //

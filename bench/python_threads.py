@@ -1,4 +1,4 @@
-"""Issue 11: two Python threads calling roasweep.roa against one, in the same run (the GIL
+"""Two Python threads calling roasweep.roa against one, in the same run (the GIL
 is released inside the C++). Prints each round and the median ratio two / one; below 1.5
 means the calls ran in parallel.
 

@@ -1,4 +1,4 @@
-// Slice benchmark (issue 10): a 64-ray (x, v_x) slice of the seed 000 loop (β = 1e-6,
+// Slice benchmark: a 64-ray (x, v_x) slice of the seed 000 loop (β = 1e-6,
 // S = 81.62 mm/s, reference scales 1 mm and 10 mm/s, engine/region.h defaults: 0.25 scan,
 // 0.01 bisection, second-crossing scan to 2× the boundary) on 1 and on 2 threads, alternated
 // in the same invocation (1, 2, 1, 2, ...) and the median of each reported: the target is

@@ -5,13 +5,13 @@
 #   2. configures and builds the release preset (benchmarks included);
 #   3. Google Benchmark microbenchmarks      (build/release/bench/roasweep_micro)
 #   4. DP-floor: CVODE vs fixed-step DP5 at equal accuracy (roasweep_equal_work dp-floor),
-#      and the floor program of issue 14 (bench/floor/floor.cc, built with g++ as its header
+#      and the floor program (bench/floor/floor.cc, built with g++ as its header
 #      says) beside the engine's equal-work benchmark in the same run, with their ratio
 #      (bench/floor_ratio.sh; also bench/floor/floor_lanes.cc)
 #   5. peers: agreement check and ratio table vs SciPy and Octave (bench/peers/compare.py)
 #   6. sweep benchmark, 1 vs 2 threads         (roasweep_sweep_scaling)
 #   8. certified inner intervals vs ROA'       (roasweep_certified_table)
-#   7. fig5 through the engine API, the engine before and after issue 14's levers, 1 and 2
+#   7. fig5 through the engine API, the engine with and without its levers, 1 and 2
 #      threads in the same run (roasweep_figure; skipped with --quick)
 # Output goes to the terminal and to bench/results/ (one file per part).
 #

@@ -19,7 +19,7 @@ std::vector<std::string> ClosedLoop::state_names() const {
   return names;
 }
 
-// ---- Arbitrary initial states (issue 10).
+// ---- Arbitrary initial states.
 void ClosedLoop::equilibrium_state(double* x) const { initial_state(0.0, x); }
 
 void ClosedLoop::offset_state(const double* offset, double* x0) const {

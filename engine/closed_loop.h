@@ -107,7 +107,7 @@ class ClosedLoop {
   virtual std::vector<std::string> signal_names() const { return {}; }
   virtual void signals(const double* /*x*/, double* /*out*/) const {}
 
-  // ---- Arbitrary initial states (issue 10: ROA slices, smallest lost displacement, basin
+  // ---- Arbitrary initial states (ROA slices, smallest lost displacement, basin
   // fractions; engine/region.h). One contiguous block: keep other additions outside it.
   // x0 = equilibrium + offset, component by component, in the model's state coordinates and
   // SI units (state_units()). offset = (d, 0, ..., 0) along the line's component gives

@@ -1,4 +1,4 @@
-// Beyond the ROA' line (issue 10): the region of attraction in a plane through the
+// Beyond the ROA' line: the region of attraction in a plane through the
 // equilibrium (rays or a quadtree grid), the smallest displacement that is lost over
 // quasi-random directions of the full state, and the basin-stability fraction of a box.
 // Model-agnostic: every analysis starts the closed loop from ClosedLoop::offset_state

@@ -15,7 +15,7 @@
 // `grid_per_decade` points per decade over [lo, hi], refine around the best feasible grid
 // point on its neighbouring grid cells to `log10_tol`, and end with the plain ROA' search
 // (scan and interval check, the caller's RoaOptions) at θ*, which is the reported ROA'.
-//  * classic (the search before issue 14): every grid point gets a settling run and, when
+//  * classic (the original search): every grid point gets a settling run and, when
 //    feasible (T ≤ T_s), an ROA' search warm-started from the nearest evaluated θ; then
 //    golden-section search on P with such evaluations. ~406 simulations per fig5 point.
 //  * fast (default): P is compared on the lattice of displacements k·q (q = tol ×
@@ -60,7 +60,7 @@ double settling_time(const ClosedLoop& loop, Integrator& integ, const Integrator
 
 // The optimiser of optimize_tuning (see its description above the function).
 enum class TuningSearch {
-  classic,  // grid, golden section on P to log10_tol (the search before issue 14)
+  classic,  // grid, golden section on P to log10_tol (the original search)
   fast,     // lattice comparisons, candidates excluded by one simulation (see above)
 };
 
@@ -105,7 +105,7 @@ using LoopFactory = std::function<std::shared_ptr<const ClosedLoop>(double theta
 // first (from its payoff: a few simulations instead of a cold bracket) and, when no grid
 // point beats it, refines in a quarter-cell bracket around it. The result then depends on
 // the neighbour's result: a runner must fix which neighbour each point uses independently
-// of threads, shards and resume (docs/architecture.md; the integration note of issue 14).
+// of threads, shards and resume (docs/architecture.md).
 // Ignored by the classic search.
 struct TuningWarmStart {
   double theta = 0.0;           // the neighbour's θ*

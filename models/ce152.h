@@ -134,7 +134,7 @@ class Ce152Loop : public ClosedLoop {
   void initial_state(double displacement, double* s) const override;
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i"}; }
-  // Issue 10: (x_e, 0, i_e) of (27a).
+  // The equilibrium state: (x_e, 0, i_e) of (27a).
   void equilibrium_state(double* s) const override;
   std::vector<std::string> state_units() const override { return {"m", "m/s", "A"}; }
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }

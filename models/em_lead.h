@@ -98,7 +98,7 @@ class LeadLoop final : public ClosedLoop {
   void abs_tol_scale(double* scale) const override;
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v", "i", "xi"}; }
-  // Issue 10: (x_e, 0, i_e, 0); the compensator state xi (xi' = -p xi + e) is in m*s.
+  // The equilibrium state: (x_e, 0, i_e, 0); the compensator state xi (xi' = -p xi + e) is in m*s.
   void equilibrium_state(double* s) const override;
   std::vector<std::string> state_units() const override { return {"m", "m/s", "A", "m*s"}; }
   std::vector<std::string> signal_names() const override { return {"voltage", "error"}; }

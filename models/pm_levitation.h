@@ -141,7 +141,7 @@ class PmClosedLoop final : public ClosedLoop {
   void initial_state(double x0, double* s) const override;
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return {"x", "v_x", "y", "v_y"}; }
-  // Issue 10: the equilibrium of (5) is s = 0 (x, y measured from it).
+  // The equilibrium of (5) is s = 0 (x, y measured from it).
   void equilibrium_state(double* s) const override;
   std::vector<std::string> state_units() const override { return {"m", "m/s", "m", "m/s"}; }
   std::vector<std::string> signal_names() const override { return {"u", "w", "xi"}; }

@@ -1,4 +1,4 @@
-# HDF5 results files (thin RAII layer over the C API), the region file of issue 10, the resume journal, the reader
+# HDF5 results files (thin RAII layer over the C API), the region file, the resume journal, the reader
 # behind `roasweep info`, the regression comparison behind `roasweep regress`, shard files
 # and their merge (`roasweep merge`), the region file of slices/grids/basins. Never simulates
 # (docs/architecture.md).

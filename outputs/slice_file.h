@@ -1,4 +1,4 @@
-// The region file (HDF5) of issue 10: one ray slice, grid slice, smallest-lost-displacement
+// The region file (HDF5): one ray slice, grid slice, smallest-lost-displacement
 // or basin-fraction result (or several of them) of one closed loop, format "roasweep-region"
 // version 1. Pure data: it reads the engine's result structs (engine/region.h) and never
 // simulates. Layout (SI units everywhere; every dataset has `units` and `description`

@@ -1,4 +1,4 @@
-# The Python package roasweep (issue 11; docs/python.md), assembled in <build>/python/roasweep
+# The Python package roasweep (docs/python.md), assembled in <build>/python/roasweep
 # so that PYTHONPATH=<build>/python imports it from the build tree: the pure-Python files of
 # python/roasweep/ (symbolic links, so edits need no rebuild) and the pybind11 extension
 # roasweep._core. Built only with ROASWEEP_PYTHON=ON (top-level CMakeLists.txt).

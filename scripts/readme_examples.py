@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""README examples generated from the binary, so they cannot go stale (issue 13).
+"""README examples generated from the binary, so they cannot go stale.
 
 A block in README.md (or any Markdown file given) of the form
 

@@ -58,7 +58,7 @@ for cfg in em1d_set_point em2d_vertical_gain em2d_horizontal_current ce152_set_p
   sweep "$cfg" plot_sweep.py
 done
 
-# Beyond the line (issue 10): the basin-stability fraction and the (x, v_x) slice area
+# Beyond the line: the basin-stability fraction and the (x, v_x) slice area
 # against the slew rate, and two slices of the seed-000 rig at S = 81.62 mm/s (soybean
 # oil: (x, v_x) and (x, y)), each with ROA' and the certified interval on its x axis.
 for cfg in basin_vs_slew slice_area_vs_slew; do

@@ -1,4 +1,4 @@
-// The analyses beyond the ROA' line (issue 10; engine/region.h) as part of the two schemas
+// The analyses beyond the ROA' line (engine/region.h) as part of the two schemas
 // (docs/architecture.md, "One schema, many views"): the [analysis] settings rows, the
 // per-point result columns of their scalar summaries, and the step of a point that runs
 // the chosen analysis at the tuning the point used (after its tuning and ROA' search).

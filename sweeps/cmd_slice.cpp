@@ -1,4 +1,4 @@
-// `roasweep slice`: the region of attraction beyond the ROA' line (issue 10, engine/region.h)
+// `roasweep slice`: the region of attraction beyond the ROA' line (engine/region.h)
 // for one configuration. The model's settings are those of `roa` (the settings schema, the
 // tuning optimised unless fixed); the point is solved as `roa` solves it (tuning, ROA'),
 // then the [analysis] settings' analysis runs on the loop of the tuning used, over

@@ -20,7 +20,7 @@ struct SolveSettings {
   bool optimize = true;      // optimise the tuning parameter (β) when the model has one
   double fixed_tuning = 0;   // used when !optimize (0: the model's default)
   bool sensitivity = false;  // re-bisect each boundary under perturbed assumptions
-  AnalysisSettings analysis;  // [analysis]: what the point computes after ROA' (issue 10)
+  AnalysisSettings analysis;  // [analysis]: what the point computes after ROA'
 };
 
 // Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on

@@ -276,7 +276,7 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
                          "end a run as converged as soon as it enters the certified neighbourhood "
                          "(false: integrate the whole horizon, decide there)",
                          [](Configured& c, bool v) { c.solve.integ.early_stop = v; }));
-  add_analysis_settings(spec, rows);  // [analysis] (issue 10; sweeps/analysis.h)
+  add_analysis_settings(spec, rows);  // [analysis] (sweeps/analysis.h)
   return rows;
 }
 

@@ -4,7 +4,6 @@
 // sweeps/runner.h). Copied from tests/test_sweep_runs.cpp, extended with an environment for
 // the child and an optional drop of root's file-permission override.
 #pragma once
-// Project headers first: glibc's <signal.h> defines the macro si_value (see test_sweep_runs.cpp).
 #include "outputs/h5.h"
 #include "outputs/journal.h"
 #include "sweeps/runner.h"

@@ -6,8 +6,6 @@
 // way a run ends: early stop on convergence, the full horizon, stop events (captured,
 // escaped), restart events at the servo's saturation corners, a start beyond a stop
 // surface, and runs with a SampleObserver. Expected values: exact counts (0).
-// Project headers first: gtest pulls in <signal.h>, whose si_value macro would clash with
-// a parameter name in models/model.h.
 #include "engine/integrator.h"
 #include "models/registry.h"
 #include "sweeps/data_files.h"

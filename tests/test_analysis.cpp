@@ -1,11 +1,9 @@
-// Issue 10 through the schema: the list setting kind (SettingKind::numbers), the [analysis]
+// The analyses beyond the ROA' line through the schema: the list setting kind (SettingKind::numbers), the [analysis]
 // settings (sweeps/analysis.h), `roasweep slice`, and analyses inside sweeps (journal,
 // resume, shards, threads). Sources of the expected values: the settings rows themselves
 // (ranges, counts, units), `roasweep roa` of the same parameters (the +x / -x rays of the
 // (x, v_x) slice are ROA'), and the engine's own results (engine/region.h, which
 // tests/test_region.cpp checks against analytic regions).
-// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
-// si_value, which would clash with a parameter name in models/model.h.
 #include "engine/error.h"
 #include "outputs/results_file.h"
 #include "sweeps/settings.h"

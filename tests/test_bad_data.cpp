@@ -1,4 +1,4 @@
-// Issue 4, "Bad data": every fault of a magnet field CSV (--field-data / [model] field_data)
+// Bad data: every fault of a magnet field CSV (--field-data / [model] field_data)
 // is one clear error naming the file, the line and the offending value, with exit status 2,
 // through both `roasweep roa` and `roasweep run` — and `run` writes no file.
 //

@@ -1,4 +1,4 @@
-// CARE / LQR with cross term (engine/care.h) and the seed 000 gains (issue 2 reference values).
+// CARE / LQR with cross term (engine/care.h) and the seed 000 gains (independent reference values).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,7 +40,7 @@ TEST(Care, CrossTermEqualsTransformedProblem) {
 
 struct GainCase {
   double a1, sigma, beta;
-  std::array<double, 4> K;  // issue 2, "independent reference values"
+  std::array<double, 4> K;  // independent reference values
 };
 
 class SeedGains : public ::testing::TestWithParam<GainCase> {};
@@ -50,7 +50,7 @@ TEST_P(SeedGains, MatchReferenceAndResidual) {
   pm::Params p;  // ω_n = 39.8, ζ = 0.7, α = 67 (seed 000 §II-B)
   double residual = 1;
   const RowVec4 K = pm::lqr_gains(c.a1, c.sigma, p, c.beta, &residual);
-  EXPECT_LT(residual, 1e-9);  // issue 2 acceptance: CARE residual < 1e-9 relative
+  EXPECT_LT(residual, 1e-9);  // CARE residual < 1e-9 relative
   for (int i = 0; i < 4; ++i)
     EXPECT_NEAR(K(i), c.K[i], 1e-6 * std::abs(c.K[i])) << "k" << i + 1;  // 1e-6 relative
 }

@@ -1,7 +1,6 @@
 // Seed 003 (Dušek et al. 2023): the CE152 model (models/ce152.h) and its static
 // identification (models/ce152_ident.h). Expected values cite the tables and equations of
 // ../shared/seeds/003_ba2fbea5633a6095.txt; tolerances are the printed rounding unless stated.
-// models/ headers first: <signal.h> (via gtest) defines a macro si_value used in model.h.
 #include "models/ce152.h"
 #include "models/ce152_ident.h"
 #include "models/registry.h"

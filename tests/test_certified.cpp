@@ -6,7 +6,6 @@
 // (10)) for every enclosure; a Brent root of a(q) = a′(0)(x − ỹ) for Φ⁻¹; the matrix
 // exponential of A − BK for the best linear bound of any invariant set; simulation (find_roa,
 // the Integrator) for the certified interval lying inside ROA'.
-// models/ headers first: <signal.h> (via gtest) defines a macro si_value used in model.h.
 #include "models/ce152.h"
 #include "models/ce152_certificate.h"
 #include "models/registry.h"

@@ -1,5 +1,4 @@
-// End-to-end: `roasweep roa` output, the paper comparison, and bad input (issue 2,
-// acceptance 3 and 4).
+// End-to-end: `roasweep roa` output, the paper comparison, and bad input.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -52,7 +51,7 @@ TEST(CliRoa, JsonHasDocumentedKeys) {
   EXPECT_GT(json_number(r.out, "x_H_mm"), 0);
 }
 
-// Issue 2 acceptance 3: with β optimised, vacuum and soybean oil within 15 % of the
+// With β optimised, vacuum and soybean oil within 15 % of the
 // values quoted in seed 000 §IV (S = 81.62 mm/s): [−1.3, 1.4] and [−3.0, 4.7] mm. The magnet
 // is a reconstruction (data/README.md), so this is a check of the reproduction, not of
 // the authors' data.

@@ -3,8 +3,6 @@
 // ranges in models/pm_levitation.cpp (radius (0, 100] mm, slew rate (0, 100000] mm/s);
 // axis values are compared exactly where the schema promises exact endpoints, else to
 // 1e-12 relative (double rounding of start + step*i and of exp/log).
-// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
-// si_value, which would clash with a parameter name in models/model.h.
 #include "engine/error.h"
 #include "sweeps/config.h"
 #include "sweeps/data_files.h"

@@ -1,4 +1,4 @@
-// Issue 4, "Bad configs": a deterministic corpus of mutated sweep configs. Every one must
+// Bad configs: a deterministic corpus of mutated sweep configs. Every one must
 // either be accepted or rejected cleanly — an InputError whose message names the file and a
 // line ("FILE:LINE: ..."), never another exception, a crash (the sanitizers run this too) or a
 // hang — and a rejected config must leave no file behind.
@@ -15,7 +15,7 @@
 // every point, output path and journal checks), in an empty directory, each case timed. A
 // deterministic sample of the accepted mutants (kRunSample) is then really run through the
 // CLI with a wall-clock bound, and must end 0 or 1 with a results file that `info` reads.
-// Outcome counts are printed (the report of issue 4 quotes them).
+// Outcome counts are printed.
 #include "engine/error.h"
 #include "sweeps/config.h"
 #include "sweeps/runner.h"

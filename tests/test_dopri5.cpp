@@ -5,8 +5,6 @@
 // the event surfaces themselves (a located stop has g = 0). Tolerances: ROA' within the
 // bisection tolerance (RoaOptions::tol = 0.01 mm); trajectories within a stated multiple of
 // rtol.
-// Project headers first: gtest pulls in <signal.h>, whose si_value macro would clash with
-// a parameter name in models/model.h.
 #include "engine/integrator.h"
 #include "engine/roa_search.h"
 #include "engine/tuning.h"

@@ -3,8 +3,6 @@
 // ../shared/seeds/002_fbcd85653570d0db.txt and the tolerance is the printed rounding unless
 // stated otherwise. Where a printed number contradicts its own model, the test says so and
 // checks the recomputed value.
-// models/ headers first: <signal.h> (pulled in by gtest) defines a macro si_value that
-// collides with a parameter name in models/model.h.
 #include "models/em1d.h"
 #include "models/em2d.h"
 #include "models/registry.h"

@@ -2,8 +2,6 @@
 // 000 (models/pm_levitation). Expected values are the plain path's own results: a fast
 // path must give the same Outcome away from the boundary and the same ROA' to within the
 // bisection tolerance (tol = 0.01 mm, RoaOptions default).
-// Project headers first: gtest pulls in <signal.h>, whose si_value macro would clash with
-// a parameter name in models/model.h.
 #include "engine/integrator.h"
 #include "engine/polyfit.h"
 #include "engine/roa_search.h"

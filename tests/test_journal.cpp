@@ -4,8 +4,6 @@
 // Sources: CRC-32/ISO-HDLC check value crc32("123456789") = 0xCBF43926 (the standard
 // check value of the zlib / IEEE 802.3 CRC); exactness of "%a" round trips (C99 7.19.6.1);
 // Linux full(4): every write to /dev/full fails with ENOSPC.
-// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
-// si_value, which would clash with a parameter name in models/model.h.
 #include "outputs/file_io.h"
 #include "outputs/journal.h"
 

@@ -1,4 +1,4 @@
-// `roasweep roa --model NAME --json` for the seed 002/003 models (issue 6, acceptance 2):
+// `roasweep roa --model NAME --json` for the seed 002/003 models:
 // the binary runs, exits 0, and reports ROA' and the model's derived quantities; bad
 // parameter values are InputErrors (exit status 2).
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // `mpirun -np K roasweep run CONFIG` (built with -DROASWEEP_MPI=ON only; sweeps/mpi_run.h).
 //
-// Source: issue 5 acceptance point 1 — the MPI run equals the threaded run. Equality is
+// Source: the MPI run equals the threaded run. Equality is
 // exact outside the provenance of the run (tests/results_diff.h), as for threads, resume
 // and shard + merge. K = 2 (one worker rank) and K = 3 (two workers taking points
 // dynamically), oversubscribed so that it runs on a 2-core machine. The sweep has 12 cheap

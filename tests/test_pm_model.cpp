@@ -12,7 +12,7 @@
 using namespace roasweep;
 using roasweep::testing::pm_plant;
 
-// Issue 2 acceptance: the order-5 fit of 1/B² reproduces the shipped samples (relative
+// The order-5 fit of 1/B² reproduces the shipped samples (relative
 // error of B below 1e-3 over 15–50 mm).
 TEST(MagnetFit, ReproducesFieldSamples) {
   const pm::Plant plant = pm_plant();
@@ -29,7 +29,7 @@ TEST(MagnetFit, ReproducesFieldSamples) {
 }
 
 // data/README.md: Br was chosen so that this pipeline gives d = 35.33 mm (seed 000, Fig. 3)
-// and a'(0) ≈ 1344 s⁻² (issue 2).
+// and a'(0) ≈ 1344 s⁻².
 TEST(MagnetFit, EquilibriumAndSlope) {
   const pm::Plant plant = pm_plant();
   EXPECT_NEAR(plant.d * 1e3, 35.33, 0.005);

@@ -1,4 +1,4 @@
-// Issue 10: ROA slices by rays and by a quadtree grid, the smallest lost displacement and
+// ROA slices by rays and by a quadtree grid, the smallest lost displacement and
 // basin-stability fractions (engine/region.h), on test systems whose regions of attraction
 // are known analytically, and on the seed 000 loop against the ROA' line search
 // (engine/roa_search.h) at the same settings. Also: the closed-loop seam's arbitrary
@@ -233,7 +233,7 @@ TEST(RaySlice, SecondCrossingIsFlagged) {
   EXPECT_EQ(s.ray[5].radius, o.search.scan_max);
 }
 
-// Issue 10 acceptance: the rays along +x and −x of the (x, v_x) slice of the seed 000 vacuum
+// The rays along +x and −x of the (x, v_x) slice of the seed 000 vacuum
 // loop (β = 1e-6) equal x_H and x_L of find_roa at the same settings (0.25 mm scan, 0.01 mm
 // bisection, interval check to 2× the boundary) within the bisection tolerance, with the
 // same deciding Outcome.

@@ -1,6 +1,6 @@
 // `roasweep regress` (outputs/regress.h) and the reduced nightly comparison.
 //
-// Sources: issue 5 acceptance point 1 — regress detects an injected drift in one point and
+// Sources: regress detects an injected drift in one point and
 // one quantity, passes on identical files, refuses incomparable files — and the reduced
 // form of scripts/nightly.sh: tests/baselines/ctest_small.toml run now and compared with
 // the blessed tests/baselines/ctest_small.h5 under the default tolerances (x_L, x_H, P

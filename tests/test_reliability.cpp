@@ -1,4 +1,4 @@
-// Issue 4, end to end through the CLI binary: solver faults recorded per point with CVODE's
+// End to end through the CLI binary: solver faults recorded per point with CVODE's
 // message, SIGKILL at many moments of one run + --resume, and output faults (directory
 // removed, renamed or read-only mid-run, a full disk on a small tmpfs, injected write
 // failures) — each ending with a clear error, the finished work kept and nothing incomplete

@@ -1,5 +1,5 @@
 // Results format version 2: the axes as HDF5 dimension scales (outputs/results_file.h,
-// "Dimension scales"; issue 11, deliverable 1), and version-1 files still read.
+// "Dimension scales"), and version-1 files still read.
 //
 // Sources: the layout stated in outputs/results_file.h, checked here with HDF5's own H5DS
 // calls (H5DSis_scale, H5DSis_attached, H5DSget_scale_name), independent of the reader

@@ -1,9 +1,7 @@
-// The settings and result-column schemas (issue 13; docs/architecture.md "One schema, many
+// The settings and result-column schemas (docs/architecture.md "One schema, many
 // views"). Sources of the expected values: the schema tables themselves (a range is what
 // the row says: the test checks that the config reader and the CLI both enforce exactly
 // it), the shipped docs/schema.md (must equal `roasweep schema`), and constructed cases.
-// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
-// si_value, which would clash with a parameter name in models/model.h.
 #include "engine/error.h"
 #include "engine/text.h"
 #include "models/registry.h"
@@ -153,7 +151,7 @@ TEST(SettingsSchema, DefaultsEqualTheEngineDefaults) {
 
 TEST(SettingsSchema, CrossSettingChecksNameBothSettings) {
   const ModelSpec& pm = find_model("pm_levitation");
-  // Issue 13: this ran for more than 60 s before; now refused before any work.
+  // Refused before any work (it would run for more than 60 s).
   const std::string e = error_of([&] { cli_configure(pm, {"--scan-step", "1e-9", "--scan-max", "10000"}); });
   EXPECT_NE(e.find("--scan-max / --scan-step"), std::string::npos) << e;
   EXPECT_NE(e.find("at most 1000000"), std::string::npos) << e;
@@ -240,7 +238,7 @@ TEST(ResultSchema, EveryJsonKeyIsTheNameQualifiedByItsDisplayUnit) {
   EXPECT_DOUBLE_EQ(j["x_L_mm"].get<double>(), r.roa.low.boundary * 1e3);
 }
 
-// ---- the CLI: bad input and what a new user met (issue 13) ------------------------------
+// ---- the CLI: bad input and what a new user meets ---------------------------------------
 
 void expect_exit2(const std::string& args, const std::string& mention) {
   const auto r = run_command(roasweep_cmd(args));

@@ -1,6 +1,6 @@
 // `roasweep run --shard I/N` and `roasweep merge` (outputs/merge.h).
 //
-// Source: issue 5 acceptance point 1 — shard + merge equals the single run. Equality is
+// Source: shard + merge equals the single run. Equality is
 // exact (bitwise for doubles, NaN included) in every dataset and root attribute except the
 // provenance of the run itself (kVolatileRootAttrs, kVolatileDatasets in sweeps/runner.h),
 // as for the thread-count and resume tests in test_sweep_runs.cpp. The sweep is small

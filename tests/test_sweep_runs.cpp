@@ -3,15 +3,13 @@
 // SIGKILL / SIGINT part-way + --resume equal to the uninterrupted run, a truncated journal
 // record redone, and the paper's trends on small sweeps.
 //
-// Sources: issue 3 acceptance points 2-5; the trends are those of seed 000 Figs. 5 and 6
+// Sources: the trends are those of seed 000 Figs. 5 and 6
 // (ROA' widens with the slew rate S, with the viscosity, and with a smaller ball radius r),
 // also visible in our full-resolution runs of sweeps/configs/fig5.toml and fig6.toml.
 // Equality is exact (bitwise for doubles, NaN included); only the measured wall time per
 // point and the provenance attributes in kVolatileRootAttrs may differ between runs.
 // Sweeps here are small (fixed beta or tol_mm = 0.05) to keep the suite fast; no assertion
 // depends on timing (kills are triggered by journal contents, not by clocks).
-// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
-// si_value, which would clash with a parameter name in models/model.h.
 #include "outputs/h5.h"
 #include "outputs/journal.h"
 #include "sweeps/runner.h"
@@ -436,7 +434,7 @@ TEST_F(Trends, RoaWidensWithTheViscosity) {
 }
 
 TEST_F(Trends, OptimisedBetaResultsAreThreadIndependentToo) {
-  // Issue 3: identical to the last bit for --threads 1 and 2, here on the beta optimiser's
+  // Identical to the last bit for --threads 1 and 2, here on the beta optimiser's
   // path (warm-started ROA' searches), over media of very different cost.
   const std::string body = "[sweep]\n[[sweep.axis]]\nkey = \"medium\"\n"
                            "values = [\"corn_syrup\", \"vacuum\", \"olive_oil\"]\n";

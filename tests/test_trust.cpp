@@ -1,4 +1,4 @@
-// Issue 12 ("Trustworthy ROA'"), engine and model level: mark and reset events of the
+// Trustworthy ROA', engine and model level: mark and reset events of the
 // integrator, boundary provenance (decided-by, extrapolation, horizon_limited), the
 // extension of undecided runs, the sensitivity re-bisection, the settling-norm readings, and
 // seed 000's stop criteria with a physical meaning (a ball that provably cannot return, a
@@ -642,7 +642,7 @@ TEST(PmSensitivity, CornSyrupWithTheOldCutIsFlagged) {
   const RoaResult nominal = find_roa(*loop, integ, o, ro);
   ASSERT_TRUE(nominal.low.decided.has_value());
   EXPECT_EQ(nominal.low.decided->outcome, Outcome::escaped);
-  EXPECT_NEAR(nominal.low.boundary, 4.109e-3, 1e-5);  // main before issue 12 (README table)
+  EXPECT_NEAR(nominal.low.boundary, 4.109e-3, 1e-5);  // the value without stop thresholds (README table)
   const auto ps = assumption_perturbations(spec, v, data, 1e-9, o);
   ASSERT_EQ(ps.size(), 4u);
   EXPECT_EQ(ps[2].name, "escape_distance x2");

@@ -11,8 +11,6 @@
 // bisection tolerance tol, so θ* only to tol / (dP/dlog θ) = 0.02 decades beyond its own
 // log10_tol: θ* within 2 log10_tol + 0.02 decades of the optimum; P at most P* (θ* is
 // feasible: the sampled settling time errs by < 1 ms, 0.001 decades) and at least P* − 2 tol.
-// Project headers first: gtest pulls in <signal.h>, whose si_value macro would clash with
-// a parameter name in models/model.h.
 #include "engine/roots.h"
 #include "engine/tuning.h"
 #include "models/registry.h"

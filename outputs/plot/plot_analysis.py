@@ -1,4 +1,4 @@
-"""The [analysis] summary of a one-axis roasweep sweep (issue 10; docs/regions.md) against
+"""The [analysis] summary of a one-axis roasweep sweep (docs/regions.md) against
 its axis, above ROA' = [-x_L, x_H] of the same points: the basin-stability fraction with its
 Wilson 95 % interval (analysis = basin_fraction), the ray slice's area (slice) or the grid's
 estimated, inner and outer areas (grid), or the smallest lost displacement beside the

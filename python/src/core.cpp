@@ -1,4 +1,4 @@
-// roasweep._core: the compiled part of the Python package roasweep (issue 11). The pure-Python
+// roasweep._core: the compiled part of the Python package roasweep. The pure-Python
 // parts (open_results, the keyword-argument front ends) live in python/roasweep/.
 //
 // Rules for every binding here:

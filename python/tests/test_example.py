@@ -1,4 +1,4 @@
-"""examples/explore.py runs on small fig5- and fig6-style sweeps (issue 11, deliverable 3).
+"""examples/explore.py runs on small fig5- and fig6-style sweeps.
 
 Source of the expected numbers: the results file read with plain h5py (not through
 roasweep.open_results, which the example uses).

@@ -1,5 +1,5 @@
 """roasweep.open_results and the HDF5 dimension scales of results format version 2, read by
-xarray (h5netcdf engine) and h5py (issue 11, deliverable 1 and acceptance point 1).
+xarray (h5netcdf engine) and h5py.
 
 Sources: the values come from the roasweep CLI itself, independently of the reader under
 test: `roasweep roa --json` at a point of the sweep (the same evaluation; the file holds SI

@@ -1,4 +1,4 @@
-"""roasweep.roa and roasweep.simulate against the CLI (issue 11, acceptance point 2).
+"""roasweep.roa and roasweep.simulate against the CLI.
 
 Source: `roasweep roa --json` / `roasweep simulate --json` with the same settings (the same
 evaluation: equal values). The GIL test checks that another Python thread runs while roa()
@@ -13,9 +13,9 @@ from conftest import cli
 
 core = roasweep._core
 needs_roa = pytest.mark.skipif(core is None or not hasattr(core, "roa_json"),
-                               reason="roasweep._core.roa_json not bound yet (issue 11 part 2)")
+                               reason="roasweep._core.roa_json not bound in this build")
 needs_simulate = pytest.mark.skipif(core is None or not hasattr(core, "simulate"),
-                                    reason="roasweep._core.simulate not bound yet (issue 11 part 2)")
+                                    reason="roasweep._core.simulate not bound in this build")
 
 # (keyword arguments of roasweep.roa, the same as CLI flags)
 CASES = [

@@ -69,8 +69,8 @@ def setup(roasweep, d):
 
 
 def add_future(src, dst):
-    """A copy of SRC with the quantities of issue 12 (decided-by enumerations, spreads,
-    certified inner interval) and the axes attached as HDF5 dimension scales (issue 11).
+    """A copy of SRC with the trust quantities (decided-by enumerations, spreads,
+    certified inner interval) and the axes attached as HDF5 dimension scales.
     The added values are made up from x_L, x_H (fractions of them): they exercise the
     drawing, they are not results."""
     shutil.copyfile(src, dst)
