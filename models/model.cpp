@@ -24,12 +24,6 @@ std::string ParamSpec::range_text() const {
   return lo + ", " + hi + (unit.empty() ? "" : " " + unit);
 }
 
-bool ParamSpec::in_range(double v) const {
-  if (!std::isfinite(v)) return false;
-  if (min_exclusive ? !(v > min) : !(v >= min)) return false;
-  return v <= max;
-}
-
 void ParamValues::set_number(const std::string& name, double value_si, bool explicit_set) {
   num_[name] = value_si;
   if (explicit_set) explicit_.insert(name); else explicit_.erase(name);
@@ -68,12 +62,6 @@ double Table::number(std::size_t row, int col) const {
     throw InputError(where(row) + ": column '" + colname + "': '" + cell +
                      "' is not a finite number");
   return v;
-}
-
-const ParamSpec* ModelSpec::find_key(const std::string& key) const {
-  for (const auto& p : params)
-    if (p.matches_key(key)) return &p;
-  return nullptr;
 }
 
 std::vector<Perturbation> assumption_perturbations(const ModelSpec& spec, const ParamValues& values,

@@ -41,10 +41,8 @@ struct ParamSpec {
   // (slew_rate_mm_per_s) that JSON output uses; both mean the value in `unit`.
   std::string config_key() const { return name; }
   std::string qualified_key() const;  // "slew_rate_mm_per_s"; == name when dimensionless
-  bool matches_key(const std::string& key) const { return key == name || key == qualified_key(); }
   std::string cli_flag() const;  // "--slew-rate"
   std::string range_text() const;  // "(0, 1000] mm/s"
-  bool in_range(double user_value) const;
 };
 
 // A parameter set in SI units, with the knowledge of which were set explicitly.
@@ -154,8 +152,6 @@ struct ModelSpec {
   // Assumptions perturbed by the sensitivity analysis (beside the solver's own).
   std::vector<AssumptionSpec> assumptions;
   const ParamSpec* find(const std::string& param_name) const;
-  // The parameter a typed key (name or unit-qualified key) means; nullptr if none.
-  const ParamSpec* find_key(const std::string& key) const;
 };
 
 // The closed loops of `spec` at `tuning` with each assumption perturbed (one parameter at a
