@@ -138,7 +138,7 @@ class Ce152Loop : public ClosedLoop {
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return state_names_of(states()); }
   std::vector<std::vector<std::string>> state_aliases() const override { return state_aliases_of(states()); }
-  // Issue 10: (x_e, 0, i_e) of (27a).
+  // The equilibrium state: (x_e, 0, i_e) of (27a).
   void equilibrium_state(double* s) const override;
   std::vector<std::string> state_units() const override { return state_units_of(states()); }
   std::vector<std::string> signal_names() const override { return {"u", "y"}; }

@@ -102,7 +102,7 @@ class LeadLoop final : public ClosedLoop {
   double stiffness_hint() const override { return stiffness_; }
   std::vector<std::string> state_names() const override { return state_names_of(lead_states()); }
   std::vector<std::vector<std::string>> state_aliases() const override { return state_aliases_of(lead_states()); }
-  // Issue 10: (x_e, 0, i_e, 0); the compensator state xi (xi' = -p xi + e) is in m*s.
+  // The equilibrium state: (x_e, 0, i_e, 0); the compensator state xi (xi' = -p xi + e) is in m*s.
   void equilibrium_state(double* s) const override;
   std::vector<std::string> state_units() const override { return state_units_of(lead_states()); }
   std::vector<std::string> signal_names() const override { return {"voltage", "error"}; }

@@ -4,8 +4,6 @@
 // (ranges, counts, units), `roasweep roa` of the same parameters (the +x / -x rays of the
 // (x, v_x) slice are ROA'), and the engine's own results (engine/region.h, which
 // tests/test_region.cpp checks against analytic regions).
-// Project headers first: glibc's <signal.h> (pulled in by gtest) defines the macro
-// si_value, which would clash with a parameter name in models/model.h.
 #include "engine/error.h"
 #include "outputs/h5.h"
 #include "outputs/results_file.h"
