@@ -19,8 +19,9 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string operator+
-  # (GCC bug 105329, fixed in GCC 13); silence only that one.
-  add_compile_options(-Wno-restrict)
+  # (GCC bug 105329, fixed in GCC 13), and the same operator+ gives false
+  # -Wstringop-overflow positives once it comes from a precompiled header; silence those two.
+  add_compile_options(-Wno-restrict -Wno-stringop-overflow)
 endif()
 # Designated initialisers (ParamSpec rows) leave fields with in-class defaults out on
 # purpose; GCC's -Wextra still reports them as missing in some contexts (GCC bug 96868).
