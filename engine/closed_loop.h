@@ -101,6 +101,12 @@ class ClosedLoop {
   // default. Deterministic and thread-safe (models compute it once, lazily, under
   // std::call_once); a few milliseconds, so it may be asked for every loop of a β search.
   virtual std::optional<CertifiedInterval> certified_interval() const { return std::nullopt; }
+  // The certified interval extended outward by validated integration (at most `max_steps`
+  // validated steps per side, a deterministic budget), where the model can; by default the
+  // plain certified interval. Computed once per loop and budget.
+  virtual std::optional<CertifiedInterval> certified_interval_extended(long /*max_steps*/) const {
+    return certified_interval();
+  }
 
   // Named signals along a trajectory, for `roasweep simulate --out`.
   virtual std::vector<std::string> state_names() const;

@@ -20,7 +20,9 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 namespace roasweep {
 
@@ -134,5 +136,31 @@ inline Interval intersect(const Interval& a, const Interval& b) {
   return {std::max(a.lo, b.lo), std::min(a.hi, b.hi)};
 }
 inline bool disjoint(const Interval& a, const Interval& b) { return a.hi < b.lo || b.hi < a.lo; }
+
+// x·f rounded down (the exact product's rounding error from an FMA: an exact product is not
+// moved). For a proven lower bound shown in another unit (metres → millimetres).
+inline double mul_down(double x, double f) {
+  const double p = x * f;
+  if (!std::isfinite(p)) return p;
+  return std::fma(x, f, -p) < 0 ? next_down(p) : p;
+}
+
+// A proven non-negative lower bound v shown with `decimals` decimals (≤ 9), rounded toward
+// zero: the printed number never exceeds v (printf's round-to-nearest could). Negative or
+// non-finite v are printed as they are ("%.*f").
+inline std::string fixed_toward_zero(double v, int decimals) {
+  char buf[64];
+  if (!(v >= 0) || !std::isfinite(v) || decimals < 0 || decimals > 9 || v > 1e15) {
+    std::snprintf(buf, sizeof buf, "%.*f", std::clamp(decimals, 0, 17), v);
+    return buf;
+  }
+  long long p10 = 1;
+  for (int i = 0; i < decimals; ++i) p10 *= 10;
+  // floor of a lower bound of v·10^d is at most the exact floor
+  const auto k = static_cast<long long>(std::floor(mul_down(v, static_cast<double>(p10))));
+  if (decimals == 0) std::snprintf(buf, sizeof buf, "%lld", k);
+  else std::snprintf(buf, sizeof buf, "%lld.%0*lld", k / p10, decimals, k % p10);
+  return buf;
+}
 
 }  // namespace roasweep

@@ -195,7 +195,8 @@ RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOp
   RoaResult r;
   RoaOptions o = ropt;
   if (ropt.certify && !hint) {
-    r.certified = loop.certified_interval();
+    r.certified = ropt.certify_extend_steps > 0 ? loop.certified_interval_extended(ropt.certify_extend_steps)
+                                                : loop.certified_interval();
     if (r.certified) {
       o.start_low = std::max(o.start_low, r.certified->low);
       o.start_high = std::max(o.start_high, r.certified->high);

@@ -49,6 +49,9 @@ struct RoaOptions {
   // find_roa without a hint: take start_low/high from the loop's certified interval
   // (computed then; cached by the loop) and report it in RoaResult::certified.
   bool certify = false;
+  // With certify: extend the certified interval by validated integration, at most this many
+  // validated steps per side (ClosedLoop::certified_interval_extended); 0: no extension.
+  long certify_extend_steps = 0;
 };
 
 // One simulation that decided something, as evidence.

@@ -476,7 +476,9 @@ double BallSlabs::max(const Slab& s, const Form& f) const {
   const Interval R(rho_);
   const Interval full = R * sqrt(f.w2);
   if (s.whole) return (full + f.extra).hi;
-  if (!(f.w2.lo > 0)) return f.extra.hi;  // w = 0 up to rounding
+  // |w|² may underflow to a lower bound of 0 for a nonzero w: then only the bound of the
+  // whole ball, rho |w| (never below the slab's maximum), is safe.
+  if (!(f.w2.lo > 0)) return (full + f.extra).hi;
   const Interval tstar = R * f.wpar / sqrt(f.w2);
   auto value_at = [&](const Interval& t) {
     Interval r2 = sqr(R) - sqr(t);
@@ -602,6 +604,22 @@ double largest_proven_prefix(const std::function<Interval(Interval)>& enclose,
     stack.push_back(Interval(X.lo, m));
   }
   return xbar;
+}
+
+// ------------------------------------------------------------------- polynomials --
+
+std::vector<Interval> taylor_shift(std::vector<Interval> a, const Interval& s0) {
+  const int n = static_cast<int>(a.size()) - 1;
+  for (int i = 0; i < n; ++i)
+    for (int j = n - 1; j >= i; --j) a[j] += s0 * a[j + 1];
+  return a;
+}
+
+bool positive_on_half_line(std::span<const Interval> a) {
+  if (a.empty() || !(a[0].lo > 0)) return false;
+  for (const Interval& v : a)
+    if (!(v.lo >= 0)) return false;  // NaN-safe: an entire() coefficient fails
+  return true;
 }
 
 }  // namespace roasweep::validated

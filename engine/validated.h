@@ -190,4 +190,12 @@ LevelResult refine_level(const std::function<bool(double)>& prove, double lo, do
 double largest_proven_prefix(const std::function<Interval(Interval)>& enclose,
                              const std::function<double(double)>& point, double c, double x_max);
 
+// Polynomials with interval coefficients (ascending powers). `taylor_shift`: the
+// coefficients of p(s0 + t) for every p with coefficients in `a` and every s0 in `s0`
+// (repeated synthetic division, in interval arithmetic).
+std::vector<Interval> taylor_shift(std::vector<Interval> a, const Interval& s0);
+// Descartes' rule of signs, proven: every coefficient ≥ 0 and the constant one > 0 (for
+// every member of the intervals), so p(t) > 0 for all t ≥ 0.
+bool positive_on_half_line(std::span<const Interval> a);
+
 }  // namespace roasweep::validated

@@ -109,6 +109,15 @@ class LeadLoop final : public ClosedLoop {
   double voltage(const double* s) const;  // saturated drive voltage
   const Plant& plant() const { return plant_; }
   double lyapunov_level() const { return level_; }
+  // Proof, in outward-rounded interval arithmetic, that the converged set {V ≤ level} lies
+  // in the basin of an equilibrium: an equilibrium z* is enclosed (a sign change of the ball
+  // acceleration along the equilibrium line of the compensator and the circuit), and on
+  // E* = {(z − z*)ᵀP(z − z*) ≤ (√level + √V(z*))²} ⊇ {V ≤ level} the derivative of
+  // (z − z*)ᵀP(z − z*) is negative off z* (validated::annulus_bound with f(z*) = 0, the
+  // Jacobian enclosed over the box of z*, the Hessian over the box of E*), E* lies in the
+  // valid range away from the coils and the drive is unsaturated on it. The constructor
+  // uses the largest level (from the floating-point estimate down) this proves.
+  bool prove_converged_set(double level) const;
   // V(s) = zᵀPz of the certificate and its derivative along the nonlinear rhs.
   double lyapunov_value(const double* s) const;
   double lyapunov_derivative(const double* s) const;
@@ -118,6 +127,9 @@ class LeadLoop final : public ClosedLoop {
   // lies inside the valid range and the drive stays unsaturated: runs from there reach the
   // converged set. Computed on the first call.
   std::optional<CertifiedInterval> certified_interval() const override;
+  // Extended outward by validated integration of the nonlinear loop (drive saturation
+  // included) until inside E_c of certified_interval() (engine/validated_flow.h).
+  std::optional<CertifiedInterval> certified_interval_extended(long max_steps) const override;
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
@@ -140,6 +152,9 @@ class LeadLoop final : public ClosedLoop {
   Mat4 P_;                         // Lyapunov matrix of the scaled closed-loop matrix
   mutable std::once_flag cert_once_;
   mutable std::optional<CertifiedInterval> cert_;
+  mutable std::mutex ext_mutex_;
+  mutable long ext_steps_ = -1;
+  mutable std::optional<CertifiedInterval> ext_;
   double level_ = 0.0;
   double stiffness_ = 0.0;
 };

@@ -26,6 +26,7 @@
 #include "engine/closed_loop.h"
 #include "engine/interval.h"
 #include "engine/validated.h"
+#include "engine/validated_flow.h"
 #include "models/pm_levitation.h"
 
 namespace roasweep::pm {
@@ -92,6 +93,28 @@ class FlCertifier {
   // Both sides; nullopt when no P can be proven a Lyapunov matrix of M.
   std::optional<CertifiedInterval> certify() const;
 
+  // ---- Extension by validated integration (engine/validated_flow.h) ----
+  // The saturated loop in ζ: ζ̇ = Mζ + e4 (sat(ξ) − ξ)/r, r = a′(0)/a′(q) (exact while Φ is
+  // invertible: (9b) gives ṽ_y′ = Lζ + (a′(q)/a′(0))(v̇_y − v̇_y|unsaturated)). Boxes are
+  // admissible when (b)–(d) hold on them; the Jacobian encloses sat′ ∈ [0, 1] at the corners.
+  validated::FlowModel flow_model() const;
+  struct ExtendOptions {
+    long max_steps = 400000;    // validated steps per side (a deterministic budget)
+    double t_max_s = 10.0;      // longest proven recovery (s)
+    double min_piece_m = 1e-5;  // pieces narrower than this are not tried
+  };
+  struct Extension {
+    double bound = 0.0;  // |x0| proven on the side (≥ the ellipsoid's bound)
+    long pieces = 0;     // proven pieces of the line beyond the ellipsoid's bound
+    long steps = 0;      // validated steps in them
+    double t_max = 0.0;  // longest proven time to enter E_c
+  };
+  // Every x0 (sign `dir`) in [start, bound] is proven to reach E_c of `proof` (pieces of
+  // the line, each a small P-ball around ζ0 of its midpoint, integrated until inside).
+  Extension extend(const Proof& proof, int dir, double start, const ExtendOptions& opt) const;
+  // certify() followed by extend() on both sides; the proof text says what was added.
+  std::optional<CertifiedInterval> certify_extended(const ExtendOptions& opt) const;
+
   // ζ0(x0) = Φ(x0, 0, 0, 0) = (x0, 0, x0 − a(x0)/a′(0), 0).
   Vec4 initial_zeta(double x0) const;
 
@@ -100,6 +123,7 @@ class FlCertifier {
     Interval z[4], E, D, lin, mf;
   };
   Interval xi_from(const Forms& f, const Interval& q) const;
+  CertifiedInterval certify_from(const Result& r) const;
   double line_bound(const validated::LyapunovCertificate& cert, double level, int direction) const;
   double q_point(double e) const;  // floating-point a⁻¹(e) on the domain (NaN if none)
 

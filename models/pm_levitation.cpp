@@ -152,26 +152,6 @@ RowVec4 lqr_gains(double a1, double sigma, const Params& p, double beta, double*
 
 // ------------------------------------------------------------- escape certificates --
 
-namespace {
-
-// Coefficients (ascending) of q(t) = p(s0 + t): repeated synthetic division (Horner).
-std::vector<double> taylor_shift(std::vector<double> a, double s0) {
-  const int n = static_cast<int>(a.size()) - 1;
-  for (int i = 0; i < n; ++i)
-    for (int j = n - 1; j >= i; --j) a[j] += s0 * a[j + 1];
-  return a;
-}
-
-// True when every coefficient is ≥ 0 and the constant one is > 0: then, by Descartes' rule
-// of signs, the polynomial has no root t ≥ 0 and is positive there.
-bool positive_on_half_line(const std::vector<double>& a) {
-  if (!(a[0] > 0)) return false;
-  for (double v : a)
-    if (!(v >= 0)) return false;
-  return true;
-}
-
-}  // namespace
 
 double certified_force_below(const MagnetModel& magnet, double c, double w_from) {
   const double inf = std::numeric_limits<double>::infinity();
@@ -182,13 +162,18 @@ double certified_force_below(const MagnetModel& magnet, double c, double w_from)
   const double h = P.half_width(), ctr = P.center(), kC = magnet.coefficient();
   // F_m/m = kC p_w / p² with p_w = dp/dw = (dp/ds)/h, so F_m/m < c  ⇔  c p² − (kC/h) dp/ds > 0
   // wherever p > 0.
-  std::vector<double> q(2 * n + 1, 0.0);
+  // In outward-rounded interval arithmetic: the coefficients of c p² − (kC/h) p′ and the
+  // Taylor shifts are enclosed, so Descartes' rule of signs is proven, not rounded.
+  std::vector<Interval> pa(a.begin(), a.end()), q(2 * n + 1, Interval(0.0));
+  const Interval ic(c), kch = Interval(kC) / Interval(h);
   for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) q[i + j] += c * a[i] * a[j];
-  for (int i = 1; i <= n; ++i) q[i - 1] -= kC / h * i * a[i];
+    for (int j = 0; j <= n; ++j) q[i + j] += ic * pa[i] * pa[j];
+  for (int i = 1; i <= n; ++i) q[i - 1] -= kch * Interval(static_cast<double>(i)) * pa[i];
   auto certified = [&](double w) {
-    const double s0 = (w - ctr) / h;
-    return positive_on_half_line(taylor_shift(a, s0)) && positive_on_half_line(taylor_shift(q, s0));
+    // p > 0 and the difference > 0 for every s ≥ s0.lo ≤ (w − ctr)/h, hence for every w′ ≥ w
+    const Interval s0((Interval(w) - Interval(ctr)) / Interval(h));
+    return validated::positive_on_half_line(validated::taylor_shift(pa, Interval(s0.lo))) &&
+           validated::positive_on_half_line(validated::taylor_shift(q, Interval(s0.lo)));
   };
   const double w_end = 1.0;
   // Start at the crossing F_m/m = c beyond w_from (the certificate cannot hold before it).
@@ -242,7 +227,8 @@ PmClosedLoop::PmClosedLoop(const Plant& plant, const RowVec4& K, bool printed_si
   //     v̇_x > −σ v_x keeps v_x ≥ 0 and x non-decreasing: the ball never returns to x = 0.
   // Neither criterion depends on a distance threshold. The optional distance cut
   // (escape_distance > 0) is a plain threshold and says so in its event name.
-  w_speed_ = certified_force_below(*plant_.magnet, p.g_m_per_s2 - plant_.sigma * p.slew_rate_m_per_s,
+  w_speed_ = certified_force_below(*plant_.magnet,  // g − σS rounded down: F_m/m < it is enough
+                                   (Interval(p.g_m_per_s2) - Interval(plant_.sigma) * Interval(p.slew_rate_m_per_s)).lo,
                                    plant_.d);
   w_reach_ = certified_force_below(*plant_.magnet, p.g_m_per_s2, plant_.d);
   using A = EventSpec::Action;

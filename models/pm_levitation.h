@@ -110,8 +110,9 @@ T servo_accel(const Params& p, const T& y, const T& vy, const T& u) {
 
 // The smallest w ≥ w_from (to 0.01 mm) beyond which, provably, the fitted force satisfies
 // F_m(w′)/m < c for every w′ ≥ w (and 1/B² > 0): Descartes' rule of signs on the Taylor
-// coefficients of c p² − kC p′ and of p at w, p the fitted 1/B² (eq. (1)). +∞ if no such
-// w ≤ 1 m. Used by the escape criteria.
+// coefficients of c p² − kC p′ and of p at w, p the fitted 1/B² (eq. (1)), all in
+// outward-rounded interval arithmetic (c and the stored coefficients taken as exact). +∞ if
+// no such w ≤ 1 m. Used by the escape criteria.
 double certified_force_below(const MagnetModel& magnet, double c, double w_from);
 
 // Linearisation (6): A, B; the cost (8) as Q, R, N.
@@ -149,6 +150,9 @@ class PmClosedLoop final : public ClosedLoop {
   // Certified inner interval (models/pm_certificate.h), computed on the first call; none for
   // the printed sign of (10), whose loop is not exactly linear.
   std::optional<CertifiedInterval> certified_interval() const override;
+  // Extended by validated integration of the saturated loop (FlCertifier::extend, defined in
+  // models/pm_certificate.cpp); cached for the last budget asked.
+  std::optional<CertifiedInterval> certified_interval_extended(long max_steps) const override;
 
   // Feedback-linearising coordinates (9): (x, v_x, ỹ, ṽ_y).
   Vec4 fl_coordinates(const double* s) const;
@@ -189,6 +193,9 @@ class PmClosedLoop final : public ClosedLoop {
   double stiffness_ = 0.0;
   mutable std::once_flag cert_once_;
   mutable std::optional<CertifiedInterval> cert_;
+  mutable std::mutex ext_mutex_;
+  mutable long ext_steps_ = -1;  // budget of ext_ (−1: none computed)
+  mutable std::optional<CertifiedInterval> ext_;
 };
 
 // Registry entry.

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "engine/interval.h"
 #include "engine/text.h"
 #include "outputs/slice_file.h"
 #include "sweeps/analysis.h"
@@ -74,6 +75,8 @@ struct SliceOutput {
 };
 
 double milli(double si) { return si * 1e3; }
+// A proven bound in milli-units, rounded inward (never above the proven value).
+std::string milli_down(double si) { return fixed_toward_zero(mul_down(si, 1e3), 3); }
 std::string mu(const StateLayout& l, int c) { return milli_unit(l.units[static_cast<std::size_t>(c)]); }
 const std::string& nm(const StateLayout& l, int c) { return l.names[static_cast<std::size_t>(c)]; }
 
@@ -146,7 +149,7 @@ void print_slice_text(const SliceOutput& o, const RaySlice& s, std::ostream& os)
     line(os, "+" + nm(l, a) + " / -" + nm(l, a) + " rays", t);
   }
   if (o.certified)
-    line(os, "certified", "[-" + fmt_num(milli(o.certified->low), "%.3f") + ", " + fmt_num(milli(o.certified->high), "%.3f") +
+    line(os, "certified", "[-" + milli_down(o.certified->low) + ", " + milli_down(o.certified->high) +
                               "] " + mu(l, a) + " along " + nm(l, a) + " (proven inner interval of ROA': " +
                               o.certified->proof.substr(0, o.certified->proof.find(';')) + ")");
   std::string limited, gaps;
@@ -181,7 +184,7 @@ void print_grid_text(const SliceOutput& o, const GridSlice& g, std::ostream& os)
   line(os, "area", fmt_num(g.area_estimate() * 1e6, "%.6g") + " " + au + " (inner " +
                        fmt_num(g.area_inner() * 1e6, "%.6g") + ", outer " + fmt_num(g.area_outer() * 1e6, "%.6g") + ")");
   if (o.certified)
-    line(os, "certified", "[-" + fmt_num(milli(o.certified->low), "%.3f") + ", " + fmt_num(milli(o.certified->high), "%.3f") +
+    line(os, "certified", "[-" + milli_down(o.certified->low) + ", " + milli_down(o.certified->high) +
                               "] " + mu(l, a) + " along " + nm(l, a));
   line(os, "simulations", counts_text(g.counts));
 }
@@ -267,8 +270,8 @@ nlohmann::ordered_json analysis_json(const SliceOutput& o) {
     v[qualified_key("area", mu(l, a) + "*" + mu(l, b))] = s.area() * 1e6;
     v["area_scaled"] = s.area_scaled();
     if (o.certified) {
-      v[unit_key("certified_low", a)] = milli(o.certified->low);
-      v[unit_key("certified_high", a)] = milli(o.certified->high);
+      v[unit_key("certified_low", a)] = mul_down(o.certified->low, 1e3);
+      v[unit_key("certified_high", a)] = mul_down(o.certified->high, 1e3);
     }
     v["simulations"] = s.counts.total();
     v["outcomes"] = counts_json(s.counts);

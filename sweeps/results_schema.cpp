@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "engine/interval.h"
 #include "engine/text.h"
 #include "sweeps/analysis.h"
 
@@ -226,6 +227,7 @@ void evidence_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
       const auto& ci = v.result.roa.certified;
       return ci ? (low ? ci->low : ci->high) : NAN;
     };
+    c.lower_bound = true;
     c.regress_rel = 5e-3;
     cols.push_back(c);
   }
@@ -241,7 +243,9 @@ void evidence_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
   cl.text_view = [per_si, unit = spec.line_unit, st](const PointView& v) -> std::string {
     const auto& ci = v.result.roa.certified;
     if (!ci) return st.roa.certify ? "none (no proof for this loop)" : "";
-    return interval_text(ci->low, ci->high, per_si) + " " + unit + "  (proven: " + ci->proof + ")";
+    // rounded inward: the printed interval lies inside the proven one
+    return "[-" + fixed_toward_zero(mul_down(ci->low, per_si), 3) + ", " +
+           fixed_toward_zero(mul_down(ci->high, per_si), 3) + "] " + unit + "  (proven: " + ci->proof + ")";
   };
   cols.push_back(cl);
   for (const auto& [s, low] : {std::pair{"x_L", true}, std::pair{"x_H", false}}) {

@@ -55,6 +55,8 @@ struct ResultColumn {
   std::string unit;               // SI unit of the stored value ("m"; "1" dimensionless; "" none)
   std::string display_unit;       // unit of JSON / text values ("mm"); "" = unit
   double display_per_si = 1.0;
+  // A proven lower bound (a certified length): shown values rounded toward zero, never up.
+  bool lower_bound = false;
   std::string description;
   std::vector<std::string> legend;  // enumeration names by value; bits: see status_bits()
   std::function<double(const PointView&)> number;               // numeric types

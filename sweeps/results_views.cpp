@@ -2,6 +2,7 @@
 // datasets, JSON, text. Each iterates the columns; none names a quantity.
 #include <cmath>
 
+#include "engine/interval.h"
 #include "engine/text.h"
 #include "sweeps/results_schema.h"
 
@@ -107,7 +108,9 @@ nlohmann::ordered_json point_json(const ResultSchema& schema, const PointView& v
       case ColumnType::real: {
         const double x = c.number(v);
         if (c.json_omit_empty && std::isnan(x)) continue;
-        val = std::isfinite(x) ? nlohmann::ordered_json(x * c.display_per_si) : nlohmann::ordered_json();
+        val = std::isfinite(x) ? nlohmann::ordered_json(c.lower_bound ? mul_down(x, c.display_per_si)
+                                                                      : x * c.display_per_si)
+                               : nlohmann::ordered_json();
         break;
       }
       case ColumnType::integer: val = static_cast<long>(c.number(v)); break;

@@ -229,6 +229,15 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
                          "prove an inner interval of ROA' (docs/models.md, certified inner intervals), "
                          "report it, and start each side's scan beyond it (points inside are not simulated)",
                          [](Configured& c, bool v) { c.solve.roa.certify = v; }));
+  {
+    Setting ext = real("roa", "certify_extend", "", 1.0, {0, 1e8}, 0,
+                       "with certify: extend the certified interval outward by validated integration of "
+                       "the saturated loop (docs/certificates.md), at most this many validated steps per "
+                       "side (a deterministic budget: 20000 cost 0.01-2 s per Fig. 5 point); 0: off",
+                       [](Configured& c, double v) { c.solve.roa.certify_extend_steps = static_cast<long>(v); });
+    ext.kind = SettingKind::integer;
+    rows.push_back(ext);
+  }
   rows.push_back(boolean("roa", "extend_undecided", true,
                          "re-run a run still undecided at the horizon with 4x the horizon, at most twice "
                          "(16x), before it decides anything",

@@ -9,6 +9,7 @@
 // models/ headers first: <signal.h> (via gtest) defines a macro si_value used in model.h.
 #include "models/ce152.h"
 #include "models/ce152_certificate.h"
+#include "models/em_lead.h"
 #include "models/registry.h"
 #include "sweeps/data_files.h"
 
@@ -499,4 +500,172 @@ TEST(EmCertificate, CertifiedIntervalLiesInsideSimulatedRoa) {
   }
   const auto lim = model_system("em1d", {{"v_min", 0.0}, {"v_max", 12.0}});
   expect_certified_inside_roa(*lim->close(0.0), find_model("em1d"), 0.004);
+}
+
+// ------------------------------------------------------------- rigour of the bounds --
+
+// A linear form whose |w|² underflows (components 1e-170): the slab maximum must still be
+// an upper bound of wᵀη, attained at η = rho w/|w| (a point of the whole-ball slab), i.e.
+// at least rho |w| = rho 1e-170 (source: Cauchy–Schwarz; the value at that point).
+TEST(BallSlabs, UnderflowingFormKeepsTheBallBound) {
+  const double rho = 0.5, tiny = 1e-170;
+  const std::array<Interval, 4> e = {Interval(0.0), Interval(1.0), Interval(0.0), Interval(0.0)};
+  const std::array<Interval, 4> w = {Interval(tiny), Interval(0.0), Interval(0.0), Interval(0.0)};
+  const validated::BallSlabs bs(e, rho);
+  for (const Interval range : {Interval(-1.0, 1.0), Interval(-0.1, 0.1), Interval(0.0, 0.2)}) {
+    const auto sl = bs.slab(range);
+    ASSERT_FALSE(sl.empty);
+    // η = (rho, 0, 0, 0) has eᵀη = 0, inside each range: wᵀη = rho·1e-170 there
+    EXPECT_GE(bs.max(sl, w), rho * tiny) << "[" << range.lo << ", " << range.hi << "]";
+  }
+}
+
+// Certified lengths are shown rounded toward zero (never above the proven double): the
+// exact decimal of the double is the source (0.0005 m and 0.000499999... m; 1.2345678e-3 m
+// → 1.234 mm where %.3f prints 1.235).
+TEST(Interval, LowerBoundsAreShownRoundedInward) {
+  EXPECT_EQ(fixed_toward_zero(1.2345678, 3), "1.234");
+  EXPECT_EQ(fixed_toward_zero(0.9999999, 3), "0.999");
+  EXPECT_EQ(fixed_toward_zero(2.0, 3), "2.000");
+  EXPECT_EQ(fixed_toward_zero(0.0, 3), "0.000");
+  // 0.1 (double) is 0.1000000000000000055...: its product with 1000 is inexact, rounds
+  // to 100 exactly in floating point, the exact product is above it → kept; 0.7 (double)
+  // is 0.6999999999999999555...: 0.7·1000 rounds to 700 but the exact product is below 700
+  // → mul_down gives 699.999... and the text 699.999, not 700.000.
+  EXPECT_EQ(mul_down(0.1, 1000.0), 100.0);
+  EXPECT_LT(mul_down(0.7, 1000.0), 700.0);
+  EXPECT_EQ(fixed_toward_zero(mul_down(0.7, 1000.0), 3), "699.999");
+  EXPECT_EQ(mul_down(0.5, 1000.0), 500.0);  // exact products are not moved
+  // every rounding in a random sample stays below the exact value (FMA residual ≥ 0)
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 0.05);
+  for (int k = 0; k < 10000; ++k) {
+    const double x = u(rng), y = mul_down(x, 1000.0);
+    ASSERT_GE(std::fma(x, 1000.0, -y), 0.0) << x;
+  }
+}
+
+// Taylor shifts in interval arithmetic enclose the exact shift: p(s) = (s − 1)³ shifted by
+// s0 = 1 is t³ exactly (coefficients 0, 0, 0, 1), so Descartes' rule must refuse it (the
+// constant is 0, not > 0); shifted by 1 + 2⁻¹⁰ it is positive on t ≥ 0 and is proven so
+// (the constant 2⁻³⁰ is far above the rounding of the shift, ~2⁻⁵⁰).
+// A coefficient interval that straddles 0 is refused even if its midpoint is positive.
+TEST(Interval, TaylorShiftEnclosesAndDescartesIsProven) {
+  const std::vector<Interval> p = {Interval(-1.0), Interval(3.0), Interval(-3.0), Interval(1.0)};
+  const auto q = validated::taylor_shift(p, Interval(1.0));
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(q[i].contains(0.0)) << i;
+  EXPECT_TRUE(q[3].contains(1.0));
+  EXPECT_FALSE(validated::positive_on_half_line(q));
+  const double s0 = 1.0 + std::ldexp(1.0, -10);
+  const auto r = validated::taylor_shift(p, Interval(s0));
+  const double d = std::ldexp(1.0, -10);  // exact: (d + t)³ = d³ + 3d²t + 3dt² + t³
+  EXPECT_TRUE(r[0].contains(d * d * d));
+  EXPECT_TRUE(r[1].contains(3 * d * d));
+  EXPECT_TRUE(r[2].contains(3 * d));
+  EXPECT_TRUE(validated::positive_on_half_line(r));
+  const std::vector<Interval> straddle = {Interval(1.0), Interval(-1e-300, 1.0)};
+  EXPECT_FALSE(validated::positive_on_half_line(straddle));
+  EXPECT_FALSE(validated::positive_on_half_line(std::vector<Interval>{Interval::entire()}));
+}
+
+// The escape thresholds w_S, w_g (certified_force_below) are proven: F_m/m < c at every w
+// of a fine grid beyond them (the model's own force), and the threshold is refused for a
+// level c above the largest force beyond w (nothing to certify there: +inf).
+TEST(PmCertificate, EscapeThresholdIsProvenAndRefusedWhenImpossible) {
+  const pm::Plant plant = pm_plant();
+  const auto& mag = *plant.magnet;
+  const double g = plant.p.g_m_per_s2;
+  const double w = pm::certified_force_below(mag, g, plant.d);
+  ASSERT_TRUE(std::isfinite(w));
+  for (double x = w; x < mag.w_max(); x += 1e-5) ASSERT_LT(mag.accel(x), g) << x;
+  // c ≤ 0: no force is below it (F_m > 0), never certified
+  EXPECT_FALSE(std::isfinite(pm::certified_force_below(mag, 0.0, plant.d)));
+  EXPECT_FALSE(std::isfinite(pm::certified_force_below(mag, -1.0, plant.d)));
+}
+
+// The em converged sets are proven (prove_converged_set) and a level far beyond the valid
+// range is refused; an unstable lead (its gain's sign flipped) has no converged set at all.
+TEST(EmCertificate, ConvergedSetIsProvenAndLargeLevelsAreRefused) {
+  for (const char* name : {"em1d", "em2d-vertical", "em2d-horizontal"}) {
+    const auto sys = model_system(name, {});
+    const auto loop = sys->close(0.0);
+    const auto* lead = dynamic_cast<const em::LeadLoop*>(loop.get());
+    ASSERT_NE(lead, nullptr);
+    const double c = lead->lyapunov_level();
+    ASSERT_GT(c, 0.0) << name;
+    EXPECT_TRUE(lead->prove_converged_set(c)) << name;
+    EXPECT_FALSE(lead->prove_converged_set(1e6 * c)) << name;
+    EXPECT_NE(lead->describe_convergence().find("proven"), std::string::npos);
+  }
+  // the lead with its gain's sign flipped destabilises em1d: no converged set, no interval
+  const ModelSpec& spec = find_model("em1d");
+  const auto sys = model_system("em1d", {});
+  const auto nominal = sys->close(0.0);
+  const auto* lead = dynamic_cast<const em::LeadLoop*>(nominal.get());
+  ASSERT_NE(lead, nullptr);
+  em::Lead bad = em::read_lead(default_params(spec));
+  bad.gain_v_per_m = -bad.gain_v_per_m;
+  const em::LeadLoop unstable(lead->plant(), bad, em::Drive{});
+  EXPECT_LE(unstable.lyapunov_level(), 0.0);
+  EXPECT_FALSE(unstable.certified_interval().has_value());
+}
+
+// A gain that does not stabilise the FL loop (K = 0: the open loop, a′(0) > 0, is unstable;
+// K with the sign of its position gain flipped) is refused by the pm prover: no Lyapunov
+// matrix can be proven, so no certified interval.
+TEST(PmCertificate, NonStabilisingGainIsRefused) {
+  const PmCase c = pm_case(0.0, 1e-6);
+  EXPECT_FALSE(pm::FlCertifier(c.plant, RowVec4::Zero()).certify().has_value());
+  RowVec4 K = c.K;
+  K(0) = -K(0);
+  EXPECT_FALSE(pm::FlCertifier(c.plant, K).certify().has_value());
+  EXPECT_TRUE(pm::FlCertifier(c.plant, c.K).certify().has_value());
+}
+
+// Validated integration of the saturated loop extends the corn-syrup certificate beyond the
+// ellipsoid (β = 1e-6: there ROA′ is mostly saturated recovery), and what it proves
+// converges in simulation: the extended end points and interior points (source: the
+// Integrator, 10 s horizon, extended when undecided). A piece beyond ROA′ is never proven:
+// the extended bounds stay inside the simulated ROA′.
+TEST(PmCertificate, ValidatedIntegrationExtendsAndItsPointsConverge) {
+  const PmCase c = pm_case(1.3806, 1e-6);
+  const auto base = c.cert->certify();
+  ASSERT_TRUE(base);
+  pm::FlCertifier::ExtendOptions eo;
+  eo.max_steps = 20000;
+  const auto ext = c.cert->certify_extended(eo);
+  ASSERT_TRUE(ext);
+  EXPECT_GT(ext->high, base->high * 1.05) << ext->proof;
+  EXPECT_GT(ext->low, base->low * 1.05) << ext->proof;
+  EXPECT_NE(ext->proof.find("validated integration"), std::string::npos);
+  Integrator integ;
+  IntegratorOptions io;
+  RoaOptions ro;
+  ro.extend_undecided = true;
+  const RoaResult r = find_roa(*c.loop, integ, io, ro);
+  EXPECT_LE(ext->low, r.low.boundary + ro.tol);
+  EXPECT_LE(ext->high, r.high.boundary + ro.tol);
+  for (double x0 : {-ext->low, -0.5 * (ext->low + base->low), 0.5 * (ext->high + base->high), ext->high})
+    EXPECT_EQ(integ.run_displacement(*c.loop, x0, io).outcome, Outcome::converged) << "x0 = " << x0;
+  // the cached loop entry point gives the same interval for the same budget
+  const auto viaLoop = c.loop->certified_interval_extended(20000);
+  ASSERT_TRUE(viaLoop);
+  EXPECT_EQ(viaLoop->high, ext->high);
+}
+
+// em1d: the extension by validated integration keeps what it proves inside ROA′ and its
+// end points converge in simulation (the Integrator); never smaller than the base interval.
+TEST(EmCertificate, ValidatedIntegrationExtensionConvergesInSimulation) {
+  const auto sys = model_system("em1d", {{"v_min", 0.0}, {"v_max", 12.0}});
+  const auto loop = sys->close(0.0);
+  const auto base = loop->certified_interval();
+  ASSERT_TRUE(base);
+  const auto ext = loop->certified_interval_extended(20000);
+  ASSERT_TRUE(ext);
+  EXPECT_GE(ext->low, base->low);
+  EXPECT_GE(ext->high, base->high);
+  Integrator integ;
+  IntegratorOptions io;
+  for (double x0 : {-ext->low, ext->high})
+    EXPECT_EQ(integ.run_displacement(*loop, x0, io).outcome, Outcome::converged) << "x0 = " << x0 << " " << ext->proof;
 }

@@ -1,0 +1,149 @@
+// Certified share of ROA' on the points of Figs. 5–7 and the shipped model sweeps
+// (docs/certificates.md): per point the optimised tuning, ROA', the certified interval of
+// the invariant ellipsoid and the one extended by validated integration, with their costs.
+//
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps]
+//
+// `steps`: the validated-step budget per side of the extension (default 400000). Points:
+// Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
+// 6 magnet scales; em/ce152 at every point of their shipped sweeps (sweeps/configs). The
+// configs' settings (β range, settling limit, tol); no sensitivity (it does not change ROA').
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "bench/common.h"
+#include "models/pm_certificate.h"
+#include "sweeps/point.h"
+
+namespace rb = roasweep::bench;
+using namespace roasweep;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void point(const std::string& label, const std::string& model, const ParamValues& v, long steps,
+           double beta_lo = 1e-10) {
+  const ModelSpec& spec = find_model(model);
+  SolveSettings st = default_settings(spec);
+  st.roa.certify = true;
+  st.tuning.lo = beta_lo;
+  if (model != "pm_levitation") st.roa.tol = 0.01e-3;
+  Integrator integ;
+  const double t0 = now();
+  PointResult r;
+  try {
+    r = solve_point(spec, v, rb::data(), st, integ);
+  } catch (const std::exception& e) {
+    std::printf("| %s | error: %s |\n", label.c_str(), e.what());
+    return;
+  }
+  const double t_point = now() - t0;
+  const auto sys = spec.build(v, rb::data());
+  const auto loop = sys->close(r.tuning);
+  const double t1 = now();
+  const auto ci = loop->certified_interval();
+  const double t_cert = now() - t1;
+  double elo = NAN, ehi = NAN, t_ext = 0;
+  if (const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get()); pl && ci && steps > 0) {
+    pm::FlCertifier::ExtendOptions eo;
+    eo.max_steps = steps;
+    const double stroke = pl->plant().p.stroke_m > 0 ? pl->plant().p.stroke_m : INFINITY;
+    const double t2 = now();
+    const auto ex = pm::FlCertifier(pl->plant(), pl->gains(), stroke).certify_extended(eo);
+    t_ext = now() - t2;
+    if (ex) elo = ex->low, ehi = ex->high;
+  } else if (ci && steps > 0) {
+    const double t2 = now();
+    const auto ex = loop->certified_interval_extended(steps);
+    t_ext = now() - t2;
+    if (ex) elo = ex->low, ehi = ex->high;
+  }
+  const double xl = r.roa.low.boundary, xh = r.roa.high.boundary;
+  if (ci)
+    std::printf("| %s | %.3g | [−%.3f, %.3f] | [−%.3f, %.3f] %.2f / %.2f | [−%.3f, %.3f] %.2f / %.2f | %.2f s | %.3f s | %.2f s |\n",
+                label.c_str(), r.tuning, xl * 1e3, xh * 1e3, ci->low * 1e3, ci->high * 1e3,
+                ci->low / xl, ci->high / xh, elo * 1e3, ehi * 1e3, elo / xl, ehi / xh, t_point, t_cert, t_ext);
+  else
+    std::printf("| %s | %.3g | [−%.3f, %.3f] | none | none | %.2f s | %.3f s | |\n", label.c_str(), r.tuning,
+                xl * 1e3, xh * 1e3, t_point, t_cert);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string set = argc > 1 ? argv[1] : "fig5";
+  const long steps = argc > 2 ? std::atol(argv[2]) : 400000;
+  std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  const ModelSpec& pm = find_model("pm_levitation");
+  if (set == "fig5") {
+    for (const char* medium : {"vacuum", "blood", "soybean_oil", "olive_oil", "corn_syrup"})
+      for (double S : {10.0, 40.0, 81.62, 140.0, 200.0}) {
+        ParamValues v = rb::pm_params(medium, S * 1e-3);
+        char l[64];
+        std::snprintf(l, sizeof l, "fig5 %s S=%g", medium, S);
+        point(l, "pm_levitation", v, steps);
+      }
+  } else if (set == "fig6") {
+    for (double r : {0.05, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5}) {
+      ParamValues v = rb::pm_params("olive_oil");
+      v.set_number("radius", r * 1e-3);
+      char l[64];
+      std::snprintf(l, sizeof l, "fig6 r=%g mm", r);
+      point(l, "pm_levitation", v, steps, default_settings(pm).tuning.lo);
+    }
+  } else if (set == "fig7") {
+    for (double k : {0.2, 0.5, 1.0, 2.0, 3.0, 4.0}) {
+      ParamValues v = rb::pm_params("soybean_oil");
+      v.set_number("magnet_scale", k);
+      char l[64];
+      std::snprintf(l, sizeof l, "fig7 k=%g", k);
+      point(l, "pm_levitation", v, steps, default_settings(pm).tuning.lo);
+    }
+  } else if (set == "em") {
+    struct Sw {
+      const char* model;
+      const char* key;
+      std::vector<double> values;
+      double si;
+    };
+    std::vector<double> sp, fc, lg;
+    for (int i = 0; i < 16; ++i) sp.push_back(5.0 + i);
+    for (int i = 0; i < 11; ++i) fc.push_back(0.15 + 0.025 * i);
+    for (int i = 0; i < 11; ++i) lg.push_back(2000.0 * std::pow(6.0, i / 10.0));
+    for (const Sw& s : {Sw{"em1d", "set_point", sp, 1e-3}, Sw{"em2d-horizontal", "fixed_current", fc, 1.0},
+                        Sw{"em2d-vertical", "lead_gain", lg, 1.0}}) {
+      const ModelSpec& spec = find_model(s.model);
+      for (double x : s.values) {
+        ParamValues v = default_params(spec);
+        v.set_number("v_min", 0.0);
+        v.set_number("v_max", 12.0);
+        v.set_number(s.key, x * s.si);
+        char l[80];
+        std::snprintf(l, sizeof l, "%s %s=%g", s.model, s.key, x);
+        point(l, s.model, v, steps);
+      }
+    }
+  } else if (set == "ce152") {
+    const ModelSpec& spec = find_model("ce152");
+    for (int i = 0; i < 12; ++i) {
+      const double x = -0.6 - i * 4.4 / 11;
+      for (const char* ctl : {"lqr", "fl"}) {
+        ParamValues v = default_params(spec);
+        v.set_text("controller", ctl);
+        v.set_number("set_position", x * 1e-3);
+        char l[80];
+        std::snprintf(l, sizeof l, "ce152 %s set_position=%.2f", ctl, x);
+        point(l, "ce152", v, steps);
+      }
+    }
+  }
+  return 0;
+}
