@@ -1,4 +1,5 @@
 #include "engine/integrator.h"
+#include "engine/work.h"
 
 #include "engine/dopri5.h"
 
@@ -506,6 +507,7 @@ void Integrator::Impl::cvode_run(const ClosedLoop& l, const IntegratorOptions& o
                   " internal steps used up at t = " + std::to_string(t) + " s";
       break;
     }
+    if ((calls & 255) == 0) work::check_cancel();  // a long run stops within 256 steps
     const int flag = CVode(cv, opt.horizon_s, yv_n, &t, CV_ONE_STEP);
     if (pending) std::rethrow_exception(pending);
     if (flag < 0) {
@@ -653,6 +655,7 @@ RunResult Integrator::run(const ClosedLoop& loop, const double* x0, const Integr
 
 void Integrator::run(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
                      RunResult& r, const SampleObserver* observer) {
+  work::simulation_started();  // counts the run; throws Interrupted on a cancel request
   Impl& s = *impl_;
   const int n = loop.dim();
   if (n < 1 || n > kMaxDim)

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "engine/message.h"
 #include "engine/autodiff.h"
 #include "engine/care.h"
 #include "engine/error.h"
@@ -547,7 +548,7 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
       }
     }
     if (!found)
-      throw InputError("unknown medium '" + want + "'" + did_you_mean(want, names) + " (known: " +
+      throw InputError("unknown medium '" + shown(want) + "'" + did_you_mean(want, names) + " (known: " +
                        join(names) + "; or give a viscosity)");
   }
 

@@ -131,6 +131,8 @@ Handle open_file_read(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
     throw std::runtime_error(path + ": " + std::strerror(errno) + " (no results file there)");
+  // A FIFO, device or directory is refused before HDF5 opens it (a FIFO would block).
+  if (!S_ISREG(st.st_mode)) throw std::runtime_error(path + ": not a regular file (not an HDF5 file)");
   return Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
                 "cannot open '" + path + "' as an HDF5 file");
 }

@@ -233,25 +233,8 @@ JournalWriter::JournalWriter(const std::string& path, const JournalRecord& heade
   if (existing)
     for (const JournalPoint& p : *existing) content += encode_point(p);
   if (existing) {
-    // Rewrite atomically: temporary file, fsync, rename over the old journal.
-    const std::string tmp = path + ".rewrite";
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
-    try {
-      write_all(fd, content, tmp);
-      sync_fd(fd, tmp);
-    } catch (...) {
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw;
-    }
-    ::close(fd);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      const std::string err = std::strerror(errno);
-      ::unlink(tmp.c_str());
-      throw std::runtime_error(path + ": cannot replace the journal: " + err);
-    }
-    sync_parent_dir(path);
+    // Rewritten atomically (outputs/file_io.h), then reopened for appending.
+    write_file_atomically(path, content);
     fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
     if (fd_ < 0) throw std::runtime_error(path + ": cannot open for appending: " + std::strerror(errno));
     return;

@@ -257,37 +257,9 @@ void write_results_atomically(const std::string& path, const ResultsFile& f) {
 }
 
 void write_image_atomically(const std::string& path, const std::string& image) {
-  // Plain write(2) + fsync to "<path>.tmp-<pid>", renamed over `path`: every disk error
-  // (ENOSPC, EACCES, EROFS, EIO) is a checked system call with its errno, the temporary file
-  // is removed, and `path` is either the complete new file or untouched.
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  ::unlink(tmp.c_str());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
-  try {
-    if (const int err = fault::results_write_errno()) {  // injected (outputs/fault.h)
-      write_all(fd, image.substr(0, image.size() / 2), tmp);
-      throw std::runtime_error(tmp + ": write failed: " + std::strerror(err) + " (injected)");
-    }
-    write_all(fd, image, tmp);
-    while (::fsync(fd) != 0)
-      if (errno != EINTR) throw std::runtime_error(tmp + ": fsync failed: " + std::strerror(errno));
-  } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
-  }
-  if (::close(fd) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(tmp + ": close failed: " + err);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename " + tmp + " to it: " + err);
-  }
-  sync_parent_dir(path);
+  // One atomic write for every output (outputs/file_io.h); the injected fault of
+  // outputs/fault.h takes the same path as a real write error.
+  write_file_atomically(path, image, fault::results_write_errno());
 }
 
 void print_results_summary(const std::string& path, std::ostream& os) {

@@ -1,8 +1,10 @@
 #include "sweeps/cli_common.h"
 
+#include <cmath>
 #include <set>
 
 #include "engine/error.h"
+#include "engine/message.h"
 #include "engine/text.h"
 #include "models/registry.h"
 
@@ -144,6 +146,23 @@ Configured resolve_settings(SettingsArgs& a, const CLI::App& sub) {
     if (t) given[t] = SettingValue{.optimize = true};
   }
   return configure(*a.spec, a.table, given, [](const Setting& s) { return s.cli_flag(); });
+}
+
+CLI::Validator number_in(double lo, double hi, bool integer) {
+  const std::string range = "[" + fmt_num(lo) + ", " + fmt_num(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& v) -> std::string {
+        double x = 0;
+        try {
+          x = parse_number(v, "");
+        } catch (const InputError&) {
+          return "= '" + shown(v) + "' is not " + (integer ? "an integer" : "a decimal number") + "; allowed " + range;
+        }
+        if (integer && x != std::floor(x)) return "= " + shown(v) + " is not an integer; allowed " + range;
+        if (!(x >= lo && x <= hi)) return "= " + shown(v) + " is out of range; allowed " + range;
+        return "";
+      },
+      (integer ? "INT in " : "NUMBER in ") + range);
 }
 
 }  // namespace roasweep

@@ -24,6 +24,11 @@ const ModelSpec& model_from_args(const std::vector<std::string>& args);
 std::string option_help(const std::string& help, const std::string& unit, const std::string& range,
                         const std::string& default_text);
 
+// A CLI11 check of a command option that is not a setting: a decimal number (an integer
+// when `integer`) in [lo, hi]; the failure reads "FLAG = VALUE is out of range; allowed
+// [lo, hi]" (sweeps/main.cpp prints it).
+CLI::Validator number_in(double lo, double hi, bool integer);
+
 struct SettingsArgs {
   const ModelSpec* spec = nullptr;
   std::vector<Setting> table;

@@ -7,6 +7,7 @@
 #include "outputs/results_file.h"
 #include "outputs/slice_file.h"
 #include "sweeps/commands.h"
+#include "sweeps/isolate.h"
 
 namespace roasweep {
 
@@ -33,15 +34,17 @@ void add_info_command(CLI::App& app, std::function<int()>& action) {
   sub->footer("Exit status: 0 ok, 2 the file is missing or not a roasweep results file.");
   sub->callback([path, &action] {
     action = [path]() -> int {
+      return run_isolated({*path}, [&] {
       try {
         if (is_region_file(*path))
           print_region_summary(*path, std::cout);
         else
           print_results_summary(*path, std::cout);
       } catch (const std::runtime_error& e) {
-        throw InputError(e.what());
+        throw InputError(naming_file(*path, e.what()));
       }
       return 0;
+      });
     };
   });
 }

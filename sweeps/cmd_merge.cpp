@@ -8,6 +8,8 @@
 #include "engine/error.h"
 #include "outputs/merge.h"
 #include "sweeps/commands.h"
+#include "sweeps/isolate.h"
+#include "sweeps/run_files.h"
 
 namespace roasweep {
 
@@ -34,19 +36,26 @@ void add_merge_command(CLI::App& app, std::function<int()>& action) {
       "elapsed_s: the largest shard's; resumed_points: the sum) and the attribute "
       "merged_shards = N.\nErrors (exit 2, nothing written): a missing or duplicated shard, "
       "shards of different configs, program versions or slicings, a file that is not a shard, "
-      "an existing OUT without --force.\nExit status: 0 merged, 2 bad input, 3 internal error.");
+      "an existing OUT without --force, an OUT that is not a regular file or is one of the shards."
+      "\nExit status: 0 merged, 2 bad input, 3 internal error, 4 the merged file could not be written "
+      "(nothing partial is left).");
   sub->callback([cmd, &action] {
     action = [cmd]() -> int {
+      return run_isolated(cmd->shards, [&] {
+      std::vector<InputFile> inputs;
+      for (const std::string& p : cmd->shards) inputs.push_back({"a shard being merged", p});
+      check_output_path(cmd->output, inputs, "");
       struct stat st {};
       if (::stat(cmd->output.c_str(), &st) == 0 && !cmd->force)
         throw InputError("output " + cmd->output + " exists; use --force to overwrite it");
+      remove_dead_temporaries(cmd->output);
       std::vector<std::pair<std::string, ResultsFile>> shards;
       for (const std::string& p : cmd->shards) {
         if (p == cmd->output) throw InputError("output " + p + " is also given as a shard");
         try {
           shards.emplace_back(p, read_results(p));
         } catch (const std::runtime_error& e) {
-          throw InputError(e.what());
+          throw InputError(naming_file(p, e.what()));
         }
       }
       ResultsFile merged;
@@ -58,7 +67,7 @@ void add_merge_command(CLI::App& app, std::function<int()>& action) {
       try {
         write_results_atomically(cmd->output, merged);
       } catch (const std::runtime_error& e) {
-        throw InputError("cannot write " + cmd->output + ": " + e.what());
+        throw OutputError("cannot write " + cmd->output + ": " + e.what() + " (no partial file is left)");
       }
       if (!cmd->quiet) {
         std::size_t points = 1;
@@ -67,6 +76,7 @@ void add_merge_command(CLI::App& app, std::function<int()>& action) {
                   << shards.size() << " shards\n";
       }
       return 0;
+      });
     };
   });
 }

@@ -10,6 +10,7 @@
 #include "engine/error.h"
 #include "outputs/regress.h"
 #include "sweeps/commands.h"
+#include "sweeps/isolate.h"
 #include <nlohmann/json.hpp>
 
 #include "engine/text.h"
@@ -54,7 +55,7 @@ ResultsFile read_input(const std::string& path) {
   try {
     return read_results(path);
   } catch (const std::runtime_error& e) {
-    throw InputError(e.what());
+    throw InputError(naming_file(path, e.what()));
   }
 }
 
@@ -226,6 +227,7 @@ void add_regress_command(CLI::App& app, std::function<int()>& action) {
       "quantities missing from the candidate), 2 not comparable or unreadable input.");
   sub->callback([cmd, &action] {
     action = [cmd]() -> int {
+      return run_isolated({cmd->baseline, cmd->candidate}, [&] {
       std::vector<ToleranceOverride> tols;
       for (const std::string& t : cmd->tols) tols.push_back(parse_tol(t));
       const ResultsFile b = read_input(cmd->baseline);
@@ -240,6 +242,7 @@ void add_regress_command(CLI::App& app, std::function<int()>& action) {
         std::cerr << "roasweep: error: " << cmd->candidate << " is not comparable with " << cmd->baseline
                   << ": " << r.incomparable.front() << "\n";
       return r.exit_status();
+      });
     };
   });
 }

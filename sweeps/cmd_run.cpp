@@ -70,10 +70,13 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
   sub->add_option("--threads", cmd->opt.threads,
                   "number of worker threads (OpenMP), one sweep point per job; results do not "
                   "depend on it [default: all cores, OMP_NUM_THREADS if set]")
-      ->check(CLI::Range(1, 4096));
+      ->check(number_in(1, 4096, true));
   sub->add_option("-o,--output", cmd->opt.output,
                   "results file (HDF5) [default: [output] path of the config, else CONFIG's "
-                  "name with .h5, in the current directory]");
+                  "name with .h5, in the current directory]")
+      ->each([](const std::string& v) {
+        if (v.empty()) throw InputError("-o: output '': the output path is empty");
+      });
   sub->add_flag("--force", cmd->opt.force,
                 "overwrite an existing results file, or discard the journal of an interrupted "
                 "run and start over");
@@ -95,7 +98,7 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
                   "seconds between plain progress lines when stderr is not a terminal "
                   "(a terminal gets a live bar)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(number_in(0.0, 1e6, false));
   sub->footer(
       "Every finished point is appended to OUTPUT.journal (fsync'd) so that a crash or kill "
       "loses only the points in flight; the HDF5 file is written atomically at the end and "

@@ -10,11 +10,10 @@
 // the horizon), so its cost can be set beside a peer that does the same work.
 #include <chrono>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <vector>
 
 #include "engine/error.h"
@@ -23,6 +22,9 @@
 #include "sweeps/api.h"
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"
+#include "sweeps/run_files.h"
+#include "outputs/fault.h"
+#include "outputs/file_io.h"
 
 namespace roasweep {
 
@@ -32,50 +34,72 @@ struct SimulateCmd {
   SettingsArgs settings;
   std::string x0_text;  // in the model's line unit
   std::string out;
+  bool out_given = false;  // --out given (an empty --out is refused)
   bool force = false;
   std::string sample_dt_text = "0.001";
   bool json = false;
 };
 
-// CSV time series of the run, opened before it so a bad path fails fast.
+// CSV time series of the run, written to a temporary file created before the run (a bad
+// path fails fast) and renamed to --out when complete (outputs/file_io.h): a full disk or an
+// I/O error is an output error (exit 4) and leaves no partial CSV.
 class CsvSeries {
  public:
-  explicit CsvSeries(const SimulateCmd& c) {
-    if (c.out.empty()) return;
-    if (std::filesystem::exists(c.out) && !c.force)
+  explicit CsvSeries(const SimulateCmd& c, const FileDataSource& data) {
+    if (!c.out_given) return;
+    std::vector<InputFile> inputs;
+    for (const std::string& f : data.paths()) inputs.push_back({"a data file the run reads", f});
+    check_output_path(c.out, inputs, "--out: ");
+    if (file_exists(c.out) && !c.force)
       throw InputError("--out " + c.out + " exists; give --force to overwrite it");
-    csv_.open(c.out);
-    if (!csv_) throw InputError("--out " + c.out + ": cannot open for writing");
-    csv_.precision(12);
+    remove_dead_temporaries(c.out);
+    try {
+      file_ = std::make_unique<AtomicFile>(c.out);
+    } catch (const std::runtime_error& e) {
+      throw OutputError(std::string("cannot write the time series: ") + e.what());
+    }
+    buf_.precision(12);
   }
   SampleSink sink() {
-    if (!csv_.is_open()) return nullptr;
+    if (!file_) return nullptr;
     return [this](const ClosedLoop& loop, double t, const double* x) {
       if (!header_) {
-        csv_ << "t";
-        for (const auto& n : loop.state_names()) csv_ << "," << n;
-        for (const auto& n : loop.signal_names()) csv_ << "," << n;
-        csv_ << "\n";
+        buf_ << "t";
+        for (const auto& n : loop.state_names()) buf_ << "," << n;
+        for (const auto& n : loop.signal_names()) buf_ << "," << n;
+        buf_ << "\n";
         sig_.resize(loop.signal_names().size());
         header_ = true;
       }
-      csv_ << t;
-      for (int i = 0; i < loop.dim(); ++i) csv_ << "," << x[i];
+      buf_ << t;
+      for (int i = 0; i < loop.dim(); ++i) buf_ << "," << x[i];
       if (!sig_.empty()) {
         loop.signals(x, sig_.data());
-        for (double v : sig_) csv_ << "," << v;
+        for (double v : sig_) buf_ << "," << v;
       }
-      csv_ << "\n";
+      buf_ << "\n";
+      if (buf_.tellp() > (1 << 20)) flush();
     };
   }
-  void close(const std::string& path) {
-    if (!csv_.is_open()) return;
-    csv_.close();
-    if (!csv_) throw std::runtime_error("writing " + path + " failed");
+  void close() {
+    if (!file_) return;
+    try {
+      flush();
+      if (const int err = fault::results_write_errno()) file_->fail(err);  // injected (outputs/fault.h)
+      file_->commit();
+    } catch (const std::runtime_error& e) {
+      throw OutputError(std::string("cannot write the time series: ") + e.what() + ". " + file_->path() +
+                        " was not written (no partial file is left)");
+    }
   }
 
  private:
-  std::ofstream csv_;
+  void flush() {
+    file_->write(buf_.str());
+    buf_.str("");
+  }
+  std::unique_ptr<AtomicFile> file_;
+  std::ostringstream buf_;
   std::vector<double> sig_;
   bool header_ = false;
 };
@@ -119,9 +143,11 @@ int run_simulate(SimulateCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   const double x0 = parse_setting_text(x0s, c.x0_text, "--x0").si;
   const Setting dts{.name = "sample_dt", .unit = "s", .range = Range{1e-9, 1e6}};
   const double dt = parse_setting_text(dts, c.sample_dt_text, "--sample-dt").si;
-  CsvSeries csv(c);
+  FileDataSource data;
+  if (c.out_given) spec.build(conf.params, data);  // the data files, for the output check
+  CsvSeries csv(c, data);
   const Trajectory t = simulate_trajectory(spec, conf, x0, dt, csv.sink());
-  csv.close(c.out);
+  csv.close();
   if (c.json) std::cout << trajectory_json(spec, conf, x0, t, c.out).dump(2) << "\n";
   else print_text(spec, conf, t, x0, dt, c.out);
   return t.run.outcome == Outcome::solver_failure ? 1 : 0;
@@ -142,7 +168,7 @@ void add_simulate_command(CLI::App& app, std::function<int()>& action, const Mod
                               "required", spec.line_unit, "[-1e+06, 1e+06]", ""))
       ->required()->type_name(spec.line_unit)->group(g);
   sub->add_option("--out", cmd->out, "write the time series (t, state, signals) to this CSV file")
-      ->type_name("PATH")->group(g);
+      ->type_name("PATH")->group(g)->each([cmd](const std::string&) { cmd->out_given = true; });
   sub->add_flag("--force", cmd->force, "overwrite the --out file if it exists")->group(g);
   sub->add_option("--sample-dt", cmd->sample_dt_text,
                   option_help("sampling interval of --out", "s", "[1e-09, 1e+06]", "0.001"))

@@ -28,6 +28,7 @@
 #include "sweeps/results_schema.h"
 #include "sweeps/run_results.h"
 #include "sweeps/run_files.h"
+#include "sweeps/ticker.h"
 #include "sweeps/version.h"
 
 namespace roasweep {
@@ -40,6 +41,7 @@ struct SliceCmd {
   bool json = false;
   bool force = false;
   std::string out;
+  bool out_given = false;  // -o given (an empty -o is refused)
   int threads = 0;
 };
 
@@ -389,13 +391,19 @@ RegionFile region_file(const SliceOutput& o, const ClosedLoop& loop, const Slice
 int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   const auto t0 = std::chrono::steady_clock::now();
   choose_analysis(c);
-  if (!c.out.empty()) {
-    if (file_exists(c.out) && !c.force) throw InputError("-o " + c.out + " exists; give --force to overwrite it");
-    check_output_path(c.out, "", "-o: ");
-  }
   const Configured conf = resolve_settings(c.settings, sub);
   FileDataSource data;
+  if (c.out_given) {
+    // Checked before any simulation, against the data files the model reads.
+    spec.build(conf.params, data);
+    std::vector<InputFile> inputs;
+    for (const std::string& f : data.paths()) inputs.push_back({"a data file the run reads", f});
+    check_output_path(c.out, inputs, "-o: ");
+    if (file_exists(c.out) && !c.force) throw InputError("-o " + c.out + " exists; give --force to overwrite it");
+    remove_dead_temporaries(c.out);
+  }
   Integrator integ;
+  const Ticker ticker("slice");  // a progress line on stderr once it runs for a few seconds
   // The point as roa solves it (tuning, ROA'); the analysis runs below on all threads.
   SolveSettings st = conf.solve;
   st.analysis.kind = AnalysisKind::roa;
@@ -415,7 +423,14 @@ int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
 
   const ResultSchema schema = result_schema(spec, point.derived, conf.solve);
   const SliceOutput o{spec, conf, point, schema, run, layout, certified, on_line, threads};
-  if (!c.out.empty()) write_region_file(c.out, region_file(o, *loop, c));
+  if (c.out_given) {
+    try {
+      write_region_file(c.out, region_file(o, *loop, c));
+    } catch (const std::runtime_error& e) {
+      throw OutputError("cannot write the region file: " + std::string(e.what()) + ". " + c.out +
+                        " was not written (no partial file is left)");
+    }
+  }
   const PointView v{spec, conf.params, conf.solve, point};
   if (c.json) {
     nlohmann::ordered_json j = point_json(schema, v);
@@ -454,14 +469,14 @@ void add_slice_command(CLI::App& app, std::function<int()>& action, const ModelS
       ->group(g);
   sub->add_option("-o,--output", cmd->out,
                   "write the region file (HDF5, format roasweep-region: outputs/slice_file.h) to this path")
-      ->type_name("OUT.h5")->group(g);
+      ->type_name("OUT.h5")->group(g)->each([cmd](const std::string&) { cmd->out_given = true; });
   sub->add_flag("--force", cmd->force, "overwrite an existing -o file")->group(g);
   sub->add_flag("--json", cmd->json, "print one JSON object: the keys of 'roa --json' and the analysis's details")
       ->group(g);
   sub->add_option("--threads", cmd->threads,
                   "worker threads (OpenMP), one ray, vertex or block of samples per job; results do not depend "
                   "on it [default: all cores, OMP_NUM_THREADS if set]")
-      ->check(CLI::Range(1, 4096))->group(g);
+      ->check(number_in(1, 4096, true))->group(g);
   sub->footer("Plane and state quantities in thousandths of the SI unit of each component (mm, mm/s, mA, mm*s); "
               "radii in reference magnitudes (--scales).\nExit status: 0 ok, 1 a result that carries a status "
               "flag (as roa; solver failures of the analysis too), 2 bad input.");

@@ -193,9 +193,14 @@ void axis_values(const Ctx& c, const toml::table& t, const std::string& where, S
     const toml::array* arr = vn->as_array();
     if (!arr) c.fail(line_of(*vn), where + " values", std::string("wrong type: expected an array, got ") + type_name(*vn));
     if (arr->empty()) c.fail(line_of(*vn), where + " values", "empty axis: give at least one value");
+    std::vector<double> seen;
     for (const toml::node& e : *arr) {
       if (!a.is_text) {
-        check(get_number(c, e, where + " values"), e);
+        const double v = get_number(c, e, where + " values");
+        if (std::find(seen.begin(), seen.end(), v) != seen.end())
+          c.fail(line_of(e), where + " values", num(v) + " appears twice");
+        seen.push_back(v);
+        check(v, e);
         continue;
       }
       const std::string s = get_string(c, e, where + " values");
@@ -229,6 +234,9 @@ void axis_values(const Ctx& c, const toml::table& t, const std::string& where, S
     if (!(start > 0)) c.fail(line_of(n0), where + " start", num(start) + ": a log range needs start > 0");
     if (!(stop > 0)) c.fail(line_of(n1), where + " stop", num(stop) + ": a log range needs stop > 0");
   }
+  if (count > 1 && start == stop)
+    c.fail(line_of(cn), where + " count", "count = " + std::to_string(count) + " with start = stop gives " +
+                                              std::to_string(count) + " equal values");
   if (count == 1 && start != stop)
     c.fail(line_of(cn), where + " count", "count = 1 needs start = stop (or use values = [...])");
   const auto vals = a.spacing == "log" ? log_range(start, stop, static_cast<std::size_t>(count))

@@ -1,6 +1,11 @@
 // Building the model of every point of a sweep before any simulation (sweeps/config.h).
 #include <memory>
 
+#include <atomic>
+#include <exception>
+#include <mutex>
+
+#include "engine/message.h"
 #include "engine/error.h"
 #include "engine/text.h"
 #include "sweeps/config.h"
@@ -27,6 +32,14 @@ std::string base_error_place(const SweepConfig& cfg, const std::string& error) {
     if (line == cfg.key_lines.end()) continue;
     const std::string& file = cfg.base.text(p.name);
     if (error.find(file) != std::string::npos)
+      return cfg.path + ":" + std::to_string(line->second) + ": [model] " + p.name;
+  }
+  // A text value the message quotes ("unknown medium 'x'") is that key's line.
+  for (const ParamSpec& p : cfg.spec->params) {
+    if (p.kind != ParamSpec::Kind::text || p.is_path || !cfg.base.has(p.name)) continue;
+    const auto line = cfg.key_lines.find(p.name);
+    if (line == cfg.key_lines.end()) continue;
+    if (error.find("'" + shown(cfg.base.text(p.name)) + "'") != std::string::npos)
       return cfg.path + ":" + std::to_string(line->second) + ": [model] " + p.name;
   }
   return cfg.path + ":" + std::to_string(cfg.model_line) + ": [model]";
@@ -63,14 +76,36 @@ void check_points_buildable(const SweepConfig& cfg, const DataSource& data) {
   }
   if (!base_error.empty() && cfg.axes.empty())
     throw InputError(base_error_place(cfg, base_error) + ": " + base_error);
-  for (const SweepPoint& p : cfg.points) {
+  // Every point, over all threads (a 10^6-point dry run is a build per point); the error
+  // reported is the first failing point's, as a serial loop would report it.
+  const long n = static_cast<long>(cfg.points.size());
+  std::atomic<long> first_bad{n};
+  std::mutex mu;
+  std::exception_ptr bad;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (long i = 0; i < n; ++i) {
+    if (i > first_bad.load(std::memory_order_relaxed)) continue;
     try {
-      spec.build(p.params, data);
-    } catch (const InputError& e) {
-      if (e.what() == base_error) throw InputError(base_error_place(cfg, base_error) + ": " + base_error);
-      throw InputError(cfg.path + ":" + std::to_string(cfg.model_line) + ": [model] with point " +
-                       std::to_string(p.index) + " (" + describe_point(cfg, p) + "): " + e.what());
+      spec.build(cfg.points[static_cast<std::size_t>(i)].params, data);
+    } catch (...) {  // no exception may leave the parallel region
+      const std::lock_guard<std::mutex> lock(mu);
+      if (i < first_bad.load()) {
+        first_bad.store(i);
+        bad = std::current_exception();
+      }
     }
+  }
+  if (first_bad.load() < n) {
+    const SweepPoint& p = cfg.points[static_cast<std::size_t>(first_bad.load())];
+    std::string bad_error;
+    try {
+      std::rethrow_exception(bad);
+    } catch (const InputError& e) {
+      bad_error = e.what();
+    }
+    if (bad_error == base_error) throw InputError(base_error_place(cfg, base_error) + ": " + base_error);
+    throw InputError(cfg.path + ":" + std::to_string(cfg.model_line) + ": [model] with point " +
+                     std::to_string(p.index) + " (" + describe_point(cfg, p) + "): " + bad_error);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "outputs/file_io.h"
 
 #ifndef ROASWEEP_DEFAULT_DATA_DIR
 #define ROASWEEP_DEFAULT_DATA_DIR "data"
@@ -44,6 +45,11 @@ std::vector<std::string> split(const std::string& line) {
 
 Table read_csv(const std::string& path_in) {
   const std::string path = resolve_data_path(path_in);
+  try {
+    check_input_file(path, kMaxDataFileBytes);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");
   Table t;
@@ -88,6 +94,13 @@ const Table& FileDataSource::table(const std::string& path) const {
   auto it = cache_.find(path);
   if (it == cache_.end()) it = cache_.emplace(path, std::make_unique<Table>(read_csv(path))).first;
   return *it->second;
+}
+
+std::vector<std::string> FileDataSource::paths() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<std::string> out;
+  for (const auto& [key, table] : cache_) out.push_back(table->path);
+  return out;
 }
 
 }  // namespace roasweep

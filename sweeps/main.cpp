@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "engine/error.h"
+#include "engine/message.h"
 #include "engine/text.h"
 #include "sweeps/commands.h"
 #include "sweeps/version.h"
@@ -41,6 +42,52 @@ std::string typed_command(const std::vector<std::string>& args) {
   return "";
 }
 
+// CLI11's parse errors in the project's own words: one line naming the flag and the value
+// and what is allowed (CLI11's texts such as "At Most 1 required but received 2" are for
+// programmers).
+std::string parse_error_text(const CLI::ParseError& e) {
+  using roasweep::shown;
+  const std::string m = e.what();
+  const auto colon = m.find(": ");
+  const std::string name = colon == std::string::npos ? "" : m.substr(0, colon);
+  const std::string rest = colon == std::string::npos ? m : m.substr(colon + 2);
+  auto number_after = [&](const std::string& key) -> std::string {
+    const auto at = m.find(key);
+    if (at == std::string::npos) return "";
+    const auto b = at + key.size();
+    return m.substr(b, m.find_first_not_of("0123456789", b) - b);
+  };
+  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e)) {
+    if (m.find("At Most") != std::string::npos)
+      return name + " is given " + number_after("received ") + " times; give it once (it takes one value)";
+    if (m.find("At least") != std::string::npos || m.find("required") != std::string::npos)
+      return (name.empty() ? m : name) + ": a value is missing (" + (name.empty() ? "" : name + " VALUE") + ")";
+    const auto to = m.find("arguments to ");
+    if (to != std::string::npos) {
+      const std::string flag = m.substr(to + 13, m.find(',', to) - to - 13);
+      return flag + " takes " + number_after("exactly ") + " value(s), got " + number_after("got ");
+    }
+  }
+  if (dynamic_cast<const CLI::ValidationError*>(&e)) {
+    if (rest.rfind("= ", 0) == 0) return name + " " + rest;  // the range checks of cli_common.h
+    return shown(m, 300);
+  }
+  if (dynamic_cast<const CLI::ConversionError*>(&e)) {
+    if (m.find("too many inputs for a flag") != std::string::npos)
+      return name + " is a flag: it takes no value (give " + name + " alone)";
+    if (m.rfind("Could not convert: ", 0) == 0) return shown(m.substr(19), 300) + " is not a valid value";
+    return shown(m, 300);
+  }
+  if (dynamic_cast<const CLI::ExtrasError*>(&e)) {
+    const auto list = m.find(": ");
+    return "unexpected argument" + std::string(m.find("arguments were") != std::string::npos ? "s " : " ") +
+           shown(list == std::string::npos ? m : m.substr(list + 2), 200) + " (roasweep SUBCOMMAND --help lists the flags)";
+  }
+  if (dynamic_cast<const CLI::RequiredError*>(&e) && m.rfind("A subcommand", 0) == 0)
+    return "a subcommand is required: " + roasweep::join(kCommands) + " (roasweep --help)";
+  return shown(m, 300);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -48,7 +95,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   const std::string typed = typed_command(args);
   if (!typed.empty() && std::find(kCommands.begin(), kCommands.end(), typed) == kCommands.end()) {
-    std::cerr << "roasweep: error: '" << typed << "' is not a subcommand" << did_you_mean(typed, kCommands)
+    std::cerr << "roasweep: error: '" << shown(typed) << "' is not a subcommand" << did_you_mean(shown(typed), kCommands)
               << "; subcommands: " << join(kCommands) << " (roasweep --help)\n";
     return 2;
   }
@@ -58,7 +105,7 @@ int main(int argc, char** argv) {
   try {
     spec = &model_from_args(args);
   } catch (const InputError& e) {
-    std::cerr << "roasweep: error: --model: " << e.what() << "\n";
+    std::cerr << "roasweep: error: --model: " << message_line(e.what()) << "\n";
     return 2;
   }
 #ifdef ROASWEEP_WITH_MPI
@@ -91,22 +138,22 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "roasweep: error: " << e.what() << "\n";
+    std::cerr << "roasweep: error: " << message_line(parse_error_text(e)) << "\n";
     return 2;
   } catch (const InputError& e) {
-    std::cerr << "roasweep: error: " << e.what() << "\n";
+    std::cerr << "roasweep: error: " << message_line(e.what()) << "\n";
     return 2;
   }
   try {
     return action ? action() : 2;
   } catch (const InputError& e) {
-    std::cerr << "roasweep: error: " << e.what() << "\n";
+    std::cerr << "roasweep: error: " << message_line(e.what()) << "\n";
     return 2;
   } catch (const OutputError& e) {
-    std::cerr << "roasweep: output error: " << e.what() << "\n";
+    std::cerr << "roasweep: output error: " << message_line(e.what()) << "\n";
     return 4;
   } catch (const std::exception& e) {
-    std::cerr << "roasweep: internal error: " << e.what() << "\n";
+    std::cerr << "roasweep: internal error: " << message_line(e.what()) << "\n";
     return 3;
   }
 }

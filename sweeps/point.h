@@ -21,6 +21,7 @@ struct SolveSettings {
   double fixed_tuning = 0;   // used when !optimize (0: the model's default)
   bool sensitivity = false;  // re-bisect each boundary under perturbed assumptions
   AnalysisSettings analysis;  // [analysis]: what the point computes after ROA' (issue 10)
+  double max_simulations = 1e9;  // refuse a computation estimated above it (sweeps/work_estimate.h)
 };
 
 // Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on

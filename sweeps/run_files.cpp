@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/error.h"
+#include "outputs/file_io.h"
 
 namespace roasweep {
 
@@ -23,44 +24,22 @@ bool file_exists(const std::string& p) {
   return ::stat(p.c_str(), &st) == 0;
 }
 
-namespace {
-
-std::string parent_dir(const std::string& p) {
-  const auto slash = p.find_last_of('/');
-  if (slash == std::string::npos) return ".";
-  return slash == 0 ? "/" : p.substr(0, slash);
-}
-
-std::string base_name(const std::string& p) {
-  const auto slash = p.find_last_of('/');
-  return slash == std::string::npos ? p : p.substr(slash + 1);
-}
-
-}  // namespace
-
-void check_output_path(const std::string& out, const std::string& config_path, const std::string& from) {
-  const std::string dir = parent_dir(out);
-  struct stat dst {};
-  if (::stat(dir.c_str(), &dst) != 0 || !S_ISDIR(dst.st_mode))
-    throw InputError(from + "output " + out + ": directory '" + dir + "' does not exist");
-  if (::access(dir.c_str(), W_OK) != 0)
-    throw InputError(from + "output " + out + ": directory '" + dir + "' is not writable (" +
-                     std::strerror(errno) + ")");
-  struct stat ost {};
-  if (::stat(out.c_str(), &ost) == 0) {
-    if (S_ISDIR(ost.st_mode)) throw InputError(from + "output " + out + " is a directory");
-    struct stat cst {};
-    if (::stat(config_path.c_str(), &cst) == 0 && cst.st_dev == ost.st_dev && cst.st_ino == ost.st_ino)
-      throw InputError(from + "output " + out + " is the config file being read (" + config_path +
-                       "); give another output path");
-  }
+void check_output_path(const std::string& out, const std::vector<InputFile>& inputs, const std::string& from) {
+  if (const std::string problem = output_path_problem(out, inputs); !problem.empty())
+    throw InputError(from + "output " + problem);
 }
 
 RunLock::RunLock(const std::string& out, const std::string& from) : path_(out + ".lock") {
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
   if (fd_ < 0)
     throw InputError(from + "output " + out + ": cannot create the lock file " + path_ + " (" +
                      std::strerror(errno) + ")");
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {  // the pid is written into it
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError(from + "output " + out + ": the lock file " + path_ + " is not a regular file");
+  }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     char buf[32] = {0};
     const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
@@ -83,27 +62,12 @@ RunLock::~RunLock() {
 }
 
 void remove_stale_partials(const std::string& out, std::ostream& log, bool quiet) {
-  const std::string dir = parent_dir(out);
-  const std::string prefix = base_name(out) + ".tmp-";
-  std::vector<std::string> stale;
-  if (DIR* d = ::opendir(dir.c_str())) {
-    while (const dirent* e = ::readdir(d)) {
-      const std::string name = e->d_name;
-      if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
-      const std::string digits = name.substr(prefix.size());
-      if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) continue;
-      const long pid = std::stol(digits);
-      if (pid == static_cast<long>(::getpid())) continue;
-      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) == 0) continue;  // still running
-      if (pid > 0 && errno == EPERM) continue;  // exists, another user's
-      stale.push_back((dir == "." && out.find('/') == std::string::npos ? "" : dir + "/") + name);
-    }
-    ::closedir(d);
-  }
-  const std::string jpath = journal_path(out);
-  if (file_exists(jpath + ".rewrite")) stale.push_back(jpath + ".rewrite");
-  for (const std::string& f : stale)
-    if (::unlink(f.c_str()) == 0 && !quiet)
+  std::vector<std::string> removed = remove_dead_temporaries(out);
+  for (std::string& f : remove_dead_temporaries(journal_path(out))) removed.push_back(std::move(f));
+  const std::string rewrite = journal_path(out) + ".rewrite";  // written by older versions
+  if (file_exists(rewrite) && ::unlink(rewrite.c_str()) == 0) removed.push_back(rewrite);
+  if (!quiet)
+    for (const std::string& f : removed)
       log << "roasweep: removed " << f << " (partial file left by an interrupted write)\n";
 }
 

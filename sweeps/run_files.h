@@ -4,16 +4,19 @@
 #pragma once
 #include <iosfwd>
 #include <string>
+#include <vector>
+
+#include "outputs/file_io.h"
 
 namespace roasweep {
 
 std::string journal_path(const std::string& output);  // OUT.journal
 bool file_exists(const std::string& path);
 
-// Throws InputError (prefixed by `from`: the config line or "-o") when OUT cannot be
-// written: its directory is missing or not writable, OUT is a directory, or OUT is the
-// config file being read.
-void check_output_path(const std::string& out, const std::string& config_path, const std::string& from);
+// Throws InputError (prefixed by `from`: the config line or "-o: ") when OUT cannot be
+// written (outputs/file_io.h output_path_problem): empty, too long, its directory missing
+// or not writable, not a regular file, or one of the files the run reads.
+void check_output_path(const std::string& out, const std::vector<InputFile>& inputs, const std::string& from);
 
 // An exclusive advisory lock (flock) on OUT.lock, holding the owner's pid, for the run's
 // lifetime. A second run on the same OUT is refused with "OUT is being written by pid N".
@@ -30,8 +33,8 @@ class RunLock {
   int fd_ = -1;
 };
 
-// Removes "OUT.tmp-PID" files of processes that no longer exist (kill -9 during the final
-// write) and "OUT.journal.rewrite" (kill -9 while a resume rewrote the journal).
+// Removes "OUT.tmp-PID" and "OUT.journal.tmp-PID" files of processes that no longer exist
+// (kill -9 during the final write, or while a resume rewrote the journal).
 void remove_stale_partials(const std::string& out, std::ostream& log, bool quiet);
 
 }  // namespace roasweep

@@ -11,12 +11,14 @@
 
 #include "engine/error.h"
 #include "engine/scheduler.h"
+#include "engine/text.h"
 #include "outputs/merge.h"
 #include "sweeps/data_files.h"
 #include "sweeps/progress.h"
 #include "sweeps/run_journal.h"
 #include "sweeps/run_results.h"
 #include "sweeps/version.h"
+#include "sweeps/work_estimate.h"
 
 namespace roasweep {
 
@@ -184,6 +186,22 @@ int report(const SweepConfig& cfg, const RunOptions& opt, const RunPlan& p, cons
   return ok == recs.size() ? 0 : 1;
 }
 
+// The exit status the run that wrote the complete OUT ended with: 1 when a point carries a
+// status flag, else 0 (a --resume of a finished run answers as the run did).
+int finished_status(const std::string& out) {
+  ResultsFile f;
+  try {
+    f = read_results(out);
+  } catch (const std::exception& e) {
+    throw InputError(std::string("--resume: ") + e.what());
+  }
+  for (const ResultDataset& d : f.results)
+    if (d.name == "status")
+      for (double v : d.values)
+        if (static_cast<int>(v) != kStatusOk) return 1;
+  return 0;
+}
+
 }  // namespace
 
 JournalRecord solve_sweep_point(const SweepConfig& cfg, const ResultSchema& schema, std::size_t index,
@@ -210,16 +228,29 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   check_points_buildable(cfg, data);
   const ResultSchema schema = sweep_schema(cfg, data);
   const RunPlan p = plan_run(cfg, opt);
-  check_output_path(p.out, cfg.path, p.from);
+  // The whole run's work, refused above [simulation] max_simulations (each point's own
+  // estimate was checked with the settings).
+  const WorkEstimate work = estimate_work(cfg.settings, cfg.spec->tuning.has_value());
+  const double total_simulations = work.per_point * static_cast<double>(p.selected.size());
+  if (total_simulations > cfg.settings.max_simulations)
+    throw InputError(cfg.path + ": " + std::to_string(p.selected.size()) + " points x " +
+                     simulations_text(work.per_point) + " = " + simulations_text(total_simulations) +
+                     ", above [simulation] max_simulations = " + fmt_num(cfg.settings.max_simulations) +
+                     "; raise it to run this sweep");
+  std::vector<InputFile> inputs{{"the config file being read", cfg.path}};
+  for (const std::string& f : data.paths()) inputs.push_back({"a data file the run reads", f});
+  check_output_path(p.out, inputs, p.from);
+  check_output_path(p.jpath, inputs, p.from);
   const RunLock lock(p.out, p.from);
   JournalState st = prepare_journal(p.out, p.from, p.header, cfg.points.size(), opt.resume, opt.force,
                                     opt.dry_run, log);
-  if (st.complete) return 0;
+  if (st.complete) return finished_status(p.out);
   if (opt.dry_run) {
     if (!opt.quiet)
       log << "roasweep: " << cfg.path << ": valid; " << cfg.points.size() << " points"
-          << (st.kept.empty() ? "" : " (" + std::to_string(st.kept.size()) + " in the journal)") << " -> "
-          << p.out << " (dry run: nothing simulated, nothing written)\n";
+          << (st.kept.empty() ? "" : " (" + std::to_string(st.kept.size()) + " in the journal)") << ", "
+          << simulations_text(total_simulations) << " -> " << p.out
+          << " (dry run: nothing simulated, nothing written)\n";
     return 0;
   }
   remove_stale_partials(p.out, log, opt.quiet);

@@ -1,4 +1,5 @@
 #include "sweeps/settings.h"
+#include "sweeps/work_estimate.h"
 
 #include <cctype>
 #include <cerrno>
@@ -6,6 +7,7 @@
 #include <cstdlib>
 
 #include "engine/error.h"
+#include "engine/message.h"
 #include "engine/text.h"
 #include "sweeps/analysis.h"
 
@@ -276,6 +278,14 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
                          "end a run as converged as soon as it enters the certified neighbourhood "
                          "(false: integrate the whole horizon, decide there)",
                          [](Configured& c, bool v) { c.solve.integ.early_stop = v; }));
+  {
+    Setting m = real("simulation", "max_simulations", "", 1.0, {1, 1e15}, 1e9,
+                     "refuse a computation (a point, a slice, a whole sweep) estimated at more simulations "
+                     "than this; run --dry-run prints the estimate (1e9: about 6 days on 2 cores at 1 ms each)",
+                     [](Configured& c, double v) { c.solve.max_simulations = v; });
+    m.kind = SettingKind::integer;
+    rows.push_back(m);
+  }
   add_analysis_settings(spec, rows);  // [analysis] (issue 10; sweeps/analysis.h)
   return rows;
 }
@@ -291,9 +301,20 @@ double parse_number(const std::string& text, const std::string& where) {
   const char* s = text.c_str();
   char* end = nullptr;
   errno = 0;
+  // Decimal only: strtod would also read hexadecimal ("0x10" as 16, "0x1p3" as 8).
+  if (text.find_first_of("xX") != std::string::npos)
+    throw InputError(where + " = '" + shown(text) + "' is not a decimal number (hexadecimal is not accepted)");
   const double v = std::strtod(s, &end);
-  if (text.empty() || end == s || *end != '\0' || !std::isfinite(v) || errno == ERANGE)
-    throw InputError(where + " = '" + text + "' is not a finite number");
+  if (text.empty() || end == s || *end != '\0' || !std::isfinite(v))
+    throw InputError(where + " = '" + shown(text) + "' is not a finite number");
+  if (errno == ERANGE) {
+    if (std::fabs(v) >= 1.0) throw InputError(where + " = '" + shown(text) + "' is too large (beyond 1.8e308)");
+    // Underflow: a subnormal such as 5e-324 is a finite value (the range check below judges
+    // it); only a value that rounds to zero is refused.
+    if (v == 0.0)
+      throw InputError(where + " = '" + shown(text) + "' is below the smallest representable magnitude "
+                       "(4.9e-324) and would read as 0");
+  }
   return v;
 }
 
@@ -402,6 +423,12 @@ void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, co
                      name(row(t + "_max")) + " = " + fmt_num(st.tuning.hi));
   }
   check_analysis_settings(spec, table, c, name);
+  const WorkEstimate w = estimate_work(st, spec.tuning.has_value());
+  if (w.per_point > st.max_simulations)
+    throw InputError((w.setting.empty() ? std::string("the ROA' search") : name(row(w.setting)) + " = " + fmt_num(w.value)) +
+                     ": " + simulations_text(w.per_point) + ", above " + name(row("max_simulations")) +
+                     " = " + fmt_num(st.max_simulations) + "; lower it, or raise " + name(row("max_simulations")) +
+                     " to allow it");
 }
 
 Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,

@@ -78,3 +78,8 @@ foreach(check fig5 fig6 fig7 em1d future baselines compare regress analysis)
   add_test(NAME plots.${check} COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} ${check} ${plot_dir})
   set_tests_properties(plots.${check} PROPERTIES FIXTURES_REQUIRED plot_results TIMEOUT 120)
 endforeach()
+# Hostile output paths, data files, messages and numbers (docs/failures.md).
+roasweep_test(test_hostile test_hostile.cpp)
+# Readers against 1,000 mutated HDF5 files each (info, regress, merge): every exit 0, 1 or 2.
+# About 4,000 CLI runs (1-2 min on 2 idle cores): label "long".
+roasweep_long_test(test_fuzz_readers test_fuzz_readers.cpp)

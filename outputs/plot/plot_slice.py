@@ -12,6 +12,7 @@ Needs Debian's h5py and matplotlib: run with /usr/bin/python3.
 import sys
 
 import h5py
+import h5check
 import matplotlib
 
 matplotlib.use("Agg")
@@ -109,11 +110,16 @@ def main():
     if len(args) != 2:
         sys.exit(__doc__)
     path, out = args
-    with h5py.File(path, "r") as f:
-        if text(f.attrs.get("format", "")) != "roasweep-region":
-            sys.exit(f"{path}: not a roasweep region file (format attribute)")
-        model = text(f.attrs.get("model", ""))
-        s, g = read_group(f, "slice"), read_group(f, "grid")
+
+    def read():
+        with h5py.File(path, "r") as f:
+            if text(f.attrs.get("format", "")) != "roasweep-region":
+                sys.exit(f"{path}: not a roasweep region file (format attribute)")
+            return text(f.attrs.get("model", "")), read_group(f, "slice"), read_group(f, "grid")
+
+    # Read in a checking child process first (h5check.py): a damaged file is an error
+    # naming it, never a crash of the script.
+    model, s, g = h5check.run_checked(path, read)
     if s is None and g is None:
         sys.exit(f"{path}: no /slice or /grid group to draw")
     meta = (s or g)["attrs"]

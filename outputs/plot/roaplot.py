@@ -25,6 +25,8 @@ import textwrap
 import h5py
 import matplotlib
 
+import h5check
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
@@ -154,6 +156,12 @@ class Results:
 
     def __init__(self, path):
         self.path = path
+        # Read in a checking child process first: a damaged file that crashes the HDF5
+        # library is a ValueError naming it, not a crash of the script (h5check.py).
+        h5check.run_checked(path, self._read)
+
+    def _read(self):
+        path = self.path
         with h5py.File(path, "r") as f:
             self.attrs = _attrs(f)
             if text(self.attrs.get("format", "")) != "roasweep-results":

@@ -4,9 +4,13 @@ Reads format versions 1 and 2. Version 2 declares its dimensions as HDF5 dimensi
 (outputs/results_file.h); version 1 files have none, and the same dimensions follow from the
 root attributes `mode` and `axes` (and /shard/point_index in a shard file).
 """
+import os
+
 import h5py
 import numpy as np
 import xarray as xr
+
+from ._h5check import run_checked
 
 FORMAT = "roasweep-results"
 VERSIONS = (1, 2)
@@ -48,6 +52,23 @@ def _dims_from_scales(ds):
 
 
 def open_results(path):
+    """Opens a roasweep results file as an xarray.Dataset (loaded into memory); see
+    _open_results. The file is read in a checking child process first (roasweep._h5check):
+    a file that crashes the HDF5 library raises ValueError here instead."""
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{path}: no such file")
+    if not os.path.isfile(path):
+        raise ValueError(f"{path}: not a regular file (not an HDF5 file)")
+    def read():
+        try:
+            return _open_results(path)
+        except (KeyError, IndexError, TypeError, AttributeError, UnicodeDecodeError) as e:
+            raise ValueError(f"{path}: not a readable roasweep results file ({type(e).__name__}: {e})") from e
+    return run_checked(path, read)
+
+
+def _open_results(path):
     """Opens a roasweep results file as an xarray.Dataset (loaded into memory).
 
     - Coordinates: the sweep axes under their names (medium as strings; numbers in SI, e.g.
@@ -70,8 +91,9 @@ def open_results(path):
     by the runner; select it with .sel(slew_rate=0.08162, method="nearest") (after
     selecting any text axis, which has no distance).
 
-    Raises ValueError if the file is not a roasweep results file or is of an unknown format
-    version; OSError if it cannot be read.
+    Raises ValueError if the file is not a roasweep results file, is of an unknown format
+    version, or is damaged (also when the HDF5 library crashes on it: the read runs in a
+    checking child process first); OSError if it cannot be read.
     """
     with h5py.File(path, "r") as f:
         if _value(f.attrs.get("format", "")) != FORMAT:

@@ -11,13 +11,21 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/error.h"
+#include "engine/message.h"
+#include "engine/work.h"
+#include "sweeps/ticker.h"
 #include "models/registry.h"
 #include "sweeps/api.h"
 #include "sweeps/data_files.h"
@@ -124,18 +132,84 @@ py::list models_list() {
 
 py::dict one_model(const std::string& name) { return model_dict(find_model(name)); }
 
+// Runs `body` (plain C++, no Python objects) on a worker thread with the GIL released,
+// while the calling thread checks Python's signals every 50 ms: Ctrl-C (or any signal
+// handler that raises) asks the computation to stop at its next simulation
+// (engine/work.h) and its exception is raised here once the workers have stopped. A call
+// running longer than a few seconds shows its progress on stderr (sweeps/ticker.h).
+// Ctrl-C stops every roasweep computation of the process (the request is process-wide);
+// calls in other Python threads then raise KeyboardInterrupt too.
+template <class R, class F>
+R interruptible(const char* label, F&& body) {
+  std::optional<R> result;
+  std::exception_ptr error;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool done = false;
+  bool interrupted = false;
+  {
+    py::gil_scoped_release nogil;
+    const Ticker ticker(label);
+    std::thread worker([&] {
+      try {
+        result.emplace(body());
+      } catch (...) {
+        error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      done = true;
+      cv.notify_all();
+    });
+    std::unique_lock<std::mutex> lock(mu);
+    while (!cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) {
+      if (interrupted) continue;
+      lock.unlock();
+      {
+        py::gil_scoped_acquire gil;
+        if (PyErr_CheckSignals() != 0) {
+          interrupted = true;
+          work::request_cancel();
+        }
+      }
+      lock.lock();
+    }
+    lock.unlock();
+    worker.join();
+  }
+  if (interrupted) {
+    work::reset_cancel();
+    throw py::error_already_set();  // the KeyboardInterrupt PyErr_CheckSignals raised
+  }
+  if (error) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const Interrupted&) {  // stopped by a Ctrl-C in another thread's call
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
+      throw py::error_already_set();
+    }
+  }
+  return std::move(*result);
+}
+
 std::string roa_json_nogil(const std::map<std::string, std::string>& settings) {
-  py::gil_scoped_release nogil;
-  return roa_json(settings);
+  return interruptible<std::string>("roa", [&] { return roa_json(settings); });
 }
 
 py::tuple simulate_nogil(const std::map<std::string, std::string>& settings) {
-  SimulateOutput out;
-  {
-    py::gil_scoped_release nogil;
-    out = simulate(settings);
-  }
+  SimulateOutput out = interruptible<SimulateOutput>("simulate", [&] { return simulate(settings); });
   return py::make_tuple(out.json, out.t, out.state_names, out.states);
+}
+
+// InputError as roasweep.InputError (a ValueError) with the whole message: the message is
+// passed with its length (a NUL in a value does not cut it) and its control bytes escaped.
+void translate_input_error(std::exception_ptr p, PyObject* type) {
+  try {
+    if (p) std::rethrow_exception(p);
+  } catch (const InputError& e) {
+    const std::string m = message_line(e.what());
+    py::str text(PyUnicode_DecodeUTF8(m.data(), static_cast<Py_ssize_t>(m.size()), "replace"), false);
+    PyErr_SetObject(type, text.ptr());
+  }
 }
 
 }  // namespace
@@ -145,7 +219,8 @@ PYBIND11_MODULE(_core, m) {
   using namespace roasweep;
   m.doc() = "roasweep's compiled core (pybind11); use the package roasweep, not this module";
   // Raised for every bad input; a ValueError, so `except ValueError` catches it.
-  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) { translate_input_error(p, input_error.ptr()); });
   m.attr("version") = kVersion;
   m.attr("git_commit") = kGitCommit;
   m.def("models", &models_list,

@@ -1,0 +1,1 @@
+../../python/roasweep/_h5check.py
