@@ -10,6 +10,7 @@ scripts of outputs/plot (a symbolic link there).
 """
 import os
 import signal
+import time
 import warnings
 
 
@@ -45,16 +46,33 @@ def run_checked(path, read):
         except BaseException:  # noqa: B036 - the child reports nothing but its status
             code = 1
         os._exit(code)
+    # A child still reading after the limit is stuck in the library (damaged metadata can
+    # make it loop): killed, and the file reported (as the CLI readers do).
+    try:
+        size = os.path.getsize(path)
+    except OSError:
+        size = 0
+    limit = float(os.environ.get("ROASWEEP_READ_TIME_LIMIT_S", 0) or 30.0 + 2.0 * size / 2**20)
+    deadline = time.monotonic() + limit
+    delay = 0.0002
     while True:
         try:
-            _, status = os.waitpid(pid, 0)
-            break
+            done, status = os.waitpid(pid, os.WNOHANG)
         except InterruptedError:
             continue
         except KeyboardInterrupt:
             os.kill(pid, signal.SIGKILL)
             os.waitpid(pid, 0)
             raise
+        if done == pid:
+            break
+        if time.monotonic() > deadline:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            raise ValueError(f"{path}: damaged or not an HDF5 file: reading it did not finish within "
+                             f"{limit:.0f} s (the HDF5 library loops on it; stopped in a checking child process)")
+        time.sleep(delay)
+        delay = min(delay * 2, 0.02)
     if os.WIFSIGNALED(status):
         raise ValueError(f"{path}: damaged or not an HDF5 file: the HDF5 library crashed reading it "
                          f"({_signal_name(os.WTERMSIG(status))}, in a checking child process)")

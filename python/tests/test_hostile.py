@@ -82,14 +82,15 @@ def _mutate(data, other, rng):
 
 
 def test_open_results_survives_damaged_files(tmp_path):
-    """1,000 mutants: each opens or raises an exception; none kills the interpreter (a crash
+    """200 mutants (ROASWEEP_PY_FUZZ_CASES for more): each opens or raises an exception; none kills the interpreter (a crash
     of the HDF5 library happens in the checking child and is a ValueError here)."""
     a = (FIXTURES / "v1_small.h5").read_bytes()
     b = (SOURCE_DIR / "tests" / "baselines" / "ctest_small.h5").read_bytes()
     rng = random.Random(18)
     outcomes = {}
     t0 = time.monotonic()
-    n = int(os.environ.get("ROASWEEP_FUZZ_CASES", "1000"))
+    n = int(os.environ.get("ROASWEEP_PY_FUZZ_CASES", "200"))  # about 0.2 s each (fork + two reads)
+    os.environ["ROASWEEP_READ_TIME_LIMIT_S"] = "3"  # mutants that make HDF5 loop cost 3 s each
     for k in range(n):
         src, other = (a, b) if k % 2 else (b, a)
         path = tmp_path / f"m{k % 4}.h5"
