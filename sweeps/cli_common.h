@@ -28,6 +28,11 @@ std::string option_help(const std::string& help, const std::string& unit, const 
 // ones (sweeps/point.h, status_bits). Help lists every flag and the exit rule.
 void add_fail_on_option(CLI::App& sub, std::string& text);
 
+// A CLI11 check of a command option that is not a setting: a decimal number (an integer
+// when `integer`) in [lo, hi]; the failure reads "FLAG = VALUE is out of range; allowed
+// [lo, hi]" (sweeps/main.cpp prints it).
+CLI::Validator number_in(double lo, double hi, bool integer);
+
 struct SettingsArgs {
   const ModelSpec* spec = nullptr;
   std::vector<Setting> table;

@@ -132,11 +132,13 @@ void print_exit(std::ostream& os) {
         "(`roa`, `slice`, `run`; `any`: every flag); `simulate`: the run ended in `solver_failure`; `regress`: "
         "drift |\n"
      << "| 2 | bad input (flag, config, data file, output path, a setting that does not apply to the command or "
-        "analysis) or, for `regress`/`merge`, files not comparable: one line on stderr naming the file, line, "
-        "key/value and allowed range; nothing simulated, no file written |\n"
+        "analysis, work estimated above `max_simulations`) or, for `info`/`regress`/`merge`, a damaged file or "
+        "files not comparable: one line on stderr naming the file, line, key/value and allowed range; nothing "
+        "simulated, no file written |\n"
      << "| 3 | internal error (a bug: please report it with the command line) |\n"
-     << "| 4 | output failure during a run (disk full, output directory removed or read-only): the run stops, "
-        "the results file is not written, finished points stay in the journal for `--resume` |\n"
+     << "| 4 | output failure (disk full, I/O error, output directory removed or read-only) in `run`, `slice -o`, "
+        "`simulate --out` or `merge`: nothing partial is written; a run's finished points stay in the journal "
+        "for `--resume` |\n"
      << "| 130 / 143 | SIGINT / SIGTERM: points in flight are finished and journaled, `--resume` completes the run "
         "|\n";
 }

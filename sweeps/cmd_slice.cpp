@@ -30,6 +30,7 @@
 #include "sweeps/results_schema.h"
 #include "sweeps/run_results.h"
 #include "sweeps/run_files.h"
+#include "sweeps/ticker.h"
 #include "sweeps/version.h"
 
 namespace roasweep {
@@ -42,6 +43,7 @@ struct SliceCmd {
   bool json = false;
   bool force = false;
   std::string out;
+  bool out_given = false;  // -o given (an empty -o is refused)
   int threads = 0;
   std::string fail_on;
 };
@@ -561,12 +563,19 @@ SliceSolved solve_slice(const ModelSpec& spec, const Configured& conf, int threa
 
 int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   choose_analysis(c);
-  if (!c.out.empty()) {
-    if (file_exists(c.out) && !c.force) throw InputError("-o " + c.out + " exists; give --force to overwrite it");
-    check_output_path(c.out, "", "-o: ");
-  }
   const Configured conf = resolve_settings(c.settings, sub);
   parse_fail_on(c.fail_on);  // checked before any simulation
+  if (c.out_given) {
+    // Checked before any simulation, against the data files the model reads.
+    FileDataSource data;
+    spec.build(conf.params, data);
+    std::vector<InputFile> inputs;
+    for (const std::string& f : data.paths()) inputs.push_back({"a data file the run reads", f});
+    check_output_path(c.out, inputs, "-o: ");
+    if (file_exists(c.out) && !c.force) throw InputError("-o " + c.out + " exists; give --force to overwrite it");
+    remove_dead_temporaries(c.out);
+  }
+  const Ticker ticker("slice");  // a progress line on stderr once it runs for a few seconds
   const int threads = c.threads > 0 ? c.threads : omp_get_max_threads();
   const SliceSolved solved = solve_slice(spec, conf, threads);
   const PointResult& point = solved.point;
@@ -575,7 +584,14 @@ int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   const ResultSchema schema = result_schema(spec, point.derived, conf.solve);
   const SliceOutput o{spec,          conf,         point,           schema, run, solved.layout, *loop,
                       solved.certified, solved.on_line, threads};
-  if (!c.out.empty()) write_region_file(c.out, region_file(o, *loop, c));
+  if (c.out_given) {
+    try {
+      write_region_file(c.out, region_file(o, *loop, c));
+    } catch (const std::runtime_error& e) {
+      throw OutputError("cannot write the region file: " + std::string(e.what()) + ". " + c.out +
+                        " was not written (no partial file is left)");
+    }
+  }
   const PointView v{spec, conf.params, conf.solve, point};
   if (c.json) {
     nlohmann::ordered_json j = point_json(schema, v);
@@ -627,14 +643,14 @@ void add_slice_command(CLI::App& app, std::function<int()>& action, const ModelS
       ->group(g);
   sub->add_option("-o,--output", cmd->out,
                   "write the region file (HDF5, format roasweep-region: outputs/slice_file.h) to this path")
-      ->type_name("OUT.h5")->group(g);
+      ->type_name("OUT.h5")->group(g)->each([cmd](const std::string&) { cmd->out_given = true; });
   sub->add_flag("--force", cmd->force, "overwrite an existing -o file")->group(g);
   sub->add_flag("--json", cmd->json, "print one JSON object: the keys of 'roa --json' and the analysis's details")
       ->group(g);
   sub->add_option("--threads", cmd->threads,
                   "worker threads (OpenMP), one ray, vertex or block of samples per job; results do not depend "
                   "on it [default: all cores, OMP_NUM_THREADS if set]")
-      ->check(CLI::Range(1, 4096))->group(g);
+      ->check(number_in(1, 4096, true))->group(g);
   add_fail_on_option(*sub, cmd->fail_on);
   sub->footer("Plane and state quantities in thousandths of the SI unit of each component (mm, mm/s, mA, mm*s); "
               "radii in reference magnitudes (--scales).\n" + status_exit_help());

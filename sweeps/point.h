@@ -24,6 +24,7 @@ struct SolveSettings {
   // Threads of the [analysis] of one point (Python roa(threads=N)); 0: serially on the
   // point's Integrator (a sweep job). Results do not depend on it.
   int analysis_threads = 0;
+  double max_simulations = 1e9;  // refuse a computation estimated above it (sweeps/work_estimate.h)
 };
 
 // Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on

@@ -18,6 +18,7 @@ set(roasweep_test_sources
   test_dopri5.cpp
   test_em_models.cpp
   test_engine.cpp
+  test_hostile.cpp
   test_journal.cpp
   test_models_cli.cpp
   test_pm_model.cpp
@@ -38,6 +39,7 @@ set(roasweep_test_sources
 # both passes of scripts/test.sh; label "long" so that a pass can skip them (ctest -LE long).
 set(roasweep_long_test_sources
   test_config_corpus.cpp
+  test_fuzz_readers.cpp
   test_reliability.cpp
 )
 

@@ -19,6 +19,7 @@ Needs Debian's h5py and matplotlib: run with /usr/bin/python3.
 import sys
 
 import h5py
+import h5check
 import matplotlib
 
 matplotlib.use("Agg")
@@ -278,6 +279,22 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     path, out = args
+
+    def read_all():
+        with h5py.File(path, "r") as f:
+            for name in ("slice", "grid", "min_displacement", "basin"):
+                read_group(f, name)
+            if "state" in f:
+                f["state/names"][()], f["state/units"][()]
+            title_of(f)
+
+    # Read in a checking child process first (h5check.py): a damaged file is an error
+    # naming it, never a crash of the script.
+    try:
+        h5check.run_checked(path, read_all)
+    except (ValueError, OSError, KeyError) as e:
+        print(f"{path}: {e}", file=sys.stderr)
+        return 2
     with h5py.File(path, "r") as f:
         if text(f.attrs.get("format", "")) != "roasweep-region":
             print(f"{path}: not a roasweep region file (format attribute)", file=sys.stderr)
