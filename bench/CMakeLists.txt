@@ -23,3 +23,6 @@ add_executable(roasweep_certified_table certified_table.cpp)
 target_link_libraries(roasweep_certified_table PRIVATE roasweep_sweeps)
 add_executable(roasweep_figure figure_driver.cpp)
 target_link_libraries(roasweep_figure PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
+# Controller design, requirements and the one-query cost (docs/design.md).
+add_executable(roasweep_design_bench design_bench.cpp)
+target_link_libraries(roasweep_design_bench PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)

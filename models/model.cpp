@@ -78,7 +78,8 @@ const ParamSpec* ModelSpec::find_key(const std::string& key) const {
 
 std::vector<Perturbation> assumption_perturbations(const ModelSpec& spec, const ParamValues& values,
                                                    const DataSource& data, double tuning,
-                                                   const IntegratorOptions& iopt) {
+                                                   const IntegratorOptions& iopt,
+                                                   const std::vector<double>* gains) {
   std::vector<Perturbation> out;
   for (const AssumptionSpec& a : spec.assumptions) {
     if (!values.has(a.param)) continue;
@@ -87,7 +88,8 @@ std::vector<Perturbation> assumption_perturbations(const ModelSpec& spec, const 
     for (double f : a.factors) {
       ParamValues pv = values;
       pv.set_number(a.param, v * f, values.is_explicit(a.param));
-      out.push_back({a.param + " x" + fmt_num(f, "%g"), spec.build(pv, data)->close(tuning), iopt});
+      const auto sys = spec.build(pv, data);
+      out.push_back({a.param + " x" + fmt_num(f, "%g"), gains ? sys->close_gains(*gains) : sys->close(tuning), iopt});
     }
   }
   return out;

@@ -100,6 +100,15 @@ struct PaperRoa {
   std::string source;
 };
 
+// A box of design coordinates for the controller (docs/design.md).
+struct DesignSpace {
+  std::vector<std::string> names;  // e.g. "log10_beta"
+  std::vector<std::string> help;   // one line per coordinate: what it is
+  std::vector<double> lo, hi;      // the box
+  std::vector<double> start;       // the coordinates of the tuned controller (e.g. beta*)
+  std::string description;         // one line: the space and why it contains the family
+};
+
 // The scalar tuning parameter of a controller family (β for seed 000).
 struct TuningSpec {
   std::string name = "beta";
@@ -122,6 +131,16 @@ class System {
   virtual std::vector<double> gains(double tuning) const = 0;
   // The seed's quoted ROA' for these parameters, if it quotes one.
   virtual std::optional<PaperRoa> paper_roa() const { return std::nullopt; }
+
+  // ---- Controller design (docs/design.md). A model whose ModelSpec names gain_names
+  // implements these three; the defaults say the model has no design space.
+  // The closed loop for a gain vector as gains() reports it (replay: `roa --gains`).
+  // Throws InputError when the gains do not stabilise the loop or have the wrong count.
+  virtual std::shared_ptr<const ClosedLoop> close_gains(const std::vector<double>& gains) const;
+  // The design space: coordinates z in a box, and the point of the tuned controller.
+  virtual std::optional<DesignSpace> design_space(double tuning) const;
+  // The gain vector of design coordinates z; throws when z has no controller.
+  virtual std::vector<double> design_gains(const std::vector<double>& z) const;
 };
 
 // A stop threshold or other modelling assumption that is a parameter of the model, with
@@ -153,6 +172,10 @@ struct ModelSpec {
   double default_tol = 1e-5;
   // Assumptions perturbed by the sensitivity analysis (beside the solver's own).
   std::vector<AssumptionSpec> assumptions;
+  // Names of the controller's gains as System::gains() lists them (e.g. k1..k4), and what
+  // they are with their units; non-empty when System::close_gains replays a gain vector.
+  std::vector<std::string> gain_names;
+  std::string gain_help;
   const ParamSpec* find(const std::string& param_name) const;
   // The parameter a typed key (name or unit-qualified key) means; nullptr if none.
   const ParamSpec* find_key(const std::string& key) const;
@@ -160,9 +183,11 @@ struct ModelSpec {
 
 // The closed loops of `spec` at `tuning` with each assumption perturbed (one parameter at a
 // time, named "<param> x<factor>"), each with the solver options `iopt`; for
-// roa_sensitivity together with solver_perturbations(iopt).
+// roa_sensitivity together with solver_perturbations(iopt). With `gains`, each perturbed
+// loop is System::close_gains(*gains) instead of close(tuning).
 std::vector<Perturbation> assumption_perturbations(const ModelSpec& spec, const ParamValues& values,
                                                    const DataSource& data, double tuning,
-                                                   const IntegratorOptions& iopt);
+                                                   const IntegratorOptions& iopt,
+                                                   const std::vector<double>* gains = nullptr);
 
 }  // namespace roasweep

@@ -1,4 +1,5 @@
 #include "models/pm_levitation.h"
+#include "models/pm_design.h"
 
 #include <algorithm>
 #include <cmath>
@@ -503,6 +504,12 @@ class PmSystem final : public System {
     const RowVec4 K = lqr_gains(plant_.a1, plant_.sigma, plant_.p, beta);
     return {K(0), K(1), K(2), K(3)};
   }
+  // Controller design (models/pm_design.h).
+  std::shared_ptr<const ClosedLoop> close_gains(const std::vector<double>& k) const override {
+    return close_with_gains(plant_, k);
+  }
+  std::optional<DesignSpace> design_space(double beta) const override { return pm::design_space(plant_, beta); }
+  std::vector<double> design_gains(const std::vector<double>& z) const override { return pm::design_gains(plant_, z); }
 
  private:
   Plant plant_;
@@ -585,6 +592,8 @@ ModelSpec make_spec() {
   s.summary = "permanent magnet on a slew-rate-limited linear servo, LQR + feedback linearisation";
   s.source = "seed 000 (Shariatmadari & Komaee), eqs. (1)-(11)";
   s.build = &build;
+  s.gain_names = {"k1", "k2", "k3", "k4"};
+  s.gain_help = "LQR gains of eq. (7), u = -(k1 x + k2 v_x + k3 y~ + k4 v_y~) in SI units (k1, k3 m/m; k2, k4 s)";
   // max: the cross-term LQR of (8) has no stabilising solution at beta = 1e10 (found: 1e8 works).
   s.tuning = TuningSpec{.name = "beta", .default_lo = 1e-10, .default_hi = 1e-2,
                         .default_fixed = 1e-6, .min = 0.0, .max = 1e8,

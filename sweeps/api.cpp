@@ -17,7 +17,7 @@ Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, do
   const auto system = spec.build(conf.params, data);
   Integrator integ;
   Trajectory t;
-  if (spec.tuning) {
+  if (spec.tuning && conf.solve.gains.empty()) {
     t.tuning = conf.solve.fixed_tuning;
     if (conf.solve.optimize) {
       const LoopFactory make = [&](double th) { return system->close(th); };
@@ -25,7 +25,7 @@ Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, do
       t.tuning_optimized = true;
     }
   }
-  const auto loop = system->close(t.tuning);
+  const auto loop = conf.solve.gains.empty() ? system->close(t.tuning) : system->close_gains(conf.solve.gains);
   t.state_names = loop->state_names();
   const IntegratorOptions& opt = conf.solve.integ;
   SampleObserver obs;
@@ -50,7 +50,9 @@ nlohmann::ordered_json trajectory_json(const ModelSpec& spec, const Configured& 
   for (const ParamSpec& p : spec.params)
     if (p.kind == ParamSpec::Kind::text && !p.is_path) o[p.name] = conf.params.text(p.name);
   o[qualified_key("x0", spec.line_unit)] = x0 / spec.line_si_per_unit;
-  if (spec.tuning) {
+  if (!conf.solve.gains.empty()) {
+    o["gains"] = conf.solve.gains;
+  } else if (spec.tuning) {
     o[spec.tuning->name] = t.tuning;
     o[spec.tuning->name + "_optimized"] = t.tuning_optimized;
   }

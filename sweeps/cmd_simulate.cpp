@@ -91,8 +91,13 @@ void print_text(const ModelSpec& spec, const Configured& conf, const Trajectory&
   for (const ParamSpec& p : spec.params)
     if (p.kind == ParamSpec::Kind::text && !p.is_path) line(p.name, conf.params.text(p.name));
   line("x0", fmt_num(x0 / spec.line_si_per_unit, "%.6g") + " " + spec.line_unit);
-  if (spec.tuning)
+  if (!conf.solve.gains.empty()) {
+    std::string g;
+    for (double k : conf.solve.gains) g += (g.empty() ? "" : ", ") + fmt_num(k, "%.10g");
+    line("gains", g + " (given)");
+  } else if (spec.tuning) {
     line(spec.tuning->name, fmt_num(t.tuning, "%.6g") + (t.tuning_optimized ? " (optimised, as roa does)" : " (fixed)"));
+  }
   line("solver", std::string(method_name(r.method)) + ", rtol " + fmt_num(opt.rtol, "%.3g") + ", atol " +
                      fmt_num(opt.atol, "%.3g") + ", horizon " + fmt_num(opt.horizon_s, "%.6g") + " s" +
                      (opt.early_stop ? ", early stop on convergence" : ", no early stop"));

@@ -400,7 +400,8 @@ int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   SolveSettings st = conf.solve;
   st.analysis.kind = AnalysisKind::roa;
   PointResult point = solve_point(spec, conf.params, data, st, integ);
-  const auto loop = spec.build(conf.params, data)->close(point.tuning);
+  const auto system = spec.build(conf.params, data);
+  const auto loop = conf.solve.gains.empty() ? system->close(point.tuning) : system->close_gains(conf.solve.gains);
   const int threads = c.threads > 0 ? c.threads : omp_get_max_threads();
   // Runs classified as the ROA' search classifies them (undecided runs extended).
   const AnalysisRun run = run_analysis(*loop, conf.solve.analysis, classifying_options(conf.solve.integ, conf.solve.roa),

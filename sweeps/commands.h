@@ -14,6 +14,8 @@ namespace roasweep {
 void add_roa_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);
 void add_simulate_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);
 void add_slice_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);  // sweeps/cmd_slice.cpp
+void add_design_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);   // sweeps/cmd_design.cpp
+void add_require_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);  // sweeps/cmd_require.cpp
 void add_run_command(CLI::App& app, std::function<int()>& action);
 void add_info_command(CLI::App& app, std::function<int()>& action);
 void add_regress_command(CLI::App& app, std::function<int()>& action);

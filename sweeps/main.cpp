@@ -32,7 +32,7 @@ struct MpiSession {
 
 namespace {
 
-const std::vector<std::string> kCommands = {"roa", "simulate", "slice", "run", "info", "regress", "merge", "schema"};
+const std::vector<std::string> kCommands = {"roa", "simulate", "slice", "design", "require", "run", "info", "regress", "merge", "schema"};
 
 // The first argument that is not an option: the subcommand as typed (or "").
 std::string typed_command(const std::vector<std::string>& args) {
@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
   add_roa_command(app, action, *spec);
   add_simulate_command(app, action, *spec);
   add_slice_command(app, action, *spec);
+  add_design_command(app, action, *spec);
+  add_require_command(app, action, *spec);
   add_run_command(app, action);
   add_info_command(app, action);
   add_regress_command(app, action);

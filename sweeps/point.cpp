@@ -1,6 +1,7 @@
 #include "sweeps/point.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "engine/error.h"
 #include "engine/text.h"
@@ -70,6 +71,11 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
     }
   };
   TuningResult tr;
+  if (!st.gains.empty()) {  // the controller given by its gains: no tuning
+    const auto loop = system->close_gains(st.gains);
+    make = [loop](double) { return loop; };
+    pr.tunable = false;
+  }
   pr.optimized = pr.tunable && st.optimize;
   if (pr.tunable && st.optimize) {
     TuningOptions to = st.tuning;
@@ -83,7 +89,8 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   pr.settling_s = tr.settling_s;
   pr.roa = tr.roa;
   pr.counts = tr.counts;
-  pr.gains = system->gains(tr.theta);
+  pr.gains = st.gains.empty() ? system->gains(tr.theta) : st.gains;
+  if (!st.gains.empty()) pr.tuning = std::nan("");
   pr.convergence = make(tr.theta)->describe_convergence();
   if (!tr.feasible) pr.status |= kStatusSettlingInfeasible;
   if ((pr.roa.low.interval && !*pr.roa.low.interval) || (pr.roa.high.interval && !*pr.roa.high.interval))
@@ -99,7 +106,8 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
     if (s->inside_left_valid_range) pr.status |= kStatusExtrapolated;
   if (st.sensitivity) {
     std::vector<Perturbation> perturb = solver_perturbations(st.integ);
-    for (Perturbation& p : assumption_perturbations(spec, params, data, tr.theta, st.integ)) perturb.push_back(p);
+    for (Perturbation& p : assumption_perturbations(spec, params, data, tr.theta, st.integ,
+                                                          st.gains.empty() ? nullptr : &st.gains)) perturb.push_back(p);
     RoaOptions ro = st.roa;
     ro.certify = false;
     pr.sensitivity = roa_sensitivity(*make(tr.theta), pr.roa, integ, st.integ, ro, perturb);

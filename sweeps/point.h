@@ -19,6 +19,9 @@ struct SolveSettings {
   TuningOptions tuning;
   bool optimize = true;      // optimise the tuning parameter (β) when the model has one
   double fixed_tuning = 0;   // used when !optimize (0: the model's default)
+  // The controller as a gain vector (ModelSpec::gain_names, System::close_gains): when
+  // given, it replaces the tuning (a designed controller replayed; docs/design.md).
+  std::vector<double> gains;
   bool sensitivity = false;  // re-bisect each boundary under perturbed assumptions
   AnalysisSettings analysis;  // [analysis]: what the point computes after ROA' (issue 10)
 };

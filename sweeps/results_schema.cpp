@@ -70,6 +70,7 @@ void tuning_columns(const TuningSpec& t, std::vector<ResultColumn>& cols) {
   c.label = t.name;
   c.text_view = [name = t.name](const PointView& v) {
     const SolveSettings& st = v.settings;
+    if (!st.gains.empty()) return std::string("- (the controller given by its gains)");
     const std::string how =
         v.result.optimized
             ? " (optimised over [" + fmt_num(st.tuning.lo, "%.3g") + ", " + fmt_num(st.tuning.hi, "%.3g") +

@@ -194,6 +194,19 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
   const std::string lu = spec.line_unit;
   const double lsi = spec.line_si_per_unit;
   if (spec.tuning) add_tuning_rows(*spec.tuning, rows);
+  if (!spec.gain_names.empty()) {  // a designed controller replayed (docs/design.md)
+    Setting g;
+    g.section = "controller";
+    g.name = "gains";
+    g.kind = SettingKind::numbers;
+    g.count = static_cast<int>(spec.gain_names.size());
+    g.help = "the controller as its gain vector (" + join(spec.gain_names, ", ") + "; " + spec.gain_help +
+             "), e.g. as `roasweep design` reports it; replaces the tuning";
+    g.apply = [](Configured& c, const SettingValue& v, bool given) {
+      if (given) c.solve.gains = v.numbers;
+    };
+    rows.push_back(g);
+  }
   rows.push_back(real("controller", "settling_max", "s", 1.0, {0, 1e6, true, false}, 1.0,
                       "settling-time constraint T_s of the tuning: T(tuning) <= T_s",
                       [](Configured& c, double v) { c.solve.tuning.settling_max_s = v; },
@@ -413,6 +426,10 @@ Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
     if (it != given.end()) s.apply(c, it->second, true);
     else if (s.default_value) s.apply(c, *s.default_value, false);
   }
+  const Setting* gains = find_setting(table, "gains", "controller");
+  const Setting* tuning = spec.tuning ? find_setting(table, spec.tuning->name, "controller") : nullptr;
+  if (gains && tuning && given.count(gains) && given.count(tuning))
+    throw InputError("give either " + name(*gains) + " or " + name(*tuning) + ", not both (the gains are the whole controller)");
   check_settings(spec, table, c, name);
   return c;
 }

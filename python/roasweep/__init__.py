@@ -23,7 +23,7 @@ except ImportError as _e:  # the pure-Python parts work without the extension
     _core = None
     _core_error = _e
 
-__all__ = ["open_results", "models", "model", "roa", "simulate", "InputError"]
+__all__ = ["open_results", "models", "model", "roa", "simulate", "design", "require", "InputError"]
 
 
 def _need_core(what):
@@ -95,6 +95,28 @@ def roa(**settings):
         raise NotImplementedError(
             "roasweep.roa: this build's roasweep._core has no roa_json yet (issue 11, part 2)")
     return _json.loads(core.roa_json(_settings(settings)))
+
+
+def design(**settings):
+    """The controller of one configuration designed for the largest P = min(x_L, x_H) under
+    the settling constraint, as `roasweep design --json` prints it (docs/design.md): "tuned"
+    and "design" (each as roa()), "gains" (give them back as roa(gains=...) to replay the
+    design exactly), "design_space", "history". Besides the settings of roa(), the design
+    options global_points, step, min_step, max_evaluations, threads. GIL released."""
+    return _json.loads(_need_core("design").design_json(_settings(settings)))
+
+
+def require(param, need, bracket, **settings):
+    """The smallest (largest=True: largest) value of the model parameter `param` in
+    `bracket` = (lo, hi) (the parameter's unit) for which ROA' contains [-a, b], `need` =
+    (a, b) or a (the line's unit), the tuning optimised at each trial (design=True: designed),
+    as `roasweep require --json` prints it: "value", "not_met_at", "monotone", "trials", ...
+    Other keywords: param_tol, scan_points, the design options and the settings of roa()."""
+    lo, hi = bracket
+    need_text = _setting_text("need", list(need) if isinstance(need, (list, tuple)) else [need])
+    kv = _settings(settings)
+    kv.update({"param": param, "need": need_text, "from": repr(float(lo)), "to": repr(float(hi))})
+    return _json.loads(_need_core("require").require_json(kv))
 
 
 def simulate(**settings):

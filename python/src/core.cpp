@@ -21,6 +21,7 @@
 #include "models/registry.h"
 #include "sweeps/api.h"
 #include "sweeps/data_files.h"
+#include "sweeps/design_api.h"
 #include "sweeps/settings.h"
 #include "sweeps/version.h"
 
@@ -129,6 +130,16 @@ std::string roa_json_nogil(const std::map<std::string, std::string>& settings) {
   return roa_json(settings);
 }
 
+std::string design_json_nogil(const std::map<std::string, std::string>& settings) {
+  py::gil_scoped_release nogil;
+  return design_json(settings);
+}
+
+std::string require_json_nogil(const std::map<std::string, std::string>& settings) {
+  py::gil_scoped_release nogil;
+  return require_json(settings);
+}
+
 py::tuple simulate_nogil(const std::map<std::string, std::string>& settings) {
   SimulateOutput out;
   {
@@ -158,6 +169,12 @@ PYBIND11_MODULE(_core, m) {
   m.def("roa_json", &roa_json_nogil, py::arg("settings"),
         "roa --json of settings given as name -> text (the CLI's names and validation); the "
         "GIL is released while it runs.");
+  m.def("design_json", &design_json_nogil, py::arg("settings"),
+        "design --json of settings given as name -> text, plus the design options (global_points, step, "
+        "min_step, max_evaluations, threads); the GIL is released while it runs.");
+  m.def("require_json", &require_json_nogil, py::arg("settings"),
+        "require --json: settings as for roa_json plus param, need, from, to, largest, param_tol, "
+        "scan_points, design and the design options; the GIL is released while it runs.");
   m.def("simulate", &simulate_nogil, py::arg("settings"),
         "(json, t, state_names, states) of simulate --json and its trajectory sampled every "
         "sample_dt; the GIL is released while it runs.");

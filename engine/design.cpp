@@ -1,0 +1,194 @@
+#include "engine/design.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "engine/scheduler.h"
+
+namespace roasweep {
+
+std::vector<double> halton_point(long i, int dim) {
+  static const int primes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
+  if (dim > static_cast<int>(std::size(primes))) throw std::invalid_argument("halton_point: dim > 16");
+  std::vector<double> u(dim);
+  for (int d = 0; d < dim; ++d) {
+    const int b = primes[d];
+    double f = 1.0, r = 0.0;
+    for (long k = i; k > 0; k /= b) {
+      f /= b;
+      r += f * static_cast<double>(k % b);
+    }
+    u[d] = r;
+  }
+  return u;
+}
+
+namespace {
+
+struct Job {
+  DesignEvaluation e;
+  OutcomeCounts counts;
+};
+
+// One candidate: can it beat `threshold` (both ±threshold converge; skipped when 0), does
+// it settle, and its ROA' (warm-started from `hint` when given).
+Job evaluate(const DesignProblem& pb, const std::vector<double>& z, int round, double threshold,
+             const RoaHint* hint, Integrator& integ, const IntegratorOptions& iopt,
+             const IntegratorOptions& classify, const RoaOptions& ropt, const TuningOptions& topt) {
+  Job j;
+  j.e.z = z;
+  j.e.round = round;
+  std::shared_ptr<const ClosedLoop> loop;
+  try {
+    loop = pb.make(z);
+  } catch (const std::exception& ex) {
+    j.e.note = ex.what();
+    return j;
+  }
+  j.e.built = true;
+  const long before = j.counts.total();
+  if (threshold > 0) {
+    RunResult run;
+    for (int dir : {-1, +1}) {
+      integ.run_displacement(*loop, dir * threshold, classify, run);
+      j.counts.add(run.outcome, run.message);
+      if (run.outcome != Outcome::converged) {
+        j.e.excluded = true;
+        j.e.simulations = j.counts.total() - before;
+        return j;
+      }
+    }
+  }
+  j.e.settling_s = settling_time(*loop, integ, iopt, topt.settling, &j.counts);
+  j.e.feasible = j.e.settling_s <= topt.settling_max_s;
+  if (j.e.feasible) {
+    RoaOptions ro = ropt;
+    ro.certify = false;
+    const RoaResult r = find_roa(*loop, integ, iopt, ro, hint);
+    j.counts += r.counts;
+    j.e.x_L = r.low.boundary;
+    j.e.x_H = r.high.boundary;
+    j.e.payoff = r.payoff();
+  }
+  j.e.simulations = j.counts.total() - before;
+  return j;
+}
+
+}  // namespace
+
+DesignResult optimize_design(const DesignProblem& pb, const IntegratorOptions& iopt, const RoaOptions& ropt,
+                             const TuningOptions& topt, const DesignOptions& dopt) {
+  const std::size_t n = pb.start.size();
+  if (n == 0 || pb.lo.size() != n || pb.hi.size() != n)
+    throw std::invalid_argument("optimize_design: start, lo and hi must have the same size > 0");
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(pb.lo[i] < pb.hi[i]) || pb.start[i] < pb.lo[i] || pb.start[i] > pb.hi[i])
+      throw std::invalid_argument("optimize_design: start outside the box or empty box in " +
+                                  (i < pb.names.size() ? pb.names[i] : std::to_string(i)));
+  const IntegratorOptions classify = classifying_options(iopt, ropt);
+  DesignResult out;
+  std::set<std::vector<double>> seen;
+  const double margin = dopt.improvement * ropt.tol;
+
+  struct Incumbent {
+    bool have = false;  // a feasible one
+    DesignEvaluation e;
+  };
+  // Evaluates a batch in parallel (fixed candidates, fixed incumbent) and makes the best
+  // candidate that beats `inc` the incumbent; true if one did. With `measure_all` no
+  // candidate is excluded (every feasible one gets its P: the global stage, whose feasible
+  // points seed the restarts).
+  auto batch = [&](const std::vector<std::vector<double>>& cands, int round, Incumbent& inc,
+                   bool measure_all) -> bool {
+    const double threshold = inc.have && !measure_all ? inc.e.payoff + margin : 0.0;
+    RoaHint hint{inc.e.x_L, inc.e.x_H};
+    const RoaHint* h = inc.have ? &hint : nullptr;
+    std::vector<Job> res(cands.size());
+    run_jobs(
+        cands.size(), dopt.threads,
+        [&](std::size_t i, Integrator& integ) {
+          return evaluate(pb, cands[i], round, threshold, h, integ, iopt, classify, ropt, topt);
+        },
+        [&](std::size_t i, Job&& j) { res[i] = std::move(j); }, [] { return false; });
+    long best = -1;
+    const double need = inc.have ? inc.e.payoff + margin : -1.0;
+    for (std::size_t i = 0; i < res.size(); ++i) {
+      const DesignEvaluation& e = res[i].e;
+      out.counts += res[i].counts;
+      if (e.feasible && !e.excluded && (inc.have ? e.payoff >= need : e.payoff > need) &&
+          (best < 0 || e.payoff > res[best].e.payoff))
+        best = static_cast<long>(i);
+    }
+    for (Job& j : res) out.evaluations.push_back(j.e);
+    if (best < 0) return false;
+    inc.e = res[best].e;
+    inc.have = true;
+    return true;
+  };
+  auto budget_left = [&] { return static_cast<int>(out.evaluations.size()) < dopt.max_evaluations; };
+  int round = 0;
+
+  // Start: the model's controller (the incumbent).
+  Incumbent overall;
+  seen.insert(pb.start);
+  batch({pb.start}, round, overall, false);
+  out.start_feasible = overall.have;
+  if (!overall.have) overall.e = out.evaluations.front();
+  out.rounds.push_back({round, "start", 0.0, 1, overall.have, overall.have ? overall.e.payoff : 0.0});
+
+  // Global stage: Halton points in the box.
+  std::vector<DesignEvaluation> seeds;  // feasible global points, best first, for the restarts
+  if (dopt.global_points > 0 && budget_left()) {
+    std::vector<std::vector<double>> cands;
+    for (long k = 1; static_cast<int>(cands.size()) < dopt.global_points; ++k) {
+      std::vector<double> u = halton_point(k, static_cast<int>(n));
+      for (std::size_t i = 0; i < n; ++i) u[i] = pb.lo[i] + (pb.hi[i] - pb.lo[i]) * u[i];
+      if (seen.insert(u).second) cands.push_back(u);
+    }
+    const std::size_t first = out.evaluations.size();
+    ++round;
+    const bool b = batch(cands, round, overall, dopt.restarts > 0);
+    out.rounds.push_back({round, "global", 0.0, static_cast<int>(cands.size()), b, overall.have ? overall.e.payoff : 0.0});
+    for (std::size_t i = first; i < out.evaluations.size(); ++i)
+      if (out.evaluations[i].feasible && out.evaluations[i].z != overall.e.z) seeds.push_back(out.evaluations[i]);
+    std::stable_sort(seeds.begin(), seeds.end(),
+                     [](const DesignEvaluation& a, const DesignEvaluation& b) { return a.payoff > b.payoff; });
+    if (static_cast<int>(seeds.size()) > dopt.restarts) seeds.resize(dopt.restarts);
+  }
+
+  // Local stage: compass search around the incumbent, then around each seed (each with its
+  // own incumbent); the overall incumbent changes only for a gain of `margin`.
+  auto local = [&](Incumbent inc, const std::string& stage) -> Incumbent {
+    std::set<std::vector<double>> polled = {inc.e.z};
+    double step = dopt.initial_step;
+    for (int r = 0; r < dopt.max_rounds && step >= dopt.min_step && budget_left(); ++r) {
+      std::vector<std::vector<double>> cands;
+      for (std::size_t i = 0; i < n; ++i)
+        for (double sgn : {+1.0, -1.0}) {
+          std::vector<double> c = inc.e.z;
+          c[i] = std::clamp(c[i] + sgn * step * (pb.hi[i] - pb.lo[i]), pb.lo[i], pb.hi[i]);
+          if (polled.insert(c).second) cands.push_back(c);
+        }
+      ++round;
+      const bool b = !cands.empty() && batch(cands, round, inc, false);
+      out.rounds.push_back({round, stage, step, static_cast<int>(cands.size()), b, inc.have ? inc.e.payoff : 0.0});
+      step = b ? std::min(2 * step, dopt.initial_step) : step / 2;
+    }
+    return inc;
+  };
+  overall = local(overall, "local");
+  for (std::size_t k = 0; k < seeds.size() && budget_left(); ++k) {
+    Incumbent s;
+    s.have = true;
+    s.e = seeds[k];
+    const Incumbent r = local(s, "restart " + std::to_string(k + 1));
+    if (r.have && (!overall.have || r.e.payoff >= overall.e.payoff + margin)) overall = r;
+  }
+  out.best = overall.e;
+  out.z = overall.e.z;
+  return out;
+}
+
+}  // namespace roasweep

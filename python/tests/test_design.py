@@ -1,0 +1,57 @@
+"""roasweep.design and roasweep.require against the CLI (docs/design.md).
+
+Source: `roasweep design --json` / `roasweep require --json` with the same settings (the same
+evaluation: equal values), and the replay: roa(gains=...) with the design's gains gives the
+design's ROA' exactly.
+"""
+import json
+
+import pytest
+
+import roasweep
+from conftest import cli
+
+core = roasweep._core
+needs_design = pytest.mark.skipif(core is None or not hasattr(core, "design_json"),
+                                  reason="roasweep._core.design_json not in this build")
+
+# A small design (16 Halton points, coarse compass steps) keeps the test short.
+SMALL = dict(global_points=16, min_step=0.05)
+SMALL_FLAGS = ["--global-points", "16", "--min-step", "0.05"]
+
+
+def _strip(d):
+    for k in ("wall_s", "wall_time_s", "threads"):
+        d.pop(k, None)
+    for k in ("tuned", "design"):
+        if k in d:
+            d[k].pop("wall_time_s", None)
+    return d
+
+
+@needs_design
+def test_design_agrees_with_the_cli_and_replays():
+    ours = roasweep.design(medium="soybean_oil", **SMALL)
+    theirs = json.loads(cli("design", "--json", "--medium", "soybean_oil", *SMALL_FLAGS).stdout)
+    assert ours["gains"] == theirs["gains"]
+    assert ours["history"] == theirs["history"]
+    assert ours["design"]["x_L_mm"] == theirs["design"]["x_L_mm"]
+    assert ours["design"]["P_mm"] >= ours["tuned"]["P_mm"]
+    replay = roasweep.roa(medium="soybean_oil", gains=ours["gains"])
+    assert replay["x_L_mm"] == ours["design"]["x_L_mm"]
+    assert replay["x_H_mm"] == ours["design"]["x_H_mm"]
+
+
+@needs_design
+def test_require_agrees_with_the_cli():
+    ours = roasweep.require("slew_rate", (2.5, 2.5), (20, 120), medium="soybean_oil", param_tol=1)
+    theirs = json.loads(cli("require", "--json", "--medium", "soybean_oil", "--param", "slew_rate", "--need",
+                            "2.5,2.5", "--from", "20", "--to", "120", "--param-tol", "1").stdout)
+    assert ours["found"] and ours["value"] == theirs["value"]
+    assert ours["trials"] == theirs["trials"]
+
+
+@needs_design
+def test_require_bad_parameter_is_a_value_error():
+    with pytest.raises(ValueError, match="not a numeric parameter"):
+        roasweep.require("medium", 1, (1, 2))

@@ -1,0 +1,33 @@
+// One point's controller design (docs/design.md): the tuned controller (β*) as the
+// incumbent, the model's design space searched by engine/design.h, and the designed
+// controller re-evaluated as `roa --gains` evaluates it, so what is reported replays.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "engine/design.h"
+#include "sweeps/point.h"
+
+namespace roasweep {
+
+struct DesignReport {
+  PointResult tuned;          // the model's own tuning (β* optimised, or fixed): the incumbent
+  DesignSpace space;
+  DesignResult search;        // the history (inner evaluations: no certificate, no interval check)
+  std::vector<double> gains;  // the designed controller (System::gains units)
+  PointResult design;         // solve_point with settings.gains = gains: `roa --gains` exactly
+  bool kept_tuned = false;    // no candidate beat the tuned controller: the design is its gains
+  bool fell_back = false;     // the best candidate, re-evaluated with the full search, was not
+                              // better than the tuned controller: its gains are reported instead
+  double wall_s = 0.0;
+  int threads = 0;
+};
+
+// Throws InputError when the model has no design space or `settings.gains` is given.
+DesignReport design_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
+                          const SolveSettings& settings, const DesignOptions& options);
+
+// Cheap inner ROA' options of the search: no certificate, no interval check, no sensitivity.
+RoaOptions design_inner_roa(const RoaOptions& roa);
+
+}  // namespace roasweep

@@ -1,0 +1,261 @@
+// Controller design and requirements (engine/design.h, sweeps/design_point.h,
+// sweeps/require.h; docs/design.md).
+//
+// Sources of the expected values:
+//  * DesignTest.ConstructedLoopOptimumInClosedForm: a test-only loop whose ROA' and
+//    settling time are known in closed form (below), so the constrained optimum is too.
+//  * the pm_levitation tests compare the design with the model's own β search on the same
+//    point (never worse), and the replay with a second, independent evaluation.
+//  * RequireTest.AgainstBruteForce: a plain loop of β-optimised ROA' evaluations over a
+//    grid of the parameter, in the test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/design.h"
+#include "engine/error.h"
+#include "models/registry.h"
+#include "sweeps/data_files.h"
+#include "sweeps/design_cli.h"
+#include "sweeps/design_point.h"
+#include "sweeps/require.h"
+#include "sweeps/settings.h"
+
+namespace roasweep {
+namespace {
+
+// ẋ = −λ x (1 + x/r_L)(1 − x/r_H): equilibria −r_L, 0, r_H; every x in (−r_L, r_H) goes to
+// 0 and every x outside runs away (finite-time blow-up, stopped at |x| = 50 as diverged), so
+// ROA' = [−r_L, r_H] exactly. The linearisation at 0 is ẋ = −λx: from x0 = 1e-4 (where the
+// quadratic terms are below 1e-4 relative) the 2 % settling time is ln(50)/λ.
+// Design coordinates z = (λ, c): r_L = 3 − λ/2 (a faster loop loses the lower side),
+// r_H = 1.2 − (c − 0.3)². With T_s = 1 s the constraint is λ ≥ ln 50, r_L ≤ 3 − ln(50)/2 =
+// 1.0440 < max r_H = 1.2, so P* = 3 − ln(50)/2 at λ* = ln 50, for every |c − 0.3| ≤ 0.395.
+class CubicLoop final : public ClosedLoop {
+ public:
+  CubicLoop(double lambda, double r_low, double r_high) : l_(lambda), rl_(r_low), rh_(r_high) {
+    events_ = {{"|x| > 50", EventSpec::Action::stop, Outcome::diverged, +1, -1}};
+  }
+  int dim() const override { return 1; }
+  void rhs(const double* x, double* dx) const override { dx[0] = -l_ * x[0] * (1 + x[0] / rl_) * (1 - x[0] / rh_); }
+  std::span<const EventSpec> events() const override { return events_; }
+  void event_functions(const double* x, double* g) const override { g[0] = std::abs(x[0]) - 50; }
+  bool converged(const double* x) const override { return std::abs(x[0]) < 1e-5; }
+  std::string describe_convergence() const override { return "|x| < 1e-5"; }
+  void initial_state(double d, double* x0) const override { x0[0] = d; }
+  double stiffness_hint() const override { return l_; }
+
+ private:
+  double l_, rl_, rh_;
+  std::vector<EventSpec> events_;
+};
+
+DesignProblem cubic_problem() {
+  DesignProblem pb;
+  pb.names = {"lambda", "c"};
+  pb.lo = {1.0, -1.0};
+  pb.hi = {6.0, 1.5};
+  pb.start = {5.0, 0.0};  // P = min(0.5, 1.11) = 0.5
+  pb.make = [](const std::vector<double>& z) -> std::shared_ptr<const ClosedLoop> {
+    const double rl = 3 - z[0] / 2, rh = 1.2 - (z[1] - 0.3) * (z[1] - 0.3);
+    if (!(rl > 0.05 && rh > 0.05)) throw std::runtime_error("no region");
+    return std::make_shared<CubicLoop>(z[0], rl, rh);
+  };
+  return pb;
+}
+
+struct CubicSetup {
+  IntegratorOptions iopt;
+  RoaOptions ropt;
+  TuningOptions topt;
+  DesignOptions dopt;
+  CubicSetup() {
+    iopt.horizon_s = 20;
+    ropt.tol = 1e-3;
+    ropt.scan_step = 0.05;
+    ropt.scan_max = 5;
+    ropt.check_interval = false;
+    topt.settling_max_s = 1.0;
+    dopt.global_points = 16;
+    dopt.initial_step = 0.1;  // of the box widths 5 and 2.5
+    dopt.min_step = 0.001;    // λ to 0.005
+  }
+};
+
+TEST(DesignTest, ConstructedLoopOptimumInClosedForm) {
+  const CubicSetup s;
+  const DesignResult r = optimize_design(cubic_problem(), s.iopt, s.ropt, s.topt, s.dopt);
+  const double lambda_star = std::log(50.0), p_star = 3 - lambda_star / 2;
+  ASSERT_TRUE(r.start_feasible);
+  EXPECT_NEAR(r.evaluations.front().payoff, 0.5, s.ropt.tol);  // the start, r_L = 0.5
+  ASSERT_TRUE(r.best.feasible);
+  // λ within the last compass step (plus the 1 ms settling sampling: ~0.02 in λ) above λ*;
+  // P below P* by at most half of that, and never above it by more than the tolerance.
+  EXPECT_GE(r.z[0], lambda_star - 0.02);
+  EXPECT_LE(r.z[0], lambda_star + 0.04);
+  EXPECT_LE(r.best.payoff, p_star + s.ropt.tol);
+  EXPECT_GE(r.best.payoff, p_star - 0.02 - s.ropt.tol);
+  EXPECT_LE(std::abs(r.z[1] - 0.3), 0.395 + 1e-9);
+  EXPECT_GE(r.best.settling_s, 0.0);
+  EXPECT_LE(r.best.settling_s, s.topt.settling_max_s);
+  // The history: the best P of a search never decreases from round to round (each restart
+  // is a search of its own, from its own incumbent), and the first local search starts from
+  // the best of the start and the global stage.
+  for (std::size_t i = 1; i < r.rounds.size(); ++i)
+    if (r.rounds[i].stage == r.rounds[i - 1].stage || r.rounds[i].stage == "local")
+      EXPECT_GE(r.rounds[i].best_payoff, r.rounds[i - 1].best_payoff) << i;
+  EXPECT_EQ(r.rounds[1].stage, "global");
+}
+
+TEST(DesignTest, SameResultForAnyThreadCount) {
+  CubicSetup s;
+  s.dopt.threads = 1;
+  const DesignResult a = optimize_design(cubic_problem(), s.iopt, s.ropt, s.topt, s.dopt);
+  s.dopt.threads = 2;
+  const DesignResult b = optimize_design(cubic_problem(), s.iopt, s.ropt, s.topt, s.dopt);
+  s.dopt.threads = 3;
+  const DesignResult c = optimize_design(cubic_problem(), s.iopt, s.ropt, s.topt, s.dopt);
+  for (const DesignResult* o : {&b, &c}) {
+    ASSERT_EQ(a.evaluations.size(), o->evaluations.size());
+    for (std::size_t i = 0; i < a.evaluations.size(); ++i) {
+      EXPECT_EQ(a.evaluations[i].z, o->evaluations[i].z) << i;
+      EXPECT_EQ(a.evaluations[i].payoff, o->evaluations[i].payoff) << i;
+      EXPECT_EQ(a.evaluations[i].settling_s, o->evaluations[i].settling_s) << i;
+      EXPECT_EQ(a.evaluations[i].simulations, o->evaluations[i].simulations) << i;
+    }
+    EXPECT_EQ(a.z, o->z);
+    EXPECT_EQ(a.counts.total(), o->counts.total());
+  }
+}
+
+TEST(DesignTest, HaltonPointsAreTheRadicalInverses) {
+  // Van der Corput in base 2 and 3: 1 -> 1/2, 1/3; 2 -> 1/4, 2/3; 5 -> 5/8, 7/9.
+  EXPECT_EQ(halton_point(1, 2), (std::vector<double>{0.5, 1.0 / 3}));
+  EXPECT_EQ(halton_point(2, 2), (std::vector<double>{0.25, 2.0 / 3}));
+  const std::vector<double> p = halton_point(5, 2);
+  EXPECT_DOUBLE_EQ(p[0], 5.0 / 8);
+  EXPECT_DOUBLE_EQ(p[1], 7.0 / 9);
+}
+
+// ---------------------------------------------------------------- pm_levitation ----
+
+const ModelSpec& pm() { return find_model("pm_levitation"); }
+
+Configured pm_config(const std::map<std::string, std::string>& kv) { return configure_from_text(pm(), kv); }
+
+TEST(DesignPmTest, DesignSpaceContainsTheBetaFamily) {
+  // The face q = 0 of the box is the seed's cost (8): the same gains as lqr_gains(β).
+  static const FileDataSource data;
+  const Configured c = pm_config({{"medium", "soybean_oil"}});
+  const auto sys = pm().build(c.params, data);
+  for (double beta : {1e-9, 3.16e-6, 1e-3}) {
+    const auto space = sys->design_space(beta);
+    ASSERT_TRUE(space);
+    std::vector<double> z = space->start;
+    z[0] = std::log10(beta);
+    const std::vector<double> k = sys->design_gains(z), k0 = sys->gains(std::pow(10.0, z[0]));
+    EXPECT_EQ(k, k0);
+  }
+  // An unstabilising gain vector is refused with the eigenvalues named.
+  EXPECT_THROW(sys->close_gains({-1, 0, 0, 0}), InputError);
+  EXPECT_THROW(sys->close_gains({1, 2, 3}), InputError);
+}
+
+TEST(DesignPmTest, NeverWorseThanBetaStarAndReplaysExactly) {
+  static const FileDataSource data;
+  for (const char* medium : {"vacuum", "soybean_oil"}) {
+    SCOPED_TRACE(medium);
+    const Configured c = pm_config({{"medium", medium}});
+    DesignOptions d;
+    d.global_points = 16;
+    d.min_step = 0.03;
+    const DesignReport r = design_point(pm(), c.params, data, c.solve, d);
+    ASSERT_TRUE(r.tuned.feasible);
+    EXPECT_GE(r.design.roa.payoff(), r.tuned.roa.payoff());
+    EXPECT_TRUE(r.design.feasible);
+    EXPECT_LE(r.design.settling_s, c.solve.tuning.settling_max_s);
+    EXPECT_EQ(r.design.gains, r.gains);
+    // Replay: the gains as printed (17 digits), read back through the settings schema, give
+    // the design's ROA' bit for bit.
+    const Configured back = pm_config({{"medium", medium}, {"gains", gains_text(r.gains)}});
+    ASSERT_EQ(back.solve.gains, r.gains);
+    Integrator integ;
+    const PointResult p = solve_point(pm(), back.params, data, back.solve, integ);
+    EXPECT_EQ(p.roa.low.boundary, r.design.roa.low.boundary);
+    EXPECT_EQ(p.roa.high.boundary, r.design.roa.high.boundary);
+    EXPECT_EQ(p.settling_s, r.design.settling_s);
+    EXPECT_EQ(p.status, r.design.status);
+    EXPECT_EQ(p.counts.total(), r.design.counts.total());
+    // The β* controller given as gains is β*'s ROA' (the tuning's final search, replayed).
+    const Configured tb = pm_config({{"medium", medium}, {"gains", gains_text(r.tuned.gains)}});
+    const PointResult q = solve_point(pm(), tb.params, data, tb.solve, integ);
+    EXPECT_EQ(q.roa.low.boundary, r.tuned.roa.low.boundary);
+    EXPECT_EQ(q.roa.high.boundary, r.tuned.roa.high.boundary);
+  }
+}
+
+TEST(DesignPmTest, GainsAndTuningTogetherAreRefused) {
+  EXPECT_THROW(pm_config({{"gains", "1,2,3,4"}, {"beta", "1e-6"}}), InputError);
+  EXPECT_THROW(pm_config({{"gains", "1,2,3"}}), InputError);
+}
+
+// ---------------------------------------------------------------------- require ----
+
+TEST(RequireTest, AgainstBruteForce) {
+  // Soybean oil, ROA' ⊇ [−2.5, 2.5] mm: the smallest slew rate in [20, 120] mm/s.
+  static const FileDataSource data;
+  const Configured c = pm_config({{"medium", "soybean_oil"}});
+  RequireSpec req;
+  req.param = "slew_rate";
+  req.need_low = req.need_high = 2.5e-3;
+  req.from = 20e-3;
+  req.to = 120e-3;
+  req.tol = 0.25e-3;
+  req.scan_points = 5;
+  const RequireResult r = require_parameter(pm(), c.params, data, c.solve, req);
+  ASSERT_TRUE(r.found);
+  ASSERT_FALSE(r.at_bracket_end);
+  // Brute force: β-optimised ROA' on a 5 mm/s grid, independent of require's trials.
+  Integrator integ;
+  double prev = NAN, first = NAN;
+  for (double s = 20; s <= 120 + 1e-9; s += 5) {
+    ParamValues pv = c.params;
+    pv.set_number("slew_rate", s * 1e-3);
+    const PointResult p = solve_point(pm(), pv, data, c.solve, integ);
+    const bool met = p.feasible && p.roa.low.boundary >= 2.5e-3 && p.roa.high.boundary >= 2.5e-3;
+    if (met) {
+      first = s * 1e-3;
+      break;
+    }
+    prev = s * 1e-3;
+  }
+  ASSERT_TRUE(std::isfinite(first));
+  ASSERT_TRUE(std::isfinite(prev));
+  // The threshold lies in (prev, first]; require's answer is met and within its tolerance
+  // above the threshold.
+  EXPECT_GT(r.value, prev);
+  EXPECT_LE(r.value, first + req.tol);
+  EXPECT_LE(std::abs(r.value - r.other), req.tol);
+  EXPECT_TRUE(r.monotone);
+}
+
+TEST(RequireTest, BadSpecificationsAreInputErrors) {
+  static const FileDataSource data;
+  const Configured c = pm_config({});
+  RequireSpec req;
+  req.param = "medium";
+  req.from = 1;
+  req.to = 2;
+  req.tol = 0.1;
+  EXPECT_THROW(require_parameter(pm(), c.params, data, c.solve, req), InputError);
+  req.param = "slew_rate";
+  req.from = 0.2;
+  req.to = 0.1;
+  EXPECT_THROW(require_parameter(pm(), c.params, data, c.solve, req), InputError);
+  req.from = -1;
+  req.to = 0.1;
+  EXPECT_THROW(require_parameter(pm(), c.params, data, c.solve, req), InputError);
+}
+
+}  // namespace
+}  // namespace roasweep
