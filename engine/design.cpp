@@ -158,6 +158,25 @@ DesignResult optimize_design(const DesignProblem& pb, const IntegratorOptions& i
     if (static_cast<int>(seeds.size()) > dopt.restarts) seeds.resize(dopt.restarts);
   }
 
+  // The caller's seeds, measured (they may beat the incumbent themselves).
+  std::vector<DesignEvaluation> given;
+  {
+    std::vector<std::vector<double>> cands;
+    for (std::vector<double> z : pb.seeds) {
+      if (z.size() != n) throw std::invalid_argument("optimize_design: a seed has the wrong size");
+      for (std::size_t i = 0; i < n; ++i) z[i] = std::clamp(z[i], pb.lo[i], pb.hi[i]);
+      if (seen.insert(z).second) cands.push_back(z);
+    }
+    if (!cands.empty() && budget_left()) {
+      const std::size_t first = out.evaluations.size();
+      ++round;
+      const bool b = batch(cands, round, overall, true);
+      out.rounds.push_back({round, "seeds", 0.0, static_cast<int>(cands.size()), b, overall.have ? overall.e.payoff : 0.0});
+      for (std::size_t i = first; i < out.evaluations.size(); ++i)
+        if (out.evaluations[i].feasible && out.evaluations[i].z != overall.e.z) given.push_back(out.evaluations[i]);
+    }
+  }
+
   // Local stage: compass search around the incumbent, then around each seed (each with its
   // own incumbent); the overall incumbent changes only for a gain of `margin`.
   auto local = [&](Incumbent inc, const std::string& stage) -> Incumbent {
@@ -179,6 +198,13 @@ DesignResult optimize_design(const DesignProblem& pb, const IntegratorOptions& i
     return inc;
   };
   overall = local(overall, "local");
+  for (std::size_t k = 0; k < given.size() && budget_left(); ++k) {
+    Incumbent s;
+    s.have = true;
+    s.e = given[k];
+    const Incumbent r = local(s, "seed " + std::to_string(k + 1));
+    if (r.have && (!overall.have || r.e.payoff >= overall.e.payoff + margin)) overall = r;
+  }
   for (std::size_t k = 0; k < seeds.size() && budget_left(); ++k) {
     Incumbent s;
     s.have = true;

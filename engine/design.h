@@ -10,9 +10,10 @@
 //  3. a local stage: compass (pattern) search around the incumbent, polling ±step·(hi − lo)
 //     along every coordinate, doubling the step after a successful round (up to the
 //     initial step) and halving it after a failed one, until step < min_step;
-//  4. restarts: the same local search from each of the best `restarts` feasible points of
-//     the global stage, each with its own incumbent; a restart's result replaces the
-//     overall incumbent under the same rule as a candidate (below).
+//  4. restarts: the same local search from each feasible seed of the problem (the caller's
+//     further starts) and from each of the best `restarts` feasible points of the global
+//     stage, each with its own incumbent; a restart's result replaces the overall
+//     incumbent under the same rule as a candidate (below).
 // A candidate replaces the incumbent only if its P exceeds the incumbent's by at least
 // `improvement` × tol (default 1: one bisection tolerance), so the incumbent — and with it
 // the start controller — is never replaced by a controller that is only as good at the
@@ -62,6 +63,10 @@ struct DesignProblem {
   std::vector<std::string> names;  // of the coordinates
   std::vector<double> lo, hi;      // the box
   std::vector<double> start;       // z0, inside the box
+  // Further starts of the local search the caller knows (e.g. the model's own family at
+  // other tunings): measured after the global stage; each feasible one is searched from
+  // locally (before the global restarts), each with its own incumbent.
+  std::vector<std::vector<double>> seeds;
   DesignFactory make;
 };
 
@@ -80,7 +85,7 @@ struct DesignEvaluation {
 
 struct DesignRound {
   int round = 0;
-  std::string stage;      // "start", "global", "local", "restart k"
+  std::string stage;      // "start", "global", "seeds", "local", "seed k", "restart k"
   double step = 0.0;      // compass step of a local round (fraction of the box width)
   int candidates = 0;
   bool improved = false;

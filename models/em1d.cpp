@@ -44,6 +44,8 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
 ModelSpec make_spec() {
   ModelSpec s;
   s.name = "em1d";
+  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
+  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
   s.summary = "electromagnet levitating a ball (1-D), lead compensator on the nonlinear plant";
   s.source = "seed 002 (Sorour) section 2.3, eqs. (2.6)-(2.19); compensator of section 4.3.1 rescaled";
   s.build = &build;

@@ -122,6 +122,8 @@ std::unique_ptr<System> build_horizontal(const ParamValues& v, const DataSource&
 ModelSpec make_vertical() {
   ModelSpec s;
   s.name = "em2d-vertical";
+  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
+  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
   s.summary = "two solenoids in series, vertical axis, seed lead compensator on the nonlinear plant";
   s.source = "seed 002 (Sorour) section 2.4.1, eqs. (2.31)-(2.46), compensator (4.3.1)";
   s.build = &build_vertical;
@@ -148,6 +150,8 @@ ModelSpec make_vertical() {
 ModelSpec make_horizontal() {
   ModelSpec s;
   s.name = "em2d-horizontal";
+  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
+  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
   s.summary = "two solenoids, horizontal axis: coil 1 at constant current, coil 2 driven, seed lead compensator";
   s.source = "seed 002 (Sorour) section 2.4.2, eqs. (2.47)-(2.75) with the force signs corrected, compensator (4.3.2)";
   s.build = &build_horizontal;

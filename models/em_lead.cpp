@@ -397,6 +397,39 @@ class LeadSystem final : public System {
   std::vector<double> gains(double) const override {
     return {lead_.gain_v_per_m, lead_.zero_per_s, lead_.pole_per_s};
   }
+  // Controller design (docs/design.md): the lead's k, z, p, each within a decade of the
+  // configured compensator, in log10; replayed as a gain vector (k [V/m], z, p [1/s]).
+  std::shared_ptr<const ClosedLoop> close_gains(const std::vector<double>& g) const override {
+    if (g.size() != 3)
+      throw InputError("gains: a lead compensator has 3 gains (lead_gain, lead_zero, lead_pole), got " +
+                       std::to_string(g.size()));
+    for (double v : g)
+      if (!(std::isfinite(v) && v > 0)) throw InputError("gains: lead_gain, lead_zero and lead_pole must be > 0");
+    auto loop = std::make_shared<LeadLoop>(plant_, Lead{g[0], g[1], g[2]}, drive_);
+    const double abscissa = loop->closed_loop_matrix().eigenvalues().real().maxCoeff();
+    if (!(abscissa < 0))
+      throw InputError("gains (" + fmt_num(g[0], "%.6g") + ", " + fmt_num(g[1], "%.6g") + ", " + fmt_num(g[2], "%.6g") +
+                       ") do not stabilise the linearised loop (largest real part of its poles " +
+                       fmt_num(abscissa, "%.4g") + " 1/s)");
+    return loop;
+  }
+  std::optional<DesignSpace> design_space(double) const override {
+    DesignSpace s;
+    s.names = {"log10_lead_gain", "log10_lead_zero", "log10_lead_pole"};
+    s.help = {"lead gain k [V/m]", "lead zero z [1/s]", "lead pole p [1/s]"};
+    s.start = {std::log10(lead_.gain_v_per_m), std::log10(lead_.zero_per_s), std::log10(lead_.pole_per_s)};
+    for (double v : s.start) {
+      s.lo.push_back(v - 1);
+      s.hi.push_back(v + 1);
+    }
+    s.description = "the lead compensator's gain, zero and pole, each within a decade of the configured one "
+                    "(log10); the configured compensator is the start";
+    return s;
+  }
+  std::vector<double> design_gains(const std::vector<double>& z) const override {
+    if (z.size() != 3) throw InputError("lead design: 3 coordinates expected");
+    return {std::pow(10.0, z[0]), std::pow(10.0, z[1]), std::pow(10.0, z[2])};
+  }
 
  private:
   Plant plant_;

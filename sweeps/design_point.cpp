@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "engine/error.h"
 
@@ -33,6 +34,16 @@ DesignReport design_point(const ModelSpec& spec, const ParamValues& params, cons
   pb.lo = space->lo;
   pb.hi = space->hi;
   pb.start = space->start;
+  // Seeds: the model's own family at tunings a half and a whole decade either side of the
+  // tuned one (a design space contains the family: its start at that tuning). Near a
+  // binding settling constraint the tuned point may have no improving direction, while a
+  // faster member of the family does (corn syrup, docs/design.md).
+  if (rep.tuned.tunable && spec.tuning)
+    for (double f : {-1.0, -0.5, 0.5, 1.0}) {
+      const double th = rep.tuned.tuning * std::pow(10.0, f);
+      if (!(th > spec.tuning->min && th <= spec.tuning->max)) continue;
+      if (const auto sp = system->design_space(th)) pb.seeds.push_back(sp->start);
+    }
   const System& sys = *system;
   pb.make = [&sys](const std::vector<double>& z) { return sys.close_gains(sys.design_gains(z)); };
   rep.search = optimize_design(pb, st.integ, design_inner_roa(st.roa), st.tuning, dopt);

@@ -194,6 +194,27 @@ TEST(DesignPmTest, NeverWorseThanBetaStarAndReplaysExactly) {
   }
 }
 
+TEST(DesignEmTest, LeadDesignNeverWorseThanThePrintedCompensatorAndReplays) {
+  // em1d with the seed's 0-12 V drive limits: the lead's k, z, p within a decade of the
+  // reconstructed compensator (docs/models.md); the start is that compensator.
+  static const FileDataSource data;
+  const ModelSpec& em = find_model("em1d");
+  const Configured c = configure_from_text(em, {{"v_min", "0"}, {"v_max", "12"}});
+  DesignOptions d;
+  d.global_points = 16;
+  d.min_step = 0.03;
+  const DesignReport r = design_point(em, c.params, data, c.solve, d);
+  EXPECT_EQ(r.space.names.size(), 3u);
+  EXPECT_EQ(r.tuned.gains, em.build(c.params, data)->gains(0));
+  EXPECT_GE(r.design.roa.payoff(), r.tuned.roa.payoff());
+  const Configured back = configure_from_text(em, {{"v_min", "0"}, {"v_max", "12"}, {"gains", gains_text(r.gains)}});
+  Integrator integ;
+  const PointResult p = solve_point(em, back.params, data, back.solve, integ);
+  EXPECT_EQ(p.roa.low.boundary, r.design.roa.low.boundary);
+  EXPECT_EQ(p.roa.high.boundary, r.design.roa.high.boundary);
+  EXPECT_THROW(em.build(c.params, data)->close_gains({1.0, 1.0, 1.0}), InputError);  // k far too small: unstable
+}
+
 TEST(DesignPmTest, GainsAndTuningTogetherAreRefused) {
   EXPECT_THROW(pm_config({{"gains", "1,2,3,4"}, {"beta", "1e-6"}}), InputError);
   EXPECT_THROW(pm_config({{"gains", "1,2,3"}}), InputError);
