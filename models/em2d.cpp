@@ -123,6 +123,8 @@ ModelSpec make_vertical() {
   ModelSpec s;
   s.name = "em2d-vertical";
   s.states = em::lead_states();
+  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
+  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
   s.summary = "two solenoids in series, vertical axis, seed lead compensator on the nonlinear plant";
   s.source = "seed 002 (Sorour) section 2.4.1, eqs. (2.31)-(2.46), compensator (4.3.1)";
   s.build = &build_vertical;
@@ -150,6 +152,8 @@ ModelSpec make_horizontal() {
   ModelSpec s;
   s.name = "em2d-horizontal";
   s.states = em::lead_states();
+  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
+  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
   s.summary = "two solenoids, horizontal axis: coil 1 at constant current, coil 2 driven, seed lead compensator";
   s.source = "seed 002 (Sorour) section 2.4.2, eqs. (2.47)-(2.75) with the force signs corrected, compensator (4.3.2)";
   s.build = &build_horizontal;

@@ -19,7 +19,7 @@ Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, do
   const auto system = spec.build(conf.params, data);
   Integrator integ;
   Trajectory t;
-  if (spec.tuning) {
+  if (spec.tuning && conf.solve.gains.empty()) {
     t.tuning = conf.solve.fixed_tuning;
     if (conf.solve.optimize) {
       const LoopFactory make = [&](double th) { return system->close(th); };
@@ -27,7 +27,7 @@ Trajectory simulate_trajectory(const ModelSpec& spec, const Configured& conf, do
       t.tuning_optimized = true;
     }
   }
-  const auto loop = system->close(t.tuning);
+  const auto loop = conf.solve.gains.empty() ? system->close(t.tuning) : system->close_gains(conf.solve.gains);
   t.state_names = loop->state_names();
   t.state_units = loop->state_units();
   t.equilibrium.resize(static_cast<std::size_t>(loop->dim()));
@@ -67,7 +67,9 @@ nlohmann::ordered_json trajectory_json(const ModelSpec& spec, const Configured& 
     init[qualified_key(t.state_names[i], milli_unit(t.state_units[i]))] = t.initial_state[i] / kMilli;
   o["initial_state"] = init;
   o["state"] = state_assignments(t.state_names, t.state_units, t.initial_state);
-  if (spec.tuning) {
+  if (!conf.solve.gains.empty()) {
+    o["gains"] = conf.solve.gains;
+  } else if (spec.tuning) {
     o[spec.tuning->name] = t.tuning;
     o[spec.tuning->name + "_optimized"] = t.tuning_optimized;
   }

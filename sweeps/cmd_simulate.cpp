@@ -122,8 +122,13 @@ void print_text(const ModelSpec& spec, const Configured& conf, const Trajectory&
   for (std::size_t i = 0; i < t.state_units.size(); ++i) units += (i ? ", " : "") + milli_unit(t.state_units[i]);
   line("initial state", "--state " + state_assignments(t.state_names, t.state_units, t.initial_state) + " (" + units + ")");
   line("equilibrium", state_assignments(t.state_names, t.state_units, t.equilibrium));
-  if (spec.tuning)
+  if (!conf.solve.gains.empty()) {
+    std::string g;
+    for (double k : conf.solve.gains) g += (g.empty() ? "" : ", ") + fmt_num(k, "%.10g");
+    line("gains", g + " (given)");
+  } else if (spec.tuning) {
     line(spec.tuning->name, fmt_num(t.tuning, "%.6g") + (t.tuning_optimized ? " (optimised, as roa does)" : " (fixed)"));
+  }
   line("solver", std::string(method_name(r.method)) + ", rtol " + fmt_num(opt.rtol, "%.3g") + ", atol " +
                      fmt_num(opt.atol, "%.3g") + ", horizon " + fmt_num(opt.horizon_s, "%.6g") + " s" +
                      (opt.early_stop ? ", early stop on convergence" : ", no early stop"));

@@ -548,7 +548,8 @@ SliceSolved solve_slice(const ModelSpec& spec, const Configured& conf, int threa
   SolveSettings st = conf.solve;
   st.analysis.kind = AnalysisKind::roa;
   r.point = solve_point(spec, conf.params, data, st, integ);
-  r.loop = spec.build(conf.params, data)->close(r.point.tuning);
+  const auto system = spec.build(conf.params, data);
+  r.loop = conf.solve.gains.empty() ? system->close(r.point.tuning) : system->close_gains(conf.solve.gains);
   // Runs classified as the ROA' search classifies them (undecided runs extended).
   r.run = run_analysis(*r.loop, conf.solve.analysis, classifying_options(conf.solve.integ, conf.solve.roa),
                        RegionExec{threads, nullptr}, LineInterval{r.point.roa.low.boundary, r.point.roa.high.boundary});

@@ -27,7 +27,8 @@ import sys as _sys
 
 from ._results import open_results
 
-__all__ = ["open_results", "open_region", "models", "model", "roa", "simulate", "Result", "InputError"]
+__all__ = ["open_results", "open_region", "models", "model", "roa", "simulate", "design", "require", "Result",
+           "InputError"]
 
 
 def _load_core():
@@ -245,6 +246,28 @@ def _roa(settings):
     data = _call(core.roa_json, text, converted)
     columns = _json.loads(core.result_columns(text)) if hasattr(core, "result_columns") else []
     return Result(_json.loads(data), columns)
+
+
+def design(**settings):
+    """The controller of one configuration designed for the largest P = min(x_L, x_H) under
+    the settling constraint, as `roasweep design --json` prints it (docs/design.md): "tuned"
+    and "design" (each as roa()), "gains" (give them back as roa(gains=...) to replay the
+    design exactly), "design_space", "history". Besides the settings of roa(), the design
+    options global_points, step, min_step, max_evaluations, threads. GIL released."""
+    return _json.loads(_need_core("design").design_json(_settings(settings)))
+
+
+def require(param, need, bracket, **settings):
+    """The smallest (largest=True: largest) value of the model parameter `param` in
+    `bracket` = (lo, hi) (the parameter's unit) for which ROA' contains [-a, b], `need` =
+    (a, b) or a (the line's unit), the tuning optimised at each trial (design=True: designed),
+    as `roasweep require --json` prints it: "value", "not_met_at", "monotone", "trials", ...
+    Other keywords: param_tol, scan_points, the design options and the settings of roa()."""
+    lo, hi = bracket
+    need_text = _setting_text("need", list(need) if isinstance(need, (list, tuple)) else [need])
+    kv = _settings(settings)
+    kv.update({"param": param, "need": need_text, "from": repr(float(lo)), "to": repr(float(hi))})
+    return _json.loads(_need_core("require").require_json(kv))
 
 
 def simulate(**settings):

@@ -31,6 +31,7 @@
 #include "models/registry.h"
 #include "sweeps/api.h"
 #include "sweeps/data_files.h"
+#include "sweeps/design_api.h"
 #include "sweeps/settings.h"
 #include "sweeps/version.h"
 
@@ -216,6 +217,16 @@ std::string result_columns_nogil(const std::map<std::string, std::string>& setti
   return result_columns_json(settings);
 }
 
+std::string design_json_nogil(const std::map<std::string, std::string>& settings) {
+  py::gil_scoped_release nogil;
+  return design_json(settings);
+}
+
+std::string require_json_nogil(const std::map<std::string, std::string>& settings) {
+  py::gil_scoped_release nogil;
+  return require_json(settings);
+}
+
 py::tuple simulate_nogil(const std::map<std::string, std::string>& settings) {
   SimulateOutput out = interruptible<SimulateOutput>("simulate", [&] { return simulate(settings); });
   return py::make_tuple(out.json, out.t, out.state_names, out.states);
@@ -257,6 +268,12 @@ PYBIND11_MODULE(_core, m) {
   m.def("result_columns", &result_columns_nogil, py::arg("settings"),
         "JSON array of the keys roa_json gives for these settings: key, group, name, unit (SI), "
         "display_unit, display_per_si, description.");
+  m.def("design_json", &design_json_nogil, py::arg("settings"),
+        "design --json of settings given as name -> text, plus the design options (global_points, step, "
+        "min_step, max_evaluations, threads); the GIL is released while it runs.");
+  m.def("require_json", &require_json_nogil, py::arg("settings"),
+        "require --json: settings as for roa_json plus param, need, from, to, largest, param_tol, "
+        "scan_points, design and the design options; the GIL is released while it runs.");
   m.def("simulate", &simulate_nogil, py::arg("settings"),
         "(json, t, state_names, states) of simulate --json and its trajectory sampled every "
         "sample_dt; the GIL is released while it runs.");
