@@ -15,6 +15,7 @@ set(roasweep_test_sources
   test_certified.cpp
   test_cli_roa.cpp
   test_config.cpp
+  test_design.cpp
   test_dopri5.cpp
   test_em_models.cpp
   test_engine.cpp
@@ -110,4 +111,3 @@ foreach(check fig5 fig6 fig7 em1d future baselines compare regress analysis)
   add_test(NAME plots.${check} COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} ${check} ${plot_dir})
   set_tests_properties(plots.${check} PROPERTIES FIXTURES_REQUIRED plot_results TIMEOUT 120)
 endforeach()
-roasweep_test(test_design test_design.cpp)
