@@ -9,6 +9,7 @@
 
 #include "engine/error.h"
 #include "engine/text.h"
+#include "outputs/file_io.h"
 #include "outputs/h5.h"
 #include "outputs/results_file.h"
 #include "sweeps/commands.h"
@@ -236,7 +237,8 @@ int run_design(DesignCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   if (spec.gain_names.empty()) throw InputError("design: model " + spec.name + " has no controller design space");
   if (!c.out.empty()) {
     if (file_exists(c.out) && !c.force) throw InputError("-o " + c.out + " exists; give --force to overwrite it");
-    check_output_path(c.out, "", "-o: ");
+    check_output_path(c.out, {}, "-o: ");
+    remove_dead_temporaries(c.out);
   }
   const Configured conf = resolve_settings(c.settings, sub);
   FileDataSource data;
