@@ -18,6 +18,12 @@ std::string ParamSpec::cli_flag() const {
 
 std::string ParamSpec::qualified_key() const { return roasweep::qualified_key(name, unit); }
 
+bool ParamSpec::in_range(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (min_exclusive ? !(v > min) : !(v >= min)) return false;
+  return v <= max;
+}
+
 std::string ParamSpec::range_text() const {
   std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt_num(min, "%g");
   std::string hi = std::isinf(max) ? "inf)" : fmt_num(max, "%g") + "]";

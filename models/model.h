@@ -43,6 +43,7 @@ struct ParamSpec {
   std::string qualified_key() const;  // "slew_rate_mm_per_s"; == name when dimensionless
   std::string cli_flag() const;  // "--slew-rate"
   std::string range_text() const;  // "(0, 1000] mm/s"
+  bool in_range(double user_value) const;  // inside the range above (a value in the user unit)
 };
 
 // A parameter set in SI units, with the knowledge of which were set explicitly.
