@@ -17,7 +17,7 @@
 namespace roasweep {
 
 RequireSpec require_spec(const ModelSpec& spec, const RequireRequest& q) {
-  const ParamSpec* ps = spec.find_key(q.param);
+  const ParamSpec* ps = spec.find(q.param);
   if (!ps || ps->kind != ParamSpec::Kind::number) {
     std::vector<std::string> names;
     for (const ParamSpec& p : spec.params)
