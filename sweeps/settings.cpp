@@ -306,7 +306,6 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
                      "refuse a computation (a point, a slice, a whole sweep) estimated at more simulations "
                      "than this; run --dry-run prints the estimate (1e9: about 6 days on 2 cores at 1 ms each)",
                      [](Configured& c, double v) { c.solve.max_simulations = v; });
-    m.kind = SettingKind::integer;
     rows.push_back(m);
   }
   add_analysis_settings(spec, rows);  // [analysis] (sweeps/analysis.h)
@@ -325,7 +324,7 @@ double parse_number(const std::string& text, const std::string& where) {
   char* end = nullptr;
   errno = 0;
   // Decimal only: strtod would also read hexadecimal ("0x10" as 16, "0x1p3" as 8).
-  if (text.find_first_of("xX") != std::string::npos)
+  if (text.find("0x") != std::string::npos || text.find("0X") != std::string::npos)
     throw InputError(where + " = '" + shown(text) + "' is not a decimal number (hexadecimal is not accepted)");
   const double v = std::strtod(s, &end);
   if (text.empty() || end == s || *end != '\0' || !std::isfinite(v))

@@ -67,7 +67,8 @@ TEST(ConfigValidation, EmptyAxisIsAnError) {
 TEST(ConfigValidation, UnknownMediumNamesAxisLineAndKnownMedia) {
   expect_error("[sweep]\n[[sweep.axis]]\nkey = \"medium\"\nvalues = [\"vacuum\", \"honey\"]\n",
                {"cfg.toml:2:", "medium", "'honey'", "unknown medium", "soybean_oil"});
-  expect_error("[model]\nmedium = \"honey\"\n" + kAxis, {"cfg.toml:1:", "unknown medium 'honey'"});
+  // The line of the medium key itself (line 2; line 1 is the section header).
+  expect_error("[model]\nmedium = \"honey\"\n" + kAxis, {"cfg.toml:2:", "unknown medium 'honey'"});
 }
 
 TEST(ConfigValidation, OtherChecks) {

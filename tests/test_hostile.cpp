@@ -254,9 +254,10 @@ TEST_F(Hostile, ConfigErrorsPointAtTheirLines) {
 
 TEST_F(Hostile, ResumeOfAFinishedRunExitsAsTheRunDid) {
   write(t.path / "s.toml", kFlaggedSweep + kOneAxis);
-  const std::string args = "run " + quote((t.path / "s.toml").string()) + " -o " + quote((t.path / "r.h5").string()) + " --quiet";
+  const std::string args = "run " + quote((t.path / "s.toml").string()) + " -o " + quote((t.path / "r.h5").string()) +
+                           " --quiet --fail-on scan_limit";
   CliResult r = cli(args);
-  ASSERT_EQ(r.status, 1) << r.err;  // scan-limited sides: a status flag
+  ASSERT_EQ(r.status, 1) << r.err;  // scan-limited sides, a flag named by --fail-on
   r = cli(args + " --resume");
   EXPECT_EQ(r.status, 1) << r.err;
 }

@@ -137,7 +137,7 @@ TEST_F(Shards, MissingDuplicatedOrForeignShardsAreRefused) {
   // An output that cannot be written is bad input too, not an internal error.
   r = run_command(roasweep_cmd("merge " + p("no/dir/m5.h5") + " " + shard(0) + " " + shard(1) + " " + shard(2)));
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("cannot write " + p("no/dir/m5.h5")), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("output " + p("no/dir/m5.h5") + ": directory"), std::string::npos) << r.err;
   for (const char* f : {"m1.h5", "m2.h5", "m3.h5", "m4.h5"}) EXPECT_FALSE(fs::exists(p(f))) << f;
 }
 

@@ -228,7 +228,7 @@ def basin_figure(f, b, names, units, title):
     lo, hi = np.asarray(b["low"], float), np.asarray(b["high"], float)
     box = ", ".join(f"{n} [{l * display(u)[0]:.3g}, {h * display(u)[0]:.3g}] {display(u)[1]}"
                     for n, u, l, h in zip(names, units, lo, hi))
-    frac, wl, wh = float(a["fraction"]), float(a["wilson_low"]), float(a["wilson_high"])
+    frac, wl, wh = float(a["fraction"]), float(a.get("ci_low", a.get("wilson_low"))), float(a.get("ci_high", a.get("wilson_high")))
     handles.append(Patch(facecolor="none", edgecolor="none",
                          label=f"converging fraction {frac:.4g}, Wilson 95 % [{wl:.4g}, {wh:.4g}]"))
     handles.append(Patch(facecolor="none", edgecolor="none", label=f"box: {box}"))
