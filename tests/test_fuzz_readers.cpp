@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <random>
@@ -97,8 +98,13 @@ std::map<int, int> fuzz(const std::string& name, const std::string& seed_file, c
       std::vector<char*> argv;
       for (std::string& s : v) argv.push_back(s.data());
       argv.push_back(nullptr);
-      if (posix_spawn(&c.pid, ROASWEEP_BINARY, &fa, nullptr, argv.data(), environ) != 0) {
-        failures.push_back(name + ": spawn failed");
+      int spawned = -1;
+      for (int attempt = 0; attempt < 100 && spawned != 0; ++attempt) {  // EAGAIN: the machine's process limit
+        spawned = posix_spawn(&c.pid, ROASWEEP_BINARY, &fa, nullptr, argv.data(), environ);
+        if (spawned != 0) ::usleep(20000);
+      }
+      if (spawned != 0) {
+        failures.push_back(name + ": spawn failed: " + std::strerror(spawned));
         return seen;
       }
       c.start = std::chrono::steady_clock::now();

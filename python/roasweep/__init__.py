@@ -25,6 +25,7 @@ import numbers as _numbers
 import os as _os
 import sys as _sys
 
+from ._region import open_region
 from ._results import open_results
 
 __all__ = ["open_results", "open_region", "models", "model", "roa", "simulate", "design", "require", "Result",

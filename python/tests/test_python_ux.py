@@ -93,8 +93,9 @@ def test_a_missing_compiled_module_says_what_to_build(tmp_path):
     pkg = tmp_path / "roasweep"
     pkg.mkdir()
     src = os.path.dirname(roasweep.__file__)
-    for name in ("__init__.py", "_results.py"):
-        (pkg / name).write_text(open(os.path.join(src, name)).read())
+    for name in os.listdir(src):  # every pure-Python module of the package, not the extension
+        if name.endswith(".py"):
+            (pkg / name).write_text(open(os.path.join(src, name)).read())
     code = "import roasweep\ntry:\n    roasweep.models()\nexcept ImportError as e:\n    print(e)\n"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        env={**os.environ, "PYTHONPATH": str(tmp_path)})
