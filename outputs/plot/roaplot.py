@@ -435,6 +435,9 @@ def _sides(s):
     return f, {"x_H": (1.0, np.asarray(s.get("x_H"), float)), "x_L": (-1.0, np.asarray(s.get("x_L"), float))}
 
 
+ANALYSIS_FLAGS = ("region_limited",)  # status flags of [analysis] results, not of ROA'
+
+
 def draw_roa(ax, x, s, colour, label, book):
     """Draws one series: -x_L below and x_H above the axis in one colour, the line broken at
     flagged points (status != 0), which are drawn as open markers, one per status bit; then
@@ -444,6 +447,11 @@ def draw_roa(ax, x, s, colour, label, book):
     f, sides = _sides(s)
     status = s.get("status")
     status = np.zeros(x.shape, int) if status is None else np.asarray(status).astype(np.int64)
+    # Flags of the analysis beyond the line (region_limited) say nothing about ROA': the
+    # analysis panel draws them; here they neither break the line nor mark its sides.
+    for bit, name in (s.legend("status") if status.any() else {}).items():
+        if name in ANALYSIS_FLAGS:
+            status = status & ~bit
     flagged = status != 0
 
     _draw_spread(ax, x, s, sides, f, colour, book)
