@@ -12,7 +12,7 @@ endif()
 option(ROASWEEP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ROASWEEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ROASWEEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(ROASWEEP_PCH "Precompile the external headers the tests parse (GoogleTest, Eigen, nlohmann/json)" ON)
+option(ROASWEEP_PCH "Precompile the external headers each library and the tests parse (Eigen, CLI11, toml++, nlohmann/json, GoogleTest)" ON)
 option(ROASWEEP_MPI "Optional: distribute the points of 'mpirun -np K roasweep run' over MPI ranks (OpenMPI)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)

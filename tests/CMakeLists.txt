@@ -55,11 +55,18 @@ set(roasweep_test_pch
 
 # roasweep_test_executable(NAME SOURCES f.cpp... [TIMEOUT s] [LABELS l...])
 function(roasweep_test_executable name)
-  cmake_parse_arguments(arg "" "TIMEOUT" "SOURCES;LABELS" ${ARGN})
+  cmake_parse_arguments(arg "" "TIMEOUT;COST" "SOURCES;LABELS" ${ARGN})
   if(NOT arg_TIMEOUT)
     set(arg_TIMEOUT 600)
   endif()
   add_executable(${name} ${arg_SOURCES})
+  if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT name MATCHES "^test_(alloc|fast_paths)$")
+    # Test code is compiled at -O1: it calls the -O3 libraries, and its own arithmetic is
+    # IEEE-identical at -O1 (no -ffast-math), so results are the same and the test files
+    # compile in about half the time. The allocation-counting and fast-path programs keep the
+    # build type's -O3: they measure what the optimiser does.
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
   target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     ROASWEEP_BINARY="$<TARGET_FILE:roasweep>"
@@ -74,12 +81,17 @@ function(roasweep_test_executable name)
   if(arg_LABELS)
     list(APPEND props LABELS ${arg_LABELS})
   endif()
+  if(arg_COST)
+    # ctest starts the tests of highest COST first: on a fresh clone (no timing history yet)
+    # the minute-long tests then run beside the short ones instead of after them.
+    list(APPEND props COST ${arg_COST})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 roasweep_test_executable(roasweep_tests SOURCES ${roasweep_test_sources})
 roasweep_test_executable(roasweep_long_tests SOURCES ${roasweep_long_test_sources}
-                         TIMEOUT 900 LABELS long)
+                         TIMEOUT 900 LABELS long COST 1000)
 # Each of these replaces the global operator new with a counting one: a process of its own.
 roasweep_test_executable(test_alloc SOURCES test_alloc.cpp)
 roasweep_test_executable(test_fast_paths SOURCES test_fast_paths.cpp)

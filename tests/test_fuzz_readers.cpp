@@ -3,7 +3,8 @@
 // overwrites, truncations, splices of the file into itself or with another file) exit 0, 1
 // or 2 — never by a signal, never hanging. The mutations are pseudo-random with a fixed
 // seed, so a failure is reproducible (the case number and the mutant are kept in the message
-// and in the failure folder). ROASWEEP_FUZZ_CASES sets the cases per reader (default 1000).
+// and in the failure folder). ROASWEEP_FUZZ_CASES sets the cases per reader (default 1000; the ctest
+// presets run 300 in Release and 200 under the sanitizers, CMakePresets.json).
 // Some mutants make the HDF5 library loop: the readers stop their checking child after
 // ROASWEEP_READ_TIME_LIMIT_S (set to 3 s here; 30 s + 2 s/MiB by default) and exit 2.
 #include "sweep_support.h"
