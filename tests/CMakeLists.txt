@@ -121,5 +121,8 @@ add_test(NAME plots.setup COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} setup $<
 set_tests_properties(plots.setup PROPERTIES FIXTURES_SETUP plot_results TIMEOUT 120)
 foreach(check fig5 fig6 fig7 em1d future baselines compare regress analysis)
   add_test(NAME plots.${check} COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} ${check} ${plot_dir})
-  set_tests_properties(plots.${check} PROPERTIES FIXTURES_REQUIRED plot_results TIMEOUT 120)
+  # Label plot_scripts: only Python runs here (the sweeps are plots.setup's), so the
+  # sanitizer pass, which has nothing instrumented to check in them, skips these.
+  set_tests_properties(plots.${check} PROPERTIES FIXTURES_REQUIRED plot_results TIMEOUT 120
+                       LABELS plot_scripts)
 endforeach()
