@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "engine/error.h"
+#include "engine/line_search.h"
 #include "engine/scheduler.h"
 #include "engine/text.h"
 
@@ -52,61 +53,36 @@ Outcome simulate_offset(const ClosedLoop& loop, Integrator& integ, const Integra
 // The ray search of RaySearchOptions; probe(r) simulates the start at scaled radius r.
 template <class Probe>
 RayResult search_ray(Probe&& probe, const RaySearchOptions& o) {
+  namespace ls = line_search;
   RayResult res;
-  auto converges = [&](double r, Outcome* out) {
-    const Outcome oc = probe(r, res.counts);
-    if (oc == Outcome::solver_failure) res.flags |= kRaySolverFailure;
-    if (out) *out = oc;
-    return oc == Outcome::converged;
+  Outcome last = Outcome::converged, outside = Outcome::converged;
+  auto converges = [&](double r) {
+    last = probe(r, res.counts);
+    if (last == Outcome::solver_failure) res.flags |= kRaySolverFailure;
+    return last == Outcome::converged;
   };
-  double lo = 0.0, hi = o.scan_max;
-  bool have_hi = false;
-  Outcome outside = Outcome::converged, last = Outcome::converged;
+  auto keep = [&] { outside = last; };
   // Outward scan: every scan point inside the boundary converges (the inside half of the
   // interval check), as in find_roa_side's plain path.
   long k_out = 0;  // index of the first failing scan point
-  for (long k = 1;; ++k) {
-    const double r = std::min(o.scan_point(k), o.scan_max);
-    if (converges(r, &last)) {
-      lo = r;
-      if (r >= o.scan_max) break;
-    } else {
-      hi = r;
-      have_hi = true;
-      outside = last;
-      k_out = k;
-      break;
-    }
-  }
-  if (!have_hi) {
-    res.radius = lo;
+  ls::Bracket<double> b = ls::scan(converges, [&](long k) { return o.scan_point(k); }, 1, 0.0, o.scan_max, keep, &k_out);
+  if (!b.found) {
+    res.radius = b.lo;
     res.flags |= kRayLimited;
     res.outcome = Outcome::converged;
     return res;
   }
-  while (hi - lo > o.tol) {
-    const double mid = 0.5 * (lo + hi);
-    if (converges(mid, &last)) {
-      lo = mid;
-    } else {
-      hi = mid;
-      outside = last;
-    }
-  }
-  res.radius = lo;
-  res.lost = hi;
+  ls::bisect(converges, b, o.tol, keep);
+  res.radius = b.lo;
+  res.lost = b.hi;
   res.outcome = outside;
   // Second crossing: scan points beyond the boundary up to beyond_factor × boundary.
   const double end = std::min(o.scan_max, o.beyond_factor * std::max(res.radius, o.scan_step));
-  for (long k = k_out;; ++k) {
-    const double r = o.scan_point(k);
-    if (r > end) break;
-    if (r <= hi) continue;  // known to fail from the bisection (k_out itself)
-    if (converges(r, nullptr)) {
-      res.flags |= kRayNotInterval;
-      res.gap = r;
-      break;
-    }
+  long k = k_out;
+  if (const auto gap = ls::first_converging_beyond(converges, o.scan_point(k),
+                                                   [&](double) { return o.scan_point(++k); }, end, b.hi)) {
+    res.flags |= kRayNotInterval;
+    res.gap = *gap;
   }
   return res;
 }

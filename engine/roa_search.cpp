@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/line_search.h"
+
 namespace roasweep {
 
 IntegratorOptions classifying_options(const IntegratorOptions& iopt, const RoaOptions& ropt) {
@@ -58,20 +60,6 @@ struct Prober {
   }
 };
 
-// Bisects [lo, hi] (lo converges, hi does not, `decided` the evidence at hi) to ropt.tol.
-void bisect(Prober& converges, const RoaOptions& ropt, double& lo, double& hi,
-            RunEvidence& decided) {
-  while (hi - lo > ropt.tol) {
-    const double mid = 0.5 * (lo + hi);
-    if (converges(mid)) {
-      lo = mid;
-    } else {
-      hi = mid;
-      decided = converges.last;
-    }
-  }
-}
-
 void finish_side(RoaSide& side, const Prober& converges, const std::optional<RunEvidence>& decided) {
   side.decided = decided;
   if (decided) {
@@ -88,103 +76,48 @@ void finish_side(RoaSide& side, const Prober& converges, const std::optional<Run
 
 RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                       const RoaOptions& ropt, int direction, double hint, OutcomeCounts& counts) {
+  namespace ls = line_search;
   Prober converges(loop, integ, iopt, ropt, direction, counts);
   RoaSide side;
-  bool scanned = false;       // plain scan ran: all scan points below `lo` converged
-  double lo = 0.0;            // converges (the equilibrium itself)
-  double hi = ropt.scan_max;  // not known to fail yet
-  bool have_hi = false;
-  RunEvidence decided;        // the run at hi
-
-  if (hint > 0 && hint < ropt.scan_max) {
+  RunEvidence decided;  // the run at the bracket's failing end
+  auto keep = [&] { decided = converges.last; };
+  const bool scanned = !(hint > 0 && hint < ropt.scan_max);  // plain path: the scan below
+  ls::Bracket<double> b;
+  if (!scanned) {
     // Fast path: expand a bracket geometrically around the hint.
-    double step = std::max(4.0 * ropt.tol, 0.02 * hint);
-    if (converges(hint)) {
-      lo = hint;
-      for (double x = hint + step;; step *= 2, x = lo + step) {
-        if (x >= ropt.scan_max) break;
-        if (converges(x)) {
-          lo = x;
-        } else {
-          hi = x;
-          have_hi = true;
-          decided = converges.last;
-          break;
-        }
-      }
-    } else {
-      hi = hint;
-      have_hi = true;
-      decided = converges.last;
-      for (double x = hint - step;; step *= 2, x = hint - step) {
-        if (x <= 0) break;
-        if (converges(x)) {
-          lo = x;
-          break;
-        }
-        hi = x;
-        decided = converges.last;
-      }
-    }
+    b = ls::bracket_around(converges, hint, std::max(4.0 * ropt.tol, 0.02 * hint), ropt.scan_max,
+                           /*probe_cap=*/false, ls::Down::from_start, keep);
   } else {
     // Plain path: scan outward from the equilibrium (this visits every scan point inside the
     // boundary, so the inside half of the interval check below is already done). Scan
     // points up to a proven bound converge without simulation; the scan grid is the same.
-    scanned = true;
     const double proven = std::min(direction < 0 ? ropt.start_low : ropt.start_high, ropt.scan_max);
     side.proven = proven;
-    const int k0 = proven > 0 ? static_cast<int>(std::floor(proven / ropt.scan_step)) + 1 : 1;
-    if (proven > 0) lo = proven;
-    for (int k = k0;; ++k) {
-      const double x = std::min(k * ropt.scan_step, ropt.scan_max);
-      if (converges(x)) {
-        lo = x;
-        if (x >= ropt.scan_max) break;
-      } else {
-        hi = x;
-        have_hi = true;
-        decided = converges.last;
-        break;
-      }
-    }
+    const long k0 = proven > 0 ? static_cast<long>(std::floor(proven / ropt.scan_step)) + 1 : 1;
+    b = ls::scan(converges, [&](long k) { return static_cast<double>(k) * ropt.scan_step; }, k0,
+                 proven > 0 ? proven : 0.0, ropt.scan_max, keep);
   }
-
-  if (!have_hi) {
-    side.boundary = lo;
-    side.limited = true;
-  } else {
-    bisect(converges, ropt, lo, hi, decided);
-    side.boundary = lo;
-  }
+  if (b.found) ls::bisect(converges, b, ropt.tol, keep);
+  side.boundary = b.lo;
+  side.limited = !b.found;
   // The evidence is that of the bracket; the interval check below does not change it.
-  const std::optional<RunEvidence> evidence =
-      have_hi ? std::optional<RunEvidence>(decided) : std::nullopt;
+  const std::optional<RunEvidence> evidence = b.found ? std::optional<RunEvidence>(decided) : std::nullopt;
 
   if (ropt.check_interval) {
-    bool interval = true;
-    const int n_in = static_cast<int>(std::floor(side.boundary / ropt.scan_step));
-    for (int k = 1; k <= n_in && interval && !scanned; ++k) {
-      const double x = k * ropt.scan_step;
-      if (x >= side.boundary) break;
-      if (!converges(x)) {
-        interval = false;
-        side.first_gap = direction * x;
-      }
+    std::optional<double> gap;
+    if (!scanned) {
+      const long n_in = static_cast<long>(std::floor(side.boundary / ropt.scan_step));
+      gap = ls::first_failing_inside(converges, [&](long k) { return static_cast<double>(k) * ropt.scan_step; },
+                                     n_in, side.boundary);
     }
-    if (interval && !side.limited) {
+    if (!gap && !side.limited) {
       const double end =
           std::min(ropt.scan_max, ropt.interval_check_factor * std::max(side.boundary, ropt.scan_step));
-      for (double x = (std::floor(side.boundary / ropt.scan_step) + 1) * ropt.scan_step; x <= end;
-           x += ropt.scan_step) {
-        if (x <= hi) continue;  // known to fail from the bisection
-        if (converges(x)) {
-          interval = false;
-          side.first_gap = direction * x;
-          break;
-        }
-      }
+      gap = ls::first_converging_beyond(converges, (std::floor(side.boundary / ropt.scan_step) + 1) * ropt.scan_step,
+                                        [&](double x) { return x + ropt.scan_step; }, end, b.hi);
     }
-    side.interval = interval;
+    side.interval = !gap;
+    if (gap) side.first_gap = direction * *gap;
   }
   finish_side(side, converges, evidence);
   return side;
@@ -228,58 +161,27 @@ RoaSide rebisect(const ClosedLoop& loop, Integrator& integ, const IntegratorOpti
                  const RoaOptions& ropt, int direction, const RoaSide& nominal,
                  OutcomeCounts& counts) {
   if (nominal.limited || !nominal.decided) return nominal;
+  namespace ls = line_search;
   Prober converges(loop, integ, iopt, ropt, direction, counts);
   RoaSide side;
-  double lo = nominal.boundary, hi = nominal.decided->displacement;
   RunEvidence decided;
-  bool have_hi = true;
-  const double width = std::max(hi - lo, ropt.tol);
-  if (lo > 0 && !converges(lo)) {
+  auto keep = [&] { decided = converges.last; };
+  ls::Bracket<double> b{nominal.boundary, nominal.decided->displacement, true};
+  const double width = std::max(b.hi - b.lo, ropt.tol);
+  if (b.lo > 0 && !converges(b.lo)) {
     // The boundary moved inward: expand downward from lo.
-    hi = lo;
-    decided = converges.last;
-    double step = width;
-    for (;;) {
-      const double x = hi - step;
-      if (x <= 0) {
-        lo = 0.0;
-        break;
-      }
-      if (converges(x)) {
-        lo = x;
-        break;
-      }
-      hi = x;
-      decided = converges.last;
-      step *= 2;
-    }
-  } else if (converges(hi)) {
+    keep();
+    b = ls::expand_down(converges, b.lo, width, ls::Down::from_newest, keep);
+  } else if (converges(b.hi)) {
     // The boundary moved outward: expand upward from hi.
-    lo = hi;
-    double step = width;
-    have_hi = false;
-    for (;;) {
-      const double x = lo + step;
-      if (x >= ropt.scan_max) break;
-      if (!converges(x)) {
-        hi = x;
-        have_hi = true;
-        decided = converges.last;
-        break;
-      }
-      lo = x;
-      step *= 2;
-    }
+    b = ls::expand_up(converges, b.hi, width, ropt.scan_max, /*probe_cap=*/false, keep);
   } else {
-    decided = converges.last;
+    keep();
   }
-  if (have_hi) {
-    bisect(converges, ropt, lo, hi, decided);
-    side.boundary = lo;
-  } else {
-    side.boundary = lo;
-    side.limited = true;
-  }
+  if (b.found) ls::bisect(converges, b, ropt.tol, keep);
+  side.boundary = b.lo;
+  side.limited = !b.found;
+  const bool have_hi = b.found;
   finish_side(side, converges, have_hi ? std::optional<RunEvidence>(decided) : std::nullopt);
   return side;
 }

@@ -6,6 +6,8 @@
 #include <limits>
 #include <map>
 
+#include "engine/line_search.h"
+
 namespace roasweep {
 
 const char* settling_norm_name(SettlingNorm n) {
@@ -343,48 +345,15 @@ class FastSearch {
   // The largest level ≤ cap that converges on side dir, from a guess k0: a bracket expanded
   // geometrically from first_step, then bisected.
   int side_level(double lg, int dir, int k0, int cap, int first_step) {
+    namespace ls = line_search;
     k0 = std::clamp(k0, 1, std::max(1, cap));
     if (cap < 1) return 0;
-    int lo, hi;
-    int step = std::max(1, first_step);
-    if (converges(lg, dir, k0)) {
-      lo = k0;
-      for (;;) {
-        const int k = lo + step;
-        if (k >= cap) {
-          if (converges(lg, dir, cap)) return cap;
-          hi = cap;
-          break;
-        }
-        if (!converges(lg, dir, k)) {
-          hi = k;
-          break;
-        }
-        lo = k;
-        step *= 2;
-      }
-    } else {
-      hi = k0;
-      for (;;) {
-        const int k = hi - step;
-        if (k <= 0) {
-          lo = 0;
-          break;
-        }
-        if (converges(lg, dir, k)) {
-          lo = k;
-          break;
-        }
-        hi = k;
-        step *= 2;
-      }
-    }
-    while (hi - lo > 1) {
-      const int mid = lo + (hi - lo) / 2;
-      if (converges(lg, dir, mid)) lo = mid;
-      else hi = mid;
-    }
-    return lo;
+    auto conv = [&](int k) { return converges(lg, dir, k); };
+    auto none = [] {};
+    ls::Bracket<int> b = ls::bracket_around(conv, k0, std::max(1, first_step), cap, /*probe_cap=*/true,
+                                            ls::Down::from_newest, none);
+    if (b.found) ls::bisect(conv, b, 1, none);
+    return b.lo;
   }
 
   // Λ(θ) from a guess k0, the side that limited the best measured first; becomes the best

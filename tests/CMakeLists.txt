@@ -21,6 +21,7 @@ set(roasweep_test_sources
   test_engine.cpp
   test_hostile.cpp
   test_journal.cpp
+  test_line_search.cpp
   test_models_cli.cpp
   test_pm_model.cpp
   test_region.cpp
