@@ -1,4 +1,5 @@
 #include "engine/dopri5.h"
+#include "engine/run_recorder.h"
 
 #include <algorithm>
 #include <cfloat>
@@ -67,83 +68,112 @@ void Dopri5::run(const ClosedLoop& loop, const double* x0, const IntegratorOptio
   }
 }
 
+// The arithmetic of one run on n components (N > 0: n is a compile-time constant): the
+// Dormand–Prince step, its continuous extension, the error norm, the initial step and the
+// location of event roots on the extension. The state lives in the Dopri5's buffers.
 template <int N>
-void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
-                   const SampleObserver* observer, RunResult& r) {
-  const int n = N > 0 ? N : loop.dim();
-  double* y = buf_;
-  double* y1 = buf_ + kMax;
-  double* yt = buf_ + 2 * kMax;
-  double* k1 = buf_ + 3 * kMax;
-  double* k2 = buf_ + 4 * kMax;
-  double* k3 = buf_ + 5 * kMax;
-  double* k4 = buf_ + 6 * kMax;
-  double* k5 = buf_ + 7 * kMax;
-  double* k6 = buf_ + 8 * kMax;
-  double* k7 = buf_ + 9 * kMax;
-  double* atol = buf_ + 10 * kMax;
-  double* rc = buf_ + 11 * kMax;  // 5 rows of the continuous extension
-  const double rtol = opt.rtol;
-  const double horizon = opt.horizon_s;
-  const double hmax = opt.max_step_s > 0 ? std::min(opt.max_step_s, horizon) : horizon;
+class Dopri5::Stepper {
+ public:
+  Stepper(Dopri5& d, const ClosedLoop& loop, const IntegratorOptions& opt, RunRecorder& rec)
+      : d_(d), loop_(loop), rec_(rec), n(N > 0 ? N : loop.dim()), rtol(opt.rtol),
+        restarts_on_(opt.use_restart_events) {}
+
+  Dopri5& d_;
+  const ClosedLoop& loop_;
+  RunRecorder& rec_;
+  const int n;
+  const double rtol;
+  const bool restarts_on_;
+  double* const y = d_.buf_;
+  double* const y1 = d_.buf_ + kMax;  // the step's candidate
+  double* const yt = d_.buf_ + 2 * kMax;  // stage argument, interpolated state
+  double* const k1 = d_.buf_ + 3 * kMax;
+  double* const k2 = d_.buf_ + 4 * kMax;
+  double* const k3 = d_.buf_ + 5 * kMax;
+  double* const k4 = d_.buf_ + 6 * kMax;
+  double* const k5 = d_.buf_ + 7 * kMax;
+  double* const k6 = d_.buf_ + 8 * kMax;
+  double* const k7 = d_.buf_ + 9 * kMax;
+  double* const atol = d_.buf_ + 10 * kMax;
+  double* const rc = d_.buf_ + 11 * kMax;  // 5 rows of the continuous extension
+  long nfe = 0;
+  long steps = 0;
+  bool dense = false;  // rc holds the extension of the step just attempted
+
+  // Set-up checks (the CVODE path's CVodeSVtolerances / CVodeSetMaxStep refusals); false
+  // with the failure recorded.
+  bool valid_setup(const IntegratorOptions& opt) {
+    loop_.abs_tol_scale(atol);
+    bool atol_ok = opt.atol >= 0, some_atol = false;
+    for (int i = 0; i < n; ++i) {
+      atol[i] *= opt.atol;
+      atol_ok = atol_ok && atol[i] >= 0;
+      some_atol = some_atol || atol[i] > 0;
+    }
+    if (!(rtol >= 0) || !atol_ok || (rtol == 0 && !some_atol)) {
+      fail("CV_ILL_INPUT", "illegal tolerances (rtol = " + std::to_string(rtol) + ", atol = " +
+           std::to_string(opt.atol) + "): rtol and every atol must be >= 0, not all 0");
+      return false;
+    }
+    if (rtol > 0 && rtol < 10 * kUround) {
+      fail("CV_TOO_MUCH_ACC", "too much accuracy requested: rtol = " + std::to_string(rtol) +
+           " is below 10 unit round-offs");
+      return false;
+    }
+    if (!(opt.max_step_s >= 0) || !(opt.horizon_s > 0)) {
+      fail("CV_ILL_INPUT", "illegal step bound or horizon (max_step_s = " + std::to_string(opt.max_step_s) +
+           ", horizon_s = " + std::to_string(opt.horizon_s) + ")");
+      return false;
+    }
+    return true;
+  }
 
   // Failures are reported under the CVODE flag name of the same condition (one vocabulary
   // for solver_message whichever path ran), then "DOPRI5:" and the detail.
-  auto fail = [&](const char* flag, const std::string& what) {
-    r.outcome = Outcome::solver_failure;
-    r.message = std::string(flag) + ": DOPRI5: " + what;
-  };
-  // Set-up checks (the CVODE path's CVodeSVtolerances / CVodeSetMaxStep refusals).
-  loop.abs_tol_scale(atol);
-  bool atol_ok = opt.atol >= 0, some_atol = false;
-  for (int i = 0; i < n; ++i) {
-    atol[i] *= opt.atol;
-    atol_ok = atol_ok && atol[i] >= 0;
-    some_atol = some_atol || atol[i] > 0;
-  }
-  if (!(rtol >= 0) || !atol_ok || (rtol == 0 && !some_atol)) {
-    fail("CV_ILL_INPUT", "illegal tolerances (rtol = " + std::to_string(rtol) + ", atol = " +
-         std::to_string(opt.atol) + "): rtol and every atol must be >= 0, not all 0");
-    return;
-  }
-  if (rtol > 0 && rtol < 10 * kUround) {
-    fail("CV_TOO_MUCH_ACC", "too much accuracy requested: rtol = " + std::to_string(rtol) +
-         " is below 10 unit round-offs");
-    return;
-  }
-  if (!(opt.max_step_s >= 0) || !(horizon > 0)) {
-    fail("CV_ILL_INPUT", "illegal step bound or horizon (max_step_s = " + std::to_string(opt.max_step_s) +
-         ", horizon_s = " + std::to_string(horizon) + ")");
-    return;
-  }
+  void fail(const char* flag, const std::string& what) { rec_.fail(flag, "DOPRI5: " + what); }
 
-  const auto events = loop.events();
-  const std::size_t ne = events.size();
-  reserve(loop);
-  const bool restarts_on = opt.use_restart_events;
-  // Stop and mark surfaces always; restart surfaces (kinks) when restarts are on. Reset
-  // events (impacts) are not integrated here (Integrator::run refuses them).
-  auto watched = [&](std::size_t i) {
-    return events[i].action == EventSpec::Action::stop || events[i].action == EventSpec::Action::mark ||
-           restarts_on;
-  };
-
-  long nfe = 0;
-  auto f = [&](const double* x, double* dx) {
-    loop.rhs(x, dx);
+  void f(const double* x, double* dx) {
+    loop_.rhs(x, dx);
     ++nfe;
-  };
-  // Weighted RMS norm with the weights of the error test at y.
-  auto wnorm = [&](const double* v, const double* ref) {
+  }
+  // Weighted RMS norm with the weights of the error test at ref.
+  double wnorm(const double* v, const double* ref) const {
     double s = 0;
     for (int i = 0; i < n; ++i) {
       const double q = v[i] / (atol[i] + rtol * std::abs(ref[i]));
       s += q * q;
     }
     return std::sqrt(s / n);
-  };
+  }
+
+  // y = x0, k1 = f(y), the event functions and their sides at t = 0.
+  void start(const double* x0) {
+    for (int i = 0; i < n; ++i) y[i] = x0[i];
+    f(y, k1);
+    if (rec_.events()) {
+      loop_.event_functions(y, d_.g0_.data());
+      for (std::size_t i = 0; i < rec_.events(); ++i) d_.sgn_[i] = sign_of(d_.g0_[i]);
+    }
+  }
+
+  // Initial step (Hairer's HINIT): h0 from the sizes of y and f, one explicit Euler step
+  // to estimate the second derivative, h = min(100 h0, (0.01 / max(|f|, |f'|))^(1/5)).
+  double initial_step(double hmax) {
+    const double dn0 = wnorm(y, y), dn1 = wnorm(k1, y);
+    double h0 = (dn0 <= 1e-10 || dn1 <= 1e-10) ? 1e-6 : 0.01 * (dn0 / dn1);
+    h0 = std::min(h0, hmax);
+    for (int i = 0; i < n; ++i) y1[i] = y[i] + h0 * k1[i];
+    f(y1, k2);
+    for (int i = 0; i < n; ++i) yt[i] = k2[i] - k1[i];
+    const double dn2 = wnorm(yt, y) / h0;
+    const double der = std::max(std::abs(dn2), dn1);
+    const double h1 = der <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / der, 0.2);
+    return std::min({100 * h0, h1, hmax});
+  }
+
   // One Dormand–Prince step of size h from (y, k1): y1, k2..k7; returns the error norm.
-  auto attempt = [&](double h) {
+  double attempt(double h) {
+    dense = false;
     for (int i = 0; i < n; ++i) yt[i] = y[i] + h * a21 * k1[i];
     f(yt, k2);
     for (int i = 0; i < n; ++i) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
@@ -166,9 +196,12 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
       s += q * q;
     }
     return std::sqrt(s / n);
-  };
-  // Continuous extension of the last attempted step (from y with size h).
-  auto make_dense = [&](double h) {
+  }
+
+  // Continuous extension of the last attempted step (from y with size h), once per step.
+  void make_dense(double h) {
+    if (dense) return;
+    dense = true;
     double* r1 = rc;
     double* r2 = rc + kMax;
     double* r3 = rc + 2 * kMax;
@@ -183,27 +216,25 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
       r4[i] = ydiff - h * k7[i] - bspl;
       r5[i] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
     }
-  };
-  auto interp = [&](double th, double* out) {
+  }
+  void interp(double th, double* out) const {
     const double th1 = 1.0 - th;
     for (int i = 0; i < n; ++i)
       out[i] = rc[i] + th * (rc[kMax + i] +
                              th1 * (rc[2 * kMax + i] + th * (rc[3 * kMax + i] + th1 * rc[4 * kMax + i])));
-  };
-  double next_sample = observer ? observer->dt : 0.0;
-  // Samples in (t, t + th_end·h] of the step whose dense output is in rc.
-  auto emit_samples = [&](double t, double h, double t_end) {
-    if (!observer) return;
-    while (next_sample <= t_end) {
-      interp((next_sample - t) / h, yt);
-      observer->on_sample(next_sample, yt);
-      next_sample += observer->dt;
-    }
-  };
+  }
+  // Samples in (t, t_end] of the step (from t, size h) whose extension is in rc.
+  void samples(double t, double h, double t_end) {
+    rec_.samples(t_end, [&](double ts) {
+      interp((ts - t) / h, yt);
+      return yt;
+    });
+  }
+
   // Root of event i on the step's continuous extension, θ in (0, 1] (Illinois variant of
   // regula falsi; returns the end of the final bracket on the far side of the surface, as
   // CVODE does).
-  auto locate = [&](std::size_t i, double ga, double gb, double theta_tol) {
+  double locate(std::size_t i, double ga, double gb, double theta_tol) {
     double a = 0.0, b = 1.0;
     if (gb == 0.0) return 1.0;
     // No sign change over the step from its start (the surface was on the step's start,
@@ -215,8 +246,8 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
       const double guard = 0.1 * theta_tol;
       if (!(c > a + guard && c < b - guard)) c = 0.5 * (a + b);
       interp(c, yt);
-      loop.event_functions(yt, gt_.data());
-      const double gc = gt_[i];
+      loop_.event_functions(yt, d_.gt_.data());
+      const double gc = d_.gt_[i];
       if (gc == 0.0) return c;
       if ((gc > 0) == (gb > 0)) {
         b = c;
@@ -231,209 +262,190 @@ void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOpt
       }
     }
     return b;
-  };
-  auto finite_state = [&](const double* v) {
-    bool ok = true;
-    for (int i = 0; i < n; ++i) ok = ok && std::isfinite(v[i]);
-    return ok;
-  };
+  }
 
+  // The earliest roots in the step just attempted (from t, size h; the event functions at
+  // its end in g1_): stop and mark surfaces always, restart surfaces (kinks) when restarts
+  // are on (reset events are refused by Integrator::run). Marks up to the cut are recorded.
+  struct Cut {
+    RunRecorder::Root root;
+    double theta = 2.0;      // the first stop or restart root, θ of the step (> 1: none)
+    double theta_tol = 0.0;  // CVODE's root tolerance, in θ
+  };
+  Cut roots(double t, double h) {
+    Cut cut;
+    const std::size_t ne = rec_.events();
+    if (!ne) return cut;
+    loop_.event_functions(y1, d_.g1_.data());
+    bool any = false;
+    for (std::size_t i = 0; i < ne; ++i) {
+      const EventSpec& ev = rec_.event(i);
+      const bool watched = ev.action == EventSpec::Action::stop || ev.action == EventSpec::Action::mark || restarts_on_;
+      bool rising = false;
+      d_.theta_[i] = 2.0;
+      if (watched && crossing(d_.sgn_[i], d_.g1_[i], ev, &rising)) {
+        make_dense(h);
+        d_.theta_[i] = -1.0;  // located below
+        any = true;
+      }
+    }
+    if (!any) return cut;
+    cut.theta_tol = 100 * kUround * (std::abs(t) + std::abs(h)) / h;
+    // The step is cut at the first stop or restart root; a mark (the run left the model's
+    // valid range) is only recorded, at any root up to that cut.
+    for (std::size_t i = 0; i < ne; ++i)
+      if (d_.theta_[i] < 0) {
+        d_.theta_[i] = locate(i, d_.g0_[i], d_.g1_[i], cut.theta_tol);
+        if (rec_.event(i).action != EventSpec::Action::mark) cut.theta = std::min(cut.theta, d_.theta_[i]);
+      }
+    for (std::size_t i = 0; i < ne; ++i)
+      if (d_.theta_[i] <= std::min(cut.theta, 1.0) + cut.theta_tol) rec_.fire(i, cut.root, y1);
+    return cut;
+  }
+
+  // The run ends at the cut's stop surface, with the interpolated state there.
+  void end_at_root(double t, double h, const Cut& cut) {
+    const double t_root = t + cut.theta * h;
+    samples(t, h, t_root);
+    interp(cut.theta, yt);
+    rec_.stop(cut.root);
+    rec_.end(t_root, yt, n);
+  }
+
+  // Whether step h at t is too small to resolve (the error test failed repeatedly); the
+  // failure is recorded.
+  bool below_round_off(double t, double h, double horizon) {
+    if (h > 10 * kUround * std::max(std::abs(t), 1e-3 * horizon)) return false;
+    fail("CV_ERR_FAILURE", "step size " + std::to_string(h) + " s below round-off at t = " + std::to_string(t) +
+         " s (error test failed repeatedly)");
+    return true;
+  }
+
+  // Moves to the end of the step (t + h, state y1) and updates the sides of the surfaces:
+  // crossed at a kink (θ ≤ cut) to the far side, the others from g at the new state.
+  void advance_to_kink(const Cut& cut) {
+    for (int i = 0; i < n; ++i) {
+      y[i] = y1[i];
+      k1[i] = k7[i];
+    }
+    loop_.event_functions(y, d_.g0_.data());
+    for (std::size_t i = 0; i < rec_.events(); ++i) {
+      if (d_.theta_[i] <= cut.theta + cut.theta_tol) {
+        d_.sgn_[i] = sign_of(d_.g1_[i]) != 0 ? sign_of(d_.g1_[i]) : static_cast<signed char>(-d_.sgn_[i]);
+      } else if (const signed char s = sign_of(d_.g0_[i]); s != 0) {
+        d_.sgn_[i] = s;
+      }
+    }
+  }
+  // Accepts the full step: y = y1, the event functions at its end become those at the start.
+  void advance() {
+    for (int i = 0; i < n; ++i) {
+      y[i] = y1[i];
+      k1[i] = k7[i];
+    }
+    for (std::size_t i = 0; i < rec_.events(); ++i) {
+      d_.g0_[i] = d_.g1_[i];
+      if (const signed char s = sign_of(d_.g1_[i]); s != 0) d_.sgn_[i] = s;
+    }
+  }
+};
+
+namespace {
+
+// Step-size proposal after an accepted step h with log error log_err (PI control,
+// Hairer's DOPRI5; log_facold: the previous accepted step's), never above hmax nor, after a
+// rejection, above h.
+// The step after a rejected step h with error norm err (> 1, or not finite).
+double shrunk_step(double h, double err) {
+  const double fac11 = std::isfinite(err) ? std::exp(kExpo1 * std::log(err)) : 1.0 / kFacMin;
+  return h / std::min(1.0 / kFacMin, fac11 / kSafe);
+}
+
+double next_step(double h, double log_err, double log_facold, bool rejected, double hmax) {
+  double fac = std::exp(kExpo1 * log_err - kBeta * log_facold);
+  fac = std::max(1.0 / kFacMax, std::min(1.0 / kFacMin, fac / kSafe));
+  const double h_new = std::min(h / fac, hmax);
+  return rejected ? std::min(h_new, h) : h_new;
+}
+
+}  // namespace
+
+template <int N>
+void Dopri5::run_n(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
+                   const SampleObserver* observer, RunResult& r) {
+  RunRecorder rec(loop, opt, observer, r);
+  Stepper<N> s(*this, loop, opt, rec);
+  if (!s.valid_setup(opt)) return;
+  reserve(loop);
+  const double horizon = opt.horizon_s;
+  const double hmax = opt.max_step_s > 0 ? std::min(opt.max_step_s, horizon) : horizon;
+  s.start(x0);
+  double h = s.initial_step(hmax);
   double t = 0.0;
-  for (int i = 0; i < n; ++i) y[i] = x0[i];
-  f(y, k1);
-  if (ne) {
-    loop.event_functions(y, g0_.data());
-    for (std::size_t i = 0; i < ne; ++i) sgn_[i] = sign_of(g0_[i]);
-  }
-  // Initial step (Hairer's HINIT): h0 from the sizes of y and f, one explicit Euler step
-  // to estimate the second derivative, h = min(100 h0, (0.01 / max(|f|, |f'|))^(1/5)).
-  double h;
-  {
-    const double dn0 = wnorm(y, y), dn1 = wnorm(k1, y);
-    double h0 = (dn0 <= 1e-10 || dn1 <= 1e-10) ? 1e-6 : 0.01 * (dn0 / dn1);
-    h0 = std::min(h0, hmax);
-    for (int i = 0; i < n; ++i) y1[i] = y[i] + h0 * k1[i];
-    f(y1, k2);
-    for (int i = 0; i < n; ++i) yt[i] = k2[i] - k1[i];
-    const double dn2 = wnorm(yt, y) / h0;
-    const double der = std::max(std::abs(dn2), dn1);
-    const double h1 = der <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / der, 0.2);
-    h = std::min({100 * h0, h1, hmax});
-  }
-
-  long attempts = 0, steps = 0;
+  long attempts = 0;
   // Logarithm of the previous accepted step's error (Hairer's facold, bounded below by
   // 1e-4): err^expo1 / facold^beta is evaluated as one exp of logarithms, one log per step
   // instead of two pow calls (7.6 % of the equal-work instructions were pow).
   const double kLogFacoldMin = std::log(1e-4);
   double log_facold = kLogFacoldMin;
-  bool at_root = false;  // ended on a located stop surface (t_end, x_end set there)
   bool rejected = false;
+  bool at_root = false;  // ended on a located stop surface (t_end, x_end set there)
   for (;;) {
     if (++attempts > opt.max_steps) {
-      fail("CV_TOO_MUCH_WORK", "step budget of " + std::to_string(opt.max_steps) +
-           " steps used up at t = " + std::to_string(t) + " s");
+      s.fail("CV_TOO_MUCH_WORK", "step budget of " + std::to_string(opt.max_steps) + " steps used up at t = " +
+             std::to_string(t) + " s");
       break;
     }
-    bool last = false;
-    if (t + 1.01 * h >= horizon) {
-      h = horizon - t;
-      last = true;
-    }
-    if (!(h > 10 * kUround * std::max(std::abs(t), 1e-3 * horizon))) {
-      fail("CV_ERR_FAILURE", "step size " + std::to_string(h) + " s below round-off at t = " + std::to_string(t) +
-           " s (error test failed repeatedly)");
-      break;
-    }
-    const double err = attempt(h);
+    const bool last = t + 1.01 * h >= horizon;
+    if (last) h = horizon - t;
+    if (s.below_round_off(t, h, horizon)) break;
+    const double err = s.attempt(h);
     if (!(err <= 1.0)) {  // rejected (or a non-finite error estimate)
-      const double fac11 = std::isfinite(err) ? std::exp(kExpo1 * std::log(err)) : 1.0 / kFacMin;
-      h /= std::min(1.0 / kFacMin, fac11 / kSafe);
+      h = shrunk_step(h, err);
       rejected = true;
       continue;
     }
-    ++steps;
-    // Step-size proposal for the next step (PI control, Hairer's DOPRI5).
+    ++s.steps;
     const double log_err = std::log(std::max(err, 1e-300));
-    double fac = std::exp(kExpo1 * log_err - kBeta * log_facold);
-    fac = std::max(1.0 / kFacMax, std::min(1.0 / kFacMin, fac / kSafe));
-    double h_new = std::min(h / fac, hmax);
-    if (rejected) h_new = std::min(h_new, h);
-    bool dense = false;
+    const double h_new = next_step(h, log_err, log_facold, rejected, hmax);
 
-    // Events: sign changes at the end of the step, located on the continuous extension.
-    if (ne) {
-      loop.event_functions(y1, g1_.data());
-      bool any = false;
-      for (std::size_t i = 0; i < ne; ++i) {
-        bool rising = false;
-        theta_[i] = 2.0;
-        if (watched(i) && crossing(sgn_[i], g1_[i], events[i], &rising)) {
-          if (!dense) {
-            make_dense(h);
-            dense = true;
-          }
-          theta_[i] = -1.0;  // located below
-          any = true;
-        }
-      }
-      if (any) {
-        const double theta_tol = 100 * kUround * (std::abs(t) + std::abs(h)) / h;
-        // The step is cut at the first stop or restart root; a mark (the run left the
-        // model's valid range) is only recorded, at any root up to that cut.
-        double th_min = 2.0;
-        for (std::size_t i = 0; i < ne; ++i)
-          if (theta_[i] < 0) {
-            theta_[i] = locate(i, g0_[i], g1_[i], theta_tol);
-            if (events[i].action != EventSpec::Action::mark) th_min = std::min(th_min, theta_[i]);
-          }
-        const EventSpec* stop = nullptr;
-        bool restart = false;
-        for (std::size_t i = 0; i < ne; ++i) {
-          if (theta_[i] > std::min(th_min, 1.0) + theta_tol) continue;  // a later root (or none)
-          if (events[i].action == EventSpec::Action::mark) {
-            if (!r.left_valid_range) {
-              r.left_valid_range = true;
-              r.valid_range_event = events[i].name;
-            }
-          } else if (events[i].action == EventSpec::Action::stop) {
-            if (!stop) stop = &events[i];
-          } else {
-            restart = true;
-          }
-        }
-        if (stop) {
-          const double t_root = t + th_min * h;
-          emit_samples(t, h, t_root);
-          interp(th_min, yt);
-          r.outcome = stop->outcome;
-          r.event = stop->name;
-          r.threshold = stop->threshold;
-          r.t_end = t_root;
-          r.x_end.assign(yt, yt + n);
-          at_root = true;
-          break;
-        }
-        if (restart && th_min > theta_tol) {
-          // Retake the step to end on the kink: no step straddles the corner of f.
-          const double h_k = th_min * h;
-          const double err_k = attempt(h_k);
-          if (!(err_k <= 1.0)) {  // not expected (a shorter, smooth step): shrink and retry
-            h = 0.5 * h_k;
-            rejected = true;
-            continue;
-          }
-          ++steps;
-          make_dense(h_k);
-          emit_samples(t, h_k, t + h_k);
-          t += h_k;
-          for (int i = 0; i < n; ++i) {
-            y[i] = y1[i];
-            k1[i] = k7[i];
-          }
-          loop.event_functions(y, g0_.data());
-          for (std::size_t i = 0; i < ne; ++i) {
-            if (theta_[i] <= th_min + theta_tol) {
-              sgn_[i] = sign_of(g1_[i]) != 0 ? sign_of(g1_[i]) : static_cast<signed char>(-sgn_[i]);
-            } else if (const signed char s = sign_of(g0_[i]); s != 0) {
-              sgn_[i] = s;
-            }
-          }
-          ++r.restarts;
-          if (!finite_state(y)) {
-            r.outcome = Outcome::diverged;
-            r.event = "non-finite state";
-            break;
-          }
-          if (opt.early_stop && loop.converged(y)) {
-            r.outcome = Outcome::converged;
-            break;
-          }
-          log_facold = std::max(log_err, kLogFacoldMin);
-          rejected = false;
-          h = h_new;
-          continue;
-        }
-      }
-    }
-
-    // Accept the full step.
-    if (observer && next_sample <= t + h) {
-      if (!dense) make_dense(h);
-      emit_samples(t, h, t + h);
-    }
-    t = last ? horizon : t + h;
-    for (int i = 0; i < n; ++i) {
-      y[i] = y1[i];
-      k1[i] = k7[i];
-    }
-    for (std::size_t i = 0; i < ne; ++i) {
-      g0_[i] = g1_[i];
-      if (const signed char s = sign_of(g1_[i]); s != 0) sgn_[i] = s;
-    }
-    if (!finite_state(y)) {
-      r.outcome = Outcome::diverged;
-      r.event = "non-finite state";
+    const auto cut = s.roots(t, h);  // events: sign changes located on the extension
+    if (cut.root.stop) {
+      s.end_at_root(t, h, cut);
+      at_root = true;
       break;
     }
-    if (opt.early_stop && loop.converged(y)) {
-      r.outcome = Outcome::converged;
-      break;
+    const bool kink = cut.root.restart && cut.theta > cut.theta_tol;
+    const double h_step = kink ? cut.theta * h : h;  // a kink: the step retaken to end on it
+    if (kink) {
+      // Retake the step to end on the kink: no step straddles the corner of f.
+      if (!(s.attempt(h_step) <= 1.0)) {  // not expected (a shorter, smooth step): shrink and retry
+        h = 0.5 * h_step;
+        rejected = true;
+        continue;
+      }
+      ++s.steps;
+      ++r.restarts;
     }
-    if (last) {
-      r.outcome = loop.converged(y) ? Outcome::converged : Outcome::undecided;
+    if (rec.sample_due(t + h_step)) {
+      s.make_dense(h_step);
+      s.samples(t, h_step, t + h_step);
+    }
+    t = kink ? t + h_step : last ? horizon : t + h;
+    if (kink) s.advance_to_kink(cut);
+    else s.advance();
+    if (rec.step_ends(s.y, s.n)) break;
+    if (last && !kink) {
+      rec.horizon(s.y);
       break;
     }
     log_facold = std::max(log_err, kLogFacoldMin);
     rejected = false;
     h = h_new;
   }
-  if (!at_root) {
-    r.t_end = t;
-    r.x_end.assign(y, y + n);
-  }
-  r.steps = steps;
-  r.rhs_evals = nfe;
+  if (!at_root) rec.end(t, s.y, s.n);
+  r.steps = s.steps;
+  r.rhs_evals = s.nfe;
   r.jac_evals = 0;
 }
 

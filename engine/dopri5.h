@@ -40,6 +40,8 @@ class Dopri5 {
 
  private:
   template <int N>
+  class Stepper;  // the arithmetic of one run (dopri5.cpp)
+  template <int N>
   void run_n(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
              const SampleObserver* observer, RunResult& r);
 

@@ -2,6 +2,7 @@
 #include "engine/work.h"
 
 #include "engine/dopri5.h"
+#include "engine/run_recorder.h"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -19,6 +20,8 @@
 #include <utility>
 
 namespace roasweep {
+
+using detail::RunRecorder;
 
 const char* method_name(Method m) {
   switch (m) {
@@ -461,6 +464,10 @@ struct Integrator::Impl {
   // The integration loop on CVODE (after the checks at the initial state).
   void cvode_run(const ClosedLoop& l, const IntegratorOptions& opt, const SampleObserver* observer,
                  RunResult& r);
+  // The events at a root CVODE returned (CV_ROOT_RETURN) at time t; true when a stop event
+  // ended the run.
+  bool root_return(const ClosedLoop& l, const IntegratorOptions& opt, RunRecorder& rec, double t,
+                   RunResult& r);
 };
 
 namespace {
@@ -483,18 +490,12 @@ void bank_counters(void* mem, bool has_ls, RunResult& r) {
 void Integrator::Impl::cvode_run(const ClosedLoop& l, const IntegratorOptions& opt,
                                  const SampleObserver* observer, RunResult& r) {
   const int n = l.dim();
-  const auto events = l.events();
+  RunRecorder rec(l, opt, observer, r);
   void* cv = mem.get();
   N_Vector yv_n = y.get();
   double* yv = N_VGetArrayPointer(yv_n);
-  double next_sample = observer ? observer->dt : 0.0;
-  auto emit_samples = [&](double t_now) {
-    if (!observer) return;
-    while (next_sample <= t_now) {
-      if (CVodeGetDky(cv, next_sample, 0, dky.get()) == CV_SUCCESS)
-        observer->on_sample(next_sample, N_VGetArrayPointer(dky.get()));
-      next_sample += observer->dt;
-    }
+  auto dense_at = [&](double ts) -> const double* {
+    return CVodeGetDky(cv, ts, 0, dky.get()) == CV_SUCCESS ? N_VGetArrayPointer(dky.get()) : nullptr;
   };
   double t = 0.0;
   long calls = 0;
@@ -502,84 +503,60 @@ void Integrator::Impl::cvode_run(const ClosedLoop& l, const IntegratorOptions& o
     if (++calls > opt.max_steps) {
       // In CV_ONE_STEP mode CVODE's own mxstep applies per call; the per-run budget is
       // enforced here, reported under CVODE's flag name for the same condition.
-      r.outcome = Outcome::solver_failure;
-      r.message = "CV_TOO_MUCH_WORK: step budget of " + std::to_string(opt.max_steps) +
-                  " internal steps used up at t = " + std::to_string(t) + " s";
+      rec.fail("CV_TOO_MUCH_WORK", "step budget of " + std::to_string(opt.max_steps) +
+                                       " internal steps used up at t = " + std::to_string(t) + " s");
       break;
     }
     if ((calls & 255) == 0) work::check_cancel();  // a long run stops within 256 steps
     const int flag = CVode(cv, opt.horizon_s, yv_n, &t, CV_ONE_STEP);
     if (pending) std::rethrow_exception(pending);
     if (flag < 0) {
-      r.outcome = Outcome::solver_failure;
-      r.message = flag_name(flag) + ": " + last_error;
+      rec.fail(flag_name(flag).c_str(), last_error);
       break;
     }
-    bool finite = true;
-    for (int i = 0; i < n; ++i) finite = finite && std::isfinite(yv[i]);
-    if (!finite) {
-      r.outcome = Outcome::diverged;
-      r.event = "non-finite state";
-      break;
-    }
-    emit_samples(t);
-    if (flag == CV_ROOT_RETURN) {
-      check_flag(CVodeGetRootInfo(cv, root_info.data()), "CVodeGetRootInfo");
-      bool restart = false, stop = false, reset = false;
-      for (std::size_t i = 0; i < events.size(); ++i) {
-        if (root_info[i] == 0) continue;
-        const EventSpec& ev = events[i];
-        if (ev.direction != 0 && ev.direction != root_info[i]) continue;
-        if (ev.action == EventSpec::Action::stop) {
-          r.outcome = ev.outcome;
-          r.event = ev.name;
-          r.threshold = ev.threshold;
-          stop = true;
-          break;
-        }
-        if (ev.action == EventSpec::Action::mark) {
-          if (!r.left_valid_range) {
-            r.left_valid_range = true;
-            r.valid_range_event = ev.name;
-          }
-          continue;
-        }
-        if (ev.action == EventSpec::Action::reset) {
-          l.reset_state(static_cast<int>(i), yv);
-          reset = true;
-          continue;
-        }
-        restart = true;
-      }
-      if (stop) break;
-      if (!reset && !restart) {
-        // Only marks fired: the run continues without a restart, unless a root function
-        // is exactly 0 at the root, which CVODE's next root check (cvRcheck2) would reject
-        // as "root found at and very near t" when the state hardly moves over its small
-        // look-ahead step; a restart re-initialises root finding there.
-        l.event_functions(yv, g_scratch.data());
-        for (std::size_t i = 0; i < events.size() && !reset; ++i) reset = g_scratch[i] == 0.0;
-      }
-      if (reset || (restart && opt.use_restart_events)) {
-        // The kink is located to CVODE's root tolerance; restart the multistep history so
-        // no step straddles the corner of f. CVodeReInit resets CVODE's counters: bank them.
-        bank_counters(cv, LS != nullptr, r);
-        check_flag(CVodeReInit(cv, t, yv_n), "CVodeReInit");
-        ++r.restarts;
-      }
-    }
-    if (opt.early_stop && l.converged(yv)) {
-      r.outcome = Outcome::converged;
-      break;
-    }
+    if (rec.diverged(yv, n)) break;
+    rec.samples(t, dense_at);
+    if (flag == CV_ROOT_RETURN && root_return(l, opt, rec, t, r)) break;
+    if (rec.converged_early(yv)) break;
     if (flag == CV_TSTOP_RETURN || t >= opt.horizon_s) {
-      r.outcome = l.converged(yv) ? Outcome::converged : Outcome::undecided;
+      rec.horizon(yv);
       break;
     }
   }
-  r.t_end = t;
-  r.x_end.assign(yv, yv + n);
+  rec.end(t, yv, n);
   bank_counters(cv, LS != nullptr, r);
+}
+
+bool Integrator::Impl::root_return(const ClosedLoop& l, const IntegratorOptions& opt, RunRecorder& rec,
+                                   double t, RunResult& r) {
+  void* cv = mem.get();
+  double* yv = N_VGetArrayPointer(y.get());
+  check_flag(CVodeGetRootInfo(cv, root_info.data()), "CVodeGetRootInfo");
+  RunRecorder::Root root;
+  for (std::size_t i = 0; i < rec.events(); ++i) {
+    if (root_info[i] == 0) continue;
+    const EventSpec& ev = rec.event(i);
+    if (ev.direction != 0 && ev.direction != root_info[i]) continue;
+    if (rec.fire(i, root, yv)) break;  // the first stop ends the run
+  }
+  if (rec.stop(root)) return true;
+  bool reset = root.reset;
+  if (!reset && !root.restart) {
+    // Only marks fired: the run continues without a restart, unless a root function
+    // is exactly 0 at the root, which CVODE's next root check (cvRcheck2) would reject
+    // as "root found at and very near t" when the state hardly moves over its small
+    // look-ahead step; a restart re-initialises root finding there.
+    l.event_functions(yv, g_scratch.data());
+    for (std::size_t i = 0; i < rec.events() && !reset; ++i) reset = g_scratch[i] == 0.0;
+  }
+  if (reset || (root.restart && opt.use_restart_events)) {
+    // The kink is located to CVODE's root tolerance; restart the multistep history so
+    // no step straddles the corner of f. CVodeReInit resets CVODE's counters: bank them.
+    bank_counters(cv, LS != nullptr, r);
+    check_flag(CVodeReInit(cv, t, y.get()), "CVodeReInit");
+    ++r.restarts;
+  }
+  return false;
 }
 
 Integrator::Integrator() : impl_(std::make_unique<Impl>()) {}
