@@ -168,6 +168,18 @@ std::vector<std::pair<long, std::string>> parse_legend(const std::string& legend
   return out;
 }
 
+// The status bit called `name` in the legend of the status dataset `ds` (attribute
+// `legend`, or `bits` in format 1, whose labels carry a parenthesised note: "16 error (point
+// not evaluated; see message)"); 0 when the legend does not name it.
+long status_bit(hid_t ds, const std::string& name) {
+  for (const char* attr : {"legend", "bits"}) {
+    if (!h5::has_attr(ds, attr)) continue;
+    for (const auto& [bit, label] : parse_legend(h5::read_attr_string(ds, attr)))
+      if (label.substr(0, label.find(' ')) == name) return bit;
+  }
+  return 0;
+}
+
 // For every dataset with a legend (enumerations: how many points have each value; status
 // bits: how many points have each bit), one line: what decided the results.
 void print_legend_counts(hid_t file, std::ostream& os) {
@@ -353,12 +365,14 @@ void print_results_summary(const std::string& path, std::ostream& os) {
     if (ok != st.size() && h5::has_attr(ds, "bits")) os << " (bits: " << attr_text(ds, "bits") << ")";
     os << "\n";
     // Failures are spelled out: how many points, and the first messages with their index.
-    // Bits 8 (solver failure) and 16 (error) as written by sweeps/runner.cpp.
+    // The bits of a solver failure and of an error (a point not evaluated) are read from the
+    // file's own legend (attribute `legend`; `bits` in format 1).
+    const long solver_bit = status_bit(ds, "solver_failure"), error_bit = status_bit(ds, "error");
     std::size_t solver = 0, errors = 0;
     for (double s : st) {
       const long b = std::isfinite(s) ? static_cast<long>(s) : 0;
-      solver += (b & 8) != 0;
-      errors += (b & 16) != 0;
+      solver += (b & solver_bit) != 0;
+      errors += (b & error_bit) != 0;
     }
     if (solver || errors) {
       os << "FAILURES: " << solver << " point" << (solver == 1 ? "" : "s") << " with solver failures, "
@@ -368,12 +382,12 @@ void print_results_summary(const std::string& path, std::ostream& os) {
         std::size_t shown = 0;
         for (std::size_t i = 0; i < st.size() && i < msg.size(); ++i) {
           const long b = std::isfinite(st[i]) ? static_cast<long>(st[i]) : 0;
-          if (!(b & (8 | 16))) continue;
+          if (!(b & (solver_bit | error_bit))) continue;
           if (shown == 5) {
             os << "  ... (all messages: /results/message)\n";
             break;
           }
-          os << "  point " << i << ((b & 16) ? " error: " : " solver failure: ") << msg[i] << "\n";
+          os << "  point " << i << ((b & error_bit) ? " error: " : " solver failure: ") << msg[i] << "\n";
           ++shown;
         }
       }
