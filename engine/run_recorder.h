@@ -12,6 +12,7 @@
 #include <cmath>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "engine/closed_loop.h"
 #include "engine/integrator.h"
@@ -31,6 +32,35 @@ class RunRecorder {
     bool restart = false;             // a kink of f (EventSpec::Action::restart)
     bool reset = false;               // an impact (EventSpec::Action::reset), applied to y
   };
+
+  // The checks at the initial state x0, before any integration (g: scratch for the event
+  // functions): a start outside the valid range is marked; a start beyond a stop surface
+  // (EventSpec::inside) ends the run at once with that stop's Outcome, and with early stop
+  // a start that already converged ends it as converged. True when the run ended.
+  bool ends_at_start(const double* x0, std::vector<double>& g) {
+    const EventSpec* start_event = nullptr;
+    if (!events_.empty()) {
+      g.resize(events_.size());
+      loop_.event_functions(x0, g.data());
+      for (std::size_t i = 0; i < events_.size() && !start_event; ++i)
+        if (events_[i].action == EventSpec::Action::stop && events_[i].inside != 0 && g[i] * events_[i].inside <= 0)
+          start_event = &events_[i];
+      for (std::size_t i = 0; i < events_.size() && !r_.left_valid_range; ++i)
+        if (events_[i].action == EventSpec::Action::mark && events_[i].inside != 0 && g[i] * events_[i].inside <= 0) {
+          r_.left_valid_range = true;
+          r_.valid_range_event = events_[i].name;  // assign + append: no temporary, no allocation
+          r_.valid_range_event += " (at the initial state)";
+        }
+    }
+    if (start_event) {
+      r_.outcome = start_event->outcome;
+      r_.event = start_event->name;
+      r_.threshold = start_event->threshold;
+      r_.event += " (at the initial state)";
+      return true;
+    }
+    return converged_early(x0);
+  }
 
   // Event i fired at the root with state y: a mark is recorded at once (the first names the
   // valid-range event), a reset applied to y, a stop or restart noted in `root`. True for a
