@@ -121,11 +121,4 @@ ResultsFile read_results(const std::string& path);
 // order: every member except the second names of /axes or /shard objects (format version 2).
 std::vector<std::string> per_point_members(hid_t file, const std::string& group);
 
-// Human-readable summary of a results file (`roasweep info`). Throws std::runtime_error if
-// the file cannot be read or is not a roasweep results file.
-void print_results_summary(const std::string& path, std::ostream& os);
-// The same for a region file of `roasweep slice` (format "roasweep-region", outputs/slice_file.h):
-// provenance, each group's datasets with shape, range, units and enumeration counts.
-void print_region_summary(const std::string& path, std::ostream& os);
-
 }  // namespace roasweep

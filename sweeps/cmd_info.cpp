@@ -5,6 +5,7 @@
 #include "engine/error.h"
 #include "outputs/h5.h"
 #include "outputs/results_file.h"
+#include "outputs/results_report.h"
 #include "outputs/slice_file.h"
 #include "sweeps/commands.h"
 #include "sweeps/isolate.h"

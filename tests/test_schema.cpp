@@ -7,6 +7,7 @@
 #include "models/registry.h"
 #include "outputs/regress.h"
 #include "outputs/results_file.h"
+#include "outputs/results_report.h"
 #include "sweeps/cli_common.h"
 #include "sweeps/config.h"
 #include "sweeps/data_files.h"
