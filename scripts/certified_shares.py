@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""Certified share of ROA' per side: min / median / max per system (docs/certificates.md).
+
+Runs build/release/bench/roasweep_certified_share on the point sets of Figs. 5-7 and the
+shipped em/ce152 sweeps (or reads its saved tables) and prints, per system, the share of
+ROA' covered by the invariant ellipsoid alone and by the ellipsoid extended by validated
+integration, for each side (L = x_L, H = x_H).
+
+  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [TABLE ...]
+
+With TABLE files (saved outputs of the benchmark) nothing is run.
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import sys
+
+SETS = ["fig5", "fig6", "fig7", "em", "ce152"]
+
+
+def system_of(label):
+    if label.startswith("fig5 corn_syrup"):
+        return "pm corn_syrup (Fig. 5)"
+    if label.startswith("fig5"):
+        return "pm Fig. 5 (other media)"
+    if label.startswith("fig6"):
+        return "pm Fig. 6"
+    if label.startswith("fig7"):
+        return "pm Fig. 7"
+    if label.startswith("ce152"):
+        return "ce152 " + label.split()[1]
+    return label.split()[0]
+
+
+INTERVAL = re.compile(r"\[[−-]?([\d.]+), ([\d.]+)\]")
+
+
+def parse(lines):
+    """Rows (label, (ellipsoid L, H), (extended L, H), [point, ellipsoid, extension seconds]):
+    shares computed from the printed mm values (three decimals)."""
+    rows = []
+    for line in lines:
+        if not line.startswith("| ") or line.startswith("| point") or line.startswith("| ---"):
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        label = cells[0]
+        roa = INTERVAL.search(cells[2]) if len(cells) > 4 else None
+        if roa is None:
+            rows.append((label, None, None, None))
+            continue
+        xl, xh = float(roa.group(1)), float(roa.group(2))
+
+        def shares(cell):
+            m = INTERVAL.search(cell)
+            if not m or not (xl > 0 and xh > 0):
+                return (0.0, 0.0)
+            return (float(m.group(1)) / xl, float(m.group(2)) / xh)
+
+        def seconds(cell):
+            try:
+                return float(cell.split()[0])
+            except (ValueError, IndexError):
+                return 0.0
+
+        times = [seconds(c) for c in cells[5:8]] if len(cells) >= 8 else [0.0, 0.0, 0.0]
+        rows.append((label, shares(cells[3]), shares(cells[4]), times))
+    return rows
+
+
+def summary(values):
+    if not values:
+        return "n/a"
+    return "%.3f / %.3f / %.3f" % (min(values), statistics.median(values), max(values))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bench", default="build/release/bench/roasweep_certified_share")
+    ap.add_argument("--steps", default="400000")
+    ap.add_argument("--sets", default=",".join(SETS))
+    ap.add_argument("tables", nargs="*")
+    a = ap.parse_args()
+    lines = []
+    if a.tables:
+        for t in a.tables:
+            with open(t, encoding="utf-8") as f:
+                lines += f.read().splitlines()
+    else:
+        if not os.access(a.bench, os.X_OK):
+            sys.exit("certified_shares.py: %s: not an executable (build the target roasweep_certified_share)" % a.bench)
+        for s in a.sets.split(","):
+            out = subprocess.run([a.bench, s, a.steps], check=True, capture_output=True, text=True).stdout
+            sys.stdout.write(out)
+            lines += out.splitlines()
+    groups = {}
+    for row in parse(lines):
+        groups.setdefault(system_of(row[0]), []).append(row)
+    print()
+    print("| system | points | ellipsoid L (min / median / max) | ellipsoid H | extended L | extended H "
+          "| ellipsoid time / point time (median / max) | extension time / point time (median / max) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, rows in groups.items():
+        ok = [r for r in rows if r[1] is not None]
+        cols = [[r[1][0] for r in ok], [r[1][1] for r in ok], [r[2][0] for r in ok], [r[2][1] for r in ok]]
+        ratio = lambda k: [r[3][k] / r[3][0] for r in ok if r[3][0] > 0]
+        cost = lambda v: "%.2f / %.2f" % (statistics.median(v), max(v)) if v else "n/a"
+        print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols),
+                                         cost(ratio(1)), cost(ratio(2))))
+
+
+if __name__ == "__main__":
+    main()
