@@ -90,21 +90,6 @@ struct AnnulusBound {
 std::optional<AnnulusBound> annulus_bound(const LyapunovCertificate& cert, const IMat& M,
                                           std::span<const Interval> f0);
 
-// Design of P (floating point; the result is verified by prove_lyapunov): among P with
-// MᵀP + PM ⪯ −margin·s0·I (s0 the scale of the start point, so the matrix stays strictly
-// Lyapunov) and dᵀPd ≤ 1, the one that minimises max_k (ℓ_k P⁻¹ ℓ_kᵀ)/b_k², i.e. the
-// invariant ellipsoid through d whose extent along each ℓ_k, relative to its limit b_k, is
-// smallest. A convex problem (the matrix-fractional function is convex in P), solved by a
-// log-barrier Newton method on the 10 (n(n+1)/2) entries of P and the epigraph variable.
-// Returns P with dᵀPd ≈ 1, or the scaled solution of MᵀP + PM = −I when M is not Hurwitz-
-// solvable by the barrier method (never throws for a Hurwitz M).
-struct OutputLimit {
-  Vec ell;       // linear functional (row as a column vector)
-  double limit;  // b_k > 0
-};
-Mat design_invariant_ellipsoid(const Mat& M, const Vec& d, std::span<const OutputLimit> outputs,
-                               double margin = 1e-3);
-
 // Box cover of the ball |η| ≤ rho in R^n. `test(box)` must return true only if the
 // property is proven for every point of the box (it may also return true when it proves
 // that the box misses E_c). Boxes that miss the ball are skipped. A box whose test fails
@@ -189,6 +174,16 @@ LevelResult refine_level(const std::function<bool(double)>& prove, double lo, do
 // adaptively (pieces ≥ x̄·1e-12); when it fails x̄ is lowered. Returns 0 if nothing is proven.
 double largest_proven_prefix(const std::function<Interval(Interval)>& enclose,
                              const std::function<double(double)>& point, double c, double x_max);
+
+// The quadratic form uᵀPv over boxes u, v (P as an interval matrix, each product rounded
+// outward): the one enclosure of ζᵀPζ the certificates use.
+Interval quad_form(const IMat& P, std::span<const Interval> u, std::span<const Interval> v);
+// V(ζ(x)) = ζ(x)ᵀPζ(x) over every x of X along a curve ζ, given z ⊇ ζ(X), zm ⊇ ζ(m) for a
+// point m of X and dz ⊇ ζ′(X): the direct enclosure z ᵀPz intersected with the mean-value
+// form ζ(m)ᵀPζ(m) + 2 zᵀP dz (X − m) (the latter is O(|X|²) tight; the direct one wins on
+// wide pieces). Both contain every value, so their intersection does.
+Interval curve_quadratic(const IMat& P, std::span<const Interval> z, std::span<const Interval> zm,
+                         std::span<const Interval> dz, const Interval& X, double m);
 
 // Polynomials with interval coefficients (ascending powers). `taylor_shift`: the
 // coefficients of p(s0 + t) for every p with coefficients in `a` and every s0 in `s0`

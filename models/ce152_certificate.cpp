@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/care.h"
+#include "engine/ellipsoid_design.h"
 
 namespace roasweep::ce152 {
 
@@ -208,23 +209,15 @@ std::optional<CertifiedInterval> FlCertifier::certify() const {
       if (dz3) *dz3 = (dc * ie2 - a1_) / a3_;
       return std::array<Interval, 3>{D, Interval(0.0), (cx * ie2 - g_ - a1_ * D) / a3_};
     };
-    auto quad = [&](const std::array<Interval, 3>& u, const std::array<Interval, 3>& v) {
-      Interval s(0.0);
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) s += u[i] * IP(i, j) * v[j];
-      return s;
-    };
     for (int dir : {-1, 1}) {
       auto enclose = [&](Interval U) {
         const Interval D = dir > 0 ? U : -U;
         Interval dz3;
         const auto z = zeta0(D, &dz3);
-        const Interval direct = quad(z, z);
         const double m = D.mid();
         const auto zm = zeta0(Interval(m), nullptr);
         const std::array<Interval, 3> dz{Interval(1.0), Interval(0.0), dz3};
-        const Interval mv = quad(zm, zm) + Interval(2.0) * quad(z, dz) * (D - Interval(m));
-        return disjoint(direct, mv) ? direct : intersect(direct, mv);
+        return validated::curve_quadratic(IP, z, zm, dz, D, m);
       };
       auto point = [&](double u) {
         const auto z = zeta0(Interval(dir * u), nullptr);

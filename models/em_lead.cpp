@@ -210,9 +210,7 @@ bool LeadLoop::prove_converged_set(double level) const {
   if (!cert) return false;
   // c* = (√level + √V(z*))², V(z*) over the box of z*
   const IMat IP(cert->P);
-  Interval vz(0.0);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) vz += zs[i] * IP(i, j) * zs[j];
+  const Interval vz = validated::quad_form(IP, zs, zs);
   const Interval vzp(std::max(0.0, vz.lo), vz.hi);
   const double cs = sqr(sqrt(Interval(level)) + sqrt(vzp)).hi;
   auto unit = [](int i) {

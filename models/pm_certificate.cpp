@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/care.h"
+#include "engine/ellipsoid_design.h"
 
 namespace roasweep::pm {
 
@@ -332,12 +333,6 @@ double FlCertifier::line_bound(const LyapunovCertificate& cert, double level, in
   const double q_end = dir > 0 ? qdom_.hi : -qdom_.lo;
   // V(ζ0(x)) ≤ c on [0, x̄] (mean-value form and direct evaluation, intersected).
   const IMat IP(cert.P);
-  auto quad = [&](const std::array<Interval, 4>& u, const std::array<Interval, 4>& v) {
-    Interval s(0.0);
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) s += u[i] * IP(i, j) * v[j];
-    return s;
-  };
   auto zeta0 = [&](const Interval& X, Interval* da) {
     Interval ad[2];
     a_derivs(X, ad, 1);
@@ -348,13 +343,11 @@ double FlCertifier::line_bound(const LyapunovCertificate& cert, double level, in
     const Interval X = dir > 0 ? U : -U;
     Interval da;
     const auto z = zeta0(X, &da);
-    const Interval direct = quad(z, z);
     const double m = X.mid();
     const auto zm = zeta0(Interval(m), nullptr);
     const std::array<Interval, 4> dz = {Interval(1.0), Interval(0.0),
                                         Interval(1.0) - da / a1_, Interval(0.0)};
-    const Interval mv = quad(zm, zm) + Interval(2.0) * quad(z, dz) * (X - Interval(m));
-    return disjoint(direct, mv) ? direct : intersect(direct, mv);
+    return validated::curve_quadratic(IP, z, zm, dz, X, m);
   };
   auto point = [&](double u) {
     const Vec4 z = initial_zeta(dir * u);

@@ -21,6 +21,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "engine/care.h"
+#include "engine/ellipsoid_design.h"
 #include "engine/integrator.h"
 #include "engine/interval.h"
 #include "engine/roa_search.h"
@@ -549,6 +550,43 @@ TEST(Interval, LowerBoundsAreShownRoundedInward) {
 // constant is 0, not > 0); shifted by 1 + 2⁻¹⁰ it is positive on t ≥ 0 and is proven so
 // (the constant 2⁻³⁰ is far above the rounding of the shift, ~2⁻⁵⁰).
 // A coefficient interval that straddles 0 is refused even if its midpoint is positive.
+// The one enclosure of V(ζ(x)) = ζᵀPζ along a curve (validated::curve_quadratic, used by the
+// pm and ce152 line bounds). Source: the analytic V(x) = 2x² − 1.8x³ + x⁴ of ζ(x) = (x, x²),
+// P = [[2, −0.9], [−0.9, 1]], in long double. It contains V on every piece, and on a narrow
+// piece the mean-value form makes it tight to O(width²): within 1.5 × the true variation,
+// where the direct enclosure alone (the terms' variations added: 1.05 against 0.62 per unit
+// width at x = 0.2) is wider.
+TEST(Interval, CurveQuadraticEnclosesAndIsTightOnNarrowPieces) {
+  Mat P(2, 2);
+  P << 2.0, -0.9, -0.9, 1.0;
+  const validated::IMat IP(P);
+  auto V = [](long double x) { return 2 * x * x - 1.8L * x * x * x + x * x * x * x; };
+  auto enclose = [&](double a, double b) {
+    const Interval X(a, b);
+    const double m = X.mid();
+    const std::array<Interval, 2> z = {X, sqr(X)}, zm = {Interval(m), sqr(Interval(m))},
+                                  dz = {Interval(1.0), Interval(2.0) * X};
+    return validated::curve_quadratic(IP, z, zm, dz, X, m);
+  };
+  for (const auto& [a, b] : std::vector<std::pair<double, double>>{{-0.5, 0.5}, {0.1, 0.3}, {0.2, 0.2001}, {-1.0, -0.9}}) {
+    const Interval r = enclose(a, b);
+    for (int k = 0; k <= 100; ++k) {
+      const long double x = a + (static_cast<long double>(b) - a) * k / 100;
+      EXPECT_LE(static_cast<long double>(r.lo), V(x)) << a << " " << b;
+      EXPECT_GE(static_cast<long double>(r.hi), V(x)) << a << " " << b;
+    }
+  }
+  const double a = 0.2, b = 0.2001;
+  const Interval narrow = enclose(a, b);
+  const double variation = static_cast<double>(V(b) - V(a));
+  EXPECT_LE(narrow.hi - narrow.lo, 1.5 * variation);
+  // the direct enclosure alone is wider (X·X and X² evaluated independently)
+  const Interval X(a, b);
+  const std::array<Interval, 2> z = {X, sqr(X)};
+  const Interval direct = validated::quad_form(IP, z, z);
+  EXPECT_GT(direct.hi - direct.lo, narrow.hi - narrow.lo);
+}
+
 TEST(Interval, TaylorShiftEnclosesAndDescartesIsProven) {
   const std::vector<Interval> p = {Interval(-1.0), Interval(3.0), Interval(-3.0), Interval(1.0)};
   const auto q = validated::taylor_shift(p, Interval(1.0));
