@@ -11,7 +11,8 @@ present and skipped otherwise:
       decided by something other than an instability (undecided, solver_failure, ...) are
       marked;
   /results/x_L_spread, x_H_spread (m): a band of +-spread around each side;
-  /results/x_L_certified, x_H_certified (m): a second, inner pair of dashed lines.
+  /results/x_L_certified, x_H_certified (m): the certified inner interval, a hatched band
+      from -x_L_certified to x_H_certified with dashed edges, inside ROA'.
 A side that sits on a model's stop threshold (em1d: x_H = escape_gap - x_e) is marked too
 (MODEL_BOUNDS below).
 
@@ -572,13 +573,25 @@ def _draw_spread(ax, x, s, sides, f, colour, book):
 
 
 def _draw_certified(ax, x, s, sides, f, colour, book):
+    """The certified inner interval: dashed edges on each side and, where both sides are
+    proven, a band between them hatched in the series' colour (no face colour, so the bands
+    of several series and the lines of ROA' stay visible through one another)."""
+    edges = {}
     for side, (sign, _) in sides.items():
         c = s.get(side + "_certified")
         if c is None or not np.isfinite(np.asarray(c, float)).any():  # none proven: nothing drawn or listed
             continue
-        ax.plot(x, sign * np.asarray(c, float) * f, "--", color=colour, lw=1.1, zorder=2)
-        book.add_mark(("certified",), Line2D([], [], ls="--", color="0.25", lw=1.1),
-                      "certified inner interval (no simulation)")
+        edges[side] = sign * np.asarray(c, float) * f
+        ax.plot(x, edges[side], "--", color=colour, lw=1.1, zorder=2)
+    if not edges:
+        return
+    if len(edges) == 2:
+        lo, hi = edges["x_L"], edges["x_H"]
+        ok = np.isfinite(lo) & np.isfinite(hi)
+        ax.fill_between(x, lo, hi, where=ok, facecolor="none", edgecolor=colour, hatch="////",
+                        lw=0, alpha=0.45, zorder=1.5)
+    book.add_mark(("certified",), Patch(facecolor="none", edgecolor="0.25", hatch="////", ls="--", lw=1.1),
+                  "certified inner interval (proven, no simulation)")
 
 
 def _draw_decided(ax, x, s, sides, f, colour, book):
