@@ -369,6 +369,39 @@ TEST(PmCertificate, CertifiedIntervalLiesInsideSimulatedRoa) {
     }
 }
 
+// The certified share of ROA′ on three Fig. 5 points at their optimised β (the measured
+// table of docs/certificates.md, scripts/certified_shares.py). Source: the simulated
+// boundary (find_roa, pm_levitation defaults, undecided runs extended); tolerance 0.02 of
+// the share below the measured value, and never beyond ROA′ + tol. Light medium: over a
+// third per side from the ellipsoid; olive oil at S = 200 mm/s: the validated-integration
+// extension proves over half of x_L (0.313 → 0.530 measured); corn syrup: about 1 %.
+TEST(PmCertificate, CertifiedShareOfSimulatedRoaAsMeasured) {
+  struct Case {
+    const char* medium;
+    double slew, beta, min_low, min_high;
+    long extend;  // validated steps per side (0: the ellipsoid alone)
+  };
+  Integrator integ;
+  IntegratorOptions io;
+  RoaOptions ro;
+  ro.extend_undecided = true;
+  for (const Case& k : {Case{"vacuum", 81.62e-3, 3.16e-6, 0.37, 0.355, 0},
+                        Case{"olive_oil", 200e-3, 1.55e-6, 0.51, 0.09, 400000},
+                        Case{"corn_syrup", 81.62e-3, 1.05e-9, 0.005, 0.005, 0}}) {
+    ParamValues v = roasweep::testing::pm_params();
+    v.set_text("medium", k.medium);
+    v.set_number("slew_rate", k.slew);
+    const auto loop = roasweep::testing::pm_system(v)->close(k.beta);
+    const auto ci = k.extend > 0 ? loop->certified_interval_extended(k.extend) : loop->certified_interval();
+    ASSERT_TRUE(ci) << k.medium;
+    const RoaResult r = find_roa(*loop, integ, io, ro);
+    EXPECT_GE(ci->low / r.low.boundary, k.min_low) << k.medium << ": " << ci->low << " of " << r.low.boundary;
+    EXPECT_GE(ci->high / r.high.boundary, k.min_high) << k.medium << ": " << ci->high << " of " << r.high.boundary;
+    EXPECT_LE(ci->low, r.low.boundary + ro.tol) << k.medium;
+    EXPECT_LE(ci->high, r.high.boundary + ro.tol) << k.medium;
+  }
+}
+
 // Computed once (std::call_once), the same bits from any thread; none for the printed sign
 // of (10), whose loop is not exactly linear.
 TEST(PmCertificate, DeterministicCachedAndAbsentForPrintedSign) {
