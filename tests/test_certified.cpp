@@ -21,6 +21,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "engine/care.h"
+#include "engine/ellipsoid_design.h"
 #include "engine/integrator.h"
 #include "engine/interval.h"
 #include "engine/roa_search.h"
@@ -368,6 +369,39 @@ TEST(PmCertificate, CertifiedIntervalLiesInsideSimulatedRoa) {
     }
 }
 
+// The certified share of ROA′ on three Fig. 5 points at their optimised β (the measured
+// table of docs/certificates.md, scripts/certified_shares.py). Source: the simulated
+// boundary (find_roa, pm_levitation defaults, undecided runs extended); tolerance 0.02 of
+// the share below the measured value, and never beyond ROA′ + tol. Light medium: over a
+// third per side from the ellipsoid; olive oil at S = 200 mm/s: the validated-integration
+// extension proves over half of x_L (0.313 → 0.530 measured); corn syrup: about 1 %.
+TEST(PmCertificate, CertifiedShareOfSimulatedRoaAsMeasured) {
+  struct Case {
+    const char* medium;
+    double slew, beta, min_low, min_high;
+    long extend;  // validated steps per side (0: the ellipsoid alone)
+  };
+  Integrator integ;
+  IntegratorOptions io;
+  RoaOptions ro;
+  ro.extend_undecided = true;
+  for (const Case& k : {Case{"vacuum", 81.62e-3, 3.16e-6, 0.37, 0.355, 0},
+                        Case{"olive_oil", 200e-3, 1.55e-6, 0.51, 0.09, 400000},
+                        Case{"corn_syrup", 81.62e-3, 1.05e-9, 0.005, 0.005, 0}}) {
+    ParamValues v = roasweep::testing::pm_params();
+    v.set_text("medium", k.medium);
+    v.set_number("slew_rate", k.slew);
+    const auto loop = roasweep::testing::pm_system(v)->close(k.beta);
+    const auto ci = k.extend > 0 ? loop->certified_interval_extended(k.extend) : loop->certified_interval();
+    ASSERT_TRUE(ci) << k.medium;
+    const RoaResult r = find_roa(*loop, integ, io, ro);
+    EXPECT_GE(ci->low / r.low.boundary, k.min_low) << k.medium << ": " << ci->low << " of " << r.low.boundary;
+    EXPECT_GE(ci->high / r.high.boundary, k.min_high) << k.medium << ": " << ci->high << " of " << r.high.boundary;
+    EXPECT_LE(ci->low, r.low.boundary + ro.tol) << k.medium;
+    EXPECT_LE(ci->high, r.high.boundary + ro.tol) << k.medium;
+  }
+}
+
 // Computed once (std::call_once), the same bits from any thread; none for the printed sign
 // of (10), whose loop is not exactly linear.
 TEST(PmCertificate, DeterministicCachedAndAbsentForPrintedSign) {
@@ -549,6 +583,43 @@ TEST(Interval, LowerBoundsAreShownRoundedInward) {
 // constant is 0, not > 0); shifted by 1 + 2⁻¹⁰ it is positive on t ≥ 0 and is proven so
 // (the constant 2⁻³⁰ is far above the rounding of the shift, ~2⁻⁵⁰).
 // A coefficient interval that straddles 0 is refused even if its midpoint is positive.
+// The one enclosure of V(ζ(x)) = ζᵀPζ along a curve (validated::curve_quadratic, used by the
+// pm and ce152 line bounds). Source: the analytic V(x) = 2x² − 1.8x³ + x⁴ of ζ(x) = (x, x²),
+// P = [[2, −0.9], [−0.9, 1]], in long double. It contains V on every piece, and on a narrow
+// piece the mean-value form makes it tight to O(width²): within 1.5 × the true variation,
+// where the direct enclosure alone (the terms' variations added: 1.05 against 0.62 per unit
+// width at x = 0.2) is wider.
+TEST(Interval, CurveQuadraticEnclosesAndIsTightOnNarrowPieces) {
+  Mat P(2, 2);
+  P << 2.0, -0.9, -0.9, 1.0;
+  const validated::IMat IP(P);
+  auto V = [](long double x) { return 2 * x * x - 1.8L * x * x * x + x * x * x * x; };
+  auto enclose = [&](double a, double b) {
+    const Interval X(a, b);
+    const double m = X.mid();
+    const std::array<Interval, 2> z = {X, sqr(X)}, zm = {Interval(m), sqr(Interval(m))},
+                                  dz = {Interval(1.0), Interval(2.0) * X};
+    return validated::curve_quadratic(IP, z, zm, dz, X, m);
+  };
+  for (const auto& [a, b] : std::vector<std::pair<double, double>>{{-0.5, 0.5}, {0.1, 0.3}, {0.2, 0.2001}, {-1.0, -0.9}}) {
+    const Interval r = enclose(a, b);
+    for (int k = 0; k <= 100; ++k) {
+      const long double x = a + (static_cast<long double>(b) - a) * k / 100;
+      EXPECT_LE(static_cast<long double>(r.lo), V(x)) << a << " " << b;
+      EXPECT_GE(static_cast<long double>(r.hi), V(x)) << a << " " << b;
+    }
+  }
+  const double a = 0.2, b = 0.2001;
+  const Interval narrow = enclose(a, b);
+  const double variation = static_cast<double>(V(b) - V(a));
+  EXPECT_LE(narrow.hi - narrow.lo, 1.5 * variation);
+  // the direct enclosure alone is wider (X·X and X² evaluated independently)
+  const Interval X(a, b);
+  const std::array<Interval, 2> z = {X, sqr(X)};
+  const Interval direct = validated::quad_form(IP, z, z);
+  EXPECT_GT(direct.hi - direct.lo, narrow.hi - narrow.lo);
+}
+
 TEST(Interval, TaylorShiftEnclosesAndDescartesIsProven) {
   const std::vector<Interval> p = {Interval(-1.0), Interval(3.0), Interval(-3.0), Interval(1.0)};
   const auto q = validated::taylor_shift(p, Interval(1.0));
