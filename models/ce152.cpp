@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "engine/roots.h"
 #include "models/ce152_certificate.h"
+#include "models/ce152_design.h"
 
 namespace roasweep::ce152 {
 
@@ -428,6 +429,16 @@ class Ce152System final : public System {
     const RowVec3 K = lqr_gain(plant_, rho);
     return {K(0), K(1), K(2)};
   }
+  // The LQR weights as a design space (models/ce152_design.h, docs/design.md).
+  std::shared_ptr<const ClosedLoop> close_gains(const std::vector<double>& k) const override {
+    const RowVec3 K = checked_gains(plant_, k);
+    if (fl_) return std::make_shared<FlLqrLoop>(plant_, K);
+    return std::make_shared<LqrLoop>(plant_, K);
+  }
+  std::optional<DesignSpace> design_space(double rho) const override { return ce152::design_space(rho); }
+  std::vector<double> design_gains(const std::vector<double>& z) const override {
+    return ce152::design_gains(plant_, z);
+  }
 
  private:
   Plant plant_;
@@ -466,6 +477,8 @@ ModelSpec make_spec() {
   s.summary = "CE152 solenoid levitation (first-principle model), LQR on the linearisation, optionally through exact feedback linearisation";
   s.source = "seed 003 (Dusek et al. 2023), eqs. (21), (25)-(27), Tables 1-4 (MerStat00)";
   s.build = &build;
+  s.gain_names = {"k_x", "k_v", "k_i"};
+  s.gain_help = "LQR gains of u = u_e - (k_x dx + k_v dv + k_i di) in SI units (k_x V/m, k_v V s/m, k_i V/A)";
   s.tuning = TuningSpec{.name = "rho", .default_lo = 1e-10, .default_hi = 1e-2,
                         .default_fixed = 1e-6, .min = 0.0, .max = 1e10,
                         .help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]"};

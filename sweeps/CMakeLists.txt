@@ -4,7 +4,7 @@ add_library(roasweep_sweeps STATIC data_files.cpp isolate.cpp work_estimate.cpp 
   cli_common.cpp cmd_roa.cpp config.cpp config_check.cpp progress.cpp runner.cpp run_files.cpp
   run_journal.cpp run_results.cpp cmd_run.cpp cmd_info.cpp cmd_simulate.cpp cmd_regress.cpp
   cmd_merge.cpp cmd_schema.cpp api.cpp analysis.cpp analysis_schema.cpp cmd_slice.cpp
-  design_point.cpp cmd_design.cpp require.cpp cmd_require.cpp design_api.cpp)
+  design_point.cpp design_schema.cpp cmd_design.cpp require.cpp cmd_require.cpp design_api.cpp)
 target_include_directories(roasweep_sweeps PUBLIC ${PROJECT_BINARY_DIR}/generated)
 target_compile_definitions(roasweep_sweeps PRIVATE
   ROASWEEP_DEFAULT_DATA_DIR="${ROASWEEP_DATA_DIR}")

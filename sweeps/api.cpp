@@ -8,6 +8,7 @@
 #include "engine/tuning.h"
 #include "models/registry.h"
 #include "sweeps/data_files.h"
+#include "sweeps/design_point.h"
 #include "sweeps/analysis.h"
 #include "sweeps/results_schema.h"
 
@@ -130,10 +131,11 @@ std::string roa_json(const std::map<std::string, std::string>& settings) {
   const int threads = take_threads(kv);
   auto [spec, conf] = configure_request(kv, nullptr, {});
   conf.solve.analysis_threads = threads;
+  conf.solve.design_options.threads = threads;
   if (conf.solve.analysis.kind != AnalysisKind::roa) return analysis_point_json(*spec, conf, threads);
   FileDataSource data;
   Integrator integ;
-  const PointResult r = solve_point(*spec, conf.params, data, conf.solve, integ);
+  const PointResult r = solve_any_point(*spec, conf.params, data, conf.solve, integ);
   const ResultSchema schema = result_schema(*spec, r.derived, conf.solve);
   return point_json(schema, PointView{*spec, conf.params, conf.solve, r}).dump(2);
 }

@@ -5,6 +5,7 @@
 #include "engine/error.h"
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"
+#include "sweeps/design_point.h"
 #include "sweeps/results_schema.h"
 
 namespace roasweep {
@@ -30,7 +31,7 @@ void add_roa_command(CLI::App& app, std::function<int()>& action, const ModelSpe
       const Configured c = resolve_settings(cmd->settings, *sub);
       FileDataSource data;
       Integrator integ;
-      const PointResult r = solve_point(spec, c.params, data, c.solve, integ);
+      const PointResult r = solve_any_point(spec, c.params, data, c.solve, integ);
       const ResultSchema schema = result_schema(spec, r.derived, c.solve);
       const PointView v{spec, c.params, c.solve, r};
       if (cmd->json)

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/error.h"
+#include "engine/roa_search.h"
 
 namespace roasweep {
 
@@ -68,6 +69,64 @@ DesignReport design_point(const ModelSpec& spec, const ParamValues& params, cons
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rep.design.wall_s = rep.wall_s;
   return rep;
+}
+
+void check_design_tolerances(const ClosedLoop& loop, const SolveSettings& st, Integrator& integ, PointResult& r) {
+  if (!r.design) r.design.emplace();
+  DesignSummary& d = *r.design;
+  Perturbation p{"tolerances /100", nullptr, st.integ};
+  p.iopt.rtol /= 100.0;
+  p.iopt.atol /= 100.0;
+  RoaOptions ro = design_inner_roa(st.roa);
+  ro.tol = st.roa.tol / 100.0;
+  const RoaSensitivity s = roa_sensitivity(loop, r.roa, integ, p.iopt, ro, {p});
+  r.counts += s.counts;
+  d.checked = true;
+  d.check_x_L = s.perturbations.at(0).low.boundary;
+  d.check_x_H = s.perturbations.at(0).high.boundary;
+  // The reported boundary is the last converging displacement of a bracket of width tol,
+  // so the finer one lies within tol of it when the tolerances do not matter; tol/100 of
+  // slack for the finer bracket itself.
+  const double slack = st.roa.tol * 1.01;
+  d.check_agrees = std::fabs(d.check_x_L - r.roa.low.boundary) <= slack &&
+                   std::fabs(d.check_x_H - r.roa.high.boundary) <= slack;
+}
+
+PointResult solve_design_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
+                               const SolveSettings& st, Integrator& integ) {
+  SolveSettings inner = st;
+  inner.design = false;
+  const DesignReport rep = design_point(spec, params, data, inner, st.design_options);
+  PointResult r = rep.design;
+  DesignSummary d;
+  d.names = rep.space.names;
+  d.z = rep.kept_tuned || rep.fell_back ? rep.space.start : rep.search.z;
+  d.tuned_tuning = rep.tuned.tunable ? rep.tuned.tuning : std::nan("");
+  d.tuned_feasible = rep.tuned.feasible;
+  d.tuned_x_L = rep.tuned.roa.low.boundary;
+  d.tuned_x_H = rep.tuned.roa.high.boundary;
+  d.tuned_settling_s = rep.tuned.settling_s;
+  d.tuned_status = rep.tuned.status;
+  d.tuned_gains = rep.tuned.gains;
+  d.candidates = static_cast<long>(rep.search.evaluations.size());
+  d.rounds = static_cast<long>(rep.search.rounds.size());
+  d.search_simulations = rep.search.counts.total();
+  d.kept_tuned = rep.kept_tuned;
+  d.fell_back = rep.fell_back;
+  r.design = d;
+  r.counts += rep.tuned.counts;
+  r.counts += rep.search.counts;
+  {
+    const auto system = spec.build(params, data);
+    check_design_tolerances(*system->close_gains(rep.gains), st, integ, r);
+  }
+  r.wall_s = rep.wall_s;
+  return r;
+}
+
+PointResult solve_any_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
+                            const SolveSettings& st, Integrator& integ) {
+  return st.design ? solve_design_point(spec, params, data, st, integ) : solve_point(spec, params, data, st, integ);
 }
 
 }  // namespace roasweep

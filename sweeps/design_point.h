@@ -27,6 +27,27 @@ struct DesignReport {
 DesignReport design_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                           const SolveSettings& settings, const DesignOptions& options);
 
+// A point whose controller is designed (SolveSettings::design): design_point with
+// `settings.design_options`, reported as the designed controller's PointResult (what
+// `roa --gains` of its gains reports) with `design` holding the tuned controller, the
+// search's summary and the tolerance check; `counts` and `wall_s` are the whole design's.
+PointResult solve_design_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
+                               const SolveSettings& settings, Integrator& integ);
+
+// solve_design_point when settings.design, else solve_point: what roa, run and Python roa call.
+PointResult solve_any_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
+                            const SolveSettings& settings, Integrator& integ);
+
+// The check of a designed point: each decided boundary of `r` re-bisected from its bracket
+// on `loop` with the integrator's rtol, atol and the bisection tolerance ÷ 100 (no
+// certificate). Fills r.design's check fields; the simulations are added to r.counts.
+void check_design_tolerances(const ClosedLoop& loop, const SolveSettings& settings, Integrator& integ,
+                             PointResult& r);
+
+// The result columns of a designed point (sweeps/design_schema.cpp); none unless settings.design.
+struct ResultColumn;
+void design_columns(const ModelSpec& spec, const SolveSettings& settings, std::vector<ResultColumn>& cols);
+
 // Cheap inner ROA' options of the search: no certificate, no interval check, no sensitivity.
 RoaOptions design_inner_roa(const RoaOptions& roa);
 

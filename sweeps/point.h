@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/design.h"
 #include "engine/integrator.h"
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
@@ -28,6 +29,10 @@ struct SolveSettings {
   // point's Integrator (a sweep job). Results do not depend on it.
   int analysis_threads = 0;
   double max_simulations = 1e9;  // refuse a computation estimated above it (sweeps/work_estimate.h)
+  // [controller] tuning = "design": the point's controller is designed (sweeps/design_point.h,
+  // docs/design.md) from the model's tuned one; the result is the designed controller's.
+  bool design = false;
+  DesignOptions design_options;
 };
 
 // Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on
@@ -74,6 +79,28 @@ int exit_status_for(int status, int fail_on);
 // The exit rule as text for --help: every flag, whether it fails, what it means.
 std::string status_exit_help();
 
+// What a designed point (SolveSettings::design) reports beside the designed controller's own
+// result: the tuned controller it started from (the incumbent), the search's summary, and
+// the check of its ROA' re-bisected with the solver's and the bisection's tolerances ÷ 100.
+struct DesignSummary {
+  std::string objective = "P";       // what was maximised
+  std::vector<std::string> names;    // design coordinates
+  std::vector<double> z;             // the chosen coordinates
+  // The tuned controller (β* optimised, the fixed tuning, or the printed compensator).
+  double tuned_tuning = 0.0;         // NaN when the model has no tuning
+  bool tuned_feasible = false;
+  double tuned_x_L = 0.0, tuned_x_H = 0.0, tuned_settling_s = 0.0;
+  int tuned_status = 0;
+  std::vector<double> tuned_gains;
+  long candidates = 0, rounds = 0, search_simulations = 0;
+  bool kept_tuned = false, fell_back = false;
+  // The check: each decided boundary re-bisected from its bracket with rtol, atol and the
+  // bisection tolerance ÷ 100; agrees when both move by at most the bisection tolerance.
+  bool checked = false;
+  double check_x_L = 0.0, check_x_H = 0.0;
+  bool check_agrees = false;
+};
+
 struct PointResult {
   std::vector<Quantity> derived;
   bool tunable = false;
@@ -92,6 +119,7 @@ struct PointResult {
   std::string solver_message;  // first solver_failure message, if any
   std::string error;           // when kStatusError
   std::optional<RegionSummary> region;  // the [analysis] summary (none for analysis = roa)
+  std::optional<DesignSummary> design;  // when SolveSettings::design
   int status = kStatusOk;
 };
 

@@ -5,6 +5,7 @@
 #include "engine/interval.h"
 #include "engine/text.h"
 #include "sweeps/analysis.h"
+#include "sweeps/design_point.h"
 
 namespace roasweep {
 
@@ -72,6 +73,7 @@ void tuning_columns(const TuningSpec& t, std::vector<ResultColumn>& cols) {
   c.text_view = [name = t.name](const PointView& v) {
     const SolveSettings& st = v.settings;
     if (!st.gains.empty()) return std::string("- (the controller given by its gains)");
+    if (st.design) return std::string("- (a designed controller: see design)");
     const std::string how =
         v.result.optimized
             ? " (optimised over [" + fmt_num(st.tuning.lo, "%.3g") + ", " + fmt_num(st.tuning.hi, "%.3g") +
@@ -514,6 +516,7 @@ ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& d
   settling_columns(cols);
   count_columns(cols);
   analysis_columns(spec, st, cols);  // [analysis] summaries (sweeps/analysis.h)
+  design_columns(spec, st, cols);    // a designed point's (sweeps/design_point.h)
   status_columns(cols);
   run_columns(cols);
   return ResultSchema{std::move(cols)};

@@ -101,6 +101,10 @@ ResultsFile assemble_results(const SweepConfig& cfg, const ResultSchema& schema,
       ResultAttr::txt("tuning_mode", cfg.spec->tuning ? tuning_mode : "none"),
   };
   if (cfg.spec->tuning) f.root.push_back(ResultAttr::txt("tuning_name", cfg.spec->tuning->name));
+  if (cfg.settings.design) {  // [controller] tuning = "design" (docs/design.md)
+    f.root.push_back(ResultAttr::txt("controller", "design"));
+    f.root.push_back(ResultAttr::real("settling_max_s", cfg.settings.tuning.settling_max_s));
+  }
   for (const SweepAxis& a : cfg.axes) f.axes.push_back(axis_dataset(a));
   add_result_datasets(schema, recs, f);
   for (const ParamSpec& p : cfg.spec->params) {

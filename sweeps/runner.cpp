@@ -14,6 +14,7 @@
 #include "engine/text.h"
 #include "outputs/merge.h"
 #include "sweeps/data_files.h"
+#include "sweeps/design_point.h"
 #include "sweeps/progress.h"
 #include "sweeps/run_journal.h"
 #include "sweeps/run_results.h"
@@ -217,9 +218,10 @@ JournalRecord solve_sweep_point(const SweepConfig& cfg, const ResultSchema& sche
     st.optimize = false;
     st.fixed_tuning = pt.tuning;
   }
+  st.design_options.threads = 1;  // a designed point is one job: the sweep's threads run the points
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const PointResult r = solve_point(*cfg.spec, pt.params, data, st, integ);
+    const PointResult r = solve_any_point(*cfg.spec, pt.params, data, st, integ);
     return record_of(schema, PointView{*cfg.spec, pt.params, st, r});
   } catch (const std::exception& e) {
     // The point is recorded as not evaluated; the sweep goes on.

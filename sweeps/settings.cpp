@@ -209,6 +209,28 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
       if (given) c.solve.gains = v.numbers;
     };
     rows.push_back(g);
+    // A designed controller per point (sweeps/design_point.h, docs/design.md).
+    Setting t = choice("controller", "tuning", {"model", "design"}, "model",
+                       "which controller a point uses: model, the model's own (its tuning optimised or "
+                       "fixed, or its printed compensator), or design, the controller designed for the "
+                       "largest P under the settling constraint, started from (and never worse than) "
+                       "the model's own, as 'roasweep design' designs it; the designed gains, the tuned "
+                       "controller's result and the design's summary become columns",
+                       [](Configured& c, const std::string& v) { c.solve.design = v == "design"; });
+    t.simulate = false;
+    rows.push_back(t);
+    Setting ev = real("controller", "design_max_evaluations", "", 1.0, {1, 1e6}, DesignOptions{}.max_evaluations,
+                      "with tuning = design: candidates evaluated at most per point",
+                      [](Configured& c, double v) { c.solve.design_options.max_evaluations = static_cast<int>(v); });
+    ev.kind = SettingKind::integer;
+    ev.simulate = false;
+    rows.push_back(ev);
+    Setting gp = real("controller", "design_global_points", "", 1.0, {0, 1e5}, DesignOptions{}.global_points,
+                      "with tuning = design: Halton points of the design's global stage (0: none)",
+                      [](Configured& c, double v) { c.solve.design_options.global_points = static_cast<int>(v); });
+    gp.kind = SettingKind::integer;
+    gp.simulate = false;
+    rows.push_back(gp);
   }
   rows.push_back(real("controller", "settling_max", "s", 1.0, {0, 1e6, true, false}, 1.0,
                       "settling-time constraint T_s of the tuning: T(tuning) <= T_s",
@@ -493,6 +515,14 @@ Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
   const Setting* tuning = spec.tuning ? find_setting(table, spec.tuning->name, "controller") : nullptr;
   if (gains && tuning && given.count(gains) && given.count(tuning))
     throw InputError("give either " + name(*gains) + " or " + name(*tuning) + ", not both (the gains are the whole controller)");
+  if (gains && c.solve.design && given.count(gains))
+    throw InputError("give either " + name(*gains) + " or " + name(*find_setting(table, "tuning", "controller")) +
+                     " = design, not both (the design chooses the gains)");
+  if (!c.solve.design)
+    for (const char* k : {"design_max_evaluations", "design_global_points"})
+      if (const Setting* d = find_setting(table, k, "controller"); d && given.count(d))
+        throw InputError(name(*d) + " applies only with " + name(*find_setting(table, "tuning", "controller")) +
+                         " = design");
   check_settings(spec, table, c, name);
   return c;
 }

@@ -67,6 +67,10 @@ WorkEstimate estimate_work(const SolveSettings& st, bool tunable) {
       break;
   }
   w.per_point = line + tuning + w.analysis;
+  // A designed point: its tuned controller, then the candidates (most are excluded by one or
+  // two runs, a measured average of 2.4-3.5 simulations on the Fig. 5 media; docs/design.md),
+  // then the designed controller's ROA' and its check.
+  if (st.design) w.per_point += tuning + line + 4.0 * st.design_options.max_evaluations / 2.0 + line;
   return w;
 }
 

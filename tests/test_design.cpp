@@ -19,6 +19,9 @@
 #include "sweeps/design_cli.h"
 #include "sweeps/design_point.h"
 #include "sweeps/require.h"
+#include "sweeps/results_schema.h"
+#include "sweeps/config.h"
+#include "sweeps/runner.h"
 #include "sweeps/settings.h"
 
 namespace roasweep {
@@ -215,9 +218,105 @@ TEST(DesignEmTest, LeadDesignNeverWorseThanThePrintedCompensatorAndReplays) {
   EXPECT_THROW(em.build(c.params, data)->close_gains({1.0, 1.0, 1.0}), InputError);  // k far too small: unstable
 }
 
+TEST(DesignCe152Test, WeightSpaceContainsTheRhoFamilyNeverWorseAndReplays) {
+  // Seed 003's cost dx^2 + rho du^2 is the face q = 0 of the weight box: the same gains as the
+  // model's own LQR at rho, bit for bit. The design from rho* is never worse than rho* and
+  // replays through [controller] gains; an unstabilising gain vector is refused.
+  static const FileDataSource data;
+  const ModelSpec& ce = find_model("ce152");
+  const Configured c = configure_from_text(ce, {});
+  const auto sys = ce.build(c.params, data);
+  for (double rho : {1e-9, 1e-6, 1e-3}) {
+    const auto space = sys->design_space(rho);
+    ASSERT_TRUE(space);
+    std::vector<double> z = space->start;
+    z[0] = std::log10(rho);
+    EXPECT_EQ(sys->design_gains(z), sys->gains(std::pow(10.0, z[0])));
+  }
+  EXPECT_THROW(sys->close_gains({0, 0, 0}), InputError);  // open loop: the levitated ball is unstable
+  EXPECT_THROW(sys->close_gains({1, 2}), InputError);
+  DesignOptions d;
+  d.global_points = 16;
+  d.min_step = 0.03;
+  const DesignReport r = design_point(ce, c.params, data, c.solve, d);
+  ASSERT_TRUE(r.tuned.feasible);
+  EXPECT_GE(r.design.roa.payoff(), r.tuned.roa.payoff());
+  EXPECT_LE(r.design.settling_s, c.solve.tuning.settling_max_s);
+  const Configured back = configure_from_text(ce, {{"gains", gains_text(r.gains)}});
+  Integrator integ;
+  const PointResult p = solve_point(ce, back.params, data, back.solve, integ);
+  EXPECT_EQ(p.roa.low.boundary, r.design.roa.low.boundary);
+  EXPECT_EQ(p.roa.high.boundary, r.design.roa.high.boundary);
+  EXPECT_EQ(p.status, r.design.status);
+}
+
 TEST(DesignPmTest, GainsAndTuningTogetherAreRefused) {
   EXPECT_THROW(pm_config({{"gains", "1,2,3,4"}, {"beta", "1e-6"}}), InputError);
   EXPECT_THROW(pm_config({{"gains", "1,2,3"}}), InputError);
+}
+
+TEST(DesignSweepTest, DesignedPointsCarryTheirGainsReplayAndPassTheToleranceCheck) {
+  // A sweep with [controller] tuning = "design": every point's record holds the designed
+  // gains (replayed here through [controller] gains: the same ROA' bit for bit), the tuned
+  // controller's P (equal to an independent β-optimised solve_point), P >= tuned P, and the
+  // check (rtol, atol and the bisection tolerance / 100) within the tolerance. Soybean oil at
+  // T_s = 0.5 s is a point where the design beats β* (docs/design.md).
+  static const FileDataSource data;
+  const std::string toml = R"([model]
+name = "pm_levitation"
+slew_rate = 81.62
+[controller]
+tuning = "design"
+settling_max = 0.5
+design_global_points = 16
+[sweep]
+mode = "grid"
+[[sweep.axis]]
+key = "medium"
+values = ["vacuum", "soybean_oil"]
+)";
+  const SweepConfig cfg = parse_config(toml, "design_sweep.toml");
+  ASSERT_TRUE(cfg.settings.design);
+  EXPECT_EQ(cfg.settings.design_options.global_points, 16);
+  const ResultSchema schema = result_schema(*cfg.spec, {}, cfg.settings);
+  Integrator integ;
+  const double tol = cfg.settings.roa.tol;
+  for (std::size_t i = 0; i < cfg.points.size(); ++i) {
+    SCOPED_TRACE(i);
+    const JournalRecord rec = solve_sweep_point(cfg, schema, i, data, integ);
+    ASSERT_EQ(rec.number("status", -1), kStatusOk);
+    const double xl = rec.number("x_L", NAN), xh = rec.number("x_H", NAN);
+    EXPECT_GE(std::min(xl, xh), rec.number("tuned_P", NAN));
+    EXPECT_EQ(rec.number("P_gain", NAN), std::min(xl, xh) - rec.number("tuned_P", NAN));
+    EXPECT_EQ(rec.number("check_agrees", 0), 1.0);
+    EXPECT_LE(std::fabs(rec.number("check_x_L", NAN) - xl), 1.01 * tol);
+    EXPECT_LE(std::fabs(rec.number("check_x_H", NAN) - xh), 1.01 * tol);
+    // Replay from the record's gain columns.
+    SolveSettings st = cfg.settings;
+    st.design = false;
+    for (const std::string& g : cfg.spec->gain_names) st.gains.push_back(rec.number("gain_" + g, NAN));
+    const PointResult p = solve_point(*cfg.spec, cfg.points[i].params, data, st, integ);
+    EXPECT_EQ(p.roa.low.boundary, xl);
+    EXPECT_EQ(p.roa.high.boundary, xh);
+    EXPECT_EQ(p.settling_s, rec.number("settling_time", NAN));
+    // The tuned controller: the β search on its own.
+    SolveSettings bt = cfg.settings;
+    bt.design = false;
+    const PointResult b = solve_point(*cfg.spec, cfg.points[i].params, data, bt, integ);
+    EXPECT_EQ(b.roa.payoff(), rec.number("tuned_P", NAN));
+    EXPECT_EQ(b.tuning, rec.number("tuned_beta", NAN));
+    if (i == 1) EXPECT_GT(rec.number("P_gain", 0), tol);  // soybean oil, T_s = 0.5 s: the design gains
+  }
+}
+
+TEST(DesignSweepTest, DesignSettingsAreCheckedTogether) {
+  EXPECT_TRUE(pm_config({{"tuning", "design"}}).solve.design);
+  EXPECT_FALSE(pm_config({}).solve.design);
+  EXPECT_THROW(pm_config({{"tuning", "designed"}}), InputError);
+  EXPECT_THROW(pm_config({{"tuning", "design"}, {"gains", "1,2,3,4"}}), InputError);
+  EXPECT_THROW(pm_config({{"design_max_evaluations", "100"}}), InputError);  // needs tuning = design
+  EXPECT_EQ(pm_config({{"tuning", "design"}, {"design_max_evaluations", "100"}}).solve.design_options.max_evaluations,
+            100);
 }
 
 // ---------------------------------------------------------------------- require ----

@@ -60,6 +60,8 @@ std::string config_with(const ModelSpec& spec, const Setting& s, const std::stri
   else text += "[" + s.section + "]\n" + s.name + " = " + value + "\n";
   // A setting of some analyses only is given with the first of them (else it does not apply).
   if (!s.analyses.empty()) text += "analysis = \"" + s.analyses.front() + "\"\n";
+  // The design's settings apply only to a designed point (docs/design.md).
+  if (s.name.rfind("design_", 0) == 0) text += "tuning = \"design\"\n";
   return text + "[sweep]\n[[sweep.axis]]\nkey = \"" + axis_key;
 }
 
@@ -95,6 +97,7 @@ TEST(SettingsSchema, ConfigAndCliAcceptExactlyTheSameRangesForEverySettingOfEver
         Configured from_cli, from_cfg;
         std::vector<std::string> flags = {s.cli_flag(), v};
         if (!s.analyses.empty()) flags.insert(flags.end(), {"--analysis", s.analyses.front()});
+        if (s.name.rfind("design_", 0) == 0) flags.insert(flags.end(), {"--tuning", "design"});
         EXPECT_EQ(error_of([&] { from_cli = cli_configure(*m, flags); }), "") << m->name << " " << s.name;
         SweepConfig cfg;
         EXPECT_EQ(error_of([&] { cfg = parse_config(config_with(*m, s, v), "t.toml"); }), "") << m->name << " " << s.name;
