@@ -2,7 +2,8 @@
 # Regenerates seed 000's Figs. 5, 6 and 7: installs missing Debian packages, builds the
 # Release configuration, runs the three shipped sweeps into results/ (fig{5,6,7}.h5) and
 # draws results/fig{5,6,7}.png, the other seeds' sweeps, the region analyses (basin
-# fraction and slice area against S, two slices: results/basin_vs_slew.png, ...), then prints the paper's quoted ROA' values (section IV,
+# fraction and slice area against S, two slices: results/basin_vs_slew.png, ...), the
+# designed controllers against the tuned ones (results/design_vs_slew.png, ...), then prints the paper's quoted ROA' values (section IV,
 # S = 81.62 mm/s) beside the matching points, the section IV table for every medium, and
 # the total wall time.
 #
@@ -68,6 +69,24 @@ done
 for cfg in basin_vs_slew slice_area_vs_slew; do
   sweep "$cfg" plot_analysis.py
 done
+
+# How much the models' own controller families leave: the tuned controller (seed 000: beta
+# optimised) against the full design per point ([controller] tuning = "design",
+# docs/design.md), with a Markdown table of every point (results/NAME.md).
+design_sweep() {
+  local cfg=$1 t0 rc
+  t0=$(ms)
+  set +e
+  "$bin" run "sweeps/configs/$cfg.toml" -o "results/$cfg.h5" --force --quiet "${threads[@]}"
+  rc=$?
+  set -e
+  if [ "$rc" -gt 1 ]; then echo "reproduce: $cfg sweep failed (exit $rc)" >&2; exit "$rc"; fi
+  echo "reproduce: $cfg sweep: $(secs "$t0") s"
+  "$py" outputs/plot/plot_design.py "results/$cfg.h5" "results/$cfg.png" "results/$cfg.md"
+}
+for cfg in design_vs_slew design_em1d_set_point design_ce152_set_position; do
+  design_sweep "$cfg"
+done
 for plane in x,v_x x,y; do
   name="slice_soybean_${plane/,/_}"
   t0=$(ms)
@@ -91,7 +110,8 @@ echo
 echo "Status flags (points per flag; roasweep info FILE for each point):"
 written=(results/fig5.h5 results/fig6.h5 results/fig7.h5 results/em1d_set_point.h5 results/em2d_vertical_gain.h5
          results/em2d_horizontal_current.h5 results/ce152_set_position.h5 results/basin_vs_slew.h5
-         results/slice_area_vs_slew.h5)
+         results/slice_area_vs_slew.h5 results/design_vs_slew.h5 results/design_em1d_set_point.h5
+         results/design_ce152_set_position.h5)
 FAILING="$failing" "$py" - "${written[@]}" <<'PY' || status=1
 import os
 import sys

@@ -6,7 +6,7 @@
                                       optional quantities of newer results files added
   check_plots.py CHECK DIR            runs one plot script on them (CHECK: fig5, fig6, fig7,
                                       em1d, future, baselines, compare, regress,
-                                      analysis)
+                                      analysis, design)
 
 Every plot check runs the script as a user would (a subprocess), requires exit status 0
 and a PNG, and compares the legend the script wrote into the PNG's text chunk 'Legend'
@@ -27,7 +27,8 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PLOT = os.path.join(HERE, "..", "..", "outputs", "plot")
-CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small", "basin_small", "zip_small", "grid2_small"]
+CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small", "basin_small", "zip_small", "grid2_small",
+           "design_small"]
 PY = sys.executable
 failures = []
 
@@ -380,6 +381,29 @@ def main(argv):
                  ["medium = vacuum: basin-stability fraction", "medium = soybean oil: basin-stability fraction",
                   "medium = vacuum", "medium = soybean oil"])
         region_checks(d)
+    elif what == "design":
+        h5, table = h("design_small"), os.path.join(d, "design_small.md")
+        if os.path.exists(png):
+            os.remove(png)
+        p = subprocess.run([PY, os.path.join(PLOT, "plot_design.py"), h5, png, table], capture_output=True, text=True)
+        check(p.returncode == 0, f"plot_design.py: exit {p.returncode}: {p.stderr.strip()[-600:]}")
+        labels = png_check(png).get("Legend", "").split("\n")
+        for m in ("designed", "tuned"):
+            check(any(lab.startswith(m) for lab in labels), f"plot_design.py: no legend entry '{m}' in {labels}")
+        with h5py.File(h5, "r") as f:
+            res = f["results"]
+            k = float(res["x_L"].attrs["display_per_si"])
+            P = np.minimum(res["x_L"][()], res["x_H"][()]) * k
+            Pt = res["tuned_P"][()] * k
+            status = res["status"][()].astype(np.int64)
+            names = {int(c): n for c, n in (part.split()[:2] for part in s(res["status"].attrs["legend"]).split(","))}
+        for bit, name in names.items():  # every flag a design carries is named in the legend, no other
+            flagged = any(name in lab for lab in labels if lab.startswith("design flagged"))
+            check(flagged == bool(np.any(status & bit)), f"plot_design.py: flag {name} in legend {labels}")
+        rows = [ln.split("|")[1:-1] for ln in open(table).read().splitlines()[2:]]
+        check(len(rows) == P.size, f"{table}: {len(rows)} rows for {P.size} points")
+        for row, pt, pd in zip(rows, Pt.ravel(), P.ravel()):  # the table's P values are the file's
+            check(abs(float(row[2]) - pt) < 6e-5 and abs(float(row[3]) - pd) < 6e-5, f"{table}: row {row}")
     elif what == "regress":
         rep = os.path.join(d, "fig5_small.regress.json")
         with open(rep) as f:
