@@ -55,3 +55,20 @@ def test_require_agrees_with_the_cli():
 def test_require_bad_parameter_is_a_value_error():
     with pytest.raises(ValueError, match="not a numeric parameter"):
         roasweep.require("medium", 1, (1, 2))
+
+
+@needs_design
+def test_roa_with_tuning_design_gives_the_designed_point_and_its_gains_replay():
+    # roa(tuning="design") is the CLI's `roa --tuning design` (same JSON), never worse than
+    # the tuned controller, and its gain_* keys given back as gains reproduce its ROA'.
+    kw = dict(model="em1d", v_min=0, v_max=12, tuning="design", design_global_points=8, design_max_evaluations=60)
+    ours = roasweep.roa(**kw)
+    flags = [a for k, v in kw.items() for a in ("--" + k.replace("_", "-"), str(v))]
+    theirs = json.loads(cli("roa", "--json", *flags).stdout)
+    assert ours["gain_lead_gain"] == theirs["gain_lead_gain"] and ours["P_mm"] == theirs["P_mm"]
+    assert ours["P_mm"] >= ours["tuned_P_mm"]
+    assert ours["check_agrees"] is True
+    gains = [ours["gain_lead_gain"], ours["gain_lead_zero"], ours["gain_lead_pole"]]
+    replay = roasweep.roa(model="em1d", v_min=0, v_max=12, gains=gains)
+    assert replay["x_L_mm"] == ours["x_L_mm"]
+    assert replay["x_H_mm"] == ours["x_H_mm"]
