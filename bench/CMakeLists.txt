@@ -29,3 +29,10 @@ target_link_libraries(roasweep_certified_share PRIVATE roasweep_sweeps)
 # Controller design, requirements and the one-query cost (docs/design.md).
 add_executable(roasweep_design_bench design_bench.cpp)
 target_link_libraries(roasweep_design_bench PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
+# The compass design against NLopt's derivative-free algorithms (docs/design.md), when
+# NLopt's C++ package (libnlopt-cxx-dev) is installed.
+find_package(NLopt CONFIG QUIET)
+if(NLopt_FOUND)
+  add_executable(roasweep_design_nlopt design_nlopt.cpp)
+  target_link_libraries(roasweep_design_nlopt PRIVATE roasweep_sweeps ${NLOPT_LIBRARIES})
+endif()

@@ -8,6 +8,7 @@ ROASWEEP_PACKAGES=(
   googletest libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   python3 python3-h5py python3-matplotlib python3-numpy
   python3-dev pybind11-dev python3-xarray python3-h5netcdf python3-pytest
+  libnlopt-cxx-dev  # bench/design_nlopt.cpp only: the design against NLopt (docs/design.md)
 )
 missing=()
 for p in "${ROASWEEP_PACKAGES[@]}" ${ROASWEEP_EXTRA_PACKAGES:-}; do
