@@ -241,6 +241,7 @@ int run_design(DesignCmd& c, const CLI::App& sub, const ModelSpec& spec) {
     remove_dead_temporaries(c.out);
   }
   const Configured conf = resolve_settings(c.settings, sub);
+  refuse_design_tuning(conf.solve, "design", "leave --tuning out (this command designs; its options are --global-points, ...)");
   FileDataSource data;
   const DesignReport r = design_point(spec, conf.params, data, conf.solve, c.design);
   std::string given, replay_given;  // the replay leaves the tuning out: the gains replace it

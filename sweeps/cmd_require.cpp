@@ -10,6 +10,7 @@
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"
 #include "sweeps/design_cli.h"
+#include "sweeps/design_point.h"
 #include "sweeps/require.h"
 #include "sweeps/results_schema.h"
 #include "sweeps/settings.h"
@@ -136,6 +137,7 @@ struct RequireCmd {
 int run_require(RequireCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   const RequireSpec r = require_spec(spec, c.q);
   const Configured conf = resolve_settings(c.settings, sub);
+  refuse_design_tuning(conf.solve, "require", "give --design to design the controller at every trial");
   FileDataSource data;
   const RequireResult res = require_parameter(spec, conf.params, data, conf.solve, r);
   const ParamSpec& ps = *spec.find(r.param);

@@ -27,6 +27,7 @@
 #include "sweeps/api.h"
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"
+#include "sweeps/design_point.h"
 #include "sweeps/results_schema.h"
 #include "sweeps/run_results.h"
 #include "sweeps/run_files.h"
@@ -565,6 +566,7 @@ SliceSolved solve_slice(const ModelSpec& spec, const Configured& conf, int threa
 int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   choose_analysis(c);
   const Configured conf = resolve_settings(c.settings, sub);
+  refuse_design_tuning(conf.solve, "slice", "design the point with 'roasweep design' and give its gains as --gains");
   parse_fail_on(c.fail_on);  // checked before any simulation
   if (c.out_given) {
     // Checked before any simulation, against the data files the model reads.

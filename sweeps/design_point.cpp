@@ -129,4 +129,9 @@ PointResult solve_any_point(const ModelSpec& spec, const ParamValues& params, co
   return st.design ? solve_design_point(spec, params, data, st, integ) : solve_point(spec, params, data, st, integ);
 }
 
+void refuse_design_tuning(const SolveSettings& st, const std::string& command, const std::string& instead) {
+  if (st.design)
+    throw InputError(command + ": tuning = design applies to roa, run and Python roa() (a designed point); " + instead);
+}
+
 }  // namespace roasweep

@@ -44,6 +44,10 @@ PointResult solve_any_point(const ModelSpec& spec, const ParamValues& params, co
 void check_design_tolerances(const ClosedLoop& loop, const SolveSettings& settings, Integrator& integ,
                              PointResult& r);
 
+// Commands that do not design per point (design, require, slice) refuse tuning = "design"
+// instead of ignoring it: InputError naming `command` and what to use instead.
+void refuse_design_tuning(const SolveSettings& settings, const std::string& command, const std::string& instead);
+
 // The result columns of a designed point (sweeps/design_schema.cpp); none unless settings.design.
 struct ResultColumn;
 void design_columns(const ModelSpec& spec, const SolveSettings& settings, std::vector<ResultColumn>& cols);

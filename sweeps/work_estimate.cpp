@@ -67,10 +67,11 @@ WorkEstimate estimate_work(const SolveSettings& st, bool tunable) {
       break;
   }
   w.per_point = line + tuning + w.analysis;
-  // A designed point: its tuned controller, then the candidates (most are excluded by one or
-  // two runs, a measured average of 2.4-3.5 simulations on the Fig. 5 media; docs/design.md),
-  // then the designed controller's ROA' and its check.
-  if (st.design) w.per_point += tuning + line + 4.0 * st.design_options.max_evaluations / 2.0 + line;
+  // A designed point: its tuned controller, then the candidates at 2 simulations each up to
+  // the budget (most are excluded by one or two runs; the Fig. 5 designs took 232-812
+  // candidates and 700-3100 simulations per point, docs/design.md), then the designed
+  // controller's ROA' and its check.
+  if (st.design) w.per_point += tuning + 2.0 * line + 2.0 * st.design_options.max_evaluations;
   return w;
 }
 

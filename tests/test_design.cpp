@@ -305,7 +305,9 @@ values = ["vacuum", "soybean_oil"]
     const PointResult b = solve_point(*cfg.spec, cfg.points[i].params, data, bt, integ);
     EXPECT_EQ(b.roa.payoff(), rec.number("tuned_P", NAN));
     EXPECT_EQ(b.tuning, rec.number("tuned_beta", NAN));
-    if (i == 1) EXPECT_GT(rec.number("P_gain", 0), tol);  // soybean oil, T_s = 0.5 s: the design gains
+    if (i == 1) {  // soybean oil, T_s = 0.5 s: the design gains
+      EXPECT_GT(rec.number("P_gain", 0), tol);
+    }
   }
 }
 
@@ -317,6 +319,11 @@ TEST(DesignSweepTest, DesignSettingsAreCheckedTogether) {
   EXPECT_THROW(pm_config({{"design_max_evaluations", "100"}}), InputError);  // needs tuning = design
   EXPECT_EQ(pm_config({{"tuning", "design"}, {"design_max_evaluations", "100"}}).solve.design_options.max_evaluations,
             100);
+  // The commands that do not design per point refuse it rather than ignore it.
+  SolveSettings st = pm_config({{"tuning", "design"}}).solve;
+  EXPECT_THROW(refuse_design_tuning(st, "slice", "use --gains"), InputError);
+  st.design = false;
+  EXPECT_NO_THROW(refuse_design_tuning(st, "slice", "use --gains"));
 }
 
 // ---------------------------------------------------------------------- require ----
