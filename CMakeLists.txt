@@ -20,8 +20,9 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string operator+
   # (GCC bug 105329, fixed in GCC 13), and the same operator+ gives false
-  # -Wstringop-overflow positives once it comes from a precompiled header; silence those two.
-  add_compile_options(-Wno-restrict -Wno-stringop-overflow)
+  # -Wstringop-overflow and -Warray-bounds positives once it comes from a precompiled header
+  # (GCC bug 105651); silence those three.
+  add_compile_options(-Wno-restrict -Wno-stringop-overflow -Wno-array-bounds)
 endif()
 # Designated initialisers (ParamSpec rows) leave fields with in-class defaults out on
 # purpose; GCC's -Wextra still reports them as missing in some contexts (GCC bug 96868).
