@@ -7,7 +7,9 @@
 // The objective handed to NLopt: P when feasible; -(T - T_s) x 1 mm/s when the settling run
 // is too slow (a slope towards feasibility); -1 m when z has no controller. Every result is
 // re-evaluated as `roa --gains` evaluates it (solve_point), so all rows compare the same P.
-// Usage: roasweep_design_nlopt [points...]  (points: medium:S_mm_per_s:T_s; default three)
+// With --dense N: a grid of N points per coordinate over the whole box instead, with the
+// compass design of the same point beside it (how far the design is from a dense search).
+// Usage: roasweep_design_nlopt [--dense N] [points...]  (points: medium:S_mm_per_s:T_s; default three)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -132,20 +134,68 @@ void run(const Point& pt) {
   }
 }
 
+// A dense grid of n points per coordinate over the whole box (n^dim evaluations of the same
+// objective), against the compass design of the same point: how far the design is from it.
+void dense(const Point& pt, int n) {
+  const ModelSpec& spec = find_model("pm_levitation");
+  const Configured conf = configure_from_text(
+      spec, {{"medium", pt.medium}, {"slew_rate", std::to_string(pt.slew_mm_s)},
+             {"settling_max", std::to_string(pt.settling_max_s)}});
+  DesignOptions d;
+  d.threads = 1;
+  const DesignReport r = design_point(spec, conf.params, bench::data(), conf.solve, d);
+  const auto system = spec.build(conf.params, bench::data());
+  Integrator integ;
+  Eval e{system.get(), &conf.solve, &integ, {}};
+  const std::size_t dim = r.space.lo.size();
+  long total = 1;
+  for (std::size_t i = 0; i < dim; ++i) total *= n;
+  const auto t0 = Clock::now();
+  std::vector<double> z(dim);
+  long feasible = 0;
+  for (long k = 0; k < total; ++k) {
+    long q = k;
+    for (std::size_t i = 0; i < dim; ++i) {
+      z[i] = r.space.lo[i] + (r.space.hi[i] - r.space.lo[i]) * static_cast<double>(q % n) / (n - 1);
+      q /= n;
+    }
+    feasible += objective(static_cast<unsigned>(dim), z.data(), nullptr, &e) >= 0;
+  }
+  const double w = std::chrono::duration<double>(Clock::now() - t0).count();
+  double T = NAN;
+  const double P = replay_P(spec, conf, system->design_gains(e.best_z), T);
+  std::printf("%s, S = %g mm/s, T_s = %g s: dense grid %d^%zu = %ld points (%ld feasible), %ld simulations, %.1f s\n",
+              pt.medium.c_str(), pt.slew_mm_s, pt.settling_max_s, n, dim, total, feasible, e.sims, w);
+  std::printf("  P(beta*) = %.4f mm; compass design P = %.4f mm (%zu candidates); dense grid best P = %.4f mm "
+              "(T = %.3f s) at z = (", r.tuned.roa.payoff() * 1e3, r.design.roa.payoff() * 1e3,
+              r.search.evaluations.size(), P * 1e3, T);
+  for (std::size_t i = 0; i < dim; ++i) std::printf("%s%.3g", i ? ", " : "", e.best_z[i]);
+  std::printf(")\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   std::vector<Point> pts;
+  int dense_n = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--dense" && i + 1 < argc) {
+      dense_n = std::stoi(argv[++i]);
+      continue;
+    }
     const auto c1 = a.find(':'), c2 = a.find(':', c1 + 1);
     if (c1 == std::string::npos || c2 == std::string::npos) {
-      std::fprintf(stderr, "usage: %s [medium:S_mm_per_s:T_s ...]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--dense N] [medium:S_mm_per_s:T_s ...]\n", argv[0]);
       return 2;
     }
     pts.push_back({a.substr(0, c1), std::stod(a.substr(c1 + 1, c2 - c1 - 1)), std::stod(a.substr(c2 + 1))});
   }
   if (pts.empty()) pts = {{"soybean_oil", 81.62, 0.5}, {"olive_oil", 81.62, 1.0}, {"corn_syrup", 81.62, 1.0}};
-  for (const Point& p : pts) run(p);
+  for (const Point& p : pts) {
+    if (dense_n >= 2) dense(p, dense_n);
+    else run(p);
+  }
   return 0;
 }
