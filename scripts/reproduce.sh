@@ -84,7 +84,7 @@ design_sweep() {
   echo "reproduce: $cfg sweep: $(secs "$t0") s"
   "$py" outputs/plot/plot_design.py "results/$cfg.h5" "results/$cfg.png" "results/$cfg.md"
 }
-for cfg in design_vs_slew design_em1d_set_point design_ce152_set_position; do
+for cfg in design_vs_slew design_em1d_set_point design_em2d_horizontal_current design_ce152_set_position; do
   design_sweep "$cfg"
 done
 for plane in x,v_x x,y; do
@@ -111,7 +111,7 @@ echo "Status flags (points per flag; roasweep info FILE for each point):"
 written=(results/fig5.h5 results/fig6.h5 results/fig7.h5 results/em1d_set_point.h5 results/em2d_vertical_gain.h5
          results/em2d_horizontal_current.h5 results/ce152_set_position.h5 results/basin_vs_slew.h5
          results/slice_area_vs_slew.h5 results/design_vs_slew.h5 results/design_em1d_set_point.h5
-         results/design_ce152_set_position.h5)
+         results/design_em2d_horizontal_current.h5 results/design_ce152_set_position.h5)
 FAILING="$failing" "$py" - "${written[@]}" <<'PY' || status=1
 import os
 import sys
