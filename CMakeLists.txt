@@ -12,7 +12,7 @@ endif()
 option(ROASWEEP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ROASWEEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ROASWEEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(ROASWEEP_PCH "Precompile the external headers each library and the tests parse (Eigen, CLI11, toml++, nlohmann/json, GoogleTest)" ON)
+option(ROASWEEP_PCH "Precompile the external headers the tests parse (GoogleTest, Eigen, nlohmann/json)" ON)
 option(ROASWEEP_MPI "Optional: distribute the points of 'mpirun -np K roasweep run' over MPI ranks (OpenMPI)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -20,9 +20,8 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string operator+
   # (GCC bug 105329, fixed in GCC 13), and the same operator+ gives false
-  # -Wstringop-overflow and -Warray-bounds positives once it comes from a precompiled header
-  # (GCC bug 105651); silence those three.
-  add_compile_options(-Wno-restrict -Wno-stringop-overflow -Wno-array-bounds)
+  # -Wstringop-overflow positives once it comes from a precompiled header; silence those two.
+  add_compile_options(-Wno-restrict -Wno-stringop-overflow)
 endif()
 # Designated initialisers (ParamSpec rows) leave fields with in-class defaults out on
 # purpose; GCC's -Wextra still reports them as missing in some contexts (GCC bug 96868).

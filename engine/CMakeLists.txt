@@ -5,10 +5,3 @@ target_include_directories(roasweep_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roasweep_engine PUBLIC Eigen3::Eigen SUNDIALS::cvode_dense)
 # region.cpp and design.cpp run their jobs over the scheduler (engine/scheduler.h, OpenMP).
 target_link_libraries(roasweep_engine PRIVATE OpenMP::OpenMP_CXX)
-if(ROASWEEP_PCH)
-  # Eigen and the standard library, parsed by nearly every file here: precompiled once per
-  # library (docs/architecture.md, "Build"). Project headers stay out, so each file still
-  # includes what it uses.
-  target_precompile_headers(roasweep_engine PRIVATE
-    <Eigen/Dense> <algorithm> <cmath> <functional> <memory> <optional> <stdexcept> <string> <vector>)
-endif()

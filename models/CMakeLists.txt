@@ -1,7 +1,3 @@
 add_library(roasweep_models STATIC model.cpp design_space.cpp pm_design.cpp registry.cpp pm_levitation.cpp pm_certificate.cpp ce152_certificate.cpp
   em_lead.cpp em1d.cpp em2d.cpp ce152.cpp ce152_ident.cpp)
 target_link_libraries(roasweep_models PUBLIC roasweep_engine)
-if(ROASWEEP_PCH)
-  target_precompile_headers(roasweep_models PRIVATE   # as roasweep_engine's (engine/CMakeLists.txt)
-    <Eigen/Dense> <algorithm> <cmath> <functional> <memory> <optional> <stdexcept> <string> <vector>)
-endif()

@@ -10,13 +10,6 @@ target_compile_definitions(roasweep_sweeps PRIVATE
   ROASWEEP_DEFAULT_DATA_DIR="${ROASWEEP_DATA_DIR}")
 target_link_libraries(roasweep_sweeps PUBLIC roasweep_models roasweep_outputs CLI11::CLI11
   tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
-if(ROASWEEP_PCH)
-  # CLI11 is header-only and parsed by every command file; with nlohmann/json and Eigen it is
-  # most of a command file's parse time: precompiled once (docs/architecture.md, "Build").
-  target_precompile_headers(roasweep_sweeps PRIVATE
-    <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Dense> <algorithm> <chrono> <cmath> <functional>
-    <iostream> <map> <memory> <optional> <string> <vector>)
-endif()
 
 if(ROASWEEP_MPI)
   # Optional (docs/cluster.md): Debian libopenmpi-dev; the default build does not need MPI.
