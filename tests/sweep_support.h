@@ -1,8 +1,8 @@
-// Helpers shared by the end-to-end reliability tests (tests/test_reliability.cpp): temp
-// directories, running and spawning the CLI, waiting on the journal, and comparing two results
-// files while ignoring the volatile provenance (kVolatileRootAttrs, kVolatileDatasets of
-// sweeps/runner.h). Copied from tests/test_sweep_runs.cpp, extended with an environment for
-// the child and an optional drop of root's file-permission override.
+// Helpers shared by the end-to-end tests of the CLI (tests/test_sweep_runs.cpp,
+// tests/test_reliability.cpp): temp directories, running and spawning the CLI (with an
+// environment for the child and an optional drop of root's file-permission override),
+// waiting on the journal, reading a dataset. Two results files are compared by
+// tests/results_diff.h.
 #pragma once
 #include "outputs/h5.h"
 #include "outputs/journal.h"
@@ -141,55 +141,6 @@ inline bool signal_after(pid_t pid, const fs::path& journal, std::size_t lines, 
   ::kill(pid, sig);
   ::waitpid(pid, status, 0);
   return true;
-}
-
-// Differences between two results files, ignoring kVolatileRootAttrs and kVolatileDatasets.
-inline std::vector<std::string> compare_results(const fs::path& a, const fs::path& b) {
-  std::vector<std::string> diffs;
-  h5::Handle fa = h5::open_file_read(a.string()), fb = h5::open_file_read(b.string());
-  auto volatile_attr = [](const std::string& n) {
-    return std::find(kVolatileRootAttrs.begin(), kVolatileRootAttrs.end(), n) != kVolatileRootAttrs.end();
-  };
-  const auto an = h5::attr_names(fa), bn = h5::attr_names(fb);
-  if (an != bn) diffs.push_back("root attribute names differ");
-  for (const std::string& n : an) {
-    if (volatile_attr(n) || std::find(bn.begin(), bn.end(), n) == bn.end()) continue;
-    std::string va, vb;
-    try {
-      va = h5::read_attr_string(fa, n);
-      vb = h5::read_attr_string(fb, n);
-    } catch (const std::exception&) {
-      const double x = h5::read_attr_number(fa, n), y = h5::read_attr_number(fb, n);
-      if (std::memcmp(&x, &y, sizeof x) != 0) diffs.push_back("root attribute " + n);
-      continue;
-    }
-    if (va != vb) diffs.push_back("root attribute " + n + ": '" + va + "' vs '" + vb + "'");
-  }
-  for (const std::string group : {"axes", "results", "derived"}) {
-    h5::Handle ga = h5::open_group(fa, group), gb = h5::open_group(fb, group);
-    const auto ma = h5::members(ga), mb = h5::members(gb);
-    if (ma != mb) {
-      diffs.push_back("/" + group + " members differ");
-      continue;
-    }
-    for (const std::string& m : ma) {
-      const std::string full = group + "/" + m;
-      if (std::find(kVolatileDatasets.begin(), kVolatileDatasets.end(), full) != kVolatileDatasets.end()) continue;
-      const auto ia = h5::dataset_info(ga, m), ib = h5::dataset_info(gb, m);
-      if (ia.dims != ib.dims || ia.type_name != ib.type_name) {
-        diffs.push_back(full + ": shape or type differs");
-        continue;
-      }
-      if (ia.is_string) {
-        if (h5::read_strings(ga, m) != h5::read_strings(gb, m)) diffs.push_back(full);
-      } else {
-        const auto va = h5::read_numbers(ga, m), vb = h5::read_numbers(gb, m);
-        if (va.size() != vb.size() || std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)) != 0)
-          diffs.push_back(full);
-      }
-    }
-  }
-  return diffs;
 }
 
 inline std::vector<double> dataset(const fs::path& file, const std::string& name) {

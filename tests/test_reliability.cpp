@@ -9,6 +9,7 @@
 // moments come from a fixed-seed LCG, triggered by journal contents plus a random delay, not
 // by absolute clocks. The full-disk test needs mount(2) (root in a container that allows it);
 // elsewhere it is skipped and the injected ENOSPC tests (outputs/fault.h) cover the same code.
+#include "results_diff.h"
 #include "sweep_support.h"
 
 #include <sys/mount.h>
@@ -25,24 +26,8 @@ namespace {
 using namespace sweeptest;
 
 // 40 points, fixed beta, coarse tolerance: ~0.05 s of CPU each (as tests/test_sweep_runs.cpp).
-const std::string kSweep = R"(# reliability test sweep
-[model]
-radius_mm = 0.5
-[controller]
-beta = 1e-6
-[roa]
-tol_mm = 0.05
-[sweep]
-mode = "grid"
-[[sweep.axis]]
-key = "medium"
-values = ["vacuum", "soybean_oil"]
-[[sweep.axis]]
-key = "slew_rate_mm_per_s"
-start = 30
-stop = 160  # all 40 points ok (status 0): soybean oil is extrapolated from 173 mm/s up
-count = 20
-)";
+// The shared small sweep (40 points, fixed beta, coarse tolerance).
+const std::string kSweep = slurp(std::string(ROASWEEP_SOURCE_DIR) + "/tests/fixtures/small_sweep.toml");
 constexpr std::size_t kPoints = 40;
 
 class Reliability : public ::testing::Test {
@@ -68,7 +53,7 @@ class Reliability : public ::testing::Test {
     return "run " + quote(config().string()) + " --quiet --threads 2 -o " + quote(out.string()) + " " + extra;
   }
   static void expect_equal_to_reference(const fs::path& out) {
-    const auto d = compare_results(ref(), out);
+    const auto d = differences(ref(), out);
     EXPECT_TRUE(d.empty()) << d.size() << " differences, first: " << d.front();
   }
   static TempDir* dir_;

@@ -29,188 +29,30 @@
 #include <string>
 #include <vector>
 
+#include "results_diff.h"
+#include "sweep_support.h"
+
 
 namespace fs = std::filesystem;
 
 namespace roasweep {
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using namespace sweeptest;
 
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "roasweep-test-XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::vector<std::string> files() const {
-    std::vector<std::string> v;
-    for (const auto& e : fs::directory_iterator(path)) v.push_back(e.path().filename().string());
-    std::sort(v.begin(), v.end());
-    return v;
-  }
-};
-
-struct RunResult {
-  int status = -1;
-  std::string err;
-};
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-// Runs the CLI with `args` (already quoted), stdout to /dev/null unless `out` is given.
-RunResult run_cli(const std::string& args, const fs::path& errfile, std::string* out = nullptr) {
-  const fs::path outfile = errfile.string() + ".out";
-  const std::string cmd = quote(ROASWEEP_BINARY) + " " + args + " >" + quote(outfile.string()) +
-                          " 2>" + quote(errfile.string());
-  const int rc = std::system(cmd.c_str());
-  RunResult r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  r.err = slurp(errfile);
-  if (out) *out = slurp(outfile);
-  fs::remove(errfile);
-  fs::remove(outfile);
-  return r;
-}
-
-// Starts the CLI in the background; returns its pid.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& errfile) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(errfile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 2);
-    std::vector<char*> argv;
-    std::string bin = ROASWEEP_BINARY;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(bin.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-std::size_t lines_in(const fs::path& p) {
-  const std::string s = slurp(p);
-  return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
-}
-
-// Waits (polling the journal, not a clock) until it holds `lines` complete lines, then
-// sends `sig`. Returns false if the run ended first.
-bool signal_after(pid_t pid, const fs::path& journal, std::size_t lines, int sig, int* status) {
-  for (long i = 0; i < 2000000; ++i) {
-    int st = 0;
-    if (::waitpid(pid, &st, WNOHANG) == pid) {
-      *status = st;
-      return false;
-    }
-    if (fs::exists(journal) && lines_in(journal) >= lines) break;
-    ::usleep(1000);
-  }
-  ::kill(pid, sig);
-  ::waitpid(pid, status, 0);
-  return true;
-}
-
-// Differences between two results files, ignoring kVolatileRootAttrs and kVolatileDatasets.
-std::vector<std::string> compare_results(const fs::path& a, const fs::path& b) {
-  std::vector<std::string> diffs;
-  h5::Handle fa = h5::open_file_read(a.string()), fb = h5::open_file_read(b.string());
-  auto volatile_attr = [](const std::string& n) {
-    return std::find(kVolatileRootAttrs.begin(), kVolatileRootAttrs.end(), n) != kVolatileRootAttrs.end();
-  };
-  const auto an = h5::attr_names(fa), bn = h5::attr_names(fb);
-  if (an != bn) diffs.push_back("root attribute names differ");
-  for (const std::string& n : an) {
-    if (volatile_attr(n) || std::find(bn.begin(), bn.end(), n) == bn.end()) continue;
-    std::string va, vb;
-    try {
-      va = h5::read_attr_string(fa, n);
-      vb = h5::read_attr_string(fb, n);
-    } catch (const std::exception&) {
-      const double x = h5::read_attr_number(fa, n), y = h5::read_attr_number(fb, n);
-      if (std::memcmp(&x, &y, sizeof x) != 0) diffs.push_back("root attribute " + n);
-      continue;
-    }
-    if (va != vb) diffs.push_back("root attribute " + n + ": '" + va + "' vs '" + vb + "'");
-  }
-  for (const std::string group : {"axes", "results", "derived"}) {
-    h5::Handle ga = h5::open_group(fa, group), gb = h5::open_group(fb, group);
-    const auto ma = h5::members(ga), mb = h5::members(gb);
-    if (ma != mb) {
-      diffs.push_back("/" + group + " members differ");
-      continue;
-    }
-    for (const std::string& m : ma) {
-      const std::string full = group + "/" + m;
-      if (std::find(kVolatileDatasets.begin(), kVolatileDatasets.end(), full) != kVolatileDatasets.end()) continue;
-      const auto ia = h5::dataset_info(ga, m), ib = h5::dataset_info(gb, m);
-      if (ia.dims != ib.dims || ia.type_name != ib.type_name) {
-        diffs.push_back(full + ": shape or type differs");
-        continue;
-      }
-      if (ia.is_string) {
-        if (h5::read_strings(ga, m) != h5::read_strings(gb, m)) diffs.push_back(full);
-      } else {
-        const auto va = h5::read_numbers(ga, m), vb = h5::read_numbers(gb, m);
-        if (va.size() != vb.size() || std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)) != 0)
-          diffs.push_back(full);
-      }
-    }
-  }
-  return diffs;
-}
-
-std::vector<double> dataset(const fs::path& file, const std::string& name) {
-  h5::Handle f = h5::open_file_read(file.string());
-  return h5::read_numbers(f, name);
-}
-
-// 40 points, fixed beta (no optimisation): ~0.05 s of CPU each.
-const std::string kSmallSweep = R"(# test sweep
-[model]
-radius_mm = 0.5
-[controller]
-beta = 1e-6
-[roa]
-tol_mm = 0.05
-[sweep]
-mode = "grid"
-[[sweep.axis]]
-key = "medium"
-values = ["vacuum", "soybean_oil"]
-[[sweep.axis]]
-key = "slew_rate_mm_per_s"
-start = 30
-stop = 160  # all 40 points ok (status 0): soybean oil is extrapolated from 173 mm/s up
-count = 20
-)";
+// The shared small sweep (40 points, fixed beta, coarse tolerance).
+const std::string kSmallSweep = slurp(std::string(ROASWEEP_SOURCE_DIR) + "/tests/fixtures/small_sweep.toml");
 
 class SweepRuns : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     write(dir_->path / "small.toml", kSmallSweep);
-    const RunResult r2 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 2 -o " +
+    const CliResult r2 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 2 -o " +
                                      quote(ref2().string()),
                                  dir_->path / "err");
     if (r2.status != 0) return fail_setup("run --threads 2: exit " + std::to_string(r2.status) + ": " + r2.err);
-    const RunResult r1 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 1 -o " +
+    const CliResult r1 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 1 -o " +
                                      quote(ref1().string()),
                                  dir_->path / "err");
     if (r1.status != 0) return fail_setup("run --threads 1: exit " + std::to_string(r1.status) + ": " + r1.err);
@@ -233,7 +75,7 @@ TempDir* SweepRuns::dir_ = nullptr;
 
 TEST_F(SweepRuns, OneAndTwoThreadsGiveIdenticalDatasets) {
   ASSERT_TRUE(fs::exists(ref1()) && fs::exists(ref2()));
-  const auto d = compare_results(ref1(), ref2());
+  const auto d = differences(ref1(), ref2());
   EXPECT_TRUE(d.empty()) << d.front();
   // The journal is removed after a successful run.
   EXPECT_FALSE(fs::exists(ref1().string() + ".journal"));
@@ -253,11 +95,11 @@ TEST_F(SweepRuns, SigkillPartWayThenResumeEqualsTheUninterruptedRun) {
   ASSERT_TRUE(fs::exists(journal));
   const std::size_t kept = lines_in(journal) - 1;  // header line
   ASSERT_LT(kept, 40u);
-  const RunResult r = run_cli("run " + quote(config().string()) + " --threads 2 --resume -o " + quote(out.string()),
+  const CliResult r = run_cli("run " + quote(config().string()) + " --threads 2 --resume -o " + quote(out.string()),
                               t.path / "err2");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find(std::to_string(kept) + " already done (resumed)"), std::string::npos) << r.err;
-  const auto d = compare_results(ref2(), out);
+  const auto d = differences(ref2(), out);
   EXPECT_TRUE(d.empty()) << d.front();
   h5::Handle f = h5::open_file_read(out.string());
   EXPECT_EQ(h5::read_attr_number(f, "resumed_points"), static_cast<double>(kept));
@@ -275,11 +117,11 @@ TEST_F(SweepRuns, TruncatedLastJournalRecordIsDetectedAndRedone) {
   const std::size_t last_start = j.rfind('\n', j.size() - 2) + 1;
   j.resize(last_start + (j.size() - last_start) / 2);
   write(journal, j);
-  const RunResult r = run_cli("run " + quote(config().string()) + " --threads 2 --resume -o " + quote(out.string()),
+  const CliResult r = run_cli("run " + quote(config().string()) + " --threads 2 --resume -o " + quote(out.string()),
                               t.path / "err2");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("truncated last record"), std::string::npos) << r.err;
-  const auto d = compare_results(ref2(), out);
+  const auto d = differences(ref2(), out);
   EXPECT_TRUE(d.empty()) << d.front();
 }
 
@@ -297,12 +139,12 @@ TEST_F(SweepRuns, SigintStopsWithAMessageAndTheRunCanBeResumed) {
   EXPECT_NE(err.find("--resume"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(out));
   // Without --resume or --force the journal is not silently discarded.
-  RunResult r = run_cli("run " + quote(config().string()) + " -o " + quote(out.string()), t.path / "err2");
+  CliResult r = run_cli("run " + quote(config().string()) + " -o " + quote(out.string()), t.path / "err2");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("use --resume"), std::string::npos) << r.err;
   r = run_cli("run " + quote(config().string()) + " --quiet --resume -o " + quote(out.string()), t.path / "err3");
   ASSERT_EQ(r.status, 0) << r.err;
-  const auto d = compare_results(ref2(), out);
+  const auto d = differences(ref2(), out);
   EXPECT_TRUE(d.empty()) << d.front();
 }
 
@@ -311,7 +153,7 @@ TEST_F(SweepRuns, ExistingOutputIsNotOverwrittenWithoutForce) {
   const fs::path out = t.path / "x.h5";
   fs::copy_file(ref2(), out);
   const auto before = fs::last_write_time(out);
-  RunResult r = run_cli("run " + quote(config().string()) + " -o " + quote(out.string()), t.path / "e");
+  CliResult r = run_cli("run " + quote(config().string()) + " -o " + quote(out.string()), t.path / "e");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("exists; use --force"), std::string::npos) << r.err;
   EXPECT_EQ(fs::last_write_time(out), before);
@@ -320,13 +162,13 @@ TEST_F(SweepRuns, ExistingOutputIsNotOverwrittenWithoutForce) {
 
 TEST_F(SweepRuns, InfoSummarisesAResultsFile) {
   std::string out;
-  const RunResult r = run_cli("info " + quote(ref2().string()), dir_->path / "einfo", &out);
+  const CliResult r = run_cli("info " + quote(ref2().string()), dir_->path / "einfo", &out);
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* s : {"roasweep-results version 2", "dimensions: medium x slew_rate\n", "slew_rate: 20 values from 0.03 to 0.16 m/s",
                         "medium: 2 values {vacuum, soybean_oil}", "x_L", "float64 (2, 20)",
                         "status: 40 of 40 points ok"})
     EXPECT_NE(out.find(s), std::string::npos) << s << " not in:\n" << out;
-  const RunResult bad = run_cli("info " + quote(config().string()), dir_->path / "einfo2");
+  const CliResult bad = run_cli("info " + quote(config().string()), dir_->path / "einfo2");
   EXPECT_EQ(bad.status, 2);
 }
 
@@ -337,7 +179,7 @@ TEST_F(SweepRuns, ResumeRefusesAJournalOfAnotherConfig) {
   header.texts["fingerprint"] = "00000000";  // not this config's
   header.numbers["points"] = 40;
   { JournalWriter w(out.string() + ".journal", header); }
-  const RunResult r = run_cli("run " + quote(config().string()) + " --resume -o " + quote(out.string()),
+  const CliResult r = run_cli("run " + quote(config().string()) + " --resume -o " + quote(out.string()),
                               t.path / "e");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("was written for a different config or program"), std::string::npos) << r.err;
@@ -379,7 +221,7 @@ TEST(BadConfigs, ExitTwoWithAClearMessageAndTouchNoFile) {
       return s;
     };
     write(t.path / "bad.toml", c.body + "[output]\npath = \"" + dir + "/out.h5\"\n");
-    const RunResult r = run_cli("run " + quote((t.path / "bad.toml").string()) + " " + subst(c.extra),
+    const CliResult r = run_cli("run " + quote((t.path / "bad.toml").string()) + " " + subst(c.extra),
                                 fs::temp_directory_path() / ("roasweep-bad-" + std::to_string(::getpid())));
     EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(subst(c.expected)), std::string::npos) << c.name << ": " << r.err;
@@ -396,7 +238,7 @@ class Trends : public ::testing::Test {
   fs::path run(const std::string& name, const std::string& body, const std::string& args = "") {
     write(dir_.path / (name + ".toml"), "[roa]\ntol_mm = 0.05\n" + body);
     const fs::path out = dir_.path / (name + ".h5");
-    const RunResult r = run_cli("run " + quote((dir_.path / (name + ".toml")).string()) + " --quiet -o " +
+    const CliResult r = run_cli("run " + quote((dir_.path / (name + ".toml")).string()) + " --quiet -o " +
                                     quote(out.string()) + " " + args,
                                 dir_.path / "err");
     // 0, or 1 when points carry status flags (e.g. corn syrup: extrapolated); the file is written.
@@ -441,7 +283,7 @@ TEST_F(Trends, OptimisedBetaResultsAreThreadIndependentToo) {
   const fs::path a = dir_.path / "opt-1thread.h5";
   fs::rename(run("opt", body, "--threads 1"), a);  // same config file: same config_path
   const fs::path b = run("opt", body, "--threads 2");
-  const auto d = compare_results(a, b);
+  const auto d = differences(a, b);
   EXPECT_TRUE(d.empty()) << d.front();
 }
 
