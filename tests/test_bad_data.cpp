@@ -2,7 +2,7 @@
 // is one clear error naming the file, the line and the offending value, with exit status 2,
 // through both `roasweep roa` and `roasweep run` — and `run` writes no file.
 //
-// The faults are those listed in the issue (NaN/Inf, negative or zero fields and distances,
+// The faults: bad values (NaN/Inf, negative or zero fields and distances,
 // unsorted or repeated distances, too few points for the fit order, non-numeric cells, an
 // empty file, a missing file) plus a wrong cell count and a missing column. The expected
 // line numbers follow from the files written here (line 1 is the header).

@@ -56,7 +56,7 @@ TEST_P(SeedGains, MatchReferenceAndResidual) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Issue2Reference, SeedGains,
+    IndependentReference, SeedGains,
     ::testing::Values(
         GainCase{1343.91, 0.0, 1e-6, {-6.5065191308, -0.1766484088, 4.8752219413, 0.0607774996}},
         GainCase{1343.91, 57.6923, 1e-5, {-2.38155598, -0.0315393275, 1.18192228, 0.0322326627}},

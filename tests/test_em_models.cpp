@@ -88,7 +88,7 @@ std::unique_ptr<System> build(const ModelSpec& spec, ParamValues v) {
 // ---------------------------------------------------------------------------- em1d --
 
 // §2.3: i_e = 0.346024896 A, v_e = 1.211087136 V (printed to 9 digits; tolerance 1e-9 A/V
-// would test the seed's own arithmetic, we use the 6 digits the issue lists: ±5e-7).
+// would test the seed's own arithmetic, we use 6 significant digits: ±5e-7).
 TEST(Em1d, EquilibriumCurrentAndVoltage) {
   const em::Plant p = em1d_plant();
   EXPECT_NEAR(p.i_e, 0.346025, 5e-7);

@@ -627,8 +627,8 @@ TEST(PmSensitivity, VacuumBoundariesDoNotMove) {
   EXPECT_FALSE(s.assumption_sensitive);
 }
 
-// Corn syrup, β = 1e-9 with the old 150 mm escape cut: x_L is decided by the cut (the
-// issue's finding), so doubling it moves x_L by millimetres: flagged.
+// Corn syrup, β = 1e-9 with the old 150 mm escape cut: x_L is decided by the cut, so
+// doubling it moves x_L by millimetres: flagged.
 TEST(PmSensitivity, CornSyrupWithTheOldCutIsFlagged) {
   static FileDataSource data;
   const ModelSpec& spec = pm::spec();
