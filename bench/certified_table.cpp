@@ -42,7 +42,7 @@ void row(const std::string& label, const ClosedLoop& loop, const ModelSpec& spec
   const auto ci = loop.certified_interval();
   Integrator integ;
   const IntegratorOptions io;
-  RoaOptions ro;
+  RoaOptions ro = bench::plain_roa();
   ro.tol = spec.default_tol;
   ro.scan_step = spec.default_scan_step;
   ro.scan_max = spec.default_scan_max;

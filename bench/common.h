@@ -13,6 +13,15 @@
 
 namespace roasweep::bench {
 
+// The plain ROA' search these benchmarks were measured with (bench/README.md): no certified
+// start of the scans, undecided runs not re-run (the project's defaults have both).
+inline RoaOptions plain_roa() {
+  RoaOptions r;
+  r.certify = false;
+  r.extend_undecided = false;
+  return r;
+}
+
 inline const DataSource& data() {
   static const FileDataSource source;
   return source;

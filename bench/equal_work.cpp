@@ -240,7 +240,7 @@ int engine(const std::vector<double>& agree_mm, const std::vector<double>& work_
               static_cast<double>(steps) / work_mm.size(), static_cast<double>(jacs) / work_mm.size(),
               with_roa ? "," : "\n}");
   if (!with_roa) return 0;
-  roasweep::RoaOptions ro;  // model defaults: tol 0.01 mm, scan 0.25 mm, max 50 mm
+  roasweep::RoaOptions ro = roasweep::bench::plain_roa();  // tol 0.01 mm, scan 0.25 mm, max 50 mm
   ro.check_interval = false;
   std::vector<double> tr;
   roasweep::RoaResult roa;

@@ -157,7 +157,7 @@ void BM_RoaSearch(benchmark::State& st) {
   const auto loop = rb::pm_loop(medium, 1e-6);
   Integrator integ;
   const IntegratorOptions io;
-  const RoaOptions ro;
+  const RoaOptions ro = bench::plain_roa();
   RoaResult r;
   for (auto _ : st) {
     r = find_roa(*loop, integ, io, ro);
@@ -197,7 +197,7 @@ void BM_BetaOptimisation(benchmark::State& st) {
   const LoopFactory make = [&](double b) { return system->close(b); };
   Integrator integ;
   const IntegratorOptions io;
-  const RoaOptions ro;
+  const RoaOptions ro = bench::plain_roa();
   const TuningOptions to;
   TuningResult r;
   for (auto _ : st) {
@@ -277,7 +277,7 @@ struct BetaObjective {
   const System& system;
   Integrator integ;
   IntegratorOptions io;
-  RoaOptions fast;
+  RoaOptions fast = bench::plain_roa();
   TuningOptions to;
   std::map<double, double> seen;  // log10 β → P; repeated points are not evaluated again
   explicit BetaObjective(const System& s) : system(s) { fast.check_interval = false; }

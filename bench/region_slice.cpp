@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
     const double cr0 = process_cpu_s();
     const auto t0 = std::chrono::steady_clock::now();
     constexpr int kRoaReps = 20;
-    for (int i = 0; i < kRoaReps; ++i) roa_sims = find_roa(*vacuum, integ, {}, RoaOptions{}).simulations();
+    for (int i = 0; i < kRoaReps; ++i) roa_sims = find_roa(*vacuum, integ, {}, bench::plain_roa()).simulations();
     wroa.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / kRoaReps);
     croa.push_back((process_cpu_s() - cr0) / kRoaReps);
     std::fflush(stdout);

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "engine/closed_loop.h"
+#include "engine/options.h"
 #include "engine/outcome.h"
 
 namespace roasweep {
@@ -75,7 +76,31 @@ struct IntegratorOptions {
   // 4-state loop outweighs the few steps a higher Adams order saves (seed 000, vacuum:
   // 5.7% fewer instructions for the same ROA', 1% more rhs evaluations).
   int max_order = 5;
+
+  // The numeric members with their valid ranges (engine/options.h), and the first
+  // violated constraint (nothing when valid).
+  static const std::vector<OptionField<IntegratorOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
 };
+
+inline const std::vector<OptionField<IntegratorOptions>>& IntegratorOptions::fields() {
+  using O = IntegratorOptions;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  static const std::vector<OptionField<O>> f = {
+      {"rtol", &O::rtol, {1e-14, 1e-1}},
+      {"atol", &O::atol, {1e-20, 1.0}},
+      {"horizon_s", &O::horizon_s, {1e-6, 1e6}, "s"},
+      {"max_steps", &O::max_steps, {1, 1e9}},
+      {"max_step_s", &O::max_step_s, {0, inf}, "s"},
+      {"stiff_threshold_per_s", &O::stiff_threshold_per_s, {0, inf, true}, "1/s"},
+      {"max_order", &O::max_order, {0, 12}},
+  };
+  return f;
+}
+
+inline std::optional<OptionViolation> IntegratorOptions::IsValid() const {
+  return check_fields(*this, fields(), "IntegratorOptions");
+}
 
 struct RunResult {
   Outcome outcome = Outcome::undecided;

@@ -192,6 +192,8 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
 
 RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                    const RoaOptions& ropt, const RoaHint* hint) {
+  require_valid(iopt);
+  require_valid(ropt);
   RoaResult r;
   RoaOptions o = ropt;
   if (ropt.certify && !hint) {
@@ -289,7 +291,9 @@ RoaSide rebisect(const ClosedLoop& loop, Integrator& integ, const IntegratorOpti
 RoaSensitivity roa_sensitivity(const ClosedLoop& loop, const RoaResult& nominal, Integrator& integ,
                                const IntegratorOptions& iopt, const RoaOptions& ropt,
                                const std::vector<Perturbation>& perturbations) {
-  (void)iopt;  // the nominal options; each perturbation carries its own
+  // The nominal options, checked; each perturbation carries its own (derived from them).
+  require_valid(iopt);
+  require_valid(ropt);
   RoaSensitivity s;
   double lo_min = nominal.low.boundary, lo_max = lo_min;
   double hi_min = nominal.high.boundary, hi_max = hi_min;

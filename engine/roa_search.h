@@ -26,10 +26,13 @@
 
 #include "engine/closed_loop.h"
 #include "engine/integrator.h"
+#include "engine/options.h"
 #include "engine/outcome.h"
 
 namespace roasweep {
 
+// The in-class values are the project's defaults (the settings schema reads them; a model
+// states its own scale: ModelSpec::default_tol, default_scan_step, default_scan_max).
 struct RoaOptions {
   double tol = 1e-5;         // bisection tolerance, SI units of the line (m): 0.01 mm
   double scan_step = 2.5e-4; // scan resolution (m): 0.25 mm
@@ -39,7 +42,7 @@ struct RoaOptions {
   // Re-run a run that ended undecided with extend_factor × its horizon, at most
   // extend_max times (default cap: 4² = 16 × IntegratorOptions::horizon_s), before its
   // Outcome is used. Each re-run starts again from the initial state.
-  bool extend_undecided = false;
+  bool extend_undecided = true;
   double extend_factor = 4.0;
   int extend_max = 2;
   // Proven inner bounds (ClosedLoop::certified_interval, SI ≥ 0; 0: none): every
@@ -48,11 +51,46 @@ struct RoaOptions {
   double start_low = 0.0, start_high = 0.0;
   // find_roa without a hint: take start_low/high from the loop's certified interval
   // (computed then; cached by the loop) and report it in RoaResult::certified.
-  bool certify = false;
+  bool certify = true;
   // With certify: extend the certified interval by validated integration, at most this many
   // validated steps per side (ClosedLoop::certified_interval_extended); 0: no extension.
   long certify_extend_steps = 0;
+
+  // The numeric members with their valid ranges (engine/options.h), and the first violated
+  // constraint: a range, scan_step <= scan_max, at most 1e6 scan points per side.
+  static const std::vector<OptionField<RoaOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
 };
+
+inline const std::vector<OptionField<RoaOptions>>& RoaOptions::fields() {
+  using O = RoaOptions;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  static const std::vector<OptionField<O>> f = {
+      {"tol", &O::tol, {1e-9, 1.0}},
+      {"scan_step", &O::scan_step, {0, 1.0, true}},
+      {"scan_max", &O::scan_max, {0, 10.0, true}},
+      {"interval_check_factor", &O::interval_check_factor, {1, inf, true}},
+      {"extend_factor", &O::extend_factor, {1, inf, true}},
+      {"extend_max", &O::extend_max, {0, 16}},
+      {"start_low", &O::start_low, {0, inf}},
+      {"start_high", &O::start_high, {0, inf}},
+      {"certify_extend_steps", &O::certify_extend_steps, {0, 1e8}},
+  };
+  return f;
+}
+
+inline std::optional<OptionViolation> RoaOptions::IsValid() const {
+  if (auto v = check_fields(*this, fields(), "RoaOptions")) return v;
+  using R = OptionViolation::Rule;
+  if (scan_step > scan_max)
+    return OptionViolation{.owner = "RoaOptions", .rule = R::at_most, .field = "scan_step", .value = scan_step,
+                           .other = "scan_max", .other_value = scan_max};
+  if (scan_max / scan_step > 1e6)
+    return OptionViolation{.owner = "RoaOptions", .rule = R::ratio, .field = "scan_max",
+                           .value = scan_max / scan_step, .other = "scan_step", .other_value = scan_step,
+                           .limit = 1e6, .what = "scan points per side"};
+  return std::nullopt;
+}
 
 // One simulation that decided something, as evidence.
 struct RunEvidence {

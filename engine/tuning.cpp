@@ -20,6 +20,8 @@ std::optional<SettlingNorm> settling_norm_from_name(std::string_view name) {
 
 double settling_time(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                      const SettlingOptions& sopt, OutcomeCounts* counts) {
+  require_valid(iopt);
+  require_valid(sopt);
   IntegratorOptions o = iopt;
   o.horizon_s = sopt.horizon_s;
   o.early_stop = false;
@@ -517,6 +519,9 @@ class FastSearch {
 TuningResult optimize_tuning(const LoopFactory& make_loop, Integrator& integ,
                              const IntegratorOptions& iopt, const RoaOptions& ropt,
                              const TuningOptions& topt, const TuningWarmStart* warm) {
+  require_valid(iopt);
+  require_valid(ropt);
+  require_valid(topt);
   if (topt.search == TuningSearch::classic) return classic_search(make_loop, integ, iopt, ropt, topt);
   TuningResult out;
   FastSearch(make_loop, integ, iopt, ropt, topt, warm, out).run();
@@ -526,6 +531,9 @@ TuningResult optimize_tuning(const LoopFactory& make_loop, Integrator& integ,
 TuningResult evaluate_fixed(const LoopFactory& make_loop, double theta, Integrator& integ,
                             const IntegratorOptions& iopt, const RoaOptions& ropt,
                             const TuningOptions& topt) {
+  require_valid(iopt);
+  require_valid(ropt);
+  require_valid(topt);
   TuningResult out;
   finish(make_loop, theta, integ, iopt, ropt, topt, out);
   out.feasible = out.settling_s <= topt.settling_max_s;

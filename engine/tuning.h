@@ -39,6 +39,7 @@
 
 #include "engine/closed_loop.h"
 #include "engine/integrator.h"
+#include "engine/options.h"
 #include "engine/roa_search.h"
 
 namespace roasweep {
@@ -53,7 +54,25 @@ struct SettlingOptions {
   double fraction = 0.02;    // 2 % of the initial norm
   double horizon_s = 5.0;
   double sample_dt_s = 1e-3;
+
+  static const std::vector<OptionField<SettlingOptions>>& fields();  // engine/options.h
+  std::optional<OptionViolation> IsValid() const;
 };
+
+inline const std::vector<OptionField<SettlingOptions>>& SettlingOptions::fields() {
+  using O = SettlingOptions;
+  static const std::vector<OptionField<O>> f = {
+      {"x0", &O::x0, {0, 1.0, true}},
+      {"fraction", &O::fraction, {0, 1, true, true}},
+      {"horizon_s", &O::horizon_s, {0, 1e6, true}, "s"},
+      {"sample_dt_s", &O::sample_dt_s, {0, 1e6, true}, "s"},
+  };
+  return f;
+}
+
+inline std::optional<OptionViolation> SettlingOptions::IsValid() const {
+  return check_fields(*this, fields(), "SettlingOptions");
+}
 
 double settling_time(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                      const SettlingOptions& sopt, OutcomeCounts* counts = nullptr);
@@ -76,7 +95,36 @@ struct TuningOptions {
   double log10_tol = 0.02;
   double settling_max_s = 1.0;  // T_s
   SettlingOptions settling;
+
+  // The numeric members with their valid ranges (engine/options.h; lo and hi: the model's
+  // TuningSpec narrows them), and the first violated constraint: a range, lo < hi, the
+  // settling options.
+  static const std::vector<OptionField<TuningOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
 };
+
+inline const std::vector<OptionField<TuningOptions>>& TuningOptions::fields() {
+  using O = TuningOptions;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  static const std::vector<OptionField<O>> f = {
+      {"lattice_fraction", &O::lattice_fraction, {0, 1, true}},
+      {"lo", &O::lo, {0, inf, true}},
+      {"hi", &O::hi, {0, inf, true}},
+      {"grid_per_decade", &O::grid_per_decade, {1, 1000}},
+      {"log10_tol", &O::log10_tol, {0, 1, true}},
+      {"settling_max_s", &O::settling_max_s, {0, 1e6, true}, "s"},
+  };
+  return f;
+}
+
+inline std::optional<OptionViolation> TuningOptions::IsValid() const {
+  if (auto v = check_fields(*this, fields(), "TuningOptions")) return v;
+  if (!(lo < hi))
+    return OptionViolation{.owner = "TuningOptions", .rule = OptionViolation::Rule::below, .field = "lo",
+                           .value = lo, .other = "hi", .other_value = hi};
+  if (auto v = settling.IsValid()) return v->within("TuningOptions", "settling");
+  return std::nullopt;
+}
 
 struct TuningEvaluation {
   double theta = 0.0;

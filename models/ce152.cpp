@@ -466,8 +466,7 @@ ModelSpec make_spec() {
   s.summary = "CE152 solenoid levitation (first-principle model), LQR on the linearisation, optionally through exact feedback linearisation";
   s.source = "seed 003 (Dusek et al. 2023), eqs. (21), (25)-(27), Tables 1-4 (MerStat00)";
   s.build = &build;
-  s.tuning = TuningSpec{.name = "rho", .default_lo = 1e-10, .default_hi = 1e-2,
-                        .default_fixed = 1e-6, .min = 0.0, .max = 1e10,
+  s.tuning = TuningSpec{.name = "rho", .default_fixed = 1e-6, .min = 0.0, .max = 1e10,
                         .help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]"};
   s.params = {
       {.name = "controller", .kind = K::text, .default_text = "lqr",

@@ -9,26 +9,17 @@
 
 namespace roasweep {
 
-std::string ParamSpec::cli_flag() const {
-  std::string f = "--" + name;
-  for (char& c : f)
+std::string dashed(std::string name) {
+  for (char& c : name)
     if (c == '_') c = '-';
-  return f;
+  return name;
 }
+
+std::string ParamSpec::cli_flag() const { return "--" + dashed(name); }
 
 std::string ParamSpec::qualified_key() const { return roasweep::qualified_key(name, unit); }
 
-bool ParamSpec::in_range(double v) const {
-  if (!std::isfinite(v)) return false;
-  if (min_exclusive ? !(v > min) : !(v >= min)) return false;
-  return v <= max;
-}
-
-std::string ParamSpec::range_text() const {
-  std::string lo = std::isinf(min) ? "(-inf" : (min_exclusive ? "(" : "[") + fmt_num(min, "%g");
-  std::string hi = std::isinf(max) ? "inf)" : fmt_num(max, "%g") + "]";
-  return lo + ", " + hi + (unit.empty() ? "" : " " + unit);
-}
+Range ParamSpec::range() const { return {min, max, min_exclusive, false}; }
 
 void ParamValues::set_number(const std::string& name, double value_si, bool explicit_set) {
   num_[name] = value_si;

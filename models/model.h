@@ -18,8 +18,13 @@
 
 #include "engine/closed_loop.h"
 #include "engine/roa_search.h"
+#include "engine/tuning.h"
 
 namespace roasweep {
+
+// A name as the CLI spells it: underscores become dashes ("slew_rate" -> "slew-rate"); a
+// setting's flag is "--" + dashed(name).
+std::string dashed(std::string name);
 
 struct ParamSpec {
   enum class Kind { number, text };
@@ -42,8 +47,8 @@ struct ParamSpec {
   std::string config_key() const { return name; }
   std::string qualified_key() const;  // "slew_rate_mm_per_s"; == name when dimensionless
   std::string cli_flag() const;  // "--slew-rate"
-  std::string range_text() const;  // "(0, 1000] mm/s"
-  bool in_range(double user_value) const;  // inside the range above (a value in the user unit)
+  Range range() const;  // [min, max] or (min, max], in the user unit
+  std::string range_text() const { return range().text(unit); }  // "(0, 1000] mm/s"
 };
 
 // A parameter set in SI units, with the knowledge of which were set explicitly.
@@ -111,7 +116,7 @@ struct DesignSpace {
 // The scalar tuning parameter of a controller family (β for seed 000).
 struct TuningSpec {
   std::string name = "beta";
-  double default_lo = 1e-10, default_hi = 1e-2;  // search bounds
+  double default_lo = TuningOptions{}.lo, default_hi = TuningOptions{}.hi;  // search bounds
   double default_fixed = 1e-6;                   // `simulate`'s value when not optimised
   double min = 0.0;                              // exclusive lower limit
   double max = 1e10;                             // inclusive upper limit
@@ -181,10 +186,10 @@ struct ModelSpec {
   std::vector<StateSpec> states;
   // Builds the system; throws InputError naming the parameter and value when invalid.
   std::unique_ptr<System> (*build)(const ParamValues&, const DataSource&) = nullptr;
-  // ROA' search defaults suited to the model's scale (SI).
-  double default_scan_step = 2.5e-4;
-  double default_scan_max = 0.05;
-  double default_tol = 1e-5;
+  // ROA' search defaults suited to the model's scale (SI); unless stated, RoaOptions's.
+  double default_scan_step = RoaOptions{}.scan_step;
+  double default_scan_max = RoaOptions{}.scan_max;
+  double default_tol = RoaOptions{}.tol;
   // Assumptions perturbed by the sensitivity analysis (beside the solver's own).
   std::vector<AssumptionSpec> assumptions;
   // Names of the controller's gains as System::gains() lists them (e.g. k1..k4), and what

@@ -588,8 +588,7 @@ ModelSpec make_spec() {
   s.gain_names = {"k1", "k2", "k3", "k4"};
   s.gain_help = "LQR gains of eq. (7), u = -(k1 x + k2 v_x + k3 y~ + k4 v_y~) in SI units (k1, k3 m/m; k2, k4 s)";
   // max: the cross-term LQR of (8) has no stabilising solution at beta = 1e10 (found: 1e8 works).
-  s.tuning = TuningSpec{.name = "beta", .default_lo = 1e-10, .default_hi = 1e-2,
-                        .default_fixed = 1e-6, .min = 0.0, .max = 1e8,
+  s.tuning = TuningSpec{.name = "beta", .default_fixed = 1e-6, .min = 0.0, .max = 1e8,
                         .help = "weight of the saturation argument in the LQR cost (8)"};
   s.params = {
       {.name = "medium", .kind = K::text, .default_text = "vacuum",
@@ -636,9 +635,6 @@ ModelSpec make_spec() {
                "gives no stroke; a side it decides is flagged threshold_limited, and the sensitivity "
                "analysis doubles it)"},
   };
-  s.default_scan_step = 2.5e-4;
-  s.default_scan_max = 0.05;
-  s.default_tol = 1e-5;
   s.assumptions = {{"capture_distance", {0.8, 1.2}}, {"escape_distance", {2.0}, true}, {"travel_limit", {2.0}}};
   return s;
 }

@@ -4,6 +4,7 @@
 
 #include "engine/error.h"
 #include "engine/outcome.h"
+#include "engine/text.h"
 
 namespace roasweep {
 
@@ -42,12 +43,6 @@ std::vector<double> as_doubles(const std::vector<T>& v) {
   std::vector<double> d(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) d[i] = static_cast<double>(v[i]);
   return d;
-}
-
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
-  return s;
 }
 
 void put_counts(hid_t g, const OutcomeCounts& c) {
@@ -211,7 +206,7 @@ void write_grid(hid_t file, const RegionFile& f) {
 void write_min_displacement(hid_t file, const RegionFile& f) {
   const MinDisplacement& m = *f.min_displacement;
   h5::Handle g = h5::create_group(file, "min_displacement");
-  const std::string units = join(f.state_units);
+  const std::string units = join(f.state_units, ",");
   attr_int(g, "directions", m.directions());
   attr_int(g, "quasi_random_directions", m.opt.directions);
   attr_int(g, "include_axes", m.opt.include_axes ? 1 : 0);
@@ -272,7 +267,7 @@ void write_min_displacement(hid_t file, const RegionFile& f) {
 void write_basin(hid_t file, const RegionFile& f) {
   const BasinResult& b = *f.basin;
   h5::Handle g = h5::create_group(file, "basin");
-  const std::string units = join(f.state_units);
+  const std::string units = join(f.state_units, ",");
   h5::write_attr(g, "seed", std::to_string(b.opt.seed));
   attr_int(g, "samples", b.opt.samples);
   attr_int(g, "begin", b.begin);
@@ -356,7 +351,7 @@ std::string region_file_image(const RegionFile& f, const std::string& name) {
     h5::Handle u = h5::write_dataset(g, "units", {dim}, f.state_units);
     h5::write_attr(u, "units", "");
     h5::write_attr(u, "description", "SI unit of each state component");
-    put1(g, "equilibrium", f.equilibrium, DType::f64, join(f.state_units),
+    put1(g, "equilibrium", f.equilibrium, DType::f64, join(f.state_units, ","),
          "the equilibrium every offset is measured from, in the model's state coordinates; units per component");
   }
   if (!f.model.empty()) {

@@ -52,12 +52,6 @@ std::string group_of(const Setting& s, const ModelSpec& spec) {
   return "Simulation";
 }
 
-std::string dashed(std::string s) {
-  for (char& c : s)
-    if (c == '_') c = '-';
-  return s;
-}
-
 std::string undashed(std::string s) {
   for (char& c : s)
     if (c == '-') c = '_';

@@ -91,15 +91,30 @@ std::string status_text(int s) {
   return t;
 }
 
+const std::vector<OptionField<SolveSettings>>& SolveSettings::fields() {
+  static const std::vector<OptionField<SolveSettings>> f = {
+      {"max_simulations", &SolveSettings::max_simulations, {1, 1e15}},
+  };
+  return f;
+}
+
+std::optional<OptionViolation> SolveSettings::IsValid() const {
+  if (auto v = check_fields(*this, fields(), "SolveSettings")) return v;
+  if (auto v = integ.IsValid()) return v->within("SolveSettings", "integ");
+  if (auto v = roa.IsValid()) return v->within("SolveSettings", "roa");
+  if (auto v = tuning.IsValid()) return v->within("SolveSettings", "tuning");
+  return std::nullopt;
+}
+
 SolveSettings default_settings(const ModelSpec& spec) {
   SolveSettings s;
   s.roa.scan_step = spec.default_scan_step;
   s.roa.scan_max = spec.default_scan_max;
   s.roa.tol = spec.default_tol;
-  // The project's defaults (the settings table states the same; tested): the proven inner
-  // interval starts each scan, undecided runs get a longer horizon before they decide.
-  s.roa.certify = true;
-  s.roa.extend_undecided = true;
+  if (spec.tuning) {
+    s.tuning.lo = spec.tuning->default_lo;
+    s.tuning.hi = spec.tuning->default_hi;
+  }
   return s;
 }
 

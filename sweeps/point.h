@@ -28,6 +28,11 @@ struct SolveSettings {
   // point's Integrator (a sweep job). Results do not depend on it.
   int analysis_threads = 0;
   double max_simulations = 1e9;  // refuse a computation estimated above it (sweeps/work_estimate.h)
+
+  // Its own numeric members (engine/options.h), and the first violated constraint: its
+  // own, then integ's, roa's and tuning's (their members named "roa.scan_step", ...).
+  static const std::vector<OptionField<SolveSettings>>& fields();
+  std::optional<OptionViolation> IsValid() const;
 };
 
 // Status bits of a point (0 = ok), as written to results files. Any bit set is a flag on
@@ -100,7 +105,8 @@ struct PointResult {
 PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                         const SolveSettings& settings, Integrator& integ);
 
-// SolveSettings with the model's ROA' defaults.
+// SolveSettings as constructed (the project's defaults) with the model's scale: its ROA'
+// tolerance and scan (ModelSpec) and its tuning's search bounds (TuningSpec).
 SolveSettings default_settings(const ModelSpec& spec);
 
 }  // namespace roasweep

@@ -59,7 +59,7 @@ RequireResult require_parameter(const ModelSpec& spec, const ParamValues& params
   if (!(req.from < req.to))
     throw InputError("require: --from " + fmt_num(req.from / f) + " must be below --to " + fmt_num(req.to / f));
   for (double v : {req.from, req.to})
-    if (!ps->in_range(v / f))
+    if (!ps->range().contains(v / f))
       throw InputError("require: " + req.param + " = " + fmt_num(v / f) + " " + ps->unit + " is out of range; allowed " +
                        ps->range_text());
   if (!(req.tol > 0)) throw InputError("require: --tol must be > 0");

@@ -9,29 +9,13 @@
 
 #include "engine/error.h"
 #include "engine/message.h"
+#include "engine/options.h"
 #include "engine/text.h"
 #include "sweeps/analysis.h"
 
 namespace roasweep {
 
-bool Range::contains(double v) const {
-  if (!std::isfinite(v)) return false;
-  if (min_open ? !(v > min) : !(v >= min)) return false;
-  return max_open ? v < max : v <= max;
-}
-
-std::string Range::text(const std::string& unit) const {
-  const std::string lo = std::isinf(min) ? "(-inf" : (min_open ? "(" : "[") + fmt_num(min, "%g");
-  const std::string hi = std::isinf(max) ? "inf)" : fmt_num(max, "%g") + (max_open ? ")" : "]");
-  return lo + ", " + hi + (unit.empty() ? "" : " " + unit);
-}
-
-std::string Setting::cli_flag() const {
-  std::string f = "--" + name;
-  for (char& c : f)
-    if (c == '_') c = '-';
-  return f;
-}
+std::string Setting::cli_flag() const { return "--" + dashed(name); }
 
 // A list's values may carry one unit per component ("mm, mm/s"): its one key is the name.
 std::string Setting::qualified_key() const {
@@ -81,48 +65,76 @@ std::string Setting::help_text() const {
 
 namespace {
 
-Setting real(std::string section, std::string name, std::string unit, double si_per_unit,
-             Range range, double default_user, std::string help,
-             std::function<void(Configured&, double si)> set, std::vector<std::string> aliases = {}) {
+Setting row(std::string section, std::string name, SettingKind kind, std::string help) {
   Setting s;
   s.section = std::move(section);
   s.name = std::move(name);
+  s.kind = kind;
+  s.help = std::move(help);
+  return s;
+}
+
+// The structs that hold the members: each maps SolveSettings (const or not) to one of them.
+constexpr auto in_solve = [](auto& st) -> auto& { return st; };
+constexpr auto in_integ = [](auto& st) -> auto& { return st.integ; };
+constexpr auto in_roa = [](auto& st) -> auto& { return st.roa; };
+constexpr auto in_tuning = [](auto& st) -> auto& { return st.tuning; };
+constexpr auto in_settling = [](auto& st) -> auto& { return st.tuning.settling; };
+
+// A numeric member (OptionField) of the struct `sub` gives, in `unit` (SI x si_per_unit):
+// its range is the member's, its default the struct's (settings_for reads it).
+template <class S, class Sub>
+Setting number_row(std::string section, std::string name, std::string option, const OptionField<S>& f, Sub sub,
+                   std::string unit, double si_per_unit, std::string help, std::vector<std::string> aliases = {}) {
+  Setting s = row(std::move(section), std::move(name), f.whole() ? SettingKind::integer : SettingKind::real,
+                  std::move(help));
   s.unit = std::move(unit);
   s.si_per_unit = si_per_unit;
-  s.range = range;
-  s.default_value = SettingValue{.si = default_user * si_per_unit};
-  s.default_text = fmt_num(default_user, "%g");
-  s.help = std::move(help);
+  s.range = f.range.in_units_of(si_per_unit);
   s.aliases = std::move(aliases);
-  s.apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.si); };
+  s.option = std::move(option);
+  s.apply = [f, sub](Configured& c, const SettingValue& v, bool) { f.set(sub(c.solve), v.si); };
+  s.read = [f, sub](const SolveSettings& st) { return SettingValue{.si = f.get(sub(st))}; };
   return s;
 }
 
-Setting boolean(std::string section, std::string name, bool def, std::string help,
-                std::function<void(Configured&, bool)> set) {
-  Setting s;
-  s.section = std::move(section);
-  s.name = std::move(name);
-  s.kind = SettingKind::boolean;
-  s.default_value = SettingValue{.boolean = def};
-  s.default_text = def ? "true" : "false";
-  s.help = std::move(help);
-  s.apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.boolean); };
+template <class S, class Sub>
+Setting bool_row(std::string section, std::string name, std::string option, bool S::*m, Sub sub, std::string help) {
+  Setting s = row(std::move(section), std::move(name), SettingKind::boolean, std::move(help));
+  s.option = std::move(option);
+  s.apply = [m, sub](Configured& c, const SettingValue& v, bool) { sub(c.solve).*m = v.boolean; };
+  s.read = [m, sub](const SolveSettings& st) { return SettingValue{.boolean = sub(st).*m}; };
   return s;
 }
 
-Setting choice(std::string section, std::string name, std::vector<std::string> choices, std::string def,
-               std::string help, std::function<void(Configured&, const std::string&)> set) {
-  Setting s;
-  s.section = std::move(section);
-  s.name = std::move(name);
-  s.kind = SettingKind::choice;
-  s.choices = std::move(choices);
-  s.default_value = SettingValue{.text = def};
-  s.default_text = def;
-  s.help = std::move(help);
-  s.apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.text); };
+// An enumerated member: `choices` are its values by name, in the order --help lists them.
+template <class S, class E, class Sub>
+Setting choice_row(std::string section, std::string name, std::string option, E S::*m, Sub sub,
+                   std::vector<std::pair<std::string, E>> choices, std::string help) {
+  Setting s = row(std::move(section), std::move(name), SettingKind::choice, std::move(help));
+  for (const auto& [text, value] : choices) s.choices.push_back(text);
+  s.option = std::move(option);
+  s.apply = [m, sub, choices](Configured& c, const SettingValue& v, bool) {
+    for (const auto& [text, value] : choices)
+      if (text == v.text) sub(c.solve).*m = value;
+  };
+  const std::string row_name = s.name;
+  s.read = [m, sub, choices, row_name](const SolveSettings& st) {
+    for (const auto& [text, value] : choices)
+      if (value == sub(st).*m) return SettingValue{.text = text};
+    throw std::logic_error("setting " + row_name + ": the member's value has no name among its choices");
+  };
   return s;
+}
+
+// The row's default, as --help and the docs show it, from its value.
+std::string default_text_of(const Setting& s, const SettingValue& v) {
+  switch (s.kind) {
+    case SettingKind::real:
+    case SettingKind::integer: return fmt_num(v.si / s.si_per_unit, "%g");
+    case SettingKind::boolean: return v.boolean ? "true" : "false";
+    default: return v.text;
+  }
 }
 
 Setting from_param(const ParamSpec& p) {
@@ -132,7 +144,7 @@ Setting from_param(const ParamSpec& p) {
   s.kind = p.kind == ParamSpec::Kind::text ? SettingKind::text : SettingKind::real;
   s.unit = p.unit;
   s.si_per_unit = p.si_per_unit;
-  s.range = Range{p.min, p.max, p.min_exclusive, false};
+  s.range = p.range();
   if (p.kind == ParamSpec::Kind::text) {
     s.default_value = SettingValue{.text = p.default_text};
     s.default_text = p.default_text;
@@ -174,18 +186,98 @@ void add_tuning_rows(const TuningSpec& t, std::vector<Setting>& rows) {
   rows.push_back(s);
   const std::vector<std::string> legacy_min = t.name != "beta" ? std::vector<std::string>{"beta_min"} : std::vector<std::string>{};
   const std::vector<std::string> legacy_max = t.name != "beta" ? std::vector<std::string>{"beta_max"} : std::vector<std::string>{};
-  rows.push_back(real("controller", t.name + "_min", "", 1.0, range, t.default_lo,
-                      "lower bound of the " + t.name + " search",
-                      [](Configured& c, double v) { c.solve.tuning.lo = v; }, legacy_min));
-  rows.push_back(real("controller", t.name + "_max", "", 1.0, range, t.default_hi,
-                      "upper bound of the " + t.name + " search",
-                      [](Configured& c, double v) { c.solve.tuning.hi = v; }, legacy_max));
-  rows.push_back(choice("controller", t.name + "_search", {"fast", "classic"}, "fast",
-                        "optimiser of " + t.name + ": fast (payoff lattice, about 150 simulations per "
-                        "point) or classic (grid + golden section, about 400 simulations; the reference the fast one is tested against)",
-                        [](Configured& c, const std::string& v) {
-                          c.solve.tuning.search = v == "classic" ? TuningSearch::classic : TuningSearch::fast;
-                        }));
+  // The search bounds: TuningOptions members in the range of the model's tuning parameter.
+  const auto& tf = TuningOptions::fields();
+  rows.push_back(number_row("controller", t.name + "_min", "tuning.lo", option_field(tf, "lo"), in_tuning,
+                            "", 1.0, "lower bound of the " + t.name + " search", legacy_min));
+  rows.back().range = range;
+  rows.push_back(number_row("controller", t.name + "_max", "tuning.hi", option_field(tf, "hi"), in_tuning,
+                            "", 1.0, "upper bound of the " + t.name + " search", legacy_max));
+  rows.back().range = range;
+  rows.push_back(choice_row("controller", t.name + "_search", "tuning.search", &TuningOptions::search,
+                            in_tuning, {{"fast", TuningSearch::fast}, {"classic", TuningSearch::classic}},
+                            "optimiser of " + t.name + ": fast (payoff lattice, about 150 simulations per "
+                            "point) or classic (grid + golden section, about 400 simulations; the reference the fast one is tested against)"));
+}
+
+// [controller] settling rows, [roa] and [simulation]: the members of SolveSettings the rows set.
+void add_settling_rows(const std::string& lu, double lsi, std::vector<Setting>& rows) {
+  const auto& tf = TuningOptions::fields();
+  const auto& sf = SettlingOptions::fields();
+  rows.push_back(number_row("controller", "settling_max", "tuning.settling_max_s", option_field(tf, "settling_max_s"),
+                            in_tuning, "s", 1.0,
+                            "settling-time constraint T_s of the tuning: T(tuning) <= T_s", {"settling_max_s"}));
+  rows.push_back(choice_row("controller", "settling_norm", "tuning.settling.norm", &SettlingOptions::norm,
+                            in_settling,
+                            {{"state_si", SettlingNorm::state_si}, {"position", SettlingNorm::position}},
+                            "what the settling time measures: state_si, the Euclidean norm of the whole "
+                            "state's deviation in SI units (the literal reading of seed 000 section III-C), "
+                            "or position, |x - x_e| along the line (docs/paper_readings.md)"));
+  rows.push_back(number_row("controller", "settling_x0", "tuning.settling.x0", option_field(sf, "x0"),
+                            in_settling, lu, lsi,
+                            "initial displacement along the ROA' line of the settling-time run", {"settling_x0_mm"}));
+}
+
+void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows) {
+  const auto& rf = RoaOptions::fields();
+  rows.push_back(number_row("roa", "tol", "roa.tol", option_field(rf, "tol"), in_roa, lu, lsi,
+                            "bisection tolerance of each ROA' boundary", {"tol_mm"}));
+  rows.push_back(number_row("roa", "scan_step", "roa.scan_step", option_field(rf, "scan_step"), in_roa, lu,
+                            lsi, "outward scan resolution before the bisection", {"scan_step_mm"}));
+  rows.push_back(number_row("roa", "scan_max", "roa.scan_max", option_field(rf, "scan_max"), in_roa, lu, lsi,
+                            "largest displacement tried on each side (a side converging up to it is "
+                            "flagged scan_limit: a lower bound)",
+                            {"scan_max_mm"}));
+  rows.push_back(bool_row("roa", "check_interval", "roa.check_interval", &RoaOptions::check_interval, in_roa,
+                          "check that the converging set along the line is an interval at the scan "
+                          "resolution (inside: every scan point converges; outside: none up to 2x "
+                          "the boundary)"));
+  rows.push_back(bool_row("roa", "certify", "roa.certify", &RoaOptions::certify, in_roa,
+                          "prove an inner interval of ROA' (docs/models.md, certified inner intervals), "
+                          "report it, and start each side's scan beyond it (points inside are not simulated)"));
+  rows.push_back(number_row("roa", "certify_extend", "roa.certify_extend_steps", option_field(rf, "certify_extend_steps"),
+                            in_roa, "", 1.0,
+                            "with certify: extend the certified interval outward by validated integration of "
+                            "the saturated loop (docs/certificates.md), at most this many validated steps per "
+                            "side (a deterministic budget: 20000 cost 0.01-2 s per Fig. 5 point); 0: off"));
+  rows.push_back(bool_row("roa", "extend_undecided", "roa.extend_undecided", &RoaOptions::extend_undecided,
+                          in_roa,
+                          "re-run a run still undecided at the horizon with 4x the horizon, at most twice "
+                          "(16x), before it decides anything"));
+  rows.push_back(bool_row("roa", "sensitivity", "sensitivity", &SolveSettings::sensitivity, in_solve,
+                          "re-bisect each boundary under perturbed assumptions (horizon x2, tolerances /100, "
+                          "the model's stop thresholds) and report the spread (about 30 more simulations)"));
+}
+
+void add_simulation_rows(std::vector<Setting>& rows) {
+  const auto& inf = IntegratorOptions::fields();
+  rows.push_back(number_row("simulation", "rtol", "integ.rtol", option_field(inf, "rtol"), in_integ, "", 1.0,
+                            "CVODE relative tolerance"));
+  rows.push_back(number_row("simulation", "atol", "integ.atol", option_field(inf, "atol"), in_integ, "", 1.0,
+                            "CVODE absolute tolerance, in the SI unit of each state component"));
+  rows.push_back(number_row("simulation", "horizon", "integ.horizon_s", option_field(inf, "horizon_s"), in_integ,
+                            "s", 1.0, "simulation horizon: a run not converged by then ends undecided", {"horizon_s"}));
+  rows.push_back(choice_row("simulation", "method", "integ.method", &IntegratorOptions::method, in_integ,
+                            {{"auto", Method::automatic}, {"bdf", Method::bdf}, {"adams", Method::adams},
+                             {"dopri5", Method::dopri5}},
+                            "integration method: auto (BDF when the loop is stiff, else nonstiff_method), bdf and adams "
+                            "(CVODE), dopri5 (explicit Dormand-Prince 5(4))"));
+  rows.push_back(choice_row("simulation", "nonstiff_method", "integ.nonstiff_method", &IntegratorOptions::nonstiff_method,
+                            in_integ, {{"dopri5", Method::dopri5}, {"adams", Method::adams}},
+                            "integrator of non-stiff loops under method auto: dopri5, or adams (CVODE's "
+                            "Adams-Moulton; auto takes it for loops with impacts, e.g. servo end stops)"));
+  rows.push_back(number_row("simulation", "max_steps", "integ.max_steps", option_field(inf, "max_steps"),
+                            in_integ, "", 1.0,
+                            "CVODE internal step budget per simulation (beyond: solver_failure)"));
+  rows.push_back(bool_row("simulation", "early_stop", "integ.early_stop", &IntegratorOptions::early_stop,
+                          in_integ,
+                          "end a run as converged as soon as it enters the certified neighbourhood "
+                          "(false: integrate the whole horizon, decide there)"));
+  rows.push_back(number_row("simulation", "max_simulations", "max_simulations",
+                            option_field(SolveSettings::fields(), "max_simulations"),
+                            in_solve, "", 1.0,
+                            "refuse a computation (a point, a slice, a whole sweep) estimated at more simulations "
+                            "than this; run --dry-run prints the estimate (1e9: about 6 days on 2 cores at 1 ms each)"));
 }
 
 }  // namespace
@@ -210,104 +302,16 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
     };
     rows.push_back(g);
   }
-  rows.push_back(real("controller", "settling_max", "s", 1.0, {0, 1e6, true, false}, 1.0,
-                      "settling-time constraint T_s of the tuning: T(tuning) <= T_s",
-                      [](Configured& c, double v) { c.solve.tuning.settling_max_s = v; },
-                      {"settling_max_s"}));
-  rows.push_back(choice("controller", "settling_norm", {"state_si", "position"}, "state_si",
-                        "what the settling time measures: state_si, the Euclidean norm of the whole "
-                        "state's deviation in SI units (the literal reading of seed 000 section III-C), "
-                        "or position, |x - x_e| along the line (docs/paper_readings.md)",
-                        [](Configured& c, const std::string& v) {
-                          c.solve.tuning.settling.norm = *settling_norm_from_name(v);
-                        }));
-  rows.push_back(real("controller", "settling_x0", lu, lsi, {0, 1e3, true, false}, 0.1,
-                      "initial displacement along the ROA' line of the settling-time run",
-                      [](Configured& c, double v) { c.solve.tuning.settling.x0 = v; },
-                      {"settling_x0_mm"}));
-
-  rows.push_back(real("roa", "tol", lu, lsi, {1e-6, 1e3}, spec.default_tol / lsi,
-                      "bisection tolerance of each ROA' boundary",
-                      [](Configured& c, double v) { c.solve.roa.tol = v; }, {"tol_mm"}));
-  rows.push_back(real("roa", "scan_step", lu, lsi, {0, 1e3, true, false}, spec.default_scan_step / lsi,
-                      "outward scan resolution before the bisection",
-                      [](Configured& c, double v) { c.solve.roa.scan_step = v; }, {"scan_step_mm"}));
-  rows.push_back(real("roa", "scan_max", lu, lsi, {0, 1e4, true, false}, spec.default_scan_max / lsi,
-                      "largest displacement tried on each side (a side converging up to it is "
-                      "flagged scan_limit: a lower bound)",
-                      [](Configured& c, double v) { c.solve.roa.scan_max = v; }, {"scan_max_mm"}));
-  rows.push_back(boolean("roa", "check_interval", true,
-                         "check that the converging set along the line is an interval at the scan "
-                         "resolution (inside: every scan point converges; outside: none up to 2x "
-                         "the boundary)",
-                         [](Configured& c, bool v) { c.solve.roa.check_interval = v; }));
-  rows.push_back(boolean("roa", "certify", true,
-                         "prove an inner interval of ROA' (docs/models.md, certified inner intervals), "
-                         "report it, and start each side's scan beyond it (points inside are not simulated)",
-                         [](Configured& c, bool v) { c.solve.roa.certify = v; }));
-  {
-    Setting ext = real("roa", "certify_extend", "", 1.0, {0, 1e8}, 0,
-                       "with certify: extend the certified interval outward by validated integration of "
-                       "the saturated loop (docs/certificates.md), at most this many validated steps per "
-                       "side (a deterministic budget: 20000 cost 0.01-2 s per Fig. 5 point); 0: off",
-                       [](Configured& c, double v) { c.solve.roa.certify_extend_steps = static_cast<long>(v); });
-    ext.kind = SettingKind::integer;
-    rows.push_back(ext);
-  }
-  rows.push_back(boolean("roa", "extend_undecided", true,
-                         "re-run a run still undecided at the horizon with 4x the horizon, at most twice "
-                         "(16x), before it decides anything",
-                         [](Configured& c, bool v) { c.solve.roa.extend_undecided = v; }));
-  rows.push_back(boolean("roa", "sensitivity", false,
-                         "re-bisect each boundary under perturbed assumptions (horizon x2, tolerances /100, "
-                         "the model's stop thresholds) and report the spread (about 30 more simulations)",
-                         [](Configured& c, bool v) { c.solve.sensitivity = v; }));
-
-  rows.push_back(real("simulation", "rtol", "", 1.0, {1e-14, 1e-1}, 1e-6, "CVODE relative tolerance",
-                      [](Configured& c, double v) { c.solve.integ.rtol = v; }));
-  rows.push_back(real("simulation", "atol", "", 1.0, {1e-20, 1.0}, 1e-9,
-                      "CVODE absolute tolerance, in the SI unit of each state component",
-                      [](Configured& c, double v) { c.solve.integ.atol = v; }));
-  rows.push_back(real("simulation", "horizon", "s", 1.0, {1e-6, 1e6}, 10.0,
-                      "simulation horizon: a run not converged by then ends undecided",
-                      [](Configured& c, double v) { c.solve.integ.horizon_s = v; }, {"horizon_s"}));
-  {
-    Setting m;
-    m.section = "simulation";
-    m.name = "method";
-    m.kind = SettingKind::choice;
-    m.choices = {"auto", "bdf", "adams", "dopri5"};
-    m.default_value = SettingValue{.text = "auto"};
-    m.default_text = "auto";
-    m.help = "integration method: auto (BDF when the loop is stiff, else nonstiff_method), bdf and adams "
-             "(CVODE), dopri5 (explicit Dormand-Prince 5(4))";
-    m.apply = [](Configured& c, const SettingValue& v, bool) {
-      c.solve.integ.method = method_from_name(v.text);
-    };
-    rows.push_back(m);
-  }
-  rows.push_back(choice("simulation", "nonstiff_method", {"dopri5", "adams"}, "dopri5",
-                        "integrator of non-stiff loops under method auto: dopri5, or adams (CVODE's "
-                        "Adams-Moulton; auto takes it for loops with impacts, e.g. servo end stops)",
-                        [](Configured& c, const std::string& v) { c.solve.integ.nonstiff_method = method_from_name(v); }));
-  {
-    Setting m = real("simulation", "max_steps", "", 1.0, {1, 1e9}, 500000,
-                     "CVODE internal step budget per simulation (beyond: solver_failure)",
-                     [](Configured& c, double v) { c.solve.integ.max_steps = std::lround(v); });
-    m.kind = SettingKind::integer;
-    rows.push_back(m);
-  }
-  rows.push_back(boolean("simulation", "early_stop", true,
-                         "end a run as converged as soon as it enters the certified neighbourhood "
-                         "(false: integrate the whole horizon, decide there)",
-                         [](Configured& c, bool v) { c.solve.integ.early_stop = v; }));
-  {
-    Setting m = real("simulation", "max_simulations", "", 1.0, {1, 1e15}, 1e9,
-                     "refuse a computation (a point, a slice, a whole sweep) estimated at more simulations "
-                     "than this; run --dry-run prints the estimate (1e9: about 6 days on 2 cores at 1 ms each)",
-                     [](Configured& c, double v) { c.solve.max_simulations = v; });
-    rows.push_back(m);
-  }
+  add_settling_rows(lu, lsi, rows);
+  add_roa_rows(lu, lsi, rows);
+  add_simulation_rows(rows);
+  // Every solver row's default is the struct's member (with the model's scale).
+  const SolveSettings defaults = default_settings(spec);
+  for (Setting& r : rows)
+    if (r.read) {
+      r.default_value = r.read(defaults);
+      r.default_text = default_text_of(r, *r.default_value);
+    }
   add_analysis_settings(spec, rows);  // [analysis] (sweeps/analysis.h)
   return rows;
 }
@@ -422,6 +426,27 @@ SettingValue parse_setting_text(const Setting& s, const std::string& text, const
   throw InputError(where + ": unsupported setting kind");
 }
 
+namespace {
+
+// An options violation in the words of the settings: each member by its setting's name
+// (as `name` calls it), each value in its setting's unit.
+std::string settings_text(const OptionViolation& v, const std::vector<Setting>& table, const SettingNamer& name) {
+  const auto row = [&](const std::string& option) -> const Setting* {
+    for (const Setting& s : table)
+      if (!s.option.empty() && s.option == option) return &s;
+    return nullptr;
+  };
+  const Setting* r = row(v.field);
+  return v.text([&](const std::string& f) { const Setting* s = row(f); return s ? name(*s) : "SolveSettings::" + f; },
+                [&](const std::string& f, double si) {
+                  const Setting* s = row(f);
+                  return fmt_num(s ? si / s->si_per_unit : si);
+                },
+                r && v.rule == OptionViolation::Rule::range ? r->range.text(r->unit) : "");
+}
+
+}  // namespace
+
 void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, const Configured& c,
                     const SettingNamer& name) {
   auto row = [&](const std::string& n) -> const Setting& {
@@ -430,20 +455,7 @@ void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, co
     return *s;
   };
   const SolveSettings& st = c.solve;
-  const double lsi = spec.line_si_per_unit;
-  if (st.roa.scan_step > st.roa.scan_max)
-    throw InputError(name(row("scan_step")) + " = " + fmt_num(st.roa.scan_step / lsi) +
-                     " must not exceed " + name(row("scan_max")) + " = " + fmt_num(st.roa.scan_max / lsi));
-  if (st.roa.scan_max / st.roa.scan_step > 1e6)
-    throw InputError(name(row("scan_max")) + " / " + name(row("scan_step")) + " = " +
-                     fmt_num(st.roa.scan_max / st.roa.scan_step) +
-                     " scan points per side; allowed at most 1000000 (raise " +
-                     name(row("scan_step")) + ")");
-  if (spec.tuning && !(st.tuning.lo < st.tuning.hi)) {
-    const std::string& t = spec.tuning->name;
-    throw InputError(name(row(t + "_min")) + " = " + fmt_num(st.tuning.lo) + " must be below " +
-                     name(row(t + "_max")) + " = " + fmt_num(st.tuning.hi));
-  }
+  if (const auto v = st.IsValid()) throw InputError(settings_text(*v, table, name));
   check_analysis_settings(spec, table, c, name);
   const WorkEstimate w = estimate_work(st, spec.tuning.has_value());
   if (w.per_point > st.max_simulations)

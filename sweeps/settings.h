@@ -24,14 +24,6 @@
 
 namespace roasweep {
 
-struct Range {
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  bool min_open = false, max_open = false;
-  bool contains(double v) const;
-  std::string text(const std::string& unit) const;  // "(0, 1000] mm/s"
-};
-
 enum class SettingKind {
   real,     // a finite number in the user unit
   integer,  // a whole number
@@ -79,6 +71,13 @@ struct Setting {
   std::vector<std::string> analyses;
   bool simulate = true;
   std::function<void(Configured&, const SettingValue&, bool given)> apply;
+  // A setting of the solver's options: the member it sets, as its path in SolveSettings
+  // ("roa.tol", "tuning.settling.x0"; "" for the model's parameters, the tuning and the
+  // gains), and its value there. The row's range is the member's (OptionField, in the
+  // user unit) and its default is read from default_settings(spec): the structs' in-class
+  // defaults with the model's scale, written once in the struct.
+  std::string option;
+  std::function<SettingValue(const SolveSettings&)> read;
 
   std::string cli_flag() const;                     // "--scan-step"
   std::string qualified_key() const;                // "scan_step_mm"
@@ -123,7 +122,9 @@ Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
                      const std::map<const Setting*, SettingValue>& given, const SettingNamer& name,
                      const std::string& command = "");
 
-// The same checks on already-configured settings (the options-struct IsValid).
+// The same checks on already-configured settings: SolveSettings::IsValid (each options
+// struct's IsValid; a violation named by the settings' names, in their units), then the
+// [analysis] settings and the work estimate.
 void check_settings(const ModelSpec& spec, const std::vector<Setting>& table, const Configured& c,
                     const SettingNamer& name);
 

@@ -22,6 +22,7 @@ set(roasweep_test_sources
   test_hostile.cpp
   test_journal.cpp
   test_models_cli.cpp
+  test_options.cpp
   test_pm_model.cpp
   test_region.cpp
   test_regress.cpp

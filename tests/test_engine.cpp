@@ -308,18 +308,14 @@ TEST(Outcomes, FailingCvodeSetupCallIsOneSolverFailure) {
   EXPECT_NO_THROW(r = fresh.run_displacement(*loop, 1e-3, bad_step));  // creation
   EXPECT_EQ(r.outcome, Outcome::solver_failure);
   EXPECT_NE(r.message.find("CVodeSetMaxStep"), std::string::npos) << r.message;
-  // Both recover, and an ROA' search with the bad options counts failures instead of throwing.
+  // Both recover. An ROA' search refuses the bad options before its first run
+  // (IntegratorOptions::IsValid) instead of counting a solver_failure per run.
   EXPECT_EQ(integ.run_displacement(*loop, 0.5e-3, adams).outcome, Outcome::converged);
   EXPECT_EQ(fresh.run_displacement(*loop, 0.5e-3, adams).outcome, Outcome::converged);
   RoaOptions ro;
   ro.check_interval = false;
-  RoaResult roa;
-  EXPECT_NO_THROW(roa = find_roa(*loop, integ, bad_rtol, ro));
-  // Every run that integrated failed; only the displacements so small that the initial
-  // state is already in the convergence neighbourhood converged (no integration).
-  EXPECT_GT(roa.counts[Outcome::solver_failure], 0);
-  EXPECT_EQ(roa.counts[Outcome::solver_failure] + roa.counts[Outcome::converged], roa.simulations());
-  EXPECT_NE(roa.counts.first_failure.find("CVodeSVtolerances"), std::string::npos);
+  EXPECT_EQ(roasweep::testing::error_of([&] { find_roa(*loop, integ, bad_rtol, ro); }),
+            "IntegratorOptions::rtol = -1 is out of range; allowed [1e-14, 0.1]");
 }
 
 // A displacement that starts beyond a stop surface (EventSpec::inside) ends at t = 0 with

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -123,34 +124,55 @@ TEST(SettingsSchema, UnitQualifiedAndLegacyKeysMeanTheSameSetting) {
             std::string::npos);
 }
 
-TEST(SettingsSchema, DefaultsEqualTheEngineDefaults) {
-  // Applying every row's default gives exactly default_settings() + default_params():
-  // the table and the structs cannot disagree.
+TEST(SettingsSchema, EveryDefaultIsTheDefaultConstructedStructs) {
+  // Every row of a solver option: its default is the member of a default-constructed
+  // SolveSettings (the engine structs' in-class defaults), except the members a model states
+  // its own scale for (ModelSpec::default_*, TuningSpec::default_lo/hi), which are the
+  // model's; the default as --help shows it parses to the same value, and applying no
+  // setting configures exactly these values.
+  const SolveSettings plain;
+  long rows = 0;
   for (const ModelSpec* m : models()) {
-    const Configured c = configure_from_text(*m, {});
-    const SolveSettings d = default_settings(*m);
-    EXPECT_EQ(c.solve.integ.rtol, d.integ.rtol) << m->name;
-    EXPECT_EQ(c.solve.integ.atol, d.integ.atol) << m->name;
-    EXPECT_EQ(c.solve.integ.horizon_s, d.integ.horizon_s) << m->name;
-    EXPECT_EQ(c.solve.integ.max_steps, d.integ.max_steps) << m->name;
-    EXPECT_EQ(c.solve.roa.tol, d.roa.tol) << m->name;
-    EXPECT_EQ(c.solve.roa.scan_step, d.roa.scan_step) << m->name;
-    EXPECT_EQ(c.solve.roa.scan_max, d.roa.scan_max) << m->name;
-    EXPECT_EQ(c.solve.roa.certify, d.roa.certify) << m->name;
-    EXPECT_EQ(c.solve.roa.extend_undecided, d.roa.extend_undecided) << m->name;
-    EXPECT_EQ(c.solve.roa.check_interval, d.roa.check_interval) << m->name;
-    EXPECT_EQ(c.solve.integ.method, d.integ.method) << m->name;
-    EXPECT_EQ(c.solve.integ.nonstiff_method, d.integ.nonstiff_method) << m->name;
-    EXPECT_EQ(c.solve.tuning.search, d.tuning.search) << m->name;
-    EXPECT_EQ(c.solve.tuning.settling.norm, d.tuning.settling.norm) << m->name;
-    EXPECT_EQ(c.solve.sensitivity, d.sensitivity) << m->name;
-    EXPECT_EQ(c.solve.tuning.lo, d.tuning.lo) << m->name;
-    EXPECT_EQ(c.solve.tuning.hi, d.tuning.hi) << m->name;
-    EXPECT_EQ(c.solve.tuning.settling_max_s, d.tuning.settling_max_s) << m->name;
-    EXPECT_EQ(c.solve.tuning.settling.x0, d.tuning.settling.x0) << m->name;
+    std::map<std::string, double> model_scale = {
+        {"roa.tol", m->default_tol}, {"roa.scan_step", m->default_scan_step}, {"roa.scan_max", m->default_scan_max}};
+    if (m->tuning) {
+      model_scale["tuning.lo"] = m->tuning->default_lo;
+      model_scale["tuning.hi"] = m->tuning->default_hi;
+    }
+    const Configured none = configure_from_text(*m, {});
+    long solver_rows = 0;
+    for (const Setting& s : settings_for(*m)) {
+      if (!s.read) continue;
+      ++solver_rows;
+      ASSERT_TRUE(s.default_value) << m->name << " " << s.name;
+      const SettingValue expect = s.read(plain);
+      const SettingValue& def = *s.default_value;
+      const auto scaled = model_scale.find(s.option);
+      EXPECT_EQ(def.si, scaled != model_scale.end() ? scaled->second : expect.si) << m->name << " " << s.name;
+      EXPECT_EQ(def.boolean, expect.boolean) << m->name << " " << s.name;
+      EXPECT_EQ(def.text, expect.text) << m->name << " " << s.name;
+      const SettingValue configured = s.read(none.solve);
+      EXPECT_EQ(configured.si, def.si) << m->name << " " << s.name;
+      EXPECT_EQ(configured.boolean, def.boolean) << m->name << " " << s.name;
+      EXPECT_EQ(configured.text, def.text) << m->name << " " << s.name;
+      const SettingValue shown = parse_setting_text(s, s.default_text, s.name);
+      EXPECT_EQ(shown.si, def.si) << m->name << " " << s.name << " = " << s.default_text;
+      EXPECT_EQ(shown.boolean, def.boolean) << m->name << " " << s.name;
+    }
+    // [simulation] 7 (rtol, atol, horizon, method, nonstiff_method, max_steps, early_stop) and
+    // max_simulations; [roa] 8 (tol, scan_step, scan_max, check_interval, certify, certify_extend,
+    // extend_undecided, sensitivity); [controller] settling_max, settling_norm, settling_x0, and
+    // with a tuning its _min, _max, _search.
+    EXPECT_EQ(solver_rows, 7 + 1 + 8 + 3 + (m->tuning ? 3 : 0)) << m->name;
+    rows += solver_rows;
+    // The project's defaults are the structs': the certified start and the extended horizon.
+    EXPECT_TRUE(none.solve.roa.certify) << m->name;
+    EXPECT_TRUE(none.solve.roa.extend_undecided) << m->name;
+    // And the model parameters' defaults are default_params().
     const ParamValues p = default_params(*m);
-    for (const auto& [k, v] : p.numbers()) EXPECT_EQ(c.params.number(k), v) << m->name << " " << k;
+    for (const auto& [k, v] : p.numbers()) EXPECT_EQ(none.params.number(k), v) << m->name << " " << k;
   }
+  EXPECT_GT(rows, 90);
 }
 
 TEST(SettingsSchema, CrossSettingChecksNameBothSettings) {

@@ -129,6 +129,7 @@ class CubicLoop final : public ClosedLoop {
 
 RoaOptions cubic_roa_options() {
   RoaOptions ro;
+  ro.extend_undecided = false;  // the horizon decides (the tests that extend say so)
   ro.tol = 1e-4;
   ro.scan_step = 0.07;  // not a divisor of 1: d = 1 itself (the unstable equilibrium, a
                         // run that stays there until the horizon) is never simulated
@@ -584,6 +585,7 @@ TEST(PmDecidedBy, CornSyrupIsHorizonLimitedUntilExtended) {
   Integrator integ;
   IntegratorOptions o;
   RoaOptions ro;
+  ro.extend_undecided = false;
   const RoaResult r = find_roa(*loop, integ, o, ro);
   ASSERT_TRUE(r.low.decided && r.high.decided);
   EXPECT_EQ(r.low.decided->outcome, Outcome::undecided);
