@@ -479,8 +479,7 @@ ModelSpec make_spec() {
   s.build = &build;
   s.gain_names = {"k_x", "k_v", "k_i"};
   s.gain_help = "LQR gains of u = u_e - (k_x dx + k_v dv + k_i di) in SI units (k_x V/m, k_v V s/m, k_i V/A)";
-  s.tuning = TuningSpec{.name = "rho", .default_lo = 1e-10, .default_hi = 1e-2,
-                        .default_fixed = 1e-6, .min = 0.0, .max = 1e10,
+  s.tuning = TuningSpec{.name = "rho", .default_fixed = 1e-6, .min = 0.0, .max = 1e10,
                         .help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]"};
   s.params = {
       {.name = "controller", .kind = K::text, .default_text = "lqr",
