@@ -58,7 +58,7 @@ rounds=3; [ $quick = 1 ] && rounds=1
 echo; echo "== certified inner intervals vs ROA' =="
 "$B/roasweep_certified_table" | tee "$out/certified.txt"
 if [ $quick = 0 ]; then
-  echo; echo "== fig5, before / after the issue-14 levers, 1 and 2 threads =="
+  echo; echo "== fig5, before / after the performance levers, 1 and 2 threads =="
   "$B/roasweep_figure" sweeps/configs/fig5.toml --variants adams+classic+fileorder+blockingdone,base \
     --threads 1,2 --journal "$out/fig5_journal_probe" --costs "$out/fig5_costs" | tee "$out/fig5_levers.txt"
   rm -f "$out/fig5_journal_probe"
