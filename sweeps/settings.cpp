@@ -258,7 +258,9 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
                           "the boundary)"));
   rows.push_back(bool_row("roa", "certify", "roa.certify", &RoaOptions::certify, in_roa,
                           "prove an inner interval of ROA' (docs/models.md, certified inner intervals), "
-                          "report it, and start each side's scan beyond it (points inside are not simulated)"));
+                          "report it, and start each side's scan beyond it (points inside are not simulated); "
+                          "cost measured per point in docs/certificates.md (a median of about a third of "
+                          "a light-medium Fig. 5 point's time, a tenth in corn syrup)"));
   rows.push_back(number_row("roa", "certify_extend", "roa.certify_extend_steps", option_field(rf, "certify_extend_steps"),
                             in_roa, "", 1.0,
                             "with certify: extend the certified interval outward by validated integration of "
