@@ -68,6 +68,11 @@ function(roasweep_test_executable name)
     # compile in about half the time. The allocation-counting and fast-path programs keep the
     # build type's -O3: they measure what the optimiser does.
     target_compile_options(${name} PRIVATE -O1)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+      # At -O1 GCC 12 inlines std::string operator+ from the precompiled header differently
+      # and reports false -Warray-bounds positives in it (GCC bug 105651).
+      target_compile_options(${name} PRIVATE -Wno-array-bounds)
+    endif()
   endif()
   target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE

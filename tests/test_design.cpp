@@ -104,9 +104,11 @@ TEST(DesignTest, ConstructedLoopOptimumInClosedForm) {
   // The history: the best P of a search never decreases from round to round (each restart
   // is a search of its own, from its own incumbent), and the first local search starts from
   // the best of the start and the global stage.
-  for (std::size_t i = 1; i < r.rounds.size(); ++i)
-    if (r.rounds[i].stage == r.rounds[i - 1].stage || r.rounds[i].stage == "local")
+  for (std::size_t i = 1; i < r.rounds.size(); ++i) {
+    if (r.rounds[i].stage == r.rounds[i - 1].stage || r.rounds[i].stage == "local") {
       EXPECT_GE(r.rounds[i].best_payoff, r.rounds[i - 1].best_payoff) << i;
+    }
+  }
   EXPECT_EQ(r.rounds[1].stage, "global");
 }
 
