@@ -63,7 +63,9 @@ Job evaluate(const DesignProblem& pb, const std::vector<double>& z, int round, d
   }
   j.e.settling_s = settling_time(*loop, integ, iopt, topt.settling, &j.counts);
   j.e.feasible = j.e.settling_s <= topt.settling_max_s;
-  if (j.e.feasible) {
+  if (j.e.feasible && pb.objective) {
+    j.e.payoff = pb.objective(*loop, integ, j.counts);
+  } else if (j.e.feasible) {
     RoaOptions ro = ropt;
     ro.certify = false;
     const RoaResult r = find_roa(*loop, integ, iopt, ro, hint);
@@ -87,10 +89,12 @@ DesignResult optimize_design(const DesignProblem& pb, const IntegratorOptions& i
     if (!(pb.lo[i] < pb.hi[i]) || pb.start[i] < pb.lo[i] || pb.start[i] > pb.hi[i])
       throw std::invalid_argument("optimize_design: start outside the box or empty box in " +
                                   (i < pb.names.size() ? pb.names[i] : std::to_string(i)));
+  if (pb.objective && !(pb.resolution > 0))
+    throw std::invalid_argument("optimize_design: an objective needs a resolution > 0");
   const IntegratorOptions classify = classifying_options(iopt, ropt);
   DesignResult out;
   std::set<std::vector<double>> seen;
-  const double margin = dopt.improvement * ropt.tol;
+  const double margin = dopt.improvement * (pb.objective ? pb.resolution : ropt.tol);
 
   struct Incumbent {
     bool have = false;  // a feasible one
@@ -102,7 +106,8 @@ DesignResult optimize_design(const DesignProblem& pb, const IntegratorOptions& i
   // points seed the restarts).
   auto batch = [&](const std::vector<std::vector<double>>& cands, int round, Incumbent& inc,
                    bool measure_all) -> bool {
-    const double threshold = inc.have && !measure_all ? inc.e.payoff + margin : 0.0;
+    // The exclusion shortcut (both ±(P + margin) must converge) holds for P only.
+    const double threshold = inc.have && !measure_all && !pb.objective ? inc.e.payoff + margin : 0.0;
     RoaHint hint{inc.e.x_L, inc.e.x_H};
     const RoaHint* h = inc.have ? &hint : nullptr;
     std::vector<Job> res(cands.size());

@@ -1,6 +1,7 @@
-// Controller design by simulation (docs/design.md): maximise P = min(x_L, x_H) over a box
-// of design coordinates z (the model says what they mean: LQR weights, compensator
-// parameters), subject to the settling-time constraint T(z) ≤ T_s of engine/tuning.h.
+// Controller design by simulation (docs/design.md): maximise P = min(x_L, x_H) (or the
+// caller's objective, DesignProblem::objective) over a box of design coordinates z (the
+// model says what they mean: LQR weights, compensator parameters), subject to the
+// settling-time constraint T(z) ≤ T_s of engine/tuning.h.
 //
 // The objective is piecewise constant at the bisection tolerance and may be discontinuous,
 // so the method uses comparisons only (no gradients, no model of the objective):
@@ -20,7 +21,9 @@
 // resolution of the search. Each candidate is first shown able to beat the incumbent: both
 // displacements ±(P_best + improvement·tol) must converge (two simulations; a candidate
 // that fails is `excluded` and costs nothing more), then its settling run, then its ROA'
-// (warm-started from the incumbent's boundaries).
+// (warm-started from the incumbent's boundaries). With the caller's objective there is no
+// such shortcut and no inner ROA': the settling run, then the objective, and the margin is
+// `improvement` × DesignProblem::resolution.
 //
 // Determinism: the candidates of a round are fixed before the round and evaluated as
 // independent jobs (engine/scheduler.h, any thread count); the round's result is the best
@@ -53,11 +56,21 @@ struct DesignOptions {
   int max_evaluations = 2000;  // candidates at most (global + local)
   double improvement = 1.0;    // a candidate must beat the incumbent by this × tol
   int threads = 0;             // 0: OpenMP's default
+  // What the caller maximises, by name (sweeps/design_point.h: P, slice_area,
+  // min_lost_displacement, basin_fraction, certified); the engine itself maximises
+  // DesignProblem::objective (P when that is null).
+  std::string objective = "P";
 };
 
 // Builds the closed loop of design coordinates z; throws when z has no controller (then
 // the candidate counts as infeasible, with the message).
 using DesignFactory = std::function<std::shared_ptr<const ClosedLoop>(const std::vector<double>& z)>;
+
+// An objective other than P: its value for the loop of a candidate that met the settling
+// constraint, larger is better (an area, a radius, a fraction, a proven bound). It runs on
+// the job's Integrator, adds its simulations to `counts`, and must be a function of the
+// loop alone (so the design stays independent of the thread count).
+using DesignObjective = std::function<double(const ClosedLoop& loop, Integrator& integ, OutcomeCounts& counts)>;
 
 struct DesignProblem {
   std::vector<std::string> names;  // of the coordinates
@@ -68,6 +81,12 @@ struct DesignProblem {
   // locally (before the global restarts), each with its own incumbent.
   std::vector<std::vector<double>> seeds;
   DesignFactory make;
+  // Null: P = min(x_L, x_H) of the inner ROA'. Otherwise the value maximised, and
+  // `resolution` (> 0, the objective's unit) its resolution: a candidate must beat the
+  // incumbent by improvement × resolution. DesignEvaluation::payoff then holds its value
+  // and x_L, x_H stay 0 (no inner ROA').
+  DesignObjective objective;
+  double resolution = 0.0;
 };
 
 struct DesignEvaluation {
@@ -78,7 +97,7 @@ struct DesignEvaluation {
   bool excluded = false;  // shown by ≤ 2 simulations not to beat the incumbent
   bool feasible = false;  // settling run done and T ≤ T_s
   double settling_s = 0.0;  // when measured (not excluded)
-  double x_L = 0.0, x_H = 0.0, payoff = 0.0;  // when feasible
+  double x_L = 0.0, x_H = 0.0, payoff = 0.0;  // when feasible (payoff: P or the objective)
   long simulations = 0;
   std::string note;       // why not built
 };
@@ -89,7 +108,7 @@ struct DesignRound {
   double step = 0.0;      // compass step of a local round (fraction of the box width)
   int candidates = 0;
   bool improved = false;
-  double best_payoff = 0.0;  // the incumbent's P after the round (SI)
+  double best_payoff = 0.0;  // the incumbent's P (or objective) after the round (SI)
 };
 
 struct DesignResult {

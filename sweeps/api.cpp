@@ -132,12 +132,27 @@ std::string roa_json(const std::map<std::string, std::string>& settings) {
   auto [spec, conf] = configure_request(kv, nullptr, {});
   conf.solve.analysis_threads = threads;
   conf.solve.design_options.threads = threads;
-  if (conf.solve.analysis.kind != AnalysisKind::roa) return analysis_point_json(*spec, conf, threads);
+  if (conf.solve.analysis.kind != AnalysisKind::roa && !conf.solve.design)
+    return analysis_point_json(*spec, conf, threads);
   FileDataSource data;
   Integrator integ;
+  // A designed point runs its [analysis] at the designed controller (solve_design_point:
+  // the analysis summary columns are the designed controller's, as `roa --tuning design`).
   const PointResult r = solve_any_point(*spec, conf.params, data, conf.solve, integ);
   const ResultSchema schema = result_schema(*spec, r.derived, conf.solve);
-  return point_json(schema, PointView{*spec, conf.params, conf.solve, r}).dump(2);
+  nlohmann::ordered_json j = point_json(schema, PointView{*spec, conf.params, conf.solve, r});
+  if (conf.solve.analysis.kind != AnalysisKind::roa) {
+    // The analysis's details (rays, cells, samples) as `slice --json` gives them for the
+    // designed gains: the replay of the designed controller, whose summary equals the
+    // point's (the same loop, the same analysis; tested).
+    Configured replay = conf;
+    replay.solve.design = false;
+    replay.solve.gains = r.gains;
+    const nlohmann::ordered_json details = nlohmann::ordered_json::parse(analysis_point_json(*spec, replay, threads));
+    for (const auto& [k, v] : details.items())
+      if (!j.contains(k)) j[k] = v;
+  }
+  return j.dump(2);
 }
 
 std::string result_columns_json(const std::map<std::string, std::string>& settings) {

@@ -43,7 +43,9 @@ nlohmann::ordered_json trajectory_json(const ModelSpec& spec, const Configured& 
 // `roa --json` of settings given as text; "model" selects the model (default
 // pm_levitation). Throws InputError. With an analysis other than roa, `slice --json`:
 // the point's keys and the analysis's details (rays, grid cells and vertices, the
-// minimising state, basin samples), the analysis on all threads.
+// minimising state, basin samples), the analysis on all threads. With tuning = design the
+// point is designed (roa --tuning design) and the analysis runs at the designed controller:
+// its summary columns, and the details of that controller's analysis.
 std::string roa_json(const std::map<std::string, std::string>& settings);
 // `slice --json` of a configured point (sweeps/cmd_slice.cpp); threads 0: all cores.
 std::string analysis_point_json(const ModelSpec& spec, const Configured& conf, int threads);

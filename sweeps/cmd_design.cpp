@@ -72,10 +72,12 @@ nlohmann::ordered_json history_json(const DesignReport& r, const ModelSpec& spec
     o["excluded"] = e.excluded;
     o["feasible"] = e.feasible;
     if (e.built && !e.excluded) o["settling_time_s"] = std::isfinite(e.settling_s) ? nlohmann::ordered_json(e.settling_s) : nlohmann::ordered_json();
-    if (e.feasible) {
+    if (e.feasible && r.objective == "P") {
       o[qualified_key("x_L", spec.line_unit)] = e.x_L * u;
       o[qualified_key("x_H", spec.line_unit)] = e.x_H * u;
       o[qualified_key("P", spec.line_unit)] = e.payoff * u;
+    } else if (e.feasible) {
+      o["objective"] = e.payoff;  // SI of the objective (design_report_json: "objective")
     }
     o["simulations"] = e.simulations;
     if (!e.note.empty()) o["note"] = e.note;
@@ -89,7 +91,10 @@ nlohmann::ordered_json history_json(const DesignReport& r, const ModelSpec& spec
     o["step"] = d.step;
     o["candidates"] = d.candidates;
     o["improved"] = d.improved;
-    o[qualified_key("best_P", spec.line_unit)] = d.best_payoff * u;
+    if (r.objective == "P")
+      o[qualified_key("best_P", spec.line_unit)] = d.best_payoff * u;
+    else
+      o["best_objective"] = d.best_payoff;
     rounds.push_back(o);
   }
   return {{"rounds", rounds}, {"evaluations", ev}};
@@ -113,6 +118,11 @@ void write_design_file(const std::string& path, const DesignReport& r, const Mod
   h5::write_attr(f, "kept_tuned", static_cast<std::int64_t>(r.kept_tuned));
   h5::write_attr(f, "fell_back", static_cast<std::int64_t>(r.fell_back));
   h5::write_attr(f, "wall_s", r.wall_s);
+  h5::write_attr(f, "objective", r.objective);
+  h5::write_attr(f, "objective_is", design_objective_info(r.objective).is);
+  h5::write_attr(f, "tuned_objective", r.tuned_objective);
+  h5::write_attr(f, "design_objective", r.design_objective);
+  h5::write_attr(f, "objective_resolution", r.objective_resolution);
   auto point = [&](const std::string& name, const PointResult& p, const std::string& what) {
     h5::Handle g = h5::create_group(f, name);
     h5::write_attr(g, "description", what);
@@ -147,7 +157,7 @@ void write_design_file(const std::string& path, const DesignReport& r, const Mod
     h5::Handle g = h5::create_group(f, "history");
     const auto& ev = r.search.evaluations;
     const hsize_t m = ev.size(), n = r.space.names.size();
-    std::vector<double> z, round, built, excl, feas, ts, xl, xh, pp, sims;
+    std::vector<double> z, round, built, excl, feas, ts, xl, xh, pp, obj, sims;
     for (const DesignEvaluation& e : ev) {
       for (double v : e.z) z.push_back(v);
       round.push_back(e.round);
@@ -155,9 +165,11 @@ void write_design_file(const std::string& path, const DesignReport& r, const Mod
       excl.push_back(e.excluded);
       feas.push_back(e.feasible);
       ts.push_back(e.built && !e.excluded ? e.settling_s : NAN);
-      xl.push_back(e.feasible ? e.x_L : NAN);
-      xh.push_back(e.feasible ? e.x_H : NAN);
-      pp.push_back(e.feasible ? e.payoff : NAN);
+      const bool roa = e.feasible && r.objective == "P";  // an inner ROA' was bisected
+      xl.push_back(roa ? e.x_L : NAN);
+      xh.push_back(roa ? e.x_H : NAN);
+      pp.push_back(roa ? e.payoff : NAN);
+      obj.push_back(e.feasible ? e.payoff : NAN);
       sims.push_back(static_cast<double>(e.simulations));
     }
     h5::write_dataset(g, "z", {m, n}, z, DType::f64);
@@ -169,6 +181,10 @@ void write_design_file(const std::string& path, const DesignReport& r, const Mod
     h5::write_dataset(g, "x_L", {m}, xl, DType::f64);
     h5::write_dataset(g, "x_H", {m}, xh, DType::f64);
     h5::write_dataset(g, "P", {m}, pp, DType::f64);
+    {
+      h5::Handle d = h5::write_dataset(g, "objective", {m}, obj, DType::f64);
+      h5::write_attr(d, "description", "the candidate's objective (root attribute objective; SI), when feasible");
+    }
     h5::write_dataset(g, "simulations", {m}, sims, DType::i64);
     std::vector<double> rr, step, cand, imp, best;
     std::vector<std::string> stage;
@@ -186,7 +202,7 @@ void write_design_file(const std::string& path, const DesignReport& r, const Mod
     h5::write_dataset(g, "round_step", {k}, step, DType::f64);
     h5::write_dataset(g, "round_candidates", {k}, cand, DType::i32);
     h5::write_dataset(g, "round_improved", {k}, imp, DType::i8);
-    h5::write_dataset(g, "round_best_P", {k}, best, DType::f64);
+    h5::write_dataset(g, "round_best_P", {k}, best, DType::f64);  // of the objective (root attribute)
   }
   write_image_atomically(path, h5::file_image(f));
 }
@@ -210,6 +226,11 @@ nlohmann::ordered_json design_report_json(const ModelSpec& spec, const Configure
   j["gains"] = r.gains;
   j["gains_text"] = gains_text(r.gains);
   j["replay"] = replay;
+  if (r.objective != "P") {
+    const DesignObjectiveInfo& o = design_objective_info(r.objective);
+    j["objective"] = {{"name", o.name}, {"is", o.is}, {"help", o.help}, {"tuned", r.tuned_objective},
+                      {"design", r.design_objective}, {"resolution", r.objective_resolution}};
+  }
   j["kept_tuned"] = r.kept_tuned;
   j["fell_back"] = r.fell_back;
   j[qualified_key("P_gain", spec.line_unit)] = gain;
@@ -240,8 +261,10 @@ int run_design(DesignCmd& c, const CLI::App& sub, const ModelSpec& spec) {
     check_output_path(c.out, {}, "-o: ");
     remove_dead_temporaries(c.out);
   }
-  const Configured conf = resolve_settings(c.settings, sub);
+  design_objective_info(c.design.objective, "--objective");  // checked before any simulation
+  Configured conf = resolve_settings(c.settings, sub);
   refuse_design_tuning(conf.solve, "design", "leave --tuning out (this command designs; its options are --global-points, ...)");
+  apply_design_objective(conf.solve, c.design.objective, "--objective");
   FileDataSource data;
   const DesignReport r = design_point(spec, conf.params, data, conf.solve, c.design);
   std::string given, replay_given;  // the replay leaves the tuning out: the gains replace it
@@ -282,21 +305,36 @@ int run_design(DesignCmd& c, const CLI::App& sub, const ModelSpec& spec) {
                         : r.fell_back ? " (the best candidate was not better on the full search: tuned kept)"
                         : !r.tuned.feasible ? " (the tuned controller does not meet the settling constraint)"
                                       : ""));
+    if (r.objective != "P") {
+      const DesignObjectiveInfo& o = design_objective_info(r.objective);
+      const std::string unit = o.name == "certified"    ? spec.line_si_unit
+                               : o.name == "slice_area" ? "SI, the plane's units"
+                               : o.name == "min_lost_displacement" ? "reference magnitudes"
+                                                                   : "fraction";
+      line("objective", o.name + ": tuned " + fmt_num(r.tuned_objective, "%.6g") + " -> design " +
+                            fmt_num(r.design_objective, "%.6g") + " (" + unit + "; " + o.is + ": " + o.help + ")");
+    }
     std::string z;
     for (std::size_t i = 0; i < r.search.z.size(); ++i)
       z += (i ? ", " : "") + r.space.names[i] + " = " + fmt_num(r.search.z[i], "%.4g");
     line("coordinates", z + (r.kept_tuned || r.fell_back ? " (the tuned controller's)" : ""));
     line("gains", join(spec.gain_names) + " = " + gains_text(r.gains));
     line("replay", replay);
+    const bool by_p_search = r.objective == "P";
     line("search", std::to_string(r.search.evaluations.size()) + " candidates, " +
                        std::to_string(r.search.rounds.size()) + " rounds, " +
-                       std::to_string(r.search.counts.total()) + " simulations (inner ROA': no certificate, "
-                       "no interval check)");
-    os << "  rounds:  round  stage      step     candidates  improved  best P [" << spec.line_unit << "] (of its search)\n";
+                       std::to_string(r.search.counts.total()) +
+                       (by_p_search ? " simulations (inner ROA': no certificate, no interval check)"
+                                    : " simulations (settling runs and the objective's measurement)"));
+    const bool by_p = r.objective == "P";
+    os << "  rounds:  round  stage      step     candidates  improved  best "
+       << (by_p ? "P [" + spec.line_unit + "]" : r.objective) << " (of its search)\n";
     for (const DesignRound& d : r.search.rounds) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "           %5d  %-9s  %-7.4g  %10d  %-8s  %.4f\n", d.round, d.stage.c_str(),
-                    d.step, d.candidates, d.improved ? "yes" : "no", d.best_payoff * u);
+      std::snprintf(buf, sizeof buf, by_p ? "           %5d  %-9s  %-7.4g  %10d  %-8s  %.4f\n"
+                                          : "           %5d  %-9s  %-7.4g  %10d  %-8s  %.6g\n",
+                    d.round, d.stage.c_str(), d.step, d.candidates, d.improved ? "yes" : "no",
+                    by_p ? d.best_payoff * u : d.best_payoff);
       os << buf;
     }
     line("threads", std::to_string(r.threads) + " (results do not depend on it)");
@@ -317,6 +355,15 @@ void add_design_command(CLI::App& app, std::function<int()>& action, const Model
   add_settings_options(*sub, cmd->settings, spec);
   const std::string g = "Design";
   add_design_options(*sub, cmd->design, g);
+  {
+    const std::string help =
+        "what the design maximises under the settling constraint: P = min(x_L, x_H) (a sample), slice_area "
+        "(the [analysis] ray slice's area, a sample), min_lost_displacement (the [analysis] smallest lost "
+        "displacement, an upper bound), basin_fraction (the [analysis] basin fraction, a Monte Carlo sample in "
+        "the tuned controller's box) or certified (the certified interval's min side, a proven lower bound); an "
+        "analysis objective is measured with the [analysis] settings (docs/design.md) [default: P]";
+    sub->add_option("--objective", cmd->design.objective, help)->type_name("NAME")->group(g);
+  }
   sub->add_option("-o,--output", cmd->out, "write the design and its history (HDF5, format roasweep-design)")
       ->type_name("OUT.h5")->group(g);
   sub->add_flag("--force", cmd->force, "overwrite an existing -o file")->group(g);

@@ -1,6 +1,6 @@
 // The Python entry points of `design` and `require` (python/src/core.cpp): settings as
 // name -> text, as roa_json takes them, plus the command's own options under their flag
-// names (global_points, step, min_step, restarts, max_evaluations, threads; param, need, from, to,
+// names (global_points, step, min_step, restarts, max_evaluations, threads, design's objective; param, need, from, to,
 // largest, param_tol, scan_points, design). Same validation, same JSON as --json.
 #include "sweeps/design_api.h"
 
@@ -63,8 +63,10 @@ const ModelSpec& take_model(std::map<std::string, std::string>& kv) {
 std::string design_json(const std::map<std::string, std::string>& settings) {
   std::map<std::string, std::string> kv = settings;
   const ModelSpec& spec = take_model(kv);
-  const DesignOptions d = take_design_options(kv);
-  const Configured conf = configure_from_text(spec, kv);
+  DesignOptions d = take_design_options(kv);
+  if (std::string v; take(kv, "objective", v)) d.objective = design_objective_info(v).name;
+  Configured conf = configure_from_text(spec, kv);
+  apply_design_objective(conf.solve, d.objective);
   FileDataSource data;
   const DesignReport r = design_point(spec, conf.params, data, conf.solve, d);
   std::string given;

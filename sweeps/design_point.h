@@ -10,6 +10,30 @@
 
 namespace roasweep {
 
+// What a design maximises (DesignOptions::objective, `design --objective`, [controller]
+// design_objective), each under the same settling constraint (docs/design.md):
+//  P                      min(x_L, x_H) of ROA' (the bisected boundaries)
+//  slice_area             area of the [analysis] ray slice's boundary polygon
+//  min_lost_displacement  the [analysis] smallest lost displacement (scaled radius)
+//  basin_fraction         the [analysis] basin fraction, in the box of the tuned controller
+//  certified              min side of the certified inner interval (a proof)
+struct DesignObjectiveInfo {
+  std::string name;
+  AnalysisKind analysis = AnalysisKind::roa;  // the [analysis] that measures it (roa: none)
+  std::string is;    // what the number is: sample, upper_bound (of the quantity named), lower_bound (proven)
+  std::string help;  // one line
+};
+const std::vector<DesignObjectiveInfo>& design_objectives();
+// InputError naming `key`, the value and the allowed names.
+const DesignObjectiveInfo& design_objective_info(const std::string& name, const std::string& key = "objective");
+// Makes `st` measure the objective: its [analysis] becomes the objective's when it is roa
+// (the default); InputError naming `key` when another analysis is given, or certified
+// without certify.
+void apply_design_objective(SolveSettings& st, const std::string& objective, const std::string& key = "objective");
+// The objective's value in a point's result, as reported (NaN when the point does not carry
+// it): P = roa.payoff(); the analysis summary; the certified interval's min side (0: none).
+double objective_value(const std::string& objective, const PointResult& r);
+
 struct DesignReport {
   PointResult tuned;          // the model's own tuning (β* optimised, or fixed): the incumbent
   DesignSpace space;
@@ -21,6 +45,11 @@ struct DesignReport {
                               // better than the tuned controller: its gains are reported instead
   double wall_s = 0.0;
   int threads = 0;
+  // The objective (DesignOptions::objective) of the tuned and of the designed controller,
+  // each as its reported result carries it (objective_value), and the resolution a
+  // candidate had to beat the incumbent by (SI of the objective).
+  std::string objective = "P";
+  double tuned_objective = 0.0, design_objective = 0.0, objective_resolution = 0.0;
 };
 
 // Throws InputError when the model has no design space or `settings.gains` is given.

@@ -107,10 +107,52 @@ void design_columns(const ModelSpec& spec, const SolveSettings& st, std::vector<
     ResultColumn c;
     c.name = "design_objective";
     c.type = ColumnType::text;
-    c.description = "what the design maximised (P = min(x_L, x_H)) under the settling constraint";
+    c.description = "what the design maximised under the settling constraint: P (min(x_L, x_H)), slice_area, "
+                    "min_lost_displacement, basin_fraction or certified ([controller] design_objective)";
     c.text = [](const PointView& v) { return v.result.design ? v.result.design->objective : std::string(); };
     c.views = kViewFile | kViewJson;
     cols.push_back(c);
+  }
+  {
+    ResultColumn c;
+    c.name = "design_objective_is";
+    c.type = ColumnType::text;
+    c.description = "what design_objective_value is: sample (a measured value: P's bisected boundaries, a slice's "
+                    "sampled rays, a Monte Carlo fraction), upper_bound (the smallest lost displacement found) or "
+                    "lower_bound (the certified interval, a proof)";
+    c.text = [](const PointView& v) { return v.result.design ? v.result.design->objective_is : std::string(); };
+    c.views = kViewFile | kViewJson;
+    cols.push_back(c);
+  }
+  {
+    // The objective's unit: the line's (P, certified), the slice area's, or 1.
+    const std::string& obj = st.design_options.objective;
+    std::string unit = obj == "P" || obj == "certified" ? m : "1";
+    bool area = false;  // copied: `add` below grows cols
+    ResultColumn proto;
+    if (obj == "slice_area")
+      for (const ResultColumn& c : cols)
+        if (c.name == "slice_area") {
+          area = true;
+          proto = c;
+        }
+    auto value_column = [&](const std::string& name, const std::string& desc, Get get) {
+      ResultColumn* c = add(name, ColumnType::real, area ? proto.unit : unit, desc, get, NAN);
+      if (area) {
+        c->display_unit = proto.display_unit;
+        c->display_per_si = proto.display_per_si;
+        c->regress_abs = proto.regress_abs;
+        c->regress_rel = proto.regress_rel;
+      }
+    };
+    value_column("design_objective_value",
+                 "the designed controller's design_objective (P and certified in the line's unit, slice_area as "
+                 "slice_area, min_lost_displacement in reference magnitudes, basin_fraction as a fraction)",
+                 [](const DesignSummary& d) { return d.objective_value; });
+    value_column("tuned_objective_value",
+                 "the tuned controller's design_objective, the same measurement; design_objective_value >= it "
+                 "whenever the tuned controller is feasible",
+                 [](const DesignSummary& d) { return d.tuned_objective_value; });
   }
   add("check_x_L", ColumnType::real, m,
       "the check: x_L re-bisected from its bracket with rtol, atol and the bisection tolerance / 100",

@@ -88,7 +88,9 @@ std::string status_exit_help();
 // result: the tuned controller it started from (the incumbent), the search's summary, and
 // the check of its ROA' re-bisected with the solver's and the bisection's tolerances ÷ 100.
 struct DesignSummary {
-  std::string objective = "P";       // what was maximised
+  std::string objective = "P";       // what was maximised (sweeps/design_point.h)
+  std::string objective_is = "sample";  // what its value is: sample, upper_bound, lower_bound
+  double objective_value = 0.0, tuned_objective_value = 0.0;  // SI of the objective
   std::vector<std::string> names;    // design coordinates
   std::vector<double> z;             // the chosen coordinates
   // The tuned controller (β* optimised, the fixed tuning, or the printed compensator).

@@ -12,6 +12,7 @@
 #include "engine/options.h"
 #include "engine/text.h"
 #include "sweeps/analysis.h"
+#include "sweeps/design_point.h"
 
 namespace roasweep {
 
@@ -349,6 +350,15 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
     gp.kind = SettingKind::integer;
     gp.simulate = false;
     rows.push_back(gp);
+    Setting ob = choice("controller", "design_objective",
+                        {"P", "slice_area", "min_lost_displacement", "basin_fraction", "certified"}, "P",
+                        "with tuning = design: what the design maximises under the settling constraint: P "
+                        "(min(x_L, x_H)), slice_area, min_lost_displacement or basin_fraction (the [analysis] of "
+                        "that name measures it; analysis = roa becomes it), or certified (the certified inner "
+                        "interval's min side, a proven bound); docs/design.md",
+                        [](Configured& c, const std::string& v) { c.solve.design_options.objective = v; });
+    ob.simulate = false;
+    rows.push_back(ob);
   }
   add_settling_rows(lu, lsi, rows);
   add_roa_rows(lu, lsi, rows);
@@ -548,6 +558,11 @@ Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
     if (it != given.end()) s.apply(c, it->second, true);
     else if (s.default_value) s.apply(c, *s.default_value, false);
   }
+  // A design objective measured by an analysis makes analysis = roa that analysis (so its
+  // settings apply); another analysis given is refused, naming both.
+  if (c.solve.design)
+    if (const Setting* d = find_setting(table, "design_objective", "controller"))
+      apply_design_objective(c.solve, c.solve.design_options.objective, name(*d));
   check_applicable(table, given, c, name, command);
   const Setting* gains = find_setting(table, "gains", "controller");
   const Setting* tuning = spec.tuning ? find_setting(table, spec.tuning->name, "controller") : nullptr;
@@ -557,7 +572,7 @@ Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
     throw InputError("give either " + name(*gains) + " or " + name(*find_setting(table, "tuning", "controller")) +
                      " = design, not both (the design chooses the gains)");
   if (!c.solve.design)
-    for (const char* k : {"design_max_evaluations", "design_global_points"})
+    for (const char* k : {"design_max_evaluations", "design_global_points", "design_objective"})
       if (const Setting* d = find_setting(table, k, "controller"); d && given.count(d))
         throw InputError(name(*d) + " applies only with " + name(*find_setting(table, "tuning", "controller")) +
                          " = design");

@@ -250,11 +250,14 @@ def _roa(settings):
 
 
 def design(**settings):
-    """The controller of one configuration designed for the largest P = min(x_L, x_H) under
+    """The controller of one configuration designed for the largest P = min(x_L, x_H) (or
+    objective="slice_area", "min_lost_displacement", "basin_fraction", "certified") under
     the settling constraint, as `roasweep design --json` prints it (docs/design.md): "tuned"
     and "design" (each as roa()), "gains" (give them back as roa(gains=...) to replay the
-    design exactly), "design_space", "history". Besides the settings of roa(), the design
-    options global_points, step, min_step, max_evaluations, threads. GIL released."""
+    design exactly), "design_space", "history", and "objective" (its value for the tuned and
+    the designed controller, and what it is) for an objective other than P. Besides the
+    settings of roa(), the design options objective, global_points, step, min_step,
+    max_evaluations, threads. GIL released."""
     return _json.loads(_need_core("design").design_json(_settings(settings)))
 
 

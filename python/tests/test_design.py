@@ -72,3 +72,19 @@ def test_roa_with_tuning_design_gives_the_designed_point_and_its_gains_replay():
     replay = roasweep.roa(model="em1d", v_min=0, v_max=12, gains=gains)
     assert replay["x_L_mm"] == ours["x_L_mm"]
     assert replay["x_H_mm"] == ours["x_H_mm"]
+
+
+@needs_design
+def test_design_for_the_certified_interval_agrees_with_the_cli():
+    # objective="certified" is `design --objective certified` (same JSON): the objective
+    # block says it is a proven lower bound, never below the tuned controller's.
+    kw = dict(global_points=8, max_evaluations=40)
+    ours = roasweep.design(medium="vacuum", objective="certified", **kw)
+    theirs = json.loads(cli("design", "--json", "--medium", "vacuum", "--objective", "certified",
+                            "--global-points", "8", "--max-evaluations", "40").stdout)
+    assert ours["objective"]["name"] == "certified" and ours["objective"]["is"] == "lower_bound"
+    assert ours["objective"] == theirs["objective"]
+    assert ours["history"] == theirs["history"]
+    assert ours["objective"]["design"] >= ours["objective"]["tuned"] > 0
+    with pytest.raises(ValueError, match="not one of"):
+        roasweep.design(medium="vacuum", objective="area")
