@@ -14,24 +14,6 @@ constexpr double kBetaLo = -10.0, kBetaHi = -2.0;  // log10 beta: the beta searc
 constexpr double kWeightLo = -6.0, kWeightHi = 2.0;  // log10 q; the lower end means q = 0
 }  // namespace
 
-RowVec4 lqr_gains_weighted(double a1, double sigma, const Params& p, double beta, const double q[3]) {
-  const double wn = p.omega_n_per_s, z = p.zeta, al = p.alpha_per_s;
-  Mat A(4, 4), B(4, 1), Q(4, 4), R(1, 1), N(4, 1);
-  A << 0, 1, 0, 0, a1, -sigma, -a1, 0, 0, 0, 0, 1, 0, 0, -wn * wn, -2 * z * wn;
-  B << 0, 0, 0, wn * wn;
-  // As lqr_gains (cost (8)), plus the diagonal weights of v_x, ỹ, ṽ_y.
-  Vec c(4);
-  c << 0, 0, -wn * wn, -(2 * z * wn - al);
-  Q = Mat::Zero(4, 4);
-  Q(0, 0) = 1.0;
-  Q += beta * c * c.transpose();
-  for (int i = 0; i < 3; ++i)
-    if (q[i] > 0) Q(i + 1, i + 1) += q[i];
-  R(0, 0) = beta * wn * wn * wn * wn;
-  N = beta * wn * wn * c;
-  return lqr(A, B, Q, R, N).K;
-}
-
 DesignSpace design_space(const Plant&, double beta) {
   DesignSpace s;
   s.names = {"log10_beta", "log10_q_v", "log10_q_y", "log10_q_w"};
@@ -50,9 +32,9 @@ DesignSpace design_space(const Plant&, double beta) {
 
 std::vector<double> design_gains(const Plant& plant, const std::vector<double>& z) {
   if (z.size() != 4) throw InputError("pm_levitation design: 4 coordinates expected, got " + std::to_string(z.size()));
-  double q[3];
-  for (int i = 0; i < 3; ++i) q[i] = z[i + 1] <= kWeightLo ? 0.0 : std::pow(10.0, z[i + 1]);
-  const RowVec4 K = lqr_gains_weighted(plant.a1, plant.sigma, plant.p, std::pow(10.0, z[0]), q);
+  // A weight coordinate at the lower end of its box is the weight 0.
+  auto weight = [&](std::size_t i) { return z[i] <= kWeightLo ? 0.0 : std::pow(10.0, z[i]); };
+  const RowVec4 K = lqr_gains(plant.a1, plant.sigma, plant.p, std::pow(10.0, z[0]), LqrWeights{weight(1), weight(2), weight(3)}).K;
   return {K(0), K(1), K(2), K(3)};
 }
 

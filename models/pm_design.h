@@ -16,10 +16,6 @@
 
 namespace roasweep::pm {
 
-// The LQR gain of J above for the weights q = (q_v, q_y, q_w) (each ≥ 0); q = 0 gives
-// exactly lqr_gains(a1, sigma, p, beta).
-RowVec4 lqr_gains_weighted(double a1, double sigma, const Params& p, double beta, const double q[3]);
-
 DesignSpace design_space(const Plant& plant, double beta);
 std::vector<double> design_gains(const Plant& plant, const std::vector<double>& z);
 

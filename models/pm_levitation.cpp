@@ -42,10 +42,10 @@ class PmSystem final : public System {
     return std::nullopt;
   }
   std::shared_ptr<const ClosedLoop> close(double beta) const override {
-    return std::make_shared<PmClosedLoop>(plant_, lqr_gains(plant_.a1, plant_.sigma, plant_.p, beta));
+    return std::make_shared<PmClosedLoop>(plant_, lqr_gains(plant_.a1, plant_.sigma, plant_.p, beta).K);
   }
   std::vector<double> gains(double beta) const override {
-    const RowVec4 K = lqr_gains(plant_.a1, plant_.sigma, plant_.p, beta);
+    const RowVec4 K = lqr_gains(plant_.a1, plant_.sigma, plant_.p, beta).K;
     return {K(0), K(1), K(2), K(3)};
   }
   // Controller design (models/pm_design.h).

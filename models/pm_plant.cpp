@@ -138,22 +138,24 @@ Linearization linearize(const Plant& plant) {
   return L;
 }
 
-RowVec4 lqr_gains(double a1, double sigma, const Params& p, double beta, double* residual) {
+LqrResult lqr_gains(double a1, double sigma, const Params& p, double beta, const LqrWeights& q) {
   const double wn = p.omega_n_per_s, z = p.zeta, al = p.alpha_per_s;
   Mat A(4, 4), B(4, 1), Q(4, 4), R(1, 1), N(4, 1);
   A << 0, 1, 0, 0, a1, -sigma, -a1, 0, 0, 0, 0, 1, 0, 0, -wn * wn, -2 * z * wn;
   B << 0, 0, 0, wn * wn;
-  // Cost (8): x² + β ξ², ξ = c·s + ω_n² u, c = (0, 0, −ω_n², −(2ζω_n − α)).
+  // Cost (8): x² + β ξ², ξ = c·s + ω_n² u, c = (0, 0, −ω_n², −(2ζω_n − α)); plus the
+  // diagonal weights of v_x, ỹ, ṽ_y.
   Vec c(4);
   c << 0, 0, -wn * wn, -(2 * z * wn - al);
   Q = Mat::Zero(4, 4);
   Q(0, 0) = 1.0;
   Q += beta * c * c.transpose();
+  const double extra[3] = {q.v, q.y, q.w};
+  for (int i = 0; i < 3; ++i)
+    if (extra[i] > 0) Q(i + 1, i + 1) += extra[i];
   R(0, 0) = beta * wn * wn * wn * wn;
   N = beta * wn * wn * c;
-  const LqrResult r = lqr(A, B, Q, R, N);
-  if (residual) *residual = r.residual;
-  return r.K;
+  return lqr(A, B, Q, R, N);
 }
 
 // ------------------------------------------------------------- escape certificates --

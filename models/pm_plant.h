@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/care.h"
 #include "engine/linalg.h"
 #include "engine/polyfit.h"
 
@@ -103,8 +104,13 @@ struct Linearization {
   Vec4 B;
 };
 Linearization linearize(const Plant& plant);
-// Cross-term LQR gains for (6) with cost (8); residual out if non-null.
-RowVec4 lqr_gains(double a1, double sigma, const Params& p, double beta,
-                  double* residual = nullptr);
+// Extra diagonal weights of the LQR cost beyond (8): q_v v_x² + q_y ỹ² + q_w ṽ_y² (each ≥ 0;
+// a weight ≤ 0 adds nothing). All zero: the seed's cost (8) itself.
+struct LqrWeights {
+  double v = 0, y = 0, w = 0;
+};
+// Cross-term LQR for (6) with cost (8) plus the weights `q`: the gain K (1×4, u = −Kx),
+// the Riccati solution and its residual (engine/care.h).
+LqrResult lqr_gains(double a1, double sigma, const Params& p, double beta, const LqrWeights& q = {});
 
 }  // namespace roasweep::pm

@@ -48,9 +48,9 @@ class SeedGains : public ::testing::TestWithParam<GainCase> {};
 TEST_P(SeedGains, MatchReferenceAndResidual) {
   const GainCase c = GetParam();
   pm::Params p;  // ω_n = 39.8, ζ = 0.7, α = 67 (seed 000 §II-B)
-  double residual = 1;
-  const RowVec4 K = pm::lqr_gains(c.a1, c.sigma, p, c.beta, &residual);
-  EXPECT_LT(residual, 1e-9);  // CARE residual < 1e-9 relative
+  const LqrResult r = pm::lqr_gains(c.a1, c.sigma, p, c.beta);
+  const RowVec4 K = r.K;
+  EXPECT_LT(r.residual, 1e-9);  // CARE residual < 1e-9 relative
   for (int i = 0; i < 4; ++i)
     EXPECT_NEAR(K(i), c.K[i], 1e-6 * std::abs(c.K[i])) << "k" << i + 1;  // 1e-6 relative
 }
@@ -69,11 +69,8 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(Care, ResidualAcrossBetaRange) {
   pm::Params p;
   for (double lb = -10; lb <= -2; lb += 0.5) {
-    double residual = 1;
-    pm::lqr_gains(1343.91, 3200.0, p, std::pow(10.0, lb), &residual);
-    EXPECT_LT(residual, 1e-9) << "beta = 1e" << lb;
-    pm::lqr_gains(1343.91, 0.0, p, std::pow(10.0, lb), &residual);
-    EXPECT_LT(residual, 1e-9) << "beta = 1e" << lb;
+    EXPECT_LT(pm::lqr_gains(1343.91, 3200.0, p, std::pow(10.0, lb)).residual, 1e-9) << "beta = 1e" << lb;
+    EXPECT_LT(pm::lqr_gains(1343.91, 0.0, p, std::pow(10.0, lb)).residual, 1e-9) << "beta = 1e" << lb;
   }
 }
 

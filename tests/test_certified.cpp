@@ -149,7 +149,7 @@ PmCase pm_case(double viscosity, double beta) {
   pm::Params p;
   p.viscosity_pa_s = viscosity;
   PmCase c{pm_plant(p), RowVec4::Zero(), nullptr, nullptr};
-  c.K = pm::lqr_gains(c.plant.a1, c.plant.sigma, c.plant.p, beta);
+  c.K = pm::lqr_gains(c.plant.a1, c.plant.sigma, c.plant.p, beta).K;
   c.loop = std::make_unique<pm::PmClosedLoop>(c.plant, c.K);
   c.cert = std::make_unique<pm::FlCertifier>(c.plant, c.K);
   return c;

@@ -25,7 +25,7 @@ namespace {
 std::shared_ptr<const pm::PmClosedLoop> pm_loop(double beta = 1e-6, pm::Params p = {}) {
   const pm::Plant plant = pm_plant(p);
   return std::make_shared<pm::PmClosedLoop>(plant,
-                                            pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta));
+                                            pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta).K);
 }
 
 // ẋ = λx along a line with initial state (d, sign): converges to 0 when sign(d-dependent)

@@ -143,7 +143,7 @@ TEST(Servo, SaturatedStepRisesAtSlewRate) {
 // The exact Jacobian (forward AD) against central differences of the right-hand side.
 TEST(ClosedLoop, JacobianMatchesFiniteDifferences) {
   const pm::Plant plant = pm_plant();
-  const pm::PmClosedLoop loop(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, 1e-6));
+  const pm::PmClosedLoop loop(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, 1e-6).K);
   const double s[4] = {1.2e-3, -0.01, 0.4e-3, 0.02};
   double J[16];
   loop.jacobian(s, J);
@@ -170,7 +170,7 @@ TEST(ClosedLoop, JacobianMatchesFiniteDifferences) {
 namespace {
 double fl_error(bool printed_sign, double* max_xi_ratio) {
   const pm::Plant plant = pm_plant();
-  const pm::PmClosedLoop loop(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, 1e-6),
+  const pm::PmClosedLoop loop(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, 1e-6).K,
                               printed_sign);
   const Mat4 Acl = loop.closed_loop_matrix();
   Integrator integ;

@@ -141,7 +141,7 @@ RaySearchOptions unit_search() {
 
 std::shared_ptr<const pm::PmClosedLoop> pm_loop(double beta = 1e-6) {
   const pm::Plant plant = pm_plant();
-  return std::make_shared<pm::PmClosedLoop>(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta));
+  return std::make_shared<pm::PmClosedLoop>(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta).K);
 }
 
 template <class F>

@@ -280,7 +280,7 @@ TEST(IntegratorEvents, MarkWithAnExactlyZeroRootIsNotASolverFailure) {
   p.viscosity_pa_s = 2.5;
   p.stroke_m = 0.05;
   const pm::Plant plant = pm_plant(p);
-  const pm::PmClosedLoop loop(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, 1.6e-10));
+  const pm::PmClosedLoop loop(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, 1.6e-10).K);
   Integrator integ;
   IntegratorOptions o;
   o.horizon_s = 160.0;
@@ -378,7 +378,7 @@ namespace {
 
 std::shared_ptr<const pm::PmClosedLoop> pm_loop(pm::Params p, double beta) {
   const pm::Plant plant = pm_plant(p);
-  return std::make_shared<pm::PmClosedLoop>(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta));
+  return std::make_shared<pm::PmClosedLoop>(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta).K);
 }
 
 pm::Params medium(double viscosity_pa_s) {
