@@ -20,6 +20,7 @@ set(roasweep_test_sources
   test_em_models.cpp
   test_engine.cpp
   test_hostile.cpp
+  test_integrator_events.cpp
   test_journal.cpp
   test_line_search.cpp
   test_models_cli.cpp

@@ -1,10 +1,9 @@
 // The explicit Dormand–Prince 5(4) path (engine/dopri5.h, Method::dopri5) against the
 // CVODE reference path, on seed 000 in the non-stiff media, and against exact solutions.
 // Sources of the expected values: CVODE's own results (Adams at the same tolerances, and
-// BDF at rtol 1e-10 as a reference trajectory), closed-form solutions of linear ODEs, and
-// the event surfaces themselves (a located stop has g = 0). Tolerances: ROA' within the
-// bisection tolerance (RoaOptions::tol = 0.01 mm); trajectories within a stated multiple of
-// rtol.
+// BDF at rtol 1e-10 as a reference trajectory) and closed-form solutions of linear ODEs.
+// Tolerances: ROA' within the bisection tolerance (RoaOptions::tol = 0.01 mm); trajectories
+// within a stated multiple of rtol. Its events: tests/test_integrator_events.cpp.
 #include "engine/integrator.h"
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
@@ -134,44 +133,6 @@ TEST(Dopri5, TrajectoriesAgreeWithAReferenceAsWellAsCvodeAdams) {
   }
   EXPECT_LT(e_d, 20 * IntegratorOptions{}.rtol);
   EXPECT_LT(e_d, 2 * e_a) << "CVODE Adams: " << e_a;
-}
-
-// Restart events: a saturating run crosses as many saturation corners on both paths; with
-// restarts off it counts none and still agrees.
-TEST(Dopri5, RestartEventsAtTheSaturationCorners) {
-  const auto loop = pm_loop("vacuum", 1e-6);
-  Integrator a, d;
-  for (double x0 : {1.2e-3, -1.2e-3}) {
-    const RunResult ra = a.run_displacement(*loop, x0, full_horizon(with_method(Method::adams)));
-    const RunResult rd = d.run_displacement(*loop, x0, full_horizon(with_method(Method::dopri5)));
-    EXPECT_GT(ra.restarts, 0) << x0;
-    EXPECT_EQ(rd.restarts, ra.restarts) << x0;
-    IntegratorOptions off = full_horizon(with_method(Method::dopri5));
-    off.use_restart_events = false;
-    const RunResult ro = d.run_displacement(*loop, x0, off);
-    EXPECT_EQ(ro.restarts, 0);
-    EXPECT_EQ(ro.outcome, rd.outcome);
-    // After 5 s both sit at the equilibrium to far below the absolute tolerance.
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(ro.x_end[i], rd.x_end[i], 1e-9) << i;
-  }
-}
-
-// Stop events end the run on the surface (g = 0 to the root tolerance), at CVODE's time.
-TEST(Dopri5, StopEventsAreLocatedOnTheSurface) {
-  const auto loop = pm_loop("vacuum", 1e-6);
-  Integrator a, d;
-  for (double x0 : {-3e-3, 3e-3}) {
-    const RunResult ra = a.run_displacement(*loop, x0, with_method(Method::adams));
-    const RunResult rd = d.run_displacement(*loop, x0, with_method(Method::dopri5));
-    ASSERT_EQ(rd.outcome, ra.outcome);
-    ASSERT_FALSE(rd.event.empty());
-    EXPECT_NEAR(rd.t_end, ra.t_end, 1e-5) << x0;
-    std::vector<double> g(loop->events().size());
-    loop->event_functions(rd.x_end.data(), g.data());
-    const std::size_t i = x0 < 0 ? 0 : 1;  // captured: g0 = w − 10 mm; escaped: g1 = w − 150 mm
-    EXPECT_EQ(loop->events()[i].name, rd.event);
-    EXPECT_NEAR(g[i], 0.0, 1e-9) << rd.event;
-  }
 }
 
 // Early stop: the run ends converged, inside the neighbourhood, well before the horizon,

@@ -115,25 +115,6 @@ TEST(Integrator, ReusesCvodeMemoryAcrossRuns) {
   EXPECT_EQ(integ.creations(), 1);  // created once, CVodeReInit afterwards
 }
 
-// Restarting at saturation corners must not change outcomes or the boundary (it only
-// makes the corner exact); the ROA' with and without restarts agrees to the tolerance.
-TEST(Integrator, SaturationRestartsAgreeWithPlainIntegration) {
-  const auto loop = pm_loop();
-  Integrator integ;
-  IntegratorOptions with, without;
-  without.use_restart_events = false;
-  with.rtol = without.rtol = 1e-8;
-  with.atol = without.atol = 1e-12;
-  RoaOptions ro;
-  ro.check_interval = false;
-  const RoaResult a = find_roa(*loop, integ, with, ro);
-  const RoaResult b = find_roa(*loop, integ, without, ro);
-  EXPECT_NEAR(a.low.boundary, b.low.boundary, 2 * ro.tol);
-  EXPECT_NEAR(a.high.boundary, b.high.boundary, 2 * ro.tol);
-  const RunResult r = integ.run_displacement(*loop, 1.2e-3, with);
-  EXPECT_GT(r.restarts, 0);  // 1.2 mm saturates the servo
-}
-
 TEST(RoaSearch, FindsAnalyticBoundaryOfConstructedLoop) {
   PatternLoop loop(&interval_pattern);
   Integrator integ;
@@ -316,17 +297,4 @@ TEST(Outcomes, FailingCvodeSetupCallIsOneSolverFailure) {
   ro.check_interval = false;
   EXPECT_EQ(roasweep::testing::error_of([&] { find_roa(*loop, integ, bad_rtol, ro); }),
             "IntegratorOptions::rtol = -1 is out of range; allowed [1e-14, 0.1]");
-}
-
-// A displacement that starts beyond a stop surface (EventSpec::inside) ends at t = 0 with
-// that surface's Outcome instead of integrating from an invalid state: 30 mm towards the
-// magnet puts the ball at w = 5.3 mm, below the 10 mm capture distance.
-TEST(Outcomes, StartBeyondStopSurfaceEndsAtOnce) {
-  const auto loop = pm_loop();
-  Integrator integ;
-  const RunResult r = integ.run_displacement(*loop, -30e-3, IntegratorOptions{});
-  EXPECT_EQ(r.outcome, Outcome::captured);
-  EXPECT_EQ(r.t_end, 0.0);
-  EXPECT_EQ(r.steps, 0);
-  EXPECT_NE(r.event.find("initial state"), std::string::npos) << r.event;
 }
