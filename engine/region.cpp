@@ -38,7 +38,22 @@ std::vector<double> default_reference_scales(const ClosedLoop& loop) {
   return s;
 }
 
+const std::vector<OptionField<PlaneSpec>>& PlaneSpec::fields() {
+  using O = PlaneSpec;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  static const std::vector<OptionField<O>> f = {
+      {"comp_a", &O::comp_a, {0, inf}},
+      {"comp_b", &O::comp_b, {0, inf}},
+      {"scale_a", &O::scale_a, {0, inf, true}},
+      {"scale_b", &O::scale_b, {0, inf, true}},
+  };
+  return f;
+}
+
+std::optional<OptionViolation> PlaneSpec::IsValid() const { return check_fields(*this, fields(), "PlaneSpec"); }
+
 void PlaneSpec::validate(int dim) const {
+  require_valid(*this);
   const std::string range = "[0, " + std::to_string(dim - 1) + "]";
   if (comp_a < 0 || comp_a >= dim)
     throw InputError("plane: component index " + std::to_string(comp_a) + " out of range " + range);
@@ -47,12 +62,26 @@ void PlaneSpec::validate(int dim) const {
   if (comp_a == comp_b)
     throw InputError("plane: component " + std::to_string(comp_a) +
                      " given twice; a plane needs two different state components in " + range);
-  if (!positive(scale_a))
-    throw InputError("plane: reference scale of component " + std::to_string(comp_a) + " = " +
-                     num(scale_a) + ": must be finite and > 0");
-  if (!positive(scale_b))
-    throw InputError("plane: reference scale of component " + std::to_string(comp_b) + " = " +
-                     num(scale_b) + ": must be finite and > 0");
+}
+
+const std::vector<OptionField<SliceOptions>>& SliceOptions::fields() {
+  using O = SliceOptions;
+  static const std::vector<OptionField<O>> f = {
+      {"rays", &O::rays, {4, 100000}},
+  };
+  return f;
+}
+
+std::optional<OptionViolation> SliceOptions::IsValid() const {
+  if (auto v = check_fields(*this, fields(), "SliceOptions")) return v;
+  if (auto v = plane.IsValid()) return v->within("SliceOptions", "plane");
+  if (auto v = search.IsValid()) return v->within("SliceOptions", "search");
+  return std::nullopt;
+}
+
+void SliceOptions::validate(int dim) const {
+  require_valid(*this);
+  plane.validate(dim);
 }
 
 // --------------------------------------------------------- per-point scalars --

@@ -26,6 +26,7 @@
 
 #include "engine/closed_loop.h"
 #include "engine/integrator.h"
+#include "engine/options.h"
 #include "engine/outcome.h"
 
 namespace roasweep {
@@ -60,7 +61,12 @@ struct RaySearchOptions {
   double tol = 0.01;          // scaled bisection tolerance
   double beyond_factor = 2.0; // second-crossing scan up to this × boundary (≥ 1)
   double scan_point(long k) const;  // r_k (k ≥ 1), not capped
-  void validate() const;      // InputError naming the value
+
+  // The numeric members with their valid ranges (engine/options.h), and the first violated
+  // constraint: a range, tol <= scan_step <= scan_max, at most 1e7 scan steps to scan_max.
+  static const std::vector<OptionField<RaySearchOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
+  void validate() const;      // require_valid(*this): InputError naming the member
 };
 
 enum RayFlag : std::uint8_t {
@@ -95,6 +101,11 @@ std::vector<double> default_reference_scales(const ClosedLoop& loop);
 struct PlaneSpec {
   int comp_a = 0, comp_b = 1;
   double scale_a = 1e-3, scale_b = 1e-2;
+
+  // The members with their ranges (components ≥ 0, scales > 0) and the first violated one.
+  static const std::vector<OptionField<PlaneSpec>>& fields();
+  std::optional<OptionViolation> IsValid() const;
+  // IsValid, then what needs the state's dimension: both components < dim and distinct.
   void validate(int dim) const;
 };
 
@@ -103,6 +114,11 @@ struct SliceOptions {
   int rays = 64;  // ≥ 4; ray k at angle 2πk/rays from +a towards +b (scaled coordinates),
                   // so for an even count ray 0 is +a and ray rays/2 is −a
   RaySearchOptions search;
+
+  // rays with its range, then the plane's and the search's constraints (engine/options.h).
+  static const std::vector<OptionField<SliceOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
+  void validate(int dim) const;  // IsValid, then the plane's components against dim
 };
 
 struct RaySlice {
@@ -137,7 +153,12 @@ struct GridOptions {
   // false: refine where converged meets not converged (the region's boundary);
   // true: also between two different failing Outcomes (e.g. captured / escaped).
   bool split_on_outcome = false;
-  void validate(int dim) const;
+
+  // The box (finite), coarse and levels with their ranges, then a_lo < a_hi, b_lo < b_hi,
+  // coarse·2^levels ≤ 65536 (named as the range of levels) and the plane's constraints.
+  static const std::vector<OptionField<GridOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
+  void validate(int dim) const;  // IsValid, then the plane's components against dim
 };
 // Smallest number of levels whose finest cells are no larger than `resolution` (SI) along
 // a, and `resolution_b` along b; InputError if that needs more than 12 levels.
@@ -206,6 +227,12 @@ struct MinDisplacementOptions {
   double refine_step = 0.25;   // initial pattern step h on the sphere, rad (0, π/2]
   int refine_max_probes = 400; // simulations per local search at most
   RaySearchOptions search;
+
+  // The numeric members with their ranges, then the search's constraints (engine/options.h).
+  static const std::vector<OptionField<MinDisplacementOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
+  // IsValid, then what needs the state: one scale per component (finite, ≥ 0, one > 0, at
+  // most 32 displaced), and a direction to search (directions > 0 or the axes).
   void validate(int dim) const;
 };
 
@@ -251,6 +278,11 @@ struct BasinOptions {
   std::vector<double> low, high;  // dim() values each; low ≤ high, at least one low < high
   long samples = 1000;            // ≥ 1
   std::uint64_t seed = 1;
+
+  // samples with its range (engine/options.h); the box is checked against the state by validate.
+  static const std::vector<OptionField<BasinOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
+  // IsValid, then the box: dim finite values per end, low ≤ high, at least one low < high.
   void validate(int dim) const;
 };
 

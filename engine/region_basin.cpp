@@ -42,7 +42,18 @@ std::array<std::uint32_t, 4> philox4x32_10(std::array<std::uint32_t, 4> c, std::
   return c;
 }
 
+const std::vector<OptionField<BasinOptions>>& BasinOptions::fields() {
+  using O = BasinOptions;
+  static const std::vector<OptionField<O>> f = {
+      {"samples", &O::samples, {1, 1e9}},
+  };
+  return f;
+}
+
+std::optional<OptionViolation> BasinOptions::IsValid() const { return check_fields(*this, fields(), "BasinOptions"); }
+
 void BasinOptions::validate(int dim) const {
+  require_valid(*this);
   if (static_cast<int>(low.size()) != dim || static_cast<int>(high.size()) != dim)
     throw InputError("basin box: " + std::to_string(low.size()) + " low and " + std::to_string(high.size()) +
                      " high values given, the model has " + std::to_string(dim) + " state components");
@@ -58,8 +69,6 @@ void BasinOptions::validate(int dim) const {
   }
   if (!volume)
     throw InputError("basin box: every component has low = high (an empty box: no volume to sample)");
-  if (samples < 1 || samples > 1000000000L)
-    throw InputError("basin samples = " + std::to_string(samples) + ": must be in [1, 1e9]");
 }
 
 void basin_sample(const BasinOptions& opt, long index, double* offset) {

@@ -17,17 +17,43 @@ using namespace region_detail;
 
 // ---------------------------------------------------------------- quadtree grid --
 
+const std::vector<OptionField<GridOptions>>& GridOptions::fields() {
+  using O = GridOptions;
+  static const std::vector<OptionField<O>> f = {
+      {"a_lo", &O::a_lo, {}},
+      {"a_hi", &O::a_hi, {}},
+      {"b_lo", &O::b_lo, {}},
+      {"b_hi", &O::b_hi, {}},
+      {"coarse", &O::coarse, {1, 1024}},
+      {"levels", &O::levels, {0, 12}},
+  };
+  return f;
+}
+
+std::optional<OptionViolation> GridOptions::IsValid() const {
+  constexpr const char* owner = "GridOptions";
+  if (auto v = check_fields(*this, fields(), owner)) return v;
+  using R = OptionViolation::Rule;
+  if (!(a_lo < a_hi))
+    return OptionViolation{.owner = owner, .rule = R::below, .field = "a_lo", .value = a_lo, .other = "a_hi",
+                           .other_value = a_hi};
+  if (!(b_lo < b_hi))
+    return OptionViolation{.owner = owner, .rule = R::below, .field = "b_lo", .value = b_lo, .other = "b_hi",
+                           .other_value = b_hi};
+  // The finest lattice has coarse·2^levels ≤ 65536 cells per side: levels ≤ log2(65536 / coarse).
+  int max_levels = 0;
+  while (max_levels < 12 && (static_cast<long>(coarse) << (max_levels + 1)) <= 65536) ++max_levels;
+  if (levels > max_levels)
+    return OptionViolation{.owner = owner, .rule = R::range, .field = "levels", .value = static_cast<double>(levels),
+                           .range = {0, static_cast<double>(max_levels)},
+                           .unit = "(coarse = " + std::to_string(coarse) + ": coarse * 2^levels <= 65536)"};
+  if (auto v = plane.IsValid()) return v->within(owner, "plane");
+  return std::nullopt;
+}
+
 void GridOptions::validate(int dim) const {
+  require_valid(*this);
   plane.validate(dim);
-  check_box_extent("grid box", "a_lo", a_lo, "a_hi", a_hi);
-  check_box_extent("grid box", "b_lo", b_lo, "b_hi", b_hi);
-  if (coarse < 1 || coarse > 1024)
-    throw InputError("grid coarse = " + std::to_string(coarse) + ": must be in [1, 1024] cells per side");
-  if (levels < 0 || levels > 12)
-    throw InputError("grid levels = " + std::to_string(levels) + ": must be in [0, 12]");
-  if (static_cast<long>(coarse) << levels > 65536)
-    throw InputError("grid coarse * 2^levels = " + std::to_string(static_cast<long>(coarse) << levels) +
-                     ": must be <= 65536");
 }
 
 int grid_levels_for_resolution(const GridOptions& opt, double res_a, double res_b) {

@@ -47,14 +47,4 @@ inline Outcome simulate_offset(const ClosedLoop& loop, Integrator& integ, const 
   return r.outcome;
 }
 
-inline void check_box_extent(const char* what, const char* lo_name, double lo, const char* hi_name,
-                             double hi) {
-  if (!std::isfinite(lo) || !std::isfinite(hi))
-    throw InputError(std::string(what) + ": " + lo_name + " = " + num(lo) + " and " + hi_name +
-                     " = " + num(hi) + " must be finite");
-  if (!(lo < hi))
-    throw InputError(std::string(what) + ": " + lo_name + " = " + num(lo) + " must be < " +
-                     hi_name + " = " + num(hi) + " (an empty box)");
-}
-
 }  // namespace roasweep::region_detail

@@ -101,19 +101,37 @@ double RaySearchOptions::scan_point(long k) const {
   return static_cast<double>(linear) * scan_step * std::pow(1.0 + scan_growth, static_cast<double>(k - linear));
 }
 
-void RaySearchOptions::validate() const {
-  if (!positive(scan_step))
-    throw InputError("ray scan_step = " + num(scan_step) + ": must be finite and > 0 (scaled units)");
-  if (!std::isfinite(scan_growth) || scan_growth < 0 || scan_growth > 1)
-    throw InputError("ray scan_growth = " + num(scan_growth) + ": must be in [0, 1]");
-  if (!positive(tol) || tol > scan_step)
-    throw InputError("ray tol = " + num(tol) + ": must be in (0, scan_step = " + num(scan_step) + "]");
-  if (!std::isfinite(scan_max) || scan_max < scan_step || scan_max / scan_step > 1e7)
-    throw InputError("ray scan_max = " + num(scan_max) + ": must be in [scan_step, 1e7 scan_step] = [" +
-                     num(scan_step) + ", " + num(1e7 * scan_step) + "]");
-  if (!std::isfinite(beyond_factor) || beyond_factor < 1.0 || beyond_factor > 100.0)
-    throw InputError("ray beyond_factor = " + num(beyond_factor) + ": must be in [1, 100]");
+const std::vector<OptionField<RaySearchOptions>>& RaySearchOptions::fields() {
+  using O = RaySearchOptions;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  static const std::vector<OptionField<O>> f = {
+      {"scan_step", &O::scan_step, {0, inf, true}},
+      {"scan_growth", &O::scan_growth, {0, 1}},
+      {"scan_max", &O::scan_max, {0, inf, true}},
+      {"tol", &O::tol, {0, inf, true}},
+      {"beyond_factor", &O::beyond_factor, {1, 100}},
+  };
+  return f;
 }
+
+std::optional<OptionViolation> RaySearchOptions::IsValid() const {
+  constexpr const char* owner = "RaySearchOptions";
+  if (auto v = check_fields(*this, fields(), owner)) return v;
+  using R = OptionViolation::Rule;
+  if (tol > scan_step)
+    return OptionViolation{.owner = owner, .rule = R::at_most, .field = "tol", .value = tol, .other = "scan_step",
+                           .other_value = scan_step};
+  if (scan_step > scan_max)
+    return OptionViolation{.owner = owner, .rule = R::at_most, .field = "scan_step", .value = scan_step,
+                           .other = "scan_max", .other_value = scan_max};
+  if (scan_max / scan_step > 1e7)
+    return OptionViolation{.owner = owner, .rule = R::ratio, .field = "scan_max", .value = scan_max / scan_step,
+                           .other = "scan_step", .other_value = scan_step, .limit = 1e7,
+                           .what = "scan steps to scan_max"};
+  return std::nullopt;
+}
+
+void RaySearchOptions::validate() const { require_valid(*this); }
 
 std::string ray_flags_text(std::uint8_t flags) {
   std::string s;
@@ -133,10 +151,7 @@ double RaySlice::area_scaled() const { return area() / (plane.scale_a * plane.sc
 RaySlice ray_slice(const ClosedLoop& loop, const IntegratorOptions& iopt, const SliceOptions& opt,
                    const RegionExec& exec) {
   const int dim = loop.dim();
-  opt.plane.validate(dim);
-  if (opt.rays < 4 || opt.rays > 100000)
-    throw InputError("rays = " + std::to_string(opt.rays) + ": must be in [4, 100000]");
-  opt.search.validate();
+  opt.validate(dim);
 
   RaySlice s;
   s.plane = opt.plane;
@@ -179,7 +194,25 @@ RaySlice ray_slice(const ClosedLoop& loop, const IntegratorOptions& iopt, const 
 
 // --------------------------------------------------- smallest lost displacement --
 
+const std::vector<OptionField<MinDisplacementOptions>>& MinDisplacementOptions::fields() {
+  using O = MinDisplacementOptions;
+  static const std::vector<OptionField<O>> f = {
+      {"directions", &O::directions, {0, 1e6}},
+      {"refine_starts", &O::refine_starts, {0, 1000}},
+      {"refine_step", &O::refine_step, {0, 0.5 * std::numbers::pi, true}, "rad"},
+      {"refine_max_probes", &O::refine_max_probes, {1, 1e6}},
+  };
+  return f;
+}
+
+std::optional<OptionViolation> MinDisplacementOptions::IsValid() const {
+  if (auto v = check_fields(*this, fields(), "MinDisplacementOptions")) return v;
+  if (auto v = search.IsValid()) return v->within("MinDisplacementOptions", "search");
+  return std::nullopt;
+}
+
 void MinDisplacementOptions::validate(int dim) const {
+  require_valid(*this);
   if (static_cast<int>(scales.size()) != dim)
     throw InputError("min_displacement scales: " + std::to_string(scales.size()) +
                      " values given, the model has " + std::to_string(dim) + " state components");
@@ -195,19 +228,8 @@ void MinDisplacementOptions::validate(int dim) const {
   if (displaced > kMaxSphereDims)
     throw InputError("min_displacement: " + std::to_string(displaced) + " displaced components, at most " +
                      std::to_string(kMaxSphereDims));
-  if (directions < 0 || directions > 1000000)
-    throw InputError("min_displacement directions = " + std::to_string(directions) +
-                     ": must be in [0, 1000000]");
   if (directions == 0 && !include_axes)
     throw InputError("min_displacement directions = 0 without the axes: no direction to search");
-  if (refine_starts < 0 || refine_starts > 1000)
-    throw InputError("min_displacement refine_starts = " + std::to_string(refine_starts) + ": must be in [0, 1000]");
-  if (!positive(refine_step) || refine_step > 0.5 * std::numbers::pi)
-    throw InputError("min_displacement refine_step = " + num(refine_step) + ": must be in (0, pi/2] rad");
-  if (refine_max_probes < 1 || refine_max_probes > 1000000)
-    throw InputError("min_displacement refine_max_probes = " + std::to_string(refine_max_probes) +
-                     ": must be in [1, 1000000]");
-  search.validate();
 }
 
 std::vector<double> sphere_directions(const MinDisplacementOptions& opt, int dim) {

@@ -6,6 +6,7 @@
 #include "engine/error.h"
 #include "engine/integrator.h"
 #include "engine/options.h"
+#include "engine/region.h"
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
 #include "sweeps/point.h"
@@ -68,6 +69,78 @@ TEST(OptionsIsValid, RefusesEveryMemberOutsideItsRange) {
   EXPECT_EQ(expect_each_field_refused<SettlingOptions>("SettlingOptions"), 12);
   EXPECT_EQ(expect_each_field_refused<TuningOptions>("TuningOptions"), 15);
   EXPECT_EQ(expect_each_field_refused<SolveSettings>("SolveSettings"), 3);
+}
+
+// The region analyses' options (engine/region.h): counts are the table's finite ends plus
+// one NaN per real member (RaySearchOptions: 7 finite ends, 5 NaN).
+TEST(OptionsIsValid, RegionOptionsRefuseEveryMemberOutsideItsRange) {
+  EXPECT_EQ(expect_each_field_refused<RaySearchOptions>("RaySearchOptions"), 12);
+  EXPECT_EQ(expect_each_field_refused<PlaneSpec>("PlaneSpec"), 6);
+  EXPECT_EQ(expect_each_field_refused<SliceOptions>("SliceOptions"), 2);
+  EXPECT_EQ(expect_each_field_refused<GridOptions>("GridOptions"), 8);
+  EXPECT_EQ(expect_each_field_refused<MinDisplacementOptions>("MinDisplacementOptions"), 9);
+  EXPECT_EQ(expect_each_field_refused<BasinOptions>("BasinOptions"), 2);
+}
+
+TEST(OptionsIsValid, RegionConstraintsBetweenMembersNameBoth) {
+  RaySearchOptions r;
+  r.tol = 0.5;  // above scan_step = 0.25
+  ASSERT_TRUE(r.IsValid());
+  EXPECT_EQ(r.IsValid()->text(), "RaySearchOptions::tol = 0.5 must not exceed RaySearchOptions::scan_step = 0.25");
+  r = RaySearchOptions{};
+  r.scan_max = 0.2;
+  r.tol = 0.01;
+  EXPECT_EQ(r.IsValid()->text(),
+            "RaySearchOptions::scan_step = 0.25 must not exceed RaySearchOptions::scan_max = 0.2");
+  r = RaySearchOptions{};
+  r.scan_step = 1e-6;
+  r.tol = 1e-7;
+  r.scan_max = 50;  // 5e7 scan steps
+  EXPECT_EQ(r.IsValid()->text(),
+            "RaySearchOptions::scan_max / RaySearchOptions::scan_step = 50000000 scan steps to scan_max; allowed at "
+            "most 10000000 (raise RaySearchOptions::scan_step)");
+  GridOptions g;
+  g.b_lo = 0.1;
+  g.b_hi = -0.1;
+  EXPECT_EQ(g.IsValid()->text(), "GridOptions::b_lo = 0.1 must be below GridOptions::b_hi = -0.1");
+  g = GridOptions{};
+  g.coarse = 1024;  // 1024 * 2^6 = 65536: levels 6 at most
+  g.levels = 6;
+  EXPECT_FALSE(g.IsValid());
+  g.levels = 7;
+  EXPECT_EQ(g.IsValid()->text(),
+            "GridOptions::levels = 7 is out of range; allowed [0, 6] (coarse = 1024: coarse * 2^levels <= 65536)");
+  // Nested structs are named by their path.
+  g = GridOptions{};
+  g.plane.scale_a = -1;
+  EXPECT_EQ(g.IsValid()->text(), "GridOptions::plane.scale_a = -1 is out of range; allowed (0, inf)");
+  MinDisplacementOptions m;
+  m.search.beyond_factor = 0.5;
+  EXPECT_EQ(m.IsValid()->text(),
+            "MinDisplacementOptions::search.beyond_factor = 0.5 is out of range; allowed [1, 100]");
+}
+
+TEST(OptionsIsValid, RegionEntryPointsRefuseInvalidOptionsBeforeAnySimulation) {
+  const auto sys = testing::pm_system(testing::pm_params());
+  const auto loop = sys->close(1e-6);
+  SliceOptions s;
+  s.search.tol = 0;
+  EXPECT_EQ(error_of([&] { ray_slice(*loop, {}, s, {1}); }),
+            "SliceOptions::search.tol = 0 is out of range; allowed (0, inf)");
+  GridOptions g;
+  g.coarse = 0;
+  EXPECT_EQ(error_of([&] { grid_slice(*loop, {}, g, {1}); }), "GridOptions::coarse = 0 is out of range; allowed [1, 1024]");
+  MinDisplacementOptions m;
+  m.scales = {1e-3, 1e-2, 1e-3, 1e-2};
+  m.refine_step = 2;
+  EXPECT_EQ(error_of([&] { min_displacement(*loop, {}, m, {1}); }),
+            "MinDisplacementOptions::refine_step = 2 is out of range; allowed (0, 1.5708] rad");
+  BasinOptions b;
+  b.low = {-1e-3, 0, 0, 0};
+  b.high = {1e-3, 0, 0, 0};
+  b.samples = 0;
+  EXPECT_EQ(error_of([&] { basin_fraction(*loop, {}, b, {1}); }), "BasinOptions::samples = 0 is out of range; allowed [1, 1e+09]");
+  EXPECT_THROW(ray_slice(*loop, {}, s, {1}), InputError);
 }
 
 TEST(OptionsIsValid, ConstraintsBetweenMembersNameBoth) {

@@ -671,17 +671,17 @@ TEST(RegionInput, RejectedWithTheValue) {
             std::string::npos);
   o.plane = {0, 1, 1.0, 1.0};
   o.rays = 3;
-  EXPECT_NE(input_error([&] { ray_slice(loop, {}, o); }).find("rays = 3"), std::string::npos);
+  EXPECT_EQ(input_error([&] { ray_slice(loop, {}, o); }), "SliceOptions::rays = 3 is out of range; allowed [4, 100000]");
   o.rays = 8;
   o.plane.scale_b = 0;
-  EXPECT_NE(input_error([&] { ray_slice(loop, {}, o); }).find("component 1 = 0"), std::string::npos);
+  EXPECT_EQ(input_error([&] { ray_slice(loop, {}, o); }),
+            "SliceOptions::plane.scale_b = 0 is out of range; allowed (0, inf)");
 
   GridOptions g;
   g.plane = {0, 1, 1.0, 1.0};
   g.a_lo = 1;
   g.a_hi = 1;
-  EXPECT_NE(input_error([&] { grid_slice(loop, {}, g); }).find("a_lo = 1 must be < a_hi = 1 (an empty box)"),
-            std::string::npos);
+  EXPECT_EQ(input_error([&] { grid_slice(loop, {}, g); }), "GridOptions::a_lo = 1 must be below GridOptions::a_hi = 1");
 
   BasinOptions b;
   b.low = {0.0, 0.5};
