@@ -1,7 +1,7 @@
 // The region file (HDF5): one ray slice, grid slice, smallest-lost-displacement
 // or basin-fraction result (or several of them) of one closed loop, format "roasweep-region"
-// version 1. Pure data: it reads the engine's result structs (engine/region.h) and never
-// simulates. Layout (SI units everywhere; every dataset has `units` and `description`
+// version 1. Pure data: it writes named groups of attributes and columns (the region schema,
+// sweeps/region_schema.h, builds them from the engine's results) and never simulates. Layout (SI units everywhere; every dataset has `units` and `description`
 // attributes; per-component vectors carry their component units comma-joined):
 //
 //   /                       root attributes: format, format_version, analyses ("slice",
@@ -61,11 +61,10 @@
 //     sample_outcome        int8 per sample begin..end−1
 //     outcome_counts
 #pragma once
-#include <limits>
 #include <string>
 #include <vector>
 
-#include "engine/region.h"
+#include "outputs/h5.h"
 #include "outputs/results_file.h"
 
 namespace roasweep {
@@ -73,35 +72,38 @@ namespace roasweep {
 inline constexpr const char* kRegionFormat = "roasweep-region";
 inline constexpr int kRegionFormatVersion = 1;
 
-// Legends written with every Outcome / flag dataset.
-std::string outcome_legend();  // "0 converged, 1 captured, 2 escaped, ..."
-std::string ray_flag_legend(); // "1 limited, 2 not_interval, 4 solver_failure"
-
-struct SliceLine {
-  double roa_x_L = std::numeric_limits<double>::quiet_NaN();  // SI, ≥ 0; NaN: not written
-  double roa_x_H = std::numeric_limits<double>::quiet_NaN();
-  double certified_low = std::numeric_limits<double>::quiet_NaN();   // SI, ≥ 0
-  double certified_high = std::numeric_limits<double>::quiet_NaN();
+// One dataset of a group: values (SI) of the given shape ({}: a scalar), its type, its
+// `units` and `description` attributes and, if not empty, its `legend` attribute.
+struct RegionColumn {
+  std::string name;
+  std::vector<hsize_t> dims;
+  std::vector<double> values;
+  h5::DType type = h5::DType::f64;
+  std::string units, description, legend;
 };
 
-// What one region file holds. The result pointers are not owned; null: group not written.
+// One group of the file (/slice, /grid, /min_displacement, /basin): its attributes and
+// columns, written in this order.
+struct RegionGroup {
+  std::string name;
+  std::vector<ResultAttr> attrs;
+  std::vector<RegionColumn> columns;
+};
+
+// What one region file holds.
 struct RegionFile {
   std::vector<ResultAttr> root;    // provenance (the caller's, as for results files)
   std::vector<ResultAttr> model;   // /model attributes (may be empty)
   std::vector<std::string> state_names, state_units;  // ClosedLoop::state_names/units
   std::vector<double> equilibrium;                    // ClosedLoop::equilibrium_state
-  const RaySlice* slice = nullptr;
-  SliceLine line;                  // extras of /slice
-  const GridSlice* grid = nullptr;
-  const MinDisplacement* min_displacement = nullptr;
-  const BasinResult* basin = nullptr;
+  std::vector<RegionGroup> groups;  // the analyses, root attribute `analyses` their names
 };
 
-// The state block of `f` from a closed loop.
-void set_state(RegionFile& f, const ClosedLoop& loop);
+// InputError unless the state block is complete (names, units and equilibrium of one size).
+void check_state_block(const RegionFile& f);
 
 // The complete file as bytes (HDF5, built in memory). Throws std::runtime_error naming the
-// object on an HDF5 failure, InputError when the state block does not fit the results.
+// object on an HDF5 failure, InputError when the state block is incomplete.
 // `name` names the in-memory HDF5 file (and its messages).
 std::string region_file_image(const RegionFile& f, const std::string& name = "region.h5");
 // Writes it atomically (outputs/results_file.h write_image_atomically).

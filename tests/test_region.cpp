@@ -15,6 +15,7 @@
 #include "engine/roa_search.h"
 #include "outputs/h5.h"
 #include "outputs/slice_file.h"
+#include "sweeps/region_schema.h"
 #include "test_support.h"
 
 using namespace roasweep;
@@ -740,12 +741,14 @@ TEST(RegionFile, WritesEveryAnalysisWithUnitsAndLegends) {
   f.root = {ResultAttr::txt("program", "roasweep"), ResultAttr::integer("threads", 2)};
   f.model = {ResultAttr::real("stiffness_per_s", 1.0)};
   set_state(f, loop);
-  f.slice = &s;
-  f.line.roa_x_L = 0.999;
-  f.line.roa_x_H = 0.998;
-  f.grid = &g;
-  f.min_displacement = &m;
-  f.basin = &b;
+  RegionResults r;
+  r.slice = &s;
+  r.line.roa_x_L = 0.999;
+  r.line.roa_x_H = 0.998;
+  r.grid = &g;
+  r.min_displacement = &m;
+  r.basin = &b;
+  add_region_groups(f, r);
   const std::string path = ::testing::TempDir() + "/region_file_test.h5";
   std::remove(path.c_str());
   write_region_file(path, f);
@@ -815,11 +818,13 @@ TEST(RegionFile, RejectsAStateBlockThatDoesNotFit) {
   so.search.scan_step = 0.3;
   const RaySlice s = ray_slice(loop, tight(), so, {1});
   RegionFile f;
-  f.slice = &s;
+  RegionResults r;
+  r.slice = &s;
+  EXPECT_NE(input_error([&] { add_region_groups(f, r); }).find("set_state"), std::string::npos);
   EXPECT_NE(input_error([&] { region_file_image(f); }).find("set_state"), std::string::npos);
   f.state_names = {"x"};
   f.state_units = {"m"};
   f.equilibrium = {0.0};
-  EXPECT_NE(input_error([&] { region_file_image(f); }).find("slice component 1 out of range [0, 0]"),
+  EXPECT_NE(input_error([&] { add_region_groups(f, r); }).find("slice component 1 out of range [0, 0]"),
             std::string::npos);
 }
