@@ -40,7 +40,7 @@ class Dopri5 {
 
  private:
   template <int N>
-  class Stepper;  // the arithmetic of one run (dopri5.cpp)
+  class Stepper;  // the arithmetic of one run (engine/dopri5_stepper.h)
   template <int N>
   void run_n(const ClosedLoop& loop, const double* x0, const IntegratorOptions& opt,
              const SampleObserver* observer, RunResult& r);

@@ -31,6 +31,11 @@
 
 namespace roasweep::pm {
 
+// The linear form c·z over a box (outward-rounded).
+inline Interval dot4(const std::array<Interval, 4>& c, const Interval* z) {
+  return c[0] * z[0] + c[1] * z[1] + c[2] * z[2] + c[3] * z[3];
+}
+
 class FlCertifier {
  public:
   // `stroke_m`: servo stroke limit |y| ≤ stroke (infinity: none beyond servo_travel_m).

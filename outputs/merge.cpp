@@ -133,76 +133,53 @@ void make_shard_file(ResultsFile& f, const std::vector<std::size_t>& indices,
   f.shard = {std::move(d)};
 }
 
-ResultsFile merge_shards(const std::vector<std::pair<std::string, ResultsFile>>& shards) {
-  if (shards.empty()) throw MergeError("no shard files given");
-  const std::string& p0 = shards[0].first;
-  const ResultsFile& f0 = shards[0].second;
-  const long count = attr_integer(f0, "shard_count", p0);
-  const std::string grid_text = root_attr_text(f0, "grid_shape");
-  const std::vector<hsize_t> grid = parse_shape(grid_text, p0);
-  std::size_t total = 1;
-  for (hsize_t d : grid) total *= static_cast<std::size_t>(d);
+namespace {
 
-  std::map<long, std::string> seen;
-  std::vector<std::vector<std::size_t>> indices;
-  std::vector<char> covered(total, 0);
-  for (const auto& [path, f] : shards) {
-    const long idx = attr_integer(f, "shard_index", path);
-    const long n = attr_integer(f, "shard_count", path);
-    if (idx < 0 || idx >= n)
-      throw MergeError(path + ": shard_index " + std::to_string(idx) + " is not in [0, " +
-                       std::to_string(n) + ")");
-    if (n != count)
-      throw MergeError(path + " is a shard of " + std::to_string(n) + ", " + p0 + " one of " +
-                       std::to_string(count) + ": not the same slicing");
-    if (seen.count(idx))
-      throw MergeError("shard " + std::to_string(idx) + " of " + std::to_string(count) +
-                       " given twice: " + seen[idx] + " and " + path);
-    seen[idx] = path;
-    for (const char* a : {"format_version", "config", "model", "program_version", "git_commit",
-                          "mode", "axes", "grid_shape", "grid_points", "roa_tol_m", "beta_mode", "tuning_mode", "tuning_name"})
-      if (root_attr_text(f, a) != root_attr_text(f0, a))
-        throw MergeError(path + " and " + p0 + " are shards of different sweeps: root attribute " +
-                         a + " differs ('" + root_attr_text(f, a).substr(0, 60) + "' vs '" +
-                         root_attr_text(f0, a).substr(0, 60) + "')");
-    if (f.axes.size() != f0.axes.size())
-      throw MergeError(path + " and " + p0 + " are shards of different sweeps: different axes");
-    for (std::size_t k = 0; k < f.axes.size(); ++k)
-      if (!same_dataset(f.axes[k], f0.axes[k]))
-        throw MergeError(path + " and " + p0 + " are shards of different sweeps: axis " +
-                         f.axes[k].name + " differs");
-    if (f.shard.size() != 1 || f.shard[0].name != "point_index")
-      throw MergeError(path + ": no /shard/point_index dataset");
-    std::vector<std::size_t> mine;
-    for (double v : f.shard[0].values) mine.push_back(static_cast<std::size_t>(v));
-    if (mine != shard_points(total, static_cast<std::size_t>(idx), static_cast<std::size_t>(count)))
-      throw MergeError(path + ": /shard/point_index is not the slice of shard " +
-                       std::to_string(idx) + " of " + std::to_string(count));
-    if (f.shape != std::vector<hsize_t>{static_cast<hsize_t>(mine.size())})
-      throw MergeError(path + ": per-point datasets do not match /shard/point_index");
-    for (std::size_t k : mine) covered[k] = 1;
-    indices.push_back(std::move(mine));
-  }
-  std::string missing;
-  for (long i = 0; i < count; ++i)
-    if (!seen.count(i)) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
-  if (!missing.empty())
-    throw MergeError("missing shard" + std::string(missing.find(',') == std::string::npos ? " " : "s ") +
-                     missing + " of " + std::to_string(count) + " (given: " +
-                     std::to_string(shards.size()) + " files)");
-  if (std::count(covered.begin(), covered.end(), 0) != 0)
-    throw MergeError("the shards do not cover every point of the sweep");
+// The slice of shard `path` (its index, the points it holds: /shard/point_index), checked
+// against the first shard p0: the same slicing and sweep, the index given once so far.
+std::vector<std::size_t> check_shard(const std::string& path, const ResultsFile& f, const std::string& p0,
+                                     const ResultsFile& f0, long count, std::size_t total,
+                                     std::map<long, std::string>& seen) {
+  const long idx = attr_integer(f, "shard_index", path);
+  const long n = attr_integer(f, "shard_count", path);
+  if (idx < 0 || idx >= n)
+    throw MergeError(path + ": shard_index " + std::to_string(idx) + " is not in [0, " +
+                     std::to_string(n) + ")");
+  if (n != count)
+    throw MergeError(path + " is a shard of " + std::to_string(n) + ", " + p0 + " one of " +
+                     std::to_string(count) + ": not the same slicing");
+  if (seen.count(idx))
+    throw MergeError("shard " + std::to_string(idx) + " of " + std::to_string(count) +
+                     " given twice: " + seen[idx] + " and " + path);
+  seen[idx] = path;
+  for (const char* a : {"format_version", "config", "model", "program_version", "git_commit",
+                        "mode", "axes", "grid_shape", "grid_points", "roa_tol_m", "beta_mode", "tuning_mode", "tuning_name"})
+    if (root_attr_text(f, a) != root_attr_text(f0, a))
+      throw MergeError(path + " and " + p0 + " are shards of different sweeps: root attribute " +
+                       a + " differs ('" + root_attr_text(f, a).substr(0, 60) + "' vs '" +
+                       root_attr_text(f0, a).substr(0, 60) + "')");
+  if (f.axes.size() != f0.axes.size())
+    throw MergeError(path + " and " + p0 + " are shards of different sweeps: different axes");
+  for (std::size_t k = 0; k < f.axes.size(); ++k)
+    if (!same_dataset(f.axes[k], f0.axes[k]))
+      throw MergeError(path + " and " + p0 + " are shards of different sweeps: axis " +
+                       f.axes[k].name + " differs");
+  if (f.shard.size() != 1 || f.shard[0].name != "point_index")
+    throw MergeError(path + ": no /shard/point_index dataset");
+  std::vector<std::size_t> mine;
+  for (double v : f.shard[0].values) mine.push_back(static_cast<std::size_t>(v));
+  if (mine != shard_points(total, static_cast<std::size_t>(idx), static_cast<std::size_t>(count)))
+    throw MergeError(path + ": /shard/point_index is not the slice of shard " +
+                     std::to_string(idx) + " of " + std::to_string(count));
+  if (f.shape != std::vector<hsize_t>{static_cast<hsize_t>(mine.size())})
+    throw MergeError(path + ": per-point datasets do not match /shard/point_index");
+  return mine;
+}
 
-  ResultsFile out;
-  out.shape = grid;
-  out.axes = f0.axes;
-  out.model = f0.model;
-  out.results = merge_group(shards, indices, total, &ResultsFile::results, "results");
-  out.derived = merge_group(shards, indices, total, &ResultsFile::derived, "derived");
-  for (const ResultAttr& a : f0.root)
-    if (std::none_of(std::begin(kShardAttrs), std::end(kShardAttrs),
-                     [&](const char* s) { return a.name == s; }))
-      out.root.push_back(a);
+// The merged file's provenance: the largest thread count, elapsed time and date of the
+// shards, their resumed points summed, their hosts listed; points, points_ok, merged_shards.
+void merge_provenance(const std::vector<std::pair<std::string, ResultsFile>>& shards, std::size_t total,
+                      long count, ResultsFile& out) {
   long threads = 0, resumed = 0, ok = 0;
   double elapsed = 0;
   std::string date, hosts;
@@ -229,6 +206,49 @@ ResultsFile merge_shards(const std::vector<std::pair<std::string, ResultsFile>>&
   set_attr(out.root, ResultAttr::integer("points", static_cast<long>(total)));
   set_attr(out.root, ResultAttr::integer("points_ok", ok));
   set_attr(out.root, ResultAttr::integer("merged_shards", count));
+}
+
+}  // namespace
+
+ResultsFile merge_shards(const std::vector<std::pair<std::string, ResultsFile>>& shards) {
+  if (shards.empty()) throw MergeError("no shard files given");
+  const std::string& p0 = shards[0].first;
+  const ResultsFile& f0 = shards[0].second;
+  const long count = attr_integer(f0, "shard_count", p0);
+  const std::string grid_text = root_attr_text(f0, "grid_shape");
+  const std::vector<hsize_t> grid = parse_shape(grid_text, p0);
+  std::size_t total = 1;
+  for (hsize_t d : grid) total *= static_cast<std::size_t>(d);
+
+  std::map<long, std::string> seen;
+  std::vector<std::vector<std::size_t>> indices;
+  std::vector<char> covered(total, 0);
+  for (const auto& [path, f] : shards) {
+    std::vector<std::size_t> mine = check_shard(path, f, p0, f0, count, total, seen);
+    for (std::size_t k : mine) covered[k] = 1;
+    indices.push_back(std::move(mine));
+  }
+  std::string missing;
+  for (long i = 0; i < count; ++i)
+    if (!seen.count(i)) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
+  if (!missing.empty())
+    throw MergeError("missing shard" + std::string(missing.find(',') == std::string::npos ? " " : "s ") +
+                     missing + " of " + std::to_string(count) + " (given: " +
+                     std::to_string(shards.size()) + " files)");
+  if (std::count(covered.begin(), covered.end(), 0) != 0)
+    throw MergeError("the shards do not cover every point of the sweep");
+
+  ResultsFile out;
+  out.shape = grid;
+  out.axes = f0.axes;
+  out.model = f0.model;
+  out.results = merge_group(shards, indices, total, &ResultsFile::results, "results");
+  out.derived = merge_group(shards, indices, total, &ResultsFile::derived, "derived");
+  for (const ResultAttr& a : f0.root)
+    if (std::none_of(std::begin(kShardAttrs), std::end(kShardAttrs),
+                     [&](const char* s) { return a.name == s; }))
+      out.root.push_back(a);
+  merge_provenance(shards, total, count, out);
   return out;
 }
 

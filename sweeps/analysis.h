@@ -121,25 +121,9 @@ inline constexpr int kPilotRays = 16;
 // setting by `name(setting_name)`: the CLI flag, the config's file:line key, or the name).
 AnalysisPlan plan_analysis(const StateLayout& layout, const AnalysisSettings& a,
                            const std::function<std::string(const std::string&)>& name = nullptr);
-
-// The analysis's full result (the region file holds it) and its scalar summary.
-struct AnalysisRun {
-  AnalysisPlan plan;
-  std::optional<RaySlice> slice;
-  std::optional<GridSlice> grid;
-  std::optional<MinDisplacement> min_displacement;
-  std::optional<BasinResult> basin;
-  RegionSummary summary;
-};
-// Runs plan.kind (nothing for roa) on `loop`. Throws InputError when the loop's states do
-// not fit the settings.
-// `roa`: the point's ROA' (x_L, x_H, SI) for the default basin box and the basin's clipping
-// check (RegionSummary::region_limited when the box does not contain [-x_L, x_H]).
-struct LineInterval {
-  double x_L = 0, x_H = 0;
-};
-AnalysisRun run_analysis(const ClosedLoop& loop, const AnalysisSettings& a, const IntegratorOptions& iopt,
-                         const RegionExec& exec, std::optional<LineInterval> roa = std::nullopt);
+// The grid's levels from grid_resolution for the plan's (derived) box, and the check of
+// coarse x 2^levels; settings named by their names.
+void resolve_grid_levels(const StateLayout& layout, const AnalysisSettings& a, AnalysisPlan& p);
 
 // ---- schema hooks ---------------------------------------------------------------------
 
@@ -152,11 +136,4 @@ void check_analysis_settings(const ModelSpec& spec, const std::vector<Setting>& 
 // The result columns of the analysis summaries (from result_schema): none when the analysis
 // is roa; otherwise the columns of the chosen analysis (NaN, integers -1, where it did not run).
 void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vector<ResultColumn>& cols);
-// The analysis of a point, at the tuning it used (from solve_point): pr.region, and the
-// solver_failure status bit and message when an analysis run failed.
-void run_point_analysis(const ClosedLoop& loop, const SolveSettings& st, Integrator& integ, PointResult& pr);
-// The status bits an analysis sets on its point: solver_failure (and its message) when a run
-// failed, horizon_limited when a run ended undecided at the extended horizon.
-void flag_analysis(const RegionSummary& summary, PointResult& pr);
-
 }  // namespace roasweep

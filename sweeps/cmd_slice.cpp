@@ -23,6 +23,7 @@
 #include "engine/text.h"
 #include "outputs/slice_file.h"
 #include "sweeps/analysis.h"
+#include "sweeps/analysis_run.h"
 #include "sweeps/api.h"
 #include "sweeps/commands.h"
 #include "sweeps/data_files.h"

@@ -6,6 +6,7 @@
 
 #include "engine/error.h"
 #include "engine/text.h"
+#include "sweeps/analysis_run.h"
 
 namespace roasweep {
 

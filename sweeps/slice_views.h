@@ -12,6 +12,7 @@
 #include "engine/closed_loop.h"
 #include "models/model.h"
 #include "sweeps/analysis.h"
+#include "sweeps/analysis_run.h"
 #include "sweeps/point.h"
 #include "sweeps/results_schema.h"
 #include "sweeps/settings.h"
