@@ -15,6 +15,7 @@
 #include "engine/roa_search.h"
 #include "outputs/h5.h"
 #include "outputs/slice_file.h"
+#include "sweeps/region_schema.h"
 #include "test_support.h"
 
 using namespace roasweep;
@@ -141,7 +142,7 @@ RaySearchOptions unit_search() {
 
 std::shared_ptr<const pm::PmClosedLoop> pm_loop(double beta = 1e-6) {
   const pm::Plant plant = pm_plant();
-  return std::make_shared<pm::PmClosedLoop>(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta));
+  return std::make_shared<pm::PmClosedLoop>(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta).K);
 }
 
 template <class F>
@@ -671,17 +672,17 @@ TEST(RegionInput, RejectedWithTheValue) {
             std::string::npos);
   o.plane = {0, 1, 1.0, 1.0};
   o.rays = 3;
-  EXPECT_NE(input_error([&] { ray_slice(loop, {}, o); }).find("rays = 3"), std::string::npos);
+  EXPECT_EQ(input_error([&] { ray_slice(loop, {}, o); }), "SliceOptions::rays = 3 is out of range; allowed [4, 100000]");
   o.rays = 8;
   o.plane.scale_b = 0;
-  EXPECT_NE(input_error([&] { ray_slice(loop, {}, o); }).find("component 1 = 0"), std::string::npos);
+  EXPECT_EQ(input_error([&] { ray_slice(loop, {}, o); }),
+            "SliceOptions::plane.scale_b = 0 is out of range; allowed (0, inf)");
 
   GridOptions g;
   g.plane = {0, 1, 1.0, 1.0};
   g.a_lo = 1;
   g.a_hi = 1;
-  EXPECT_NE(input_error([&] { grid_slice(loop, {}, g); }).find("a_lo = 1 must be < a_hi = 1 (an empty box)"),
-            std::string::npos);
+  EXPECT_EQ(input_error([&] { grid_slice(loop, {}, g); }), "GridOptions::a_lo = 1 must be below GridOptions::a_hi = 1");
 
   BasinOptions b;
   b.low = {0.0, 0.5};
@@ -740,12 +741,14 @@ TEST(RegionFile, WritesEveryAnalysisWithUnitsAndLegends) {
   f.root = {ResultAttr::txt("program", "roasweep"), ResultAttr::integer("threads", 2)};
   f.model = {ResultAttr::real("stiffness_per_s", 1.0)};
   set_state(f, loop);
-  f.slice = &s;
-  f.line.roa_x_L = 0.999;
-  f.line.roa_x_H = 0.998;
-  f.grid = &g;
-  f.min_displacement = &m;
-  f.basin = &b;
+  RegionResults r;
+  r.slice = &s;
+  r.line.roa_x_L = 0.999;
+  r.line.roa_x_H = 0.998;
+  r.grid = &g;
+  r.min_displacement = &m;
+  r.basin = &b;
+  add_region_groups(f, r);
   const std::string path = ::testing::TempDir() + "/region_file_test.h5";
   std::remove(path.c_str());
   write_region_file(path, f);
@@ -815,11 +818,13 @@ TEST(RegionFile, RejectsAStateBlockThatDoesNotFit) {
   so.search.scan_step = 0.3;
   const RaySlice s = ray_slice(loop, tight(), so, {1});
   RegionFile f;
-  f.slice = &s;
+  RegionResults r;
+  r.slice = &s;
+  EXPECT_NE(input_error([&] { add_region_groups(f, r); }).find("set_state"), std::string::npos);
   EXPECT_NE(input_error([&] { region_file_image(f); }).find("set_state"), std::string::npos);
   f.state_names = {"x"};
   f.state_units = {"m"};
   f.equilibrium = {0.0};
-  EXPECT_NE(input_error([&] { region_file_image(f); }).find("slice component 1 out of range [0, 0]"),
+  EXPECT_NE(input_error([&] { add_region_groups(f, r); }).find("slice component 1 out of range [0, 0]"),
             std::string::npos);
 }
