@@ -8,6 +8,7 @@
 #include "engine/error.h"
 #include "engine/roa_search.h"
 #include "engine/text.h"
+#include "sweeps/analysis_run.h"
 
 namespace roasweep {
 

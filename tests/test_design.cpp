@@ -20,6 +20,7 @@
 #include "sweeps/design_point.h"
 #include "sweeps/require.h"
 #include "sweeps/results_schema.h"
+#include "sweeps/analysis_run.h"
 #include "sweeps/api.h"
 #include "sweeps/config.h"
 #include "engine/text.h"

@@ -239,7 +239,8 @@ void translate_input_error(std::exception_ptr p, PyObject* type) {
     if (p) std::rethrow_exception(p);
   } catch (const InputError& e) {
     const std::string m = message_line(e.what());
-    py::str text(PyUnicode_DecodeUTF8(m.data(), static_cast<Py_ssize_t>(m.size()), "replace"), false);
+    const auto text = py::reinterpret_steal<py::str>(
+        PyUnicode_DecodeUTF8(m.data(), static_cast<Py_ssize_t>(m.size()), "replace"));
     PyErr_SetObject(type, text.ptr());
   }
 }
