@@ -445,32 +445,21 @@ class Ce152System final : public System {
   bool fl_ = false;
 };
 
+// The model's text input: which control law.
+struct Law {
+  std::string controller = "lqr";
+};
+
 std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
-  Params p;
-  p.set_point_m = v.number("set_position");
-  p.mass_kg = v.number("mass");
-  p.g_m_per_s2 = v.number("gravity");
-  p.l0_h = v.number("l0");
-  p.coil_length_m = v.number("coil_length");
-  p.coil_radius_m = v.number("coil_radius");
-  p.drag_kg_per_m = v.number("drag");
-  p.amp_gain = v.number("amp_gain");
-  p.loop_gain = v.number("amp_loop_gain");
-  p.sense_resistance_ohm = v.number("sense_resistance");
-  p.coil_resistance_ohm = v.number("coil_resistance");
-  p.l1_h = v.number("l1");
-  p.x_min_m = v.number("x_min");
-  if (v.has("u_max")) p.u_max_v = v.number("u_max");
-  if (v.has("u_min")) p.u_min_v = v.number("u_min");
+  const Params p = params_from<Params>(spec().params, v);
   if (!(p.u_min_v < p.u_max_v)) throw InputError("ce152: u_min must be below u_max");
-  const std::string& ctl = v.text("controller");
+  const std::string ctl = params_from<Law>(spec().params, v).controller;
   if (ctl != "lqr" && ctl != "fl")
     throw InputError("ce152: controller '" + ctl + "' is unknown (lqr: plain LQR; fl: LQR gain through exact feedback linearisation)");
   return std::make_unique<Ce152System>(make_plant(p), ctl == "fl");
 }
 
 ModelSpec make_spec() {
-  using K = ParamSpec::Kind;
   ModelSpec s;
   s.name = "ce152";
   s.states = states();
@@ -481,46 +470,35 @@ ModelSpec make_spec() {
   s.gain_help = "LQR gains of u = u_e - (k_x dx + k_v dv + k_i di) in SI units (k_x V/m, k_v V s/m, k_i V/A)";
   s.tuning = TuningSpec{.name = "rho", .default_fixed = 1e-6, .min = 0.0, .max = 1e10,
                         .help = "input weight rho of the LQR cost  int dx^2 + rho du^2 dt  [m^2/V^2]"};
+  using namespace units;
   s.params = {
-      {.name = "controller", .kind = K::text, .default_text = "lqr",
-       .help = "lqr: u = u_e - K dx (LQR on the linearisation); fl: the same LQR gain through exact feedback linearisation",
-       .sweepable = false},
-      {.name = "set_position", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-       .default_value = -2.85, .min = -1e3, .max = 0.0,
-       .help = "set position x_e from the coil's lower edge, up positive, in (x_min, 0) (ASSUMED default: mid-range)"},
-      {.name = "mass", .unit = "g", .si_unit = "kg", .si_per_unit = 1e-3, .default_value = 8.28,
-       .min = 0.0, .max = 1e6, .min_exclusive = true, .help = "ball mass m (Table 3: 8.28 g)"},
-      {.name = "gravity", .unit = "m/s^2", .si_unit = "m/s^2", .default_value = 9.81, .min = 0.0,
-       .max = 1e3, .min_exclusive = true, .help = "gravitational acceleration g (Table 3: 9.81)"},
-      {.name = "l0", .unit = "mH", .si_unit = "H", .si_per_unit = 1e-3, .default_value = 3.300,
-       .min = 0.0, .max = 1e6, .min_exclusive = true,
-       .help = "dynamic coil inductance L0 (Table 4 MerStat00: 3.300 mH)"},
-      {.name = "coil_length", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-       .default_value = 79.21, .min = 0.0, .max = 1e4, .min_exclusive = true,
-       .help = "coil length l_c (Table 4 MerStat00: 79.21 mm)"},
-      {.name = "coil_radius", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-       .default_value = 5.973, .min = 0.0, .max = 1e4, .min_exclusive = true,
-       .help = "coil radius r_c (Table 4 MerStat00: 5.973 mm)"},
-      {.name = "drag", .unit = "kg/m", .si_unit = "kg/m", .default_value = 0.0, .min = 0.0,
-       .max = 1e3,
-       .help = "quadratic drag coefficient k_x of (26b) (not given in the paper: default 0)"},
-      {.name = "amp_gain", .default_value = 100.0, .min = 0.0, .max = 1e6, .min_exclusive = true,
-       .help = "amplifier gain k_a (Table 2: 100)"},
-      {.name = "amp_loop_gain", .default_value = 13.33, .min = 0.0, .max = 1e6,
-       .help = "amplifier closed-loop gain k_s (Table 2: 13.33)"},
-      {.name = "sense_resistance", .unit = "ohm", .si_unit = "ohm", .default_value = 0.25,
-       .min = 0.0, .max = 1e6, .help = "amplifier sense resistance R_s (Table 2: 0.25 ohm)"},
-      {.name = "coil_resistance", .unit = "ohm", .si_unit = "ohm", .default_value = 3.5,
-       .min = 0.0, .max = 1e6, .help = "coil resistance R (Table 2: 3.5 ohm)"},
-      {.name = "l1", .unit = "H", .si_unit = "H", .default_value = 0.03, .min = 0.0, .max = 1e3,
-       .min_exclusive = true, .help = "static coil inductance L1 = L_inf (Table 2: 0.03 H)"},
-      {.name = "x_min", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3, .default_value = -5.7,
-       .min = -1e3, .max = 0.0, .min_exclusive = true,
-       .help = "lowest ball position -(D - d): the ball on the pad (Table 1: -5.7 mm)"},
-      {.name = "u_max", .unit = "V", .si_unit = "V",
-       .help = "upper limit of the amplifier control voltage; unset: unlimited (not given in the paper)"},
-      {.name = "u_min", .unit = "V", .si_unit = "V",
-       .help = "lower limit of the amplifier control voltage; unset: unlimited"},
+      not_swept(param("controller", &Law::controller,
+                      "lqr: u = u_e - K dx (LQR on the linearisation); fl: the same LQR gain through exact "
+                      "feedback linearisation")),
+      param("set_position", &Params::set_point_m, mm, {-1e3, 0.0},
+            "set position x_e from the coil's lower edge, up positive, in (x_min, 0) (ASSUMED default: mid-range)"),
+      param("mass", &Params::mass_kg, gram, {0.0, 1e6, true}, "ball mass m (Table 3: 8.28 g)"),
+      param("gravity", &Params::g_m_per_s2, m_per_s2, {0.0, 1e3, true}, "gravitational acceleration g (Table 3: 9.81)"),
+      param("l0", &Params::l0_h, {"mH", "H", 1e-3}, {0.0, 1e6, true},
+            "dynamic coil inductance L0 (Table 4 MerStat00: 3.300 mH)"),
+      param("coil_length", &Params::coil_length_m, mm, {0.0, 1e4, true},
+            "coil length l_c (Table 4 MerStat00: 79.21 mm)"),
+      param("coil_radius", &Params::coil_radius_m, mm, {0.0, 1e4, true},
+            "coil radius r_c (Table 4 MerStat00: 5.973 mm)"),
+      param("drag", &Params::drag_kg_per_m, {"kg/m", "kg/m"}, {0.0, 1e3},
+            "quadratic drag coefficient k_x of (26b) (not given in the paper: default 0)"),
+      param("amp_gain", &Params::amp_gain, dimensionless, {0.0, 1e6, true}, "amplifier gain k_a (Table 2: 100)"),
+      param("amp_loop_gain", &Params::loop_gain, dimensionless, {0.0, 1e6},
+            "amplifier closed-loop gain k_s (Table 2: 13.33)"),
+      param("sense_resistance", &Params::sense_resistance_ohm, ohm, {0.0, 1e6},
+            "amplifier sense resistance R_s (Table 2: 0.25 ohm)"),
+      param("coil_resistance", &Params::coil_resistance_ohm, ohm, {0.0, 1e6}, "coil resistance R (Table 2: 3.5 ohm)"),
+      param("l1", &Params::l1_h, henry, {0.0, 1e3, true}, "static coil inductance L1 = L_inf (Table 2: 0.03 H)"),
+      param("x_min", &Params::x_min_m, mm, {-1e3, 0.0, true},
+            "lowest ball position -(D - d): the ball on the pad (Table 1: -5.7 mm)"),
+      unset(param("u_max", &Params::u_max_v, volt, {},
+                  "upper limit of the amplifier control voltage; unset: unlimited (not given in the paper)")),
+      unset(param("u_min", &Params::u_min_v, volt, {}, "lower limit of the amplifier control voltage; unset: unlimited")),
   };
   s.default_scan_step = 5e-5;
   s.default_scan_max = 6e-3;

@@ -57,7 +57,7 @@ struct Params {
   double l1_h = 0.03;               // L1 = L_inf
   // Table 4, MerStat00
   double l0_h = 3.300e-3;
-  double coil_length_m = 79.21e-3;  // l_c
+  double coil_length_m = 79.21 * 1e-3;  // l_c (79.21 mm as a user types it, bit for bit)
   double coil_radius_m = 5.973e-3;  // r_c
   double drag_kg_per_m = 0.0;       // k_x (not given in the paper)
   // Table 1

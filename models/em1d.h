@@ -20,7 +20,7 @@ namespace roasweep::em1d {
 
 struct Params {
   double set_point_m = 0.01;
-  double mass_kg = 0.0084;
+  double mass_kg = 8.4 * 1e-3;  // 8.4 g, as a user types it (bit for bit)
   double coil_constant_n_m2_per_a2 = 68.823e-6;
   double resistance_ohm = 3.5;
   double inductance_h = 0.01;

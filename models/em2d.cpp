@@ -51,72 +51,50 @@ em::Plant make_horizontal_plant(const HorizontalParams& p) {
 
 namespace {
 
-using K = ParamSpec::Kind;
-
-Coils read_coils(const ParamValues& v, bool both) {
-  Coils c;
-  c.mass_kg = v.number("mass");
-  c.g_m_per_s2 = v.number("gravity");
-  c.coil_constant_1_n_m2_per_a2 = v.number("coil_constant_1");
-  c.coil_constant_2_n_m2_per_a2 = v.number("coil_constant_2");
-  c.resistance_2_ohm = v.number("resistance_2");
-  c.inductance_2_h = v.number("inductance_2");
-  if (both) {
-    c.resistance_1_ohm = v.number("resistance_1");
-    c.inductance_1_h = v.number("inductance_1");
-  }
-  return c;
-}
-
-std::vector<ParamSpec> coil_params(bool both) {
-  std::vector<ParamSpec> ps = {
-      {.name = "mass", .unit = "g", .si_unit = "kg", .si_per_unit = 1e-3, .default_value = 8.4,
-       .min = 0.0, .max = 1e6, .min_exclusive = true, .help = "ball mass m (seed: 8.4 g)"},
-      {.name = "gravity", .unit = "m/s^2", .si_unit = "m/s^2", .default_value = 9.81, .min = 0.0,
-       .max = 1e3, .min_exclusive = true, .help = "gravitational acceleration g (seed: 9.81)"},
-      {.name = "coil_constant_1", .unit = "N*m^2/A^2", .si_unit = "N*m^2/A^2",
-       .default_value = 68.823e-6, .min = 0.0, .max = 1.0, .min_exclusive = true,
-       .help = "coil constant K_c1 of solenoid 1 (seed: 68.823e-6, printed '6.8.823e-6')"},
-      {.name = "coil_constant_2", .unit = "N*m^2/A^2", .si_unit = "N*m^2/A^2",
-       .default_value = 68.823e-6, .min = 0.0, .max = 1.0, .min_exclusive = true,
-       .help = "coil constant K_c2 of solenoid 2 (seed: 68.823e-6)"},
-      {.name = "resistance_2", .unit = "ohm", .si_unit = "ohm", .default_value = 3.5, .min = 0.0,
-       .max = 1e6, .min_exclusive = true, .help = "resistance R2 of solenoid 2 (seed: 3.5 ohm)"},
-      {.name = "inductance_2", .unit = "H", .si_unit = "H", .default_value = 0.01, .min = 0.0,
-       .max = 1e3, .min_exclusive = true, .help = "inductance L2 of solenoid 2 (seed: 0.01 H)"},
+std::vector<Setting> coil_params(bool both) {
+  using namespace units;
+  std::vector<Setting> ps = {
+      param("mass", &Coils::mass_kg, gram, {0.0, 1e6, true}, "ball mass m (seed: 8.4 g)"),
+      param("gravity", &Coils::g_m_per_s2, m_per_s2, {0.0, 1e3, true}, "gravitational acceleration g (seed: 9.81)"),
+      param("coil_constant_1", &Coils::coil_constant_1_n_m2_per_a2, coil_constant, {0.0, 1.0, true},
+            "coil constant K_c1 of solenoid 1 (seed: 68.823e-6, printed '6.8.823e-6')"),
+      param("coil_constant_2", &Coils::coil_constant_2_n_m2_per_a2, coil_constant, {0.0, 1.0, true},
+            "coil constant K_c2 of solenoid 2 (seed: 68.823e-6)"),
+      param("resistance_2", &Coils::resistance_2_ohm, ohm, {0.0, 1e6, true},
+            "resistance R2 of solenoid 2 (seed: 3.5 ohm)"),
+      param("inductance_2", &Coils::inductance_2_h, henry, {0.0, 1e3, true},
+            "inductance L2 of solenoid 2 (seed: 0.01 H)"),
   };
   if (both) {
-    ps.push_back({.name = "resistance_1", .unit = "ohm", .si_unit = "ohm", .default_value = 3.5,
-                  .min = 0.0, .max = 1e6, .min_exclusive = true,
-                  .help = "resistance R1 of solenoid 1 (seed: 3.5 ohm)"});
-    ps.push_back({.name = "inductance_1", .unit = "H", .si_unit = "H", .default_value = 0.01,
-                  .min = 0.0, .max = 1e3, .min_exclusive = true,
-                  .help = "inductance L1 of solenoid 1 (seed: 0.01 H)"});
+    ps.push_back(param("resistance_1", &Coils::resistance_1_ohm, ohm, {0.0, 1e6, true},
+                       "resistance R1 of solenoid 1 (seed: 3.5 ohm)"));
+    ps.push_back(param("inductance_1", &Coils::inductance_1_h, henry, {0.0, 1e3, true},
+                       "inductance L1 of solenoid 1 (seed: 0.01 H)"));
   }
   return ps;
 }
 
+// The horizontal model's text input: which force law (HorizontalParams::printed_force_signs).
+struct ForceLaw {
+  std::string force_signs = "attracting";
+};
+
 std::unique_ptr<System> build_vertical(const ParamValues& v, const DataSource&) {
-  VerticalParams p;
-  p.coils = read_coils(v, true);
-  p.set_point_m = v.number("set_point");
-  p.capture_gap_m = v.number("capture_gap");
-  p.escape_gap_m = v.number("escape_gap");
-  return em::make_system(make_vertical_plant(p), em::read_lead(v), em::read_drive(v));
+  const std::vector<Setting>& rows = vertical_spec().params;
+  VerticalParams p = params_from<VerticalParams>(rows, v);
+  p.coils = params_from<Coils>(rows, v);
+  return em::make_system(make_vertical_plant(p), params_from<em::Lead>(rows, v), em::read_drive(rows, v));
 }
 
 std::unique_ptr<System> build_horizontal(const ParamValues& v, const DataSource&) {
-  HorizontalParams p;
-  p.coils = read_coils(v, false);
-  p.set_point_m = v.number("set_point");
-  p.gap_b_m = v.number("gap_b");
-  p.fixed_current_a = v.number("fixed_current");
-  p.capture_gap_m = v.number("capture_gap");
-  const std::string& law = v.text("force_signs");
+  const std::vector<Setting>& rows = horizontal_spec().params;
+  HorizontalParams p = params_from<HorizontalParams>(rows, v);
+  p.coils = params_from<Coils>(rows, v);
+  const std::string law = params_from<ForceLaw>(rows, v).force_signs;
   if (law != "attracting" && law != "printed")
     throw InputError("em2d-horizontal: force_signs must be 'attracting' or 'printed', not '" + law + "'");
   p.printed_force_signs = law == "printed";
-  return em::make_system(make_horizontal_plant(p), em::read_lead(v), em::read_drive(v));
+  return em::make_system(make_horizontal_plant(p), params_from<em::Lead>(rows, v), em::read_drive(rows, v));
 }
 
 ModelSpec make_vertical() {
@@ -128,18 +106,16 @@ ModelSpec make_vertical() {
   s.summary = "two solenoids in series, vertical axis, seed lead compensator on the nonlinear plant";
   s.source = "seed 002 (Sorour) section 2.4.1, eqs. (2.31)-(2.46), compensator (4.3.1)";
   s.build = &build_vertical;
+  using namespace units;
   s.params = coil_params(true);
-  s.params.push_back({.name = "set_point", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-                      .default_value = 10.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
-                      .help = "equilibrium gap x_ve (seed: 10 mm)"});
-  s.params.push_back({.name = "capture_gap", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-                      .default_value = 1.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
-                      .help = "gap below which a run ends as captured (ASSUMED)"});
-  s.params.push_back({.name = "escape_gap", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-                      .default_value = 0.0, .min = 0.0, .max = 1e4,
-                      .help = "optional distance cut: gap above which a run ends as escaped; 0 = "
-                              "off (default: escaped only beyond the coil's reach with a bounded drive)"});
-  for (auto& q : em::lead_params(4690.0, 34.71, 354.44, "seed 002 section 4.3.1")) s.params.push_back(q);
+  s.params.push_back(param("set_point", &VerticalParams::set_point_m, mm, {0.0, 1e3, true},
+                           "equilibrium gap x_ve (seed: 10 mm)"));
+  s.params.push_back(param("capture_gap", &VerticalParams::capture_gap_m, mm, {0.0, 1e3, true},
+                           "gap below which a run ends as captured (ASSUMED)"));
+  s.params.push_back(param("escape_gap", &VerticalParams::escape_gap_m, mm, {0.0, 1e4},
+                           "optional distance cut: gap above which a run ends as escaped; 0 = "
+                           "off (default: escaped only beyond the coil's reach with a bounded drive)"));
+  for (auto& q : em::lead_params({4690.0, 34.71, 354.44}, "seed 002 section 4.3.1")) s.params.push_back(q);
   for (auto& q : em::drive_params()) s.params.push_back(q);
   s.default_scan_step = 1e-4;
   s.default_scan_max = 25e-3;
@@ -157,26 +133,20 @@ ModelSpec make_horizontal() {
   s.summary = "two solenoids, horizontal axis: coil 1 at constant current, coil 2 driven, seed lead compensator";
   s.source = "seed 002 (Sorour) section 2.4.2, eqs. (2.47)-(2.75) with the force signs corrected, compensator (4.3.2)";
   s.build = &build_horizontal;
+  using namespace units;
   s.params = coil_params(false);
-  s.params.push_back({.name = "set_point", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-                      .default_value = 10.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
-                      .help = "equilibrium position x_he measured from coil 1 (seed: 10 mm)"});
-  s.params.push_back({.name = "gap_b", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-                      .default_value = 40.0, .min = 0.0, .max = 1e4, .min_exclusive = true,
-                      .help = "horizontal distance b between the solenoids (seed: 40 mm)"});
-  s.params.push_back({.name = "fixed_current", .unit = "A", .si_unit = "A",
-                      .default_value = 0.24467655, .min = 0.0, .max = 1e3, .min_exclusive = true,
-                      .help = "constant current I_hc of solenoid 1 (seed: 0.24467655 A)"});
-  s.params.push_back({.name = "capture_gap", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-                      .default_value = 1.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
-                      .help = "within this of either coil a run ends as captured (ASSUMED)"});
-  {
-    s.params.push_back({.name = "force_signs", .kind = K::text, .default_text = "attracting",
-                        .help = "attracting: both coils pull the ball (physical); printed: the signs of the "
-                        "seed's (2.60), both coils pushing (SEED SLIP, for comparison)",
-                        .sweepable = false});
-  }
-  for (auto& q : em::lead_params(10590.0, 24.0, 360.0, "seed 002 section 4.3.2")) s.params.push_back(q);
+  s.params.push_back(param("set_point", &HorizontalParams::set_point_m, mm, {0.0, 1e3, true},
+                           "equilibrium position x_he measured from coil 1 (seed: 10 mm)"));
+  s.params.push_back(param("gap_b", &HorizontalParams::gap_b_m, mm, {0.0, 1e4, true},
+                           "horizontal distance b between the solenoids (seed: 40 mm)"));
+  s.params.push_back(param("fixed_current", &HorizontalParams::fixed_current_a, {"A", "A"}, {0.0, 1e3, true},
+                           "constant current I_hc of solenoid 1 (seed: 0.24467655 A)"));
+  s.params.push_back(param("capture_gap", &HorizontalParams::capture_gap_m, mm, {0.0, 1e3, true},
+                           "within this of either coil a run ends as captured (ASSUMED)"));
+  s.params.push_back(not_swept(param("force_signs", &ForceLaw::force_signs,
+                                     "attracting: both coils pull the ball (physical); printed: the signs of the "
+                                     "seed's (2.60), both coils pushing (SEED SLIP, for comparison)")));
+  for (auto& q : em::lead_params({10590.0, 24.0, 360.0}, "seed 002 section 4.3.2")) s.params.push_back(q);
   for (auto& q : em::drive_params()) s.params.push_back(q);
   s.default_scan_step = 1e-4;
   s.default_scan_max = 30e-3;

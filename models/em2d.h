@@ -31,7 +31,7 @@ struct Coils {
   double coil_constant_2_n_m2_per_a2 = 68.823e-6;  // K_c2
   double resistance_1_ohm = 3.5, resistance_2_ohm = 3.5;
   double inductance_1_h = 0.01, inductance_2_h = 0.01;
-  double mass_kg = 0.0084;
+  double mass_kg = 8.4 * 1e-3;  // 8.4 g, as a user types it (bit for bit)
   double g_m_per_s2 = 9.81;
 };
 

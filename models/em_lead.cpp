@@ -690,36 +690,22 @@ std::unique_ptr<System> make_system(const Plant& plant, const Lead& lead, const 
   return std::make_unique<LeadSystem>(plant, lead, drive);
 }
 
-Drive read_drive(const ParamValues& v) {
-  Drive d;
-  if (v.has("v_max")) d.v_max_v = v.number("v_max");
-  if (v.has("v_min")) d.v_min_v = v.number("v_min");
+Drive read_drive(const std::vector<Setting>& rows, const ParamValues& v) {
+  const Drive d = params_from<Drive>(rows, v);
   if (!(d.v_min_v < d.v_max_v))
     throw InputError("v_min (" + fmt_num(d.v_min_v, "%g") + " V) must be below v_max (" + fmt_num(d.v_max_v, "%g") +
                      " V)");
   return d;
 }
 
-Lead read_lead(const ParamValues& v) {
-  Lead l;
-  l.gain_v_per_m = v.number("lead_gain");
-  l.zero_per_s = v.number("lead_zero");
-  l.pole_per_s = v.number("lead_pole");
-  return l;
-}
-
-std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, double pole_per_s,
-                                   const std::string& source) {
+std::vector<Setting> lead_params(const Lead& defaults, const std::string& source) {
   return {
-      {.name = "lead_gain", .unit = "V/m", .si_unit = "V/m", .default_value = gain_v_per_m,
-       .min = 0.0, .max = 1e9, .min_exclusive = true,
-       .help = "lead compensator gain k of C(s) = k (s+z)/(s+p) (" + source + ")"},
-      {.name = "lead_zero", .unit = "1/s", .si_unit = "1/s", .default_value = zero_per_s,
-       .min = 0.0, .max = 1e7, .min_exclusive = true,
-       .help = "lead compensator zero z (" + source + ")"},
-      {.name = "lead_pole", .unit = "1/s", .si_unit = "1/s", .default_value = pole_per_s,
-       .min = 0.0, .max = 1e7, .min_exclusive = true,
-       .help = "lead compensator pole p (" + source + ")"},
+      param("lead_gain", &Lead::gain_v_per_m, {"V/m", "V/m"}, {0.0, 1e9, true},
+            "lead compensator gain k of C(s) = k (s+z)/(s+p) (" + source + ")", defaults),
+      param("lead_zero", &Lead::zero_per_s, units::per_s, {0.0, 1e7, true},
+            "lead compensator zero z (" + source + ")", defaults),
+      param("lead_pole", &Lead::pole_per_s, units::per_s, {0.0, 1e7, true},
+            "lead compensator pole p (" + source + ")", defaults),
   };
 }
 
@@ -733,12 +719,11 @@ const std::vector<StateSpec>& lead_states() {
   return s;
 }
 
-std::vector<ParamSpec> drive_params() {
+std::vector<Setting> drive_params() {
   return {
-      {.name = "v_max", .unit = "V", .si_unit = "V",
-       .help = "upper drive-voltage limit (saturation); unset: unlimited (the seed gives none)"},
-      {.name = "v_min", .unit = "V", .si_unit = "V",
-       .help = "lower drive-voltage limit (saturation); unset: unlimited"},
+      unset(param("v_max", &Drive::v_max_v, units::volt, {},
+                  "upper drive-voltage limit (saturation); unset: unlimited (the seed gives none)")),
+      unset(param("v_min", &Drive::v_min_v, units::volt, {}, "lower drive-voltage limit (saturation); unset: unlimited")),
   };
 }
 

@@ -167,11 +167,11 @@ class LeadLoop final : public ClosedLoop {
 // fixed; sweep its gain, zero, pole as parameters).
 std::unique_ptr<System> make_system(const Plant& plant, const Lead& lead, const Drive& drive);
 
-// Parameter helpers shared by the em specs.
-Drive read_drive(const ParamValues& v);
-Lead read_lead(const ParamValues& v);
-std::vector<ParamSpec> lead_params(double gain_v_per_m, double zero_per_s, double pole_per_s,
-                                   const std::string& source);
-std::vector<ParamSpec> drive_params();
+// Parameter rows shared by the em specs: the lead compensator's (its defaults the model's
+// compensator, quoted from `source`) and the drive limits (unset: unlimited).
+std::vector<Setting> lead_params(const Lead& defaults, const std::string& source);
+std::vector<Setting> drive_params();
+// The drive limits of `rows` (drive_params) from `v`; throws InputError unless v_min < v_max.
+Drive read_drive(const std::vector<Setting>& rows, const ParamValues& v);
 
 }  // namespace roasweep::em

@@ -15,11 +15,53 @@ std::string dashed(std::string name) {
   return name;
 }
 
-std::string ParamSpec::cli_flag() const { return "--" + dashed(name); }
+std::string Setting::cli_flag() const { return "--" + dashed(name); }
 
-std::string ParamSpec::qualified_key() const { return roasweep::qualified_key(name, unit); }
+// A list's values may carry one unit per component ("mm, mm/s"): its one key is the name.
+std::string Setting::qualified_key() const {
+  return kind == SettingKind::numbers ? name : roasweep::qualified_key(name, unit);
+}
 
-Range ParamSpec::range() const { return {min, max, min_exclusive, false}; }
+bool Setting::matches(const std::string& key) const {
+  if (key == name || key == qualified_key()) return true;
+  for (const std::string& a : aliases)
+    if (key == a) return true;
+  return false;
+}
+
+std::string Setting::type_name() const {
+  switch (kind) {
+    case SettingKind::real: return unit.empty() ? "NUMBER" : unit;
+    case SettingKind::integer: return "INTEGER";
+    case SettingKind::boolean: return "";
+    case SettingKind::choice: return join(choices, "|");
+    case SettingKind::text: return is_path ? "PATH" : "TEXT";
+    case SettingKind::tuning: return "NUMBER|optimize";
+    case SettingKind::numbers: return "LIST";
+  }
+  return "";
+}
+
+std::string Setting::help_text() const {
+  std::string h = help + " [";
+  switch (kind) {
+    case SettingKind::real:
+    case SettingKind::integer:
+    case SettingKind::tuning:
+      h += (unit.empty() ? std::string("dimensionless") : unit) + "; " + range.text("");
+      break;
+    case SettingKind::boolean: h += "true|false"; break;
+    case SettingKind::choice: h += join(choices, ", "); break;
+    case SettingKind::text: h += is_path ? "path, relative to the config file" : "text"; break;
+    case SettingKind::numbers:
+      h += (unit.empty() ? std::string("dimensionless") : unit) + "; " +
+           (count > 0 ? std::to_string(count) : std::string("a list of")) + " numbers, comma-separated, each of " +
+           range.text("");
+      break;
+  }
+  h += "; default " + (default_text.empty() ? std::string("unset") : default_text) + "]";
+  return h;
+}
 
 void ParamValues::set_number(const std::string& name, double value_si, bool explicit_set) {
   num_[name] = value_si;
@@ -98,7 +140,7 @@ std::vector<Perturbation> assumption_perturbations(const ModelSpec& spec, const 
   return out;
 }
 
-const ParamSpec* ModelSpec::find(const std::string& param_name) const {
+const Setting* ModelSpec::find(const std::string& param_name) const {
   for (const auto& p : params)
     if (p.name == param_name) return &p;
   return nullptr;

@@ -3,8 +3,8 @@
 // defines a ModelSpec, plus one line in registry.cpp; the CLI, the sweep configs, the HDF5
 // writer and the scheduler handle every model through these types only.
 //
-// Units: every ParamSpec states the unit users type (config files, CLI) and its factor to
-// SI; ParamValues hold SI values. Models never touch files: tabular data (field samples,
+// Units: every parameter row (Setting, models/setting.h) states the unit users type (config
+// files, CLI) and its factor to SI; ParamValues hold SI values. Models never touch files: tabular data (field samples,
 // media) is asked of a DataSource that the caller provides.
 #pragma once
 #include <cmath>
@@ -19,37 +19,9 @@
 #include "engine/closed_loop.h"
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
+#include "models/setting.h"
 
 namespace roasweep {
-
-// A name as the CLI spells it: underscores become dashes ("slew_rate" -> "slew-rate"); a
-// setting's flag is "--" + dashed(name).
-std::string dashed(std::string name);
-
-struct ParamSpec {
-  enum class Kind { number, text };
-  std::string name;            // the one name: config key, CLI flag (--slew-rate), HDF5 axis
-  Kind kind = Kind::number;
-  std::string unit;            // user unit, e.g. "mm/s"; "" for dimensionless
-  std::string si_unit;         // e.g. "m/s"
-  double si_per_unit = 1.0;    // SI value = user value × si_per_unit
-  double default_value = std::numeric_limits<double>::quiet_NaN();  // user units; NaN: unset
-  double min = -std::numeric_limits<double>::infinity();           // user units
-  double max = std::numeric_limits<double>::infinity();
-  bool min_exclusive = false;
-  std::string default_text;    // for text parameters
-  std::string help;
-  bool sweepable = true;
-  bool is_path = false;        // a text naming a file: relative paths are the config's
-
-  // Keys a user may type for this parameter: the name, and the unit-qualified form
-  // (slew_rate_mm_per_s) that JSON output uses; both mean the value in `unit`.
-  std::string config_key() const { return name; }
-  std::string qualified_key() const;  // "slew_rate_mm_per_s"; == name when dimensionless
-  std::string cli_flag() const;  // "--slew-rate"
-  Range range() const;  // [min, max] or (min, max], in the user unit
-  std::string range_text() const { return range().text(unit); }  // "(0, 1000] mm/s"
-};
 
 // A parameter set in SI units, with the knowledge of which were set explicitly.
 class ParamValues {
@@ -68,6 +40,23 @@ class ParamValues {
   std::map<std::string, std::string> text_;
   std::set<std::string> explicit_;
 };
+
+// The struct P of a model filled from `values` through the model's parameter rows: each row
+// whose store is a ParamStore<P> sets its member when `values` has it; the other members
+// keep their value in `p` (P's in-class defaults unless given). The one place a model's
+// parameters are read by name.
+template <class P>
+P params_from(const std::vector<Setting>& rows, const ParamValues& values, P p = P{}) {
+  for (const Setting& r : rows) {
+    const auto* store = std::any_cast<ParamStore<P>>(&r.store);
+    if (!store || !values.has(r.name)) continue;
+    SettingValue v;
+    if (r.kind == SettingKind::text) v.text = values.text(r.name);
+    else v.si = values.number(r.name);
+    (*store)(p, v);
+  }
+  return p;
+}
 
 // Tabular input data: a CSV file split into cells, with the line number of every row, so
 // a model can say exactly where a bad value is.
@@ -150,7 +139,7 @@ class System {
 // A stop threshold or other modelling assumption that is a parameter of the model, with
 // the perturbations under which ROA' should not move (roa_sensitivity, engine/roa_search.h).
 struct AssumptionSpec {
-  std::string param;            // ParamSpec::name, a number in SI units
+  std::string param;            // a parameter row's name, a number in SI units
   std::vector<double> factors;  // multiplicative perturbations, e.g. {0.8, 1.2}
   bool skip_if_zero = false;    // 0 means "off" (an optional cut): nothing to perturb
 };
@@ -173,7 +162,7 @@ struct ModelSpec {
   std::string name;      // e.g. "pm_levitation"
   std::string summary;   // one line
   std::string source;    // seed and equations
-  std::vector<ParamSpec> params;
+  std::vector<Setting> params;  // section "model", in documentation order
   // The controller's scalar tuning parameter (beta for seed 000, rho for ce152); none for
   // fixed controllers. Its name is the setting's name everywhere (--beta, [controller] beta).
   std::optional<TuningSpec> tuning;
@@ -196,7 +185,7 @@ struct ModelSpec {
   // they are with their units; non-empty when System::close_gains replays a gain vector.
   std::vector<std::string> gain_names;
   std::string gain_help;
-  const ParamSpec* find(const std::string& param_name) const;
+  const Setting* find(const std::string& param_name) const;
 };
 
 // The closed loops of `spec` at `tuning` with each assumption perturbed (one parameter at a

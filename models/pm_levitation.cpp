@@ -59,35 +59,29 @@ class PmSystem final : public System {
   Plant plant_;
 };
 
+// The model's text inputs beside the plant's Params: where the viscosity and the field
+// samples come from.
+struct Inputs {
+  std::string medium = "vacuum";
+  std::string field_data = "data:magnet_axial_field.csv";
+};
+
 std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
-  Params p;
-  p.slew_rate_m_per_s = v.number("slew_rate");
-  p.radius_m = v.number("radius");
-  p.magnet_scale = v.number("magnet_scale");
-  p.omega_n_per_s = v.number("omega_n");
-  p.zeta = v.number("zeta");
-  p.alpha_per_s = v.number("alpha");
-  p.density_kg_per_m3 = v.number("density");
-  p.susceptibility = v.number("susceptibility");
-  p.capture_distance_m = v.number("capture_distance");
-  p.escape_distance_m = v.number("escape_distance");
-  p.stroke_m = v.number("stroke");
-  p.servo_travel_m = v.number("travel_limit");
-  p.fit_order = static_cast<int>(std::lround(v.number("fit_order")));
+  Params p = params_from<Params>(spec().params, v);
+  const Inputs in = params_from<Inputs>(spec().params, v);
   if (p.escape_distance_m > 0 && p.capture_distance_m >= p.escape_distance_m)
     throw InputError("capture_distance (" + mm(p.capture_distance_m) +
                      " mm) must be below escape_distance (" + mm(p.escape_distance_m) + " mm)");
 
-  // Viscosity: explicit value, or the medium's from the media table.
+  // Viscosity: given (its row has no default; params_from has set it), or the medium's from
+  // the media table. The one choice between two rows, made here.
   const bool explicit_visc = v.is_explicit("viscosity");
   if (explicit_visc && v.is_explicit("medium"))
-    throw InputError("give either medium ('" + v.text("medium") + "') or viscosity, not both");
-  if (explicit_visc) {
-    p.viscosity_pa_s = v.number("viscosity");
-  } else {
+    throw InputError("give either medium ('" + in.medium + "') or viscosity, not both");
+  if (!explicit_visc) {
     const Table& media = data.table("data:media.csv");
     const int cn = media.column("name"), cv = media.column("viscosity_pa_s");
-    const std::string& want = v.text("medium");
+    const std::string& want = in.medium;
     bool found = false;
     std::vector<std::string> names;
     for (std::size_t i = 0; i < media.rows.size(); ++i) {
@@ -103,7 +97,7 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
   }
 
   // Field samples: distance_mm, field_T; strictly increasing distances, positive fields.
-  const Table& t = data.table(v.text("field_data"));
+  const Table& t = data.table(in.field_data);
   const int cd = t.column("distance_mm"), cb = t.column("field_T");
   std::vector<double> w, b;
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
@@ -130,7 +124,6 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource& data) {
 }
 
 ModelSpec make_spec() {
-  using K = ParamSpec::Kind;
   ModelSpec s;
   s.name = "pm_levitation";
   s.states = states();
@@ -142,50 +135,40 @@ ModelSpec make_spec() {
   // max: the cross-term LQR of (8) has no stabilising solution at beta = 1e10 (found: 1e8 works).
   s.tuning = TuningSpec{.name = "beta", .default_fixed = 1e-6, .min = 0.0, .max = 1e8,
                         .help = "weight of the saturation argument in the LQR cost (8)"};
+  using namespace units;
+  const Unit mm_per_s{"mm/s", "m/s", 1e-3}, kg_per_m3{"kg/m^3", "kg/m^3"}, pa_s{"Pa*s", "Pa*s"};
   s.params = {
-      {.name = "medium", .kind = K::text, .default_text = "vacuum",
-       .help = "medium around the ball, a name from data/media.csv (vacuum, blood, soybean_oil, "
-       "olive_oil, corn_syrup)"},
-      {.name = "viscosity", .unit = "Pa*s", .si_unit = "Pa*s", .min = 0.0, .max = 1e3,
-       .help = "dynamic viscosity eta; overrides the medium's"},
-      {.name = "slew_rate", .unit = "mm/s", .si_unit = "m/s", .si_per_unit = 1e-3,
-       .default_value = 81.62, .min = 0.0, .max = 1e5, .min_exclusive = true,
-       .help = "servo slew rate S, eq. (2b)"},
-      {.name = "radius", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3, .default_value = 0.5,
-       .min = 0.0, .max = 100.0, .min_exclusive = true, .help = "ball radius r, eq. (4)"},
-      {.name = "magnet_scale", .default_value = 1.0, .min = 0.0, .max = 1e3, .min_exclusive = true,
-       .help = "magnet strength factor k scaling F_m (Fig. 7)"},
-      {.name = "field_data", .kind = K::text, .default_text = "data:magnet_axial_field.csv",
-       .help = "CSV of the magnet's axial field (columns distance_mm, field_T); 'data:' = shipped data",
-       .sweepable = false, .is_path = true},
-      {.name = "fit_order", .default_value = 5, .min = 1, .max = 9,
-       .help = "order of the polynomial fitted to 1/B^2(w)", .sweepable = false},
-      {.name = "omega_n", .unit = "1/s", .si_unit = "1/s", .default_value = 39.8, .min = 0.0,
-       .max = 1e5, .min_exclusive = true, .help = "servo natural frequency omega_n, eq. (2)"},
-      {.name = "zeta", .default_value = 0.7, .min = 0.0, .max = 100, .min_exclusive = true,
-       .help = "servo damping ratio zeta"},
-      {.name = "alpha", .unit = "1/s", .si_unit = "1/s", .default_value = 67.0, .min = 0.0,
-       .max = 1e5, .min_exclusive = true, .help = "servo saturation rate alpha, eq. (2b)"},
-      {.name = "density", .unit = "kg/m^3", .si_unit = "kg/m^3", .default_value = 7800, .min = 0.0,
-       .max = 1e5, .min_exclusive = true, .help = "ball density rho = rho_m"},
-      {.name = "susceptibility", .default_value = 1e3, .min = 0.0, .max = 1e9,
-       .min_exclusive = true, .help = "magnetic susceptibility chi of the ball"},
-      {.name = "capture_distance", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-       .default_value = 10.0, .min = 0.0, .max = 1e4, .min_exclusive = true,
-       .help = "w below this ends a run as captured (fitted force invalid)"},
-      {.name = "escape_distance", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3,
-       .default_value = 0.0, .min = 0.0, .max = 1e4,
-       .help = "optional distance cut: w above this ends a run as escaped; 0 = off (default: runs "
-               "end as escaped only when recovery is provably impossible)"},
-      {.name = "stroke", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3, .default_value = 0.0,
-       .min = 0.0, .max = 1e4,
-       .help = "servo stroke: end stops at y = +-stroke from the equilibrium position, the rod held "
-               "there; 0 = unlimited (the seed gives none)"},
-      {.name = "travel_limit", .unit = "mm", .si_unit = "m", .si_per_unit = 1e-3, .default_value = 1000.0,
-       .min = 0.0, .max = 1e6, .min_exclusive = true,
-       .help = "servo travel |y| beyond this ends a run as diverged: a threshold, not physics (the seed "
-               "gives no stroke; a side it decides is flagged threshold_limited, and the sensitivity "
-               "analysis doubles it)"},
+      param("medium", &Inputs::medium,
+            "medium around the ball, a name from data/media.csv (vacuum, blood, soybean_oil, "
+            "olive_oil, corn_syrup)"),
+      unset(param("viscosity", &Params::viscosity_pa_s, pa_s, {0.0, 1e3},
+                  "dynamic viscosity eta; overrides the medium's")),
+      param("slew_rate", &Params::slew_rate_m_per_s, mm_per_s, {0.0, 1e5, true}, "servo slew rate S, eq. (2b)"),
+      param("radius", &Params::radius_m, units::mm, {0.0, 100.0, true}, "ball radius r, eq. (4)"),
+      param("magnet_scale", &Params::magnet_scale, dimensionless, {0.0, 1e3, true},
+            "magnet strength factor k scaling F_m (Fig. 7)"),
+      not_swept(param("field_data", &Inputs::field_data,
+                      "CSV of the magnet's axial field (columns distance_mm, field_T); 'data:' = shipped data",
+                      true)),
+      not_swept(param("fit_order", &Params::fit_order, {1, 9}, "order of the polynomial fitted to 1/B^2(w)")),
+      param("omega_n", &Params::omega_n_per_s, per_s, {0.0, 1e5, true}, "servo natural frequency omega_n, eq. (2)"),
+      param("zeta", &Params::zeta, dimensionless, {0.0, 100, true}, "servo damping ratio zeta"),
+      param("alpha", &Params::alpha_per_s, per_s, {0.0, 1e5, true}, "servo saturation rate alpha, eq. (2b)"),
+      param("density", &Params::density_kg_per_m3, kg_per_m3, {0.0, 1e5, true}, "ball density rho = rho_m"),
+      param("susceptibility", &Params::susceptibility, dimensionless, {0.0, 1e9, true},
+            "magnetic susceptibility chi of the ball"),
+      param("capture_distance", &Params::capture_distance_m, units::mm, {0.0, 1e4, true},
+            "w below this ends a run as captured (fitted force invalid)"),
+      param("escape_distance", &Params::escape_distance_m, units::mm, {0.0, 1e4},
+            "optional distance cut: w above this ends a run as escaped; 0 = off (default: runs "
+            "end as escaped only when recovery is provably impossible)"),
+      param("stroke", &Params::stroke_m, units::mm, {0.0, 1e4},
+            "servo stroke: end stops at y = +-stroke from the equilibrium position, the rod held "
+            "there; 0 = unlimited (the seed gives none)"),
+      param("travel_limit", &Params::servo_travel_m, units::mm, {0.0, 1e6, true},
+            "servo travel |y| beyond this ends a run as diverged: a threshold, not physics (the seed "
+            "gives no stroke; a side it decides is flagged threshold_limited, and the sensitivity "
+            "analysis doubles it)"),
   };
   s.assumptions = {{"capture_distance", {0.8, 1.2}}, {"escape_distance", {2.0}, true}, {"travel_limit", {2.0}}};
   return s;

@@ -28,7 +28,7 @@ struct Params {
   double omega_n_per_s = 39.8;
   double zeta = 0.7;
   double alpha_per_s = 67.0;
-  double slew_rate_m_per_s = 81.62e-3;
+  double slew_rate_m_per_s = 81.62 * 1e-3;  // 81.62 mm/s, as a user types it (bit for bit)
   // Ball and medium, eqs. (3)–(4).
   double radius_m = 0.5e-3;
   double viscosity_pa_s = 0.0;

@@ -31,11 +31,10 @@ const ModelSpec& find_model(const std::string& name) {
 
 ParamValues default_params(const ModelSpec& spec) {
   ParamValues v;
-  for (const ParamSpec& p : spec.params) {
-    if (p.kind == ParamSpec::Kind::text)
-      v.set_text(p.name, p.default_text, false);
-    else if (!std::isnan(p.default_value))
-      v.set_number(p.name, p.default_value * p.si_per_unit, false);
+  for (const Setting& p : spec.params) {
+    if (!p.default_value) continue;
+    if (p.kind == SettingKind::text) v.set_text(p.name, p.default_value->text, false);
+    else v.set_number(p.name, p.default_value->si, false);
   }
   return v;
 }

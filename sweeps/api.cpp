@@ -60,8 +60,8 @@ nlohmann::ordered_json trajectory_json(const ModelSpec& spec, const Configured& 
   const RunResult& r = t.run;
   nlohmann::ordered_json o;
   o["model"] = spec.name;
-  for (const ParamSpec& p : spec.params)
-    if (p.kind == ParamSpec::Kind::text && !p.is_path) o[p.name] = conf.params.text(p.name);
+  for (const Setting& p : spec.params)
+    if (p.kind == SettingKind::text && !p.is_path) o[p.name] = conf.params.text(p.name);
   if (!t.from_state) o[qualified_key("x0", spec.line_unit)] = x0 / spec.line_si_per_unit;
   nlohmann::ordered_json init;
   for (std::size_t i = 0; i < t.initial_state.size() && i < t.state_names.size(); ++i)

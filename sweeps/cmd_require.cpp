@@ -18,11 +18,11 @@
 namespace roasweep {
 
 RequireSpec require_spec(const ModelSpec& spec, const RequireRequest& q) {
-  const ParamSpec* ps = spec.find(q.param);
-  if (!ps || ps->kind != ParamSpec::Kind::number) {
+  const Setting* ps = spec.find(q.param);
+  if (!ps || ps->kind == SettingKind::text) {
     std::vector<std::string> names;
-    for (const ParamSpec& p : spec.params)
-      if (p.kind == ParamSpec::Kind::number) names.push_back(p.name);
+    for (const Setting& p : spec.params)
+      if (p.kind != SettingKind::text) names.push_back(p.name);
     throw InputError("param '" + q.param + "' is not a numeric parameter of model " + spec.name +
                      did_you_mean(q.param, names) + " (known: " + join(names) + ")");
   }
@@ -61,7 +61,7 @@ RequireSpec require_spec(const ModelSpec& spec, const RequireRequest& q) {
 }
 
 std::string require_answer(const ModelSpec& spec, const RequireSpec& r, const RequireResult& res) {
-  const ParamSpec& ps = *spec.find(r.param);
+  const Setting& ps = *spec.find(r.param);
   const double f = ps.si_per_unit;
   if (!res.found)
     return "not met anywhere in [" + fmt_num(r.from / f, "%g") + ", " + fmt_num(r.to / f, "%g") + "] " + ps.unit;
@@ -80,7 +80,7 @@ std::string require_answer(const ModelSpec& spec, const RequireSpec& r, const Re
 }
 
 nlohmann::ordered_json require_report_json(const ModelSpec& spec, const RequireSpec& r, const RequireResult& res) {
-  const ParamSpec& ps = *spec.find(r.param);
+  const Setting& ps = *spec.find(r.param);
   const double f = ps.si_per_unit, u = 1.0 / spec.line_si_per_unit;
   nlohmann::ordered_json j;
   j["model"] = spec.name;
@@ -140,7 +140,7 @@ int run_require(RequireCmd& c, const CLI::App& sub, const ModelSpec& spec) {
   refuse_design_tuning(conf.solve, "require", "give --design to design the controller at every trial");
   FileDataSource data;
   const RequireResult res = require_parameter(spec, conf.params, data, conf.solve, r);
-  const ParamSpec& ps = *spec.find(r.param);
+  const Setting& ps = *spec.find(r.param);
   const double f = ps.si_per_unit, u = 1.0 / spec.line_si_per_unit;
   if (c.json) {
     std::cout << require_report_json(spec, r, res).dump(2) << "\n";

@@ -115,8 +115,8 @@ void print_text(const ModelSpec& spec, const Configured& conf, const Trajectory&
     std::cout << "  " << k << std::string(k.size() < 14 ? 14 - k.size() : 1, ' ') << v << "\n";
   };
   std::cout << "roasweep simulate: " << spec.name << " (" << spec.source << ")\n";
-  for (const ParamSpec& p : spec.params)
-    if (p.kind == ParamSpec::Kind::text && !p.is_path) line(p.name, conf.params.text(p.name));
+  for (const Setting& p : spec.params)
+    if (p.kind == SettingKind::text && !p.is_path) line(p.name, conf.params.text(p.name));
   if (!t.from_state) line("x0", fmt_num(x0 / spec.line_si_per_unit, "%.6g") + " " + spec.line_unit);
   std::string units;
   for (std::size_t i = 0; i < t.state_units.size(); ++i) units += (i ? ", " : "") + milli_unit(t.state_units[i]);

@@ -503,9 +503,9 @@ RegionFile region_file(const SliceOutput& o, const ClosedLoop& loop, const Slice
     f.root.push_back(ResultAttr::real("tuning", o.point.tuning));
     f.root.push_back(ResultAttr::txt("tuning_mode", o.point.optimized ? "optimize" : "fixed"));
   }
-  for (const ParamSpec& p : o.spec.params) {
+  for (const Setting& p : o.spec.params) {
     if (!o.conf.params.has(p.name)) continue;
-    if (p.kind == ParamSpec::Kind::text) {
+    if (p.kind == SettingKind::text) {
       f.model.push_back(ResultAttr::txt(p.name, o.conf.params.text(p.name)));
     } else {
       f.model.push_back(ResultAttr::real(p.name, o.conf.params.number(p.name)));

@@ -2,7 +2,7 @@
 // expansion of the sweep axes into points. The schema is documented in docs/sweeps.md.
 //
 // Everything a run needs is checked here, before any simulation: unknown sections and keys,
-// wrong value types, values outside the model's parameter ranges (ParamSpec), empty or
+// wrong value types, values outside the model's parameter ranges (the model's parameter rows), empty or
 // inconsistent axes, and — by building the model once for every point, which costs no
 // simulation — values the model itself rejects (an unknown medium, a magnet too weak to
 // levitate). Every error is an InputError "FILE:LINE: [section] key: problem; allowed ...".
@@ -25,7 +25,7 @@ namespace roasweep {
 struct SweepAxis {
   std::string key;                 // the key as written in the config
   std::string name;                // the setting's name: dataset name of the axis
-  const ParamSpec* param = nullptr;  // nullptr: the controller's tuning parameter
+  const Setting* param = nullptr;  // nullptr: the controller's tuning parameter
   std::string unit;                // the config's unit of the values ("mm/s"; "" none)
   double si_per_unit = 1.0;
   bool is_text = false;

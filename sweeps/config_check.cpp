@@ -26,7 +26,7 @@ namespace {
 // Where an error of the base parameters belongs: the line of a path parameter whose file
 // the message is about (a bad field CSV is the field_data line's), else [model].
 std::string base_error_place(const SweepConfig& cfg, const std::string& error) {
-  for (const ParamSpec& p : cfg.spec->params) {
+  for (const Setting& p : cfg.spec->params) {
     if (!p.is_path || !cfg.base.has(p.name)) continue;
     const auto line = cfg.key_lines.find(p.name);
     if (line == cfg.key_lines.end()) continue;
@@ -35,8 +35,8 @@ std::string base_error_place(const SweepConfig& cfg, const std::string& error) {
       return cfg.path + ":" + std::to_string(line->second) + ": [model] " + p.name;
   }
   // A text value the message quotes ("unknown medium 'x'") is that key's line.
-  for (const ParamSpec& p : cfg.spec->params) {
-    if (p.kind != ParamSpec::Kind::text || p.is_path || !cfg.base.has(p.name)) continue;
+  for (const Setting& p : cfg.spec->params) {
+    if (p.kind != SettingKind::text || p.is_path || !cfg.base.has(p.name)) continue;
     const auto line = cfg.key_lines.find(p.name);
     if (line == cfg.key_lines.end()) continue;
     if (error.find("'" + shown(cfg.base.text(p.name)) + "'") != std::string::npos)

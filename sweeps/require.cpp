@@ -52,16 +52,16 @@ RequireTrial trial(const ModelSpec& spec, const ParamValues& base, const DataSou
 RequireResult require_parameter(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                                 const SolveSettings& st, const RequireSpec& req) {
   const auto t0 = std::chrono::steady_clock::now();
-  const ParamSpec* ps = spec.find(req.param);
-  if (!ps || ps->kind != ParamSpec::Kind::number)
+  const Setting* ps = spec.find(req.param);
+  if (!ps || ps->kind == SettingKind::text)
     throw InputError("require: '" + req.param + "' is not a numeric parameter of model " + spec.name);
   const double f = ps->si_per_unit;
   if (!(req.from < req.to))
     throw InputError("require: --from " + fmt_num(req.from / f) + " must be below --to " + fmt_num(req.to / f));
   for (double v : {req.from, req.to})
-    if (!ps->range().contains(v / f))
+    if (!ps->range.contains(v / f))
       throw InputError("require: " + req.param + " = " + fmt_num(v / f) + " " + ps->unit + " is out of range; allowed " +
-                       ps->range_text());
+                       ps->range.text(ps->unit));
   if (!(req.tol > 0)) throw InputError("require: --tol must be > 0");
   if (req.scan_points < 2) throw InputError("require: --scan-points must be at least 2");
   if (!st.gains.empty()) throw InputError("require: gains are given; the tuning is optimised at each trial (leave gains out)");

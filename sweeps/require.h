@@ -19,7 +19,7 @@
 namespace roasweep {
 
 struct RequireSpec {
-  std::string param;         // a numeric ParamSpec name
+  std::string param;         // a numeric model parameter's name
   double need_low = 0.0;     // a (SI, ≥ 0): x_L ≥ a
   double need_high = 0.0;    // b (SI, ≥ 0): x_H ≥ b
   double from = 0.0, to = 0.0;  // the bracket (SI), from < to

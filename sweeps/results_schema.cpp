@@ -370,8 +370,8 @@ void input_columns(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
   m.text = [](const PointView& v) { return v.spec.name; };
   m.views = kViewJson;
   cols.push_back(m);
-  for (const ParamSpec& p : spec.params) {
-    if (p.kind != ParamSpec::Kind::text) continue;
+  for (const Setting& p : spec.params) {
+    if (p.kind != SettingKind::text) continue;
     ResultColumn c;
     c.name = p.name;
     c.type = ColumnType::text;

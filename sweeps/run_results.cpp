@@ -107,9 +107,9 @@ ResultsFile assemble_results(const SweepConfig& cfg, const ResultSchema& schema,
   }
   for (const SweepAxis& a : cfg.axes) f.axes.push_back(axis_dataset(a));
   add_result_datasets(schema, recs, f);
-  for (const ParamSpec& p : cfg.spec->params) {
+  for (const Setting& p : cfg.spec->params) {
     if (!cfg.base.has(p.name)) continue;
-    if (p.kind == ParamSpec::Kind::text) {
+    if (p.kind == SettingKind::text) {
       f.model.push_back(ResultAttr::txt(p.name, cfg.base.text(p.name)));
     } else {
       f.model.push_back(ResultAttr::real(p.name, cfg.base.number(p.name)));

@@ -15,54 +15,6 @@
 
 namespace roasweep {
 
-std::string Setting::cli_flag() const { return "--" + dashed(name); }
-
-// A list's values may carry one unit per component ("mm, mm/s"): its one key is the name.
-std::string Setting::qualified_key() const {
-  return kind == SettingKind::numbers ? name : roasweep::qualified_key(name, unit);
-}
-
-bool Setting::matches(const std::string& key) const {
-  if (key == name || key == qualified_key()) return true;
-  for (const std::string& a : aliases)
-    if (key == a) return true;
-  return false;
-}
-
-std::string Setting::type_name() const {
-  switch (kind) {
-    case SettingKind::real: return unit.empty() ? "NUMBER" : unit;
-    case SettingKind::integer: return "INTEGER";
-    case SettingKind::boolean: return "";
-    case SettingKind::choice: return join(choices, "|");
-    case SettingKind::text: return is_path ? "PATH" : "TEXT";
-    case SettingKind::tuning: return "NUMBER|optimize";
-    case SettingKind::numbers: return "LIST";
-  }
-  return "";
-}
-
-std::string Setting::help_text() const {
-  std::string h = help + " [";
-  switch (kind) {
-    case SettingKind::real:
-    case SettingKind::integer:
-    case SettingKind::tuning:
-      h += (unit.empty() ? std::string("dimensionless") : unit) + "; " + range.text("");
-      break;
-    case SettingKind::boolean: h += "true|false"; break;
-    case SettingKind::choice: h += join(choices, ", "); break;
-    case SettingKind::text: h += is_path ? "path, relative to the config file" : "text"; break;
-    case SettingKind::numbers:
-      h += (unit.empty() ? std::string("dimensionless") : unit) + "; " +
-           (count > 0 ? std::to_string(count) : std::string("a list of")) + " numbers, comma-separated, each of " +
-           range.text("");
-      break;
-  }
-  h += "; default " + (default_text.empty() ? std::string("unset") : default_text) + "]";
-  return h;
-}
-
 namespace {
 
 Setting row(std::string section, std::string name, SettingKind kind, std::string help) {
@@ -161,26 +113,11 @@ std::string default_text_of(const Setting& s, const SettingValue& v) {
   }
 }
 
-Setting from_param(const ParamSpec& p) {
-  Setting s;
-  s.section = "model";
-  s.name = p.name;
-  s.kind = p.kind == ParamSpec::Kind::text ? SettingKind::text : SettingKind::real;
-  s.unit = p.unit;
-  s.si_per_unit = p.si_per_unit;
-  s.range = p.range();
-  if (p.kind == ParamSpec::Kind::text) {
-    s.default_value = SettingValue{.text = p.default_text};
-    s.default_text = p.default_text;
-  } else if (!std::isnan(p.default_value)) {
-    s.default_value = SettingValue{.si = p.default_value * p.si_per_unit};
-    s.default_text = fmt_num(p.default_value, "%g");
-  }
-  s.help = p.help;
-  s.sweepable = p.sweepable;
-  s.is_path = p.is_path;
+// A model's parameter row as a setting: its value goes into Configured::params by name.
+Setting from_param(const Setting& p) {
+  Setting s = p;
   const std::string name = p.name;
-  const bool text = p.kind == ParamSpec::Kind::text;
+  const bool text = p.kind == SettingKind::text;
   s.apply = [name, text](Configured& c, const SettingValue& v, bool given) {
     if (text) c.params.set_text(name, v.text, given);
     else c.params.set_number(name, v.si, given);
@@ -310,7 +247,7 @@ void add_simulation_rows(std::vector<Setting>& rows) {
 
 std::vector<Setting> settings_for(const ModelSpec& spec) {
   std::vector<Setting> rows;
-  for (const ParamSpec& p : spec.params) rows.push_back(from_param(p));
+  for (const Setting& p : spec.params) rows.push_back(from_param(p));
 
   const std::string lu = spec.line_unit;
   const double lsi = spec.line_si_per_unit;

@@ -1,16 +1,11 @@
 // The settings schema (docs/architecture.md, "One schema, many views"): one declarative
-// table of every setting a user can give — the model's parameters (ParamSpec rows the
-// model contributes), the controller tuning, the ROA' search and the solver — with its
-// name, unit, range, default, help and where it goes. The TOML reader (sweeps/config.cpp),
-// every CLI command (sweeps/cli_common.cpp), `--help`, the Python binding and the docs
-// (`roasweep schema`) are views of this table: none of them lists a setting by hand, and
-// every value is validated by the same code with the same message.
-//
-// Names: a setting has one name everywhere — the TOML key in its section, the CLI flag
-// (--scan-step; underscores become dashes), the Python keyword, the HDF5 axis when it is
-// swept. Its value is in the setting's user unit (mm, mm/s, s), stated once here. The
-// unit-qualified key (scan_step_mm, slew_rate_mm_per_s: the form JSON output uses) is
-// accepted as the same setting, and so are the legacy names listed in `aliases`.
+// table of every setting a user can give — the model's parameters (the rows the model
+// declares, models/setting.h), the controller tuning, the ROA' search and the solver —
+// with its name, unit, range, default, help and where it goes. The TOML reader
+// (sweeps/config.cpp), every CLI command (sweeps/cli_common.cpp), `--help`, the Python
+// binding and the docs (`roasweep schema`) are views of this table: none of them lists a
+// setting by hand, and every value is validated by the same code with the same message.
+// A setting's names and units: models/setting.h.
 #pragma once
 #include <functional>
 #include <limits>
@@ -24,66 +19,10 @@
 
 namespace roasweep {
 
-enum class SettingKind {
-  real,     // a finite number in the user unit
-  integer,  // a whole number
-  boolean,  // true/false (CLI: --name / --no-name)
-  choice,   // one of `choices`
-  text,     // free text (a model's text parameter; a path when is_path)
-  tuning,   // the controller's tuning parameter: a number in range, or "optimize"
-  numbers,  // a list of finite numbers in the user unit, each in range (TOML: an array;
-            // CLI, Python, TOML string: comma-separated text "1, 10, 1, 10")
-};
-
-// A validated value of one setting.
-struct SettingValue {
-  double si = 0;          // real (SI), integer
-  bool boolean = false;
-  bool optimize = false;  // tuning: "optimize"
-  std::string text;       // choice, text (paths resolved)
-  std::vector<double> numbers;  // numbers (SI)
-};
-
 // What the settings configure: the model's parameters and how a point is solved.
 struct Configured {
   ParamValues params;   // SI; given ones marked explicit
   SolveSettings solve;
-};
-
-struct Setting {
-  std::string section;  // TOML section: "model", "controller", "roa", "simulation"
-  std::string name;     // the one name (see above)
-  SettingKind kind = SettingKind::real;
-  std::string unit;     // user unit; "" dimensionless
-  double si_per_unit = 1.0;
-  Range range;          // user units (real, integer)
-  std::optional<SettingValue> default_value;  // exact; none = unset unless given
-  std::string default_text;  // the default as a user would read it in --help and docs
-  std::vector<std::string> choices;
-  int count = 0;        // numbers: exactly this many values (0: any number >= 1)
-  std::string help;
-  std::vector<std::string> aliases;  // legacy keys, accepted (the qualified key always is)
-  bool sweepable = false;            // may be a [[sweep.axis]] key
-  bool is_path = false;              // text naming a file, relative to the config's folder
-  // Where the setting applies, checked in one place (configure): the [analysis] analyses
-  // that use it (empty: all, or not an analysis setting), and whether `simulate` (one
-  // trajectory, no analysis) does. A given setting that does not apply is an error.
-  std::vector<std::string> analyses;
-  bool simulate = true;
-  std::function<void(Configured&, const SettingValue&, bool given)> apply;
-  // A setting of the solver's options: the member it sets, as its path in SolveSettings
-  // ("roa.tol", "tuning.settling.x0"; "" for the model's parameters, the tuning and the
-  // gains), and its value there. The row's range is the member's (OptionField, in the
-  // user unit) and its default is read from default_settings(spec): the structs' in-class
-  // defaults with the model's scale, written once in the struct.
-  std::string option;
-  std::function<SettingValue(const SolveSettings&)> read;
-
-  std::string cli_flag() const;                     // "--scan-step"
-  std::string qualified_key() const;                // "scan_step_mm"
-  bool matches(const std::string& key) const;       // name, qualified key or alias
-  std::string help_text() const;                    // help + " [unit; range; default]"
-  std::string type_name() const;                    // metavar in --help: the unit, TEXT, ...
 };
 
 // All settings of a model, in documentation order: [model] parameters, [controller],

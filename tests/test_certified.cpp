@@ -673,7 +673,7 @@ TEST(EmCertificate, ConvergedSetIsProvenAndLargeLevelsAreRefused) {
   const auto nominal = sys->close(0.0);
   const auto* lead = dynamic_cast<const em::LeadLoop*>(nominal.get());
   ASSERT_NE(lead, nullptr);
-  em::Lead bad = em::read_lead(default_params(spec));
+  em::Lead bad = params_from<em::Lead>(spec.params, default_params(spec));
   bad.gain_v_per_m = -bad.gain_v_per_m;
   const em::LeadLoop unstable(lead->plant(), bad, em::Drive{});
   EXPECT_LE(unstable.lyapunov_level(), 0.0);

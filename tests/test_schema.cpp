@@ -4,6 +4,7 @@
 // it), the shipped docs/schema.md (must equal `roasweep schema`), and constructed cases.
 #include "engine/error.h"
 #include "engine/text.h"
+#include "models/pm_levitation.h"
 #include "models/registry.h"
 #include "outputs/regress.h"
 #include "outputs/results_file.h"
@@ -52,9 +53,9 @@ Configured cli_configure(const ModelSpec& spec, const std::vector<std::string>& 
 // A config of `spec` that sets `section.key = value`.
 std::string config_with(const ModelSpec& spec, const Setting& s, const std::string& value) {
   std::string axis_key;
-  for (const ParamSpec& p : spec.params)
-    if (p.sweepable && p.kind == ParamSpec::Kind::number && !std::isnan(p.default_value) && p.name != s.name) {
-      axis_key = p.name + "\"\nvalues = [" + fmt_num(p.default_value, "%.17g") + "]\n";
+  for (const Setting& p : spec.params)
+    if (p.sweepable && p.kind != SettingKind::text && p.default_value && p.name != s.name) {
+      axis_key = p.name + "\"\nvalues = [" + fmt_num(p.default_value->si / p.si_per_unit, "%.17g") + "]\n";
       break;
     }
   std::string text = "[model]\nname = \"" + spec.name + "\"\n";
@@ -177,6 +178,55 @@ TEST(SettingsSchema, EveryDefaultIsTheDefaultConstructedStructs) {
     for (const auto& [k, v] : p.numbers()) EXPECT_EQ(none.params.number(k), v) << m->name << " " << k;
   }
   EXPECT_GT(rows, 90);
+}
+
+TEST(ModelParameters, EveryDefaultIsWhatAUserTypingItGets) {
+  // A parameter row's default is its struct member's in-class default; the default as
+  // --help shows it parses to the same double, bit for bit, so a config that spells the
+  // default out computes exactly what the default computes.
+  long rows = 0;
+  for (const ModelSpec* m : models())
+    for (const Setting& r : m->params) {
+      EXPECT_EQ(r.section, "model") << m->name << " " << r.name;
+      if (r.kind == SettingKind::text || !r.default_value) continue;
+      ++rows;
+      EXPECT_EQ(parse_setting_text(r, r.default_text, r.name).si, r.default_value->si) << m->name << " " << r.name;
+    }
+  EXPECT_GT(rows, 60);
+  // Seed 000 section IV: S = 81.62 mm/s, r = 0.5 mm, k = 1.
+  const Setting& slew = *pm::spec().find("slew_rate");
+  EXPECT_EQ(slew.default_value->si, pm::Params{}.slew_rate_m_per_s);
+  EXPECT_EQ(slew.default_value->si, 81.62 * 1e-3);
+  EXPECT_EQ(slew.default_text, "81.62");
+  EXPECT_EQ(pm::spec().find("radius")->default_value->si, 0.5e-3);
+  EXPECT_EQ(pm::spec().find("fit_order")->kind, SettingKind::integer);
+  EXPECT_FALSE(pm::spec().find("viscosity")->default_value);  // unset: the medium's
+}
+
+TEST(ModelParameters, BuildReadsEachParameterThroughItsRow) {
+  // params_from sets each row's member from the values and keeps the in-class default of
+  // members no row names (mu0) or the values lack (viscosity, unset by default).
+  ParamValues v = default_params(pm::spec());
+  v.set_number("slew_rate", 0.1);
+  v.set_number("radius", 1e-3);
+  v.set_number("fit_order", 3);
+  v.set_number("travel_limit", 2.5);
+  const pm::Params p = params_from<pm::Params>(pm::spec().params, v);
+  EXPECT_EQ(p.slew_rate_m_per_s, 0.1);
+  EXPECT_EQ(p.radius_m, 1e-3);
+  EXPECT_EQ(p.fit_order, 3);
+  EXPECT_EQ(p.servo_travel_m, 2.5);
+  EXPECT_EQ(p.zeta, 0.7);                               // the row's default, seed 000 section II-B
+  EXPECT_EQ(p.viscosity_pa_s, pm::Params{}.viscosity_pa_s);
+  EXPECT_EQ(p.mu0, pm::Params{}.mu0);
+  // The built system reads them: Stokes drag sigma = 9 eta / (2 rho r^2), eq. (4), with
+  // corn syrup's eta = 1.3806 Pa*s (data/media.csv), rho = 7800 kg/m^3, r = 1 mm.
+  v.set_text("medium", "corn_syrup");
+  FileDataSource data;
+  double sigma = std::nan("");
+  for (const Quantity& q : pm::spec().build(v, data)->derived())
+    if (q.name == "sigma") sigma = q.value;
+  EXPECT_NEAR(sigma, 9 * 1.3806 / (2 * 7800 * 1e-6), 1e-12 * sigma);
 }
 
 TEST(SettingsSchema, CrossSettingChecksNameBothSettings) {

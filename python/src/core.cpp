@@ -74,26 +74,27 @@ py::dict setting_dict(const Setting& s) {
   return d;
 }
 
-py::dict parameter_dict(const ParamSpec& p) {
+py::dict parameter_dict(const Setting& p) {
   py::dict d;
   d["name"] = p.name;
-  d["kind"] = p.kind == ParamSpec::Kind::text ? "text" : "number";
-  d["config_key"] = p.config_key();
+  d["kind"] = p.kind == SettingKind::text ? "text" : "number";
+  d["config_key"] = p.name;
   d["cli_flag"] = p.cli_flag();
   d["help"] = p.help;
   d["sweepable"] = p.sweepable;
-  if (p.kind == ParamSpec::Kind::text) {
+  if (p.kind == SettingKind::text) {
     d["default"] = p.default_text.empty() ? py::object(py::none()) : py::object(py::str(p.default_text));
     return d;
   }
   d["unit"] = p.unit.empty() ? "1" : p.unit;  // what configs and flags are written in
   d["si_unit"] = p.si_unit.empty() ? "1" : p.si_unit;
   d["si_per_unit"] = p.si_per_unit;
-  d["default"] = number_or_none(p.default_value);  // in `unit`
-  d["min"] = number_or_none(p.min);
-  d["max"] = number_or_none(p.max);
-  d["min_exclusive"] = p.min_exclusive;
-  d["range"] = p.range_text();
+  // in `unit`
+  d["default"] = p.default_value ? py::object(py::float_(p.default_value->si / p.si_per_unit)) : py::object(py::none());
+  d["min"] = number_or_none(p.range.min);
+  d["max"] = number_or_none(p.range.max);
+  d["min_exclusive"] = p.range.min_open;
+  d["range"] = p.range.text(p.unit);
   return d;
 }
 
@@ -103,7 +104,7 @@ py::dict model_dict(const ModelSpec& s) {
   d["summary"] = s.summary;
   d["source"] = s.source;
   py::list params;
-  for (const ParamSpec& p : s.params) params.append(parameter_dict(p));
+  for (const Setting& p : s.params) params.append(parameter_dict(p));
   d["parameters"] = params;
   py::list settings;
   for (const Setting& st : settings_for(s)) settings.append(setting_dict(st));
