@@ -10,9 +10,15 @@ ROASWEEP_PACKAGES=(
   python3-dev pybind11-dev python3-xarray python3-h5netcdf python3-pytest
   libnlopt-cxx-dev  # bench/design_nlopt.cpp only: the design against NLopt (docs/design.md)
 )
+wanted=("${ROASWEEP_PACKAGES[@]}" ${ROASWEEP_EXTRA_PACKAGES:-})
+# One dpkg-query for all of them (a package it does not know is simply not listed).
+declare -A installed=()
+while read -r name state; do
+  [ "$state" = "install ok installed" ] && installed[${name%%:*}]=1
+done < <(dpkg-query -W -f='${Package} ${Status}\n' "${wanted[@]}" 2>/dev/null || true)
 missing=()
-for p in "${ROASWEEP_PACKAGES[@]}" ${ROASWEEP_EXTRA_PACKAGES:-}; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+for p in "${wanted[@]}"; do
+  [ -n "${installed[$p]:-}" ] || missing+=("$p")
 done
 if ((${#missing[@]})); then
   echo "deps: installing ${missing[*]}" >&2
