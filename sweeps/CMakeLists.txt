@@ -1,7 +1,7 @@
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/sweeps/version.h @ONLY)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(roasweep_sweeps STATIC data_files.cpp isolate.cpp work_estimate.cpp point.cpp settings.cpp results_schema.cpp results_views.cpp
-  cli_common.cpp cmd_roa.cpp config.cpp config_check.cpp progress.cpp runner.cpp run_files.cpp
+  cli.cpp cli_common.cpp cmd_roa.cpp config.cpp config_check.cpp progress.cpp runner.cpp run_files.cpp
   run_journal.cpp run_results.cpp cmd_run.cpp cmd_info.cpp cmd_simulate.cpp cmd_regress.cpp
   cmd_merge.cpp cmd_schema.cpp api.cpp analysis.cpp analysis_schema.cpp cmd_slice.cpp
   design_point.cpp design_schema.cpp cmd_design.cpp require.cpp cmd_require.cpp design_api.cpp)

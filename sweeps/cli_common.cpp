@@ -27,7 +27,7 @@ std::string option_help(const std::string& help, const std::string& unit, const 
          (default_text.empty() ? std::string("unset") : default_text) + "]";
 }
 
-void add_fail_on_option(CLI::App& sub, std::string& text) {
+void add_fail_on_option(cli::App& sub, std::string& text) {
   std::vector<std::string> names;
   for (const StatusBitInfo& b : status_bits()) names.push_back(b.name);
   sub.add_option("--fail-on", text,
@@ -68,7 +68,7 @@ std::vector<std::string> owners_of(const std::string& key, const ModelSpec& spec
   return owners;
 }
 
-[[noreturn]] void unknown_flag(const std::string& token, const SettingsArgs& a, const CLI::App& sub) {
+[[noreturn]] void unknown_flag(const std::string& token, const SettingsArgs& a, const cli::App& sub) {
   const std::string key = undashed(token.substr(2, token.find('=') == std::string::npos ? std::string::npos
                                                                                            : token.find('=') - 2));
   const std::vector<std::string> owners = owners_of(key, *a.spec);
@@ -77,8 +77,7 @@ std::vector<std::string> owners_of(const std::string& key, const ModelSpec& spec
                      join(owners) + "'s); see 'roasweep " + sub.get_name() + " --model " + a.spec->name +
                      " --help'");
   std::vector<std::string> flags;
-  for (const CLI::Option* o : sub.get_options())
-    for (const std::string& n : o->get_lnames()) flags.push_back("--" + n);
+  for (const std::string& n : sub.long_names()) flags.push_back("--" + n);
   throw InputError(token.substr(0, token.find('=')) + ": unknown flag" +
                    did_you_mean(token.substr(0, token.find('=')), flags) + "; see 'roasweep " + sub.get_name() +
                    " --help'");
@@ -86,7 +85,7 @@ std::vector<std::string> owners_of(const std::string& key, const ModelSpec& spec
 
 }  // namespace
 
-void add_settings_options(CLI::App& sub, SettingsArgs& a, const ModelSpec& spec) {
+void add_settings_options(cli::App& sub, SettingsArgs& a, const ModelSpec& spec) {
   a.spec = &spec;
   a.table = settings_for(spec);
   std::vector<std::string> names;
@@ -102,7 +101,7 @@ void add_settings_options(CLI::App& sub, SettingsArgs& a, const ModelSpec& spec)
     const std::string group = a.command == "simulate" && !s.simulate ? std::string() : group_of(s, spec);
     if (s.kind == SettingKind::boolean) {
       // --name (true), --name true|false, --name=false, or --no-name.
-      sub.add_option_function<std::string>(
+      sub.add_option_function(
              s.cli_flag(),
              [&a, sp](const std::string& v) {
                a.raw[sp] = v.empty() ? "true" : v;
@@ -119,7 +118,7 @@ void add_settings_options(CLI::App& sub, SettingsArgs& a, const ModelSpec& spec)
           ->group(group);
       continue;
     }
-    sub.add_option_function<std::string>(
+    sub.add_option_function(
            s.cli_flag(), [&a, sp](const std::string& v) { a.raw[sp] = v; a.flag[sp] = sp->cli_flag(); },
            s.help_text())
         ->type_name(s.type_name())
@@ -131,7 +130,7 @@ void add_settings_options(CLI::App& sub, SettingsArgs& a, const ModelSpec& spec)
   }
 }
 
-Configured resolve_settings(SettingsArgs& a, const CLI::App& sub) {
+Configured resolve_settings(SettingsArgs& a, const cli::App& sub) {
   // Aliases (--tol-mm, --slew-rate-mm-per-s) and unknown flags, from what CLI11 left over.
   const std::vector<std::string> rest = sub.remaining();
   for (std::size_t i = 0; i < rest.size(); ++i) {
@@ -161,9 +160,9 @@ Configured resolve_settings(SettingsArgs& a, const CLI::App& sub) {
                    a.command);
 }
 
-CLI::Validator number_in(double lo, double hi, bool integer) {
+cli::Check number_in(double lo, double hi, bool integer) {
   const std::string range = "[" + fmt_num(lo) + ", " + fmt_num(hi) + "]";
-  return CLI::Validator(
+  return cli::Check(
       [=](std::string& v) -> std::string {
         double x = 0;
         try {

@@ -6,12 +6,12 @@
 // not have is an error naming the model, with "did you mean" for typos. Legacy and
 // unit-qualified spellings (--tol-mm) are accepted without cluttering --help.
 #pragma once
-#include <CLI/CLI.hpp>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "models/model.h"
+#include "sweeps/cli.h"
 #include "sweeps/settings.h"
 
 namespace roasweep {
@@ -26,12 +26,12 @@ std::string option_help(const std::string& help, const std::string& unit, const 
 
 // --fail-on FLAG,...: the status flags that make the command exit 1 besides the failing
 // ones (sweeps/point.h, status_bits). Help lists every flag and the exit rule.
-void add_fail_on_option(CLI::App& sub, std::string& text);
+void add_fail_on_option(cli::App& sub, std::string& text);
 
 // A CLI11 check of a command option that is not a setting: a decimal number (an integer
 // when `integer`) in [lo, hi]; the failure reads "FLAG = VALUE is out of range; allowed
 // [lo, hi]" (sweeps/main.cpp prints it).
-CLI::Validator number_in(double lo, double hi, bool integer);
+cli::Check number_in(double lo, double hi, bool integer);
 
 struct SettingsArgs {
   const ModelSpec* spec = nullptr;
@@ -45,10 +45,10 @@ struct SettingsArgs {
 
 // Registers --model and one flag per setting of `spec` on `sub` (which must allow extras:
 // aliases and unknown flags are resolved by resolve_settings).
-void add_settings_options(CLI::App& sub, SettingsArgs& args, const ModelSpec& spec);
+void add_settings_options(cli::App& sub, SettingsArgs& args, const ModelSpec& spec);
 
 // Every given flag parsed and validated, aliases and unknown flags in sub.remaining()
 // resolved or refused, then configured over the defaults. Throws InputError.
-Configured resolve_settings(SettingsArgs& args, const CLI::App& sub);
+Configured resolve_settings(SettingsArgs& args, const cli::App& sub);
 
 }  // namespace roasweep

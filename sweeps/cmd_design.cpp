@@ -33,30 +33,30 @@ std::string design_replay(const ModelSpec& spec, const std::string& given, const
          (given.empty() ? "" : " " + given) + " --gains " + gains_text(gains);
 }
 
-void add_design_options(CLI::App& sub, DesignOptions& d, const std::string& group) {
+void add_design_options(cli::App& sub, DesignOptions& d, const std::string& group) {
   sub.add_option("--global-points", d.global_points,
                  option_help("Halton points of the global stage in the design box (0: none)", "", "[0, 100000]",
                              std::to_string(d.global_points)))
-      ->check(CLI::Range(0, 100000))->group(group);
+      ->check(cli::Range(0, 100000))->group(group);
   sub.add_option("--step", d.initial_step,
                  option_help("first compass step of the local stage, as a fraction of each coordinate's box width",
                              "", "(0, 1]", fmt_num(d.initial_step, "%g")))
-      ->check(CLI::Range(1e-9, 1.0))->group(group);
+      ->check(cli::Range(1e-9, 1.0))->group(group);
   sub.add_option("--min-step", d.min_step,
                  option_help("the local stage stops below this step (fraction of the box width)", "", "(0, 1]",
                              fmt_num(d.min_step, "%g")))
-      ->check(CLI::Range(1e-9, 1.0))->group(group);
+      ->check(cli::Range(1e-9, 1.0))->group(group);
   sub.add_option("--restarts", d.restarts,
                  option_help("local searches also started from the best feasible points of the global stage", "",
                              "[0, 1000]", std::to_string(d.restarts)))
-      ->check(CLI::Range(0, 1000))->group(group);
+      ->check(cli::Range(0, 1000))->group(group);
   sub.add_option("--max-evaluations", d.max_evaluations,
                  option_help("candidates evaluated at most", "", "[1, 1e6]", std::to_string(d.max_evaluations)))
-      ->check(CLI::Range(1, 1000000))->group(group);
+      ->check(cli::Range(1, 1000000))->group(group);
   sub.add_option("--threads", d.threads,
                  "worker threads (OpenMP), one candidate per job; results do not depend on it "
                  "[default: all cores, OMP_NUM_THREADS if set]")
-      ->check(CLI::Range(1, 4096))->group(group);
+      ->check(cli::Range(1, 4096))->group(group);
 }
 
 namespace {
@@ -233,7 +233,7 @@ struct DesignCmd {
   bool force = false;
 };
 
-int run_design(DesignCmd& c, const CLI::App& sub, const ModelSpec& spec) {
+int run_design(DesignCmd& c, const cli::App& sub, const ModelSpec& spec) {
   if (spec.gain_names.empty()) throw InputError("design: model " + spec.name + " has no controller design space");
   if (!c.out.empty()) {
     if (file_exists(c.out) && !c.force) throw InputError("-o " + c.out + " exists; give --force to overwrite it");
@@ -308,9 +308,9 @@ int run_design(DesignCmd& c, const CLI::App& sub, const ModelSpec& spec) {
 
 }  // namespace
 
-void add_design_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec) {
+void add_design_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec) {
   auto cmd = std::make_shared<DesignCmd>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "design", "design the controller of one configuration for the largest P = min(x_L, x_H) under the "
                 "settling constraint, starting from (and never worse than) the tuned controller");
   sub->allow_extras();

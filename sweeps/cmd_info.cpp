@@ -25,9 +25,9 @@ bool is_region_file(const std::string& path) {
 
 }  // namespace
 
-void add_info_command(CLI::App& app, std::function<int()>& action) {
+void add_info_command(cli::App& app, std::function<int()>& action) {
   auto path = std::make_shared<std::string>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "info", "print a summary of a results file: provenance, axes, every dataset's shape, "
               "range and units, and how many points are ok (or of a region file of 'roasweep slice')");
   sub->add_option("FILE", *path, "results file written by 'roasweep run', or region file of 'roasweep slice -o' (HDF5)")

@@ -13,7 +13,7 @@
 
 namespace roasweep {
 
-void add_merge_command(CLI::App& app, std::function<int()>& action) {
+void add_merge_command(cli::App& app, std::function<int()>& action) {
   struct MergeCmd {
     std::string output;
     std::vector<std::string> shards;
@@ -21,7 +21,7 @@ void add_merge_command(CLI::App& app, std::function<int()>& action) {
     bool quiet = false;
   };
   auto cmd = std::make_shared<MergeCmd>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "merge", "combine the N shard files of 'roasweep run CONFIG --shard I/N' into one results "
                "file equal to a single-machine run of CONFIG");
   sub->add_option("OUT", cmd->output, "merged results file to write (HDF5)")->required();

@@ -193,14 +193,14 @@ void print_json(const RegressReport& r, const std::string& bpath, const std::str
 
 }  // namespace
 
-void add_regress_command(CLI::App& app, std::function<int()>& action) {
+void add_regress_command(cli::App& app, std::function<int()>& action) {
   struct RegressCmd {
     std::string baseline, candidate;
     std::vector<std::string> tols;
     bool json = false;
   };
   auto cmd = std::make_shared<RegressCmd>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "regress", "compare a candidate results file with a baseline point by point, with a "
                  "tolerance per quantity; report every point and quantity out of tolerance");
   sub->add_option("BASELINE", cmd->baseline, "blessed results file (HDF5)")->required();

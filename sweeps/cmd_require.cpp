@@ -134,7 +134,7 @@ struct RequireCmd {
   bool json = false;
 };
 
-int run_require(RequireCmd& c, const CLI::App& sub, const ModelSpec& spec) {
+int run_require(RequireCmd& c, const cli::App& sub, const ModelSpec& spec) {
   const RequireSpec r = require_spec(spec, c.q);
   const Configured conf = resolve_settings(c.settings, sub);
   refuse_design_tuning(conf.solve, "require", "give --design to design the controller at every trial");
@@ -172,9 +172,9 @@ int run_require(RequireCmd& c, const CLI::App& sub, const ModelSpec& spec) {
 
 }  // namespace
 
-void add_require_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec) {
+void add_require_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec) {
   auto cmd = std::make_shared<RequireCmd>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "require", "the smallest (or --largest) value of one model parameter for which ROA' contains a required "
                  "interval [-a, b], the tuning optimised (or --design'ed) at each trial value");
   sub->allow_extras();
@@ -189,10 +189,10 @@ void add_require_command(CLI::App& app, std::function<int()>& action, const Mode
   sub->add_option("--to", cmd->q.to, "upper end of the bracket searched, in the parameter's unit")->required()->group(g);
   sub->add_flag("--largest", cmd->q.largest, "the largest value that meets it (default: the smallest)")->group(g);
   sub->add_option("--param-tol", cmd->q.tol, "bisection tolerance on the parameter, in its unit [default: (to - from)/1000]")
-      ->check(CLI::PositiveNumber)->group(g);
+      ->check(cli::PositiveNumber)->group(g);
   sub->add_option("--scan-points", cmd->q.scan_points,
                   "values scanned across the bracket before the bisection (monotonicity check) [default: 5]")
-      ->check(CLI::Range(2, 1000))->group(g);
+      ->check(cli::Range(2, 1000))->group(g);
   sub->add_flag("--design", cmd->q.design, "design the controller at each trial (roasweep design) instead of tuning it")
       ->group(g);
   add_design_options(*sub, cmd->q.design_options, "Design (with --design)");

@@ -10,14 +10,14 @@
 
 namespace roasweep {
 
-void add_roa_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec) {
+void add_roa_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec) {
   struct RoaCmd {
     SettingsArgs settings;
     bool json = false;
     std::string fail_on;
   };
   auto cmd = std::make_shared<RoaCmd>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "roa", "ROA' = [-x_L, x_H] of one configuration (the tuning optimised unless fixed)");
   sub->allow_extras();
   add_settings_options(*sub, cmd->settings, spec);

@@ -56,7 +56,7 @@ int run_over_mpi(const SweepConfig& cfg, RunOptions opt) {
 
 }  // namespace
 
-void add_run_command(CLI::App& app, std::function<int()>& action) {
+void add_run_command(cli::App& app, std::function<int()>& action) {
   struct RunCmd {
     std::string config;
     std::string shard;
@@ -64,7 +64,7 @@ void add_run_command(CLI::App& app, std::function<int()>& action) {
     RunOptions opt;
   };
   auto cmd = std::make_shared<RunCmd>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "run", "run a parameter sweep described by a TOML config file (schema: docs/sweeps.md) "
              "and write its results to an HDF5 file");
   sub->add_option("CONFIG", cmd->config, "sweep configuration file (TOML)")->required();

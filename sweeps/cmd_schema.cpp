@@ -161,10 +161,10 @@ void print_columns(const ModelSpec& spec, std::ostream& os) {
 
 }  // namespace
 
-void add_schema_command(CLI::App& app, std::function<int()>& action, const ModelSpec&) {
+void add_schema_command(cli::App& app, std::function<int()>& action, const ModelSpec&) {
   auto only = std::make_shared<std::string>();
   auto table = std::make_shared<std::string>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "schema", "print the settings and result-column tables of every model (or of --model) as "
                 "Markdown: the reference docs/schema.md");
   sub->add_option("--model", *only, "only this model")->type_name("NAME");

@@ -148,7 +148,7 @@ void print_text(const ModelSpec& spec, const Configured& conf, const Trajectory&
   if (!out.empty()) line("time series", out + " (every " + fmt_num(dt, "%g") + " s)");
 }
 
-int run_simulate(SimulateCmd& c, const CLI::App& sub, const ModelSpec& spec) {
+int run_simulate(SimulateCmd& c, const cli::App& sub, const ModelSpec& spec) {
   const Configured conf = resolve_settings(c.settings, sub);
   const Setting x0s{.name = "x0", .unit = spec.line_unit, .si_per_unit = spec.line_si_per_unit,
                     .range = Range{-1e6, 1e6}};
@@ -171,9 +171,9 @@ int run_simulate(SimulateCmd& c, const CLI::App& sub, const ModelSpec& spec) {
 
 }  // namespace
 
-void add_simulate_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec) {
+void add_simulate_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec) {
   auto cmd = std::make_shared<SimulateCmd>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "simulate", "one closed-loop trajectory from the initial state of displacement x0 (or any --state), "
                   "with the settings and tuning 'roa' would use");
   sub->allow_extras();

@@ -563,7 +563,7 @@ SliceSolved solve_slice(const ModelSpec& spec, const Configured& conf, int threa
   return r;
 }
 
-int run_slice(SliceCmd& c, const CLI::App& sub, const ModelSpec& spec) {
+int run_slice(SliceCmd& c, const cli::App& sub, const ModelSpec& spec) {
   choose_analysis(c);
   const Configured conf = resolve_settings(c.settings, sub);
   refuse_design_tuning(conf.solve, "slice", "design the point with 'roasweep design' and give its gains as --gains");
@@ -634,9 +634,9 @@ std::string analysis_point_json(const ModelSpec& spec, const Configured& conf, i
   return j.dump(2);
 }
 
-void add_slice_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec) {
+void add_slice_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec) {
   auto cmd = std::make_shared<SliceCmd>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "slice", "the region of attraction in a plane through the equilibrium (rays, or --grid), or another "
                "[analysis] (min_displacement, basin_fraction), at the tuning 'roa' would use");
   sub->allow_extras();

@@ -1,25 +1,25 @@
-// Subcommands of the `roasweep` program. Each registers itself on the CLI11 app and, when
-// selected, sets `action` to the function that runs it (returning the exit status). The
-// commands that take settings register the flags of one model, `spec` (the one --model
-// names; sweeps/cli_common.h).
+// Subcommands of the `roasweep` program. Each registers itself on the program's command
+// line (sweeps/cli.h) and, when selected, sets `action` to the function that runs it
+// (returning the exit status). The commands that take settings register the flags of one
+// model, `spec` (the one --model names; sweeps/cli_common.h).
 #pragma once
-#include <CLI/CLI.hpp>
 #include <functional>
 
+#include "sweeps/cli.h"
 #include "sweeps/cli_common.h"
 #include "sweeps/point.h"
 
 namespace roasweep {
 
-void add_roa_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);
-void add_simulate_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);
-void add_slice_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);  // sweeps/cmd_slice.cpp
-void add_design_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);   // sweeps/cmd_design.cpp
-void add_require_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);  // sweeps/cmd_require.cpp
-void add_run_command(CLI::App& app, std::function<int()>& action);
-void add_info_command(CLI::App& app, std::function<int()>& action);
-void add_regress_command(CLI::App& app, std::function<int()>& action);
-void add_merge_command(CLI::App& app, std::function<int()>& action);
-void add_schema_command(CLI::App& app, std::function<int()>& action, const ModelSpec& spec);
+void add_roa_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec);
+void add_simulate_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec);
+void add_slice_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec);  // sweeps/cmd_slice.cpp
+void add_design_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec);   // sweeps/cmd_design.cpp
+void add_require_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec);  // sweeps/cmd_require.cpp
+void add_run_command(cli::App& app, std::function<int()>& action);
+void add_info_command(cli::App& app, std::function<int()>& action);
+void add_regress_command(cli::App& app, std::function<int()>& action);
+void add_merge_command(cli::App& app, std::function<int()>& action);
+void add_schema_command(cli::App& app, std::function<int()>& action, const ModelSpec& spec);
 
 }  // namespace roasweep

@@ -1,6 +1,5 @@
 // Shared by `roasweep design` and `roasweep require --design`.
 #pragma once
-#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
@@ -8,6 +7,7 @@
 
 #include <cmath>
 
+#include "sweeps/cli.h"
 #include "sweeps/design_point.h"
 #include "sweeps/require.h"
 #include "sweeps/settings.h"
@@ -17,7 +17,7 @@ namespace roasweep {
 // "k1,k2,..." with 17 significant digits: read back by --gains exactly.
 std::string gains_text(const std::vector<double>& gains);
 // --global-points, --step, --min-step, --max-evaluations, --threads in `group`.
-void add_design_options(CLI::App& sub, DesignOptions& options, const std::string& group);
+void add_design_options(cli::App& sub, DesignOptions& options, const std::string& group);
 
 // The command line that replays a design: `roasweep roa GIVEN --gains ...`.
 std::string design_replay(const ModelSpec& spec, const std::string& given, const std::vector<double>& gains);

@@ -1,6 +1,5 @@
 // roasweep: region-of-attraction estimates and parameter sweeps for magnetic levitation
 // control systems. See README.md.
-#include <CLI/CLI.hpp>
 #include <exception>
 #include <algorithm>
 #include <functional>
@@ -11,6 +10,7 @@
 #include "engine/error.h"
 #include "engine/message.h"
 #include "engine/text.h"
+#include "sweeps/cli.h"
 #include "sweeps/commands.h"
 #include "sweeps/version.h"
 #ifdef ROASWEEP_WITH_MPI
@@ -42,52 +42,6 @@ std::string typed_command(const std::vector<std::string>& args) {
   return "";
 }
 
-// CLI11's parse errors in the project's own words: one line naming the flag and the value
-// and what is allowed (CLI11's texts such as "At Most 1 required but received 2" are for
-// programmers).
-std::string parse_error_text(const CLI::ParseError& e) {
-  using roasweep::shown;
-  const std::string m = e.what();
-  const auto colon = m.find(": ");
-  const std::string name = colon == std::string::npos ? "" : m.substr(0, colon);
-  const std::string rest = colon == std::string::npos ? m : m.substr(colon + 2);
-  auto number_after = [&](const std::string& key) -> std::string {
-    const auto at = m.find(key);
-    if (at == std::string::npos) return "";
-    const auto b = at + key.size();
-    return m.substr(b, m.find_first_not_of("0123456789", b) - b);
-  };
-  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e)) {
-    if (m.find("At Most") != std::string::npos)
-      return name + " is given " + number_after("received ") + " times; give it once (it takes one value)";
-    if (m.find("At least") != std::string::npos || m.find("required") != std::string::npos)
-      return (name.empty() ? m : name) + ": a value is missing (" + (name.empty() ? "" : name + " VALUE") + ")";
-    const auto to = m.find("arguments to ");
-    if (to != std::string::npos) {
-      const std::string flag = m.substr(to + 13, m.find(',', to) - to - 13);
-      return flag + " takes " + number_after("exactly ") + " value(s), got " + number_after("got ");
-    }
-  }
-  if (dynamic_cast<const CLI::ValidationError*>(&e)) {
-    if (rest.rfind("= ", 0) == 0) return name + " " + rest;  // the range checks of cli_common.h
-    return shown(m, 300);
-  }
-  if (dynamic_cast<const CLI::ConversionError*>(&e)) {
-    if (m.find("too many inputs for a flag") != std::string::npos)
-      return name + " is a flag: it takes no value (give " + name + " alone)";
-    if (m.rfind("Could not convert: ", 0) == 0) return shown(m.substr(19), 300) + " is not a valid value";
-    return shown(m, 300);
-  }
-  if (dynamic_cast<const CLI::ExtrasError*>(&e)) {
-    const auto list = m.find(": ");
-    return "unexpected argument" + std::string(m.find("arguments were") != std::string::npos ? "s " : " ") +
-           shown(list == std::string::npos ? m : m.substr(list + 2), 200) + " (roasweep SUBCOMMAND --help lists the flags)";
-  }
-  if (dynamic_cast<const CLI::RequiredError*>(&e) && m.rfind("A subcommand", 0) == 0)
-    return "a subcommand is required: " + roasweep::join(kCommands) + " (roasweep --help)";
-  return shown(m, 300);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -111,17 +65,18 @@ int main(int argc, char** argv) {
 #ifdef ROASWEEP_WITH_MPI
   MpiSession mpi(&argc, &argv);
 #endif
-  CLI::App app{"roasweep " + std::string(kVersion) +
-               ": regions of attraction (ROA' = [-x_L, x_H]) of magnetic levitation control "
-               "systems by simulation, and sweeps of them over system parameters."};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
-  app.footer("Run 'roasweep SUBCOMMAND --help' for the flags of each subcommand.\n"
-             "Exit status: 0 completed (flags that qualify a result are information), 1 a point without a valid "
-             "result (solver_failure, error) or a flag named by --fail-on, or drift (regress), 2 bad input, a "
-             "damaged file or files not comparable, 3 internal error, 4 output failure (nothing partial written; "
-             "a run's finished points kept in the journal).");
+  cli::Program program("roasweep " + std::string(kVersion) +
+                       ": regions of attraction (ROA' = [-x_L, x_H]) of magnetic levitation control "
+                       "systems by simulation, and sweeps of them over system parameters.");
+  program.require_subcommand(1);
+  program.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
+  program.footer("Run 'roasweep SUBCOMMAND --help' for the flags of each subcommand.\n"
+                 "Exit status: 0 completed (flags that qualify a result are information), 1 a point without a valid "
+                 "result (solver_failure, error) or a flag named by --fail-on, or drift (regress), 2 bad input, a "
+                 "damaged file or files not comparable, 3 internal error, 4 output failure (nothing partial written; "
+                 "a run's finished points kept in the journal).");
   std::function<int()> action;
+  cli::App& app = program.app();
   add_roa_command(app, action, *spec);
   add_simulate_command(app, action, *spec);
   add_slice_command(app, action, *spec);
@@ -133,16 +88,8 @@ int main(int argc, char** argv) {
   add_merge_command(app, action);
   add_schema_command(app, action, *spec);
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "roasweep: error: " << message_line(parse_error_text(e)) << "\n";
-    return 2;
+    const int status = program.parse_or_report(argc, argv, kCommands);
+    if (status >= 0) return status;
   } catch (const InputError& e) {
     std::cerr << "roasweep: error: " << message_line(e.what()) << "\n";
     return 2;

@@ -33,11 +33,11 @@ namespace fs = std::filesystem;
 using testing::roasweep_cmd;
 using testing::run_command;
 
-// Parses `flags` through the real CLI code path (CLI11 + add_settings_options +
-// resolve_settings). Throws InputError like the program.
+// Parses `flags` through the real CLI code path (CLI11 behind sweeps/cli.h +
+// add_settings_options + resolve_settings). Throws InputError like the program.
 Configured cli_configure(const ModelSpec& spec, const std::vector<std::string>& flags) {
-  CLI::App app;
-  CLI::App* sub = app.add_subcommand("roa");
+  cli::Program program("");
+  cli::App* sub = program.app().add_subcommand("roa", "");
   sub->allow_extras();
   SettingsArgs args;
   add_settings_options(*sub, args, spec);
@@ -45,7 +45,7 @@ Configured cli_configure(const ModelSpec& spec, const std::vector<std::string>& 
   argv.insert(argv.end(), flags.begin(), flags.end());
   std::vector<char*> cargv;
   for (std::string& a : argv) cargv.push_back(a.data());
-  app.parse(static_cast<int>(cargv.size()), cargv.data());
+  program.parse(static_cast<int>(cargv.size()), cargv.data());
   return resolve_settings(args, *sub);
 }
 
