@@ -91,6 +91,7 @@ struct Quantity {
 struct PaperRoa {
   double x_L = 0, x_H = 0;  // SI, both positive
   std::string source;
+  std::string caveat;  // what differs from the seed's setup, shown beside the comparison
 };
 
 // A box of design coordinates for the controller (docs/design.md).

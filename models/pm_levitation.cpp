@@ -35,10 +35,14 @@ class PmSystem final : public System {
     if (!near(p.slew_rate_m_per_s, 81.62e-3) || !near(p.radius_m, 0.5e-3) ||
         !near(p.magnet_scale, 1.0))
       return std::nullopt;
+    // The comparison's caveats: the field data are reconstructed (data/README.md), and the
+    // corn syrup's viscosity is an assumed value in the range the seed's medium spans.
     const std::string src = "seed 000 section IV, S = 81.62 mm/s";
-    if (p.viscosity_pa_s == 0.0) return PaperRoa{1.3e-3, 1.4e-3, src + ", vacuum"};
-    if (near(p.viscosity_pa_s, 25e-3)) return PaperRoa{3.0e-3, 4.7e-3, src + ", soybean oil"};
-    if (near(p.viscosity_pa_s, 1.3806)) return PaperRoa{6.5e-3, 15.2e-3, src + ", corn syrup"};
+    const std::string magnet = "our magnet is RECONSTRUCTED";
+    if (p.viscosity_pa_s == 0.0) return PaperRoa{1.3e-3, 1.4e-3, src + ", vacuum", magnet};
+    if (near(p.viscosity_pa_s, 25e-3)) return PaperRoa{3.0e-3, 4.7e-3, src + ", soybean oil", magnet};
+    if (near(p.viscosity_pa_s, 1.3806))
+      return PaperRoa{6.5e-3, 15.2e-3, src + ", corn syrup", magnet + ", its viscosity ASSUMED"};
     return std::nullopt;
   }
   std::shared_ptr<const ClosedLoop> close(double beta) const override {

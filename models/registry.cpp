@@ -20,6 +20,8 @@ const std::vector<const ModelSpec*>& models() {
   return all;
 }
 
+const ModelSpec& default_model() { return *models().front(); }
+
 const ModelSpec& find_model(const std::string& name) {
   std::vector<std::string> names;
   for (const ModelSpec* m : models()) {

@@ -100,7 +100,7 @@ std::pair<const ModelSpec*, Configured> configure_request(std::map<std::string, 
                                                           std::map<std::string, std::string>* extra,
                                                           const std::vector<std::string>& extra_keys,
                                                           const std::string& command = "") {
-  const ModelSpec* spec = &find_model("pm_levitation");
+  const ModelSpec* spec = &default_model();
   if (auto it = kv.find("model"); it != kv.end()) {
     spec = &find_model(it->second);
     kv.erase(it);
@@ -184,8 +184,8 @@ std::string result_columns_json(const std::map<std::string, std::string>& settin
 
 SimulateOutput simulate(const std::map<std::string, std::string>& settings) {
   std::map<std::string, std::string> extra;
-  const auto [spec, conf] = configure_request(settings, &extra, {"x0", "x0_" + unit_token(find_model(
-      settings.count("model") ? settings.at("model") : "pm_levitation").line_unit), "sample_dt", "sample_dt_s", "state"}, "simulate");
+  const auto [spec, conf] = configure_request(settings, &extra, {"x0", "x0_" + unit_token((
+      settings.count("model") ? find_model(settings.at("model")) : default_model()).line_unit), "sample_dt", "sample_dt_s", "state"}, "simulate");
   std::string x0_text, state_text;
   for (const auto& [k, v] : extra)
     if (k.rfind("x0", 0) == 0) x0_text = v;

@@ -16,7 +16,7 @@ const ModelSpec& model_from_args(const std::vector<std::string>& args) {
     if (args[i] == "--model" && i + 1 < args.size()) return find_model(args[i + 1]);
     if (args[i].rfind("--model=", 0) == 0) return find_model(args[i].substr(8));
   }
-  return find_model("pm_levitation");
+  return default_model();
 }
 
 std::string option_help(const std::string& help, const std::string& unit, const std::string& range,
@@ -92,7 +92,7 @@ void add_settings_options(cli::App& sub, SettingsArgs& a, const ModelSpec& spec)
   for (const ModelSpec* m : models()) names.push_back(m->name);
   sub.add_option("--model", a.model_name,
                  option_help("the system: " + join(names) + "; --help then lists its flags", "", "",
-                             "pm_levitation"))
+                             default_model().name))
       ->type_name("NAME");
   for (const Setting& s : a.table) {
     const Setting* sp = &s;

@@ -9,6 +9,7 @@
 
 #include "engine/error.h"
 #include "engine/text.h"
+#include "models/registry.h"
 #include "outputs/file_io.h"
 #include "outputs/h5.h"
 #include "outputs/results_file.h"
@@ -29,7 +30,7 @@ std::string gains_text(const std::vector<double>& g) {
 }
 
 std::string design_replay(const ModelSpec& spec, const std::string& given, const std::vector<double>& gains) {
-  return "roasweep roa" + std::string(spec.name != "pm_levitation" ? " --model " + spec.name : "") +
+  return "roasweep roa" + std::string(&spec != &default_model() ? " --model " + spec.name : "") +
          (given.empty() ? "" : " " + given) + " --gains " + gains_text(gains);
 }
 

@@ -170,8 +170,8 @@ void add_schema_command(cli::App& app, std::function<int()>& action, const Model
   sub->add_option("--model", *only, "only this model")->type_name("NAME");
   sub->add_option("--table", *table,
                   "print only one table: status (the status flags and their exit), exit (the exit status), "
-                  "states, settings, columns or json (the keys of 'roa --json'; of --model, default "
-                  "pm_levitation)")
+                  "states, settings, columns or json (the keys of 'roa --json'; of --model, default " +
+                      default_model().name + ")")
       ->type_name("NAME");
   sub->callback([only, table, &action] {
     action = [only, table]() -> int {
@@ -180,7 +180,7 @@ void add_schema_command(cli::App& app, std::function<int()>& action, const Model
         if (std::find(tables.begin(), tables.end(), *table) == tables.end())
           throw InputError("--table '" + *table + "' is not a table" + did_you_mean(*table, tables) +
                            "; allowed: " + join(tables));
-        const ModelSpec& m = find_model(only->empty() ? "pm_levitation" : *only);
+        const ModelSpec& m = (only->empty() ? default_model() : find_model(*only));
         if (*table == "status") print_status(std::cout);
         else if (*table == "exit") print_exit(std::cout);
         else if (*table == "states") print_states(m, std::cout);

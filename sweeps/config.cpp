@@ -310,7 +310,7 @@ const ModelSpec& read_model_name(const Ctx& c, const toml::table* model) {
         c.fail(line_of(*n), "[model] name", e.what());
       }
     }
-  return find_model("pm_levitation");
+  return default_model();
 }
 
 // [model], [controller], [roa], [simulation], [analysis]: every setting through the schema.

@@ -53,7 +53,7 @@ DesignOptions take_design_options(std::map<std::string, std::string>& kv) {
 }
 
 const ModelSpec& take_model(std::map<std::string, std::string>& kv) {
-  std::string name = "pm_levitation";
+  std::string name = default_model().name;
   take(kv, "model", name);
   return find_model(name);
 }

@@ -83,11 +83,12 @@ void derived_columns(const std::vector<Quantity>& derived, std::vector<ResultCol
   }
 }
 
-void gains_column(std::vector<ResultColumn>& cols) {
+void gains_column(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
   ResultColumn g;
   g.name = "gains";
   g.type = ColumnType::numbers;
-  g.description = "controller gains (LQR gains k1..k4 of eq. (7) for seed 000)";
+  g.description = spec.gain_names.empty() ? std::string("controller gains")
+                                          : "controller gains " + join(spec.gain_names, ", ") + " (" + spec.gain_help + ")";
   g.numbers = [](const PointView& v) { return v.result.gains; };
   g.views = kViewJson | kViewText;
   g.label = "gains";
@@ -178,7 +179,7 @@ ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& d
   input_columns(spec, cols);
   derived_columns(derived, cols);
   if (spec.tuning) tuning_columns(*spec.tuning, cols);
-  gains_column(cols);
+  gains_column(spec, cols);
   roa_columns(spec, st, cols);
   decided_columns(spec, cols);
   certified_columns(spec, st, cols);

@@ -305,7 +305,7 @@ void paper_columns(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
     if (!v.result.paper) return "";
     return "[-" + fmt_num(v.result.paper->x_L / v.spec.line_si_per_unit, "%.1f") + ", " +
            fmt_num(v.result.paper->x_H / v.spec.line_si_per_unit, "%.1f") + "] " + v.spec.line_unit + " (" +
-           v.result.paper->source + "; our magnet is RECONSTRUCTED)";
+           v.result.paper->source + (v.result.paper->caveat.empty() ? "" : "; " + v.result.paper->caveat) + ")";
   };
   cols.push_back(src);
 }
