@@ -16,7 +16,7 @@
 
 #include "bench/common.h"
 #include "models/pm_certificate.h"
-#include "sweeps/point.h"
+#include "sweeps/run/point.h"
 
 namespace rb = roasweep::bench;
 using namespace roasweep;

@@ -16,10 +16,10 @@
 
 #include "bench/common.h"
 #include "engine/roa_search.h"
-#include "sweeps/design_cli.h"
-#include "sweeps/design_point.h"
-#include "sweeps/require.h"
-#include "sweeps/settings.h"
+#include "sweeps/cli/design_cli.h"
+#include "sweeps/run/design_point.h"
+#include "sweeps/run/require.h"
+#include "sweeps/schema/settings.h"
 
 using namespace roasweep;
 using Clock = std::chrono::steady_clock;

@@ -19,8 +19,8 @@
 
 #include "bench/common.h"
 #include "engine/roa_search.h"
-#include "sweeps/design_point.h"
-#include "sweeps/settings.h"
+#include "sweeps/run/design_point.h"
+#include "sweeps/schema/settings.h"
 
 using namespace roasweep;
 using Clock = std::chrono::steady_clock;

@@ -41,9 +41,9 @@
 #include <vector>
 
 #include "engine/scheduler.h"
-#include "sweeps/config.h"
-#include "sweeps/data_files.h"
-#include "sweeps/point.h"
+#include "sweeps/schema/config.h"
+#include "sweeps/run/data_files.h"
+#include "sweeps/run/point.h"
 
 using namespace roasweep;
 

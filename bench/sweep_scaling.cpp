@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "bench/common.h"
-#include "sweeps/point.h"
+#include "sweeps/run/point.h"
 
 namespace rb = roasweep::bench;
 using namespace roasweep;

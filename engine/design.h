@@ -56,7 +56,7 @@ struct DesignOptions {
   int max_evaluations = 2000;  // candidates at most (global + local)
   double improvement = 1.0;    // a candidate must beat the incumbent by this × tol
   int threads = 0;             // 0: OpenMP's default
-  // What the caller maximises, by name (sweeps/design_point.h: P, slice_area,
+  // What the caller maximises, by name (sweeps/run/design_point.h: P, slice_area,
   // min_lost_displacement, basin_fraction, certified); the engine itself maximises
   // DesignProblem::objective (P when that is null).
   std::string objective = "P";

@@ -7,7 +7,7 @@
 // (nothing when the options are valid) without throwing, so a caller may check options
 // anywhere. The engine's entry points (find_roa, optimize_tuning, ...) call
 // require_valid(), which throws InputError with the violation's text. The settings schema
-// (sweeps/settings.cpp) builds its rows from the same tables: a default or a range is
+// (sweeps/schema/settings.cpp) builds its rows from the same tables: a default or a range is
 // written once, here and in the struct.
 #pragma once
 #include <cmath>

@@ -42,7 +42,7 @@ class PmSystem final : public System {
     if (p.viscosity_pa_s == 0.0) return PaperRoa{1.3e-3, 1.4e-3, src + ", vacuum", magnet};
     if (near(p.viscosity_pa_s, 25e-3)) return PaperRoa{3.0e-3, 4.7e-3, src + ", soybean oil", magnet};
     if (near(p.viscosity_pa_s, 1.3806))
-      return PaperRoa{6.5e-3, 15.2e-3, src + ", corn syrup", magnet + ", its viscosity ASSUMED"};
+      return PaperRoa{6.5e-3, 15.2e-3, src + ", corn syrup", magnet + ", the corn syrup's viscosity ASSUMED"};
     return std::nullopt;
   }
   std::shared_ptr<const ClosedLoop> close(double beta) const override {

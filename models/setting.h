@@ -4,7 +4,7 @@
 // its parameters as these rows (ModelSpec::params), each pointing at the member of the
 // model's Params struct it fills, so the default is the struct's in-class one and build()
 // reads the struct filled through the rows (params_from, models/model.h), never a value by
-// its name; sweeps/settings.h adds the rows of the controller, the search and the solver.
+// its name; sweeps/schema/settings.h adds the rows of the controller, the search and the solver.
 //
 // Names: a setting has one name everywhere — the TOML key in its section, the CLI flag
 // (--scan-step; underscores become dashes), the Python keyword, the HDF5 axis when it is
@@ -50,7 +50,7 @@ struct SettingValue {
   std::vector<double> numbers;  // numbers (SI)
 };
 
-// What the settings configure (sweeps/settings.h): the model's parameters and how a point
+// What the settings configure (sweeps/schema/settings.h): the model's parameters and how a point
 // is solved.
 struct Configured;
 struct SolveSettings;
@@ -80,7 +80,7 @@ struct Setting {
   // trajectory, no analysis) does. A given setting that does not apply is an error.
   std::vector<std::string> analyses;
   bool simulate = true;
-  // What the value does to a configuration (sweeps/settings.h); for a model's parameter
+  // What the value does to a configuration (sweeps/schema/settings.h); for a model's parameter
   // settings_for sets it: the value goes into Configured::params under the row's name.
   std::function<void(Configured&, const SettingValue&, bool given)> apply;
   // A setting of the solver's options: the member it sets, as its path in SolveSettings

@@ -13,7 +13,7 @@
 // Every dataset carries `units` (SI; "1" for dimensionless, "" for text/flags),
 // `description` and `long_name` (the description unless the dataset names its own)
 // attributes. outputs/ only writes and reads this structure; what the quantities mean is
-// decided by the sweep runner (sweeps/runner.cpp).
+// decided by the sweep runner (sweeps/run/runner.cpp).
 //
 // Dimension scales (new in version 2; docs/sweeps.md). The axes are HDF5 dimension scales
 // (H5DS: CLASS, NAME, REFERENCE_LIST) attached to the dimensions of every per-point dataset

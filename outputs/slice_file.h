@@ -1,7 +1,7 @@
 // The region file (HDF5): one ray slice, grid slice, smallest-lost-displacement
 // or basin-fraction result (or several of them) of one closed loop, format "roasweep-region"
 // version 1. Pure data: it writes named groups of attributes and columns (the region schema,
-// sweeps/region_schema.h, builds them from the engine's results) and never simulates. Layout (SI units everywhere; every dataset has `units` and `description`
+// sweeps/schema/region_schema.h, builds them from the engine's results) and never simulates. Layout (SI units everywhere; every dataset has `units` and `description`
 // attributes; per-component vectors carry their component units comma-joined):
 //
 //   /                       root attributes: format, format_version, analyses ("slice",

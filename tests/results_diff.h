@@ -1,5 +1,5 @@
 // Differences between two results files outside the provenance of the run itself
-// (kVolatileRootAttrs, kVolatileDatasets of sweeps/runner.h): every other attribute and
+// (kVolatileRootAttrs, kVolatileDatasets of sweeps/run/runner.h): every other attribute and
 // dataset must be equal bit for bit (doubles compared with memcmp, so NaN equals NaN).
 // Shared by the shard/merge and MPI tests.
 #pragma once
@@ -10,7 +10,7 @@
 
 #include "outputs/regress.h"
 #include "outputs/results_file.h"
-#include "sweeps/runner.h"
+#include "sweeps/run/runner.h"
 
 namespace roasweep {
 

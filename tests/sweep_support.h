@@ -6,7 +6,7 @@
 #pragma once
 #include "outputs/h5.h"
 #include "outputs/journal.h"
-#include "sweeps/runner.h"
+#include "sweeps/run/runner.h"
 
 #include <gtest/gtest.h>
 #include <fcntl.h>

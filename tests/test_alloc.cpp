@@ -8,7 +8,7 @@
 // surface, and runs with a SampleObserver. Expected values: exact counts (0).
 #include "engine/integrator.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 #include <gtest/gtest.h>
 

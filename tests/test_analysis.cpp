@@ -1,5 +1,5 @@
 // The region analyses through the schema: the list setting kind (SettingKind::numbers), the [analysis]
-// settings (sweeps/analysis.h), `roasweep slice`, and analyses inside sweeps (journal,
+// settings (sweeps/run/analysis.h), `roasweep slice`, and analyses inside sweeps (journal,
 // resume, shards, threads). Sources of the expected values: the settings rows themselves
 // (ranges, counts, units), `roasweep roa` of the same parameters (the +x / -x rays of the
 // (x, v_x) slice are ROA'), and the engine's own results (engine/region.h, which
@@ -7,8 +7,8 @@
 #include "engine/error.h"
 #include "outputs/h5.h"
 #include "outputs/results_file.h"
-#include "sweeps/api.h"
-#include "sweeps/settings.h"
+#include "sweeps/api/api.h"
+#include "sweeps/schema/settings.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -4,7 +4,7 @@
 #include "models/ce152.h"
 #include "models/ce152_ident.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 #include <gtest/gtest.h>
 

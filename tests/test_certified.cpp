@@ -10,7 +10,7 @@
 #include "models/ce152_certificate.h"
 #include "models/em_lead.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 #include <gtest/gtest.h>
 

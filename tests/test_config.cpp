@@ -1,11 +1,11 @@
-// Sweep configuration files: validation errors and axes expansion (sweeps/config.h).
+// Sweep configuration files: validation errors and axes expansion (sweeps/schema/config.h).
 // Expected values come from the schema in docs/sweeps.md and the pm_levitation parameter rows
 // ranges in models/pm_levitation.cpp (radius (0, 100] mm, slew rate (0, 100000] mm/s);
 // axis values are compared exactly where the schema promises exact endpoints, else to
 // 1e-12 relative (double rounding of start + step*i and of exp/log).
 #include "engine/error.h"
-#include "sweeps/config.h"
-#include "sweeps/data_files.h"
+#include "sweeps/schema/config.h"
+#include "sweeps/run/data_files.h"
 
 #include <gtest/gtest.h>
 

@@ -17,8 +17,8 @@
 // CLI with a wall-clock bound, and must end 0 or 1 with a results file that `info` reads.
 // Outcome counts are printed.
 #include "engine/error.h"
-#include "sweeps/config.h"
-#include "sweeps/runner.h"
+#include "sweeps/schema/config.h"
+#include "sweeps/run/runner.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

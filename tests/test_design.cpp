@@ -1,5 +1,5 @@
-// Controller design and requirements (engine/design.h, sweeps/design_point.h,
-// sweeps/require.h; docs/design.md).
+// Controller design and requirements (engine/design.h, sweeps/run/design_point.h,
+// sweeps/run/require.h; docs/design.md).
 //
 // Sources of the expected values:
 //  * DesignTest.ConstructedLoopOptimumInClosedForm: a test-only loop whose ROA' and
@@ -15,17 +15,17 @@
 #include "engine/design.h"
 #include "engine/error.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
-#include "sweeps/design_cli.h"
-#include "sweeps/design_point.h"
-#include "sweeps/require.h"
-#include "sweeps/results_schema.h"
-#include "sweeps/analysis_run.h"
-#include "sweeps/api.h"
-#include "sweeps/config.h"
+#include "sweeps/run/data_files.h"
+#include "sweeps/cli/design_cli.h"
+#include "sweeps/run/design_point.h"
+#include "sweeps/run/require.h"
+#include "sweeps/schema/results_schema.h"
+#include "sweeps/run/analysis_run.h"
+#include "sweeps/api/api.h"
+#include "sweeps/schema/config.h"
 #include "engine/text.h"
-#include "sweeps/runner.h"
-#include "sweeps/settings.h"
+#include "sweeps/run/runner.h"
+#include "sweeps/schema/settings.h"
 
 namespace roasweep {
 namespace {
@@ -470,7 +470,7 @@ TEST(DesignObjectiveTest, DesignedSweepPointCarriesTheObjectiveAndItsNature) {
 }
 
 TEST(DesignAnalysisTest, TheAnalysisOfADesignedPointRunsAtTheDesignedController) {
-  // roa(tuning = "design") with [analysis] analysis = slice (Python's roa, sweeps/api.h): the
+  // roa(tuning = "design") with [analysis] analysis = slice (Python's roa, sweeps/api/api.h): the
   // slice is the designed controller's. Sources: the same point replayed with the designed
   // gains (design off) gives the same slice, bit for bit; the tuned controller's slice differs
   // (soybean oil at T_s = 0.5 s, where the design beats beta*, docs/design.md).

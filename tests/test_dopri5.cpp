@@ -8,7 +8,7 @@
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 #include <gtest/gtest.h>
 

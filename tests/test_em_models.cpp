@@ -6,7 +6,7 @@
 #include "models/em1d.h"
 #include "models/em2d.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 #include <gtest/gtest.h>
 

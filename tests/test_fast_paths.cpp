@@ -6,7 +6,7 @@
 #include "engine/polyfit.h"
 #include "engine/roa_search.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
 // bounded; messages stay one printable line; numbers are decimal. Device nodes are made
 // with mknod in a temporary folder (the suite runs as root), never the machine's /dev.
 #include "sweep_support.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 #include <sys/stat.h>
 #include <sys/sysmacros.h>

@@ -14,7 +14,7 @@
 #include "engine/integrator.h"
 #include "engine/roa_search.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 #include "test_support.h"
 
 namespace roasweep {

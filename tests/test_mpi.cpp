@@ -1,4 +1,4 @@
-// `mpirun -np K roasweep run CONFIG` (built with -DROASWEEP_MPI=ON only; sweeps/mpi_run.h).
+// `mpirun -np K roasweep run CONFIG` (built with -DROASWEEP_MPI=ON only; sweeps/run/mpi_run.h).
 //
 // Source: the MPI run equals the threaded run. Equality is
 // exact outside the provenance of the run (tests/results_diff.h), as for threads, resume

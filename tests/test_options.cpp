@@ -9,7 +9,7 @@
 #include "engine/region.h"
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
-#include "sweeps/point.h"
+#include "sweeps/run/point.h"
 
 #include <gtest/gtest.h>
 

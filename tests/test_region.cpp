@@ -15,7 +15,7 @@
 #include "engine/roa_search.h"
 #include "outputs/h5.h"
 #include "outputs/slice_file.h"
-#include "sweeps/region_schema.h"
+#include "sweeps/schema/region_schema.h"
 #include "test_support.h"
 
 using namespace roasweep;

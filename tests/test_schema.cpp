@@ -9,12 +9,12 @@
 #include "outputs/regress.h"
 #include "outputs/results_file.h"
 #include "outputs/results_report.h"
-#include "sweeps/cli_common.h"
-#include "sweeps/config.h"
-#include "sweeps/data_files.h"
-#include "sweeps/results_schema.h"
-#include "sweeps/run_files.h"
-#include "sweeps/settings.h"
+#include "sweeps/cli/cli_common.h"
+#include "sweeps/schema/config.h"
+#include "sweeps/run/data_files.h"
+#include "sweeps/schema/results_schema.h"
+#include "sweeps/run/run_files.h"
+#include "sweeps/schema/settings.h"
 
 #include <gtest/gtest.h>
 
@@ -34,7 +34,7 @@ namespace fs = std::filesystem;
 using testing::roasweep_cmd;
 using testing::run_command;
 
-// Parses `flags` through the real CLI code path (CLI11 behind sweeps/cli.h +
+// Parses `flags` through the real CLI code path (CLI11 behind sweeps/cli/cli.h +
 // add_settings_options + resolve_settings). Throws InputError like the program.
 Configured cli_configure(const ModelSpec& spec, const std::vector<std::string>& flags) {
   cli::Program program("");

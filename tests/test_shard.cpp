@@ -2,7 +2,7 @@
 //
 // Source: shard + merge equals the single run. Equality is
 // exact (bitwise for doubles, NaN included) in every dataset and root attribute except the
-// provenance of the run itself (kVolatileRootAttrs, kVolatileDatasets in sweeps/runner.h),
+// provenance of the run itself (kVolatileRootAttrs, kVolatileDatasets in sweeps/run/runner.h),
 // as for the thread-count and resume tests in test_sweep_runs.cpp. The sweep is small
 // (10 points, fixed beta, tol_mm = 0.05: about 0.5 s of CPU in all) and split 3 ways so
 // that the shards have unequal sizes (4, 3, 3). Missing / duplicated shards, shards of
@@ -11,7 +11,7 @@
 #include "outputs/merge.h"
 #include "outputs/regress.h"
 #include "outputs/results_file.h"
-#include "sweeps/runner.h"
+#include "sweeps/run/runner.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -12,7 +12,7 @@
 
 #include "models/pm_levitation.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 namespace roasweep::testing {
 

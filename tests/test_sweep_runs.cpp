@@ -12,7 +12,7 @@
 // depends on timing (kills are triggered by journal contents, not by clocks).
 #include "outputs/h5.h"
 #include "outputs/journal.h"
-#include "sweeps/runner.h"
+#include "sweeps/run/runner.h"
 
 #include <gtest/gtest.h>
 #include <fcntl.h>

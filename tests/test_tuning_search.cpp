@@ -14,7 +14,7 @@
 #include "engine/roots.h"
 #include "engine/tuning.h"
 #include "models/registry.h"
-#include "sweeps/data_files.h"
+#include "sweeps/run/data_files.h"
 
 #include <gtest/gtest.h>
 

@@ -27,12 +27,12 @@
 #include "engine/error.h"
 #include "engine/message.h"
 #include "engine/work.h"
-#include "sweeps/ticker.h"
+#include "sweeps/cli/ticker.h"
 #include "models/registry.h"
-#include "sweeps/api.h"
-#include "sweeps/data_files.h"
-#include "sweeps/design_api.h"
-#include "sweeps/settings.h"
+#include "sweeps/api/api.h"
+#include "sweeps/run/data_files.h"
+#include "sweeps/api/design_api.h"
+#include "sweeps/schema/settings.h"
 #include "sweeps/version.h"
 
 namespace py = pybind11;
@@ -46,7 +46,7 @@ py::object number_or_none(double v) {
   return py::float_(v);
 }
 
-// One setting of the settings schema (sweeps/settings.h): what roa()/simulate() accept.
+// One setting of the settings schema (sweeps/schema/settings.h): what roa()/simulate() accept.
 py::dict setting_dict(const Setting& s) {
   py::dict d;
   d["name"] = s.name;
@@ -154,7 +154,7 @@ py::dict one_model(const std::string& name) { return model_dict(find_model(name)
 // while the calling thread checks Python's signals every 50 ms: Ctrl-C (or any signal
 // handler that raises) asks the computation to stop at its next simulation
 // (engine/work.h) and its exception is raised here once the workers have stopped. A call
-// running longer than a few seconds shows its progress on stderr (sweeps/ticker.h).
+// running longer than a few seconds shows its progress on stderr (sweeps/cli/ticker.h).
 // Ctrl-C stops every roasweep computation of the process (the request is process-wide);
 // calls in other Python threads then raise KeyboardInterrupt too.
 template <class R, class F>

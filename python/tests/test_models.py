@@ -29,7 +29,7 @@ def test_the_models_are_the_clis(registry, help_text):
 
 
 def test_every_setting_matches_roa_help(registry):
-    # --help lists the flags of the model --model names (sweeps/cli_common.cpp), each with
+    # --help lists the flags of the model --model names (sweeps/cli/cli_common.cpp), each with
     # "[unit; range; default]" from the settings schema: compare every model's settings.
     checked = 0
     for m in registry.values():
