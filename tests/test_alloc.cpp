@@ -9,6 +9,7 @@
 #include "engine/integrator.h"
 #include "models/registry.h"
 #include "sweeps/run/data_files.h"
+#include "test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -64,13 +65,8 @@ constexpr bool kCountsMalloc = false;
 namespace roasweep {
 namespace {
 
-std::shared_ptr<const ClosedLoop> pm_loop(const std::string& medium, double beta) {
-  static const FileDataSource data;
-  const ModelSpec& spec = find_model("pm_levitation");
-  ParamValues v = default_params(spec);
-  v.set_text("medium", medium);
-  return spec.build(v, data)->close(beta);
-}
+using roasweep::testing::full_horizon;
+using roasweep::testing::pm_loop;
 
 struct Counts {
   long news = 0, mallocs = 0;
@@ -119,12 +115,6 @@ void expect_second_pass_allocates_nothing(const ClosedLoop& loop, const std::vec
   }
   EXPECT_EQ(samples, samples_first);  // the observer saw the same runs
   EXPECT_EQ(integ.creations(), cvode ? 1 : 0);
-}
-
-IntegratorOptions full_horizon(IntegratorOptions o) {
-  o.horizon_s = 5.0;
-  o.early_stop = false;
-  return o;
 }
 
 // Seed 000 in vacuum at beta = 1e-6 (ROA' = [-1.336, 1.508] mm, tests/test_fast_paths.cpp):

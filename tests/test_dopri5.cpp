@@ -9,6 +9,7 @@
 #include "engine/tuning.h"
 #include "models/registry.h"
 #include "sweeps/run/data_files.h"
+#include "test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -19,25 +20,9 @@
 namespace roasweep {
 namespace {
 
-std::shared_ptr<const ClosedLoop> pm_loop(const std::string& medium, double beta) {
-  static const FileDataSource data;
-  const ModelSpec& spec = find_model("pm_levitation");
-  ParamValues v = default_params(spec);
-  v.set_text("medium", medium);
-  return spec.build(v, data)->close(beta);
-}
-
-IntegratorOptions with_method(Method m) {
-  IntegratorOptions o;
-  o.method = m;
-  return o;
-}
-
-IntegratorOptions full_horizon(IntegratorOptions o) {
-  o.horizon_s = 5.0;
-  o.early_stop = false;
-  return o;
-}
+using roasweep::testing::full_horizon;
+using roasweep::testing::pm_loop;
+using roasweep::testing::with_method;
 
 // Samples every dt of one run, as (t, x) rows.
 struct Trace {

@@ -7,6 +7,7 @@
 #include "engine/roa_search.h"
 #include "models/registry.h"
 #include "sweeps/run/data_files.h"
+#include "test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -32,13 +33,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace roasweep {
 namespace {
 
-std::shared_ptr<const ClosedLoop> pm_loop(const std::string& medium, double beta) {
-  static const FileDataSource data;
-  const ModelSpec& spec = find_model("pm_levitation");
-  ParamValues v = default_params(spec);
-  v.set_text("medium", medium);
-  return spec.build(v, data)->close(beta);
-}
+using roasweep::testing::pm_loop;
 
 RoaOptions roa_opts() {
   RoaOptions r;

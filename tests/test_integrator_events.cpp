@@ -20,7 +20,10 @@
 namespace roasweep {
 namespace {
 
+using roasweep::testing::full_horizon;
+using roasweep::testing::pm_loop;
 using roasweep::testing::pm_plant;
+using roasweep::testing::with_method;
 
 // ẋ = v, v̇ = −g_acc: a ball in free fall. Events: a mark when x rises above `mark_at`, and
 // (optionally) an impact at x = 0 that reverses v with restitution e.
@@ -67,27 +70,6 @@ std::shared_ptr<const pm::PmClosedLoop> default_loop() {
   return std::make_shared<pm::PmClosedLoop>(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, 1e-6).K);
 }
 
-// Seed 000 in vacuum at β = 1e-6, built through the registry.
-std::shared_ptr<const ClosedLoop> vacuum_loop() {
-  static const FileDataSource data;
-  const ModelSpec& spec = find_model("pm_levitation");
-  ParamValues v = default_params(spec);
-  v.set_text("medium", "vacuum");
-  return spec.build(v, data)->close(1e-6);
-}
-
-IntegratorOptions with_method(Method m) {
-  IntegratorOptions o;
-  o.method = m;
-  return o;
-}
-
-IntegratorOptions full_horizon(IntegratorOptions o) {
-  o.horizon_s = 5.0;
-  o.early_stop = false;
-  return o;
-}
-
 // ---------------------------------------------------------------------- stop events --
 
 // A displacement that starts beyond a stop surface (EventSpec::inside) ends at t = 0 with
@@ -105,7 +87,7 @@ TEST(IntegratorEvents, StartBeyondStopSurfaceEndsAtOnce) {
 
 // Stop events end the run on the surface (g = 0 to the root tolerance), at CVODE's time.
 TEST(IntegratorEvents, Dopri5StopsOnTheSurfaceAtCvodesTime) {
-  const auto loop = vacuum_loop();
+  const auto loop = pm_loop("vacuum", 1e-6);
   Integrator a, d;
   for (double x0 : {-3e-3, 3e-3}) {
     const RunResult ra = a.run_displacement(*loop, x0, with_method(Method::adams));
@@ -145,7 +127,7 @@ TEST(IntegratorEvents, SaturationRestartsAgreeWithPlainIntegration) {
 // Restart events: a saturating run crosses as many saturation corners on both paths; with
 // restarts off it counts none and still agrees.
 TEST(IntegratorEvents, Dopri5RestartsAtTheSaturationCornersAsCvodeDoes) {
-  const auto loop = vacuum_loop();
+  const auto loop = pm_loop("vacuum", 1e-6);
   Integrator a, d;
   for (double x0 : {1.2e-3, -1.2e-3}) {
     const RunResult ra = a.run_displacement(*loop, x0, full_horizon(with_method(Method::adams)));

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/error.h"
+#include "engine/integrator.h"
 
 #include "models/pm_levitation.h"
 #include "models/registry.h"
@@ -32,6 +33,27 @@ inline ParamValues pm_params() { return default_params(pm::spec()); }
 inline std::unique_ptr<System> pm_system(const ParamValues& v) {
   static FileDataSource data;
   return pm::spec().build(v, data);
+}
+
+// The seed 000 closed loop in `medium` (default parameters otherwise) at tuning beta.
+inline std::shared_ptr<const ClosedLoop> pm_loop(const std::string& medium, double beta) {
+  ParamValues v = pm_params();
+  v.set_text("medium", medium);
+  return pm_system(v)->close(beta);
+}
+
+// Default integrator options with another method.
+inline IntegratorOptions with_method(Method m) {
+  IntegratorOptions o;
+  o.method = m;
+  return o;
+}
+
+// The same options over the whole 5 s horizon, without the early stop.
+inline IntegratorOptions full_horizon(IntegratorOptions o) {
+  o.horizon_s = 5.0;
+  o.early_stop = false;
+  return o;
 }
 
 // Builds the default plant directly (shipped field data).
