@@ -26,6 +26,7 @@
 #include "engine/text.h"
 #include "sweeps/run/runner.h"
 #include "sweeps/schema/settings.h"
+#include "test_support.h"
 
 namespace roasweep {
 namespace {
@@ -447,6 +448,22 @@ TEST(DesignObjectiveTest, ObjectiveSettingsAreChecked) {
   st.analysis.kind = AnalysisKind::grid;
   EXPECT_THROW(apply_design_objective(st, "min_lost_displacement"), InputError);
   EXPECT_NO_THROW(apply_design_objective(st, "P"));
+}
+
+TEST(DesignObjectiveTest, CommandLineObjectiveMakesItsAnalysisTheDefault) {
+  // As in a config (above): `design --objective basin_fraction` takes --basin-samples without
+  // --analysis. The run is stopped by a later check (--tuning is refused by design), so the
+  // message shows the analysis flags were accepted; another analysis is still refused.
+  using testing::CommandResult, testing::roasweep_cmd, testing::run_command;
+  const CommandResult ok =
+      run_command(roasweep_cmd("design --objective basin_fraction --basin-samples 50 --tuning design"));
+  EXPECT_EQ(ok.status, 2) << ok.err;
+  EXPECT_EQ(ok.err.find("applies only to analysis"), std::string::npos) << ok.err;
+  EXPECT_NE(ok.err.find("--tuning"), std::string::npos) << ok.err;
+  const CommandResult other =
+      run_command(roasweep_cmd("design --objective basin_fraction --analysis grid"));
+  EXPECT_EQ(other.status, 2) << other.err;
+  EXPECT_NE(other.err.find("is measured by analysis = basin_fraction"), std::string::npos) << other.err;
 }
 
 TEST(DesignObjectiveTest, DesignedSweepPointCarriesTheObjectiveAndItsNature) {

@@ -262,7 +262,15 @@ int run_design(DesignCmd& c, const cli::App& sub, const ModelSpec& spec) {
     check_output_path(c.out, {}, "-o: ");
     remove_dead_temporaries(c.out);
   }
-  design_objective_info(c.design.objective, "--objective");  // checked before any simulation
+  const DesignObjectiveInfo& objective = design_objective_info(c.design.objective, "--objective");  // before any simulation
+  // An analysis objective makes the default analysis its own before the flags are checked, so
+  // that analysis's flags (--rays, --basin-samples, ...) apply without --analysis, as in a
+  // config; the replay line then carries the --analysis it implies.
+  if (objective.analysis != AnalysisKind::roa)
+    if (const Setting* a = find_setting(c.settings.table, "analysis", "analysis"); a && !c.settings.raw.count(a)) {
+      c.settings.raw[a] = analysis_name(objective.analysis);
+      c.settings.flag[a] = "--analysis";
+    }
   Configured conf = resolve_settings(c.settings, sub);
   refuse_design_tuning(conf.solve, "design", "leave --tuning out (this command designs; its options are --global-points, ...)");
   apply_design_objective(conf.solve, c.design.objective, "--objective");
