@@ -37,6 +37,10 @@ def test_design_agrees_with_the_cli_and_replays():
     assert ours["history"] == theirs["history"]
     assert ours["design"]["x_L_mm"] == theirs["design"]["x_L_mm"]
     assert ours["design"]["P_mm"] >= ours["tuned"]["P_mm"]
+    # The printed replay line is a command the CLI accepts (values such as soybean_oil as given).
+    assert "--medium soybean_oil" in ours["replay"]
+    replayed = json.loads(cli(*ours["replay"].split()[1:], "--json").stdout)
+    assert replayed["x_L_mm"] == ours["design"]["x_L_mm"]
     replay = roasweep.roa(medium="soybean_oil", gains=ours["gains"])
     assert replay["x_L_mm"] == ours["design"]["x_L_mm"]
     assert replay["x_H_mm"] == ours["design"]["x_H_mm"]
@@ -88,3 +92,19 @@ def test_design_for_the_certified_interval_agrees_with_the_cli():
     assert ours["objective"]["design"] >= ours["objective"]["tuned"] > 0
     with pytest.raises(ValueError, match="not one of"):
         roasweep.design(medium="vacuum", objective="area")
+
+
+@needs_design
+def test_design_for_an_analysis_objective_takes_its_settings_without_analysis():
+    # objective="basin_fraction" makes the default analysis basin_fraction, so basin_samples
+    # applies without analysis= (as `design --objective basin_fraction --basin-samples 50`:
+    # same JSON); the replay line carries the implied --analysis.
+    kw = dict(global_points=2, max_evaluations=6)
+    ours = roasweep.design(medium="vacuum", objective="basin_fraction", basin_samples=50, **kw)
+    theirs = json.loads(cli("design", "--json", "--medium", "vacuum", "--objective", "basin_fraction",
+                            "--basin-samples", "50", "--global-points", "2", "--max-evaluations", "6").stdout)
+    assert ours["objective"]["name"] == "basin_fraction"
+    assert ours["objective"] == theirs["objective"]
+    assert ours["history"] == theirs["history"]
+    assert 0 < ours["objective"]["design"] <= 1
+    assert "--analysis basin_fraction" in ours["replay"] and "--analysis basin_fraction" in theirs["replay"]

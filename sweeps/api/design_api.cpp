@@ -65,15 +65,22 @@ std::string design_json(const std::map<std::string, std::string>& settings) {
   const ModelSpec& spec = take_model(kv);
   DesignOptions d = take_design_options(kv);
   if (std::string v; take(kv, "objective", v)) d.objective = design_objective_info(v).name;
+  // As on the command line: an analysis objective makes the default analysis its own, so
+  // that analysis's keywords apply without analysis=.
+  if (const DesignObjectiveInfo& o = design_objective_info(d.objective); o.analysis != AnalysisKind::roa)
+    kv.emplace("analysis", analysis_name(o.analysis));
   Configured conf = configure_from_text(spec, kv);
   apply_design_objective(conf.solve, d.objective);
   FileDataSource data;
   const DesignReport r = design_point(spec, conf.params, data, conf.solve, d);
   std::string given;
-  for (const auto& [k, v] : kv)
-    if (!(spec.tuning && k == spec.tuning->name)) given += (given.empty() ? "--" : " --") + k + " " + v;
-  for (char& c : given)
-    if (c == '_') c = '-';
+  for (const auto& [k, v] : kv) {  // the flags of the replay line: keys dashed, values as given
+    if (spec.tuning && k == spec.tuning->name) continue;
+    std::string flag = k;
+    for (char& c : flag)
+      if (c == '_') c = '-';
+    given += (given.empty() ? "--" : " --") + flag + " " + v;
+  }
   return design_report_json(spec, conf, r, given).dump(2);
 }
 
