@@ -23,17 +23,10 @@ namespace {
 class Ce152System final : public System {
  public:
   Ce152System(Plant plant, bool fl) : plant_(std::move(plant)), fl_(fl) {}
-  std::vector<Quantity> derived() const override {
+  std::vector<double> derived() const override {
     const Params& p = plant_.p;
-    return {{"x_e", p.set_point_m, "m", "set position (from the coil's lower edge, up positive)",
-             1e3, "mm"},
-            {"y_e", p.sensor_gain_v_per_m * p.set_point_m + p.sensor_offset_v, "V",
-             "sensor voltage at the set position, (26d)", 1.0, "V"},
-            {"i_e", plant_.i_e, "A", "equilibrium current, (27a)", 1.0, "A"},
-            {"u_e", plant_.u_e, "V", "equilibrium control voltage R_L i_e/k_a", 1.0, "V"},
-            {"R_L", p.load_resistance_ohm(), "ohm", "R + R_s (1 + k_a k_s), (21b)", 1.0,
-             "ohm"},
-            {"a1", plant_.a1, "1/s^2", "d(vdot)/dx at the equilibrium", 1.0, "1/s^2"}};
+    return {p.set_point_m, p.sensor_gain_v_per_m * p.set_point_m + p.sensor_offset_v, plant_.i_e, plant_.u_e,
+            p.load_resistance_ohm(), plant_.a1};
   }
   std::shared_ptr<const ClosedLoop> close(double rho) const override {
     if (fl_) return std::make_shared<FlLqrLoop>(plant_, lqr_gain(plant_, rho));
@@ -77,6 +70,12 @@ ModelSpec make_spec() {
   ModelSpec s;
   s.name = "ce152";
   s.states = states();
+  s.derived = {{"x_e", "m", "set position (from the coil's lower edge, up positive)", 1e3, "mm"},
+               {"y_e", "V", "sensor voltage at the set position, (26d)", 1.0, "V"},
+               {"i_e", "A", "equilibrium current, (27a)", 1.0, "A"},
+               {"u_e", "V", "equilibrium control voltage R_L i_e/k_a", 1.0, "V"},
+               {"R_L", "ohm", "R + R_s (1 + k_a k_s), (21b)", 1.0, "ohm"},
+               {"a1", "1/s^2", "d(vdot)/dx at the equilibrium", 1.0, "1/s^2"}};
   s.summary = "CE152 solenoid levitation (first-principle model), LQR on the linearisation, optionally through exact feedback linearisation";
   s.source = "seed 003 (Dusek et al. 2023), eqs. (21), (25)-(27), Tables 1-4 (MerStat00)";
   s.build = &build;

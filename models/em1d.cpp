@@ -38,6 +38,7 @@ ModelSpec make_spec() {
   ModelSpec s;
   s.name = "em1d";
   s.states = em::lead_states();
+  s.derived = em::lead_derived();
   s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
   s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
   s.summary = "electromagnet levitating a ball (1-D), lead compensator on the nonlinear plant";

@@ -101,6 +101,7 @@ ModelSpec make_vertical() {
   ModelSpec s;
   s.name = "em2d-vertical";
   s.states = em::lead_states();
+  s.derived = em::lead_derived();
   s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
   s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
   s.summary = "two solenoids in series, vertical axis, seed lead compensator on the nonlinear plant";
@@ -128,6 +129,7 @@ ModelSpec make_horizontal() {
   ModelSpec s;
   s.name = "em2d-horizontal";
   s.states = em::lead_states();
+  s.derived = em::lead_derived();
   s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
   s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
   s.summary = "two solenoids, horizontal axis: coil 1 at constant current, coil 2 driven, seed lead compensator";

@@ -282,17 +282,9 @@ class LeadSystem final : public System {
   LeadSystem(const Plant& p, const Lead& l, const Drive& d) : plant_(p), lead_(l), drive_(d) {
     loop_ = std::make_shared<LeadLoop>(plant_, lead_, drive_);  // validates the drive limits
   }
-  std::vector<Quantity> derived() const override {
+  std::vector<double> derived() const override {
     const double abscissa = loop_->closed_loop_matrix().eigenvalues().real().maxCoeff();
-    return {{"x_e", plant_.set_point_m, "m", "set point", 1e3, "mm"},
-            {"i_e", plant_.i_e, "A", "equilibrium coil current", 1.0, "A"},
-            {"v_e", plant_.v_e, "V", "equilibrium drive voltage", 1.0, "V"},
-            {"a1", plant_.a1, "1/s^2", "d(xddot)/dx at the equilibrium", 1.0, "1/s^2"},
-            {"a3", plant_.a3, "m/(s^2*A)", "d(xddot)/di at the equilibrium", 1.0,
-             "m/(s^2*A)"},
-            {"spectral_abscissa", abscissa, "1/s",
-             "largest real part of the linearised closed-loop poles",
-             1.0, "1/s"}};
+    return {plant_.set_point_m, plant_.i_e, plant_.v_e, plant_.a1, plant_.a3, abscissa};
   }
   std::shared_ptr<const ClosedLoop> close(double) const override { return loop_; }
   std::vector<double> gains(double) const override {
@@ -372,6 +364,18 @@ const std::vector<StateSpec>& lead_states() {
       {"xi", "m*s", "lead compensator state (xi' = -p xi + e)", {}},
   };
   return s;
+}
+
+const std::vector<Quantity>& lead_derived() {
+  static const std::vector<Quantity> d = {
+      {"x_e", "m", "set point", 1e3, "mm"},
+      {"i_e", "A", "equilibrium coil current", 1.0, "A"},
+      {"v_e", "V", "equilibrium drive voltage", 1.0, "V"},
+      {"a1", "1/s^2", "d(xddot)/dx at the equilibrium", 1.0, "1/s^2"},
+      {"a3", "m/(s^2*A)", "d(xddot)/di at the equilibrium", 1.0, "m/(s^2*A)"},
+      {"spectral_abscissa", "1/s", "largest real part of the linearised closed-loop poles", 1.0, "1/s"},
+  };
+  return d;
 }
 
 std::vector<Setting> drive_params() {

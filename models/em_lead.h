@@ -83,6 +83,8 @@ struct Drive {
 
 // The state of the lead-compensated loops (em1d, em2d): (x, v_x, i, xi).
 const std::vector<StateSpec>& lead_states();
+// Their derived quantities (ModelSpec::derived; LeadSystem::derived() gives the values).
+const std::vector<Quantity>& lead_derived();
 
 class LeadLoop final : public ClosedLoop {
  public:

@@ -77,10 +77,10 @@ class DataSource {
   virtual const Table& table(const std::string& path) const = 0;
 };
 
-// A derived scalar reported with results (e.g. the equilibrium distance d).
+// A derived scalar reported with results (e.g. the equilibrium distance d), as the model
+// declares it (ModelSpec::derived); its value for a point is System::derived()'s.
 struct Quantity {
   std::string name;          // e.g. "d"
-  double value = 0;          // SI
   std::string unit;          // SI unit
   std::string help;
   double display_scale = 1;  // display value = value × display_scale
@@ -117,7 +117,8 @@ struct TuningSpec {
 class System {
  public:
   virtual ~System() = default;
-  virtual std::vector<Quantity> derived() const = 0;
+  // The values of the model's derived quantities (ModelSpec::derived, in its order), SI.
+  virtual std::vector<double> derived() const = 0;
   // The closed loop for a tuning value (ignored when the model has no tuning). Throws
   // InputError if that controller cannot be built (e.g. no stabilising LQR solution).
   virtual std::shared_ptr<const ClosedLoop> close(double tuning) const = 0;
@@ -174,6 +175,9 @@ struct ModelSpec {
   double line_si_per_unit = 1e-3;
   // The closed loop's state components (its loops report the same table).
   std::vector<StateSpec> states;
+  // The quantities every System of the model reports with results (System::derived()
+  // gives their values in this order): the columns of /derived, known without building.
+  std::vector<Quantity> derived;
   // Builds the system; throws InputError naming the parameter and value when invalid.
   std::unique_ptr<System> (*build)(const ParamValues&, const DataSource&) = nullptr;
   // ROA' search defaults suited to the model's scale (SI); unless stated, RoaOptions's.

@@ -22,11 +22,8 @@ namespace {
 class PmSystem final : public System {
  public:
   explicit PmSystem(Plant plant) : plant_(std::move(plant)) {}
-  std::vector<Quantity> derived() const override {
-    return {{"d", plant_.d, "m", "equilibrium distance from the magnet face, F_m(d)/m = g", 1e3, "mm"},
-            {"a1", plant_.a1, "1/s^2", "a'(0), slope of the magnetic acceleration, eq. (6b)", 1.0, "1/s^2"},
-            {"sigma", plant_.sigma, "1/s", "Stokes drag rate sigma = 9 eta / (2 rho r^2), eq. (4)", 1.0, "1/s"},
-            {"viscosity", plant_.p.viscosity_pa_s, "Pa*s", "dynamic viscosity of the medium", 1.0, "Pa*s"}};
+  std::vector<double> derived() const override {
+    return {plant_.d, plant_.a1, plant_.sigma, plant_.p.viscosity_pa_s};
   }
   std::optional<PaperRoa> paper_roa() const override {
     // Seed 000 §IV quotes ROA' at S = 81.62 mm/s, r = 0.5 mm, k = 1 (beta optimised).
@@ -131,6 +128,10 @@ ModelSpec make_spec() {
   ModelSpec s;
   s.name = "pm_levitation";
   s.states = states();
+  s.derived = {{"d", "m", "equilibrium distance from the magnet face, F_m(d)/m = g", 1e3, "mm"},
+               {"a1", "1/s^2", "a'(0), slope of the magnetic acceleration, eq. (6b)", 1.0, "1/s^2"},
+               {"sigma", "1/s", "Stokes drag rate sigma = 9 eta / (2 rho r^2), eq. (4)", 1.0, "1/s"},
+               {"viscosity", "Pa*s", "dynamic viscosity of the medium", 1.0, "Pa*s"}};
   s.summary = "permanent magnet on a slew-rate-limited linear servo, LQR + feedback linearisation";
   s.source = "seed 000 (Shariatmadari & Komaee), eqs. (1)-(11)";
   s.build = &build;

@@ -283,7 +283,7 @@ values = ["vacuum", "soybean_oil"]
   const SweepConfig cfg = parse_config(toml, "design_sweep.toml");
   ASSERT_TRUE(cfg.settings.design);
   EXPECT_EQ(cfg.settings.design_options.global_points, 16);
-  const ResultSchema schema = result_schema(*cfg.spec, {}, cfg.settings);
+  const ResultSchema schema = result_schema(*cfg.spec, cfg.settings);
   Integrator integ;
   const double tol = cfg.settings.roa.tol;
   for (std::size_t i = 0; i < cfg.points.size(); ++i) {
@@ -462,7 +462,7 @@ TEST(DesignObjectiveTest, DesignedSweepPointCarriesTheObjectiveAndItsNature) {
   EXPECT_EQ(r.design->objective_is, "lower_bound");
   EXPECT_EQ(r.design->objective_value, std::min(r.roa.certified->low, r.roa.certified->high));
   EXPECT_GE(r.design->objective_value, r.design->tuned_objective_value);
-  const ResultSchema schema = result_schema(pm(), r.derived, c.solve);
+  const ResultSchema schema = result_schema(pm(), c.solve);
   const nlohmann::ordered_json j = point_json(schema, PointView{pm(), c.params, c.solve, r});
   EXPECT_EQ(j.at("design_objective"), "certified");
   EXPECT_EQ(j.at("design_objective_is"), "lower_bound");

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -224,9 +225,34 @@ TEST(ModelParameters, BuildReadsEachParameterThroughItsRow) {
   v.set_text("medium", "corn_syrup");
   FileDataSource data;
   double sigma = std::nan("");
-  for (const Quantity& q : pm::spec().build(v, data)->derived())
-    if (q.name == "sigma") sigma = q.value;
+  const std::vector<double> derived = pm::spec().build(v, data)->derived();
+  for (std::size_t k = 0; k < pm::spec().derived.size(); ++k)
+    if (pm::spec().derived[k].name == "sigma") sigma = derived.at(k);
   EXPECT_NEAR(sigma, 9 * 1.3806 / (2 * 7800 * 1e-6), 1e-12 * sigma);
+}
+
+// The /derived columns come from ModelSpec::derived without building a model; every model's
+// System::derived() gives one finite value per declared quantity (source: the spec itself;
+// the values at the defaults are the models' own tests').
+TEST(ResultSchema, DerivedColumnsAreTheSpecsAndEverySystemFillsThem) {
+  FileDataSource data;
+  for (const ModelSpec* spec : models()) {
+    ASSERT_FALSE(spec->derived.empty()) << spec->name;
+    const std::vector<double> values = spec->build(default_params(*spec), data)->derived();
+    ASSERT_EQ(values.size(), spec->derived.size()) << spec->name;
+    std::set<std::string> names;
+    std::vector<const ResultColumn*> cols;
+    const ResultSchema schema = result_schema(*spec, default_settings(*spec));
+    for (const ResultColumn& c : schema.columns)
+      if (c.group == "derived") cols.push_back(&c);
+    ASSERT_EQ(cols.size(), values.size()) << spec->name;
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      EXPECT_TRUE(std::isfinite(values[k])) << spec->name << " " << spec->derived[k].name;
+      EXPECT_TRUE(names.insert(spec->derived[k].name).second) << spec->name << " " << spec->derived[k].name;
+      EXPECT_EQ(cols[k]->name, spec->derived[k].name);
+      EXPECT_EQ(cols[k]->description, spec->derived[k].help);
+    }
+  }
 }
 
 TEST(SettingsSchema, CrossSettingChecksNameBothSettings) {
@@ -256,7 +282,7 @@ TEST(ResultSchema, AColumnAddedThroughTheSchemaAloneReachesJsonHdf5InfoAndRegres
   const ModelSpec& spec = find_model("pm_levitation");
   Configured c = configure_from_text(spec, {{"beta", "1e-6"}, {"tol", "0.05"}});
   const PointResult r = solve_vacuum(spec, c.params, c.solve);
-  ResultSchema schema = result_schema(spec, r.derived, c.solve);
+  ResultSchema schema = result_schema(spec, c.solve);
   // The new quantity: the width of ROA', x_L + x_H, shown in mm, compared to 1e-6 m.
   ResultColumn w;
   w.name = "roa_width";
@@ -311,7 +337,7 @@ TEST(ResultSchema, EveryJsonKeyIsTheNameQualifiedByItsDisplayUnit) {
   const ModelSpec& spec = find_model("pm_levitation");
   const Configured c = configure_from_text(spec, {{"beta", "1e-6"}, {"tol", "0.05"}});
   const PointResult r = solve_vacuum(spec, c.params, c.solve);
-  const ResultSchema schema = result_schema(spec, r.derived, c.solve);
+  const ResultSchema schema = result_schema(spec, c.solve);
   const auto j = point_json(schema, PointView{spec, c.params, c.solve, r});
   for (const char* k : {"x_L_mm", "x_H_mm", "P_mm", "d_mm", "a1_per_s2", "settling_time_s", "wall_time_s", "beta"})
     EXPECT_TRUE(j.contains(k)) << k << " in " << j.dump();

@@ -12,6 +12,8 @@
 // depends on timing (kills are triggered by journal contents, not by clocks).
 #include "outputs/h5.h"
 #include "outputs/journal.h"
+#include "sweeps/run/data_files.h"
+#include "sweeps/run/run_results.h"
 #include "sweeps/run/runner.h"
 
 #include <gtest/gtest.h>
@@ -194,6 +196,39 @@ struct BadCase {
   std::string extra;      // extra CLI args ({DIR} = the temp dir)
   std::string expected;   // part of the message
 };
+
+// A run solves each point from the System its build check kept (one build per point): the
+// same records, to the bit, as a point built by its own job (the straightforward path).
+TEST(SweepPointsBuiltOnce, SolvingFromTheCheckedSystemGivesTheSameRecord) {
+  const SweepConfig cfg = parse_config(kSmallSweep, "small_sweep.toml");
+  FileDataSource data;
+  std::vector<std::shared_ptr<const System>> built;
+  check_points_buildable(cfg, data, &built);
+  ASSERT_EQ(built.size(), cfg.points.size());
+  const ResultSchema schema = sweep_schema(cfg);
+  Integrator integ;
+  for (std::size_t i : {std::size_t{0}, std::size_t{19}, std::size_t{20}, cfg.points.size() - 1}) {
+    SCOPED_TRACE(i);
+    ASSERT_NE(built[i], nullptr);
+    JournalRecord a = solve_sweep_point(cfg, schema, i, data, integ, built[i].get());
+    JournalRecord b = solve_sweep_point(cfg, schema, i, data, integ);
+    ASSERT_EQ(a.number("status", -1), kStatusOk) << a.text("error");
+    a.numbers.erase("wall_time");
+    b.numbers.erase("wall_time");
+    ASSERT_EQ(a.numbers.size(), b.numbers.size());
+    for (const auto& [key, value] : a.numbers) {
+      ASSERT_EQ(b.numbers.count(key), 1u) << key;
+      const double other = b.numbers.at(key);
+      EXPECT_TRUE(value == other || (std::isnan(value) && std::isnan(other))) << key << ": " << value << " vs " << other;
+    }
+    EXPECT_EQ(a.texts, b.texts);
+  }
+  // A point the model rejects (no equilibrium for so weak a magnet): an error, nothing kept.
+  const SweepConfig bad = parse_config(
+      "[sweep]\n[[sweep.axis]]\nkey = \"magnet_scale\"\nvalues = [1, 1e-6]\n", "bad.toml");
+  EXPECT_THROW(check_points_buildable(bad, data, &built), InputError);
+  EXPECT_TRUE(built.empty());
+}
 
 TEST(BadConfigs, ExitTwoWithAClearMessageAndTouchNoFile) {
   const std::string axis = "[sweep]\n[[sweep.axis]]\nkey = \"slew_rate_mm_per_s\"\nvalues = [50, 100]\n";

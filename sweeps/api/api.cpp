@@ -139,7 +139,7 @@ std::string roa_json(const std::map<std::string, std::string>& settings) {
   // A designed point runs its [analysis] at the designed controller (solve_design_point:
   // the analysis summary columns are the designed controller's, as `roa --tuning design`).
   const PointResult r = solve_any_point(*spec, conf.params, data, conf.solve, integ);
-  const ResultSchema schema = result_schema(*spec, r.derived, conf.solve);
+  const ResultSchema schema = result_schema(*spec, conf.solve);
   nlohmann::ordered_json j = point_json(schema, PointView{*spec, conf.params, conf.solve, r});
   if (conf.solve.analysis.kind != AnalysisKind::roa) {
     // The analysis's details (rays, cells, samples) as `slice --json` gives them for the
@@ -159,15 +159,8 @@ std::string result_columns_json(const std::map<std::string, std::string>& settin
   std::map<std::string, std::string> kv = settings;
   take_threads(kv);
   const auto [spec, conf] = configure_request(kv, nullptr, {});
-  std::vector<Quantity> derived;
-  try {
-    FileDataSource data;
-    derived = spec->build(conf.params, data)->derived();
-  } catch (const std::exception&) {
-    // roa_json reports the same error; the columns then have no derived rows.
-  }
   nlohmann::ordered_json cols = nlohmann::ordered_json::array();
-  for (const ResultColumn& c : result_schema(*spec, derived, conf.solve).columns) {
+  for (const ResultColumn& c : result_schema(*spec, conf.solve).columns) {
     if (!(c.views & kViewJson)) continue;
     nlohmann::ordered_json o;
     o["key"] = c.key();

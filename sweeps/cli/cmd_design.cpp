@@ -214,8 +214,8 @@ nlohmann::ordered_json design_report_json(const ModelSpec& spec, const Configure
                                           const std::string& given) {
   SolveSettings ds = conf.solve;
   ds.gains = r.gains;
-  const ResultSchema tuned_schema = result_schema(spec, r.tuned.derived, conf.solve);
-  const ResultSchema design_schema = result_schema(spec, r.design.derived, ds);
+  const ResultSchema tuned_schema = result_schema(spec, conf.solve);
+  const ResultSchema design_schema = result_schema(spec, ds);
   const PointView tv{spec, conf.params, conf.solve, r.tuned};
   const PointView dv{spec, conf.params, ds, r.design};
   const std::string replay = design_replay(spec, given, r.gains);

@@ -32,7 +32,7 @@ void add_roa_command(cli::App& app, std::function<int()>& action, const ModelSpe
       FileDataSource data;
       Integrator integ;
       const PointResult r = solve_any_point(spec, c.params, data, c.solve, integ);
-      const ResultSchema schema = result_schema(spec, r.derived, c.solve);
+      const ResultSchema schema = result_schema(spec, c.solve);
       const PointView v{spec, c.params, c.solve, r};
       if (cmd->json)
         std::cout << point_json(schema, v).dump(2) << "\n";

@@ -8,7 +8,6 @@
 #include "engine/text.h"
 #include "models/registry.h"
 #include "sweeps/cli/commands.h"
-#include "sweeps/run/data_files.h"
 #include "sweeps/schema/results_schema.h"
 
 namespace roasweep {
@@ -100,14 +99,7 @@ std::string tolerance_text(const ResultColumn& c) {
 }
 
 ResultSchema default_schema(const ModelSpec& spec) {
-  std::vector<Quantity> derived;
-  try {
-    FileDataSource data;
-    derived = spec.build(default_params(spec), data)->derived();
-  } catch (const std::exception&) {
-    // A model whose defaults do not build has no derived rows to show.
-  }
-  return result_schema(spec, derived, default_settings(spec));
+  return result_schema(spec, default_settings(spec));
 }
 
 // The keys of `roa --json` (README's table is this output).
@@ -144,14 +136,7 @@ void print_exit(std::ostream& os) {
 }
 
 void print_columns(const ModelSpec& spec, std::ostream& os) {
-  std::vector<Quantity> derived;
-  try {
-    FileDataSource data;
-    derived = spec.build(default_params(spec), data)->derived();
-  } catch (const std::exception&) {
-    // A model whose defaults do not build has no derived rows to show.
-  }
-  const ResultSchema schema = result_schema(spec, derived, default_settings(spec));
+  const ResultSchema schema = result_schema(spec, default_settings(spec));
   os << "| name | type | unit (SI) | shown in | where | regress default | meaning |\n"
         "| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const ResultColumn& c : schema.columns)

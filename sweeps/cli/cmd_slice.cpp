@@ -157,8 +157,8 @@ SliceSolved solve_slice(const ModelSpec& spec, const Configured& conf, int threa
   // The point as roa solves it (tuning, ROA'); the analysis runs below on all threads.
   SolveSettings st = conf.solve;
   st.analysis.kind = AnalysisKind::roa;
-  r.point = solve_point(spec, conf.params, data, st, integ);
   const auto system = spec.build(conf.params, data);
+  r.point = solve_point(spec, *system, conf.params, data, st, integ);
   r.loop = conf.solve.gains.empty() ? system->close(r.point.tuning) : system->close_gains(conf.solve.gains);
   // Runs classified as the ROA' search classifies them (undecided runs extended).
   r.run = run_analysis(*r.loop, conf.solve.analysis, classifying_options(conf.solve.integ, conf.solve.roa),
@@ -193,7 +193,7 @@ int run_slice(SliceCmd& c, const cli::App& sub, const ModelSpec& spec) {
   const PointResult& point = solved.point;
   const AnalysisRun& run = solved.run;
   const auto& loop = solved.loop;
-  const ResultSchema schema = result_schema(spec, point.derived, conf.solve);
+  const ResultSchema schema = result_schema(spec, conf.solve);
   const SliceOutput o{spec,          conf,         point,           schema, run, solved.layout, *loop,
                       solved.certified, solved.on_line, threads};
   if (c.out_given) {
@@ -230,7 +230,7 @@ int run_slice(SliceCmd& c, const cli::App& sub, const ModelSpec& spec) {
 std::string analysis_point_json(const ModelSpec& spec, const Configured& conf, int threads) {
   if (threads <= 0) threads = omp_get_max_threads();
   const SliceSolved solved = solve_slice(spec, conf, threads);
-  const ResultSchema schema = result_schema(spec, solved.point.derived, conf.solve);
+  const ResultSchema schema = result_schema(spec, conf.solve);
   const SliceOutput o{spec,          conf,         solved.point,    schema, solved.run, solved.layout, *solved.loop,
                       solved.certified, solved.on_line, threads};
   nlohmann::ordered_json j = point_json(schema, PointView{spec, conf.params, conf.solve, solved.point});

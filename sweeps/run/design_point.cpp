@@ -115,18 +115,22 @@ RoaOptions design_inner_roa(const RoaOptions& roa) {
 
 DesignReport design_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                           const SolveSettings& given, const DesignOptions& dopt) {
+  return design_point(spec, *spec.build(params, data), params, data, given, dopt);
+}
+
+DesignReport design_point(const ModelSpec& spec, const System& system, const ParamValues& params,
+                          const DataSource& data, const SolveSettings& given, const DesignOptions& dopt) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!given.gains.empty()) throw InputError("design: gains are given; the design chooses them (leave gains out)");
   SolveSettings st = given;
   apply_design_objective(st, dopt.objective);
   const std::string& objective = dopt.objective;
   const bool by_p = objective == "P";
-  const auto system = spec.build(params, data);
   DesignReport rep;
   rep.objective = objective;
   rep.threads = dopt.threads > 0 ? dopt.threads : omp_get_max_threads();
   Integrator integ;
-  rep.tuned = solve_point(spec, params, data, st, integ);
+  rep.tuned = solve_point(spec, system, params, data, st, integ);
   if (objective == "certified" && !rep.tuned.roa.certified)
     throw InputError("objective = certified: model " + spec.name + " proves no certified interval at this point");
   // Every candidate's basin fraction is measured in one box: the tuned controller's (its
@@ -136,7 +140,7 @@ DesignReport design_point(const ModelSpec& spec, const ParamValues& params, cons
     st.analysis.basin_low = rep.tuned.region->basin_box_low;
     st.analysis.basin_high = rep.tuned.region->basin_box_high;
   }
-  const std::optional<DesignSpace> space = system->design_space(rep.tuned.tunable ? rep.tuned.tuning : 0.0);
+  const std::optional<DesignSpace> space = system.design_space(rep.tuned.tunable ? rep.tuned.tuning : 0.0);
   if (!space) throw InputError("design: model " + spec.name + " has no controller design space");
   rep.space = *space;
 
@@ -153,10 +157,9 @@ DesignReport design_point(const ModelSpec& spec, const ParamValues& params, cons
     for (double f : {-1.0, -0.5, 0.5, 1.0}) {
       const double th = rep.tuned.tuning * std::pow(10.0, f);
       if (!(th > spec.tuning->min && th <= spec.tuning->max)) continue;
-      if (const auto sp = system->design_space(th)) pb.seeds.push_back(sp->start);
+      if (const auto sp = system.design_space(th)) pb.seeds.push_back(sp->start);
     }
-  const System& sys = *system;
-  pb.make = [&sys](const std::vector<double>& z) { return sys.close_gains(sys.design_gains(z)); };
+  pb.make = [&system](const std::vector<double>& z) { return system.close_gains(system.design_gains(z)); };
   if (!by_p) {
     pb.objective = objective_function(objective, st);
     pb.resolution = objective_resolution(objective, st, rep.tuned);
@@ -168,10 +171,10 @@ DesignReport design_point(const ModelSpec& spec, const ParamValues& params, cons
 
   rep.kept_tuned = rep.search.z == pb.start;
   const std::vector<double>& tuned_gains = rep.tuned.gains;
-  rep.gains = rep.kept_tuned ? tuned_gains : system->design_gains(rep.search.z);
+  rep.gains = rep.kept_tuned ? tuned_gains : system.design_gains(rep.search.z);
   SolveSettings ds = st;
   ds.gains = rep.gains;
-  rep.design = solve_point(spec, params, data, ds, integ);
+  rep.design = solve_point(spec, system, params, data, ds, integ);
   // Never worse than the tuned controller: a candidate that won on the inner search but not
   // on the full one (certified start, extended runs) gives way to the incumbent. A design
   // needs a feasible controller; the tuned one counts only when it is feasible.
@@ -184,7 +187,7 @@ DesignReport design_point(const ModelSpec& spec, const ParamValues& params, cons
     rep.fell_back = true;
     rep.gains = tuned_gains;
     ds.gains = rep.gains;
-    rep.design = solve_point(spec, params, data, ds, integ);
+    rep.design = solve_point(spec, system, params, data, ds, integ);
   }
   rep.tuned_objective = objective_value(objective, rep.tuned);
   rep.design_objective = objective_value(objective, rep.design);
@@ -216,9 +219,14 @@ void check_design_tolerances(const ClosedLoop& loop, const SolveSettings& st, In
 
 PointResult solve_design_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                                const SolveSettings& st, Integrator& integ) {
+  return solve_design_point(spec, *spec.build(params, data), params, data, st, integ);
+}
+
+PointResult solve_design_point(const ModelSpec& spec, const System& system, const ParamValues& params,
+                               const DataSource& data, const SolveSettings& st, Integrator& integ) {
   SolveSettings inner = st;
   inner.design = false;
-  const DesignReport rep = design_point(spec, params, data, inner, st.design_options);
+  const DesignReport rep = design_point(spec, system, params, data, inner, st.design_options);
   PointResult r = rep.design;
   DesignSummary d;
   d.objective = rep.objective;
@@ -242,17 +250,20 @@ PointResult solve_design_point(const ModelSpec& spec, const ParamValues& params,
   r.design = d;
   r.counts += rep.tuned.counts;
   r.counts += rep.search.counts;
-  {
-    const auto system = spec.build(params, data);
-    check_design_tolerances(*system->close_gains(rep.gains), st, integ, r);
-  }
+  check_design_tolerances(*system.close_gains(rep.gains), st, integ, r);
   r.wall_s = rep.wall_s;
   return r;
 }
 
 PointResult solve_any_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                             const SolveSettings& st, Integrator& integ) {
-  return st.design ? solve_design_point(spec, params, data, st, integ) : solve_point(spec, params, data, st, integ);
+  return solve_any_point(spec, *spec.build(params, data), params, data, st, integ);
+}
+
+PointResult solve_any_point(const ModelSpec& spec, const System& system, const ParamValues& params,
+                            const DataSource& data, const SolveSettings& st, Integrator& integ) {
+  return st.design ? solve_design_point(spec, system, params, data, st, integ)
+                   : solve_point(spec, system, params, data, st, integ);
 }
 
 void refuse_design_tuning(const SolveSettings& st, const std::string& command, const std::string& instead) {

@@ -55,6 +55,9 @@ struct DesignReport {
 // Throws InputError when the model has no design space or `settings.gains` is given.
 DesignReport design_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                           const SolveSettings& settings, const DesignOptions& options);
+// The same with the System spec.build(params, data) gave (not built again).
+DesignReport design_point(const ModelSpec& spec, const System& system, const ParamValues& params,
+                          const DataSource& data, const SolveSettings& settings, const DesignOptions& options);
 
 // A point whose controller is designed (SolveSettings::design): design_point with
 // `settings.design_options`, reported as the designed controller's PointResult (what
@@ -62,10 +65,16 @@ DesignReport design_point(const ModelSpec& spec, const ParamValues& params, cons
 // search's summary and the tolerance check; `counts` and `wall_s` are the whole design's.
 PointResult solve_design_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                                const SolveSettings& settings, Integrator& integ);
+PointResult solve_design_point(const ModelSpec& spec, const System& system, const ParamValues& params,
+                               const DataSource& data, const SolveSettings& settings, Integrator& integ);
 
 // solve_design_point when settings.design, else solve_point: what roa, run and Python roa call.
 PointResult solve_any_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                             const SolveSettings& settings, Integrator& integ);
+// The same with the System spec.build(params, data) gave (a sweep's points: built once, by
+// check_points_buildable).
+PointResult solve_any_point(const ModelSpec& spec, const System& system, const ParamValues& params,
+                            const DataSource& data, const SolveSettings& settings, Integrator& integ);
 
 // The check of a designed point: each decided boundary of `r` re-bisected from its bracket
 // on `loop` with the integrator's rtol, atol and the bisection tolerance ÷ 100 (no

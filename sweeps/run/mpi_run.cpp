@@ -110,7 +110,7 @@ void MpiDistributor::release_workers() {
 void mpi_worker(const SweepConfig& cfg) {
   FileDataSource data;
   Integrator integ;
-  const ResultSchema schema = sweep_schema(cfg, data);
+  const ResultSchema schema = sweep_schema(cfg);
   check(MPI_Send(nullptr, 0, MPI_CHAR, 0, kReady, MPI_COMM_WORLD), "MPI_Send");
   for (;;) {
     std::uint64_t i = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "engine/error.h"
 #include "engine/text.h"
@@ -121,18 +122,25 @@ SolveSettings default_settings(const ModelSpec& spec) {
 
 PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                         const SolveSettings& st, Integrator& integ) {
+  return solve_point(spec, *spec.build(params, data), params, data, st, integ);
+}
+
+PointResult solve_point(const ModelSpec& spec, const System& system, const ParamValues& params,
+                        const DataSource& data, const SolveSettings& st, Integrator& integ) {
   const auto t0 = std::chrono::steady_clock::now();
   PointResult pr;
-  const auto system = spec.build(params, data);
-  pr.derived = system->derived();
-  pr.paper = system->paper_roa();
+  pr.derived = system.derived();
+  if (pr.derived.size() != spec.derived.size())
+    throw std::logic_error("model " + spec.name + ": System::derived() gives " + std::to_string(pr.derived.size()) +
+                           " values for the " + std::to_string(spec.derived.size()) + " quantities of ModelSpec::derived");
+  pr.paper = system.paper_roa();
   const auto& tspec = spec.tuning;
   pr.tunable = tspec.has_value();
   // A tuning value the controller cannot be built for (e.g. no stabilising LQR solution)
   // is the user's input, named with its value.
   LoopFactory make = [&](double th) -> std::shared_ptr<const ClosedLoop> {
     try {
-      return system->close(th);
+      return system.close(th);
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
@@ -142,7 +150,7 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   };
   TuningResult tr;
   if (!st.gains.empty()) {  // the controller given by its gains: no tuning
-    const auto loop = system->close_gains(st.gains);
+    const auto loop = system.close_gains(st.gains);
     make = [loop](double) { return loop; };
     pr.tunable = false;
   }
@@ -159,7 +167,7 @@ PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const 
   pr.settling_s = tr.settling_s;
   pr.roa = tr.roa;
   pr.counts = tr.counts;
-  pr.gains = st.gains.empty() ? system->gains(tr.theta) : st.gains;
+  pr.gains = st.gains.empty() ? system.gains(tr.theta) : st.gains;
   if (!st.gains.empty()) pr.tuning = std::nan("");
   {
     const auto loop = make(tr.theta);

@@ -109,7 +109,7 @@ struct DesignSummary {
 };
 
 struct PointResult {
-  std::vector<Quantity> derived;
+  std::vector<double> derived;  // values of ModelSpec::derived, in its order (SI)
   bool tunable = false;
   bool optimized = false;      // the tuning parameter was optimised (not fixed)
   double tuning = 0.0;
@@ -134,6 +134,10 @@ struct PointResult {
 // result, not thrown.
 PointResult solve_point(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                         const SolveSettings& settings, Integrator& integ);
+// The same with the System spec.build(params, data) gave (built once by the caller, e.g. a
+// sweep's point check); `data` still serves the assumption perturbations' systems.
+PointResult solve_point(const ModelSpec& spec, const System& system, const ParamValues& params,
+                        const DataSource& data, const SolveSettings& settings, Integrator& integ);
 
 // SolveSettings as constructed (the project's defaults) with the model's scale: its ROA'
 // tolerance and scan (ModelSpec) and its tuning's search bounds (TuningSpec).

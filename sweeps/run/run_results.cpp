@@ -48,18 +48,7 @@ ResultDataset axis_dataset(const SweepAxis& a) {
 
 }  // namespace
 
-ResultSchema sweep_schema(const SweepConfig& cfg, const DataSource& data) {
-  std::vector<Quantity> derived;
-  for (const SweepPoint& p : cfg.points) {
-    try {
-      derived = cfg.spec->build(p.params, data)->derived();
-      break;
-    } catch (const std::exception&) {
-      // This point is reported as not evaluated; its derived quantities come from another.
-    }
-  }
-  return result_schema(*cfg.spec, derived, cfg.settings);
-}
+ResultSchema sweep_schema(const SweepConfig& cfg) { return result_schema(*cfg.spec, cfg.settings); }
 
 std::string config_fingerprint(const SweepConfig& cfg) {
   char b[16];

@@ -17,9 +17,9 @@ namespace roasweep {
 std::string utc_now();
 std::string host_name();
 
-// The schema of a sweep's points: the model's columns with the derived quantities of the
-// first point whose model builds (all points of one model report the same ones).
-ResultSchema sweep_schema(const SweepConfig& cfg, const DataSource& data);
+// The schema of a sweep's points: the model's columns (its derived quantities declared by
+// ModelSpec::derived, so no point is built for it) for the sweep's settings.
+ResultSchema sweep_schema(const SweepConfig& cfg);
 
 // Fingerprint of config text + model + program version: a journal resumes only its own.
 std::string config_fingerprint(const SweepConfig& cfg);

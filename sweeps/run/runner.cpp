@@ -116,17 +116,26 @@ void log_start(const SweepConfig& cfg, const RunOptions& opt, const RunPlan& p, 
   log << "\n";
 }
 
-// Computes the missing points, journaling each as it finishes. Returns the number of
-// points now done; throws OutputError when the journal cannot be written.
+// Computes the missing points, journaling each as it finishes, each from its System in
+// `built` (check_points_buildable's; empty: each point is built by its job), which is
+// released as its point is solved. Returns the number of points now done; throws
+// OutputError when the journal cannot be written.
 void compute_points(const SweepConfig& cfg, const ResultSchema& schema, const RunOptions& opt,
                     const RunPlan& p, const DataSource& data, JournalWriter& journal, JournalState& st,
-                    Progress& progress) {
+                    Progress& progress, std::vector<std::shared_ptr<const System>> built) {
   std::vector<std::size_t> todo;
   for (std::size_t i : p.selected)
     if (!st.results[i]) todo.push_back(i);
+  std::vector<std::shared_ptr<const System>> systems(todo.size());  // the points to do only
+  if (!built.empty())
+    for (std::size_t k = 0; k < todo.size(); ++k) systems[k] = std::move(built[todo[k]]);
+  built.clear();
   std::size_t journaled = p.selected.size() - todo.size();  // complete records in the journal
   SignalGuard guard;
-  auto job = [&](std::size_t k, Integrator& integ) { return solve_sweep_point(cfg, schema, todo[k], data, integ); };
+  auto job = [&](std::size_t k, Integrator& integ) {
+    const std::shared_ptr<const System> system = std::move(systems[k]);  // job k alone touches systems[k]
+    return solve_sweep_point(cfg, schema, todo[k], data, integ, system.get());
+  };
   auto done_job = [&](std::size_t k, JournalRecord rec) {
     const std::size_t i = todo[k];
     journal.append(JournalPoint{i, rec});  // throws on a write failure: the run stops
@@ -211,7 +220,7 @@ int finished_status(const std::string& out) {
 }  // namespace
 
 JournalRecord solve_sweep_point(const SweepConfig& cfg, const ResultSchema& schema, std::size_t index,
-                                const DataSource& data, Integrator& integ) {
+                                const DataSource& data, Integrator& integ, const System* system) {
   const SweepPoint& pt = cfg.points.at(index);
   SolveSettings st = cfg.settings;
   if (pt.fixed_tuning) {
@@ -221,7 +230,8 @@ JournalRecord solve_sweep_point(const SweepConfig& cfg, const ResultSchema& sche
   st.design_options.threads = 1;  // a designed point is one job: the sweep's threads run the points
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const PointResult r = solve_any_point(*cfg.spec, pt.params, data, st, integ);
+    const PointResult r = system ? solve_any_point(*cfg.spec, *system, pt.params, data, st, integ)
+                                 : solve_any_point(*cfg.spec, pt.params, data, st, integ);
     return record_of(schema, PointView{*cfg.spec, pt.params, st, r});
   } catch (const std::exception& e) {
     // The point is recorded as not evaluated; the sweep goes on.
@@ -232,8 +242,11 @@ JournalRecord solve_sweep_point(const SweepConfig& cfg, const ResultSchema& sche
 
 int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) {
   FileDataSource data;
-  check_points_buildable(cfg, data);
-  const ResultSchema schema = sweep_schema(cfg, data);
+  // Each point built once: here, and solved from that System below (a dry run solves
+  // nothing; MPI workers build their points themselves).
+  std::vector<std::shared_ptr<const System>> built;
+  check_points_buildable(cfg, data, opt.dry_run || opt.distributor ? nullptr : &built);
+  const ResultSchema schema = sweep_schema(cfg);
   const RunPlan p = plan_run(cfg, opt);
   // The whole run's work, refused above [simulation] max_simulations (each point's own
   // estimate was checked with the settings).
@@ -271,7 +284,7 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log) 
   for (std::size_t i : p.selected) resumed += st.results[i].has_value();
   log_start(cfg, opt, p, resumed, log);
   Progress progress(log, p.selected.size(), resumed, !opt.quiet, ::isatty(STDERR_FILENO) == 1, opt.progress_every_s);
-  compute_points(cfg, schema, opt, p, data, *journal, st, progress);
+  compute_points(cfg, schema, opt, p, data, *journal, st, progress, std::move(built));
   std::size_t done = 0;
   for (std::size_t i : p.selected) done += st.results[i].has_value();
   progress.finish();

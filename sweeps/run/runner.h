@@ -77,8 +77,9 @@ int run_sweep(const SweepConfig& cfg, const RunOptions& opt, std::ostream& log);
 
 // The journal record of point `index` of cfg (what run_sweep journals and writes), through
 // the run's result schema (sweeps/run/run_results.h sweep_schema): a point the model cannot
-// evaluate is recorded with status 16 and its message, never thrown.
+// evaluate is recorded with status 16 and its message, never thrown. `system`: the point's
+// System as check_points_buildable built it (null: built here).
 JournalRecord solve_sweep_point(const SweepConfig& cfg, const ResultSchema& schema, std::size_t index,
-                                const DataSource& data, Integrator& integ);
+                                const DataSource& data, Integrator& integ, const System* system = nullptr);
 
 }  // namespace roasweep

@@ -14,6 +14,7 @@
 #pragma once
 #include <cstddef>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -70,8 +71,11 @@ SweepConfig parse_config(const std::string& text, const std::string& path);
 // Reads `path` and parses it. Throws InputError (also when the file cannot be read).
 SweepConfig load_config(const std::string& path);
 // Builds the model for every point (no simulation) and reports the first point the model
-// rejects, naming the axis line and the point's values. Throws InputError.
-void check_points_buildable(const SweepConfig& cfg, const DataSource& data);
+// rejects, naming the axis line and the point's values. Throws InputError. With `built`,
+// keeps each point's System there (indexed as cfg.points) for the run to solve it from,
+// so a point is built once.
+void check_points_buildable(const SweepConfig& cfg, const DataSource& data,
+                            std::vector<std::shared_ptr<const System>>* built = nullptr);
 
 // Axis expansion, exposed for tests. Linear: start + (stop-start) i/(n-1), endpoints exact;
 // log: geometric from start to stop (both > 0), endpoints exact; n = 1 gives {start}.

@@ -47,7 +47,9 @@ std::string base_error_place(const SweepConfig& cfg, const std::string& error) {
 
 }  // namespace
 
-void check_points_buildable(const SweepConfig& cfg, const DataSource& data) {
+void check_points_buildable(const SweepConfig& cfg, const DataSource& data,
+                            std::vector<std::shared_ptr<const System>>* built) {
+  if (built) built->clear();  // filled only when every point builds
   const ModelSpec& spec = *cfg.spec;
   // The base parameters alone, then each distinct axis value alone over them: an error
   // there is the value's own and is reported at its axis, unless the base alone fails the
@@ -79,6 +81,7 @@ void check_points_buildable(const SweepConfig& cfg, const DataSource& data) {
   // Every point, over all threads (a 10^6-point dry run is a build per point); the error
   // reported is the first failing point's, as a serial loop would report it.
   const long n = static_cast<long>(cfg.points.size());
+  if (built) built->resize(cfg.points.size());
   std::atomic<long> first_bad{n};
   std::mutex mu;
   std::exception_ptr bad;
@@ -86,7 +89,8 @@ void check_points_buildable(const SweepConfig& cfg, const DataSource& data) {
   for (long i = 0; i < n; ++i) {
     if (i > first_bad.load(std::memory_order_relaxed)) continue;
     try {
-      spec.build(cfg.points[static_cast<std::size_t>(i)].params, data);
+      std::shared_ptr<const System> system = spec.build(cfg.points[static_cast<std::size_t>(i)].params, data);
+      if (built) (*built)[static_cast<std::size_t>(i)] = std::move(system);  // each thread its own elements
     } catch (...) {  // no exception may leave the parallel region
       const std::lock_guard<std::mutex> lock(mu);
       if (i < first_bad.load()) {
@@ -96,6 +100,7 @@ void check_points_buildable(const SweepConfig& cfg, const DataSource& data) {
     }
   }
   if (first_bad.load() < n) {
+    if (built) built->clear();
     const SweepPoint& p = cfg.points[static_cast<std::size_t>(first_bad.load())];
     std::string bad_error;
     try {

@@ -24,12 +24,6 @@ const ResultColumn* ResultSchema::find(const std::string& name) const {
 
 namespace {
 
-const Quantity* find_derived(const PointResult& r, const std::string& name) {
-  for (const Quantity& q : r.derived)
-    if (q.name == name) return &q;
-  return nullptr;
-}
-
 // The model name and its text parameters (medium, controller, ...).
 void input_columns(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
   ResultColumn m;
@@ -59,9 +53,10 @@ void input_columns(const ModelSpec& spec, std::vector<ResultColumn>& cols) {
   }
 }
 
-// The model's own quantities (System::derived()), in /derived.
+// The model's own quantities (ModelSpec::derived, values System::derived()), in /derived.
 void derived_columns(const std::vector<Quantity>& derived, std::vector<ResultColumn>& cols) {
-  for (const Quantity& q : derived) {
+  for (std::size_t k = 0; k < derived.size(); ++k) {
+    const Quantity& q = derived[k];
     ResultColumn c;
     c.name = q.name;
     c.group = "derived";
@@ -69,15 +64,12 @@ void derived_columns(const std::vector<Quantity>& derived, std::vector<ResultCol
     c.display_unit = q.display_unit;
     c.display_per_si = q.display_scale;
     c.description = q.help;
-    c.number = [name = q.name](const PointView& v) {
-      const Quantity* d = find_derived(v.result, name);
-      return d ? d->value : NAN;
-    };
+    c.number = [k](const PointView& v) { return k < v.result.derived.size() ? v.result.derived[k] : NAN; };
     c.regress_rel = 1e-9;
     c.label = q.name;
-    c.text_view = [name = q.name](const PointView& v) {
-      const Quantity* d = find_derived(v.result, name);
-      return d ? fmt_num(d->value * d->display_scale, "%.6g") + " " + d->display_unit : std::string("-");
+    c.text_view = [k, scale = q.display_scale, unit = q.display_unit](const PointView& v) {
+      return k < v.result.derived.size() ? fmt_num(v.result.derived[k] * scale, "%.6g") + " " + unit
+                                         : std::string("-");
     };
     cols.push_back(c);
   }
@@ -173,11 +165,10 @@ void run_columns(std::vector<ResultColumn>& cols) {
 
 }  // namespace
 
-ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& derived,
-                           const SolveSettings& st) {
+ResultSchema result_schema(const ModelSpec& spec, const SolveSettings& st) {
   std::vector<ResultColumn> cols;
   input_columns(spec, cols);
-  derived_columns(derived, cols);
+  derived_columns(spec.derived, cols);
   if (spec.tuning) tuning_columns(*spec.tuning, cols);
   gains_column(spec, cols);
   roa_columns(spec, st, cols);

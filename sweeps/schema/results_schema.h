@@ -5,7 +5,7 @@
 // record, the HDF5 results file (dataset, units and the metadata attributes `regress` and
 // `info` read back), `roa --json`, `roa`'s text and `simulate` iterate this table; none of
 // them lists a quantity by hand. Adding a quantity is adding a row here (or, for a model's
-// own quantity, a Quantity in its System::derived()).
+// own quantity, a Quantity in its ModelSpec::derived with its value in System::derived()).
 #pragma once
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -82,10 +82,8 @@ struct ResultSchema {
   const ResultColumn* find(const std::string& name) const;
 };
 
-// The columns of every point of `spec`'s results; `derived` gives the model's derived
-// quantities (names, units, help; values ignored), e.g. System::derived() of any point.
-ResultSchema result_schema(const ModelSpec& spec, const std::vector<Quantity>& derived,
-                           const SolveSettings& settings);
+// The columns of every point of `spec`'s results (its derived quantities: ModelSpec::derived).
+ResultSchema result_schema(const ModelSpec& spec, const SolveSettings& settings);
 
 // ---- views ------------------------------------------------------------------------------
 
