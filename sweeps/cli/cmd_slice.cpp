@@ -120,20 +120,7 @@ RegionFile region_file(const SliceOutput& o, const ClosedLoop& loop, const Slice
     }
   }
   set_state(f, loop);
-  RegionResults r;
-  if (o.run.slice) r.slice = &*o.run.slice;
-  if (o.run.grid) r.grid = &*o.run.grid;
-  if (o.run.min_displacement) r.min_displacement = &*o.run.min_displacement;
-  if (o.run.basin) r.basin = &*o.run.basin;
-  if (o.on_line && (o.run.slice || o.run.grid)) {
-    r.line.roa_x_L = o.point.roa.low.boundary;
-    r.line.roa_x_H = o.point.roa.high.boundary;
-    if (o.certified) {
-      r.line.certified_low = o.certified->low;
-      r.line.certified_high = o.certified->high;
-    }
-  }
-  add_region_groups(f, r);
+  add_region_groups(f, region_results(o));
   return f;
 }
 

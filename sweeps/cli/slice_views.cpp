@@ -1,6 +1,7 @@
 #include "sweeps/cli/slice_views.h"
 
 #include <cmath>
+#include <map>
 #include <utility>
 
 #include "engine/interval.h"
@@ -16,12 +17,6 @@ std::string milli_down(double si) { return fixed_toward_zero(mul_down(si, 1e3), 
 
 std::string mu(const StateLayout& l, int c) { return milli_unit(l.units[static_cast<std::size_t>(c)]); }
 const std::string& nm(const StateLayout& l, int c) { return l.names[static_cast<std::size_t>(c)]; }
-
-nlohmann::ordered_json counts_json(const OutcomeCounts& c) {
-  nlohmann::ordered_json o = nlohmann::ordered_json::object();
-  for (int i = 0; i < kNumOutcomes; ++i) o[std::string(outcome_name(static_cast<Outcome>(i)))] = c.n[i];
-  return o;
-}
 
 std::string counts_text(const OutcomeCounts& c) {
   std::string oc;
@@ -223,184 +218,52 @@ void print_basin_text(const SliceOutput& o, const BasinResult& b, std::ostream& 
   line(os, "simulations", counts_text(b.counts));
 }
 
-nlohmann::ordered_json slice_json(const SliceOutput& o, const RaySlice& s) {
-  const StateLayout& l = o.layout;
-  auto unit_key = [&](const std::string& n, int c) { return qualified_key(n, mu(l, c)); };
-  const int a = s.plane.comp_a, b = s.plane.comp_b;
-  nlohmann::ordered_json v;
-  v["plane"] = {nm(l, a), nm(l, b)};
-  v["units"] = {mu(l, a), mu(l, b)};
-  v["scales"] = {milli(s.plane.scale_a), milli(s.plane.scale_b)};
-  v["rays"] = s.ray.size();
-  std::vector<double> radius, ba, bb;
-  std::vector<std::string> outcome, flags;
-  for (std::size_t k = 0; k < s.ray.size(); ++k) {
-    radius.push_back(s.ray[k].radius);
-    outcome.emplace_back(outcome_name(s.ray[k].outcome));
-    flags.push_back(ray_flags_text(s.ray[k].flags));
-    ba.push_back(milli(s.boundary_a[k]));
-    bb.push_back(milli(s.boundary_b[k]));
+// What the JSON view states beyond the region file (JsonForm::given keys of the region
+// schema): how a box was chosen, and the command lines that replay a boundary point.
+std::map<std::string, nlohmann::ordered_json> given_keys(const SliceOutput& o, const std::string& group) {
+  std::map<std::string, nlohmann::ordered_json> g;
+  if (group == "grid") g["box_from_point"] = o.run.plan.grid_box_default;
+  if (group == "basin") {
+    g["box_from_point"] = o.run.plan.basin_box_default;
+    g["box_clips_roa"] = o.run.summary.region_limited;
   }
-  v["angle_rad"] = s.angle;
-  v["radius"] = radius;
-  v["outcome"] = outcome;
-  v["flags"] = flags;
-  v[unit_key("boundary_" + nm(l, a), a)] = ba;
-  v[unit_key("boundary_" + nm(l, b), b)] = bb;
-  const auto [plus, minus] = axis_rays(s);
-  if (!std::isnan(plus)) {
-    v[unit_key("ray_plus_" + nm(l, a), a)] = milli(plus);
-    v[unit_key("ray_minus_" + nm(l, a), a)] = milli(minus);
-  }
-  v[qualified_key("area", mu(l, a) + "*" + mu(l, b))] = s.area() * 1e6;
-  v["area_scaled"] = s.area_scaled();
-  long lim = 0;
-  std::vector<int> limited;
-  for (const RayResult& r : s.ray) {
-    limited.push_back((r.flags & kRayLimited) ? 1 : 0);
-    lim += limited.back();
-  }
-  v["limited"] = limited;
-  v["area_kind"] = lim ? "lower_bound" : "boundary";
-  if (o.certified) {
-    v[unit_key("certified_low", a)] = mul_down(o.certified->low, 1e3);
-    v[unit_key("certified_high", a)] = mul_down(o.certified->high, 1e3);
-  }
-  v["simulations"] = s.counts.total();
-  v["outcomes"] = counts_json(s.counts);
-  return v;
-}
-
-nlohmann::ordered_json grid_json(const SliceOutput& o, const GridSlice& g) {
-  const StateLayout& l = o.layout;
-  auto unit_key = [&](const std::string& n, int c) { return qualified_key(n, mu(l, c)); };
-  const int a = g.opt.plane.comp_a, b = g.opt.plane.comp_b;
-  const std::string au = mu(l, a) + "*" + mu(l, b);
-  nlohmann::ordered_json v;
-  v["plane"] = {nm(l, a), nm(l, b)};
-  v["units"] = {mu(l, a), mu(l, b)};
-  v["box"] = {milli(g.opt.a_lo), milli(g.opt.a_hi), milli(g.opt.b_lo), milli(g.opt.b_hi)};
-  v["coarse"] = g.opt.coarse;
-  v["levels"] = g.opt.levels;
-  v["n"] = g.n;
-  v["rounds"] = g.rounds;
-  v["vertices"] = g.point_outcome.size();
-  v["leaves"] = g.leaves.size();
-  long boundary = 0;
-  for (const GridCell& c : g.leaves) boundary += c.boundary;
-  v["boundary_leaves"] = boundary;
-  v["box_from_point"] = o.run.plan.grid_box_default;
-  v["clipped_vertices"] = g.clipped_vertices();
-  {
-    std::vector<double> pa, pb, alo, ahi, blo, bhi;
-    std::vector<std::string> po, lo;
-    std::vector<int> lb;
-    for (std::size_t k = 0; k < g.point_i.size(); ++k) {
-      pa.push_back(milli(g.a_of(g.point_i[k])));
-      pb.push_back(milli(g.b_of(g.point_j[k])));
-      po.emplace_back(outcome_name(g.point_outcome[k]));
-    }
-    for (const GridCell& c : g.leaves) {
-      alo.push_back(milli(g.a_of(c.i)));
-      ahi.push_back(milli(g.a_of(c.i + c.size)));
-      blo.push_back(milli(g.b_of(c.j)));
-      bhi.push_back(milli(g.b_of(c.j + c.size)));
-      lo.emplace_back(c.outcome >= 0 ? outcome_name(static_cast<Outcome>(c.outcome)) : "mixed");
-      lb.push_back(c.boundary ? 1 : 0);
-    }
-    v[unit_key("vertex_" + nm(l, a), a)] = pa;
-    v[unit_key("vertex_" + nm(l, b), b)] = pb;
-    v["vertex_outcome"] = po;
-    v[unit_key("cell_" + nm(l, a) + "_low", a)] = alo;
-    v[unit_key("cell_" + nm(l, a) + "_high", a)] = ahi;
-    v[unit_key("cell_" + nm(l, b) + "_low", b)] = blo;
-    v[unit_key("cell_" + nm(l, b) + "_high", b)] = bhi;
-    v["cell_outcome"] = lo;
-    v["cell_boundary"] = lb;
-  }
-  v["area_kind"] = g.clipped_vertices() ? "lower_bound" : "boundary";
-  v[qualified_key("area", au)] = g.area_estimate() * 1e6;
-  v[qualified_key("area_inner", au)] = g.area_inner() * 1e6;
-  v[qualified_key("area_outer", au)] = g.area_outer() * 1e6;
-  v["simulations"] = g.counts.total();
-  v["outcomes"] = counts_json(g.counts);
-  return v;
-}
-
-nlohmann::ordered_json min_displacement_json(const SliceOutput& o, const MinDisplacement& m) {
-  const StateLayout& l = o.layout;
-  auto unit_key = [&](const std::string& n, int c) { return qualified_key(n, mu(l, c)); };
-  nlohmann::ordered_json v;
-  v["directions"] = m.directions();
-  v["min_radius"] = m.min_radius;
-  v["min_radius_kind"] = (m.min_ray.flags & kRayLimited) ? "lower_bound" : "upper_bound";
-  v["sampled_min_radius"] = m.sample_min_radius;
-  v["argmin"] = m.argmin;
-  v["min_refined"] = m.min_refined;
-  if (m.argmin >= 0) {
-    v["outcome"] = std::string(outcome_name(m.min_ray.outcome));
-    nlohmann::ordered_json off, st;
-    std::vector<double> x(m.min_offset.size());
-    o.loop.offset_state(m.min_offset.data(), x.data());
-    for (int i = 0; i < m.dim; ++i) {
-      off[unit_key(nm(l, i), i)] = milli(m.min_offset[static_cast<std::size_t>(i)]);
-      st[unit_key(nm(l, i), i)] = milli(x[static_cast<std::size_t>(i)]);
-    }
-    v["min_offset"] = off;
-    v["min_state"] = st;
-    v["replay_converges"] = replay_text(o.loop, l, m.min_offset);
+  if (group == "min_displacement" && o.run.min_displacement && o.run.min_displacement->argmin >= 0) {
+    const MinDisplacement& m = *o.run.min_displacement;
+    g["replay_converges"] = replay_text(o.loop, o.layout, m.min_offset);
     if (std::isfinite(m.min_ray.lost) && m.min_radius > 0) {
       std::vector<double> lost(m.min_offset.size());
       for (std::size_t i = 0; i < lost.size(); ++i) lost[i] = m.min_offset[i] * (m.min_ray.lost / m.min_radius);
-      v["replay_lost"] = replay_text(o.loop, l, lost);
+      g["replay_lost"] = replay_text(o.loop, o.layout, lost);
     }
   }
-  nlohmann::ordered_json refined = nlohmann::ordered_json::array();
-  for (const RefinedDirection& d : m.refined)
-    refined.push_back({{"start", d.start}, {"radius", d.ray.radius}, {"moves", d.moves}, {"step_rad", d.step},
-                       {"converged", d.converged}, {"simulations", d.counts.total()}});
-  v["refined"] = refined;
-  nlohmann::ordered_json sc;
-  for (int i = 0; i < m.dim; ++i) sc[unit_key(nm(l, i), i)] = milli(m.opt.scales[static_cast<std::size_t>(i)]);
-  v["scales"] = sc;
-  v["simulations"] = m.counts.total();
-  v["outcomes"] = counts_json(m.counts);
-  return v;
-}
-
-nlohmann::ordered_json basin_json(const SliceOutput& o, const BasinResult& b) {
-  const StateLayout& l = o.layout;
-  auto unit_key = [&](const std::string& n, int c) { return qualified_key(n, mu(l, c)); };
-  nlohmann::ordered_json v, lo, hi;
-  for (std::size_t i = 0; i < b.opt.low.size(); ++i) {
-    lo[unit_key(nm(l, static_cast<int>(i)), static_cast<int>(i))] = milli(b.opt.low[i]);
-    hi[unit_key(nm(l, static_cast<int>(i)), static_cast<int>(i))] = milli(b.opt.high[i]);
-  }
-  v["low"] = lo;
-  v["high"] = hi;
-  v["box_from_point"] = o.run.plan.basin_box_default;
-  v["box_clips_roa"] = o.run.summary.region_limited;
-  v["samples"] = b.samples();
-  v["seed"] = b.opt.seed;
-  v["converged"] = b.converged();
-  v["fraction"] = b.fraction();
-  v["ci_low"] = b.wilson_low();
-  v["ci_high"] = b.wilson_high();
-  std::vector<std::string> so;
-  for (Outcome oc : b.outcome) so.emplace_back(outcome_name(oc));
-  v["sample_outcome"] = so;
-  v["outcomes"] = counts_json(b.counts);
-  return v;
+  return g;
 }
 
 }  // namespace
 
+RegionResults region_results(const SliceOutput& o) {
+  RegionResults r;
+  if (o.run.slice) r.slice = &*o.run.slice;
+  if (o.run.grid) r.grid = &*o.run.grid;
+  if (o.run.min_displacement) r.min_displacement = &*o.run.min_displacement;
+  if (o.run.basin) r.basin = &*o.run.basin;
+  if (o.on_line && (o.run.slice || o.run.grid)) {
+    r.line.roa_x_L = o.point.roa.low.boundary;
+    r.line.roa_x_H = o.point.roa.high.boundary;
+    if (o.certified) {
+      r.line.certified_low = o.certified->low;
+      r.line.certified_high = o.certified->high;
+    }
+  }
+  return r;
+}
+
 nlohmann::ordered_json analysis_json(const SliceOutput& o) {
+  RegionFile f;
+  set_state(f, o.loop);
   nlohmann::ordered_json j;
-  if (o.run.slice) j["slice"] = slice_json(o, *o.run.slice);
-  if (o.run.grid) j["grid"] = grid_json(o, *o.run.grid);
-  if (o.run.min_displacement) j["min_displacement"] = min_displacement_json(o, *o.run.min_displacement);
-  if (o.run.basin) j["basin"] = basin_json(o, *o.run.basin);
+  for (const RegionView& v : region_views(f, region_results(o)))
+    j[v.group.name] = region_json(v, f, given_keys(o, v.group.name));
   return j;
 }
 

@@ -1,11 +1,14 @@
 #include "sweeps/schema/region_schema.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 #include "engine/error.h"
+#include "engine/interval.h"
 #include "engine/outcome.h"
 #include "engine/text.h"
+#include "sweeps/run/analysis.h"
 
 namespace roasweep {
 
@@ -13,10 +16,20 @@ namespace {
 
 using h5::DType;
 
-// A group being built: attributes and columns in the order they are added.
+// A group being built: attributes and columns in the order they are added, and the keys of
+// its JSON view in theirs.
 struct Group {
   RegionGroup group;
+  std::vector<RegionJsonKey> json;
   explicit Group(std::string name) { group.name = std::move(name); }
+  void key(std::string k, std::vector<std::string> sources, JsonForm form = JsonForm::value) {
+    json.push_back(RegionJsonKey{std::move(k), std::move(sources), form, {}});
+  }
+  void fixed(std::string k, nlohmann::ordered_json v) {
+    json.push_back(RegionJsonKey{std::move(k), {}, JsonForm::fixed, std::move(v)});
+  }
+  void given(std::string k) { json.push_back(RegionJsonKey{std::move(k), {}, JsonForm::given, {}}); }
+  RegionView view() { return RegionView{std::move(group), std::move(json)}; }
   void attr(const std::string& name, const std::string& v) { group.attrs.push_back(ResultAttr::txt(name, v)); }
   void attr(const std::string& name, const char* v) { attr(name, std::string(v)); }
   void attr(const std::string& name, double v) { group.attrs.push_back(ResultAttr::real(name, v)); }
@@ -35,6 +48,17 @@ struct Group {
     if (!std::isnan(v)) put(name, {}, {v}, DType::f64, units, desc);
   }
 };
+
+// The JSON key of a quantity of state component c, in thousandths of its SI unit ("boundary_x_mm").
+std::string milli_key(const RegionFile& f, const std::string& name, int c) {
+  return qualified_key(name, milli_unit(f.state_units[static_cast<std::size_t>(c)]));
+}
+const std::string& state_name(const RegionFile& f, int c) { return f.state_names[static_cast<std::size_t>(c)]; }
+// An area's JSON key in thousandths of both components' units ("area_mm*mm/s").
+std::string area_key(const RegionFile& f, const std::string& name, int a, int b) {
+  return qualified_key(name, milli_unit(f.state_units[static_cast<std::size_t>(a)]) + "*" +
+                                 milli_unit(f.state_units[static_cast<std::size_t>(b)]));
+}
 
 template <class T>
 std::vector<double> as_doubles(const std::vector<T>& v) {
@@ -99,7 +123,7 @@ void put_components(Group& g, const RegionFile& f, int a, int b) {
                                       f.state_units[static_cast<std::size_t>(b)]);
 }
 
-RegionGroup slice_group(const RegionFile& f, const RaySlice& s, const SliceLine& line) {
+RegionView slice_group(const RegionFile& f, const RaySlice& s, const SliceLine& line) {
   Group g("slice");
   const int a = s.plane.comp_a, b = s.plane.comp_b;
   const std::string ua = f.state_units[static_cast<std::size_t>(a)], ub = f.state_units[static_cast<std::size_t>(b)];
@@ -139,10 +163,34 @@ RegionGroup slice_group(const RegionFile& f, const RaySlice& s, const SliceLine&
                   "certified inner interval [-certified_low, certified_high] along component a: low end (>= 0)");
   g.put_scalar_if("certified_high", line.certified_high, ua,
                   "certified inner interval [-certified_low, certified_high] along component a: high end");
-  return std::move(g.group);
+  g.key("plane", {"name_a", "name_b"});
+  g.key("units", {"unit_a", "unit_b"}, JsonForm::milli_units);
+  g.key("scales", {"scale_a", "scale_b"}, JsonForm::milli);
+  g.key("rays", {"rays"});
+  g.key("angle_rad", {"angle"});
+  g.key("radius", {"radius"});
+  g.key("outcome", {"outcome"}, JsonForm::outcome_names);
+  g.key("flags", {"flags"}, JsonForm::ray_flag_texts);
+  g.key(milli_key(f, "boundary_" + state_name(f, a), a), {"boundary_a"}, JsonForm::milli);
+  g.key(milli_key(f, "boundary_" + state_name(f, b), b), {"boundary_b"}, JsonForm::milli);
+  if (!s.ray.empty() && s.ray.size() % 2 == 0) {  // the +a and -a rays: ray 0 and ray N/2
+    g.fixed(milli_key(f, "ray_plus_" + state_name(f, a), a), s.ray[0].radius * s.plane.scale_a * 1e3);
+    g.fixed(milli_key(f, "ray_minus_" + state_name(f, a), a), s.ray[s.ray.size() / 2].radius * s.plane.scale_a * 1e3);
+  }
+  g.key(area_key(f, "area", a, b), {"area"}, JsonForm::milli_squared);
+  g.key("area_scaled", {"area_scaled"});
+  g.key("limited", {"limited"});
+  g.key("area_kind", {"area_kind"});
+  if (!std::isnan(line.certified_low)) {  // proven bounds: rounded inward
+    g.fixed(milli_key(f, "certified_low", a), mul_down(line.certified_low, 1e3));
+    g.fixed(milli_key(f, "certified_high", a), mul_down(line.certified_high, 1e3));
+  }
+  g.key("simulations", {"simulations"});
+  g.key("outcomes", {"outcome_counts"}, JsonForm::outcome_counts);
+  return g.view();
 }
 
-RegionGroup grid_group(const RegionFile& f, const GridSlice& gs) {
+RegionView grid_group(const RegionFile& f, const GridSlice& gs) {
   Group g("grid");
   const int a = gs.opt.plane.comp_a, b = gs.opt.plane.comp_b;
   const std::string ua = f.state_units[static_cast<std::size_t>(a)], ub = f.state_units[static_cast<std::size_t>(b)];
@@ -191,10 +239,39 @@ RegionGroup grid_group(const RegionFile& f, const GridSlice& gs) {
   g.put1("leaf_boundary", lb, DType::i8, "", "1: converged and not converged samples meet on the leaf's perimeter");
   g.put1("leaf_converged_corners", lc, DType::i8, "", "number of the leaf's 4 corners that converged");
   put_counts(g, gs.counts);
-  return std::move(g.group);
+  g.key("plane", {"name_a", "name_b"});
+  g.key("units", {"unit_a", "unit_b"}, JsonForm::milli_units);
+  g.key("box", {"a_lo", "a_hi", "b_lo", "b_hi"}, JsonForm::milli);
+  g.key("coarse", {"coarse"});
+  g.key("levels", {"levels"});
+  g.key("n", {"n"});
+  g.key("rounds", {"rounds"});
+  long boundary = 0;
+  for (const GridCell& c : gs.leaves) boundary += c.boundary;
+  g.fixed("vertices", gs.point_outcome.size());
+  g.fixed("leaves", gs.leaves.size());
+  g.fixed("boundary_leaves", boundary);
+  g.given("box_from_point");
+  g.key("clipped_vertices", {"clipped_vertices"});
+  g.key(milli_key(f, "vertex_" + state_name(f, a), a), {"point_a"}, JsonForm::milli);
+  g.key(milli_key(f, "vertex_" + state_name(f, b), b), {"point_b"}, JsonForm::milli);
+  g.key("vertex_outcome", {"point_outcome"}, JsonForm::outcome_names);
+  g.key(milli_key(f, "cell_" + state_name(f, a) + "_low", a), {"leaf_a_lo"}, JsonForm::milli);
+  g.key(milli_key(f, "cell_" + state_name(f, a) + "_high", a), {"leaf_a_hi"}, JsonForm::milli);
+  g.key(milli_key(f, "cell_" + state_name(f, b) + "_low", b), {"leaf_b_lo"}, JsonForm::milli);
+  g.key(milli_key(f, "cell_" + state_name(f, b) + "_high", b), {"leaf_b_hi"}, JsonForm::milli);
+  g.key("cell_outcome", {"leaf_outcome"}, JsonForm::outcome_names);
+  g.key("cell_boundary", {"leaf_boundary"});
+  g.key("area_kind", {"area_kind"});
+  g.key(area_key(f, "area", a, b), {"area_estimate"}, JsonForm::milli_squared);
+  g.key(area_key(f, "area_inner", a, b), {"area_inner"}, JsonForm::milli_squared);
+  g.key(area_key(f, "area_outer", a, b), {"area_outer"}, JsonForm::milli_squared);
+  g.key("simulations", {"simulations"});
+  g.key("outcomes", {"outcome_counts"}, JsonForm::outcome_counts);
+  return g.view();
 }
 
-RegionGroup min_displacement_group(const RegionFile& f, const MinDisplacement& m) {
+RegionView min_displacement_group(const RegionFile& f, const MinDisplacement& m) {
   Group g("min_displacement");
   const std::string units = join(f.state_units, ",");
   g.integer("directions", m.directions());
@@ -252,10 +329,31 @@ RegionGroup min_displacement_group(const RegionFile& f, const MinDisplacement& m
   g.put("refined_direction", {static_cast<hsize_t>(m.refined.size()), static_cast<hsize_t>(m.dim)}, rdir, DType::f64,
         "1", "local search: the direction it reached (rows, unit vectors in scaled coordinates)");
   put_counts(g, m.counts);
-  return std::move(g.group);
+  g.key("directions", {"directions"});
+  g.key("min_radius", {"min_radius"});
+  g.key("min_radius_kind", {"min_radius_kind"});
+  g.key("sampled_min_radius", {"sampled_min_radius"});
+  g.key("argmin", {"argmin"});
+  g.key("min_refined", {"min_refined"});
+  if (m.argmin >= 0) {
+    g.key("outcome", {"min_outcome"});
+    g.key("min_offset", {"min_offset"}, JsonForm::per_state_milli);
+    g.key("min_state", {"min_state"}, JsonForm::per_state_milli);
+    g.given("replay_converges");  // the `simulate --state` command lines of the boundary point
+    g.given("replay_lost");
+  }
+  nlohmann::ordered_json refined = nlohmann::ordered_json::array();
+  for (const RefinedDirection& d : m.refined)
+    refined.push_back({{"start", d.start}, {"radius", d.ray.radius}, {"moves", d.moves}, {"step_rad", d.step},
+                       {"converged", d.converged}, {"simulations", d.counts.total()}});
+  g.fixed("refined", std::move(refined));
+  g.key("scales", {"scales"}, JsonForm::per_state_milli);
+  g.key("simulations", {"simulations"});
+  g.key("outcomes", {"outcome_counts"}, JsonForm::outcome_counts);
+  return g.view();
 }
 
-RegionGroup basin_group(const RegionFile& f, const BasinResult& b) {
+RegionView basin_group(const RegionFile& f, const BasinResult& b) {
   Group g("basin");
   const std::string units = join(f.state_units, ",");
   g.attr("seed", std::to_string(b.opt.seed));
@@ -275,8 +373,68 @@ RegionGroup basin_group(const RegionFile& f, const BasinResult& b) {
   g.put1("high", b.opt.high, DType::f64, units, "box: highest offset of each component; units per component");
   put_outcomes(g, "sample_outcome", b.outcome, "Outcome of each sample, index begin + k");
   put_counts(g, b.counts);
-  return std::move(g.group);
+  g.key("low", {"low"}, JsonForm::per_state_milli);
+  g.key("high", {"high"}, JsonForm::per_state_milli);
+  g.given("box_from_point");
+  g.given("box_clips_roa");
+  g.fixed("samples", b.samples());  // of this run (the file's `samples`: of the whole run)
+  g.fixed("seed", b.opt.seed);
+  g.key("converged", {"converged"});
+  g.key("fraction", {"fraction"});
+  g.key("ci_low", {"ci_low"});
+  g.key("ci_high", {"ci_high"});
+  g.key("sample_outcome", {"sample_outcome"}, JsonForm::outcome_names);
+  g.key("outcomes", {"outcome_counts"}, JsonForm::outcome_counts);
+  return g.view();
 }
+
+bool is_integer(DType t) { return t == DType::i64 || t == DType::i32 || t == DType::i8; }
+
+nlohmann::ordered_json number_json(double v, bool integer) {
+  if (integer) return static_cast<long>(v);
+  return v;
+}
+
+// One source (an attribute, else a column) of `g` in the form `form`.
+nlohmann::ordered_json source_json(const RegionGroup& g, const RegionFile& f, const std::string& name,
+                                   JsonForm form) {
+  const double scale = form == JsonForm::milli ? 1e3 : form == JsonForm::milli_squared ? 1e6 : 1.0;
+  for (const ResultAttr& a : g.attrs) {
+    if (a.name != name) continue;
+    if (a.kind == ResultAttr::Kind::text) return form == JsonForm::milli_units ? milli_unit(a.text) : a.text;
+    if (a.kind == ResultAttr::Kind::integer) return static_cast<long>(a.number);
+    return scale == 1.0 ? a.number : a.number * scale;
+  }
+  for (const RegionColumn& c : g.columns) {
+    if (c.name != name) continue;
+    nlohmann::ordered_json out = nlohmann::ordered_json::array();
+    switch (form) {
+      case JsonForm::outcome_names:
+        for (double v : c.values)
+          out.push_back(v < 0 ? std::string("mixed") : std::string(outcome_name(static_cast<Outcome>(static_cast<int>(v)))));
+        return out;
+      case JsonForm::ray_flag_texts:
+        for (double v : c.values) out.push_back(ray_flags_text(static_cast<std::uint8_t>(v)));
+        return out;
+      case JsonForm::outcome_counts:
+        out = nlohmann::ordered_json::object();
+        for (std::size_t i = 0; i < c.values.size(); ++i)
+          out[std::string(outcome_name(static_cast<Outcome>(static_cast<int>(i))))] = static_cast<long>(c.values[i]);
+        return out;
+      case JsonForm::per_state_milli:
+        out = nlohmann::ordered_json::object();
+        for (std::size_t i = 0; i < c.values.size(); ++i)
+          out[milli_key(f, f.state_names.at(i), static_cast<int>(i))] = c.values[i] * 1e3;
+        return out;
+      default:
+        if (c.dims.empty()) return number_json(c.values.at(0) * scale, is_integer(c.type));
+        for (double v : c.values) out.push_back(scale == 1.0 ? number_json(v, is_integer(c.type)) : number_json(v * scale, false));
+        return out;
+    }
+  }
+  throw std::logic_error("region schema: group " + g.name + " has no attribute or column '" + name + "'");
+}
+
 
 }  // namespace
 
@@ -296,7 +454,7 @@ void set_state(RegionFile& f, const ClosedLoop& loop) {
   loop.equilibrium_state(f.equilibrium.data());
 }
 
-void add_region_groups(RegionFile& f, const RegionResults& r) {
+std::vector<RegionView> region_views(const RegionFile& f, const RegionResults& r) {
   check_state_block(f);
   const std::size_t dim = f.state_names.size();
   auto check_comp = [&](int c, const char* what) {
@@ -318,10 +476,36 @@ void add_region_groups(RegionFile& f, const RegionResults& r) {
   if (r.basin && r.basin->opt.low.size() != dim)
     throw InputError("region file: basin box of dimension " + std::to_string(r.basin->opt.low.size()) +
                      " for a state of " + std::to_string(dim));
-  if (r.slice) f.groups.push_back(slice_group(f, *r.slice, r.line));
-  if (r.grid) f.groups.push_back(grid_group(f, *r.grid));
-  if (r.min_displacement) f.groups.push_back(min_displacement_group(f, *r.min_displacement));
-  if (r.basin) f.groups.push_back(basin_group(f, *r.basin));
+  std::vector<RegionView> v;
+  if (r.slice) v.push_back(slice_group(f, *r.slice, r.line));
+  if (r.grid) v.push_back(grid_group(f, *r.grid));
+  if (r.min_displacement) v.push_back(min_displacement_group(f, *r.min_displacement));
+  if (r.basin) v.push_back(basin_group(f, *r.basin));
+  return v;
+}
+
+void add_region_groups(RegionFile& f, const RegionResults& r) {
+  for (RegionView& v : region_views(f, r)) f.groups.push_back(std::move(v.group));
+}
+
+nlohmann::ordered_json region_json(const RegionView& v, const RegionFile& f,
+                                   const std::map<std::string, nlohmann::ordered_json>& given) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const RegionJsonKey& k : v.json) {
+    if (k.form == JsonForm::fixed) {
+      j[k.key] = k.fixed;
+    } else if (k.form == JsonForm::given) {
+      const auto it = given.find(k.key);
+      if (it != given.end()) j[k.key] = it->second;
+    } else if (k.sources.size() == 1) {
+      j[k.key] = source_json(v.group, f, k.sources[0], k.form);
+    } else {
+      nlohmann::ordered_json a = nlohmann::ordered_json::array();
+      for (const std::string& s : k.sources) a.push_back(source_json(v.group, f, s, k.form));
+      j[k.key] = a;
+    }
+  }
+  return j;
 }
 
 }  // namespace roasweep
