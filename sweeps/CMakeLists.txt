@@ -3,11 +3,11 @@ find_package(nlohmann_json 3 REQUIRED)
 # sweeps/ by role (docs/architecture.md): schema/, run/, cli/, api/.
 add_library(roasweep_sweeps STATIC
   # schema/: the settings and result-column schemas, the TOML reader
-  schema/config.cpp schema/config_check.cpp schema/region_schema.cpp schema/results_schema.cpp
+  schema/config.cpp schema/config_check.cpp schema/config_toml.cpp schema/region_schema.cpp schema/results_schema.cpp
   schema/results_schema_views.cpp schema/roa_columns.cpp schema/settings.cpp
   schema/settings_check.cpp
   # run/: a point, its analyses and design, the sweep runner and its files
-  run/analysis.cpp run/analysis_run.cpp run/analysis_schema.cpp run/data_files.cpp
+  run/analysis.cpp run/analysis_columns.cpp run/analysis_run.cpp run/analysis_schema.cpp run/data_files.cpp
   run/design_point.cpp run/design_point_schema.cpp run/isolate.cpp run/point.cpp run/require.cpp
   run/run_files.cpp run/run_journal.cpp run/run_results.cpp run/runner.cpp run/work_estimate.cpp
   # cli/: the roasweep command line (CLI11 only in cli/cli.cpp)
