@@ -3,8 +3,12 @@
 // inner interval of ROA' it gives along the line, and its extension by validated
 // integration (engine/validated_flow.h).
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
+#include <span>
 #include <sstream>
+#include <utility>
 
 #include "engine/interval.h"
 #include "engine/text.h"
@@ -14,24 +18,187 @@
 
 namespace roasweep::em {
 
+namespace {
+
+using validated::IMat;
+
+std::array<Interval, 4> unit4(int i) {
+  std::array<Interval, 4> e{Interval(0.0), Interval(0.0), Interval(0.0), Interval(0.0)};
+  e[i] = Interval(1.0);
+  return e;
+}
+
+// ẍ = s0 + sA/(x − pA)² + cB i²/(x − pB)² over intervals of x, i.
+Interval ball_accel(const Plant& P, const Interval& x, const Interval& i) {
+  Interval a = Interval(P.s0_m_per_s2) + Interval(P.cB_m3_per_s2_a2) * sqr(i) / sqr(x - Interval(P.pB_m));
+  if (P.sA_m3_per_s2 != 0.0) a += Interval(P.sA_m3_per_s2) / sqr(x - Interval(P.pA_m));
+  return a;
+}
+
+// Its gradient (a1, a3) = (∂ẍ/∂x, ∂ẍ/∂i) over intervals of x, i.
+std::pair<Interval, Interval> ball_accel_gradient(const Plant& P, const Interval& x, const Interval& i) {
+  const Interval cB(P.cB_m3_per_s2_a2), dB = x - Interval(P.pB_m);
+  Interval a1 = Interval(-2.0) * cB * sqr(i) / (sqr(dB) * dB);
+  if (P.sA_m3_per_s2 != 0.0) {
+    const Interval dA = x - Interval(P.pA_m);
+    a1 -= Interval(2.0) * Interval(P.sA_m3_per_s2) / (sqr(dA) * dA);
+  }
+  return {a1, Interval(2.0) * cB * i / sqr(dB)};
+}
+
+// The loop's Jacobian in δ = (δx, δẋ, δi, ξ) with a1 = ∂ẍ/∂x, a3 = ∂ẍ/∂i given.
+IMat lead_jacobian(const Plant& P, const Lead& lead, double sign, const Interval& a1, const Interval& a3) {
+  const Interval R(P.resistance_ohm), L(P.inductance_h);
+  const Interval k(lead.gain_v_per_m), zz(lead.zero_per_s), pp(lead.pole_per_s), sg(sign);
+  IMat M(4, 4);
+  M(0, 1) = Interval(1.0);
+  M(1, 0) = a1;
+  M(1, 2) = a3;
+  M(2, 0) = -(sg * k) / L;
+  M(2, 2) = -R / L;
+  M(2, 3) = -(sg * k * (zz - pp)) / L;
+  M(3, 0) = Interval(1.0);
+  M(3, 3) = -pp;
+  return M;
+}
+
+// M in the certificates' coordinates z = S⁻¹δ (S = diag(sc)): Mz = S⁻¹ M S.
+IMat scaled_matrix(const IMat& M, const Vec4& sc) {
+  IMat Mz(4, 4);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) Mz(i, j) = M(i, j) * Interval(sc(j)) / Interval(sc(i));
+  return Mz;
+}
+
+// Half-widths along x and i, in physical units and rounded up, of the box of an ellipsoid
+// {(z − z0)ᵀP(z − z0) ≤ c} of the certificate.
+struct BoxHalfWidths {
+  double x = 0.0, i = 0.0;
+};
+BoxHalfWidths box_half_widths(const validated::LyapunovCertificate& cert, double c, const Vec4& sc) {
+  return {(Interval(cert.bound(cert.in_eta(unit4(0)), c)) * Interval(sc(0))).hi,
+          (Interval(cert.bound(cert.in_eta(unit4(2)), c)) * Interval(sc(2))).hi};
+}
+
+// The ball positions X lie inside the valid range, away from the coils' singular points.
+bool positions_admissible(const Plant& P, const Interval& X) {
+  if (!(X.lo > P.x_low_m && X.hi < P.x_high_m)) return false;
+  return !((X - Interval(P.pB_m)).contains_zero() ||
+           (P.sA_m3_per_s2 != 0.0 && (X - Interval(P.pA_m)).contains_zero()));
+}
+
+// K_1 of |r_1| ≤ K_1 |z − z0|, the remainder of ẍ/S_1 about the centre z0 of a box X × I
+// of half-widths w in (x, i): |r| ≤ ½ (w_x, w_i)ᵀ |H| (w_x, w_i) ≤ ½ ‖H‖_F w_max |z − z0|,
+// H the Hessian of the ball acceleration over the box (xx 6sA/(x−pA)⁴ + 6cB i²/(x−pB)⁴,
+// xi −4cB i/(x−pB)³, ii 2cB/(x−pB)²), w = (z1, z3) and w_max its largest norm on the
+// ellipsoid (only x and i enter the ball acceleration).
+double remainder_bound(const Plant& P, const Interval& X, const Interval& I, const BoxHalfWidths& w,
+                       const Vec4& sc) {
+  const Interval cB(P.cB_m3_per_s2_a2), sA(P.sA_m3_per_s2), pA(P.pA_m), pB(P.pB_m);
+  const bool hasA = P.sA_m3_per_s2 != 0.0;
+  const Interval dB = X - pB;
+  Interval hxx = Interval(6.0) * cB * sqr(I) / sqr(sqr(dB));
+  if (hasA) hxx += Interval(6.0) * sA / sqr(sqr(X - pA));
+  const Interval hxi = Interval(-4.0) * cB * I / (sqr(dB) * dB);
+  const Interval hii = Interval(2.0) * cB / sqr(dB);
+  auto hz = [&](const Interval& h, double a, double b) {
+    return Interval(h.mag()) * Interval(a) * Interval(b) / Interval(sc(1));
+  };
+  const Interval hf = sqrt(sqr(hz(hxx, sc(0), sc(0))) + Interval(2.0) * sqr(hz(hxi, sc(0), sc(2))) +
+                           sqr(hz(hii, sc(2), sc(2))));
+  const Interval wmax = sqrt(sqr(Interval(w.x) / Interval(sc(0))) + sqr(Interval(w.i) / Interval(sc(2))));
+  return (Interval(0.5) * hf * wmax).hi;
+}
+
+// The loop over boxes of the certificates' coordinates z (the physical state is the
+// equilibrium plus S z), for its validated integration: the saturated drive with its Clarke
+// derivative factor sat' in [0, 1].
+class BoxModel {
+ public:
+  BoxModel(const Plant& P, const Lead& lead, const Drive& drive, double sign, const Vec4& sc)
+      : P_(P), drive_(drive), xe_(P.set_point_m), ie_(P.i_e), pA_(P.pA_m), pB_(P.pB_m), R_(P.resistance_ohm),
+        L_(P.inductance_h), ve_(P.v_e), k_(lead.gain_v_per_m), zz_(lead.zero_per_s), pp_(lead.pole_per_s),
+        sg_(sign), hasA_(P.sA_m3_per_s2 != 0.0),
+        isc_{Interval(sc(0)), Interval(sc(1)), Interval(sc(2)), Interval(sc(3))} {}
+
+  // Inside the valid range, away from the coils' singular points.
+  bool admissible(std::span<const Interval> z) const {
+    Interval s[4];
+    phys(z, s);
+    if (!(s[0].lo > P_.x_low_m && s[0].hi < P_.x_high_m)) return false;
+    return !(s[0] - pB_).contains_zero() && !(hasA_ && (s[0] - pA_).contains_zero());
+  }
+  // f over the box, in z.
+  bool f(std::span<const Interval> z, Interval* f) const {
+    Interval s[4], v, ds;
+    phys(z, s);
+    voltage(s, v, ds);
+    const Interval a = ball_accel(P_, s[0], s[2]);
+    f[0] = s[1] / isc_[0];
+    f[1] = a / isc_[1];
+    f[2] = (v - R_ * s[2]) / L_ / isc_[2];
+    f[3] = (-pp_ * s[3] + (s[0] - xe_)) / isc_[3];
+    return true;
+  }
+  // Its Jacobian over the box, in z (row-major 4 x 4).
+  bool jacobian(std::span<const Interval> z, Interval* J) const {
+    Interval s[4], v, ds;
+    phys(z, s);
+    voltage(s, v, ds);
+    const auto [ax, ai] = ball_accel_gradient(P_, s[0], s[2]);
+    Interval Jp[16];
+    for (auto& x : Jp) x = Interval(0.0);
+    Jp[1] = Interval(1.0);
+    Jp[4] = ax;
+    Jp[6] = ai;
+    Jp[8] = ds * (-(sg_ * k_)) / L_;
+    Jp[10] = -R_ / L_;
+    Jp[11] = ds * (-(sg_ * k_ * (zz_ - pp_))) / L_;
+    Jp[12] = Interval(1.0);
+    Jp[15] = -pp_;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) J[i * 4 + j] = Jp[i * 4 + j] * isc_[j] / isc_[i];
+    return true;
+  }
+
+ private:
+  // The physical state over a box of z.
+  void phys(std::span<const Interval> z, Interval* s) const {
+    s[0] = xe_ + z[0] * isc_[0];
+    s[1] = z[1] * isc_[1];
+    s[2] = ie_ + z[2] * isc_[2];
+    s[3] = z[3] * isc_[3];
+  }
+  // The drive voltage (saturated) and its Clarke derivative factor.
+  void voltage(const Interval* s, Interval& v, Interval& dsat) const {
+    const double vmin = drive_.v_min_v, vmax = drive_.v_max_v;
+    const Interval u = ve_ - sg_ * k_ * ((zz_ - pp_) * s[3] + (s[0] - xe_));
+    v = Interval(std::clamp(u.lo, vmin, vmax), std::clamp(u.hi, vmin, vmax));
+    if (u.lo > vmin && u.hi < vmax) dsat = Interval(1.0);
+    else if (u.hi < vmin || u.lo > vmax) dsat = Interval(0.0);
+    else dsat = Interval(0.0, 1.0);
+  }
+
+  Plant P_;
+  Drive drive_;
+  Interval xe_, ie_, pA_, pB_, R_, L_, ve_, k_, zz_, pp_, sg_;
+  bool hasA_;
+  Interval isc_[4];
+};
+
+}  // namespace
+
 bool LeadLoop::prove_converged_set(double level) const {
-  using validated::IMat;
   if (!(level > 0) || !std::isfinite(level)) return false;
   const Plant& P = plant_;
-  const Interval xe(P.set_point_m), ie(P.i_e), cB(P.cB_m3_per_s2_a2), sA(P.sA_m3_per_s2);
-  const Interval pA(P.pA_m), pB(P.pB_m), R(P.resistance_ohm), L(P.inductance_h), ve(P.v_e);
+  const Interval xe(P.set_point_m), ie(P.i_e), pA(P.pA_m), pB(P.pB_m), R(P.resistance_ohm), ve(P.v_e);
   const Interval k(lead_.gain_v_per_m), zz(lead_.zero_per_s), pp(lead_.pole_per_s), sg(sign_);
   const bool hasA = P.sA_m3_per_s2 != 0.0;
-  auto accel = [&](const Interval& x, const Interval& i) {
-    Interval a = Interval(P.s0_m_per_s2) + cB * sqr(i) / sqr(x - pB);
-    if (hasA) a += sA / sqr(x - pA);
-    return a;
-  };
   // Equilibria: ξ = δx/p, v = R i with v = v_e − sign k (δx + (z − p)ξ) = v_e − sign k (z/p) δx
   // (unsaturated), ẍ = 0: one equation g(δx) = accel(x_e + δx, i(δx)) = 0 in δx.
   const Interval kzp = sg * k * zz / pp;
   auto current = [&](const Interval& dx) { return (ve - kzp * dx) / R; };
-  auto g = [&](const Interval& dx) { return accel(xe + dx, current(dx)); };
+  auto g = [&](const Interval& dx) { return ball_accel(P, xe + dx, current(dx)); };
   double beta = 0.0;
   for (double b = 1e-15; b < 1e-6; b *= 4) {
     const Interval gl = g(Interval(-b)), gh = g(Interval(b));
@@ -49,22 +216,9 @@ bool LeadLoop::prove_converged_set(double level) const {
   const std::array<Interval, 4> zs = {DX / Interval(sc(0)), Interval(0.0), (I_eq - ie) / Interval(sc(2)),
                                       DX / pp / Interval(sc(3))};
   // Jacobian at every z* of the box, in z: a1 = ∂ẍ/∂x, a3 = ∂ẍ/∂i
-  const Interval Xs = xe + DX, dBs = Xs - pB;
-  Interval a1 = Interval(-2.0) * cB * sqr(I_eq) / (sqr(dBs) * dBs);
-  if (hasA) a1 -= Interval(2.0) * sA / (sqr(Xs - pA) * (Xs - pA));
-  const Interval a3 = Interval(2.0) * cB * I_eq / sqr(dBs);
-  IMat M(4, 4);
-  M(0, 1) = Interval(1.0);
-  M(1, 0) = a1;
-  M(1, 2) = a3;
-  M(2, 0) = -(sg * k) / L;
-  M(2, 2) = -R / L;
-  M(2, 3) = -(sg * k * (zz - pp)) / L;
-  M(3, 0) = Interval(1.0);
-  M(3, 3) = -pp;
-  IMat Mz(4, 4);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) Mz(i, j) = M(i, j) * Interval(sc(j)) / Interval(sc(i));
+  const Interval Xs = xe + DX;
+  const auto [a1, a3] = ball_accel_gradient(P, Xs, I_eq);
+  const IMat Mz = scaled_matrix(lead_jacobian(P, lead_, sign_, a1, a3), sc);
   const auto cert = validated::prove_lyapunov(Mz, P_);
   if (!cert) return false;
   // c* = (√level + √V(z*))², V(z*) over the box of z*
@@ -72,18 +226,11 @@ bool LeadLoop::prove_converged_set(double level) const {
   const Interval vz = validated::quad_form(IP, zs, zs);
   const Interval vzp(std::max(0.0, vz.lo), vz.hi);
   const double cs = sqr(sqrt(Interval(level)) + sqrt(vzp)).hi;
-  auto unit = [](int i) {
-    std::array<Interval, 4> e{Interval(0.0), Interval(0.0), Interval(0.0), Interval(0.0)};
-    e[i] = Interval(1.0);
-    return e;
-  };
   // Box of E* in physical units: z* ± the extent of {(z − z*)ᵀP(z − z*) ≤ c*} along each axis
-  const double bx = (Interval(cert->bound(cert->in_eta(unit(0)), cs)) * Interval(sc(0))).hi;
-  const double bi = (Interval(cert->bound(cert->in_eta(unit(2)), cs)) * Interval(sc(2))).hi;
-  const Interval X = Xs + Interval(-bx, bx);
-  const Interval I = I_eq + Interval(-bi, bi);
-  if (!(X.lo > P.x_low_m && X.hi < P.x_high_m)) return false;
-  if ((X - pB).contains_zero() || (hasA && (X - pA).contains_zero())) return false;
+  const BoxHalfWidths w = box_half_widths(*cert, cs, sc);
+  const Interval X = Xs + Interval(-w.x, w.x);
+  const Interval I = I_eq + Interval(-w.i, w.i);
+  if (!positions_admissible(P, X)) return false;
   // drive unsaturated on E*: v = v_e + ℓ·δ, |ℓ·(z − z*)| ≤ bound, ℓ·z* enclosed
   if (std::isfinite(drive_.v_max_v) || std::isfinite(drive_.v_min_v)) {
     const std::array<Interval, 4> ell = {-(sg * k) * Interval(sc(0)), Interval(0.0), Interval(0.0),
@@ -95,18 +242,7 @@ bool LeadLoop::prove_converged_set(double level) const {
     if (!(V.lo > drive_.v_min_v && V.hi < drive_.v_max_v)) return false;
   }
   // Remainder of ẍ about z*: |r| ≤ ½ ‖H‖_F |w − w*| with w = (z1, z3), H over the box
-  const Interval dB = X - pB;
-  Interval hxx = Interval(6.0) * cB * sqr(I) / sqr(sqr(dB));
-  if (hasA) hxx += Interval(6.0) * sA / sqr(sqr(X - pA));
-  const Interval hxi = Interval(-4.0) * cB * I / (sqr(dB) * dB);
-  const Interval hii = Interval(2.0) * cB / sqr(dB);
-  auto hz = [&](const Interval& h, double a, double b) {
-    return Interval(h.mag()) * Interval(a) * Interval(b) / Interval(sc(1));
-  };
-  const Interval hf = sqrt(sqr(hz(hxx, sc(0), sc(0))) + Interval(2.0) * sqr(hz(hxi, sc(0), sc(2))) +
-                           sqr(hz(hii, sc(2), sc(2))));
-  const Interval wmax = sqrt(sqr(Interval(bx) / Interval(sc(0))) + sqr(Interval(bi) / Interval(sc(2))));
-  const double K[4] = {0.0, (Interval(0.5) * hf * wmax).hi, 0.0, 0.0};
+  const double K[4] = {0.0, remainder_bound(P, X, I, w, sc), 0.0, 0.0};
   const std::array<Interval, 4> f0 = {Interval(0.0), Interval(0.0), Interval(0.0), Interval(0.0)};
   const auto ab = validated::annulus_bound(*cert, Mz, f0);  // f(z*) = 0 exactly
   return ab && ab->decreasing(cs, K);
@@ -115,83 +251,41 @@ bool LeadLoop::prove_converged_set(double level) const {
 std::optional<CertifiedInterval> LeadLoop::certified_interval() const {
   std::call_once(cert_once_, [this] {
     if (!(level_ > 0)) return;
-    using validated::IMat;
     const Plant& P = plant_;
-    const Interval xe(P.set_point_m), ie(P.i_e), cB(P.cB_m3_per_s2_a2), sA(P.sA_m3_per_s2);
-    const Interval pA(P.pA_m), pB(P.pB_m), R(P.resistance_ohm), L(P.inductance_h);
+    const Interval xe(P.set_point_m), ie(P.i_e), R(P.resistance_ohm), L(P.inductance_h);
     const Interval k(lead_.gain_v_per_m), zz(lead_.zero_per_s), pp(lead_.pole_per_s), sg(sign_);
-    const bool hasA = P.sA_m3_per_s2 != 0.0;
-    // ẍ = s0 + sA/(x − pA)² + cB i²/(x − pB)² over intervals of x, i.
-    auto accel = [&](const Interval& x, const Interval& i) {
-      Interval a = Interval(P.s0_m_per_s2) + cB * sqr(i) / sqr(x - pB);
-      if (hasA) a += sA / sqr(x - pA);
-      return a;
-    };
     // Jacobian at the nominal equilibrium (x_e, 0, i_e, 0) of δ = (δx, δẋ, δi, ξ).
-    Interval a1 = Interval(-2.0) * cB * sqr(ie) / (sqr(xe - pB) * (xe - pB));
-    if (hasA) a1 -= Interval(2.0) * sA / (sqr(xe - pA) * (xe - pA));
-    const Interval a3 = Interval(2.0) * cB * ie / sqr(xe - pB);
-    IMat M(4, 4);
-    M(0, 1) = Interval(1.0);
-    M(1, 0) = a1;
-    M(1, 2) = a3;
-    M(2, 0) = -(sg * k) / L;
-    M(2, 2) = -R / L;
-    M(2, 3) = -(sg * k * (zz - pp)) / L;
-    M(3, 0) = Interval(1.0);
-    M(3, 3) = -pp;
+    const auto [a1, a3] = ball_accel_gradient(P, xe, ie);
+    const IMat M = lead_jacobian(P, lead_, sign_, a1, a3);
     // Certificate coordinates: the converged-set certificate's own, z = S⁻¹δ with S =
     // scale_ and V = zᵀP_z (ÃᵀP_ + P_Ã = −I): its sublevel set {V ≤ level_} is the
     // converged set, so eps = level_. (Trajectory-balanced scalings and ellipsoids designed
     // thin along δx, δi were tried and certify no more: docs/models.md.)
     const Vec4 sc = scale_;
-    IMat Mz(4, 4);
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) Mz(i, j) = M(i, j) * Interval(sc(j)) / Interval(sc(i));
+    const IMat Mz = scaled_matrix(M, sc);
     const auto cert = validated::prove_lyapunov(Mz, P_);
     if (!cert) return;
     const double eps = level_;
     // f at the nominal equilibrium (≈ 0: rounding of i_e and v_e), in z.
-    const std::array<Interval, 4> f0 = {Interval(0.0), accel(xe, ie) / Interval(sc(1)),
+    const std::array<Interval, 4> f0 = {Interval(0.0), ball_accel(P, xe, ie) / Interval(sc(1)),
                                         (Interval(P.v_e) - R * ie) / L / Interval(sc(2)),
                                         Interval(0.0)};
     const double v_margin = std::min(drive_.v_max_v - P.v_e, P.v_e - drive_.v_min_v);
     const std::array<Interval, 4> ell = {-(sg * k) * Interval(sc(0)), Interval(0.0), Interval(0.0),
                                          -(sg * k * (zz - pp)) * Interval(sc(3))};
-    auto unit = [](int i) {
-      std::array<Interval, 4> e{Interval(0.0), Interval(0.0), Interval(0.0), Interval(0.0)};
-      e[i] = Interval(1.0);
-      return e;
-    };
     const auto ab = validated::annulus_bound(*cert, Mz, f0);
     auto prove = [&](double c) {
-      const double bx = (Interval(cert->bound(cert->in_eta(unit(0)), c)) * Interval(sc(0))).hi;
-      const double bi = (Interval(cert->bound(cert->in_eta(unit(2)), c)) * Interval(sc(2))).hi;
-      const Interval X = xe + Interval(-bx, bx);
-      const Interval I = ie + Interval(-bi, bi);
-      // inside the valid range, away from the coils' singular points
-      if (!(X.lo > P.x_low_m && X.hi < P.x_high_m)) return false;
-      if ((X - pB).contains_zero() || (hasA && (X - pA).contains_zero())) return false;
+      const BoxHalfWidths w = box_half_widths(*cert, c, sc);
+      const Interval X = xe + Interval(-w.x, w.x);
+      const Interval I = ie + Interval(-w.i, w.i);
+      if (!positions_admissible(P, X)) return false;
       if (std::isfinite(v_margin) && !(cert->bound(cert->in_eta(ell), c) < v_margin)) return false;
-      // |∂²ẍ| on the box: xx 6sA/(x−pA)⁴ + 6cB i²/(x−pB)⁴, xi −4cB i/(x−pB)³, ii 2cB/(x−pB)²
-      const Interval dB = X - pB;
-      Interval hxx = Interval(6.0) * cB * sqr(I) / sqr(sqr(dB));
-      if (hasA) hxx += Interval(6.0) * sA / sqr(sqr(X - pA));
-      const Interval hxi = Interval(-4.0) * cB * I / (sqr(dB) * dB);
-      const Interval hii = Interval(2.0) * cB / sqr(dB);
-      // |r_v| ≤ ½ (w_x, w_i)ᵀ |H| (w_x, w_i) ≤ ½ ‖H‖_F w_max |z|, with w = (z1, z3) and
-      // w_max its largest norm on E_c (only x and i enter the ball acceleration).
-      auto hz = [&](const Interval& h, double a, double b) {
-        return Interval(h.mag()) * Interval(a) * Interval(b) / Interval(sc(1));
-      };
-      const Interval hf = sqrt(sqr(hz(hxx, sc(0), sc(0))) + Interval(2.0) * sqr(hz(hxi, sc(0), sc(2))) +
-                               sqr(hz(hii, sc(2), sc(2))));
-      const Interval wmax = sqrt(sqr(Interval(bx) / Interval(sc(0))) + sqr(Interval(bi) / Interval(sc(2))));
-      const double K[4] = {0.0, (Interval(0.5) * hf * wmax).hi, 0.0, 0.0};
+      // |r_v| ≤ K_1 |z| from the Hessian of the ball acceleration on the box
+      const double K[4] = {0.0, remainder_bound(P, X, I, w, sc), 0.0, 0.0};
       return ab && ab->decreasing(std::min(eps, c), K);
     };
     // Upper end of the search: the level where the box reaches the nearer range bound.
-    const double bx1 = cert->bound(cert->in_eta(unit(0)), 1.0) * sc(0);
+    const double bx1 = cert->bound(cert->in_eta(unit4(0)), 1.0) * sc(0);
     const double room = std::min(P.set_point_m - P.x_low_m, P.x_high_m - P.set_point_m);
     const double c_max = (room / bx1) * (room / bx1);
     const auto lvl = validated::largest_proven_level(prove, c_max, 4e-3, 80);
@@ -222,13 +316,8 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_
   ext_steps_ = max_steps;
   ext_ = certified_interval();
   if (!ext_ || !(ext_->level_low > 0) || max_steps <= 0) return ext_;
-  using validated::IMat;
   const Plant& P = plant_;
   const Vec4 sc = scale_;
-  const Interval xe(P.set_point_m), ie(P.i_e), cB(P.cB_m3_per_s2_a2), sA(P.sA_m3_per_s2);
-  const Interval pA(P.pA_m), pB(P.pB_m), R(P.resistance_ohm), L(P.inductance_h), ve(P.v_e);
-  const Interval k(lead_.gain_v_per_m), zz(lead_.zero_per_s), pp(lead_.pole_per_s), sg(sign_);
-  const bool hasA = P.sA_m3_per_s2 != 0.0;
   const Interval isc[4] = {Interval(sc(0)), Interval(sc(1)), Interval(sc(2)), Interval(sc(3))};
   // the Lyapunov certificate of E_c (as in certified_interval)
   IMat Mz(4, 4);
@@ -240,22 +329,6 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_
   const auto cert = validated::prove_lyapunov(Mz, P_);  // only T, g are used (extents)
   if (!cert) return ext_;
   const double c = ext_->level_low;
-  // physical state over a box of z
-  auto phys = [&](std::span<const Interval> z, Interval* s) {
-    s[0] = xe + z[0] * isc[0];
-    s[1] = z[1] * isc[1];
-    s[2] = ie + z[2] * isc[2];
-    s[3] = z[3] * isc[3];
-  };
-  const double vmin = drive_.v_min_v, vmax = drive_.v_max_v;
-  // drive voltage (saturated) and its Clarke derivative factor sat′ ∈ [0, 1]
-  auto drive = [&](const Interval* s, Interval& v, Interval& dsat) {
-    const Interval u = ve - sg * k * ((zz - pp) * s[3] + (s[0] - xe));
-    v = Interval(std::clamp(u.lo, vmin, vmax), std::clamp(u.hi, vmin, vmax));
-    if (u.lo > vmin && u.hi < vmax) dsat = Interval(1.0);
-    else if (u.hi < vmin || u.lo > vmax) dsat = Interval(0.0);
-    else dsat = Interval(0.0, 1.0);
-  };
   validated::FlowModel fm;
   fm.n = 4;
   fm.f_point = [this, sc](const double* z, double* f) {
@@ -264,46 +337,10 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_
     rhs(s, ds);
     for (int i = 0; i < 4; ++i) f[i] = ds[i] / sc(i);
   };
-  fm.admissible = [&, hasA](std::span<const Interval> z) {
-    Interval s[4];
-    phys(z, s);
-    if (!(s[0].lo > P.x_low_m && s[0].hi < P.x_high_m)) return false;
-    return !(s[0] - pB).contains_zero() && !(hasA && (s[0] - pA).contains_zero());
-  };
-  fm.f_box = [&, hasA](std::span<const Interval> z, Interval* f) {
-    Interval s[4], v, ds;
-    phys(z, s);
-    drive(s, v, ds);
-    Interval a = Interval(P.s0_m_per_s2) + cB * sqr(s[2]) / sqr(s[0] - pB);
-    if (hasA) a += sA / sqr(s[0] - pA);
-    f[0] = s[1] / isc[0];
-    f[1] = a / isc[1];
-    f[2] = (v - R * s[2]) / L / isc[2];
-    f[3] = (-pp * s[3] + (s[0] - xe)) / isc[3];
-    return true;
-  };
-  fm.jac_box = [&, hasA](std::span<const Interval> z, Interval* J) {
-    Interval s[4], v, ds;
-    phys(z, s);
-    drive(s, v, ds);
-    const Interval dB = s[0] - pB;
-    Interval ax = Interval(-2.0) * cB * sqr(s[2]) / (sqr(dB) * dB);
-    if (hasA) ax -= Interval(2.0) * sA / (sqr(s[0] - pA) * (s[0] - pA));
-    const Interval ai = Interval(2.0) * cB * s[2] / sqr(dB);
-    Interval Jp[16];
-    for (auto& x : Jp) x = Interval(0.0);
-    Jp[1] = Interval(1.0);
-    Jp[4] = ax;
-    Jp[6] = ai;
-    Jp[8] = ds * (-(sg * k)) / L;
-    Jp[10] = -R / L;
-    Jp[11] = ds * (-(sg * k * (zz - pp))) / L;
-    Jp[12] = Interval(1.0);
-    Jp[15] = -pp;
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) J[i * 4 + j] = Jp[i * 4 + j] * isc[j] / isc[i];
-    return true;
-  };
+  const auto box = std::make_shared<const BoxModel>(P, lead_, drive_, sign_, sc);
+  fm.admissible = [box](std::span<const Interval> z) { return box->admissible(z); };
+  fm.f_box = [box](std::span<const Interval> z, Interval* f) { return box->f(z, f); };
+  fm.jac_box = [box](std::span<const Interval> z, Interval* J) { return box->jacobian(z, J); };
   validated::FlowOptions fo;
   fo.h = 0.25 / std::max(stiffness_, 1.0);
   fo.t_max = 5.0;
