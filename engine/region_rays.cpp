@@ -269,6 +269,35 @@ std::vector<double> sphere_directions(const MinDisplacementOptions& opt, int dim
 
 namespace {
 
+// An orthonormal basis of the tangent space at the unit direction d of the sphere of the
+// components `comps` (m - 1 vectors of n values, zero off comps): the unit vectors e_c in
+// the order of comps, each with d and the vectors before it projected out (Gram-Schmidt),
+// those nearly in their span skipped.
+std::vector<std::vector<double>> tangent_basis(const std::vector<int>& comps, std::size_t n,
+                                               const std::vector<double>& d) {
+  const std::size_t m = comps.size();
+  std::vector<std::vector<double>> basis;
+  for (int c : comps) {
+    if (basis.size() + 1 >= m) break;
+    std::vector<double> t(n, 0.0);
+    t[static_cast<std::size_t>(c)] = 1.0;
+    auto project_out = [&](const std::vector<double>& u) {
+      double dot = 0;
+      for (int q : comps) dot += t[static_cast<std::size_t>(q)] * u[static_cast<std::size_t>(q)];
+      for (int q : comps) t[static_cast<std::size_t>(q)] -= dot * u[static_cast<std::size_t>(q)];
+    };
+    project_out(d);
+    for (const auto& b : basis) project_out(b);
+    double norm = 0;
+    for (int q : comps) norm += t[static_cast<std::size_t>(q)] * t[static_cast<std::size_t>(q)];
+    norm = std::sqrt(norm);
+    if (norm < 1e-6) continue;
+    for (int q : comps) t[static_cast<std::size_t>(q)] /= norm;
+    basis.push_back(std::move(t));
+  }
+  return basis;
+}
+
 // The pattern search on the sphere of MinDisplacementOptions (region.h) from direction d0
 // with its ray search r0. Deterministic: polls in a fixed order, first improvement.
 RefinedDirection refine_direction(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
@@ -290,30 +319,8 @@ RefinedDirection refine_direction(const ClosedLoop& loop, Integrator& integ, con
     out.converged = true;
     return out;
   }
-  std::vector<std::vector<double>> basis;
-  auto tangent_basis = [&](const std::vector<double>& d) {
-    basis.clear();
-    for (int c : comps) {
-      if (basis.size() + 1 >= m) break;
-      std::vector<double> t(un, 0.0);
-      t[static_cast<std::size_t>(c)] = 1.0;
-      auto project_out = [&](const std::vector<double>& u) {
-        double dot = 0;
-        for (int q : comps) dot += t[static_cast<std::size_t>(q)] * u[static_cast<std::size_t>(q)];
-        for (int q : comps) t[static_cast<std::size_t>(q)] -= dot * u[static_cast<std::size_t>(q)];
-      };
-      project_out(d);
-      for (const auto& b : basis) project_out(b);
-      double norm = 0;
-      for (int q : comps) norm += t[static_cast<std::size_t>(q)] * t[static_cast<std::size_t>(q)];
-      norm = std::sqrt(norm);
-      if (norm < 1e-6) continue;
-      for (int q : comps) t[static_cast<std::size_t>(q)] /= norm;
-      basis.push_back(std::move(t));
-    }
-  };
   while (h * out.ray.radius > opt.search.tol && probes < opt.refine_max_probes) {
-    tangent_basis(out.direction);
+    const std::vector<std::vector<double>> basis = tangent_basis(comps, un, out.direction);
     bool moved = false;
     for (std::size_t j = 0; j < basis.size() && !moved && probes < opt.refine_max_probes; ++j)
       for (double sign : {1.0, -1.0}) {

@@ -44,6 +44,36 @@ double mismatch_std(const std::vector<SteadyState>& data, const StaticModel& m, 
   return std::sqrt(ss / (static_cast<double>(data.size()) - 1.0));
 }
 
+namespace {
+
+// The residuals of every steady state and their Jacobian at q = (L0 [mH], l_c [mm], r_c [mm]).
+void residuals_and_jacobian(const std::vector<SteadyState>& data, const StaticModel& m, const Vec3& qq, Vec& r,
+                            Mat& J) {
+  const int n = static_cast<int>(data.size());
+  r.resize(n);
+  J.resize(n, 3);
+  AutoDiff<3> qd[3];
+  for (int k = 0; k < 3; ++k) qd[k] = ad_variable<3>(qq(k), k);
+  for (int j = 0; j < n; ++j) {
+    const AutoDiff<3> rj = residual(data[j], m, qd);
+    r(j) = rj.value();
+    for (int k = 0; k < 3; ++k) J(j, k) = rj.derivatives()(k);
+  }
+}
+
+// The estimate's standard errors and correlations (Gauss–Newton covariance in SI units) from
+// the Jacobian at the minimum and its sum of squared residuals.
+void fill_covariance(IdentResult& res, const Mat& J, double cost, int n) {
+  const double sigma2 = cost / std::max(1, n - 3);
+  const Mat3 cov_scaled = sigma2 * (J.transpose() * J).inverse();
+  const Mat3 cov = 1e-6 * cov_scaled;  // (mH, mm) → (H, m): factor 1e-3 per index
+  res.std_error = cov.diagonal().cwiseSqrt();
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) res.correlation(a, b) = cov(a, b) / (res.std_error(a) * res.std_error(b));
+}
+
+}  // namespace
+
 IdentResult identify_static(const std::vector<SteadyState>& data, const StaticModel& m,
                             const CoilParams& start, int max_iterations) {
   const int n = static_cast<int>(data.size());
@@ -52,17 +82,7 @@ IdentResult identify_static(const std::vector<SteadyState>& data, const StaticMo
     throw InputError("static identification: start values of l_c and r_c must be > 0");
   Vec3 q(start.l0_h * 1e3, start.coil_length_m * 1e3, start.coil_radius_m * 1e3);
   // Residuals and Jacobian at q.
-  auto eval = [&](const Vec3& qq, Vec& r, Mat& J) {
-    r.resize(n);
-    J.resize(n, 3);
-    AutoDiff<3> qd[3];
-    for (int k = 0; k < 3; ++k) qd[k] = ad_variable<3>(qq(k), k);
-    for (int j = 0; j < n; ++j) {
-      const AutoDiff<3> rj = residual(data[j], m, qd);
-      r(j) = rj.value();
-      for (int k = 0; k < 3; ++k) J(j, k) = rj.derivatives()(k);
-    }
-  };
+  auto eval = [&](const Vec3& qq, Vec& r, Mat& J) { residuals_and_jacobian(data, m, qq, r, J); };
   Vec r;
   Mat J;
   // L0 enters linearly: r = g − L0 w  →  L0 = Σ g w / Σ w² for the starting (l_c, r_c).
@@ -118,13 +138,7 @@ IdentResult identify_static(const std::vector<SteadyState>& data, const StaticMo
   res.iterations = it;
   res.p = CoilParams{q(0) * 1e-3, q(1) * 1e-3, q(2) * 1e-3};
   res.std_m_per_s2 = std::sqrt(cost / (n - 1.0));
-  // Gauss–Newton covariance in SI units.
-  const double sigma2 = cost / std::max(1, n - 3);
-  const Mat3 cov_scaled = sigma2 * (J.transpose() * J).inverse();
-  const Mat3 cov = 1e-6 * cov_scaled;  // (mH, mm) → (H, m): factor 1e-3 per index
-  res.std_error = cov.diagonal().cwiseSqrt();
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) res.correlation(a, b) = cov(a, b) / (res.std_error(a) * res.std_error(b));
+  fill_covariance(res, J, cost, n);
   return res;
 }
 

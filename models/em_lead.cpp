@@ -51,6 +51,12 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     throw InputError("drive limits [" + fmt_num(drive_.v_min_v, "%g") + ", " + fmt_num(drive_.v_max_v, "%g") +
                      "] V do not contain the equilibrium voltage v_e = " + fmt_num(P.v_e, "%g") + " V");
   sign_ = P.a3 < 0 ? -1.0 : 1.0;
+  set_events();
+  find_converged_set();
+}
+
+void LeadLoop::set_events() {
+  const Plant& P = plant_;
   using A = EventSpec::Action;
   // Both directions: a displacement that starts beyond a bound and comes back across it
   // passed through the magnet (or fell off) and must not count as converged.
@@ -75,7 +81,10 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     events_.push_back(EventSpec{"saturation corner v = v_max", A::restart, Outcome::diverged, 0});
   if (std::isfinite(drive_.v_min_v))
     events_.push_back(EventSpec{"saturation corner v = v_min", A::restart, Outcome::diverged, 0});
+}
 
+void LeadLoop::find_converged_set() {
+  const Plant& P = plant_;
   // Certified neighbourhood. Scaled state z = S⁻¹δ (S: 1 mm and the matching velocity,
   // current and compensator-state scales); P solves ÃᵀP + PÃ = −I for Ã = S⁻¹(A_cl)S.
   // Only ẍ is nonlinear (inside the set the drive is unsaturated), with remainder

@@ -144,6 +144,10 @@ class LeadLoop final : public ClosedLoop {
   template <class T>
   T voltage_t(const T* s) const;
   Vec4 scaled_deviation(const double* s) const;
+  // Constructor parts: the stop and restart events of the plant and drive; the certified
+  // neighbourhood (scale_, P_, level_, stiffness_).
+  void set_events();
+  void find_converged_set();
 
   Plant plant_;
   Lead lead_;

@@ -47,11 +47,8 @@ RequireTrial trial(const ModelSpec& spec, const ParamValues& base, const DataSou
   return t;
 }
 
-}  // namespace
-
-RequireResult require_parameter(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
-                                const SolveSettings& st, const RequireSpec& req) {
-  const auto t0 = std::chrono::steady_clock::now();
+// The parameter's row, after checking the request against it (InputError naming the flag).
+const Setting& checked_parameter(const ModelSpec& spec, const SolveSettings& st, const RequireSpec& req) {
   const Setting* ps = spec.find(req.param);
   if (!ps || ps->kind == SettingKind::text)
     throw InputError("require: '" + req.param + "' is not a numeric parameter of model " + spec.name);
@@ -65,17 +62,56 @@ RequireResult require_parameter(const ModelSpec& spec, const ParamValues& params
   if (!(req.tol > 0)) throw InputError("require: --tol must be > 0");
   if (req.scan_points < 2) throw InputError("require: --scan-points must be at least 2");
   if (!st.gains.empty()) throw InputError("require: gains are given; the tuning is optimised at each trial (leave gains out)");
+  return *ps;
+}
 
-  RequireResult out;
-  // The scan, in parameter order.
+// The scan's values from --from to --to (both exact), geometric over a decade or more.
+std::vector<double> scan_values(const RequireSpec& req, bool logscale) {
   const int n = req.scan_points;
-  const bool logscale = req.from > 0 && req.to / req.from >= 10;
   std::vector<double> vs(n);
   for (int i = 0; i < n; ++i) {
     const double s = static_cast<double>(i) / (n - 1);
     vs[i] = i == 0 ? req.from : i == n - 1 ? req.to
             : logscale ? req.from * std::pow(req.to / req.from, s) : req.from + (req.to - req.from) * s;
   }
+  return vs;
+}
+
+// Monotonicity along the bracket: the margin should grow with the parameter (smallest)
+// or fall with it (largest); out.monotone and a note for each step against it.
+void check_monotone(const ModelSpec& spec, const Setting& ps, const SolveSettings& st, const RequireSpec& req,
+                    RequireResult& out) {
+  const double f = ps.si_per_unit;
+  std::vector<RequireTrial> sorted = out.trials;
+  std::stable_sort(sorted.begin(), sorted.end(), [](const RequireTrial& a, const RequireTrial& b) { return a.value < b.value; });
+  const double slack = st.roa.tol;
+  for (std::size_t i = 1; i < sorted.size(); ++i) {
+    const RequireTrial &a = sorted[i - 1], &b = sorted[i];
+    const double drop = req.smallest ? a.margin - b.margin : b.margin - a.margin;
+    const bool flip = req.smallest ? (a.met && !b.met) : (!a.met && b.met);
+    if (drop > slack || flip) {
+      out.monotone = false;
+      const double u = 1.0 / spec.line_si_per_unit;
+      out.monotonicity_notes.push_back(
+          req.param + " " + fmt_num(a.value / f, "%.6g") + " -> " + fmt_num(b.value / f, "%.6g") + " " + ps.unit +
+          ": margin " + (std::isfinite(a.margin) ? fmt_num(a.margin * u, "%.4f") : std::string("-inf")) + " -> " +
+          (std::isfinite(b.margin) ? fmt_num(b.margin * u, "%.4f") : std::string("-inf")) + " " + spec.line_unit +
+          (flip ? " (met, then not met)" : ""));
+    }
+  }
+}
+
+}  // namespace
+
+RequireResult require_parameter(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
+                                const SolveSettings& st, const RequireSpec& req) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Setting& ps = checked_parameter(spec, st, req);
+  RequireResult out;
+  // The scan, in parameter order.
+  const int n = req.scan_points;
+  const bool logscale = req.from > 0 && req.to / req.from >= 10;
+  const std::vector<double> vs = scan_values(req, logscale);
   std::vector<RequireTrial> scan(n);
   if (req.design) {
     Integrator integ;
@@ -128,25 +164,7 @@ RequireResult require_parameter(const ModelSpec& spec, const ParamValues& params
     out.status = answer.status;
   }
 
-  // Monotonicity along the bracket: the margin should grow with the parameter (smallest)
-  // or fall with it (largest).
-  std::vector<RequireTrial> sorted = out.trials;
-  std::stable_sort(sorted.begin(), sorted.end(), [](const RequireTrial& a, const RequireTrial& b) { return a.value < b.value; });
-  const double slack = st.roa.tol;
-  for (std::size_t i = 1; i < sorted.size(); ++i) {
-    const RequireTrial &a = sorted[i - 1], &b = sorted[i];
-    const double drop = req.smallest ? a.margin - b.margin : b.margin - a.margin;
-    const bool flip = req.smallest ? (a.met && !b.met) : (!a.met && b.met);
-    if (drop > slack || flip) {
-      out.monotone = false;
-      const double u = 1.0 / spec.line_si_per_unit;
-      out.monotonicity_notes.push_back(
-          req.param + " " + fmt_num(a.value / f, "%.6g") + " -> " + fmt_num(b.value / f, "%.6g") + " " + ps->unit +
-          ": margin " + (std::isfinite(a.margin) ? fmt_num(a.margin * u, "%.4f") : std::string("-inf")) + " -> " +
-          (std::isfinite(b.margin) ? fmt_num(b.margin * u, "%.4f") : std::string("-inf")) + " " + spec.line_unit +
-          (flip ? " (met, then not met)" : ""));
-    }
-  }
+  check_monotone(spec, ps, st, req, out);
   for (const RequireTrial& t : out.trials) out.simulations += t.simulations;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
