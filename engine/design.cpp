@@ -25,6 +25,29 @@ std::vector<double> halton_point(long i, int dim) {
   return u;
 }
 
+const std::vector<OptionField<DesignOptions>>& DesignOptions::fields() {
+  using O = DesignOptions;
+  static const std::vector<OptionField<O>> f = {
+      {"global_points", &O::global_points, {0, 1e5}},
+      {"initial_step", &O::initial_step, {0, 1, true}},
+      {"min_step", &O::min_step, {0, 1, true}},
+      {"max_rounds", &O::max_rounds, {0, 1e6}},
+      {"restarts", &O::restarts, {0, 1e5}},
+      {"max_evaluations", &O::max_evaluations, {1, 1e6}},
+      {"improvement", &O::improvement, {0, 1e6}},
+      {"threads", &O::threads, {0, 4096}},
+  };
+  return f;
+}
+
+std::optional<OptionViolation> DesignOptions::IsValid() const {
+  if (auto v = check_fields(*this, fields(), "DesignOptions")) return v;
+  if (!(min_step <= initial_step))
+    return OptionViolation{.owner = "DesignOptions", .rule = OptionViolation::Rule::at_most, .field = "min_step",
+                           .value = min_step, .other = "initial_step", .other_value = initial_step};
+  return std::nullopt;
+}
+
 namespace {
 
 struct Job {
@@ -245,6 +268,7 @@ class DesignSearch {
 
 DesignResult optimize_design(const DesignProblem& pb, const IntegratorOptions& iopt, const RoaOptions& ropt,
                              const TuningOptions& topt, const DesignOptions& dopt) {
+  require_valid(dopt);
   const std::size_t n = pb.start.size();
   if (n == 0 || pb.lo.size() != n || pb.hi.size() != n)
     throw std::invalid_argument("optimize_design: start, lo and hi must have the same size > 0");

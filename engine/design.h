@@ -32,11 +32,13 @@
 #pragma once
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "engine/closed_loop.h"
 #include "engine/integrator.h"
+#include "engine/options.h"
 #include "engine/roa_search.h"
 #include "engine/tuning.h"
 
@@ -60,6 +62,11 @@ struct DesignOptions {
   // min_lost_displacement, basin_fraction, certified); the engine itself maximises
   // DesignProblem::objective (P when that is null).
   std::string objective = "P";
+
+  // The numeric members with their valid ranges (engine/options.h), and the first violated
+  // constraint: a range, min_step <= initial_step. optimize_design refuses invalid options.
+  static const std::vector<OptionField<DesignOptions>>& fields();
+  std::optional<OptionViolation> IsValid() const;
 };
 
 // Builds the closed loop of design coordinates z; throws when z has no controller (then

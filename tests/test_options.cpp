@@ -3,6 +3,7 @@
 // the value and the range; the constraints between members; the entry points refuse invalid
 // options before any simulation. Source of the expected values: the field tables themselves
 // (a range is what its row says) and the seed-000 closed loop at its default parameters.
+#include "engine/design.h"
 #include "engine/error.h"
 #include "engine/integrator.h"
 #include "engine/options.h"
@@ -69,6 +70,38 @@ TEST(OptionsIsValid, RefusesEveryMemberOutsideItsRange) {
   EXPECT_EQ(expect_each_field_refused<SettlingOptions>("SettlingOptions"), 12);
   EXPECT_EQ(expect_each_field_refused<TuningOptions>("TuningOptions"), 15);
   EXPECT_EQ(expect_each_field_refused<SolveSettings>("SolveSettings"), 3);
+  // 8 members, 16 finite ends, 3 real members (NaN).
+  EXPECT_EQ(expect_each_field_refused<DesignOptions>("DesignOptions"), 19);
+}
+
+// The controller design's options: their constraint names both members, optimize_design
+// refuses them before building any candidate, and the settings check names the setting.
+TEST(OptionsIsValid, DesignOptionsAreCheckedByTheEntryPointAndTheSettings) {
+  DesignOptions d;
+  d.min_step = 0.5;  // above initial_step = 0.25
+  ASSERT_TRUE(d.IsValid());
+  EXPECT_EQ(d.IsValid()->text(), "DesignOptions::min_step = 0.5 must not exceed DesignOptions::initial_step = 0.25");
+  DesignProblem pb;
+  pb.names = {"z"};
+  pb.lo = {0.0};
+  pb.hi = {1.0};
+  pb.start = {0.5};
+  int built = 0;
+  pb.make = [&built](const std::vector<double>&) -> std::shared_ptr<const ClosedLoop> {
+    ++built;
+    throw std::runtime_error("not reached");
+  };
+  const std::string e = error_of([&] { optimize_design(pb, {}, {}, {}, d); });
+  EXPECT_NE(e.find("DesignOptions::min_step = 0.5 must not exceed"), npos) << e;
+  EXPECT_EQ(built, 0);
+  SolveSettings st;
+  st.design = true;
+  st.design_options.max_evaluations = 0;
+  ASSERT_TRUE(st.IsValid());
+  EXPECT_EQ(st.IsValid()->text().find("SolveSettings::design_options.max_evaluations = 0 is out of range"), 0u)
+      << st.IsValid()->text();
+  st.design = false;  // not a designed point: its design options are not used
+  EXPECT_FALSE(st.IsValid());
 }
 
 // The region analyses' options (engine/region.h): counts are the table's finite ends plus

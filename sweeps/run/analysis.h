@@ -52,20 +52,21 @@ struct AnalysisSettings {
   AnalysisKind kind = AnalysisKind::roa;
   std::string plane;               // "a,b": two state names; "" = the first two components
   std::vector<double> scales;      // per component, SI, >= 0; empty = default_reference_scales
-  int rays = 64;
+  // Defaults: the engine's options structs' (engine/region.h), written once there.
+  int rays = SliceOptions{}.rays;
   RaySearchOptions search;         // scaled units (reference magnitudes)
   std::vector<double> grid_box;    // a_lo, a_hi, b_lo, b_hi (SI); empty = from the point (run_analysis)
-  int grid_coarse = 16;
-  int grid_levels = 4;
+  int grid_coarse = GridOptions{}.coarse;
+  int grid_levels = GridOptions{}.levels;
   bool grid_levels_given = false;
   std::vector<double> grid_resolution;  // finest cell (a, b), SI; empty = grid_levels decides
-  bool grid_split_on_outcome = false;
-  int directions = 256;
-  bool include_axes = true;
-  int refine_starts = 4;           // local searches from the best sampled directions
+  bool grid_split_on_outcome = GridOptions{}.split_on_outcome;
+  int directions = MinDisplacementOptions{}.directions;
+  bool include_axes = MinDisplacementOptions{}.include_axes;
+  int refine_starts = MinDisplacementOptions{}.refine_starts;  // local searches from the best sampled directions
   std::vector<double> basin_low, basin_high;  // SI per component; empty = from the point (run_analysis)
-  long basin_samples = 1000;
-  std::uint64_t basin_seed = 1;
+  long basin_samples = BasinOptions{}.samples;
+  std::uint64_t basin_seed = BasinOptions{}.seed;
 };
 
 // The state components of a model's loops: names, SI units, default reference magnitudes,

@@ -77,6 +77,7 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
     dim = L->dim();
   }
   const std::string plane_units = "the plane's units (mm, mm/s, mA, mm*s)";
+  const AnalysisSettings d;  // the defaults: the engine's options structs' (engine/region.h)
 
   {
     Setting s = row("analysis", SettingKind::choice, "", 1.0, {}, SettingValue{.text = "roa"}, "roa",
@@ -97,25 +98,25 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                       "measured in them (a radius of 1 is one reference magnitude); 0: min_displacement does not "
                       "displace the component (the plane's two must be > 0)",
                       [](AnalysisSettings& a, const std::vector<double>& v) { a.scales = v; }));
-  rows.push_back(number("rays", SettingKind::integer, Range{4, 100000}, 64,
+  rows.push_back(number("rays", SettingKind::integer, Range{4, 100000}, d.rays,
                         "slice: rays from the equilibrium, ray k at angle 2*pi*k/rays from +a towards +b (scaled "
                         "coordinates; for an even count ray 0 is +a, ray rays/2 is -a)",
                         [](AnalysisSettings& a, double v) { a.rays = static_cast<int>(std::lround(v)); }));
-  rows.push_back(number("ray_scan_step", SettingKind::real, Range{0, 1e3, true, false}, 0.25,
+  rows.push_back(number("ray_scan_step", SettingKind::real, Range{0, 1e3, true, false}, d.search.scan_step,
                         "outward scan step along a ray or direction, in reference magnitudes",
                         [](AnalysisSettings& a, double v) { a.search.scan_step = v; }));
-  rows.push_back(number("ray_scan_growth", SettingKind::real, Range{0, 1}, 0.1,
+  rows.push_back(number("ray_scan_growth", SettingKind::real, Range{0, 1}, d.search.scan_growth,
                         "relative growth of the scan step beyond 1/ray_scan_growth steps (0: the linear scan of "
                         "the ROA' search)",
                         [](AnalysisSettings& a, double v) { a.search.scan_growth = v; }));
-  rows.push_back(number("ray_scan_max", SettingKind::real, Range{0, 1e7, true, false}, 50,
+  rows.push_back(number("ray_scan_max", SettingKind::real, Range{0, 1e7, true, false}, d.search.scan_max,
                         "largest radius tried along a ray, in reference magnitudes (a ray converging up to it is "
                         "flagged limited: a lower bound)",
                         [](AnalysisSettings& a, double v) { a.search.scan_max = v; }));
-  rows.push_back(number("ray_tol", SettingKind::real, Range{1e-9, 1e3}, 0.01,
+  rows.push_back(number("ray_tol", SettingKind::real, Range{1e-9, 1e3}, d.search.tol,
                         "bisection tolerance of a ray's boundary, in reference magnitudes",
                         [](AnalysisSettings& a, double v) { a.search.tol = v; }));
-  rows.push_back(number("ray_beyond_factor", SettingKind::real, Range{1, 100}, 2,
+  rows.push_back(number("ray_beyond_factor", SettingKind::real, Range{1, 100}, d.search.beyond_factor,
                         "second-crossing scan beyond the boundary up to this factor times it (a converging start "
                         "there flags the ray not an interval)",
                         [](AnalysisSettings& a, double v) { a.search.beyond_factor = v; }));
@@ -123,10 +124,11 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                       "from the point: the bounding box of a 16-ray pilot slice, 1.25 times on every side",
                       "grid: the box of the plane as offsets from the equilibrium: a_low, a_high, b_low, b_high",
                       [](AnalysisSettings& a, const std::vector<double>& v) { a.grid_box = v; }));
-  rows.push_back(number("grid_coarse", SettingKind::integer, Range{1, 1024}, 16,
+  rows.push_back(number("grid_coarse", SettingKind::integer, Range{1, 1024}, d.grid_coarse,
                         "grid: coarse cells per side of the box",
                         [](AnalysisSettings& a, double v) { a.grid_coarse = static_cast<int>(std::lround(v)); }));
-  rows.push_back(row("grid_levels", SettingKind::integer, "", 1.0, Range{0, 12}, SettingValue{.si = 4}, "4",
+  rows.push_back(row("grid_levels", SettingKind::integer, "", 1.0, Range{0, 12},
+                     SettingValue{.si = static_cast<double>(d.grid_levels)}, std::to_string(d.grid_levels),
                      "grid: refinement levels of the coarse cells where their samples differ (finest cell: "
                      "coarse cell / 2^levels)",
                      [](AnalysisSettings& a, const SettingValue& v, bool given) {
@@ -137,19 +139,19 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                       "grid: the finest cell size along a and b; sets the levels to the fewest that reach it "
                       "(instead of grid_levels)",
                       [](AnalysisSettings& a, const std::vector<double>& v) { a.grid_resolution = v; }));
-  rows.push_back(flag("grid_split_on_outcome", false,
+  rows.push_back(flag("grid_split_on_outcome", d.grid_split_on_outcome,
                       "grid: also refine between two different failing Outcomes (e.g. captured / escaped), not "
                       "only at the region's boundary",
                       [](AnalysisSettings& a, bool v) { a.grid_split_on_outcome = v; }));
-  rows.push_back(number("min_displacement_directions", SettingKind::integer, Range{0, 1e6}, 256,
+  rows.push_back(number("min_displacement_directions", SettingKind::integer, Range{0, 1e6}, d.directions,
                         "min_displacement: quasi-random directions on the unit sphere of the displaced components "
                         "(Halton points, Box-Muller)",
                         [](AnalysisSettings& a, double v) { a.directions = static_cast<int>(std::lround(v)); }));
-  rows.push_back(flag("min_displacement_axes", true,
+  rows.push_back(flag("min_displacement_axes", d.include_axes,
                       "min_displacement: also search +-e_i of every displaced component first (so the result "
                       "never exceeds the ROA' line's radius)",
                       [](AnalysisSettings& a, bool v) { a.include_axes = v; }));
-  rows.push_back(number("min_displacement_refine", SettingKind::integer, Range{0, 1000}, 4,
+  rows.push_back(number("min_displacement_refine", SettingKind::integer, Range{0, 1000}, d.refine_starts,
                         "min_displacement: local searches on the sphere from this many best sampled directions "
                         "(pattern search with a halving step until the step is below ray_tol; 0: the sample "
                         "alone)",
@@ -161,10 +163,11 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
   rows.push_back(list("basin_high", comp_units, dim, Range{-1e9, 1e9}, high_text,
                       "basin_fraction: high corner of the box, per state component",
                       [](AnalysisSettings& a, const std::vector<double>& v) { a.basin_high = v; }));
-  rows.push_back(number("basin_samples", SettingKind::integer, Range{1, 1e9}, 1000,
+  rows.push_back(number("basin_samples", SettingKind::integer, Range{1, 1e9}, static_cast<double>(d.basin_samples),
                         "basin_fraction: Monte Carlo samples of the box",
                         [](AnalysisSettings& a, double v) { a.basin_samples = std::lround(v); }));
-  rows.push_back(number("basin_seed", SettingKind::integer, Range{0, 9007199254740991.0}, 1,
+  rows.push_back(number("basin_seed", SettingKind::integer, Range{0, 9007199254740991.0},
+                        static_cast<double>(d.basin_seed),
                         "basin_fraction: key of the counter-based generator (Philox4x32-10): sample k is a "
                         "function of (seed, k) alone",
                         [](AnalysisSettings& a, double v) { a.basin_seed = static_cast<std::uint64_t>(v); }));

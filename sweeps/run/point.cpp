@@ -105,6 +105,8 @@ std::optional<OptionViolation> SolveSettings::IsValid() const {
   if (auto v = integ.IsValid()) return v->within("SolveSettings", "integ");
   if (auto v = roa.IsValid()) return v->within("SolveSettings", "roa");
   if (auto v = tuning.IsValid()) return v->within("SolveSettings", "tuning");
+  if (design)
+    if (auto v = design_options.IsValid()) return v->within("SolveSettings", "design_options");
   return std::nullopt;
 }
 

@@ -57,6 +57,7 @@ constexpr auto in_integ = [](auto& st) -> auto& { return st.integ; };
 constexpr auto in_roa = [](auto& st) -> auto& { return st.roa; };
 constexpr auto in_tuning = [](auto& st) -> auto& { return st.tuning; };
 constexpr auto in_settling = [](auto& st) -> auto& { return st.tuning.settling; };
+constexpr auto in_design = [](auto& st) -> auto& { return st.design_options; };
 
 // A numeric member (OptionField) of the struct `sub` gives, in `unit` (SI x si_per_unit):
 // its range is the member's, its default the struct's (settings_for reads it).
@@ -275,16 +276,15 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
                        [](Configured& c, const std::string& v) { c.solve.design = v == "design"; });
     t.simulate = false;
     rows.push_back(t);
-    Setting ev = real("controller", "design_max_evaluations", "", 1.0, {1, 1e6}, DesignOptions{}.max_evaluations,
-                      "with tuning = design: candidates evaluated at most per point",
-                      [](Configured& c, double v) { c.solve.design_options.max_evaluations = static_cast<int>(v); });
-    ev.kind = SettingKind::integer;
+    const auto& df = DesignOptions::fields();
+    Setting ev = number_row("controller", "design_max_evaluations", "design_options.max_evaluations",
+                            option_field(df, "max_evaluations"), in_design, "", 1.0,
+                            "with tuning = design: candidates evaluated at most per point");
     ev.simulate = false;
     rows.push_back(ev);
-    Setting gp = real("controller", "design_global_points", "", 1.0, {0, 1e5}, DesignOptions{}.global_points,
-                      "with tuning = design: Halton points of the design's global stage (0: none)",
-                      [](Configured& c, double v) { c.solve.design_options.global_points = static_cast<int>(v); });
-    gp.kind = SettingKind::integer;
+    Setting gp = number_row("controller", "design_global_points", "design_options.global_points",
+                            option_field(df, "global_points"), in_design, "", 1.0,
+                            "with tuning = design: Halton points of the design's global stage (0: none)");
     gp.simulate = false;
     rows.push_back(gp);
     Setting ob = choice("controller", "design_objective",
