@@ -3,7 +3,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # sweeps/ by role (docs/architecture.md): schema/, run/, cli/, api/.
 add_library(roasweep_sweeps STATIC
   # schema/: the settings and result-column schemas, the TOML reader
-  schema/config.cpp schema/config_check.cpp schema/config_toml.cpp schema/region_schema.cpp schema/results_schema.cpp
+  schema/config.cpp schema/config_check.cpp schema/config_toml.cpp schema/region_schema.cpp schema/region_schema_json.cpp schema/results_schema.cpp
   schema/results_schema_views.cpp schema/roa_columns.cpp schema/settings.cpp
   schema/settings_check.cpp
   # run/: a point, its analyses and design, the sweep runner and its files

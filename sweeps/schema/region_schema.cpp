@@ -271,6 +271,31 @@ RegionView grid_group(const RegionFile& f, const GridSlice& gs) {
   return g.view();
 }
 
+// The JSON view of /min_displacement (`slice --json`).
+void min_displacement_json(Group& g, const MinDisplacement& m) {
+  g.key("directions", {"directions"});
+  g.key("min_radius", {"min_radius"});
+  g.key("min_radius_kind", {"min_radius_kind"});
+  g.key("sampled_min_radius", {"sampled_min_radius"});
+  g.key("argmin", {"argmin"});
+  g.key("min_refined", {"min_refined"});
+  if (m.argmin >= 0) {
+    g.key("outcome", {"min_outcome"});
+    g.key("min_offset", {"min_offset"}, JsonForm::per_state_milli);
+    g.key("min_state", {"min_state"}, JsonForm::per_state_milli);
+    g.given("replay_converges");  // the `simulate --state` command lines of the boundary point
+    g.given("replay_lost");
+  }
+  nlohmann::ordered_json refined = nlohmann::ordered_json::array();
+  for (const RefinedDirection& d : m.refined)
+    refined.push_back({{"start", d.start}, {"radius", d.ray.radius}, {"moves", d.moves}, {"step_rad", d.step},
+                       {"converged", d.converged}, {"simulations", d.counts.total()}});
+  g.fixed("refined", std::move(refined));
+  g.key("scales", {"scales"}, JsonForm::per_state_milli);
+  g.key("simulations", {"simulations"});
+  g.key("outcomes", {"outcome_counts"}, JsonForm::outcome_counts);
+}
+
 RegionView min_displacement_group(const RegionFile& f, const MinDisplacement& m) {
   Group g("min_displacement");
   const std::string units = join(f.state_units, ",");
@@ -329,27 +354,7 @@ RegionView min_displacement_group(const RegionFile& f, const MinDisplacement& m)
   g.put("refined_direction", {static_cast<hsize_t>(m.refined.size()), static_cast<hsize_t>(m.dim)}, rdir, DType::f64,
         "1", "local search: the direction it reached (rows, unit vectors in scaled coordinates)");
   put_counts(g, m.counts);
-  g.key("directions", {"directions"});
-  g.key("min_radius", {"min_radius"});
-  g.key("min_radius_kind", {"min_radius_kind"});
-  g.key("sampled_min_radius", {"sampled_min_radius"});
-  g.key("argmin", {"argmin"});
-  g.key("min_refined", {"min_refined"});
-  if (m.argmin >= 0) {
-    g.key("outcome", {"min_outcome"});
-    g.key("min_offset", {"min_offset"}, JsonForm::per_state_milli);
-    g.key("min_state", {"min_state"}, JsonForm::per_state_milli);
-    g.given("replay_converges");  // the `simulate --state` command lines of the boundary point
-    g.given("replay_lost");
-  }
-  nlohmann::ordered_json refined = nlohmann::ordered_json::array();
-  for (const RefinedDirection& d : m.refined)
-    refined.push_back({{"start", d.start}, {"radius", d.ray.radius}, {"moves", d.moves}, {"step_rad", d.step},
-                       {"converged", d.converged}, {"simulations", d.counts.total()}});
-  g.fixed("refined", std::move(refined));
-  g.key("scales", {"scales"}, JsonForm::per_state_milli);
-  g.key("simulations", {"simulations"});
-  g.key("outcomes", {"outcome_counts"}, JsonForm::outcome_counts);
+  min_displacement_json(g, m);
   return g.view();
 }
 
@@ -387,54 +392,6 @@ RegionView basin_group(const RegionFile& f, const BasinResult& b) {
   g.key("outcomes", {"outcome_counts"}, JsonForm::outcome_counts);
   return g.view();
 }
-
-bool is_integer(DType t) { return t == DType::i64 || t == DType::i32 || t == DType::i8; }
-
-nlohmann::ordered_json number_json(double v, bool integer) {
-  if (integer) return static_cast<long>(v);
-  return v;
-}
-
-// One source (an attribute, else a column) of `g` in the form `form`.
-nlohmann::ordered_json source_json(const RegionGroup& g, const RegionFile& f, const std::string& name,
-                                   JsonForm form) {
-  const double scale = form == JsonForm::milli ? 1e3 : form == JsonForm::milli_squared ? 1e6 : 1.0;
-  for (const ResultAttr& a : g.attrs) {
-    if (a.name != name) continue;
-    if (a.kind == ResultAttr::Kind::text) return form == JsonForm::milli_units ? milli_unit(a.text) : a.text;
-    if (a.kind == ResultAttr::Kind::integer) return static_cast<long>(a.number);
-    return scale == 1.0 ? a.number : a.number * scale;
-  }
-  for (const RegionColumn& c : g.columns) {
-    if (c.name != name) continue;
-    nlohmann::ordered_json out = nlohmann::ordered_json::array();
-    switch (form) {
-      case JsonForm::outcome_names:
-        for (double v : c.values)
-          out.push_back(v < 0 ? std::string("mixed") : std::string(outcome_name(static_cast<Outcome>(static_cast<int>(v)))));
-        return out;
-      case JsonForm::ray_flag_texts:
-        for (double v : c.values) out.push_back(ray_flags_text(static_cast<std::uint8_t>(v)));
-        return out;
-      case JsonForm::outcome_counts:
-        out = nlohmann::ordered_json::object();
-        for (std::size_t i = 0; i < c.values.size(); ++i)
-          out[std::string(outcome_name(static_cast<Outcome>(static_cast<int>(i))))] = static_cast<long>(c.values[i]);
-        return out;
-      case JsonForm::per_state_milli:
-        out = nlohmann::ordered_json::object();
-        for (std::size_t i = 0; i < c.values.size(); ++i)
-          out[milli_key(f, f.state_names.at(i), static_cast<int>(i))] = c.values[i] * 1e3;
-        return out;
-      default:
-        if (c.dims.empty()) return number_json(c.values.at(0) * scale, is_integer(c.type));
-        for (double v : c.values) out.push_back(scale == 1.0 ? number_json(v, is_integer(c.type)) : number_json(v * scale, false));
-        return out;
-    }
-  }
-  throw std::logic_error("region schema: group " + g.name + " has no attribute or column '" + name + "'");
-}
-
 
 }  // namespace
 
@@ -486,26 +443,6 @@ std::vector<RegionView> region_views(const RegionFile& f, const RegionResults& r
 
 void add_region_groups(RegionFile& f, const RegionResults& r) {
   for (RegionView& v : region_views(f, r)) f.groups.push_back(std::move(v.group));
-}
-
-nlohmann::ordered_json region_json(const RegionView& v, const RegionFile& f,
-                                   const std::map<std::string, nlohmann::ordered_json>& given) {
-  nlohmann::ordered_json j = nlohmann::ordered_json::object();
-  for (const RegionJsonKey& k : v.json) {
-    if (k.form == JsonForm::fixed) {
-      j[k.key] = k.fixed;
-    } else if (k.form == JsonForm::given) {
-      const auto it = given.find(k.key);
-      if (it != given.end()) j[k.key] = it->second;
-    } else if (k.sources.size() == 1) {
-      j[k.key] = source_json(v.group, f, k.sources[0], k.form);
-    } else {
-      nlohmann::ordered_json a = nlohmann::ordered_json::array();
-      for (const std::string& s : k.sources) a.push_back(source_json(v.group, f, s, k.form));
-      j[k.key] = a;
-    }
-  }
-  return j;
 }
 
 }  // namespace roasweep
