@@ -51,6 +51,12 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     throw InputError("drive limits [" + fmt_num(drive_.v_min_v, "%g") + ", " + fmt_num(drive_.v_max_v, "%g") +
                      "] V do not contain the equilibrium voltage v_e = " + fmt_num(P.v_e, "%g") + " V");
   sign_ = P.a3 < 0 ? -1.0 : 1.0;
+  set_events();
+  find_converged_set();
+}
+
+void LeadLoop::set_events() {
+  const Plant& P = plant_;
   using A = EventSpec::Action;
   // Both directions: a displacement that starts beyond a bound and comes back across it
   // passed through the magnet (or fell off) and must not count as converged.
@@ -75,7 +81,10 @@ LeadLoop::LeadLoop(const Plant& plant, const Lead& lead, const Drive& drive)
     events_.push_back(EventSpec{"saturation corner v = v_max", A::restart, Outcome::diverged, 0});
   if (std::isfinite(drive_.v_min_v))
     events_.push_back(EventSpec{"saturation corner v = v_min", A::restart, Outcome::diverged, 0});
+}
 
+void LeadLoop::find_converged_set() {
+  const Plant& P = plant_;
   // Certified neighbourhood. Scaled state z = S⁻¹δ (S: 1 mm and the matching velocity,
   // current and compensator-state scales); P solves ÃᵀP + PÃ = −I for Ã = S⁻¹(A_cl)S.
   // Only ẍ is nonlinear (inside the set the drive is unsaturated), with remainder
@@ -282,17 +291,9 @@ class LeadSystem final : public System {
   LeadSystem(const Plant& p, const Lead& l, const Drive& d) : plant_(p), lead_(l), drive_(d) {
     loop_ = std::make_shared<LeadLoop>(plant_, lead_, drive_);  // validates the drive limits
   }
-  std::vector<Quantity> derived() const override {
+  std::vector<double> derived() const override {
     const double abscissa = loop_->closed_loop_matrix().eigenvalues().real().maxCoeff();
-    return {{"x_e", plant_.set_point_m, "m", "set point", 1e3, "mm"},
-            {"i_e", plant_.i_e, "A", "equilibrium coil current", 1.0, "A"},
-            {"v_e", plant_.v_e, "V", "equilibrium drive voltage", 1.0, "V"},
-            {"a1", plant_.a1, "1/s^2", "d(xddot)/dx at the equilibrium", 1.0, "1/s^2"},
-            {"a3", plant_.a3, "m/(s^2*A)", "d(xddot)/di at the equilibrium", 1.0,
-             "m/(s^2*A)"},
-            {"spectral_abscissa", abscissa, "1/s",
-             "largest real part of the linearised closed-loop poles",
-             1.0, "1/s"}};
+    return {plant_.set_point_m, plant_.i_e, plant_.v_e, plant_.a1, plant_.a3, abscissa};
   }
   std::shared_ptr<const ClosedLoop> close(double) const override { return loop_; }
   std::vector<double> gains(double) const override {
@@ -372,6 +373,18 @@ const std::vector<StateSpec>& lead_states() {
       {"xi", "m*s", "lead compensator state (xi' = -p xi + e)", {}},
   };
   return s;
+}
+
+const std::vector<Quantity>& lead_derived() {
+  static const std::vector<Quantity> d = {
+      {"x_e", "m", "set point", 1e3, "mm"},
+      {"i_e", "A", "equilibrium coil current", 1.0, "A"},
+      {"v_e", "V", "equilibrium drive voltage", 1.0, "V"},
+      {"a1", "1/s^2", "d(xddot)/dx at the equilibrium", 1.0, "1/s^2"},
+      {"a3", "m/(s^2*A)", "d(xddot)/di at the equilibrium", 1.0, "m/(s^2*A)"},
+      {"spectral_abscissa", "1/s", "largest real part of the linearised closed-loop poles", 1.0, "1/s"},
+  };
+  return d;
 }
 
 std::vector<Setting> drive_params() {

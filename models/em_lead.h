@@ -83,6 +83,8 @@ struct Drive {
 
 // The state of the lead-compensated loops (em1d, em2d): (x, v_x, i, xi).
 const std::vector<StateSpec>& lead_states();
+// Their derived quantities (ModelSpec::derived; LeadSystem::derived() gives the values).
+const std::vector<Quantity>& lead_derived();
 
 class LeadLoop final : public ClosedLoop {
  public:
@@ -142,6 +144,10 @@ class LeadLoop final : public ClosedLoop {
   template <class T>
   T voltage_t(const T* s) const;
   Vec4 scaled_deviation(const double* s) const;
+  // Constructor parts: the stop and restart events of the plant and drive; the certified
+  // neighbourhood (scale_, P_, level_, stiffness_).
+  void set_events();
+  void find_converged_set();
 
   Plant plant_;
   Lead lead_;

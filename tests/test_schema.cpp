@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -166,9 +167,9 @@ TEST(SettingsSchema, EveryDefaultIsTheDefaultConstructedStructs) {
     }
     // [simulation] 7 (rtol, atol, horizon, method, nonstiff_method, max_steps, early_stop) and
     // max_simulations; [roa] 8 (tol, scan_step, scan_max, check_interval, certify, certify_extend,
-    // extend_undecided, sensitivity); [controller] settling_max, settling_norm, settling_x0, and
-    // with a tuning its _min, _max, _search.
-    EXPECT_EQ(solver_rows, 7 + 1 + 8 + 3 + (m->tuning ? 3 : 0)) << m->name;
+    // extend_undecided, sensitivity); [controller] settling_max, settling_norm, settling_x0,
+    // design_max_evaluations, design_global_points, and with a tuning its _min, _max, _search.
+    EXPECT_EQ(solver_rows, 7 + 1 + 8 + 5 + (m->tuning ? 3 : 0)) << m->name;
     rows += solver_rows;
     // The project's defaults are the structs': the certified start and the extended horizon.
     EXPECT_TRUE(none.solve.roa.certify) << m->name;
@@ -224,9 +225,34 @@ TEST(ModelParameters, BuildReadsEachParameterThroughItsRow) {
   v.set_text("medium", "corn_syrup");
   FileDataSource data;
   double sigma = std::nan("");
-  for (const Quantity& q : pm::spec().build(v, data)->derived())
-    if (q.name == "sigma") sigma = q.value;
+  const std::vector<double> derived = pm::spec().build(v, data)->derived();
+  for (std::size_t k = 0; k < pm::spec().derived.size(); ++k)
+    if (pm::spec().derived[k].name == "sigma") sigma = derived.at(k);
   EXPECT_NEAR(sigma, 9 * 1.3806 / (2 * 7800 * 1e-6), 1e-12 * sigma);
+}
+
+// The /derived columns come from ModelSpec::derived without building a model; every model's
+// System::derived() gives one finite value per declared quantity (source: the spec itself;
+// the values at the defaults are the models' own tests').
+TEST(ResultSchema, DerivedColumnsAreTheSpecsAndEverySystemFillsThem) {
+  FileDataSource data;
+  for (const ModelSpec* spec : models()) {
+    ASSERT_FALSE(spec->derived.empty()) << spec->name;
+    const std::vector<double> values = spec->build(default_params(*spec), data)->derived();
+    ASSERT_EQ(values.size(), spec->derived.size()) << spec->name;
+    std::set<std::string> names;
+    std::vector<const ResultColumn*> cols;
+    const ResultSchema schema = result_schema(*spec, default_settings(*spec));
+    for (const ResultColumn& c : schema.columns)
+      if (c.group == "derived") cols.push_back(&c);
+    ASSERT_EQ(cols.size(), values.size()) << spec->name;
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      EXPECT_TRUE(std::isfinite(values[k])) << spec->name << " " << spec->derived[k].name;
+      EXPECT_TRUE(names.insert(spec->derived[k].name).second) << spec->name << " " << spec->derived[k].name;
+      EXPECT_EQ(cols[k]->name, spec->derived[k].name);
+      EXPECT_EQ(cols[k]->description, spec->derived[k].help);
+    }
+  }
 }
 
 TEST(SettingsSchema, CrossSettingChecksNameBothSettings) {
@@ -256,7 +282,7 @@ TEST(ResultSchema, AColumnAddedThroughTheSchemaAloneReachesJsonHdf5InfoAndRegres
   const ModelSpec& spec = find_model("pm_levitation");
   Configured c = configure_from_text(spec, {{"beta", "1e-6"}, {"tol", "0.05"}});
   const PointResult r = solve_vacuum(spec, c.params, c.solve);
-  ResultSchema schema = result_schema(spec, r.derived, c.solve);
+  ResultSchema schema = result_schema(spec, c.solve);
   // The new quantity: the width of ROA', x_L + x_H, shown in mm, compared to 1e-6 m.
   ResultColumn w;
   w.name = "roa_width";
@@ -311,7 +337,7 @@ TEST(ResultSchema, EveryJsonKeyIsTheNameQualifiedByItsDisplayUnit) {
   const ModelSpec& spec = find_model("pm_levitation");
   const Configured c = configure_from_text(spec, {{"beta", "1e-6"}, {"tol", "0.05"}});
   const PointResult r = solve_vacuum(spec, c.params, c.solve);
-  const ResultSchema schema = result_schema(spec, r.derived, c.solve);
+  const ResultSchema schema = result_schema(spec, c.solve);
   const auto j = point_json(schema, PointView{spec, c.params, c.solve, r});
   for (const char* k : {"x_L_mm", "x_H_mm", "P_mm", "d_mm", "a1_per_s2", "settling_time_s", "wall_time_s", "beta"})
     EXPECT_TRUE(j.contains(k)) << k << " in " << j.dump();
