@@ -113,6 +113,21 @@ struct TuningSpec {
   std::string help;
 };
 
+// One uncertain parameter of a parameter cell: a parameter row's name and its range (SI).
+struct CellRange {
+  std::string name;
+  double lo = 0, hi = 0;
+};
+
+// A certified inner interval of ROA' valid for every parameter value of a cell, the
+// controller held at the point's (docs/certificates.md, "Whole parameter cells").
+struct CellCertificate {
+  double low = 0, high = 0;  // SI units of the line, > 0
+  std::string proof;         // one line: what was proven for which parameters
+  int pieces = 0;            // sub-ranges the prover split the cell into
+  long boxes = 0;            // boxes of the final interval-arithmetic covers
+};
+
 // A configured plant with its controller family.
 class System {
  public:
@@ -135,6 +150,14 @@ class System {
   virtual std::optional<DesignSpace> design_space(double tuning) const;
   // The gain vector of design coordinates z; throws when z has no controller.
   virtual std::vector<double> design_gains(const std::vector<double>& z) const;
+
+  // The certified interval of `loop` (a loop of this system) for every plant of the cell;
+  // throws InputError when the model has no cell certificate, a range is not one it can
+  // certify or does not contain the point's value, or the prover refuses the cell (the
+  // message says which check failed). `mismatch`: the controller held entirely at the point's
+  // parameters (also its model of the plant), not only its gains.
+  virtual CellCertificate certify_cell(const ClosedLoop& loop, const std::vector<CellRange>& cell,
+                                       bool mismatch = false) const;
 };
 
 // A stop threshold or other modelling assumption that is a parameter of the model, with

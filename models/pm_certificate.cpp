@@ -14,11 +14,14 @@ using validated::IMat;
 using validated::LyapunovCertificate;
 
 FlCertifier::FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m)
+    : FlCertifier(plant, K, stroke_m, Interval(plant.sigma)) {}
+
+FlCertifier::FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m, const Interval& sigma)
     : plant_(plant), K_(K) {
   const Params& p = plant_.p;
   y_limit_ = std::min(p.servo_travel_m, stroke_m);
   a1_ = Interval(plant_.a1);
-  sigma_ = Interval(plant_.sigma);
+  sigma_ = sigma;
   const Interval wn(p.omega_n_per_s);
   W_ = wn * wn;
   Z2_ = Interval(2.0) * Interval(p.zeta) * wn;
@@ -350,7 +353,7 @@ double FlCertifier::line_bound(const LyapunovCertificate& cert, double level, in
   return validated::largest_proven_prefix(enclose, point, level, 0.99 * q_end);
 }
 
-Mat FlCertifier::candidate_matrix(int design) const {
+Mat FlCertifier::candidate_matrix(int design, double margin) const {
   // Designs (design_invariant_ellipsoid): the invariant ellipsoid through e1 (ζ0(x0) =
   // x0 e1 + O(x0²)) that is thinnest relative to limits on linear forms:
   //  1. ℓζ (the linear part of ξ) within αS, and E = a(q) within half its range on the q
@@ -375,7 +378,7 @@ Mat FlCertifier::candidate_matrix(int design) const {
     return std::isfinite(x) && x > 0 ? std::min(x, 0.9 * q_end) : 1e-4;
   };
   const Vec4 e1(1, 0, 0, 0);
-  Mat P = validated::design_invariant_ellipsoid(Mm, e1, out);
+  Mat P = validated::design_invariant_ellipsoid(Mm, e1, out, margin);
   double a0[4];
   plant_.a_derivs(0.0, a0);
   const double kap = std::abs(a0[2]) / plant_.a1, theta = 0.1;
@@ -385,7 +388,7 @@ Mat FlCertifier::candidate_matrix(int design) const {
     auto o = out;
     o.push_back({lmf, theta * S / (kap * xh)});
     o.push_back({lD, std::sqrt(theta * S / kap)});
-    P = validated::design_invariant_ellipsoid(Mm, e1, o);
+    P = validated::design_invariant_ellipsoid(Mm, e1, o, margin);
     xh = std::min(std::sqrt(xh * reach(P, o)), 0.9 * q_end);
   }
   return P;

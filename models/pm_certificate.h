@@ -41,6 +41,9 @@ class FlCertifier {
   // `stroke_m`: servo stroke limit |y| ≤ stroke (infinity: none beyond servo_travel_m).
   FlCertifier(const Plant& plant, const RowVec4& K,
               double stroke_m = std::numeric_limits<double>::infinity());
+  // The same for every drag rate σ in `sigma` (plant and feedback linearisation alike, the
+  // gains K fixed): σ enters M and ξ's forms as an interval (models/pm_cell_certificate.h).
+  FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m, const Interval& sigma);
 
   // a(q), a′(q), …, a^(n)(q) over every q in `q` (a = g − F_m(q + d)/m, eq. (4)), n ≤ 3.
   void a_derivs(const Interval& q, Interval* out, int n = 3) const;
@@ -85,8 +88,9 @@ class FlCertifier {
     double low = 0.0, high = 0.0;  // |x0| certified on each side (m)
   };
   // The designed matrix P (floating point; see the .cpp): design 1, or 2 with limits on
-  // the factors of ξ's nonlinear terms.
-  Mat candidate_matrix(int design) const;
+  // the factors of ξ's nonlinear terms. `margin`: design_invariant_ellipsoid's Lyapunov
+  // margin (larger: a matrix that stays Lyapunov under larger changes of M).
+  Mat candidate_matrix(int design, double margin = 1e-3) const;
   // Lyapunov proof, coarse level search (5 %) and line bounds for one P.
   std::optional<Proof> prove_candidate(const Mat& P, int design) const;
   // Narrows the level of a proof to 0.4 % and recomputes its line bounds.
@@ -122,6 +126,9 @@ class FlCertifier {
 
   // ζ0(x0) = Φ(x0, 0, 0, 0) = (x0, 0, x0 − a(x0)/a′(0), 0).
   Vec4 initial_zeta(double x0) const;
+  // The largest x̄ (side `direction` = ±1) with ζ0(x) ∈ E_c of `cert` proven for every x
+  // between 0 and x̄ (m): the line's part of a certificate.
+  double line_bound(const validated::LyapunovCertificate& cert, double level, int direction) const;
 
  private:
   struct Forms {  // values of the linear forms over a box
@@ -129,7 +136,6 @@ class FlCertifier {
   };
   Interval xi_from(const Forms& f, const Interval& q) const;
   CertifiedInterval certify_from(const Result& r) const;
-  double line_bound(const validated::LyapunovCertificate& cert, double level, int direction) const;
   double q_point(double e) const;  // floating-point a⁻¹(e) on the domain (NaN if none)
 
   Plant plant_;

@@ -11,6 +11,7 @@
 #include "engine/error.h"
 #include "engine/message.h"
 #include "engine/text.h"
+#include "models/pm_cell_certificate.h"
 #include "models/pm_certificate.h"
 
 namespace roasweep::pm {
@@ -58,10 +59,72 @@ class PmSystem final : public System {
   }
   std::optional<DesignSpace> design_space(double beta) const override { return pm::design_space(plant_, beta); }
   std::vector<double> design_gains(const std::vector<double>& z) const override { return pm::design_gains(plant_, z); }
+  CellCertificate certify_cell(const ClosedLoop& loop, const std::vector<CellRange>& cell, bool mismatch) const override;
 
  private:
   Plant plant_;
 };
+
+// A value of parameter row `name` (SI) as the user types it, with its unit.
+std::string user_value(const std::string& name, double si) {
+  const Setting* row = spec().find(name);
+  const double f = row ? row->si_per_unit : 1.0;
+  std::ostringstream os;
+  os.precision(6);
+  os << si / f;
+  if (row && !row->unit.empty()) os << " " << row->unit;
+  return os.str();
+}
+
+CellCertificate PmSystem::certify_cell(const ClosedLoop& loop, const std::vector<CellRange>& cell, bool mismatch) const {
+  const auto* pm = dynamic_cast<const PmClosedLoop*>(&loop);
+  if (!pm) throw InputError("cell: the loop is not a pm_levitation loop");
+  const Params& p = plant_.p;
+  CellBox box{Interval(p.viscosity_pa_s), Interval(p.radius_m), Interval(p.slew_rate_m_per_s)};
+  for (const CellRange& r : cell) {
+    Interval* slot = r.name == "viscosity" ? &box.viscosity
+                     : r.name == "radius"  ? &box.radius
+                     : r.name == "slew_rate" ? &box.slew_rate
+                                             : nullptr;
+    if (!slot)
+      throw InputError("cell " + r.name + ": pm_levitation certifies cells of viscosity, radius and slew_rate" +
+                       (r.name == "magnet_scale"
+                            ? std::string(" (magnet_scale moves the equilibrium distance d and the shape of a(q), "
+                                          "which this certificate does not enclose)")
+                            : std::string(" (") + r.name + " is held at the point's value)"));
+    if (!(r.lo <= r.hi))
+      throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
+                       ": the low end exceeds the high end");
+    const double v = slot->lo;
+    if (!(r.lo <= v && v <= r.hi))
+      throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
+                       " does not contain the point's value " + user_value(r.name, v) +
+                       " (the cell certifies the point's controller on every plant of the cell)");
+    if ((r.name == "radius" || r.name == "slew_rate") && !(r.lo > 0))
+      throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
+                       ": must be > 0");
+    *slot = Interval(r.lo, r.hi);
+  }
+  // The loops of this system use the corrected sign of (10) (the FL loop exactly linear).
+  const double stroke = p.stroke_m > 0 ? p.stroke_m : std::numeric_limits<double>::infinity();
+  CellOptions opt;
+  opt.mismatch = mismatch;
+  const CellProof pr = pm::certify_cell(pm->plant(), pm->gains(), box, stroke, opt);
+  if (!pr.proven) {
+    std::string names;
+    for (const CellRange& r : cell)
+      names += (names.empty() ? "" : ", ") + r.name + " = " + user_value(r.name, r.lo) + " : " +
+               user_value(r.name, r.hi);
+    throw InputError("cell " + names + ": refused by the prover: " + pr.refused);
+  }
+  CellCertificate c;
+  c.low = pr.low;
+  c.high = pr.high;
+  c.proof = pr.proof;
+  c.pieces = pr.pieces;
+  c.boxes = pr.boxes;
+  return c;
+}
 
 // The model's text inputs beside the plant's Params: where the viscosity and the field
 // samples come from.

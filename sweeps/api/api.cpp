@@ -1,5 +1,6 @@
 #include "sweeps/api/api.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -10,6 +11,7 @@
 #include "sweeps/run/data_files.h"
 #include "sweeps/run/design_point.h"
 #include "sweeps/run/analysis.h"
+#include "sweeps/run/cell.h"
 #include "sweeps/schema/results_schema.h"
 
 namespace roasweep {
@@ -129,7 +131,22 @@ int take_threads(std::map<std::string, std::string>& kv) {
 std::string roa_json(const std::map<std::string, std::string>& settings) {
   std::map<std::string, std::string> kv = settings;
   const int threads = take_threads(kv);
-  auto [spec, conf] = configure_request(kv, nullptr, {});
+  std::map<std::string, std::string> extra;
+  auto [spec, conf] = configure_request(kv, &extra, {"cell", "cell_mismatch"});
+  bool mismatch = false;
+  if (auto it = extra.find("cell_mismatch"); it != extra.end()) {
+    const Setting ms{.name = "cell_mismatch", .kind = SettingKind::boolean};
+    mismatch = parse_setting_text(ms, it->second, "cell_mismatch").boolean;
+  }
+  std::vector<std::string> cell_items;
+  if (auto it = extra.find("cell"); it != extra.end())
+    for (std::size_t a = 0, b; a <= it->second.size(); a = b + 1) {  // NAME=LO:HI;...
+      b = std::min(it->second.find(';', a), it->second.size());
+      if (b > a) cell_items.push_back(it->second.substr(a, b - a));
+    }
+  const std::vector<CellRange> cells = parse_cells(*spec, cell_items, "cell");
+  if (!cells.empty() && conf.solve.analysis.kind != AnalysisKind::roa)
+    throw InputError("cell: certified for ROA' points only, not with an [analysis]");
   conf.solve.analysis_threads = threads;
   conf.solve.design_options.threads = threads;
   if (conf.solve.analysis.kind != AnalysisKind::roa && !conf.solve.design)
@@ -141,6 +158,8 @@ std::string roa_json(const std::map<std::string, std::string>& settings) {
   const PointResult r = solve_any_point(*spec, conf.params, data, conf.solve, integ);
   const ResultSchema schema = result_schema(*spec, r.derived, conf.solve);
   nlohmann::ordered_json j = point_json(schema, PointView{*spec, conf.params, conf.solve, r});
+  if (mismatch && cells.empty()) throw InputError("cell_mismatch needs cell");
+  if (!cells.empty()) j["cell"] = cell_json(*spec, certify_point_cell(*spec, conf.params, data, r, cells, mismatch));
   if (conf.solve.analysis.kind != AnalysisKind::roa) {
     // The analysis's details (rays, cells, samples) as `slice --json` gives them for the
     // designed gains: the replay of the designed controller, whose summary equals the
