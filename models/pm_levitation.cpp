@@ -96,14 +96,21 @@ CellCertificate PmSystem::certify_cell(const ClosedLoop& loop, const std::vector
       throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
                        ": the low end exceeds the high end");
     const double v = slot->lo;
-    if (!(r.lo <= v && v <= r.hi))
+    // A range typed in another unit (Python's SI, converted to the row's unit) may miss the
+    // point's value by a rounding of the conversion: such a range is widened to contain it
+    // (a larger cell, so the proof still covers the one asked for).
+    double lo = r.lo, hi = r.hi;
+    const double slack = 1e-12 * std::abs(v);
+    if (v < lo && lo - v <= slack) lo = v;
+    if (v > hi && v - hi <= slack) hi = v;
+    if (!(lo <= v && v <= hi))
       throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
                        " does not contain the point's value " + user_value(r.name, v) +
                        " (the cell certifies the point's controller on every plant of the cell)");
     if ((r.name == "radius" || r.name == "slew_rate") && !(r.lo > 0))
       throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
                        ": must be > 0");
-    *slot = Interval(r.lo, r.hi);
+    *slot = Interval(lo, hi);
   }
   // The loops of this system use the corrected sign of (10) (the FL loop exactly linear).
   const double stroke = p.stroke_m > 0 ? p.stroke_m : std::numeric_limits<double>::infinity();

@@ -241,8 +241,38 @@ def roa(**settings):
     return _roa(settings)
 
 
+def _cell_text(cell, model):
+    """cell={"viscosity": (0.8, 2.5), "radius": (4e-4, 6e-4)} (SI by the unit rule; a
+    unit-qualified name such as "radius_mm" in its unit) as the C++ "NAME=LO:HI;..." in the
+    parameter rows' units."""
+    if not isinstance(cell, dict) or not cell:
+        raise InputError("cell: a dict {name: (lo, hi)}, e.g. cell={'viscosity': (0.8, 2.5)}")
+    core = _need_core("roa")
+    rows = {}
+    if hasattr(core, "model"):
+        for s in core.model(str(model))["settings"]:
+            if s.get("section") in (None, "model"):
+                rows[s["name"]] = (s["name"], s.get("si_per_unit", 1.0) or 1.0)
+                if s.get("qualified_key"):
+                    rows.setdefault(s["qualified_key"], (s["name"], 1.0))
+    items = []
+    for k, v in cell.items():
+        name, factor = rows.get(k, (k, 1.0))
+        try:
+            lo, hi = (_plain(x) for x in v)
+        except (TypeError, ValueError):
+            raise InputError(f"cell {k}: a pair (lo, hi), got {v!r}") from None
+        if not (_is_number(lo) and _is_number(hi)):
+            raise InputError(f"cell {k}: a pair of numbers (lo, hi), got {v!r}")
+        items.append(f"{name}={float(lo) / factor!r}:{float(hi) / factor!r}")
+    return ";".join(items)
+
+
 def _roa(settings):
     core = _need_core("roa")
+    settings = dict(settings)
+    if "cell" in settings:
+        settings["cell"] = _cell_text(settings.pop("cell"), settings.get("model", "pm_levitation"))
     text, converted = _schema_units(settings)
     data = _call(core.roa_json, text, converted)
     columns = _json.loads(core.result_columns(text)) if hasattr(core, "result_columns") else []
@@ -299,6 +329,12 @@ tuning (beta, rho) is optimised. model= selects the model (default pm_levitation
 threads=N runs an [analysis] (analysis="slice", ...) on N threads (results do not depend
 on it). The GIL is released while it runs. Bad input: InputError (a ValueError) with the
 CLI's message.
+
+cell={"viscosity": (0.8, 2.5), ...}: also prove an inner interval of ROA' valid for every
+value of each named parameter in its range (SI, or the unit in a qualified name such as
+"radius_mm"), the point's gains held fixed (cell_mismatch=True: its whole controller), as
+`roasweep roa --cell` does: r["cell"] (its ranges, x_L_certified_mm, x_H_certified_mm, the
+proof; docs/certificates.md, "Whole parameter cells").
 """
 
 _SIMULATE_DOC = """One trajectory, as `roasweep simulate` runs it: a Result with the JSON keys

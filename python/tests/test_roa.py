@@ -168,3 +168,32 @@ def test_roa_passes_text_settings_and_returns_the_json_as_a_dict(monkeypatch):
     seen.clear()
     roasweep.roa(radius=0.3e-3)  # SI: the schema's unit-qualified key in its unit
     assert seen == {"radius_mm": "0.3"}
+
+
+@needs_roa
+def test_roa_cell_equals_the_cli_and_is_within_the_point_certificate():
+    # Source: `roasweep roa --cell` with the same settings (the same proof: equal values), and
+    # the point's own certified interval, which a cell containing the point cannot exceed.
+    r = roasweep.roa(medium="soybean_oil", beta=1e-6, cell={"slew_rate": (0.06, 0.08162)})
+    out = json.loads(cli("roa", "--medium", "soybean_oil", "--beta", "1e-06", "--json",
+                         "--cell", "slew_rate=60:81.62").stdout)
+    same = ("controller", "x_L_certified_mm", "x_H_certified_mm", "proof", "pieces", "boxes")
+    assert {k: r["cell"][k] for k in same} == {k: out["cell"][k] for k in same}
+    (rng,) = r["cell"]["ranges"]  # SI 0.08162 m/s read back in mm/s: equal up to the conversion
+    assert (rng["name"], rng["unit"]) == ("slew_rate", "mm/s")
+    assert rng["lo"] == pytest.approx(60.0, rel=1e-14) and rng["hi"] == pytest.approx(81.62, rel=1e-14)
+    assert 0 < r["cell"]["x_L_certified_mm"] <= r["x_L_certified_mm"]
+    assert 0 < r["cell"]["x_H_certified_mm"] <= r["x_H_certified_mm"]
+    # a unit-qualified name takes its unit
+    r2 = roasweep.roa(medium="soybean_oil", beta=1e-6, cell={"slew_rate_mm_per_s": (60, 81.62)})
+    assert r2["cell"]["x_L_certified_mm"] == r["cell"]["x_L_certified_mm"]
+
+
+@needs_roa
+def test_roa_cell_refusals_are_input_errors():
+    with pytest.raises(roasweep.InputError, match="does not contain the point's value"):
+        roasweep.roa(medium="soybean_oil", beta=1e-6, cell={"slew_rate": (0.01, 0.05)})
+    with pytest.raises(roasweep.InputError, match="unknown parameter"):
+        roasweep.roa(medium="soybean_oil", beta=1e-6, cell={"viscositee": (0.01, 0.05)})
+    with pytest.raises(roasweep.InputError, match="a pair"):
+        roasweep.roa(medium="soybean_oil", beta=1e-6, cell={"viscosity": 0.02})

@@ -177,7 +177,8 @@ std::string roa_json(const std::map<std::string, std::string>& settings) {
 std::string result_columns_json(const std::map<std::string, std::string>& settings) {
   std::map<std::string, std::string> kv = settings;
   take_threads(kv);
-  const auto [spec, conf] = configure_request(kv, nullptr, {});
+  std::map<std::string, std::string> cell;  // roa_json's "cell" adds no column
+  const auto [spec, conf] = configure_request(kv, &cell, {"cell", "cell_mismatch"});
   std::vector<Quantity> derived;
   try {
     FileDataSource data;
