@@ -28,8 +28,9 @@ void add_roa_command(cli::App& app, std::function<int()>& action, const ModelSpe
   add_fail_on_option(*sub, cmd->fail_on);
   sub->add_option("--cell", cmd->cells,
                   "NAME=LO:HI (repeatable): also prove an inner interval of ROA' valid for every value of "
-                  "the parameter NAME in [LO, HI] (its --set unit), the point's controller held fixed; the "
-                  "range must contain the point's value (docs/certificates.md, \"Whole parameter cells\")");
+                  "the parameter NAME from LO to HI (its --set unit), the point's gains held fixed and the "
+                  "feedback linearisation at each plant's own parameters; the range must contain the point's "
+                  "value (docs/certificates.md, \"Whole parameter cells\")");
   sub->add_flag("--cell-mismatch", cmd->cell_mismatch,
                 "with --cell: hold the whole controller at the point (its feedback linearisation's model of "
                 "the plant too: model mismatch), not only its gains");
