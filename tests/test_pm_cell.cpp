@@ -3,6 +3,8 @@
 // box's points, in simulation at its corners and midpoint, refusals, and the CLI.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "engine/integrator.h"
 #include "models/pm_cell_certificate.h"
 #include "models/pm_certificate.h"
@@ -119,6 +121,52 @@ TEST(PmCell, MismatchCellIsProvenNearThePointAndBelowIt) {
   EXPECT_GT(cell.low, 0.0);
   EXPECT_LE(cell.low, point->low);
   EXPECT_LE(cell.high, point->high);
+}
+
+// The point's controller (its feedback linearisation at sigma0 included) on the plant of
+// `plant` (another sigma, S): the model-mismatch loop, which no model builds. Classical RK4
+// with a fixed step well inside its stability region (sigma dt <= 0.12); true when x and y
+// have decayed below 1e-3 of |x0| after 6 s.
+bool mismatch_run_converges(const pm::PmClosedLoop& ctrl, const pm::Plant& plant, double x0) {
+  auto f = [&](const std::array<double, 4>& s, std::array<double, 4>& ds) {
+    const double u = ctrl.control(s.data());
+    double a[4];
+    plant.a_derivs(s[0] - s[2], a);
+    ds = {s[1], -plant.sigma * s[1] + a[0], s[3], pm::servo_accel(plant.p, s[2], s[3], u)};
+  };
+  std::array<double, 4> s{};
+  ctrl.initial_state(x0, s.data());
+  const double dt = 2e-5;
+  for (int k = 0; k < 300000; ++k) {
+    std::array<double, 4> k1, k2, k3, k4, t;
+    f(s, k1);
+    for (int i = 0; i < 4; ++i) t[i] = s[i] + 0.5 * dt * k1[i];
+    f(t, k2);
+    for (int i = 0; i < 4; ++i) t[i] = s[i] + 0.5 * dt * k2[i];
+    f(t, k3);
+    for (int i = 0; i < 4; ++i) t[i] = s[i] + dt * k3[i];
+    f(t, k4);
+    for (int i = 0; i < 4; ++i) s[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    if (!std::isfinite(s[0])) return false;
+  }
+  return std::abs(s[0]) < 1e-3 * std::abs(x0) && std::abs(s[2]) < 1e-3 * std::abs(x0);
+}
+
+TEST(PmCell, MismatchCellConvergesInSimulationAtTheCorners) {
+  // Source: the mismatch loop integrated independently of the proof (RK4 above) at the
+  // box's corners and midpoint, from the cell's ends and interior.
+  const auto& L = corn_loop();
+  pm::CellBox box = point_box(L.plant());
+  box.viscosity = Interval(1.36, 1.40);
+  box.slew_rate = Interval(70e-3, L.plant().p.slew_rate_m_per_s);
+  pm::CellOptions opt;
+  opt.mismatch = true;
+  const pm::CellProof cell = pm::certify_cell(L.plant(), L.gains(), box, kInf, opt);
+  ASSERT_TRUE(cell.proven) << cell.refused;
+  for (double eta : {1.36, 1.38, 1.40})
+    for (double S : {70e-3, L.plant().p.slew_rate_m_per_s})
+      for (double x0 : {-cell.low, -0.5 * cell.low, 0.5 * cell.high, cell.high})
+        EXPECT_TRUE(mismatch_run_converges(L, plant_at(L.plant(), eta, S), x0)) << eta << " " << S << " " << x0;
 }
 
 TEST(PmCell, RefusesABoxTheGainsDoNotServe) {
