@@ -14,7 +14,7 @@ namespace {
 
 const char* const kShardAttrs[] = {"shard_index", "shard_count", "grid_points", "grid_shape"};
 
-std::string shape_text(const std::vector<hsize_t>& s) {
+std::string shape_list_text(const std::vector<hsize_t>& s) {
   std::string t;
   for (std::size_t i = 0; i < s.size(); ++i) t += (i ? "," : "") + std::to_string(s[i]);
   return t;
@@ -122,7 +122,7 @@ void make_shard_file(ResultsFile& f, const std::vector<std::size_t>& indices,
   f.root.push_back(ResultAttr::integer("shard_index", static_cast<long>(index)));
   f.root.push_back(ResultAttr::integer("shard_count", static_cast<long>(count)));
   f.root.push_back(ResultAttr::integer("grid_points", static_cast<long>(total)));
-  f.root.push_back(ResultAttr::txt("grid_shape", shape_text(grid_shape)));
+  f.root.push_back(ResultAttr::txt("grid_shape", shape_list_text(grid_shape)));
   ResultDataset d;
   d.name = "point_index";
   d.units = "";

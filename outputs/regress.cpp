@@ -49,7 +49,7 @@ bool same_value(double b, double c) {
   return b == c;
 }
 
-std::string shape_text(const std::vector<hsize_t>& s) {
+std::string shape_tuple_text(const std::vector<hsize_t>& s) {
   std::string t = "(";
   for (std::size_t i = 0; i < s.size(); ++i) t += (i ? ", " : "") + std::to_string(s[i]);
   return t + (s.size() == 1 ? ",)" : ")");
@@ -291,8 +291,8 @@ RegressReport regress(const ResultsFile& b, const ResultsFile& c,
                                "' in the candidate");
   }
   if (b.shape != c.shape)
-    r.incomparable.push_back("per-point shape " + shape_text(b.shape) + " in the baseline, " +
-                             shape_text(c.shape) + " in the candidate");
+    r.incomparable.push_back("per-point shape " + shape_tuple_text(b.shape) + " in the baseline, " +
+                             shape_tuple_text(c.shape) + " in the candidate");
   compare_axes(b, c, r);
   if (!r.comparable()) return r;
 

@@ -7,7 +7,7 @@ namespace roasweep {
 
 namespace {
 
-void put_attr(hid_t obj, const ResultAttr& a) {
+void put_region_attr(hid_t obj, const ResultAttr& a) {
   switch (a.kind) {
     case ResultAttr::Kind::text: h5::write_attr(obj, a.name, a.text); break;
     case ResultAttr::Kind::integer: h5::write_attr(obj, a.name, static_cast<std::int64_t>(a.number)); break;
@@ -43,7 +43,8 @@ std::string region_file_image(const RegionFile& f, const std::string& name) {
   h5::write_attr(file, "format_version", static_cast<std::int64_t>(kRegionFormatVersion));
   h5::write_attr(file, "analyses", analyses);
   for (const ResultAttr& a : f.root)
-    if (a.name != "format" && a.name != "format_version" && a.name != "analyses") put_attr(file, a);
+    if (a.name != "format" && a.name != "format_version" && a.name != "analyses")
+      put_region_attr(file, a);
   {
     h5::Handle g = h5::create_group(file, "state");
     h5::Handle n = h5::write_dataset(g, "names", {dim}, f.state_names);
@@ -58,11 +59,11 @@ std::string region_file_image(const RegionFile& f, const std::string& name) {
   }
   if (!f.model.empty()) {
     h5::Handle g = h5::create_group(file, "model");
-    for (const ResultAttr& a : f.model) put_attr(g, a);
+    for (const ResultAttr& a : f.model) put_region_attr(g, a);
   }
   for (const RegionGroup& rg : f.groups) {
     h5::Handle g = h5::create_group(file, rg.name);
-    for (const ResultAttr& a : rg.attrs) put_attr(g, a);
+    for (const ResultAttr& a : rg.attrs) put_region_attr(g, a);
     for (const RegionColumn& c : rg.columns) put_column(g, c);
   }
   return h5::file_image(file);

@@ -140,7 +140,7 @@ RaySearchOptions unit_search() {
   return s;
 }
 
-std::shared_ptr<const pm::PmClosedLoop> pm_loop(double beta = 1e-6) {
+std::shared_ptr<const pm::PmClosedLoop> region_pm_loop(double beta = 1e-6) {
   const pm::Plant plant = pm_plant();
   return std::make_shared<pm::PmClosedLoop>(plant, pm::lqr_gains(plant.a1, plant.sigma, plant.p, beta).K);
 }
@@ -239,7 +239,7 @@ TEST(RaySlice, SecondCrossingIsFlagged) {
 // bisection, interval check to 2× the boundary) within the bisection tolerance, with the
 // same deciding Outcome.
 TEST(RaySlice, AxisRaysEqualRoaLineOfPmVacuum) {
-  const auto loop = pm_loop(1e-6);
+  const auto loop = region_pm_loop(1e-6);
   IntegratorOptions io;
   Integrator integ;
   const RoaResult roa = find_roa(*loop, integ, io, RoaOptions{});
@@ -261,7 +261,7 @@ TEST(RaySlice, AxisRaysEqualRoaLineOfPmVacuum) {
 }
 
 TEST(RaySlice, BitIdenticalForOneAndTwoThreads) {
-  const auto loop = pm_loop(1e-6);
+  const auto loop = region_pm_loop(1e-6);
   SliceOptions o;
   o.plane = {0, 1, 1e-3, 1e-2};
   o.rays = 8;
@@ -512,7 +512,7 @@ TEST(MinDisplacement, DirectionsCoverTheSphere) {
 // On the seed 000 loop the ±x axis directions are the ROA' line, so the smallest lost
 // displacement over the 4-D sphere is at most min(x_L, x_H) (in units of 1 mm).
 TEST(MinDisplacement, PmNotLargerThanRoaLine) {
-  const auto loop = pm_loop(1e-6);
+  const auto loop = region_pm_loop(1e-6);
   Integrator integ;
   const RoaResult roa = find_roa(*loop, integ, {}, RoaOptions{});
   MinDisplacementOptions o;

@@ -31,20 +31,20 @@ using testing::run_command;
 const std::string kBaseline = std::string(ROASWEEP_SOURCE_DIR) + "/tests/baselines/ctest_small.h5";
 const std::string kConfig = std::string(ROASWEEP_SOURCE_DIR) + "/tests/baselines/ctest_small.toml";
 
-struct TempDir {
+struct RegressDir {
   fs::path path;
-  TempDir() {
+  RegressDir() {
     std::string tmpl = (fs::temp_directory_path() / "roasweep-regress-XXXXXX").string();
     path = ::mkdtemp(tmpl.data());
   }
-  ~TempDir() {
+  ~RegressDir() {
     std::error_code ec;
     fs::remove_all(path, ec);
   }
   std::string operator/(const std::string& name) const { return (path / name).string(); }
 };
 
-ResultDataset& dataset(ResultsFile& f, const std::string& name) {
+ResultDataset& result_dataset(ResultsFile& f, const std::string& name) {
   for (auto* g : {&f.results, &f.derived})
     for (ResultDataset& d : *g)
       if (d.name == name) return d;
@@ -70,11 +70,11 @@ TEST(Regress, PassesOnIdenticalFiles) {
 }
 
 TEST(Regress, DetectsAnInjectedDriftInOnePointAndOneQuantity) {
-  TempDir t;
+  RegressDir t;
   ResultsFile f = read_results(kBaseline);
   const double tol = roa_tol(f);
   ASSERT_GT(tol, 0);
-  ResultDataset& xh = dataset(f, "x_H");
+  ResultDataset& xh = result_dataset(f, "x_H");
   ASSERT_GT(xh.values.size(), 4u);
   xh.values[4] += 2 * tol;  // twice the bisection tolerance: drift
   const auto r = regress_cli(kBaseline, write_copy(f, t / "drift.h5"));
@@ -96,17 +96,17 @@ TEST(Regress, DetectsAnInjectedDriftInOnePointAndOneQuantity) {
 }
 
 TEST(Regress, ADeviationWithinTheBisectionToleranceIsNotDrift) {
-  TempDir t;
+  RegressDir t;
   ResultsFile f = read_results(kBaseline);
-  dataset(f, "x_L").values[0] -= 0.5 * roa_tol(f);
+  result_dataset(f, "x_L").values[0] -= 0.5 * roa_tol(f);
   const auto r = regress_cli(kBaseline, write_copy(f, t / "ok.h5"));
   EXPECT_EQ(r.status, 0) << r.out;
 }
 
 TEST(Regress, CountsAreExactByDefaultAndOverridable) {
-  TempDir t;
+  RegressDir t;
   ResultsFile f = read_results(kBaseline);
-  dataset(f, "simulations").values[2] += 1;
+  result_dataset(f, "simulations").values[2] += 1;
   const std::string c = write_copy(f, t / "count.h5");
   EXPECT_EQ(regress_cli(kBaseline, c).status, 1);
   const auto r = regress_cli(kBaseline, c, "--tol simulations=0,0.5");
@@ -115,15 +115,15 @@ TEST(Regress, CountsAreExactByDefaultAndOverridable) {
 }
 
 TEST(Regress, NanAgainstANumberIsDriftAndNanEqualsNan) {
-  TempDir t;
+  RegressDir t;
   ResultsFile f = read_results(kBaseline);
-  dataset(f, "P").values[1] = NAN;
+  result_dataset(f, "P").values[1] = NAN;
   EXPECT_EQ(regress_cli(kBaseline, write_copy(f, t / "nan.h5")).status, 1);
   // paper_x_L is NaN at points the paper does not quote: identical files pass (above).
 }
 
 TEST(Regress, RefusesIncomparableFiles) {
-  TempDir t;
+  RegressDir t;
   const ResultsFile base = read_results(kBaseline);
   {
     ResultsFile f = base;
@@ -166,7 +166,7 @@ TEST(Regress, RefusesIncomparableFiles) {
 }
 
 TEST(Regress, AChangedConfigOrProgramVersionIsReportedNotHidden) {
-  TempDir t;
+  RegressDir t;
   ResultsFile f = read_results(kBaseline);
   for (ResultAttr& a : f.root) {
     if (a.name == "config") a.text += "# an added comment\n";
@@ -181,7 +181,7 @@ TEST(Regress, AChangedConfigOrProgramVersionIsReportedNotHidden) {
 }
 
 TEST(Regress, AQuantityMissingFromTheCandidateIsDrift) {
-  TempDir t;
+  RegressDir t;
   ResultsFile f = read_results(kBaseline);
   f.derived.pop_back();
   const auto r = regress_cli(kBaseline, write_copy(f, t / "missing.h5"));
@@ -202,7 +202,7 @@ TEST(Regress, BadToleranceFlagsAreErrorsNamingTheFlag) {
 
 // The reduced nightly: the committed small sweep, run now, against its blessed baseline.
 TEST(ReducedNightly, SmallSweepMatchesTheBlessedBaseline) {
-  TempDir t;
+  RegressDir t;
   const auto run = run_command(roasweep_cmd("run '" + kConfig + "' --quiet --threads 2 -o '" + t / "now.h5" + "'"));
   ASSERT_EQ(run.status, 0) << run.err;
   const auto r = regress_cli(kBaseline, t / "now.h5");

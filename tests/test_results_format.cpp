@@ -36,13 +36,13 @@ const std::string kV1 = kFixtures + "v1_small.h5";
 const std::string kV1Shard0 = kFixtures + "v1_small_shard0of2.h5";
 const std::string kV1Shard1 = kFixtures + "v1_small_shard1of2.h5";
 
-struct TempDir {
+struct FormatDir {
   fs::path path;
-  TempDir() {
+  FormatDir() {
     std::string tmpl = (fs::temp_directory_path() / "roasweep-format-XXXXXX").string();
     path = ::mkdtemp(tmpl.data());
   }
-  ~TempDir() {
+  ~FormatDir() {
     std::error_code ec;
     fs::remove_all(path, ec);
   }
@@ -105,7 +105,7 @@ ResultsFile zip_file() {
 }
 
 TEST(ResultsFormat, EveryPerPointDatasetHasTheAxesAttachedAsScales) {
-  TempDir t;
+  FormatDir t;
   write_results_atomically(t / "v2.h5", read_results(kV1));
   h5::Handle file = h5::open_file_read(t / "v2.h5");
   EXPECT_EQ(h5::read_attr_number(file, "format_version"), 2.0);
@@ -137,7 +137,7 @@ TEST(ResultsFormat, EveryPerPointDatasetHasTheAxesAttachedAsScales) {
 }
 
 TEST(ResultsFormat, RoundTripKeepsDataAndScales) {
-  TempDir t;
+  FormatDir t;
   const ResultsFile v1 = read_results(kV1);
   EXPECT_TRUE(v1.dims.empty());  // a version-1 file has no scales
   write_results_atomically(t / "a.h5", v1);
@@ -166,7 +166,7 @@ TEST(ResultsFormat, RoundTripKeepsDataAndScales) {
 }
 
 TEST(ResultsFormat, ZipAxesAreOneScaleAndAuxiliaryCoordinates) {
-  TempDir t;
+  FormatDir t;
   const ResultsFile f = zip_file();
   const DimensionLayout L = dimension_layout(f);
   EXPECT_EQ(L.kind, DimensionLayout::Kind::zip);
@@ -204,7 +204,7 @@ TEST(ResultsFormat, ZipAxesAreOneScaleAndAuxiliaryCoordinates) {
 
 TEST(ResultsFormat, ReadResultsKeepsTheSweepsAxisOrder) {
   // HDF5 lists /axes by name; the per-point dimensions follow the root attribute `axes`.
-  TempDir t;
+  FormatDir t;
   const ResultsFile g = read_results(kV1);  // shape (medium 2, slew_rate 3)
   ResultsFile f = g;
   f.axes = {g.axes[1], g.axes[0]};
@@ -226,7 +226,7 @@ TEST(ResultsFormat, ReadResultsKeepsTheSweepsAxisOrder) {
 }
 
 TEST(ResultsFormat, ShardFilesRunOverPointIndexAndMergeToTheGrid) {
-  TempDir t;
+  FormatDir t;
   const ResultsFile whole = read_results(kV1);
   std::vector<std::pair<std::string, ResultsFile>> shards;
   for (std::size_t s = 0; s < 2; ++s) {
@@ -267,7 +267,7 @@ TEST(ResultsFormat, ShardFilesRunOverPointIndexAndMergeToTheGrid) {
 }
 
 TEST(ResultsFormat, Version1FilesStillReadInfoRegressAndMerge) {
-  TempDir t;
+  FormatDir t;
   // info
   auto r = run_command(roasweep_cmd("info '" + kV1 + "'"));
   ASSERT_EQ(r.status, 0) << r.err;
@@ -289,7 +289,7 @@ TEST(ResultsFormat, Version1FilesStillReadInfoRegressAndMerge) {
 }
 
 TEST(ResultsFormat, ANewerFormatVersionIsRefusedNamingIt) {
-  TempDir t;
+  FormatDir t;
   write_results_atomically(t / "v3.h5", read_results(kV1));
   {
     h5::Handle f(H5Fopen((t / "v3.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose, "open");
@@ -311,7 +311,7 @@ TEST(ResultsFormat, AxesThatDoNotFitTheShapeAreAnError) {
   ResultsFile f = read_results(kV1);
   f.shape = {3, 2};  // the axes are (2, 3)
   EXPECT_THROW(dimension_layout(f), std::runtime_error);
-  TempDir t;
+  FormatDir t;
   EXPECT_THROW(write_results_atomically(t / "bad.h5", f), std::runtime_error);
   EXPECT_FALSE(fs::exists(t / "bad.h5"));
 }

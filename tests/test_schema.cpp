@@ -71,7 +71,7 @@ std::string config_with(const ModelSpec& spec, const Setting& s, const std::stri
 using testing::error_of;
 
 // Values just outside each finite bound of a range.
-std::vector<double> outside(const Range& r) {
+std::vector<double> outside_bounds(const Range& r) {
   std::vector<double> v;
   if (std::isfinite(r.min)) v.push_back(r.min_open ? r.min : r.min - std::max(1.0, std::abs(r.min)));
   if (std::isfinite(r.max)) v.push_back(r.max_open ? r.max : r.max + std::max(1.0, std::abs(r.max)));
@@ -84,7 +84,7 @@ TEST(SettingsSchema, ConfigAndCliAcceptExactlyTheSameRangesForEverySettingOfEver
     for (const Setting& s : settings_for(*m)) {
       if (s.kind != SettingKind::real && s.kind != SettingKind::integer && s.kind != SettingKind::tuning) continue;
       // Every bound: the config refuses it and the CLI refuses it, with the same "allowed".
-      for (double bad : outside(s.range)) {
+      for (double bad : outside_bounds(s.range)) {
         const std::string v = fmt_num(bad, "%.17g");
         const std::string cfg_err = error_of([&] { parse_config(config_with(*m, s, v), "t.toml"); });
         const std::string cli_err = error_of([&] { cli_configure(*m, {s.cli_flag(), v}); });

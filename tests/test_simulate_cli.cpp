@@ -16,7 +16,7 @@ struct Ran {
   std::string out;
 };
 
-Ran run(const std::string& args) {
+Ran run_simulate(const std::string& args) {
   Ran r;
   const std::string cmd = std::string(ROASWEEP_BINARY) + " simulate " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -29,7 +29,7 @@ Ran run(const std::string& args) {
 }
 
 TEST(SimulateCli, JsonHasTheDocumentedKeys) {
-  const Ran r = run("--x0 1 --json");
+  const Ran r = run_simulate("--x0 1 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   for (const char* key : {"\"outcome\": \"converged\"", "\"steps\": ", "\"rhs_evals\": ",
                           "\"wall_time_s\": ", "\"final_state\": ["})
@@ -37,14 +37,14 @@ TEST(SimulateCli, JsonHasTheDocumentedKeys) {
 }
 
 TEST(SimulateCli, OutsideTheRoaEscapes) {
-  const Ran r = run("--x0 3 --json");
+  const Ran r = run_simulate("--x0 3 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("\"outcome\": \"escaped\""), std::string::npos) << r.out;
 }
 
 TEST(SimulateCli, NoEarlyStopIntegratesTheWholeHorizon) {
-  const Ran early = run("--x0 1 --horizon 5 --json");
-  const Ran full = run("--x0 1 --horizon 5 --no-early-stop --json");
+  const Ran early = run_simulate("--x0 1 --horizon 5 --json");
+  const Ran full = run_simulate("--x0 1 --horizon 5 --no-early-stop --json");
   ASSERT_EQ(full.status, 0) << full.out;
   EXPECT_NE(full.out.find("\"t_end_s\": 5.0,"), std::string::npos) << full.out;
   EXPECT_NE(full.out.find("\"outcome\": \"converged\""), std::string::npos) << full.out;
@@ -54,7 +54,8 @@ TEST(SimulateCli, NoEarlyStopIntegratesTheWholeHorizon) {
 TEST(SimulateCli, WritesTheTimeSeriesAndRefusesToOverwrite) {
   const auto path = std::filesystem::temp_directory_path() / "roasweep_test_simulate.csv";
   std::filesystem::remove(path);
-  const Ran r = run("--x0 1 --horizon 0.5 --no-early-stop --medium soybean_oil --out " + path.string());
+  const Ran r =
+      run_simulate("--x0 1 --horizon 0.5 --no-early-stop --medium soybean_oil --out " + path.string());
   ASSERT_EQ(r.status, 0) << r.out;
   std::ifstream in(path);
   std::string header, first;
@@ -65,17 +66,17 @@ TEST(SimulateCli, WritesTheTimeSeriesAndRefusesToOverwrite) {
   long lines = 2;
   for (std::string l; std::getline(in, l);) ++lines;
   EXPECT_EQ(lines, 502);  // t = 0, 1 ms, ..., 0.5 s, and once more at t_end
-  const Ran again = run("--x0 1 --out " + path.string());
+  const Ran again = run_simulate("--x0 1 --out " + path.string());
   EXPECT_EQ(again.status, 2) << again.out;
   EXPECT_NE(again.out.find("--force"), std::string::npos) << again.out;
-  EXPECT_EQ(run("--x0 1 --force --out " + path.string()).status, 0);
+  EXPECT_EQ(run_simulate("--x0 1 --force --out " + path.string()).status, 0);
   std::filesystem::remove(path);
 }
 
 TEST(SimulateCli, RejectsBadInput) {
-  EXPECT_EQ(run("").status, 2);                      // --x0 is required
-  EXPECT_EQ(run("--x0 1 --beta -1").status, 2);
-  EXPECT_EQ(run("--x0 1 --method rk4").status, 2);
+  EXPECT_EQ(run_simulate("").status, 2);  // --x0 is required
+  EXPECT_EQ(run_simulate("--x0 1 --beta -1").status, 2);
+  EXPECT_EQ(run_simulate("--x0 1 --method rk4").status, 2);
 }
 
 }  // namespace

@@ -22,9 +22,9 @@ namespace {
 // ẋ = x³ − x along the line x0 = d: the origin attracts exactly (−1, 1) and every |d| > 1
 // blows up (real instability). Analytic solution: x(t)² = 1/(1 + (1/d² − 1) e^{2t}).
 // Converged: |x| < 1/2 (invariant: ẋ points inward for |x| < 1). Diverged: |x| > bound.
-class CubicLoop final : public ClosedLoop {
+class CubicEscapeLoop final : public ClosedLoop {
  public:
-  explicit CubicLoop(double bound = 2.0) : bound_(bound) {
+  explicit CubicEscapeLoop(double bound = 2.0) : bound_(bound) {
     events_ = {EventSpec{"|x| > bound", EventSpec::Action::stop, Outcome::diverged, +1, -1}};
   }
   int dim() const override { return 1; }
@@ -65,7 +65,7 @@ double cubic_converges_within(double T) { return 1.0 / std::sqrt(1.0 + 3.0 * std
 // converges in time and every d > 1 + 2e−9 reaches the bound, so the boundary is decided by
 // the instability (diverged), within the tolerance of 1.
 TEST(BoundaryEvidence, RealInstabilityDecidesTheBoundary) {
-  CubicLoop loop;
+  CubicEscapeLoop loop;
   Integrator integ;
   IntegratorOptions o;
   o.method = Method::adams;
@@ -93,7 +93,7 @@ TEST(BoundaryEvidence, RealInstabilityDecidesTheBoundary) {
 // 0.8435, decided by undecided runs, i.e. by the horizon. Extending undecided runs
 // (4×, 16× → 16 s) restores the instability's boundary 1 (up to 1 − 3e−14... to tol).
 TEST(BoundaryEvidence, HorizonLimitedWhenUndecidedRunsDecide) {
-  CubicLoop loop;
+  CubicEscapeLoop loop;
   Integrator integ;
   IntegratorOptions o;
   o.method = Method::adams;
@@ -122,7 +122,7 @@ TEST(BoundaryEvidence, HorizonLimitedWhenUndecidedRunsDecide) {
 
 // An extended run equals a plain run with the longer horizon (it starts again from x0).
 TEST(BoundaryEvidence, ExtendedRunEqualsRunWithTheLongerHorizon) {
-  CubicLoop loop;
+  CubicEscapeLoop loop;
   Integrator integ;
   IntegratorOptions o;
   o.method = Method::adams;
@@ -145,15 +145,15 @@ TEST(BoundaryEvidence, ExtendedRunEqualsRunWithTheLongerHorizon) {
 // the horizon doubles, the tolerances shrink 100-fold or the divergence bound (a model
 // threshold) moves by ±20 %: spread 0 to the tolerance.
 TEST(Sensitivity, SpreadIsZeroForARealInstability) {
-  CubicLoop loop;
+  CubicEscapeLoop loop;
   Integrator integ;
   IntegratorOptions o;
   o.method = Method::adams;
   const RoaOptions ro = cubic_roa_options();
   const RoaResult nominal = find_roa(loop, integ, o, ro);
   std::vector<Perturbation> ps = solver_perturbations(o);
-  ps.push_back({"bound x0.8", std::make_shared<CubicLoop>(1.6), o});
-  ps.push_back({"bound x1.2", std::make_shared<CubicLoop>(2.4), o});
+  ps.push_back({"bound x0.8", std::make_shared<CubicEscapeLoop>(1.6), o});
+  ps.push_back({"bound x1.2", std::make_shared<CubicEscapeLoop>(2.4), o});
   const RoaSensitivity s = roa_sensitivity(loop, nominal, integ, o, ro, ps);
   ASSERT_EQ(s.perturbations.size(), 4u);
   EXPECT_EQ(s.perturbations[0].name, "horizon x2");
@@ -171,7 +171,7 @@ TEST(Sensitivity, SpreadIsZeroForARealInstability) {
 // Source: analytic. With a 1 s horizon the boundary 0.8435 belongs to the horizon; doubling
 // it moves the boundary to 1/sqrt(1 + 3e^{−4}) = 0.9738: spread 0.130, flagged.
 TEST(Sensitivity, HorizonDecidedBoundaryIsFlagged) {
-  CubicLoop loop;
+  CubicEscapeLoop loop;
   Integrator integ;
   IntegratorOptions o;
   o.method = Method::adams;

@@ -23,7 +23,7 @@ nlohmann::ordered_json counts_json(const OutcomeCounts& c) {
   return o;
 }
 
-std::string counts_text(const OutcomeCounts& c) {
+std::string slice_counts_text(const OutcomeCounts& c) {
   std::string oc;
   for (int i = 0; i < kNumOutcomes; ++i)
     if (c.n[i]) oc += (oc.empty() ? "" : ", ") + std::string(outcome_name(static_cast<Outcome>(i))) + " " + std::to_string(c.n[i]);
@@ -119,7 +119,7 @@ void print_slice_text(const SliceOutput& o, const RaySlice& s, std::ostream& os)
   line(os, "flags", std::to_string(n_lim) + " limited" + (n_lim ? " (rays " + limited + ")" : "") + ", " +
                         std::to_string(n_gap) + " not an interval" + (n_gap ? " (rays " + gaps + ")" : "") + ", " +
                         std::to_string(n_fail) + " with solver failures");
-  line(os, "simulations", counts_text(s.counts));
+  line(os, "simulations", slice_counts_text(s.counts));
 }
 
 void print_grid_text(const SliceOutput& o, const GridSlice& g, std::ostream& os) {
@@ -148,7 +148,7 @@ void print_grid_text(const SliceOutput& o, const GridSlice& g, std::ostream& os)
   if (o.certified)
     line(os, "certified", "[-" + milli_down(o.certified->low) + ", " + milli_down(o.certified->high) +
                               "] " + mu(l, a) + " along " + nm(l, a));
-  line(os, "simulations", counts_text(g.counts));
+  line(os, "simulations", slice_counts_text(g.counts));
 }
 
 void print_min_text(const SliceOutput& o, const MinDisplacement& m, std::ostream& os) {
@@ -201,7 +201,7 @@ void print_min_text(const SliceOutput& o, const MinDisplacement& m, std::ostream
                          fmt_num(std::min(o.point.roa.low.boundary, o.point.roa.high.boundary) /
                                      m.opt.scales[static_cast<std::size_t>(l.line_component)], "%.4g") +
                          " reference magnitudes on its shorter side");
-  line(os, "simulations", counts_text(m.counts));
+  line(os, "simulations", slice_counts_text(m.counts));
 }
 
 void print_basin_text(const SliceOutput& o, const BasinResult& b, std::ostream& os) {
@@ -220,7 +220,7 @@ void print_basin_text(const SliceOutput& o, const BasinResult& b, std::ostream& 
   line(os, "samples", std::to_string(b.samples()) + " (Philox4x32-10, seed " + std::to_string(b.opt.seed) + ")");
   line(os, "fraction", fmt_num(b.fraction(), "%.4g") + " (" + std::to_string(b.converged()) + " converged; Wilson 95 % [" +
                            fmt_num(b.wilson_low(), "%.4g") + ", " + fmt_num(b.wilson_high(), "%.4g") + "])");
-  line(os, "simulations", counts_text(b.counts));
+  line(os, "simulations", slice_counts_text(b.counts));
 }
 
 nlohmann::ordered_json slice_json(const SliceOutput& o, const RaySlice& s) {

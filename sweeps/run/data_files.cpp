@@ -27,7 +27,7 @@ std::string resolve_data_path(const std::string& path) {
 }
 
 namespace {
-std::string trim(const std::string& s) {
+std::string trim_cell(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
   if (b == std::string::npos) return "";
   const auto e = s.find_last_not_of(" \t\r");
@@ -37,7 +37,7 @@ std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> cells;
   std::string cell;
   std::istringstream is(line);
-  while (std::getline(is, cell, ',')) cells.push_back(trim(cell));
+  while (std::getline(is, cell, ',')) cells.push_back(trim_cell(cell));
   if (!line.empty() && line.back() == ',') cells.push_back("");
   return cells;
 }
@@ -67,7 +67,7 @@ Table read_csv(const std::string& path_in) {
                            os << std::hex << static_cast<int>(c);
                            return os.str();
                          }() + " (expected plain ASCII CSV)");
-    const std::string tl = trim(line);
+    const std::string tl = trim_cell(line);
     if (tl.empty() || tl[0] == '#') continue;
     auto cells = split(tl);
     if (!have_header) {
