@@ -26,6 +26,14 @@ endif()
 # Designated initialisers (ParamSpec rows) leave fields with in-class defaults out on
 # purpose; GCC's -Wextra still reports them as missing in some contexts (GCC bug 96868).
 add_compile_options(-Wno-missing-field-initializers)
+# LLVM's lld (Debian package lld) links the executables when it is installed: the test
+# executable 1.3 against 3.2 CPU seconds with GNU ld under the sanitizers, 0.1 against 0.4 in
+# Release. The linker does not change the code, only how it is laid out.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld ROASWEEP_HAVE_LLD)
+if(ROASWEEP_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
 if(ROASWEEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
