@@ -27,8 +27,10 @@ if(ROASWEEP_BUILD_TESTS)
     add_test(NAME python_${_name}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_t}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    # COST 10: each takes seconds (most GoogleTest cases well under one), so on a fresh clone,
+    # with no timing history, ctest starts them early instead of leaving one at the end.
     set_tests_properties(python_${_name} PROPERTIES
-      TIMEOUT 300
+      TIMEOUT 300 COST 10
       ENVIRONMENT "PYTHONPATH=${ROASWEEP_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1;ROASWEEP_BINARY=$<TARGET_FILE:roasweep>;ROASWEEP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
