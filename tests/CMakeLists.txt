@@ -5,6 +5,9 @@
 # costs under the sanitizers). ctest still lists every test by its name (Suite.Test).
 # Only a file that cannot share a process image gets an executable of its own (below: the
 # files that replace the global operator new) or goes into roasweep_long_test_sources.
+# The presets build unity (CMAKE_UNITY_BUILD, CMakePresets.json): the files of an executable
+# are compiled in batches of 8, several files to one translation unit, so the file-local
+# helpers of two test files (in their anonymous namespaces) must not share a name.
 include(GoogleTest)
 
 set(roasweep_test_sources
