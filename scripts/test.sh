@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Installs missing Debian packages, configures, builds and runs the whole test suite twice:
 # a Release build, then the same suite under AddressSanitizer + UndefinedBehaviorSanitizer
-# (preset "sanitize"). Exit status: ctest's (non-zero if either run fails). At the end it
-# prints the wall time of each phase (and `uptime`'s load, since the machine may be shared).
+# (preset "sanitize"; the test files there with AddressSanitizer only). Both presets compile
+# unity (batches of 8 files) and link with lld (docs/architecture.md). Exit status: ctest's
+# (non-zero if either run fails). At the end it prints the wall time of each phase (and
+# `uptime`'s load, since the machine may be shared).
 #   Usage: ./scripts/test.sh [extra ctest args]
 #   ROASWEEP_SKIP_SANITIZE=1 skips the sanitizer run (for quick local iterations).
 set -euo pipefail

@@ -78,6 +78,12 @@ function(roasweep_test_executable name)
       target_compile_options(${name} PRIVATE -Wno-array-bounds)
     endif()
   endif()
+  if(ROASWEEP_SANITIZE)
+    # The test files get AddressSanitizer only: UndefinedBehaviorSanitizer doubles their compile
+    # time and would check the tests' own arithmetic. The libraries and the roasweep CLI the
+    # tests run keep both (top-level CMakeLists.txt).
+    target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
+  endif()
   target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     ROASWEEP_BINARY="$<TARGET_FILE:roasweep>"
