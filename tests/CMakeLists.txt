@@ -79,8 +79,8 @@ function(roasweep_test_executable name)
     endif()
   endif()
   if(ROASWEEP_SANITIZE)
-    # The test files get AddressSanitizer only: UndefinedBehaviorSanitizer doubles their compile
-    # time and would check the tests' own arithmetic. The libraries and the roasweep CLI the
+    # The test files get AddressSanitizer only: UndefinedBehaviorSanitizer costs up to twice their
+    # compile time and would check the tests' own arithmetic. The libraries and the roasweep CLI the
     # tests run keep both (top-level CMakeLists.txt).
     target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
   endif()
