@@ -5,6 +5,9 @@
 # costs under the sanitizers). ctest still lists every test by its name (Suite.Test).
 # Only a file that cannot share a process image gets an executable of its own (below: the
 # files that replace the global operator new) or goes into roasweep_long_test_sources.
+# The presets build unity (CMAKE_UNITY_BUILD, CMakePresets.json): the files of an executable
+# are compiled in batches of 8, several files to one translation unit, so the file-local
+# helpers of two test files (in their anonymous namespaces) must not share a name.
 include(GoogleTest)
 
 set(roasweep_test_sources
@@ -75,6 +78,12 @@ function(roasweep_test_executable name)
       # and reports false -Warray-bounds positives in it (GCC bug 105651).
       target_compile_options(${name} PRIVATE -Wno-array-bounds)
     endif()
+  endif()
+  if(ROASWEEP_SANITIZE)
+    # The test files get AddressSanitizer only: UndefinedBehaviorSanitizer costs up to twice their
+    # compile time and would check the tests' own arithmetic. The libraries and the roasweep CLI the
+    # tests run keep both (top-level CMakeLists.txt).
+    target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
   endif()
   target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE

@@ -18,7 +18,7 @@ std::string milli_down(double si) { return fixed_toward_zero(mul_down(si, 1e3), 
 std::string mu(const StateLayout& l, int c) { return milli_unit(l.units[static_cast<std::size_t>(c)]); }
 const std::string& nm(const StateLayout& l, int c) { return l.names[static_cast<std::size_t>(c)]; }
 
-std::string counts_text(const OutcomeCounts& c) {
+std::string slice_counts_text(const OutcomeCounts& c) {
   std::string oc;
   for (int i = 0; i < kNumOutcomes; ++i)
     if (c.n[i]) oc += (oc.empty() ? "" : ", ") + std::string(outcome_name(static_cast<Outcome>(i))) + " " + std::to_string(c.n[i]);
@@ -114,7 +114,7 @@ void print_slice_text(const SliceOutput& o, const RaySlice& s, std::ostream& os)
   line(os, "flags", std::to_string(n_lim) + " limited" + (n_lim ? " (rays " + limited + ")" : "") + ", " +
                         std::to_string(n_gap) + " not an interval" + (n_gap ? " (rays " + gaps + ")" : "") + ", " +
                         std::to_string(n_fail) + " with solver failures");
-  line(os, "simulations", counts_text(s.counts));
+  line(os, "simulations", slice_counts_text(s.counts));
 }
 
 void print_grid_text(const SliceOutput& o, const GridSlice& g, std::ostream& os) {
@@ -143,7 +143,7 @@ void print_grid_text(const SliceOutput& o, const GridSlice& g, std::ostream& os)
   if (o.certified)
     line(os, "certified", "[-" + milli_down(o.certified->low) + ", " + milli_down(o.certified->high) +
                               "] " + mu(l, a) + " along " + nm(l, a));
-  line(os, "simulations", counts_text(g.counts));
+  line(os, "simulations", slice_counts_text(g.counts));
 }
 
 void print_min_text(const SliceOutput& o, const MinDisplacement& m, std::ostream& os) {
@@ -196,7 +196,7 @@ void print_min_text(const SliceOutput& o, const MinDisplacement& m, std::ostream
                          fmt_num(std::min(o.point.roa.low.boundary, o.point.roa.high.boundary) /
                                      m.opt.scales[static_cast<std::size_t>(l.line_component)], "%.4g") +
                          " reference magnitudes on its shorter side");
-  line(os, "simulations", counts_text(m.counts));
+  line(os, "simulations", slice_counts_text(m.counts));
 }
 
 void print_basin_text(const SliceOutput& o, const BasinResult& b, std::ostream& os) {
@@ -215,7 +215,7 @@ void print_basin_text(const SliceOutput& o, const BasinResult& b, std::ostream& 
   line(os, "samples", std::to_string(b.samples()) + " (Philox4x32-10, seed " + std::to_string(b.opt.seed) + ")");
   line(os, "fraction", fmt_num(b.fraction(), "%.4g") + " (" + std::to_string(b.converged()) + " converged; Wilson 95 % [" +
                            fmt_num(b.wilson_low(), "%.4g") + ", " + fmt_num(b.wilson_high(), "%.4g") + "])");
-  line(os, "simulations", counts_text(b.counts));
+  line(os, "simulations", slice_counts_text(b.counts));
 }
 
 // What the JSON view states beyond the region file (JsonForm::given keys of the region
