@@ -52,8 +52,8 @@ FlCertifier::FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m)
                                              : plant_.magnet->w_max();
   const double qa = (Interval(wlo) - d_).hi, qb = (Interval(whi) - d_).lo;
   auto increasing = [&](auto&& self, const Interval& q, int depth) -> bool {
-    Interval o[4];
-    a_derivs(q, o);
+    Interval o[2];
+    a_derivs(q, o, 1);  // a′ alone (the same enclosure of a′ as with the higher derivatives)
     if (o[1].lo > 0) return true;
     if (depth >= 6) return false;
     const double m = q.mid();
@@ -114,39 +114,48 @@ double FlCertifier::q_point(double e) const {
   return q;
 }
 
-std::optional<Interval> FlCertifier::q_of(const Interval& e) const {
+// q_of's two ends, each a function of one end of e alone: a verified lower end ql with
+// a(ql) ≤ e.lo (from the point estimate q_point(e.lo)) and a verified upper end qh with
+// a(qh) ≥ e.hi. `q0`: q_point of the same e.
+std::optional<double> FlCertifier::q_end(double e, double q0, int side) const {
   const double qa = qdom_.lo, qb = qdom_.hi;
-  if (!(qb > qa) || !e.is_finite()) return std::nullopt;
+  if (std::isnan(q0)) return std::nullopt;
   auto a_of = [&](double q) {
     Interval pv[2];
     plant_.magnet->inv_b2().eval_derivs(Interval(q) + d_, pv, 2);
     return g_ - coef_ * (pv[1] / sqr(pv[0]));
   };
+  for (double del = 1e-15 + 1e-13 * std::abs(q0); del < 1e-3; del *= 16) {
+    if (side < 0) {
+      const double ql = q0 - del;
+      if (!(ql > qa)) break;
+      if (a_of(ql).hi <= e) return ql;
+    } else {
+      const double qh = q0 + del;
+      if (!(qh < qb)) break;
+      if (a_of(qh).lo >= e) return qh;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<Interval> FlCertifier::q_of(const Interval& e) const { return q_of(e, nullptr); }
+
+std::optional<Interval> FlCertifier::q_of(const Interval& e, QMemo* memo) const {
+  const double qa = qdom_.lo, qb = qdom_.hi;
+  if (!(qb > qa) || !e.is_finite()) return std::nullopt;
   // a is increasing on the domain: a(q_lo) ≤ e.lo and a(q_hi) ≥ e.hi bracket every
   // preimage, and q_lo, q_hi strictly inside the domain make the preimages exist there.
-  const double gl = q_point(e.lo);
-  const double gh = e.hi == e.lo ? gl : q_point(e.hi);
-  if (std::isnan(gl) || std::isnan(gh)) return std::nullopt;
-  double ql = qa, qh = qb;
-  bool okl = false, okh = false;
-  for (double del = 1e-15 + 1e-13 * std::abs(gl); del < 1e-3; del *= 16) {
-    ql = gl - del;
-    if (!(ql > qa)) break;
-    if (a_of(ql).hi <= e.lo) {
-      okl = true;
-      break;
-    }
-  }
-  for (double del = 1e-15 + 1e-13 * std::abs(gh); del < 1e-3; del *= 16) {
-    qh = gh + del;
-    if (!(qh < qb)) break;
-    if (a_of(qh).lo >= e.hi) {
-      okh = true;
-      break;
-    }
-  }
-  if (!okl || !okh) return std::nullopt;
-  return Interval(ql, qh);
+  auto point = [&](double x) { return memo ? memo->point(x, [&] { return q_point(x); }) : q_point(x); };
+  auto end = [&](double x, int side) {
+    auto f = [&] { return q_end(x, point(x), side); };
+    return memo ? (side < 0 ? memo->lo : memo->hi)(x, f) : f();
+  };
+  const auto ql = end(e.lo, -1);
+  if (!ql) return std::nullopt;
+  const auto qh = end(e.hi, +1);
+  if (!qh) return std::nullopt;
+  return Interval(*ql, *qh);
 }
 
 Interval FlCertifier::xi_from(const Forms& f, const Interval& q) const {
@@ -224,33 +233,63 @@ bool FlCertifier::prove_level(const LyapunovCertificate& cert, double c, CoverRe
   const auto fz1 = slabs.form(z1), fmz1 = slabs.form(mz1), fD = slabs.form(dD),
              fmD = slabs.form(mD);
   const double S = sat_limit_.lo;
-  // On the slab {E ∈ range} ∩ E_c: (b)–(d), and (a) from the enclosure of ξ.
-  auto test = [&](const Interval& range) {
+  QMemo memo;
+  // On the slab {E ∈ range} ∩ E_c: (b)–(d), and (a) from the enclosure of ξ. Returns the
+  // first condition that fails (Fail::none: all proven) and, from xi_hi on, the bounds
+  // computed so far (the lower one only when the upper one holds).
+  enum class Fail { none, domain, xi_hi, xi_lo };
+  auto check = [&](const Interval& range, double* bound) {
     const auto sl = slabs.slab(range);
-    if (sl.empty) return true;  // misses the ball, hence E_c
-    const auto q = q_of(range);  // (b), (c): unique preimage strictly inside the domain
-    if (!q) return false;
+    if (sl.empty) return Fail::none;  // misses the ball, hence E_c
+    const auto q = q_of(range, &memo);  // (b), (c): unique preimage strictly inside the domain
+    if (!q) return Fail::domain;
     const double y = (Interval(std::max({0.0, slabs.max(sl, fz1), slabs.max(sl, fmz1)})) +
                       Interval(q->mag())).hi;
-    if (!(y < y_limit_)) return false;  // (d): |y| ≤ |ζ1| + |q|
+    if (!(y < y_limit_)) return Fail::domain;  // (d): |y| ≤ |ζ1| + |q|
     Interval ad[3];
     a_derivs(*q, ad, 2);
-    if (!(ad[1].lo > 0)) return false;
+    if (!(ad[1].lo > 0)) return Fail::domain;
     const Interval inv = Interval(1.0) / ad[1];
     const Interval u = (a1_ - ad[1]) * inv;                // r − 1
     const Interval v = ad[2] * sqr(a1_) * inv * sqr(inv);  // h r²
     const double Dmax = std::max({0.0, slabs.max(sl, fD), slabs.max(sl, fmD)});
     const Interval D2 = sqr(Interval(Dmax));
-    double hi = -INFINITY, lo = INFINITY;
-    for (double uu : {u.lo, u.hi}) {  // the slab maximum is convex in u: the ends suffice
-      hi = std::max(hi, slabs.max(sl, comb(l, m, uu)));
-      lo = std::min(lo, -slabs.max(sl, comb(ml, mm, uu)));
-    }
+    // (a): the slab maximum is convex in u, so the ends of u suffice; the lower bound is
+    // computed only when the upper one holds.
+    double hi = -INFINITY;
+    for (double uu : {u.lo, u.hi}) hi = std::max(hi, slabs.max(sl, comb(l, m, uu)));
     const double xi_hi = (Interval(hi) + Interval(std::max(0.0, v.hi)) * D2).hi;
+    if (bound) *bound = xi_hi;
+    if (!(xi_hi <= S)) return Fail::xi_hi;
+    double lo = INFINITY;
+    for (double uu : {u.lo, u.hi}) lo = std::min(lo, -slabs.max(sl, comb(ml, mm, uu)));
     const double xi_lo = (Interval(lo) + Interval(std::min(0.0, v.lo)) * D2).lo;
-    return xi_hi <= S && xi_lo >= -S;  // (a)
+    if (bound) *bound = xi_lo;
+    return xi_lo >= -S ? Fail::none : Fail::xi_lo;
   };
-  // A failing slab refutes c when ξ at the maximiser of its linear part (in E_c) is beyond αS.
+  auto test = [&](const Interval& range) { return check(range, nullptr) == Fail::none; };
+  const auto all = slabs.slab(Interval::entire());
+  const double eb = std::max(slabs.max(all, e), slabs.max(all, neg(e)));
+  // Whether no cover can succeed because of the one-point slab E = e: every slab that
+  // contains e has a bound at least T(e) = max over the slab {E = e} of (ℓ + u(e) m)ζ
+  // + max(h r²(e), 0) max D² (each enclosure contains the value at e, a slab maximum is at
+  // least the maximum over a subset, and the maximum over the ends of u at least the one at
+  // u(e), by convexity), and the bound computed on {E = e} exceeds T(e) by rounding only
+  // (the enclosures of q, u, v and of the forms there are 1e-13 wide or less), far below
+  // the margin of 1e-9 αS. So when it exceeds αS by the margin, every slab containing
+  // e fails, at any depth: the exhaustive cover would end unproven too, and stopping here
+  // leaves the proven levels, and hence the certified bits, unchanged.
+  PointMemo<bool> hopeless_at;  // a narrow slab shares its ends with its neighbours
+  auto hopeless = [&](double x) {
+    return hopeless_at(x, [&] {
+      double bound = 0;
+      const Fail f = check(Interval(x), &bound);
+      return (f == Fail::xi_hi || f == Fail::xi_lo) && std::abs(bound) > S * (1.0 + 1e-9);
+    });
+  };
+  const double deep = std::ldexp(2 * eb, -kHopelessDepth);
+  // A failing slab refutes c when ξ at the maximiser of its linear part (in E_c) is beyond
+  // αS, or (unless exhaustive) when it is narrow and an end of it makes the cover hopeless.
   auto refute = [&](const Interval& range) {
     const auto sl = slabs.slab(range);
     for (const V4* w : {&l, &ml}) {
@@ -258,10 +297,8 @@ bool FlCertifier::prove_level(const LyapunovCertificate& cert, double c, CoverRe
       const double v = xi_point(zeta);
       if (!std::isnan(v) && std::abs(v) > sat_limit_.hi * (1.0 + 1e-9)) return true;
     }
-    return false;
+    return !exhaustive_ && range.hi - range.lo <= deep && (hopeless(range.lo) || hopeless(range.hi));
   };
-  const auto all = slabs.slab(Interval::entire());
-  const double eb = std::max(slabs.max(all, e), slabs.max(all, neg(e)));
   const CoverResult r = validated::cover_range(Interval(-eb, eb), test, opt, refute);
   if (result) *result = r;
   return r.proven;
@@ -274,6 +311,10 @@ Vec4 FlCertifier::initial_zeta(double x0) const {
 }
 
 std::optional<FlCertifier::Proof> FlCertifier::prove_candidate(const Mat& P, int design) const {
+  return prove_candidate(P, design, true);
+}
+
+std::optional<FlCertifier::Proof> FlCertifier::prove_candidate(const Mat& P, int design, bool bounds) const {
   const double S = sat_limit_.lo;
   auto cert = validated::prove_lyapunov(M_, P);
   if (!cert) return std::nullopt;
@@ -291,6 +332,7 @@ std::optional<FlCertifier::Proof> FlCertifier::prove_candidate(const Mat& P, int
       [&](double c) {
         CoverResult r;
         const bool ok = prove_level(pr.cert, c, &r, opt);
+        pr.tested += r.tested;
         if (ok) pr.boxes = r.tested;
         return ok;
       },
@@ -298,8 +340,10 @@ std::optional<FlCertifier::Proof> FlCertifier::prove_candidate(const Mat& P, int
   if (!lvl) return pr;
   pr.level = lvl->level;
   pr.proofs = lvl->proofs;
-  pr.low = line_bound(pr.cert, pr.level, -1);
-  pr.high = line_bound(pr.cert, pr.level, +1);
+  if (bounds) {
+    pr.low = line_bound(pr.cert, pr.level, -1);
+    pr.high = line_bound(pr.cert, pr.level, +1);
+  }
   return pr;
 }
 
@@ -311,6 +355,7 @@ void FlCertifier::refine(Proof& pr) const {
       [&](double c) {
         CoverResult cr;
         const bool ok = prove_level(pr.cert, c, &cr, opt);
+        pr.tested += cr.tested;
         if (ok) pr.boxes = cr.tested;
         return ok;
       },
@@ -350,7 +395,9 @@ double FlCertifier::line_bound(const LyapunovCertificate& cert, double level, in
   return validated::largest_proven_prefix(enclose, point, level, 0.99 * q_end);
 }
 
-Mat FlCertifier::candidate_matrix(int design) const {
+Mat FlCertifier::candidate_matrix(int design) const { return candidate_matrix(design, nullptr); }
+
+Mat FlCertifier::candidate_matrix(int design, const Mat* design1) const {
   // Designs (design_invariant_ellipsoid): the invariant ellipsoid through e1 (ζ0(x0) =
   // x0 e1 + O(x0²)) that is thinnest relative to limits on linear forms:
   //  1. ℓζ (the linear part of ξ) within αS, and E = a(q) within half its range on the q
@@ -375,7 +422,7 @@ Mat FlCertifier::candidate_matrix(int design) const {
     return std::isfinite(x) && x > 0 ? std::min(x, 0.9 * q_end) : 1e-4;
   };
   const Vec4 e1(1, 0, 0, 0);
-  Mat P = validated::design_invariant_ellipsoid(Mm, e1, out);
+  Mat P = design1 ? *design1 : validated::design_invariant_ellipsoid(Mm, e1, out);
   double a0[4];
   plant_.a_derivs(0.0, a0);
   const double kap = std::abs(a0[2]) / plant_.a1, theta = 0.1;
@@ -396,20 +443,33 @@ FlCertifier::Result FlCertifier::certify_detail() const {
   if (!(qdom_.lo < 0 && qdom_.hi > 0)) return res;
   // Design 1; design 2 as well when the nonlinear terms cost design 1 more than 30 % of its
   // linear level (they do where σ is large); else MᵀP + PM = −I as the last resort.
+  // Design 2 starts from design 1's matrix (its first step designs the same one). The line
+  // bounds decide between proofs; with one proof they are computed once, at its refined
+  // level (the same bounds: they depend on the matrix and the level alone).
   std::vector<Proof> proofs;
-  if (auto p = prove_candidate(candidate_matrix(1), 1)) proofs.push_back(std::move(*p));
+  const Mat P1 = candidate_matrix(1);
+  if (auto p = prove_candidate(P1, 1, false)) proofs.push_back(std::move(*p));
   if (proofs.empty() || proofs[0].level < 0.7 * proofs[0].level_linear)
-    if (auto p = prove_candidate(candidate_matrix(2), 2)) proofs.push_back(std::move(*p));
+    if (auto p = prove_candidate(candidate_matrix(2, &P1), 2, false)) proofs.push_back(std::move(*p));
   if (proofs.empty())
-    if (auto p = prove_candidate(lyapunov(M_.mid(), Mat::Identity(4, 4)), 0))
+    if (auto p = prove_candidate(lyapunov(M_.mid(), Mat::Identity(4, 4)), 0, false))
       proofs.push_back(std::move(*p));
   if (proofs.empty()) return res;
+  const bool choose = proofs.size() > 1;
+  auto bound = [&](Proof& pr) {
+    pr.low = line_bound(pr.cert, pr.level, -1);
+    pr.high = line_bound(pr.cert, pr.level, +1);
+  };
+  if (choose)
+    for (Proof& pr : proofs) bound(pr);
   std::size_t bl = 0, bh = 0;
   for (std::size_t k = 1; k < proofs.size(); ++k) {
     if (proofs[k].low > proofs[bl].low) bl = k;
     if (proofs[k].high > proofs[bh].high) bh = k;
   }
-  refine(proofs[bl]);
+  const double before = proofs[bl].level;
+  refine(proofs[bl]);  // recomputes the bounds when the level rose
+  if (!choose && !(proofs[bl].level > before)) bound(proofs[bl]);
   if (bh != bl) refine(proofs[bh]);
   res.low = proofs[bl];
   res.high = proofs[bh];

@@ -20,6 +20,9 @@
 // interval arithmetic and the linear forms are maximised over the slab in closed form.
 #pragma once
 #include <array>
+#include <bit>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 
@@ -57,6 +60,12 @@ class FlCertifier {
   Interval xi(const Box& zeta) const;
   double sat_limit() const { return sat_limit_.lo; }  // αS rounded down
 
+  // The level searches end a cover as soon as it cannot succeed (prove_level: a narrow
+  // failing slab one of whose ends fails at every depth), which leaves every proven level,
+  // and so every certified bit, as the exhaustive cover has it; true: the exhaustive cover
+  // (to check that in tests).
+  void set_exhaustive(bool on) { exhaustive_ = on; }
+
   // Closed-loop matrix M = A − BK in interval arithmetic (parameters as stored).
   const validated::IMat& closed_loop() const { return M_; }
   // The linearised saturation argument ℓ (ℓζ = linear part of ξ), midpoints.
@@ -82,6 +91,7 @@ class FlCertifier {
     double level_linear = 0.0;  // the level at which the linear part of ξ alone reaches αS
     long boxes = 0;       // slabs tested in the last successful cover
     int proofs = 0;       // level proofs attempted
+    long tested = 0;      // slabs tested in all of them, proven or not
     double low = 0.0, high = 0.0;  // |x0| certified on each side (m)
   };
   // The designed matrix P (floating point; see the .cpp): design 1, or 2 with limits on
@@ -124,6 +134,42 @@ class FlCertifier {
   Vec4 initial_zeta(double x0) const;
 
  private:
+  // Values of a function of one double, remembered by the argument within one cover (a
+  // small direct-mapped table; a miss recomputes, so the values are the function's own).
+  template <class V>
+  class PointMemo {
+   public:
+    template <class F>
+    V operator()(double e, F&& f) {
+      const auto b = std::bit_cast<std::uint64_t>(e);
+      Entry& x = t_[(b ^ (b >> 17) ^ (b >> 37)) % kSize];
+      if (!(x.key == e) || std::signbit(x.key) != std::signbit(e)) {
+        x.key = e;
+        x.value = f();
+      }
+      return x.value;
+    }
+
+   private:
+    static constexpr int kSize = 64;
+    struct Entry {
+      double key = std::numeric_limits<double>::quiet_NaN();  // never equal: empty
+      V value{};
+    };
+    std::array<Entry, kSize> t_;
+  };
+  // q_of's point estimates and verified ends (a slab's halves share its ends and each
+  // other's).
+  struct QMemo {
+    PointMemo<double> point;
+    PointMemo<std::optional<double>> lo, hi;
+  };
+  std::optional<Interval> q_of(const Interval& e, QMemo* memo) const;
+  // prove_candidate, with the line bounds only when `bounds`.
+  std::optional<Proof> prove_candidate(const Mat& P, int design, bool bounds) const;
+  // candidate_matrix, given design 1's matrix (design 2's first step).
+  Mat candidate_matrix(int design, const Mat* design1) const;
+  std::optional<double> q_end(double e, double q0, int side) const;
   struct Forms {  // values of the linear forms over a box
     Interval z[4], E, D, lin, mf;
   };
@@ -132,6 +178,11 @@ class FlCertifier {
   double line_bound(const validated::LyapunovCertificate& cert, double level, int direction) const;
   double q_point(double e) const;  // floating-point a⁻¹(e) on the domain (NaN if none)
 
+  // A failing slab narrower than 2^-kHopelessDepth of the cover's range has its ends checked
+  // (the proven covers of the media's loops reach depths 9 to 15; failing ones went on to
+  // the depth limit of 40).
+  static constexpr int kHopelessDepth = 10;
+  bool exhaustive_ = false;
   Plant plant_;
   RowVec4 K_;
   double y_limit_;

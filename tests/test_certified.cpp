@@ -423,6 +423,34 @@ TEST(PmCertificate, DeterministicCachedAndAbsentForPrintedSign) {
   EXPECT_FALSE(printed.certified_interval().has_value());
 }
 
+// The level searches end a cover once a narrow failing slab has an end at which the bound
+// exceeds αS at every depth: the same certified bits as the exhaustive covers (every
+// proven level the same), with fewer slabs tested where covers fail deep (corn syrup; the
+// media's viscosities of data/media.csv).
+TEST(PmCertificate, EarlyRefutationKeepsEveryCertifiedBit) {
+  long fast_tested = 0, full_tested = 0;
+  for (const auto& [mu, beta] : {std::pair{0.0, 1e-6}, {0.025, 1e-6}, {0.056, 1e-5}, {1.3806, 1e-6},
+                                 {1.3806, 1e-9}, {0.0035, 1e-7}}) {
+    const PmCase c = pm_case(mu, beta);
+    pm::FlCertifier full(c.plant, c.K);
+    full.set_exhaustive(true);
+    const auto a = c.cert->certify_detail(), b = full.certify_detail();
+    ASSERT_TRUE(a.low && a.high && b.low && b.high) << mu;
+    EXPECT_EQ(a.low->low, b.low->low) << mu << " " << beta;
+    EXPECT_EQ(a.high->high, b.high->high) << mu << " " << beta;
+    EXPECT_EQ(a.low->level, b.low->level) << mu << " " << beta;
+    EXPECT_EQ(a.high->level, b.high->level) << mu << " " << beta;
+    EXPECT_EQ(a.low->boxes, b.low->boxes) << mu << " " << beta;
+    EXPECT_EQ(a.low->proofs, b.low->proofs) << mu << " " << beta;
+    EXPECT_LE(a.low->tested, b.low->tested) << mu << " " << beta;
+    if (mu == 1.3806 && beta == 1e-6) {
+      fast_tested = a.low->tested;
+      full_tested = b.low->tested;
+    }
+  }
+  EXPECT_LT(2 * fast_tested, full_tested);  // measured: 2386 against 4920 slabs
+}
+
 // ------------------------------------------------------------------ other models --
 
 namespace {
