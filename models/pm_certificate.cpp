@@ -238,11 +238,13 @@ bool FlCertifier::prove_level(const LyapunovCertificate& cert, double c, CoverRe
   // first condition that fails (Fail::none: all proven) and, from xi_hi on, the bounds
   // computed so far (the lower one only when the upper one holds).
   enum class Fail { none, domain, xi_hi, xi_lo };
+  Interval q_last;  // the enclosure of q of the last slab that had one
   auto check = [&](const Interval& range, double* bound) {
     const auto sl = slabs.slab(range);
     if (sl.empty) return Fail::none;  // misses the ball, hence E_c
     const auto q = q_of(range, &memo);  // (b), (c): unique preimage strictly inside the domain
     if (!q) return Fail::domain;
+    q_last = *q;
     const double y = (Interval(std::max({0.0, slabs.max(sl, fz1), slabs.max(sl, fmz1)})) +
                       Interval(q->mag())).hi;
     if (!(y < y_limit_)) return Fail::domain;  // (d): |y| ≤ |ζ1| + |q|
@@ -275,16 +277,19 @@ bool FlCertifier::prove_level(const LyapunovCertificate& cert, double c, CoverRe
   // + max(h r²(e), 0) max D² (each enclosure contains the value at e, a slab maximum is at
   // least the maximum over a subset, and the maximum over the ends of u at least the one at
   // u(e), by convexity), and the bound computed on {E = e} exceeds T(e) by rounding only
-  // (the enclosures of q, u, v and of the forms there are 1e-13 wide or less), far below
-  // the margin of 1e-9 αS. So when it exceeds αS by the margin, every slab containing
-  // e fails, at any depth: the exhaustive cover would end unproven too, and stopping here
-  // leaves the proven levels, and hence the certified bits, unchanged.
+  // when the enclosure of q there is narrow (its verified bracket is 1e-13 wide or so; wider
+  // than 1e-9 of |q| + 1 mm, the point is not used), far below the margin of 1e-9 αS. So
+  // when it exceeds αS by the margin, every slab containing e fails, at any depth: the
+  // exhaustive cover would end unproven too, and stopping here leaves the proven levels,
+  // and hence the certified bits, unchanged.
   PointMemo<bool> hopeless_at;  // a narrow slab shares its ends with its neighbours
   auto hopeless = [&](double x) {
     return hopeless_at(x, [&] {
+      if (slabs.slab(Interval(x)).whole) return false;  // E constant on the ball: no slabs
       double bound = 0;
       const Fail f = check(Interval(x), &bound);
-      return (f == Fail::xi_hi || f == Fail::xi_lo) && std::abs(bound) > S * (1.0 + 1e-9);
+      return (f == Fail::xi_hi || f == Fail::xi_lo) && std::abs(bound) > S * (1.0 + 1e-9) &&
+             q_last.hi - q_last.lo <= 1e-9 * (1e-3 + q_last.mag());
     });
   };
   const double deep = std::ldexp(2 * eb, -kHopelessDepth);
