@@ -76,10 +76,7 @@ std::string design_json(const std::map<std::string, std::string>& settings) {
   std::string given;
   for (const auto& [k, v] : kv) {  // the flags of the replay line: keys dashed, values as given
     if (spec.tuning && k == spec.tuning->name) continue;
-    std::string flag = k;
-    for (char& c : flag)
-      if (c == '_') c = '-';
-    given += (given.empty() ? "--" : " --") + flag + " " + v;
+    given += (given.empty() ? "--" : " --") + dashed(k) + " " + v;
   }
   return design_report_json(spec, conf, r, given).dump(2);
 }

@@ -27,20 +27,6 @@ Setting row(std::string section, std::string name, SettingKind kind, std::string
   return s;
 }
 
-// A row whose value is not a member of the solver's option structs (the design rows): its
-// default and range given here, its effect by `set`.
-Setting real(std::string section, std::string name, std::string unit, double si_per_unit, Range range,
-             double default_user, std::string help, std::function<void(Configured&, double si)> set) {
-  Setting s = row(std::move(section), std::move(name), SettingKind::real, std::move(help));
-  s.unit = std::move(unit);
-  s.si_per_unit = si_per_unit;
-  s.range = range;
-  s.default_value = SettingValue{.si = default_user * si_per_unit};
-  s.default_text = fmt_num(default_user, "%g");
-  s.apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.si); };
-  return s;
-}
-
 Setting choice(std::string section, std::string name, std::vector<std::string> choices, std::string def,
                std::string help, std::function<void(Configured&, const std::string&)> set) {
   Setting s = row(std::move(section), std::move(name), SettingKind::choice, std::move(help));
