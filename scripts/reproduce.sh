@@ -3,7 +3,8 @@
 # Release configuration, runs the three shipped sweeps into results/ (fig{5,6,7}.h5) and
 # draws results/fig{5,6,7}.png, the other seeds' sweeps, the region analyses (basin
 # fraction and slice area against S, two slices: results/basin_vs_slew.png, ...), the
-# designed controllers against the tuned ones (results/design_vs_slew.png, ...), then prints the paper's quoted ROA' values (section IV,
+# designed controllers against the tuned ones (results/design_vs_slew.png,
+# results/design_certified_vs_slew.png for the certified interval, ...), then prints the paper's quoted ROA' values (section IV,
 # S = 81.62 mm/s) beside the matching points, the section IV table for every medium, and
 # the total wall time.
 #
@@ -84,7 +85,8 @@ design_sweep() {
   echo "reproduce: $cfg sweep: $(secs "$t0") s"
   "$py" outputs/plot/plot_design.py "results/$cfg.h5" "results/$cfg.png" "results/$cfg.md"
 }
-for cfg in design_vs_slew design_em1d_set_point design_em2d_horizontal_current design_ce152_set_position; do
+for cfg in design_vs_slew design_certified_vs_slew design_em1d_set_point design_em2d_horizontal_current \
+           design_ce152_set_position; do
   design_sweep "$cfg"
 done
 for plane in x,v_x x,y; do
@@ -110,7 +112,8 @@ echo
 echo "Status flags (points per flag; roasweep info FILE for each point):"
 written=(results/fig5.h5 results/fig6.h5 results/fig7.h5 results/em1d_set_point.h5 results/em2d_vertical_gain.h5
          results/em2d_horizontal_current.h5 results/ce152_set_position.h5 results/basin_vs_slew.h5
-         results/slice_area_vs_slew.h5 results/design_vs_slew.h5 results/design_em1d_set_point.h5
+         results/slice_area_vs_slew.h5 results/design_vs_slew.h5 results/design_certified_vs_slew.h5
+         results/design_em1d_set_point.h5
          results/design_em2d_horizontal_current.h5 results/design_ce152_set_position.h5)
 FAILING="$failing" "$py" - "${written[@]}" <<'PY' || status=1
 import os

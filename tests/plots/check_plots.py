@@ -28,7 +28,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 PLOT = os.path.join(HERE, "..", "..", "outputs", "plot")
 CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small", "basin_small", "zip_small", "grid2_small",
-           "design_small"]
+           "design_small", "design_objective_small"]
 PY = sys.executable
 failures = []
 
@@ -404,6 +404,29 @@ def main(argv):
         check(len(rows) == P.size, f"{table}: {len(rows)} rows for {P.size} points")
         for row, pt, pd in zip(rows, Pt.ravel(), P.ravel()):  # the table's P values are the file's
             check(abs(float(row[2]) - pt) < 6e-5 and abs(float(row[3]) - pd) < 6e-5, f"{table}: row {row}")
+        # A design for another objective: the objective is drawn and tabled, P beside it.
+        h5, table = h("design_objective_small"), os.path.join(d, "design_objective_small.md")
+        png2 = os.path.join(d, "design_objective_small.png")
+        p = subprocess.run([PY, os.path.join(PLOT, "plot_design.py"), h5, png2, table], capture_output=True, text=True)
+        check(p.returncode == 0, f"plot_design.py (objective): exit {p.returncode}: {p.stderr.strip()[-600:]}")
+        meta = png_check(png2)
+        with h5py.File(h5, "r") as f:
+            res = f["results"]
+            objective = {s(v) for v in res["design_objective"][()].ravel()}
+            k = float(res["design_objective_value"].attrs["display_per_si"])
+            Y, Yt = res["design_objective_value"][()] * k, res["tuned_objective_value"][()] * k
+            kp = float(res["x_L"].attrs["display_per_si"])
+            P = np.minimum(res["x_L"][()], res["x_H"][()]) * kp
+        check(objective == {"certified"}, f"design_objective_small: objectives {objective}")
+        check("certified interval of the tuned and of the designed controller" in meta.get("Title", ""),
+              f"plot_design.py (objective): title {meta.get('Title')!r}")
+        lines = open(table).read().splitlines()
+        check("certified tuned [mm]" in lines[0] and "P design [mm]" in lines[0], f"{table}: header {lines[0]}")
+        rows = [ln.split("|")[1:-1] for ln in lines[2:]]
+        check(len(rows) == Y.size, f"{table}: {len(rows)} rows for {Y.size} points")
+        for row, yt, yd, pd in zip(rows, Yt.ravel(), Y.ravel(), P.ravel()):
+            check(abs(float(row[2]) - yt) < 6e-5 and abs(float(row[3]) - yd) < 6e-5
+                  and abs(float(row[6]) - pd) < 6e-5, f"{table}: row {row}")
     elif what == "regress":
         rep = os.path.join(d, "fig5_small.regress.json")
         with open(rep) as f:
