@@ -177,5 +177,44 @@ TEST(TuningSearch, FastSearchMatchesTheClassicPayoffOnSeed000) {
   }
 }
 
+// Where the settling time is not monotone in β, the feasible set {β : T(β) <= T_s} is not
+// an interval, and the grid decides which part the search refines. Seed 000 in olive oil at
+// S = 81.62 mm/s (docs/design.md, "The β search's grid, studied"): T = 0.999 s at
+// β = 2.02e-6, T > 1 s at the grid point 3.16e-6, T < 1 s again at 4.2e-6 (an island whose
+// P is larger). The settling times here are computed directly (settling_time of the loop),
+// independently of either search. With 2 points per decade both searches refine around
+// 1e-6 and end below the island; with 8 they end on it, with P larger by more than 4
+// tolerances (measured: 4.586 -> 4.633 mm) and T <= T_s.
+TEST(TuningSearch, DenserGridFindsTheFeasibleIslandOfANonMonotoneSettlingTime) {
+  static const FileDataSource data;
+  const ModelSpec& spec = find_model("pm_levitation");
+  ParamValues v = default_params(spec);
+  v.set_text("medium", "olive_oil");
+  const auto system = spec.build(v, data);
+  const LoopFactory make = [&](double th) { return system->close(th); };
+  Integrator integ;
+  const IntegratorOptions io;
+  const SettlingOptions so;
+  const double t_s = TuningOptions{}.settling_max_s;
+  const auto settle = [&](double beta) { return settling_time(*make(beta), integ, io, so); };
+  EXPECT_LT(settle(2.02e-6), t_s);
+  EXPECT_GT(settle(std::pow(10.0, -5.5)), t_s);  // the grid point between the two parts
+  EXPECT_LT(settle(4.2e-6), t_s);
+  RoaOptions ro;
+  for (TuningSearch search : {TuningSearch::fast, TuningSearch::classic}) {
+    SCOPED_TRACE(search == TuningSearch::fast ? "fast" : "classic");
+    TuningOptions coarse, dense;
+    coarse.search = dense.search = search;
+    dense.grid_per_decade = 8;
+    const TuningResult c = optimize_tuning(make, integ, io, ro, coarse);
+    const TuningResult d = optimize_tuning(make, integ, io, ro, dense);
+    ASSERT_TRUE(c.feasible && d.feasible);
+    EXPECT_LT(c.theta, std::pow(10.0, -5.5));
+    EXPECT_GT(d.theta, std::pow(10.0, -5.5));
+    EXPECT_LE(settle(d.theta), t_s);
+    EXPECT_GT(d.roa.payoff(), c.roa.payoff() + 4 * ro.tol);
+  }
+}
+
 }  // namespace
 }  // namespace roasweep

@@ -143,6 +143,12 @@ void add_tuning_rows(const TuningSpec& t, std::vector<Setting>& rows) {
   rows.push_back(number_row("controller", t.name + "_max", "tuning.hi", option_field(tf, "hi"), in_tuning,
                             "", 1.0, "upper bound of the " + t.name + " search", legacy_max));
   rows.back().range = range;
+  rows.push_back(number_row("controller", t.name + "_grid_per_decade", "tuning.grid_per_decade",
+                            option_field(tf, "grid_per_decade"), in_tuning, "", 1.0,
+                            "grid points per decade of log10 " + t.name + " in the search's first pass (fast and "
+                            "classic), before the refinement around the best feasible grid point; where the "
+                            "settling time is not monotone in " + t.name + ", a denser grid visits feasible "
+                            "islands a coarser one steps over (docs/design.md)"));
   rows.push_back(choice_row("controller", t.name + "_search", "tuning.search", &TuningOptions::search,
                             in_tuning, {{"fast", TuningSearch::fast}, {"classic", TuningSearch::classic}},
                             "optimiser of " + t.name + ": fast (payoff lattice, about 150 simulations per "
