@@ -105,151 +105,218 @@ double p_norm_upper(const Mat& P, std::span<const Interval> u) {
   return pn.ok() ? pn.upper(u) : INFINITY;
 }
 
-FlowResult prove_flow_enters(const FlowModel& model, const LyapunovCertificate& cert, double c,
-                             const Vec& z0, double r0, const FlowOptions& opt) {
-  FlowResult res;
-  const int n = model.n;
-  const LyapunovCertificate& nc = opt.norm ? *opt.norm : cert;
-  const Mat& P = nc.P;  // the error's norm
-  const PNorm pn(P), pt(cert.P);
-  if (!pn.ok() || !pt.ok() || !(c > 0) || !(r0 >= 0)) {
-    res.failed = "bad input";
-    return res;
+namespace {
+
+// κ with |u|_target ≤ κ |u|_W, proven by κ² W − target ≻ 0; NaN when not proven.
+double norm_conversion(const Mat& W, const Mat& target) {
+  const int n = static_cast<int>(W.rows());
+  const Mat Lw = Mat(Eigen::LLT<Mat>(W).matrixL()).inverse();
+  const Eigen::SelfAdjointEigenSolver<Mat> es(Lw * target * Lw.transpose(), Eigen::EigenvaluesOnly);
+  double k2 = es.eigenvalues().maxCoeff() * (1 + 1e-6) + 1e-300;
+  bool ok = false;
+  for (int a = 0; a < 6 && !ok; ++a, k2 *= 1.01) {
+    IMat C(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) C(i, j) = Interval(k2) * Interval(W(i, j)) - Interval(target(i, j));
+    ok = prove_positive_definite(C);
   }
-  // κ: |u|_target ≤ κ |u|_W, proven by κ² W − P_target ≻ 0 (κ = 1 for the same matrix)
-  double kappa = 1.0;
-  if (opt.norm) {
-    const Mat Lw = Mat(Eigen::LLT<Mat>(P).matrixL()).inverse();
-    const Eigen::SelfAdjointEigenSolver<Mat> es(Lw * cert.P * Lw.transpose(), Eigen::EigenvaluesOnly);
-    double k2 = es.eigenvalues().maxCoeff() * (1 + 1e-6) + 1e-300;
-    bool ok = false;
-    for (int a = 0; a < 6 && !ok; ++a, k2 *= 1.01) {
-      IMat C(n, n);
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) C(i, j) = Interval(k2) * Interval(P(i, j)) - Interval(cert.P(i, j));
-      ok = prove_positive_definite(C);
-    }
-    if (!ok) {
-      res.failed = "norm conversion not proven";
-      return res;
-    }
-    kappa = sqrt(Interval(k2)).hi;
-  }
-  const Eigen::LLT<Mat> llt(P);
-  const Mat Linv = Mat(llt.matrixL()).inverse();
-  // extent of the unit ball of the error's norm along each axis (proven)
+  return ok ? sqrt(Interval(k2)).hi : NAN;
+}
+
+// The proven extent of the unit ball of nc's norm along each axis.
+std::vector<double> axis_extents(const LyapunovCertificate& nc, int n) {
   std::vector<double> ax(n);
   for (int i = 0; i < n; ++i) {
     std::vector<Interval> e(n, Interval(0.0));
     e[i] = Interval(1.0);
     ax[i] = nc.bound(nc.in_eta(e), 1.0);
   }
-  const double sqrt_c = sqrt(Interval(c)).lo;
-  std::vector<double> z(z0.data(), z0.data() + n), f(n), k1(n), k2(n), k3(n), k4(n), tmp(n), zn(n), g(n);
-  std::vector<Interval> Z(n), H(n), B(n), F(n), D(n), Q(n), JH(n * n), JB(n * n);
-  double e = r0;
-  double h = opt.h;
-  const double h_min = opt.h / 4;
-  auto rk4 = [&]() {
-    model.f_point(z.data(), k1.data());
-    for (int i = 0; i < n; ++i) tmp[i] = z[i] + 0.5 * h * k1[i];
-    model.f_point(tmp.data(), k2.data());
-    for (int i = 0; i < n; ++i) tmp[i] = z[i] + 0.5 * h * k2[i];
-    model.f_point(tmp.data(), k3.data());
-    for (int i = 0; i < n; ++i) tmp[i] = z[i] + h * k3[i];
-    model.f_point(tmp.data(), k4.data());
-    for (int i = 0; i < n; ++i) zn[i] = z[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-  };
-  auto inside = [&]() {
-    for (int i = 0; i < n; ++i) Z[i] = Interval(z[i]);
-    return (Interval(pt.upper(Z)) + Interval(kappa) * Interval(e)).hi <= sqrt_c;
-  };
-  if (inside()) {
-    res.proven = true;
-    res.e_end = e;
-    return res;
+  return ax;
+}
+
+// A validated integration in progress: the RK4 reference node z and the proven bound e of
+// the error's norm (nc's P) around it, advanced one validated step at a time (the method:
+// engine/validated_flow.h).
+class FlowTube {
+ public:
+  FlowTube(const FlowModel& model, const LyapunovCertificate& nc, const PNorm& pn, const PNorm& pt,
+           double kappa, double c, const Vec& z0, double r0)
+      : model_(model), pn_(pn), pt_(pt), P_(nc.P), n_(model.n), kappa_(kappa),
+        sqrt_c_(sqrt(Interval(c)).lo), ax_(axis_extents(nc, model.n)),
+        z_(z0.data(), z0.data() + model.n), e_(r0) {
+    const Eigen::LLT<Mat> llt(P_);
+    Linv_ = Mat(llt.matrixL()).inverse();
+    for (auto* v : {&f_, &k1_, &k2_, &k3_, &k4_, &tmp_, &zn_, &g_}) v->resize(n_);
+    for (auto* v : {&Z_, &H_, &B_, &F_, &D_, &Q_}) v->resize(n_);
+    JH_.resize(n_ * n_);
+    JB_.resize(n_ * n_);
   }
-  // One validated step of size h from (z, e): the next node in zn, its error bound in e_next;
-  // nullptr on success, else why it failed (the caller halves h).
-  double e_next = 0.0;
-  auto step = [&]() -> const char* {
+
+  double e() const { return e_; }
+
+  // The node and its error ball proven inside E_c: |z|_target + κ e ≤ √c.
+  bool inside() {
+    for (int i = 0; i < n_; ++i) Z_[i] = Interval(z_[i]);
+    return (Interval(pt_.upper(Z_)) + Interval(kappa_) * Interval(e_)).hi <= sqrt_c_;
+  }
+
+  // One validated step of size h from (z, e); nullptr on success (the next node and its
+  // bound are taken by accept()), else why it failed (the caller halves h).
+  const char* step(double h) {
+    double d = 0.0, jump = 0.0;
+    if (const char* why = reference_arc(h, d, jump)) return why;
+    return confirm_tube(h, d, jump);
+  }
+
+  void accept() {
+    z_ = zn_;
+    e_ = e_next_;
+  }
+
+ private:
+  void rk4(double h) {
+    model_.f_point(z_.data(), k1_.data());
+    for (int i = 0; i < n_; ++i) tmp_[i] = z_[i] + 0.5 * h * k1_[i];
+    model_.f_point(tmp_.data(), k2_.data());
+    for (int i = 0; i < n_; ++i) tmp_[i] = z_[i] + 0.5 * h * k2_[i];
+    model_.f_point(tmp_.data(), k3_.data());
+    for (int i = 0; i < n_; ++i) tmp_[i] = z_[i] + h * k3_[i];
+    model_.f_point(tmp_.data(), k4_.data());
+    for (int i = 0; i < n_; ++i) zn_[i] = z_[i] + h / 6.0 * (k1_[i] + 2 * k2_[i] + 2 * k3_[i] + k4_[i]);
+  }
+
+  // The RK4 step and the quadratic arc through its nodes: d bounds the arc's defect and jump
+  // the gap between the arc's end and the next node (both in the error's norm).
+  const char* reference_arc(double h, double& d, double& jump) {
     const Interval T(0.0, h), T2 = Interval(0.5) * sqr(T), Hh(h);
-    rk4();
-    for (int i = 0; i < n; ++i) {
-      f[i] = k1[i];
-      g[i] = 2.0 * (zn[i] - z[i] - h * f[i]) / (h * h);
-      if (!std::isfinite(g[i])) return "reference not finite";
-      Z[i] = Interval(z[i]);
-      H[i] = Z[i] + T * Interval(f[i]) + T2 * Interval(g[i]);  // the quadratic arc's hull
+    rk4(h);
+    for (int i = 0; i < n_; ++i) {
+      f_[i] = k1_[i];
+      g_[i] = 2.0 * (zn_[i] - z_[i] - h * f_[i]) / (h * h);
+      if (!std::isfinite(g_[i])) return "reference not finite";
+      Z_[i] = Interval(z_[i]);
+      H_[i] = Z_[i] + T * Interval(f_[i]) + T2 * Interval(g_[i]);  // the quadratic arc's hull
     }
-    if ((model.admissible && !model.admissible(H)) || !model.jac_box(H, JH.data()) || !model.f_box(Z, F.data()))
+    if ((model_.admissible && !model_.admissible(H_)) || !model_.jac_box(H_, JH_.data()) ||
+        !model_.f_box(Z_, F_.data()))
       return "reference left the admissible set";
     // defect δ(τ) ∈ (f_k − F(z_k)) + τ (g_k − J(H) f_k) − ½τ² J(H) g_k
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < n_; ++i) {
       Interval jf(0.0), jg(0.0);
-      for (int j = 0; j < n; ++j) {
-        jf += JH[i * n + j] * Interval(f[j]);
-        jg += JH[i * n + j] * Interval(g[j]);
+      for (int j = 0; j < n_; ++j) {
+        jf += JH_[i * n_ + j] * Interval(f_[j]);
+        jg += JH_[i * n_ + j] * Interval(g_[j]);
       }
-      D[i] = (Interval(f[i]) - F[i]) + T * (Interval(g[i]) - jf) - T2 * jg;
-      Q[i] = Z[i] + Hh * Interval(f[i]) + Interval(0.5) * sqr(Hh) * Interval(g[i]) - Interval(zn[i]);
+      D_[i] = (Interval(f_[i]) - F_[i]) + T * (Interval(g_[i]) - jf) - T2 * jg;
+      Q_[i] = Z_[i] + Hh * Interval(f_[i]) + Interval(0.5) * sqr(Hh) * Interval(g_[i]) - Interval(zn_[i]);
     }
-    const double d = pn.upper(D), jump = pn.upper(Q);
-    double ebar = e * 1.01 + 2.0 * d * h + 1e-300;
+    d = pn_.upper(D_);
+    jump = pn_.upper(Q_);
+    return nullptr;
+  }
+
+  // The a-priori bound Ē of the error over the step, confirmed on the tube (the arc's hull
+  // widened by Ē) by the log-norm bound; the bound at the next node in e_next_.
+  const char* confirm_tube(double h, double d, double jump) {
+    const Interval Hh(h);
+    double ebar = e_ * 1.01 + 2.0 * d * h + 1e-300;
     for (int attempt = 0; attempt < 4; ++attempt) {
-      for (int i = 0; i < n; ++i) B[i] = H[i] + Interval(-ebar, ebar) * Interval(ax[i]);
-      if ((model.admissible && !model.admissible(B)) || !model.jac_box(B, JB.data())) return "tube left the admissible set";
-      IMat J(n, n);
-      for (int i = 0; i < n * n; ++i) J.a[i] = JB[i];
-      const double mu = lognorm_bound(J, P, Linv);
+      for (int i = 0; i < n_; ++i) B_[i] = H_[i] + Interval(-ebar, ebar) * Interval(ax_[i]);
+      if ((model_.admissible && !model_.admissible(B_)) || !model_.jac_box(B_, JB_.data()))
+        return "tube left the admissible set";
+      IMat J(n_, n_);
+      for (int i = 0; i < n_ * n_; ++i) J.a[i] = JB_[i];
+      const double mu = lognorm_bound(J, P_, Linv_);
       const double muh = (Interval(mu) * Hh).hi;
       if (!std::isfinite(mu)) return "log-norm bound failed";
       if (muh > 1.0) return "step too large for the log-norm";
       const double E = exp_upper(muh), G = std::max(1.0, E);
-      const double esup = (Interval(e) * Interval(G) + Interval(d) * Hh * Interval(G)).hi;
+      const double esup = (Interval(e_) * Interval(G) + Interval(d) * Hh * Interval(G)).hi;
       if (esup < ebar) {
-        e_next = (Interval(e) * Interval(E) + Interval(d) * Hh * Interval(G) + Interval(jump)).hi;
+        e_next_ = (Interval(e_) * Interval(E) + Interval(d) * Hh * Interval(G) + Interval(jump)).hi;
         return nullptr;
       }
       ebar = 1.5 * esup;
     }
     return "a-priori bound not confirmed";
-  };
+  }
+
+  const FlowModel& model_;
+  const PNorm& pn_;  // the error's norm
+  const PNorm& pt_;  // the target's norm
+  const Mat& P_;
+  const int n_;
+  const double kappa_;
+  const double sqrt_c_;
+  const std::vector<double> ax_;
+  Mat Linv_;
+  std::vector<double> z_, f_, k1_, k2_, k3_, k4_, tmp_, zn_, g_;
+  std::vector<Interval> Z_, H_, B_, F_, D_, Q_, JH_, JB_;
+  double e_;
+  double e_next_ = 0.0;
+};
+
+}  // namespace
+
+FlowResult prove_flow_enters(const FlowModel& model, const LyapunovCertificate& cert, double c,
+                             const Vec& z0, double r0, const FlowOptions& opt) {
+  FlowResult res;
+  const LyapunovCertificate& nc = opt.norm ? *opt.norm : cert;
+  const PNorm pn(nc.P), pt(cert.P);
+  if (!pn.ok() || !pt.ok() || !(c > 0) || !(r0 >= 0)) {
+    res.failed = "bad input";
+    return res;
+  }
+  double kappa = 1.0;  // |u|_target ≤ κ |u|_W (κ = 1 for the same matrix)
+  if (opt.norm) {
+    kappa = norm_conversion(nc.P, cert.P);
+    if (std::isnan(kappa)) {
+      res.failed = "norm conversion not proven";
+      return res;
+    }
+  }
+  FlowTube tube(model, nc, pn, pt, kappa, c, z0, r0);
+  if (tube.inside()) {
+    res.proven = true;
+    res.e_end = tube.e();
+    return res;
+  }
+  double h = opt.h;
+  const double h_min = opt.h / 4;
   double t = 0.0;
   long k = 0;
   while (k < opt.max_steps && t < opt.t_max) {
-    const char* why = step();
+    const char* why = tube.step(h);
     ++k;
     if (why) {
       if (h * 0.5 < h_min) {
         res.failed = why;
         res.steps = k;
-        res.e_end = e;
+        res.e_end = tube.e();
         return res;
       }
       h *= 0.5;
       continue;
     }
-    z = zn;
-    e = e_next;
+    tube.accept();
     t += h;
     h = std::min(opt.h, 1.25 * h);
     res.steps = k;
-    res.e_max = std::max(res.e_max, e);
-    if (!std::isfinite(e)) {
+    res.e_max = std::max(res.e_max, tube.e());
+    if (!std::isfinite(tube.e())) {
       res.failed = "error bound not finite";
       return res;
     }
-    if (k % opt.check_every == 0 && inside()) {
+    if (k % opt.check_every == 0 && tube.inside()) {
       res.proven = true;
       res.t_enter = t;
-      res.e_end = e;
+      res.e_end = tube.e();
       return res;
     }
   }
   res.steps = k;
   res.failed = "horizon reached";
-  res.e_end = e;
+  res.e_end = tube.e();
   return res;
 }
 
