@@ -101,10 +101,9 @@ nlohmann::ordered_json history_json(const DesignReport& r, const ModelSpec& spec
   return {{"rounds", rounds}, {"evaluations", ev}};
 }
 
-void write_design_file(const std::string& path, const DesignReport& r, const ModelSpec& spec,
-                       const std::string& settings_text) {
-  using h5::DType;
-  h5::Handle f = h5::create_memory_file(path);
+// The file's provenance and the design's summary, as root attributes.
+void write_design_attributes(hid_t f, const DesignReport& r, const ModelSpec& spec,
+                             const std::string& settings_text) {
   h5::write_attr(f, "format", std::string("roasweep-design"));
   h5::write_attr(f, "format_version", static_cast<std::int64_t>(1));
   h5::write_attr(f, "program", std::string("roasweep design"));
@@ -124,86 +123,110 @@ void write_design_file(const std::string& path, const DesignReport& r, const Mod
   h5::write_attr(f, "tuned_objective", r.tuned_objective);
   h5::write_attr(f, "design_objective", r.design_objective);
   h5::write_attr(f, "objective_resolution", r.objective_resolution);
-  auto point = [&](const std::string& name, const PointResult& p, const std::string& what) {
-    h5::Handle g = h5::create_group(f, name);
-    h5::write_attr(g, "description", what);
-    h5::write_attr(g, "x_L", p.roa.low.boundary);
-    h5::write_attr(g, "x_H", p.roa.high.boundary);
-    h5::write_attr(g, "P", p.roa.payoff());
-    h5::write_attr(g, "units", std::string("m"));
-    h5::write_attr(g, "settling_time_s", p.settling_s);
-    h5::write_attr(g, "feasible", static_cast<std::int64_t>(p.feasible));
-    h5::write_attr(g, "status", static_cast<std::int64_t>(p.status));
-    h5::write_attr(g, "status_text", status_text(p.status));
-    h5::write_attr(g, "simulations", static_cast<std::int64_t>(p.counts.total()));
-    if (p.tunable && spec.tuning) h5::write_attr(g, spec.tuning->name, p.tuning);
-    h5::Handle d = h5::write_dataset(g, "gains", {p.gains.size()}, p.gains, DType::f64);
-    h5::write_attr(d, "description", spec.gain_help);
-    h5::write_attr(d, "names", join(spec.gain_names));
-  };
-  point("tuned", r.tuned, "the model's own tuning (the incumbent of the design)");
-  point("design", r.design, "the designed controller, evaluated as 'roa --gains' evaluates it");
-  {
-    h5::Handle g = h5::create_group(f, "space");
-    h5::write_attr(g, "description", r.space.description);
-    const hsize_t n = r.space.names.size();
-    h5::write_dataset(g, "names", {n}, r.space.names);
-    h5::write_dataset(g, "help", {n}, r.space.help);
-    h5::write_dataset(g, "lo", {n}, r.space.lo, DType::f64);
-    h5::write_dataset(g, "hi", {n}, r.space.hi, DType::f64);
-    h5::write_dataset(g, "start", {n}, r.space.start, DType::f64);
-    h5::write_dataset(g, "chosen", {n}, r.search.z, DType::f64);
+}
+
+// One evaluated controller (the tuned incumbent or the design) as the group `name`.
+void write_design_point(hid_t f, const std::string& name, const PointResult& p, const std::string& what,
+                        const ModelSpec& spec) {
+  h5::Handle g = h5::create_group(f, name);
+  h5::write_attr(g, "description", what);
+  h5::write_attr(g, "x_L", p.roa.low.boundary);
+  h5::write_attr(g, "x_H", p.roa.high.boundary);
+  h5::write_attr(g, "P", p.roa.payoff());
+  h5::write_attr(g, "units", std::string("m"));
+  h5::write_attr(g, "settling_time_s", p.settling_s);
+  h5::write_attr(g, "feasible", static_cast<std::int64_t>(p.feasible));
+  h5::write_attr(g, "status", static_cast<std::int64_t>(p.status));
+  h5::write_attr(g, "status_text", status_text(p.status));
+  h5::write_attr(g, "simulations", static_cast<std::int64_t>(p.counts.total()));
+  if (p.tunable && spec.tuning) h5::write_attr(g, spec.tuning->name, p.tuning);
+  h5::Handle d = h5::write_dataset(g, "gains", {p.gains.size()}, p.gains, h5::DType::f64);
+  h5::write_attr(d, "description", spec.gain_help);
+  h5::write_attr(d, "names", join(spec.gain_names));
+}
+
+void write_design_space(hid_t f, const DesignReport& r) {
+  using h5::DType;
+  h5::Handle g = h5::create_group(f, "space");
+  h5::write_attr(g, "description", r.space.description);
+  const hsize_t n = r.space.names.size();
+  h5::write_dataset(g, "names", {n}, r.space.names);
+  h5::write_dataset(g, "help", {n}, r.space.help);
+  h5::write_dataset(g, "lo", {n}, r.space.lo, DType::f64);
+  h5::write_dataset(g, "hi", {n}, r.space.hi, DType::f64);
+  h5::write_dataset(g, "start", {n}, r.space.start, DType::f64);
+  h5::write_dataset(g, "chosen", {n}, r.search.z, DType::f64);
+}
+
+// The history's evaluations: one row per candidate.
+void write_design_evaluations(hid_t g, const DesignReport& r) {
+  using h5::DType;
+  const auto& ev = r.search.evaluations;
+  const hsize_t m = ev.size(), n = r.space.names.size();
+  std::vector<double> z, round, built, excl, feas, ts, xl, xh, pp, obj, sims;
+  for (const DesignEvaluation& e : ev) {
+    for (double v : e.z) z.push_back(v);
+    round.push_back(e.round);
+    built.push_back(e.built);
+    excl.push_back(e.excluded);
+    feas.push_back(e.feasible);
+    ts.push_back(e.built && !e.excluded ? e.settling_s : NAN);
+    const bool roa = e.feasible && r.objective == "P";  // an inner ROA' was bisected
+    xl.push_back(roa ? e.x_L : NAN);
+    xh.push_back(roa ? e.x_H : NAN);
+    pp.push_back(roa ? e.payoff : NAN);
+    obj.push_back(e.feasible ? e.payoff : NAN);
+    sims.push_back(static_cast<double>(e.simulations));
   }
+  h5::write_dataset(g, "z", {m, n}, z, DType::f64);
+  h5::write_dataset(g, "round", {m}, round, DType::i32);
+  h5::write_dataset(g, "built", {m}, built, DType::i8);
+  h5::write_dataset(g, "excluded", {m}, excl, DType::i8);
+  h5::write_dataset(g, "feasible", {m}, feas, DType::i8);
+  h5::write_dataset(g, "settling_time", {m}, ts, DType::f64);
+  h5::write_dataset(g, "x_L", {m}, xl, DType::f64);
+  h5::write_dataset(g, "x_H", {m}, xh, DType::f64);
+  h5::write_dataset(g, "P", {m}, pp, DType::f64);
+  {
+    h5::Handle d = h5::write_dataset(g, "objective", {m}, obj, DType::f64);
+    h5::write_attr(d, "description", "the candidate's objective (root attribute objective; SI), when feasible");
+  }
+  h5::write_dataset(g, "simulations", {m}, sims, DType::i64);
+}
+
+// The history's rounds: one row per round of the search.
+void write_design_rounds(hid_t g, const DesignReport& r) {
+  using h5::DType;
+  std::vector<double> rr, step, cand, imp, best;
+  std::vector<std::string> stage;
+  for (const DesignRound& d : r.search.rounds) {
+    rr.push_back(d.round);
+    stage.push_back(d.stage);
+    step.push_back(d.step);
+    cand.push_back(d.candidates);
+    imp.push_back(d.improved);
+    best.push_back(d.best_payoff);
+  }
+  const hsize_t k = rr.size();
+  h5::write_dataset(g, "round_index", {k}, rr, DType::i32);
+  h5::write_dataset(g, "round_stage", {k}, stage);
+  h5::write_dataset(g, "round_step", {k}, step, DType::f64);
+  h5::write_dataset(g, "round_candidates", {k}, cand, DType::i32);
+  h5::write_dataset(g, "round_improved", {k}, imp, DType::i8);
+  h5::write_dataset(g, "round_best_P", {k}, best, DType::f64);  // of the objective (root attribute)
+}
+
+void write_design_file(const std::string& path, const DesignReport& r, const ModelSpec& spec,
+                       const std::string& settings_text) {
+  h5::Handle f = h5::create_memory_file(path);
+  write_design_attributes(f, r, spec, settings_text);
+  write_design_point(f, "tuned", r.tuned, "the model's own tuning (the incumbent of the design)", spec);
+  write_design_point(f, "design", r.design, "the designed controller, evaluated as 'roa --gains' evaluates it", spec);
+  write_design_space(f, r);
   {
     h5::Handle g = h5::create_group(f, "history");
-    const auto& ev = r.search.evaluations;
-    const hsize_t m = ev.size(), n = r.space.names.size();
-    std::vector<double> z, round, built, excl, feas, ts, xl, xh, pp, obj, sims;
-    for (const DesignEvaluation& e : ev) {
-      for (double v : e.z) z.push_back(v);
-      round.push_back(e.round);
-      built.push_back(e.built);
-      excl.push_back(e.excluded);
-      feas.push_back(e.feasible);
-      ts.push_back(e.built && !e.excluded ? e.settling_s : NAN);
-      const bool roa = e.feasible && r.objective == "P";  // an inner ROA' was bisected
-      xl.push_back(roa ? e.x_L : NAN);
-      xh.push_back(roa ? e.x_H : NAN);
-      pp.push_back(roa ? e.payoff : NAN);
-      obj.push_back(e.feasible ? e.payoff : NAN);
-      sims.push_back(static_cast<double>(e.simulations));
-    }
-    h5::write_dataset(g, "z", {m, n}, z, DType::f64);
-    h5::write_dataset(g, "round", {m}, round, DType::i32);
-    h5::write_dataset(g, "built", {m}, built, DType::i8);
-    h5::write_dataset(g, "excluded", {m}, excl, DType::i8);
-    h5::write_dataset(g, "feasible", {m}, feas, DType::i8);
-    h5::write_dataset(g, "settling_time", {m}, ts, DType::f64);
-    h5::write_dataset(g, "x_L", {m}, xl, DType::f64);
-    h5::write_dataset(g, "x_H", {m}, xh, DType::f64);
-    h5::write_dataset(g, "P", {m}, pp, DType::f64);
-    {
-      h5::Handle d = h5::write_dataset(g, "objective", {m}, obj, DType::f64);
-      h5::write_attr(d, "description", "the candidate's objective (root attribute objective; SI), when feasible");
-    }
-    h5::write_dataset(g, "simulations", {m}, sims, DType::i64);
-    std::vector<double> rr, step, cand, imp, best;
-    std::vector<std::string> stage;
-    for (const DesignRound& d : r.search.rounds) {
-      rr.push_back(d.round);
-      stage.push_back(d.stage);
-      step.push_back(d.step);
-      cand.push_back(d.candidates);
-      imp.push_back(d.improved);
-      best.push_back(d.best_payoff);
-    }
-    const hsize_t k = rr.size();
-    h5::write_dataset(g, "round_index", {k}, rr, DType::i32);
-    h5::write_dataset(g, "round_stage", {k}, stage);
-    h5::write_dataset(g, "round_step", {k}, step, DType::f64);
-    h5::write_dataset(g, "round_candidates", {k}, cand, DType::i32);
-    h5::write_dataset(g, "round_improved", {k}, imp, DType::i8);
-    h5::write_dataset(g, "round_best_P", {k}, best, DType::f64);  // of the objective (root attribute)
+    write_design_evaluations(g, r);
+    write_design_rounds(g, r);
   }
   write_image_atomically(path, h5::file_image(f));
 }
@@ -255,7 +278,9 @@ struct DesignCmd {
   bool force = false;
 };
 
-int run_design(DesignCmd& c, const cli::App& sub, const ModelSpec& spec) {
+// Configured settings of the command: the objective checked before any simulation, the
+// design tuning refused.
+Configured configure_design(DesignCmd& c, const cli::App& sub, const ModelSpec& spec) {
   if (spec.gain_names.empty()) throw InputError("design: model " + spec.name + " has no controller design space");
   if (!c.out.empty()) {
     if (file_exists(c.out) && !c.force) throw InputError("-o " + c.out + " exists; give --force to overwrite it");
@@ -274,81 +299,108 @@ int run_design(DesignCmd& c, const cli::App& sub, const ModelSpec& spec) {
   Configured conf = resolve_settings(c.settings, sub);
   refuse_design_tuning(conf.solve, "design", "leave --tuning out (this command designs; its options are --global-points, ...)");
   apply_design_objective(conf.solve, c.design.objective, "--objective");
-  FileDataSource data;
-  const DesignReport r = design_point(spec, conf.params, data, conf.solve, c.design);
-  std::string given, replay_given;  // the replay leaves the tuning out: the gains replace it
-  for (const auto& [s, text] : c.settings.raw) {
-    const std::string g = c.settings.flag.at(s) + " " + text;
-    given += (given.empty() ? "" : " ") + g;
+  return conf;
+}
+
+// The settings as given (flags and values) and the replay's: the replay leaves the tuning out,
+// the gains replace it.
+struct GivenText {
+  std::string given, replay_given;
+};
+
+GivenText given_text(const SettingsArgs& settings, const ModelSpec& spec) {
+  GivenText t;
+  for (const auto& [s, text] : settings.raw) {
+    const std::string g = settings.flag.at(s) + " " + text;
+    t.given += (t.given.empty() ? "" : " ") + g;
     if (!(spec.tuning && s->section == "controller" && s->name == spec.tuning->name))
-      replay_given += (replay_given.empty() ? "" : " ") + g;
+      t.replay_given += (t.replay_given.empty() ? "" : " ") + g;
   }
-  const std::string replay = design_replay(spec, replay_given, r.gains);
+  return t;
+}
+
+// The text view's line of the objective, when it is not P.
+std::string objective_text(const DesignReport& r, const ModelSpec& spec) {
+  const DesignObjectiveInfo& o = design_objective_info(r.objective);
+  const std::string unit = o.name == "certified"    ? spec.line_si_unit
+                           : o.name == "slice_area" ? "SI, the plane's units"
+                           : o.name == "min_lost_displacement" ? "reference magnitudes"
+                                                               : "fraction";
+  return o.name + ": tuned " + fmt_num(r.tuned_objective, "%.6g") + " -> design " +
+         fmt_num(r.design_objective, "%.6g") + " (" + unit + "; " + o.is + ": " + o.help + ")";
+}
+
+// The search's rounds, one table row each.
+void print_design_rounds(std::ostream& os, const DesignReport& r, const ModelSpec& spec) {
+  const double u = 1.0 / spec.line_si_per_unit;
+  const bool by_p = r.objective == "P";
+  os << "  rounds:  round  stage      step     candidates  improved  best "
+     << (by_p ? "P [" + spec.line_unit + "]" : r.objective) << " (of its search)\n";
+  for (const DesignRound& d : r.search.rounds) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, by_p ? "           %5d  %-9s  %-7.4g  %10d  %-8s  %.4f\n"
+                                        : "           %5d  %-9s  %-7.4g  %10d  %-8s  %.6g\n",
+                  d.round, d.stage.c_str(), d.step, d.candidates, d.improved ? "yes" : "no",
+                  by_p ? d.best_payoff * u : d.best_payoff);
+    os << buf;
+  }
+}
+
+void print_design_text(std::ostream& os, const DesignReport& r, const ModelSpec& spec, const std::string& given,
+                       const std::string& replay, const std::string& out) {
   const double u = 1.0 / spec.line_si_per_unit;
   const double gain = (r.design.roa.payoff() - r.tuned.roa.payoff()) * u;
-  if (!c.out.empty()) write_design_file(c.out, r, spec, given);
+  auto line = [&](const std::string& k, const std::string& v) {
+    os << "  " << k << std::string(k.size() < 22 ? 22 - k.size() : 1, ' ') << v << "\n";
+  };
+  os << "roasweep design: " << spec.name << (given.empty() ? "" : " " + given) << "\n";
+  line("design space", r.space.description);
+  auto interval = [&](const PointResult& p) {
+    return "[-" + fmt_num(p.roa.low.boundary * u, "%.4f") + ", " + fmt_num(p.roa.high.boundary * u, "%.4f") +
+           "] " + spec.line_unit + ", P = " + fmt_num(p.roa.payoff() * u, "%.4f") + " " + spec.line_unit +
+           ", T = " + fmt_num(p.settling_s, "%.3g") + " s, status " + status_text(p.status);
+  };
+  line("tuned (incumbent)", interval(r.tuned) +
+                                (r.tuned.tunable && spec.tuning
+                                     ? ", " + spec.tuning->name + " = " + fmt_num(r.tuned.tuning, "%.6g")
+                                     : std::string()));
+  line("design", interval(r.design));
+  line("P gain", fmt_num(gain, "%.4f") + " " + spec.line_unit +
+                     (r.kept_tuned   ? " (no candidate beat the tuned controller by a bisection tolerance)"
+                      : r.fell_back ? " (the best candidate was not better on the full search: tuned kept)"
+                      : !r.tuned.feasible ? " (the tuned controller does not meet the settling constraint)"
+                                    : ""));
+  if (r.objective != "P") line("objective", objective_text(r, spec));
+  std::string z;
+  for (std::size_t i = 0; i < r.search.z.size(); ++i)
+    z += (i ? ", " : "") + r.space.names[i] + " = " + fmt_num(r.search.z[i], "%.4g");
+  line("coordinates", z + (r.kept_tuned || r.fell_back ? " (the tuned controller's)" : ""));
+  line("gains", join(spec.gain_names) + " = " + gains_text(r.gains));
+  line("replay", replay);
+  line("search", std::to_string(r.search.evaluations.size()) + " candidates, " +
+                     std::to_string(r.search.rounds.size()) + " rounds, " +
+                     std::to_string(r.search.counts.total()) +
+                     (r.objective == "P" ? " simulations (inner ROA': no certificate, no interval check)"
+                                         : " simulations (settling runs and the objective's measurement)"));
+  print_design_rounds(os, r, spec);
+  line("threads", std::to_string(r.threads) + " (results do not depend on it)");
+  line("wall time", fmt_num(r.wall_s, "%.3g") + " s");
+  if (!out.empty()) line("output", out);
+}
+
+int run_design(DesignCmd& c, const cli::App& sub, const ModelSpec& spec) {
+  const Configured conf = configure_design(c, sub, spec);
+  FileDataSource data;
+  const DesignReport r = design_point(spec, conf.params, data, conf.solve, c.design);
+  const GivenText t = given_text(c.settings, spec);
+  if (!c.out.empty()) write_design_file(c.out, r, spec, t.given);
   if (c.json) {
-    nlohmann::ordered_json j = design_report_json(spec, conf, r, replay_given);
-    j["settings"] = given;
+    nlohmann::ordered_json j = design_report_json(spec, conf, r, t.replay_given);
+    j["settings"] = t.given;
     if (!c.out.empty()) j["out"] = c.out;
     std::cout << j.dump(2) << "\n";
   } else {
-    std::ostream& os = std::cout;
-    auto line = [&](const std::string& k, const std::string& v) {
-      os << "  " << k << std::string(k.size() < 22 ? 22 - k.size() : 1, ' ') << v << "\n";
-    };
-    os << "roasweep design: " << spec.name << (given.empty() ? "" : " " + given) << "\n";
-    line("design space", r.space.description);
-    auto interval = [&](const PointResult& p) {
-      return "[-" + fmt_num(p.roa.low.boundary * u, "%.4f") + ", " + fmt_num(p.roa.high.boundary * u, "%.4f") +
-             "] " + spec.line_unit + ", P = " + fmt_num(p.roa.payoff() * u, "%.4f") + " " + spec.line_unit +
-             ", T = " + fmt_num(p.settling_s, "%.3g") + " s, status " + status_text(p.status);
-    };
-    line("tuned (incumbent)", interval(r.tuned) +
-                                  (r.tuned.tunable && spec.tuning
-                                       ? ", " + spec.tuning->name + " = " + fmt_num(r.tuned.tuning, "%.6g")
-                                       : std::string()));
-    line("design", interval(r.design));
-    line("P gain", fmt_num(gain, "%.4f") + " " + spec.line_unit +
-                       (r.kept_tuned   ? " (no candidate beat the tuned controller by a bisection tolerance)"
-                        : r.fell_back ? " (the best candidate was not better on the full search: tuned kept)"
-                        : !r.tuned.feasible ? " (the tuned controller does not meet the settling constraint)"
-                                      : ""));
-    if (r.objective != "P") {
-      const DesignObjectiveInfo& o = design_objective_info(r.objective);
-      const std::string unit = o.name == "certified"    ? spec.line_si_unit
-                               : o.name == "slice_area" ? "SI, the plane's units"
-                               : o.name == "min_lost_displacement" ? "reference magnitudes"
-                                                                   : "fraction";
-      line("objective", o.name + ": tuned " + fmt_num(r.tuned_objective, "%.6g") + " -> design " +
-                            fmt_num(r.design_objective, "%.6g") + " (" + unit + "; " + o.is + ": " + o.help + ")");
-    }
-    std::string z;
-    for (std::size_t i = 0; i < r.search.z.size(); ++i)
-      z += (i ? ", " : "") + r.space.names[i] + " = " + fmt_num(r.search.z[i], "%.4g");
-    line("coordinates", z + (r.kept_tuned || r.fell_back ? " (the tuned controller's)" : ""));
-    line("gains", join(spec.gain_names) + " = " + gains_text(r.gains));
-    line("replay", replay);
-    const bool by_p_search = r.objective == "P";
-    line("search", std::to_string(r.search.evaluations.size()) + " candidates, " +
-                       std::to_string(r.search.rounds.size()) + " rounds, " +
-                       std::to_string(r.search.counts.total()) +
-                       (by_p_search ? " simulations (inner ROA': no certificate, no interval check)"
-                                    : " simulations (settling runs and the objective's measurement)"));
-    const bool by_p = r.objective == "P";
-    os << "  rounds:  round  stage      step     candidates  improved  best "
-       << (by_p ? "P [" + spec.line_unit + "]" : r.objective) << " (of its search)\n";
-    for (const DesignRound& d : r.search.rounds) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, by_p ? "           %5d  %-9s  %-7.4g  %10d  %-8s  %.4f\n"
-                                          : "           %5d  %-9s  %-7.4g  %10d  %-8s  %.6g\n",
-                    d.round, d.stage.c_str(), d.step, d.candidates, d.improved ? "yes" : "no",
-                    by_p ? d.best_payoff * u : d.best_payoff);
-      os << buf;
-    }
-    line("threads", std::to_string(r.threads) + " (results do not depend on it)");
-    line("wall time", fmt_num(r.wall_s, "%.3g") + " s");
-    if (!c.out.empty()) line("output", c.out);
+    print_design_text(std::cout, r, spec, t.given, design_replay(spec, t.replay_given, r.gains), c.out);
   }
   return r.design.status != kStatusOk ? 1 : 0;
 }
