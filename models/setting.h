@@ -50,11 +50,6 @@ struct SettingValue {
   std::vector<double> numbers;  // numbers (SI)
 };
 
-// What the settings configure (sweeps/schema/settings.h): the model's parameters and how a point
-// is solved.
-struct Configured;
-struct SolveSettings;
-
 // Where a model parameter's value goes: the member of the model's struct P it sets.
 template <class P>
 using ParamStore = std::function<void(P&, const SettingValue&)>;
@@ -80,16 +75,18 @@ struct Setting {
   // trajectory, no analysis) does. A given setting that does not apply is an error.
   std::vector<std::string> analyses;
   bool simulate = true;
-  // What the value does to a configuration (sweeps/schema/settings.h); for a model's parameter
-  // settings_for sets it: the value goes into Configured::params under the row's name.
-  std::function<void(Configured&, const SettingValue&, bool given)> apply;
-  // A setting of the solver's options: the member it sets, as its path in SolveSettings
-  // ("roa.tol", "tuning.settling.x0"; "" for the model's parameters, the tuning and the
-  // gains), and its value there. The row's range is the member's (OptionField, in the
-  // user unit) and its default is read from default_settings(spec): the structs' in-class
-  // defaults with the model's scale, written once in the struct.
+  // What the value does to a configuration, and for a solver option the value a
+  // configuration holds: hooks of the layer that configures (SettingHooks,
+  // sweeps/schema/settings.h, reached through setting_hooks), so that this layer names none
+  // of its types. A model's parameter rows leave it empty; settings_for sets it (the value
+  // goes into the configuration's parameters under the row's name).
+  std::any hooks;
+  // A setting of the solver's options: the member it sets, as its path in the solve
+  // settings ("roa.tol", "tuning.settling.x0"; "" for the model's parameters, the tuning
+  // and the gains). The row's range is the member's (OptionField, in the user unit) and
+  // its default is read from default_settings(spec): the structs' in-class defaults with
+  // the model's scale, written once in the struct.
   std::string option;
-  std::function<SettingValue(const SolveSettings&)> read;
   // A model parameter: a ParamStore<P> for the model's struct P (empty: the model reads the
   // value itself, a special case its build() states).
   std::any store;

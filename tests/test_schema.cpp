@@ -148,16 +148,17 @@ TEST(SettingsSchema, EveryDefaultIsTheDefaultConstructedStructs) {
     const Configured none = configure_from_text(*m, {});
     long solver_rows = 0;
     for (const Setting& s : settings_for(*m)) {
-      if (!s.read) continue;
+      const SettingHooks& hooks = setting_hooks(s);
+      if (!hooks.read) continue;
       ++solver_rows;
       ASSERT_TRUE(s.default_value) << m->name << " " << s.name;
-      const SettingValue expect = s.read(plain);
+      const SettingValue expect = hooks.read(plain);
       const SettingValue& def = *s.default_value;
       const auto scaled = model_scale.find(s.option);
       EXPECT_EQ(def.si, scaled != model_scale.end() ? scaled->second : expect.si) << m->name << " " << s.name;
       EXPECT_EQ(def.boolean, expect.boolean) << m->name << " " << s.name;
       EXPECT_EQ(def.text, expect.text) << m->name << " " << s.name;
-      const SettingValue configured = s.read(none.solve);
+      const SettingValue configured = hooks.read(none.solve);
       EXPECT_EQ(configured.si, def.si) << m->name << " " << s.name;
       EXPECT_EQ(configured.boolean, def.boolean) << m->name << " " << s.name;
       EXPECT_EQ(configured.text, def.text) << m->name << " " << s.name;

@@ -30,7 +30,7 @@ Setting row(std::string name, SettingKind kind, std::string unit, double si_per_
   s.default_value = std::move(def);
   s.default_text = std::move(default_text);
   s.help = std::move(help);
-  s.apply = [set](Configured& c, const SettingValue& v, bool given) { set(c.solve.analysis, v, given); };
+  setting_hooks(s).apply = [set](Configured& c, const SettingValue& v, bool given) { set(c.solve.analysis, v, given); };
   return s;
 }
 

@@ -33,7 +33,7 @@ Setting choice(std::string section, std::string name, std::vector<std::string> c
   s.choices = std::move(choices);
   s.default_value = SettingValue{.text = def};
   s.default_text = def;
-  s.apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.text); };
+  setting_hooks(s).apply = [set](Configured& c, const SettingValue& v, bool) { set(c, v.text); };
   return s;
 }
 
@@ -57,8 +57,8 @@ Setting number_row(std::string section, std::string name, std::string option, co
   s.range = f.range.in_units_of(si_per_unit);
   s.aliases = std::move(aliases);
   s.option = std::move(option);
-  s.apply = [f, sub](Configured& c, const SettingValue& v, bool) { f.set(sub(c.solve), v.si); };
-  s.read = [f, sub](const SolveSettings& st) { return SettingValue{.si = f.get(sub(st))}; };
+  setting_hooks(s).apply = [f, sub](Configured& c, const SettingValue& v, bool) { f.set(sub(c.solve), v.si); };
+  setting_hooks(s).read = [f, sub](const SolveSettings& st) { return SettingValue{.si = f.get(sub(st))}; };
   return s;
 }
 
@@ -66,8 +66,8 @@ template <class S, class Sub>
 Setting bool_row(std::string section, std::string name, std::string option, bool S::*m, Sub sub, std::string help) {
   Setting s = row(std::move(section), std::move(name), SettingKind::boolean, std::move(help));
   s.option = std::move(option);
-  s.apply = [m, sub](Configured& c, const SettingValue& v, bool) { sub(c.solve).*m = v.boolean; };
-  s.read = [m, sub](const SolveSettings& st) { return SettingValue{.boolean = sub(st).*m}; };
+  setting_hooks(s).apply = [m, sub](Configured& c, const SettingValue& v, bool) { sub(c.solve).*m = v.boolean; };
+  setting_hooks(s).read = [m, sub](const SolveSettings& st) { return SettingValue{.boolean = sub(st).*m}; };
   return s;
 }
 
@@ -78,12 +78,12 @@ Setting choice_row(std::string section, std::string name, std::string option, E 
   Setting s = row(std::move(section), std::move(name), SettingKind::choice, std::move(help));
   for (const auto& [text, value] : choices) s.choices.push_back(text);
   s.option = std::move(option);
-  s.apply = [m, sub, choices](Configured& c, const SettingValue& v, bool) {
+  setting_hooks(s).apply = [m, sub, choices](Configured& c, const SettingValue& v, bool) {
     for (const auto& [text, value] : choices)
       if (text == v.text) sub(c.solve).*m = value;
   };
   const std::string row_name = s.name;
-  s.read = [m, sub, choices, row_name](const SolveSettings& st) {
+  setting_hooks(s).read = [m, sub, choices, row_name](const SolveSettings& st) {
     for (const auto& [text, value] : choices)
       if (value == sub(st).*m) return SettingValue{.text = text};
     throw std::logic_error("setting " + row_name + ": the member's value has no name among its choices");
@@ -106,7 +106,7 @@ Setting from_param(const Setting& p) {
   Setting s = p;
   const std::string name = p.name;
   const bool text = p.kind == SettingKind::text;
-  s.apply = [name, text](Configured& c, const SettingValue& v, bool given) {
+  setting_hooks(s).apply = [name, text](Configured& c, const SettingValue& v, bool given) {
     if (text) c.params.set_text(name, v.text, given);
     else c.params.set_number(name, v.si, given);
   };
@@ -128,7 +128,7 @@ void add_tuning_rows(const TuningSpec& t, std::vector<Setting>& rows) {
   s.sweepable = true;
   // Files written before the tuning had its model's name called every tuning "beta".
   if (t.name != "beta") s.aliases = {"beta"};
-  s.apply = [](Configured& c, const SettingValue& v, bool) {
+  setting_hooks(s).apply = [](Configured& c, const SettingValue& v, bool) {
     c.solve.optimize = v.optimize;
     if (!v.optimize) c.solve.fixed_tuning = v.si;
   };
@@ -233,6 +233,17 @@ void add_simulation_rows(std::vector<Setting>& rows) {
 
 }  // namespace
 
+SettingHooks& setting_hooks(Setting& s) {
+  if (!s.hooks.has_value()) s.hooks = SettingHooks{};
+  return std::any_cast<SettingHooks&>(s.hooks);
+}
+
+const SettingHooks& setting_hooks(const Setting& s) {
+  static const SettingHooks none;
+  const SettingHooks* h = std::any_cast<SettingHooks>(&s.hooks);
+  return h ? *h : none;
+}
+
 std::vector<Setting> settings_for(const ModelSpec& spec) {
   std::vector<Setting> rows;
   for (const Setting& p : spec.params) rows.push_back(from_param(p));
@@ -248,7 +259,7 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
     g.count = static_cast<int>(spec.gain_names.size());
     g.help = "the controller as its gain vector (" + join(spec.gain_names, ", ") + "; " + spec.gain_help +
              "), e.g. as `roasweep design` reports it; replaces the tuning";
-    g.apply = [](Configured& c, const SettingValue& v, bool given) {
+    setting_hooks(g).apply = [](Configured& c, const SettingValue& v, bool given) {
       if (given) c.solve.gains = v.numbers;
     };
     rows.push_back(g);
@@ -289,8 +300,8 @@ std::vector<Setting> settings_for(const ModelSpec& spec) {
   // Every solver row's default is the struct's member (with the model's scale).
   const SolveSettings defaults = default_settings(spec);
   for (Setting& r : rows)
-    if (r.read) {
-      r.default_value = r.read(defaults);
+    if (const SettingHooks& h = setting_hooks(r); h.read) {
+      r.default_value = h.read(defaults);
       r.default_text = default_text_of(r, *r.default_value);
     }
   add_analysis_settings(spec, rows);  // [analysis] (sweeps/run/analysis.h)

@@ -25,6 +25,19 @@ struct Configured {
   SolveSettings solve;
 };
 
+// What a row's value does (the hooks of a Setting, models/setting.h): `apply` sets it in a
+// configuration (given: typed by the user, else its default); `read`, for a solver option
+// (Setting::option), gives the value the solve settings hold (empty for the other rows).
+struct SettingHooks {
+  std::function<void(Configured&, const SettingValue&, bool given)> apply;
+  std::function<SettingValue(const SolveSettings&)> read;
+};
+
+// The row's hooks, to set them (created empty on first use).
+SettingHooks& setting_hooks(Setting& s);
+// The row's hooks (both empty for a row that has none).
+const SettingHooks& setting_hooks(const Setting& s);
+
 // All settings of a model, in documentation order: [model] parameters, [controller],
 // [roa], [simulation].
 std::vector<Setting> settings_for(const ModelSpec& spec);

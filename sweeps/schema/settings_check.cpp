@@ -193,8 +193,8 @@ Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
   c.solve = default_settings(spec);
   for (const Setting& s : table) {
     const auto it = given.find(&s);
-    if (it != given.end()) s.apply(c, it->second, true);
-    else if (s.default_value) s.apply(c, *s.default_value, false);
+    if (it != given.end()) setting_hooks(s).apply(c, it->second, true);
+    else if (s.default_value) setting_hooks(s).apply(c, *s.default_value, false);
   }
   // A design objective measured by an analysis makes analysis = roa that analysis (so its
   // settings apply); another analysis given is refused, naming both.
