@@ -103,12 +103,11 @@ double RaySearchOptions::scan_point(long k) const {
 
 const std::vector<OptionField<RaySearchOptions>>& RaySearchOptions::fields() {
   using O = RaySearchOptions;
-  constexpr double inf = std::numeric_limits<double>::infinity();
   static const std::vector<OptionField<O>> f = {
-      {"scan_step", &O::scan_step, {0, inf, true}},
+      {"scan_step", &O::scan_step, {0, 1e3, true}},
       {"scan_growth", &O::scan_growth, {0, 1}},
-      {"scan_max", &O::scan_max, {0, inf, true}},
-      {"tol", &O::tol, {0, inf, true}},
+      {"scan_max", &O::scan_max, {0, 1e7, true}},
+      {"tol", &O::tol, {1e-9, 1e3}},
       {"beyond_factor", &O::beyond_factor, {1, 100}},
   };
   return f;

@@ -85,7 +85,9 @@ struct Setting {
   // settings ("roa.tol", "tuning.settling.x0"; "" for the model's parameters, the tuning
   // and the gains). The row's range is the member's (OptionField, in the user unit) and
   // its default is read from default_settings(spec): the structs' in-class defaults with
-  // the model's scale, written once in the struct.
+  // the model's scale, written once in the struct. An [analysis] setting of an engine
+  // region option: the member it becomes ("RaySearchOptions::tol"), its range and default
+  // that struct's.
   std::string option;
   // A model parameter: a ParamStore<P> for the model's struct P (empty: the model reads the
   // value itself, a special case its build() states).

@@ -105,9 +105,9 @@ TEST(OptionsIsValid, DesignOptionsAreCheckedByTheEntryPointAndTheSettings) {
 }
 
 // The region analyses' options (engine/region.h): counts are the table's finite ends plus
-// one NaN per real member (RaySearchOptions: 7 finite ends, 5 NaN).
+// one NaN per real member (RaySearchOptions: 10 finite ends, 5 NaN).
 TEST(OptionsIsValid, RegionOptionsRefuseEveryMemberOutsideItsRange) {
-  EXPECT_EQ(expect_each_field_refused<RaySearchOptions>("RaySearchOptions"), 12);
+  EXPECT_EQ(expect_each_field_refused<RaySearchOptions>("RaySearchOptions"), 15);
   EXPECT_EQ(expect_each_field_refused<PlaneSpec>("PlaneSpec"), 6);
   EXPECT_EQ(expect_each_field_refused<SliceOptions>("SliceOptions"), 2);
   EXPECT_EQ(expect_each_field_refused<GridOptions>("GridOptions"), 8);
@@ -159,7 +159,7 @@ TEST(OptionsIsValid, RegionEntryPointsRefuseInvalidOptionsBeforeAnySimulation) {
   SliceOptions s;
   s.search.tol = 0;
   EXPECT_EQ(error_of([&] { ray_slice(*loop, {}, s, {1}); }),
-            "SliceOptions::search.tol = 0 is out of range; allowed (0, inf)");
+            "SliceOptions::search.tol = 0 is out of range; allowed [1e-09, 1000]");
   GridOptions g;
   g.coarse = 0;
   EXPECT_EQ(error_of([&] { grid_slice(*loop, {}, g, {1}); }), "GridOptions::coarse = 0 is out of range; allowed [1, 1024]");

@@ -3,6 +3,7 @@
 // the row says: the test checks that the config reader and the CLI both enforce exactly
 // it), the shipped docs/schema.md (must equal `roasweep schema`), and constructed cases.
 #include "engine/error.h"
+#include "engine/region.h"
 #include "engine/text.h"
 #include "models/pm_levitation.h"
 #include "models/registry.h"
@@ -10,6 +11,7 @@
 #include "outputs/results_file.h"
 #include "outputs/results_report.h"
 #include "sweeps/cli/cli_common.h"
+#include "sweeps/run/analysis.h"
 #include "sweeps/schema/config.h"
 #include "sweeps/run/data_files.h"
 #include "sweeps/schema/results_schema.h"
@@ -180,6 +182,53 @@ TEST(SettingsSchema, EveryDefaultIsTheDefaultConstructedStructs) {
     for (const auto& [k, v] : p.numbers()) EXPECT_EQ(none.params.number(k), v) << m->name << " " << k;
   }
   EXPECT_GT(rows, 90);
+}
+
+TEST(SettingsSchema, AnalysisRowsAreTheEngineRegionOptions) {
+  // Every numeric [analysis] row that sets a member of an engine region options struct
+  // (engine/region.h; Setting::option "Struct::member") has that member's range from the
+  // struct's own table and the default-constructed struct's value as its default, for every
+  // model; configuring nothing gives the analysis exactly those values.
+  std::map<std::string, std::pair<Range, double>> engine;
+  const auto add = [&]<class S>(const std::string& owner, const S& defaults) {
+    for (const OptionField<S>& f : S::fields()) engine[owner + "::" + f.name] = {f.range, f.get(defaults)};
+  };
+  add("SliceOptions", SliceOptions{});
+  add("RaySearchOptions", RaySearchOptions{});
+  add("GridOptions", GridOptions{});
+  add("MinDisplacementOptions", MinDisplacementOptions{});
+  add("BasinOptions", BasinOptions{});
+  for (const ModelSpec* m : models()) {
+    std::set<std::string> rows;
+    for (const Setting& s : settings_for(*m)) {
+      if (s.section != "analysis" || s.option.empty()) continue;
+      const auto it = engine.find(s.option);
+      ASSERT_NE(it, engine.end()) << m->name << " " << s.name << ": " << s.option;
+      const auto& [range, def] = it->second;
+      EXPECT_EQ(s.si_per_unit, 1.0) << s.name;
+      EXPECT_EQ(s.range.min, range.min) << s.name;
+      EXPECT_EQ(s.range.max, range.max) << s.name;
+      EXPECT_EQ(s.range.min_open, range.min_open) << s.name;
+      EXPECT_EQ(s.range.max_open, range.max_open) << s.name;
+      ASSERT_TRUE(s.default_value) << s.name;
+      EXPECT_EQ(s.default_value->si, def) << s.name;
+      rows.insert(s.name);
+    }
+    EXPECT_EQ(rows, (std::set<std::string>{"rays", "ray_scan_step", "ray_scan_growth", "ray_scan_max", "ray_tol",
+                                            "ray_beyond_factor", "grid_coarse", "grid_levels",
+                                            "min_displacement_directions", "min_displacement_refine",
+                                            "basin_samples"}))
+        << m->name;
+    const AnalysisSettings a = configure_from_text(*m, {}).solve.analysis;
+    EXPECT_EQ(a.rays, SliceOptions{}.rays);
+    for (const OptionField<RaySearchOptions>& f : RaySearchOptions::fields())
+      EXPECT_EQ(f.get(a.search), f.get(RaySearchOptions{})) << f.name;
+    EXPECT_EQ(a.grid_coarse, GridOptions{}.coarse);
+    EXPECT_EQ(a.grid_levels, GridOptions{}.levels);
+    EXPECT_EQ(a.directions, MinDisplacementOptions{}.directions);
+    EXPECT_EQ(a.refine_starts, MinDisplacementOptions{}.refine_starts);
+    EXPECT_EQ(a.basin_samples, BasinOptions{}.samples);
+  }
 }
 
 TEST(ModelParameters, EveryDefaultIsWhatAUserTypingItGets) {

@@ -40,6 +40,19 @@ Setting number(std::string name, SettingKind kind, Range range, double def, std:
              [set](AnalysisSettings& a, const SettingValue& v, bool) { set(a, v.si); });
 }
 
+// A numeric member of an engine region options struct (engine/region.h): its range is the
+// member's (the struct's table of fields), its default the default-constructed struct's, and
+// Setting::option names it ("RaySearchOptions::tol").
+template <class S>
+Setting field_number(std::string name, const char* owner, const std::string& field, std::string help,
+                     std::function<void(AnalysisSettings&, double)> set) {
+  const OptionField<S>& f = option_field(S::fields(), field);
+  Setting s = number(std::move(name), f.whole() ? SettingKind::integer : SettingKind::real, f.range, f.get(S{}),
+                     std::move(help), std::move(set));
+  s.option = std::string(owner) + "::" + f.name;
+  return s;
+}
+
 Setting flag(std::string name, bool def, std::string help, std::function<void(AnalysisSettings&, bool)> set) {
   return row(std::move(name), SettingKind::boolean, "", 1.0, {}, SettingValue{.boolean = def}, def ? "true" : "false",
              std::move(help), [set](AnalysisSettings& a, const SettingValue& v, bool) { set(a, v.boolean); });
@@ -98,25 +111,25 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                       "measured in them (a radius of 1 is one reference magnitude); 0: min_displacement does not "
                       "displace the component (the plane's two must be > 0)",
                       [](AnalysisSettings& a, const std::vector<double>& v) { a.scales = v; }));
-  rows.push_back(number("rays", SettingKind::integer, Range{4, 100000}, d.rays,
+  rows.push_back(field_number<SliceOptions>("rays", "SliceOptions", "rays",
                         "slice: rays from the equilibrium, ray k at angle 2*pi*k/rays from +a towards +b (scaled "
                         "coordinates; for an even count ray 0 is +a, ray rays/2 is -a)",
                         [](AnalysisSettings& a, double v) { a.rays = static_cast<int>(std::lround(v)); }));
-  rows.push_back(number("ray_scan_step", SettingKind::real, Range{0, 1e3, true, false}, d.search.scan_step,
+  rows.push_back(field_number<RaySearchOptions>("ray_scan_step", "RaySearchOptions", "scan_step",
                         "outward scan step along a ray or direction, in reference magnitudes",
                         [](AnalysisSettings& a, double v) { a.search.scan_step = v; }));
-  rows.push_back(number("ray_scan_growth", SettingKind::real, Range{0, 1}, d.search.scan_growth,
+  rows.push_back(field_number<RaySearchOptions>("ray_scan_growth", "RaySearchOptions", "scan_growth",
                         "relative growth of the scan step beyond 1/ray_scan_growth steps (0: the linear scan of "
                         "the ROA' search)",
                         [](AnalysisSettings& a, double v) { a.search.scan_growth = v; }));
-  rows.push_back(number("ray_scan_max", SettingKind::real, Range{0, 1e7, true, false}, d.search.scan_max,
+  rows.push_back(field_number<RaySearchOptions>("ray_scan_max", "RaySearchOptions", "scan_max",
                         "largest radius tried along a ray, in reference magnitudes (a ray converging up to it is "
                         "flagged limited: a lower bound)",
                         [](AnalysisSettings& a, double v) { a.search.scan_max = v; }));
-  rows.push_back(number("ray_tol", SettingKind::real, Range{1e-9, 1e3}, d.search.tol,
+  rows.push_back(field_number<RaySearchOptions>("ray_tol", "RaySearchOptions", "tol",
                         "bisection tolerance of a ray's boundary, in reference magnitudes",
                         [](AnalysisSettings& a, double v) { a.search.tol = v; }));
-  rows.push_back(number("ray_beyond_factor", SettingKind::real, Range{1, 100}, d.search.beyond_factor,
+  rows.push_back(field_number<RaySearchOptions>("ray_beyond_factor", "RaySearchOptions", "beyond_factor",
                         "second-crossing scan beyond the boundary up to this factor times it (a converging start "
                         "there flags the ray not an interval)",
                         [](AnalysisSettings& a, double v) { a.search.beyond_factor = v; }));
@@ -124,17 +137,20 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                       "from the point: the bounding box of a 16-ray pilot slice, 1.25 times on every side",
                       "grid: the box of the plane as offsets from the equilibrium: a_low, a_high, b_low, b_high",
                       [](AnalysisSettings& a, const std::vector<double>& v) { a.grid_box = v; }));
-  rows.push_back(number("grid_coarse", SettingKind::integer, Range{1, 1024}, d.grid_coarse,
+  rows.push_back(field_number<GridOptions>("grid_coarse", "GridOptions", "coarse",
                         "grid: coarse cells per side of the box",
                         [](AnalysisSettings& a, double v) { a.grid_coarse = static_cast<int>(std::lround(v)); }));
-  rows.push_back(row("grid_levels", SettingKind::integer, "", 1.0, Range{0, 12},
-                     SettingValue{.si = static_cast<double>(d.grid_levels)}, std::to_string(d.grid_levels),
-                     "grid: refinement levels of the coarse cells where their samples differ (finest cell: "
-                     "coarse cell / 2^levels)",
-                     [](AnalysisSettings& a, const SettingValue& v, bool given) {
-                       a.grid_levels = static_cast<int>(std::lround(v.si));
-                       a.grid_levels_given = given;
-                     }));
+  {
+    Setting s = field_number<GridOptions>("grid_levels", "GridOptions", "levels",
+                                          "grid: refinement levels of the coarse cells where their samples differ "
+                                          "(finest cell: coarse cell / 2^levels)",
+                                          nullptr);
+    setting_hooks(s).apply = [](Configured& c, const SettingValue& v, bool given) {
+      c.solve.analysis.grid_levels = static_cast<int>(std::lround(v.si));
+      c.solve.analysis.grid_levels_given = given;
+    };
+    rows.push_back(s);
+  }
   rows.push_back(list("grid_resolution", plane_units, 2, Range{0, 1e9, true, false}, "unset (grid_levels decides)",
                       "grid: the finest cell size along a and b; sets the levels to the fewest that reach it "
                       "(instead of grid_levels)",
@@ -143,7 +159,7 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                       "grid: also refine between two different failing Outcomes (e.g. captured / escaped), not "
                       "only at the region's boundary",
                       [](AnalysisSettings& a, bool v) { a.grid_split_on_outcome = v; }));
-  rows.push_back(number("min_displacement_directions", SettingKind::integer, Range{0, 1e6}, d.directions,
+  rows.push_back(field_number<MinDisplacementOptions>("min_displacement_directions", "MinDisplacementOptions", "directions",
                         "min_displacement: quasi-random directions on the unit sphere of the displaced components "
                         "(Halton points, Box-Muller)",
                         [](AnalysisSettings& a, double v) { a.directions = static_cast<int>(std::lround(v)); }));
@@ -151,7 +167,7 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
                       "min_displacement: also search +-e_i of every displaced component first (so the result "
                       "never exceeds the ROA' line's radius)",
                       [](AnalysisSettings& a, bool v) { a.include_axes = v; }));
-  rows.push_back(number("min_displacement_refine", SettingKind::integer, Range{0, 1000}, d.refine_starts,
+  rows.push_back(field_number<MinDisplacementOptions>("min_displacement_refine", "MinDisplacementOptions", "refine_starts",
                         "min_displacement: local searches on the sphere from this many best sampled directions "
                         "(pattern search with a halving step until the step is below ray_tol; 0: the sample "
                         "alone)",
@@ -163,9 +179,11 @@ void add_analysis_settings(const ModelSpec& spec, std::vector<Setting>& rows) {
   rows.push_back(list("basin_high", comp_units, dim, Range{-1e9, 1e9}, high_text,
                       "basin_fraction: high corner of the box, per state component",
                       [](AnalysisSettings& a, const std::vector<double>& v) { a.basin_high = v; }));
-  rows.push_back(number("basin_samples", SettingKind::integer, Range{1, 1e9}, static_cast<double>(d.basin_samples),
+  rows.push_back(field_number<BasinOptions>("basin_samples", "BasinOptions", "samples",
                         "basin_fraction: Monte Carlo samples of the box",
                         [](AnalysisSettings& a, double v) { a.basin_samples = std::lround(v); }));
+  // The seed's range is the setting's own: every integer up to 2^53 - 1 is exactly a double
+  // (a setting's value), the generator's key takes any 64-bit value.
   rows.push_back(number("basin_seed", SettingKind::integer, Range{0, 9007199254740991.0},
                         static_cast<double>(d.basin_seed),
                         "basin_fraction: key of the counter-based generator (Philox4x32-10): sample k is a "
