@@ -25,18 +25,7 @@ namespace {
 using testing::roasweep_cmd;
 using testing::run_command;
 
-const std::string kSweep = R"(# MPI test sweep
-[controller]
-beta = 1e-6
-[roa]
-tol_mm = 0.05
-[[sweep.axis]]
-key = "medium"
-values = ["vacuum", "soybean_oil"]
-[[sweep.axis]]
-key = "slew_rate_mm_per_s"
-values = [30, 50, 70, 90, 110, 130]
-)";
+const std::string kSweep = testing::source_text("tests/baselines/ctest_small.toml");  // 2 media x 3 slew rates
 
 std::string mpirun(int ranks, const std::string& args) {
   return std::string(ROASWEEP_MPIEXEC) + " --oversubscribe --allow-run-as-root -np " + std::to_string(ranks) +

@@ -34,22 +34,7 @@ namespace {
 using testing::roasweep_cmd;
 using testing::run_command;
 
-const std::string kSweep = R"(# shard test sweep
-[model]
-radius_mm = 0.5
-[controller]
-beta = 1e-6
-[roa]
-tol_mm = 0.05
-[sweep]
-mode = "grid"
-[[sweep.axis]]
-key = "medium"
-values = ["vacuum", "soybean_oil"]
-[[sweep.axis]]
-key = "slew_rate_mm_per_s"
-values = [30, 60, 90, 120, 150]
-)";
+const std::string kSweep = testing::source_text("tests/baselines/ctest_small.toml");  // 2 media x 3 slew rates
 
 class Shards : public ::testing::Test {
  protected:
@@ -94,7 +79,7 @@ TEST_F(Shards, MergedShardsEqualTheSingleRun) {
   // Shards given out of order on purpose.
   const auto r = run_command(roasweep_cmd("merge " + out + " " + shard(2) + " " + shard(0) + " " + shard(1)));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.err.find("10 points from 3 shards"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("6 points from 3 shards"), std::string::npos) << r.err;
   const auto d = differences(p("single.h5"), out);
   EXPECT_TRUE(d.empty()) << d.size() << " differences, first: " << d.front();
   // And regress agrees, with the tightest tolerances (exact) on every quantity.
@@ -102,20 +87,20 @@ TEST_F(Shards, MergedShardsEqualTheSingleRun) {
   EXPECT_EQ(g.status, 0) << g.out;
   const ResultsFile m = read_results(out);
   EXPECT_EQ(root_attr_text(m, "merged_shards"), "3");
-  EXPECT_EQ(root_attr_text(m, "points"), "10");
+  EXPECT_EQ(root_attr_text(m, "points"), "6");
 }
 
 TEST_F(Shards, AShardFileRecordsItsShardAndTheWholeGrid) {
   const ResultsFile f = read_results(shard(1));
   EXPECT_EQ(root_attr_text(f, "shard_index"), "1");
   EXPECT_EQ(root_attr_text(f, "shard_count"), "3");
-  EXPECT_EQ(root_attr_text(f, "grid_shape"), "2,5");
-  EXPECT_EQ(root_attr_text(f, "grid_points"), "10");
-  EXPECT_EQ(f.shape, std::vector<hsize_t>{3});
+  EXPECT_EQ(root_attr_text(f, "grid_shape"), "2,3");
+  EXPECT_EQ(root_attr_text(f, "grid_points"), "6");
+  EXPECT_EQ(f.shape, std::vector<hsize_t>{2});
   ASSERT_EQ(f.shard.size(), 1u);
-  EXPECT_EQ(f.shard[0].values, (std::vector<double>{1, 4, 7}));  // k mod 3 == 1
+  EXPECT_EQ(f.shard[0].values, (std::vector<double>{1, 4}));  // k mod 3 == 1
   ASSERT_EQ(f.axes.size(), 2u);
-  EXPECT_EQ(f.axes[1].values.size(), 5u);  // the whole axis, not the shard's part
+  EXPECT_EQ(f.axes[1].values.size(), 3u);  // the whole axis, not the shard's part
 }
 
 TEST_F(Shards, MissingDuplicatedOrForeignShardsAreRefused) {
@@ -147,9 +132,9 @@ TEST_F(Shards, BadShardFlagsAreErrors) {
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_NE(r.err.find("--shard"), std::string::npos) << bad << ": " << r.err;
   }
-  const auto r = run_command(roasweep_cmd("run " + cfg() + " --quiet --shard 0/11 -o " + p("bad.h5")));
+  const auto r = run_command(roasweep_cmd("run " + cfg() + " --quiet --shard 0/7 -o " + p("bad.h5")));
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("has only 10 points"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("has only 6 points"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(p("bad.h5")));
 }
 

@@ -4,8 +4,11 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
 #include <functional>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "engine/error.h"
@@ -97,6 +100,16 @@ inline CommandResult run_command(const std::string& cmd) {
 
 inline std::string roasweep_cmd(const std::string& args) {
   return std::string(ROASWEEP_BINARY) + " " + args;
+}
+
+// The text of a file of the source tree, e.g. a shared config: the 40-point CLI sweep
+// tests/fixtures/small_sweep.toml, the six-point tests/baselines/ctest_small.toml.
+inline std::string source_text(const std::string& relative) {
+  std::ifstream in(std::string(ROASWEEP_SOURCE_DIR) + "/" + relative, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + relative + " of the source tree");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 }  // namespace roasweep::testing

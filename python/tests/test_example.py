@@ -12,21 +12,8 @@ import numpy as np
 import roasweep
 from conftest import SOURCE_DIR, run_sweep
 
-FIG5 = """[model]
-radius_mm = 0.5
-[controller]
-beta = 1e-6
-[roa]
-tol_mm = 0.05
-[sweep]
-mode = "grid"
-[[sweep.axis]]
-key = "medium"
-values = ["vacuum", "soybean_oil"]
-[[sweep.axis]]
-key = "slew_rate_mm_per_s"
-values = [40, 81.62, 160]
-"""
+# The six-point sweep of the reduced regression test (media x slew rates, beta fixed).
+FIG5 = (SOURCE_DIR / "tests" / "baselines" / "ctest_small.toml").read_text()
 
 FIG6 = """[model]
 medium = "olive_oil"

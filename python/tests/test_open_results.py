@@ -14,24 +14,10 @@ import pytest
 import xarray as xr
 
 import roasweep
-from conftest import FIXTURES, cli, run_sweep
+from conftest import FIXTURES, SOURCE_DIR, cli, run_sweep
 
-GRID = """# fig5-style: media x slew rates, beta fixed
-[model]
-radius_mm = 0.5
-[controller]
-beta = 1e-6
-[roa]
-tol_mm = 0.05
-[sweep]
-mode = "grid"
-[[sweep.axis]]
-key = "medium"
-values = ["vacuum", "olive_oil"]
-[[sweep.axis]]
-key = "slew_rate_mm_per_s"
-values = [40, 81.62, 160]
-"""
+# The six-point sweep of the reduced regression test (media x slew rates, beta fixed).
+GRID = (SOURCE_DIR / "tests" / "baselines" / "ctest_small.toml").read_text()
 
 ZIP = """[model]
 medium = "olive_oil"
@@ -74,7 +60,7 @@ def roa_json(medium, slew_rate_mm_per_s):
     return json.loads(r.stdout)
 
 
-@pytest.mark.parametrize("medium,slew_mm_s", [("olive_oil", 40), ("vacuum", 160), ("olive_oil", 81.62)])
+@pytest.mark.parametrize("medium,slew_mm_s", [("soybean_oil", 40), ("vacuum", 160), ("soybean_oil", 81.62)])
 def test_sel_by_medium_and_slew_rate_equals_roa_json(grid, medium, slew_mm_s):
     ds = roasweep.open_results(grid)
     at = ds.sel(medium=medium)
@@ -113,10 +99,10 @@ def test_plain_xarray_h5netcdf_sees_labelled_coordinates(grid):
     der = xr.open_dataset(grid, engine="h5netcdf", group="derived")
     ours = roasweep.open_results(grid)
     assert res.x_L.dims == ("medium", "slew_rate")
-    assert list(res.medium.values) == ["vacuum", "olive_oil"]
+    assert list(res.medium.values) == ["vacuum", "soybean_oil"]
     assert res.slew_rate.attrs["units"] == "m/s"
-    assert float(res.x_L.sel(medium="olive_oil", slew_rate=0.16)) == float(
-        ours.x_L.sel(medium="olive_oil", slew_rate=0.16))
+    assert float(res.x_L.sel(medium="soybean_oil", slew_rate=0.16)) == float(
+        ours.x_L.sel(medium="soybean_oil", slew_rate=0.16))
     assert der.d.dims == ("medium", "slew_rate")
     np.testing.assert_array_equal(der.sigma.values, ours.sigma.values)
 
@@ -124,7 +110,7 @@ def test_plain_xarray_h5netcdf_sees_labelled_coordinates(grid):
 def test_open_results_units_attributes_and_provenance(grid):
     ds = roasweep.open_results(grid)
     assert ds.x_L.dims == ("medium", "slew_rate")
-    assert ds.medium.dtype == object and list(ds.medium.values) == ["vacuum", "olive_oil"]
+    assert ds.medium.dtype == object and list(ds.medium.values) == ["vacuum", "soybean_oil"]
     np.testing.assert_allclose(ds.slew_rate.values, [0.04, 0.08162, 0.16], rtol=1e-15)
     assert ds.slew_rate.attrs["units"] == "m/s"
     assert ds.slew_rate.attrs["config_key"] == "slew_rate"
