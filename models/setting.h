@@ -80,6 +80,7 @@ struct Setting {
   // trajectory, no analysis) does. A given setting that does not apply is an error.
   std::vector<std::string> analyses;
   bool simulate = true;
+  bool sweep_only = false;  // only a sweep (`roasweep run`) uses it: the other commands refuse it
   // What the value does to a configuration (sweeps/schema/settings.h); for a model's parameter
   // settings_for sets it: the value goes into Configured::params under the row's name.
   std::function<void(Configured&, const SettingValue&, bool given)> apply;

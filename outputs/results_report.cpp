@@ -224,6 +224,32 @@ void print_status(hid_t file, std::ostream& os) {
   }
 }
 
+// The parameter cells of a sweep with certify_cells (columns cell_status, cell_reason): the
+// first cells without an interval and why, by the file's own legend.
+void print_cell_refusals(hid_t file, std::ostream& os) {
+  h5::Handle results = h5::open_group(file, "results");
+  if (!h5::exists(results, "cell_status") || !h5::exists(results, "cell_reason")) return;
+  h5::Handle ds = h5::open_dataset(results, "cell_status");
+  if (!h5::has_attr(ds, "legend")) return;
+  long refused = -1;
+  for (const auto& [k, label] : parse_legend(h5::read_attr_string(ds, "legend")))
+    if (label == "refused") refused = k;
+  const auto st = h5::read_numbers(results, "cell_status");
+  const auto why = h5::read_strings(results, "cell_reason");
+  std::size_t n = 0, shown = 0;
+  for (double s : st) n += std::isfinite(s) && static_cast<long>(s) == refused;
+  if (!n) return;
+  os << "cells refused: " << n << " (cell_reason):\n";
+  for (std::size_t i = 0; i < st.size() && i < why.size(); ++i) {
+    if (!(std::isfinite(st[i]) && static_cast<long>(st[i]) == refused)) continue;
+    if (shown++ == 5) {
+      os << "  ... (all reasons: /results/cell_reason)\n";
+      break;
+    }
+    os << "  point " << i << ": " << why[i] << "\n";
+  }
+}
+
 }  // namespace
 
 void print_results_summary(const std::string& path, std::ostream& os) {
@@ -238,6 +264,7 @@ void print_results_summary(const std::string& path, std::ostream& os) {
   print_groups(file, os);
   print_legend_counts(file, os);
   print_status(file, os);
+  print_cell_refusals(file, os);
 }
 
 // `roasweep info` of a region file (outputs/slice_file.h): provenance, then each group's

@@ -7,7 +7,7 @@ add_library(roasweep_sweeps STATIC
   schema/results_schema_views.cpp schema/roa_columns.cpp schema/settings.cpp
   schema/settings_check.cpp
   # run/: a point, its analyses and design, the sweep runner and its files
-  run/analysis.cpp run/analysis_columns.cpp run/analysis_run.cpp run/analysis_schema.cpp run/cell.cpp run/data_files.cpp
+  run/analysis.cpp run/analysis_columns.cpp run/analysis_run.cpp run/analysis_schema.cpp run/cell.cpp run/cell_sweep.cpp run/data_files.cpp
   run/design_point.cpp run/design_point_schema.cpp run/isolate.cpp run/point.cpp run/require.cpp
   run/run_files.cpp run/run_journal.cpp run/run_results.cpp run/runner.cpp run/work_estimate.cpp
   # cli/: the roasweep command line (CLI11 only in cli/cli.cpp)

@@ -14,6 +14,7 @@ set(roasweep_test_sources
   test_analysis.cpp
   test_bad_data.cpp
   test_care.cpp
+  test_cell_sweep.cpp
   test_ce152.cpp
   test_certified.cpp
   test_cli_roa.cpp

@@ -71,6 +71,7 @@ py::dict setting_dict(const Setting& s) {
   d["sweepable"] = s.sweepable;
   d["analyses"] = s.analyses;  // the analyses it applies to ([]: all)
   d["simulate"] = s.simulate;  // whether simulate() takes it
+  d["sweep_only"] = s.sweep_only;  // only a sweep's config takes it (roasweep run), not roa()
   return d;
 }
 
@@ -260,8 +261,9 @@ PYBIND11_MODULE(_core, m) {
   m.def("models", &models_list,
         "Every registered model: name, summary, source, parameters (name, kind, unit, si_unit, "
         "si_per_unit, default, min, max, min_exclusive, range, config_key, cli_flag, help, "
-        "sweepable), settings (every setting roa()/simulate() accept: name, section, kind, "
-        "unit, range, default, help, aliases), tuning and ROA' search defaults.");
+        "sweepable), settings (every setting roa()/simulate() accept, and the sweep_only ones of "
+        "sweep configs: name, section, kind, unit, range, default, help, aliases), tuning and ROA' "
+        "search defaults.");
   m.def("model", &one_model, py::arg("name"), "One model, as in models(); ValueError if unknown.");
 
   m.def("roa_json", &roa_json_nogil, py::arg("settings"),

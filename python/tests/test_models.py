@@ -36,6 +36,9 @@ def test_every_setting_matches_roa_help(registry):
         lines = cli("roa", "--model", m["name"], "--help").stdout.splitlines()
         for s in m["settings"]:
             at = next((i for i, l in enumerate(lines) if l.startswith("  " + s["cli_flag"] + " ")), None)
+            if s["sweep_only"]:  # a sweep config's setting (certify_cells): roa does not list it
+                assert at is None, f"{m['name']}: {s['cli_flag']} in roa --help"
+                continue
             assert at is not None, f"{m['name']}: {s['cli_flag']} not in roa --help"
             # CLI11 puts the help on the next line when the flag's column is full.
             line = " ".join(l.strip() for l in lines[at:at + 2] if l.startswith("  " + s["cli_flag"]) or

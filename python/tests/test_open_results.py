@@ -217,3 +217,31 @@ def test_not_a_results_file_is_a_value_error(tmp_path):
         f.attrs["format_version"] = 3
     with pytest.raises(ValueError, match="format version 3; this roasweep reads versions 1 to 2"):
         roasweep.open_results(p)
+
+
+# [roa] certify_cells: one certified interval per cell between adjacent slew rates, per medium.
+CELLS = GRID.replace("tol_mm = 0.05", "tol_mm = 0.05\ncertify_cells = true").replace("[40, 81.62, 160]", "[40, 81.62]")
+
+
+def test_the_cell_columns_are_data_variables_equal_to_roa_cell(tmp_path):
+    import json
+    ds = roasweep.open_results(run_sweep(tmp_path, "cells", CELLS))
+    for q in ("cell_lo", "cell_hi", "cell_x_L_certified", "cell_x_H_certified", "cell_status", "cell_controller",
+              "cell_reason", "cell_proof", "cell_pieces", "cell_boxes", "cell_wall_time"):
+        assert ds[q].dims == ("medium", "slew_rate"), q
+    assert ds.cell_x_L_certified.attrs["units"] == "m" and ds.cell_lo.attrs["units"] == "m/s"
+    assert ds.cell_status.attrs["legend"] == "0 proven, 1 refused, 2 not_applicable"
+    for medium in ("vacuum", "olive_oil"):
+        at = ds.sel(medium=medium)
+        low = at.cell_x_L_certified.sel(slew_rate=0.04, method="nearest")
+        assert np.isnan(float(low)) and int(at.cell_status.sel(slew_rate=0.04, method="nearest")) == 2
+        top = at.sel(slew_rate=0.08162, method="nearest")
+        assert int(top.cell_status) == 0 and float(top.cell_lo) == 0.04
+        r = cli("roa", "--json", "--medium", medium, "--slew-rate", 81.62, "--radius", 0.5, "--beta", "1e-6",
+                "--tol-mm", 0.05, "--cell", "slew_rate=40:81.62")
+        cell = json.loads(r.stdout)["cell"]
+        for side in ("x_L", "x_H"):
+            si = float(top[f"cell_{side}_certified"])
+            mm = cell[f"{side}_certified_mm"]
+            assert mm <= si * 1e3 and si * 1e3 - mm < 1e-12, (medium, side, si, mm)  # mm rounded toward zero
+        assert str(top.cell_proof.values) == cell["proof"]

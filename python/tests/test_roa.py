@@ -197,3 +197,6 @@ def test_roa_cell_refusals_are_input_errors():
         roasweep.roa(medium="soybean_oil", beta=1e-6, cell={"viscositee": (0.01, 0.05)})
     with pytest.raises(roasweep.InputError, match="a pair"):
         roasweep.roa(medium="soybean_oil", beta=1e-6, cell={"viscosity": 0.02})
+    # certify_cells is a sweep's (cells between adjacent axis values): one point gives its cell.
+    with pytest.raises(roasweep.InputError, match="certify_cells applies only to sweeps"):
+        roasweep.roa(medium="soybean_oil", beta=1e-6, certify_cells=True)

@@ -98,7 +98,8 @@ void add_settings_options(cli::App& sub, SettingsArgs& a, const ModelSpec& spec)
     const Setting* sp = &s;
     // Settings the command does not use stay parseable (for the error naming where they
     // apply) but are hidden from its --help (CLI11: an empty group).
-    const std::string group = a.command == "simulate" && !s.simulate ? std::string() : group_of(s, spec);
+    const std::string group =
+        (a.command == "simulate" && !s.simulate) || s.sweep_only ? std::string() : group_of(s, spec);
     if (s.kind == SettingKind::boolean) {
       // --name (true), --name true|false, --name=false, or --no-name.
       sub.add_option_function(

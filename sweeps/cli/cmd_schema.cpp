@@ -8,6 +8,7 @@
 #include "engine/text.h"
 #include "models/registry.h"
 #include "sweeps/cli/commands.h"
+#include "sweeps/run/cell.h"
 #include "sweeps/schema/results_schema.h"
 
 namespace roasweep {
@@ -62,7 +63,7 @@ void print_settings(const ModelSpec& spec, std::ostream& os) {
     os << "| " << s.section << " | `" << s.name << "`" << (s.sweepable ? " (axis)" : "") << " | "
        << (s.unit.empty() ? "" : s.unit) << " | " << cell(range_cell(s)) << " | " << cell(s.default_text)
        << " | " << join(also) << " | " << cell(s.help) << (s.analyses.empty() ? "" : " (analysis " + join(s.analyses, ", ") + ")")
-       << (s.simulate ? "" : "; not simulate") << " |\n";
+       << (s.sweep_only ? "; run only" : s.simulate ? "" : "; not simulate") << " |\n";
   }
 }
 
@@ -144,6 +145,30 @@ void print_columns(const ModelSpec& spec, std::ostream& os) {
        << " | " << views_text(c) << " | " << tolerance_text(c) << " | " << cell(c.description) << " |\n";
 }
 
+// The parameter cells: the `cell` object of `roa --cell`'s JSON and the columns a sweep with
+// [roa] certify_cells adds (docs/certificates.md, docs/sweeps.md).
+void print_cells(std::ostream& os) {
+  const ModelSpec& spec = find_model("pm_levitation");
+  os << "\n## Parameter cells (pm_levitation)\n\n"
+        "`roa --cell NAME=LO:HI` (Python `roa(cell=...)`) adds the object `cell` to the JSON "
+        "(docs/certificates.md, \"Whole parameter cells\"):\n\n"
+        "| key | shown in | meaning |\n| --- | --- | --- |\n";
+  for (const CellJsonKey& k : cell_json_keys(spec))
+    os << "| `cell." << k.key << "` | " << k.unit << " | " << cell(k.meaning) << " |\n";
+  SolveSettings st = default_settings(spec);
+  st.certify_cells = true;
+  std::vector<ResultColumn> cols;
+  cell_columns(spec, st, cols);
+  os << "\nA sweep with `[roa] certify_cells = true` adds these columns to `/results` (docs/sweeps.md, "
+        "\"Parameter cells\"); `cell_lo` and `cell_hi` are in the SI unit of the cell axis (attribute "
+        "`units`), shown in its config unit:\n\n"
+        "| name | type | unit (SI) | shown in | where | regress default | meaning |\n"
+        "| --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const ResultColumn& c : cols)
+    os << "| `" << c.name << "` | " << type_text(c.type) << " | " << c.unit << " | " << c.shown_unit() << " | "
+       << views_text(c) << " | " << tolerance_text(c) << " | " << cell(c.description) << " |\n";
+}
+
 }  // namespace
 
 void add_schema_command(cli::App& app, std::function<int()>& action, const ModelSpec&) {
@@ -199,6 +224,7 @@ void add_schema_command(cli::App& app, std::function<int()>& action, const Model
         std::cout << "\n### Result columns\n\n";
         print_columns(*m, std::cout);
       }
+      if (only->empty() || *only == "pm_levitation") print_cells(std::cout);
       return 0;
     };
   });

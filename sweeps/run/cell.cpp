@@ -44,13 +44,17 @@ std::vector<CellRange> parse_cells(const ModelSpec& spec, const std::vector<std:
 
 CellResult certify_point_cell(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
                               const PointResult& r, const std::vector<CellRange>& cell, bool mismatch) {
+  return certify_point_cell(*spec.build(params, data), r, cell, mismatch);
+}
+
+CellResult certify_point_cell(const System& system, const PointResult& r, const std::vector<CellRange>& cell,
+                              bool mismatch) {
   CellResult c;
   c.cell = cell;
   c.mismatch = mismatch;
-  const auto system = spec.build(params, data);
-  const auto loop = system->close_gains(r.gains);
+  const auto loop = system.close_gains(r.gains);
   const auto t0 = std::chrono::steady_clock::now();
-  c.cert = system->certify_cell(*loop, cell, mismatch);
+  c.cert = system.certify_cell(*loop, cell, mismatch);
   c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return c;
 }
@@ -62,6 +66,25 @@ const Setting& row_of(const ModelSpec& spec, const std::string& name) {
   return *s;
 }
 }  // namespace
+
+std::vector<CellJsonKey> cell_json_keys(const ModelSpec& spec) {
+  const std::string lu = spec.line_unit;
+  return {
+      {"ranges", "", "the cell: one object per uncertain parameter, {name, unit, lo, hi} in the parameter's unit "
+                     "(as --cell and --set take it)"},
+      {"controller", "", "gains: the point's gains, the feedback linearisation at each plant's own parameters (the "
+                         "family); point: the whole controller of the point, its model of the plant included "
+                         "(--cell-mismatch)"},
+      {qualified_key("x_L_certified", lu), lu,
+       "proven inner bound of ROA' for every plant of the cell, low side (rounded toward zero)"},
+      {qualified_key("x_H_certified", lu), lu,
+       "proven inner bound of ROA' for every plant of the cell, high side (rounded toward zero)"},
+      {"proof", "", "what was proven: the parameter ranges, the sub-ranges, the checks"},
+      {"pieces", "", "sub-ranges the prover split the cell into, each with its own Lyapunov matrix"},
+      {"boxes", "", "slabs of the final interval-arithmetic covers, summed over the sub-ranges"},
+      {"wall_time_s", "s", "the cell proof's time (a measurement)"},
+  };
+}
 
 nlohmann::ordered_json cell_json(const ModelSpec& spec, const CellResult& c) {
   nlohmann::ordered_json o;

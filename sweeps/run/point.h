@@ -1,6 +1,7 @@
 // One point of a sweep (or one `roasweep roa` call): build the model, optionally optimise
 // its tuning parameter, find ROA', and collect everything a report needs.
 #pragma once
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,6 +34,13 @@ struct SolveSettings {
   // docs/design.md) from the model's tuned one; the result is the designed controller's.
   bool design = false;
   DesignOptions design_options;
+  // [roa] certify_cells (a sweep only): each point also proves the certified interval of
+  // the parameter cell between the next lower value of `cell_axis` and its own, with its
+  // own controller (sweeps/run/cell.h). The axis (a real-valued model parameter) and its
+  // distinct values in ascending order (SI) come from the sweep's config.
+  bool certify_cells = false;
+  std::string cell_axis;
+  std::vector<double> cell_values;
 
   // Its own numeric members (engine/options.h), and the first violated constraint: its
   // own, then integ's, roa's and tuning's (their members named "roa.scan_step", ...).
@@ -108,6 +116,21 @@ struct DesignSummary {
   bool check_agrees = false;
 };
 
+// A sweep point's parameter cell (SolveSettings::certify_cells; sweeps/run/cell.h): the
+// cell [lo, hi] along the cell axis, hi the point's own value and lo the next lower axis
+// value, proven with the point's controller; or why there is none.
+struct SweepCell {
+  enum class Status { proven = 0, refused = 1, not_applicable = 2 };
+  Status status = Status::not_applicable;
+  double lo = NAN, hi = NAN;      // SI; NaN: no cell
+  double low = NAN, high = NAN;   // the certified interval for every value of the cell (SI); NaN: none
+  int pieces = 0;                 // sub-ranges of the proof
+  long boxes = 0;                 // slabs of its covers
+  std::string proof;              // what was proven (proven)
+  std::string reason;             // why not (refused: the prover's message; not_applicable)
+  double wall_s = 0.0;            // the cell proof's time
+};
+
 struct PointResult {
   std::vector<double> derived;  // values of ModelSpec::derived, in its order (SI)
   bool tunable = false;
@@ -127,6 +150,7 @@ struct PointResult {
   std::string error;           // when kStatusError
   std::optional<RegionSummary> region;  // the [analysis] summary (none for analysis = roa)
   std::optional<DesignSummary> design;  // when SolveSettings::design
+  std::optional<SweepCell> cell;        // when SolveSettings::certify_cells (a sweep's point)
   int status = kStatusOk;
 };
 

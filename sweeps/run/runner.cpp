@@ -17,6 +17,7 @@
 #include "sweeps/run/design_point.h"
 #include "sweeps/cli/progress.h"
 #include "sweeps/run/run_journal.h"
+#include "sweeps/run/cell.h"
 #include "sweeps/run/run_results.h"
 #include "sweeps/version.h"
 #include "sweeps/run/work_estimate.h"
@@ -230,8 +231,16 @@ JournalRecord solve_sweep_point(const SweepConfig& cfg, const ResultSchema& sche
   st.design_options.threads = 1;  // a designed point is one job: the sweep's threads run the points
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const PointResult r = system ? solve_any_point(*cfg.spec, *system, pt.params, data, st, integ)
-                                 : solve_any_point(*cfg.spec, pt.params, data, st, integ);
+    std::shared_ptr<const System> own;
+    if (!system) {
+      own = cfg.spec->build(pt.params, data);
+      system = own.get();
+    }
+    PointResult r = solve_any_point(*cfg.spec, *system, pt.params, data, st, integ);
+    if (st.certify_cells) {  // the point's parameter cell (sweeps/run/cell.h), part of its time
+      r.cell = sweep_cell(*system, pt.params, st, r);
+      r.wall_s += r.cell->wall_s;
+    }
     return record_of(schema, PointView{*cfg.spec, pt.params, st, r});
   } catch (const std::exception& e) {
     // The point is recorded as not evaluated; the sweep goes on.

@@ -65,7 +65,7 @@ inline const std::vector<std::string> kVolatileRootAttrs = {
     "date_utc", "host", "threads", "elapsed_s", "resumed_points",
     "merged_shards"};  // only in files written by `roasweep merge` (outputs/merge.h)
 // Per-point datasets that are measurements of this run, not results.
-inline const std::vector<std::string> kVolatileDatasets = {"results/wall_time"};
+inline const std::vector<std::string> kVolatileDatasets = {"results/wall_time", "results/cell_wall_time"};
 
 // Returns the exit status: 0 all points ok, 1 some points carry a status flag (still
 // written; /results/status says which), 128 + signal number after SIGINT (130) or SIGTERM (143). Throws InputError for bad

@@ -15,6 +15,7 @@
 #include "engine/text.h"
 #include "models/registry.h"
 #include "sweeps/schema/config_toml.h"
+#include "sweeps/run/cell.h"
 #include "sweeps/schema/settings.h"
 
 namespace roasweep {
@@ -255,7 +256,7 @@ void read_settings(const Ctx& c, const toml::table& root, SweepConfig& cfg) {
     const auto it = lines.find(s.name);
     return path + ":" + std::to_string(it != lines.end() ? it->second : last_line) + ": [" + s.section +
            "] " + s.name;
-  });
+  }, "run");
   cfg.base = conf.params;
   cfg.settings = conf.solve;
 }
@@ -370,6 +371,7 @@ SweepConfig parse_config(const std::string& text, const std::string& path) {
   cfg.text = text;
   read_settings(c, root, cfg);
   read_axes(c, root, cfg);
+  plan_sweep_cells(cfg);  // [roa] certify_cells: the cell axis (sweeps/run/cell.h)
   read_output(c, root, cfg);
   expand_points(cfg);
   return cfg;

@@ -5,6 +5,7 @@
 #include "engine/interval.h"
 #include "engine/text.h"
 #include "sweeps/run/analysis.h"
+#include "sweeps/run/cell.h"
 #include "sweeps/run/design_point.h"
 #include "sweeps/schema/roa_columns.h"
 
@@ -180,6 +181,7 @@ ResultSchema result_schema(const ModelSpec& spec, const SolveSettings& st) {
   count_columns(cols);
   analysis_columns(spec, st, cols);  // [analysis] summaries (sweeps/run/analysis.h)
   design_columns(spec, st, cols);    // a designed point's (sweeps/run/design_point.h)
+  cell_columns(spec, st, cols);      // a sweep's parameter cells (sweeps/run/cell.h)
   status_columns(cols);
   run_columns(cols);
   return ResultSchema{std::move(cols)};

@@ -191,6 +191,15 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
                             "with certify: extend the certified interval outward by validated integration of "
                             "the saturated loop (docs/certificates.md), at most this many validated steps per "
                             "side (a deterministic budget: 20000 cost 0.01-2 s per Fig. 5 point); 0: off"));
+  Setting cells = bool_row("roa", "certify_cells", "certify_cells", &SolveSettings::certify_cells, in_solve,
+                           "in a sweep: also prove, at each point, the certified interval for the whole parameter "
+                           "cell between the next lower value of the sweep's real-valued parameter axis and the "
+                           "point's own, with the point's controller (docs/sweeps.md, parameter cells); the "
+                           "cost of one point certificate per cell for a slew-rate axis, up to a few hundred "
+                           "for wide viscosity or radius cells (docs/certificates.md)");
+  cells.simulate = false;
+  cells.sweep_only = true;
+  rows.push_back(cells);
   rows.push_back(bool_row("roa", "extend_undecided", "roa.extend_undecided", &RoaOptions::extend_undecided,
                           in_roa,
                           "re-run a run still undecided at the horizon with 4x the horizon, at most twice "

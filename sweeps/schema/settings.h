@@ -56,7 +56,8 @@ using SettingNamer = std::function<std::string(const Setting&)>;
 // that involve several settings (scan_step <= scan_max, tuning_min < tuning_max, ...), so a
 // configuration is valid before any work starts. Throws InputError naming the settings.
 // `command`: the command the settings are for ("simulate" refuses the settings it does
-// not use; "" = roa, slice, run, Python roa).
+// not use; "run" a sweep's config, the only one that takes sweep_only settings; "" = roa,
+// slice, Python roa).
 Configured configure(const ModelSpec& spec, const std::vector<Setting>& table,
                      const std::map<const Setting*, SettingValue>& given, const SettingNamer& name,
                      const std::string& command = "");

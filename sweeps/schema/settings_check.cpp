@@ -170,6 +170,9 @@ void check_applicable(const std::vector<Setting>& table, const std::map<const Se
   for (const Setting& row : table) {
     if (!given.count(&row)) continue;
     const Setting* s = &row;
+    if (s->sweep_only && command != "run")
+      throw InputError(name(*s) + " applies only to sweeps (roasweep run: one cell between each two adjacent values "
+                       "of an axis); for one point give the cell itself (roa --cell NAME=LO:HI, Python roa(cell=...))");
     if (command == "simulate" && !s->simulate)
       throw InputError(name(*s) + " does not apply to simulate (one trajectory, no [analysis]); it applies to " +
                        (s->analyses.empty() ? std::string("roa, slice and run")
