@@ -138,7 +138,7 @@ set(plot_dir ${CMAKE_CURRENT_BINARY_DIR}/plots)
 set(plot_check ${CMAKE_CURRENT_SOURCE_DIR}/plots/check_plots.py)
 add_test(NAME plots.setup COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} setup $<TARGET_FILE:roasweep> ${plot_dir})
 set_tests_properties(plots.setup PROPERTIES FIXTURES_SETUP plot_results TIMEOUT 120)
-foreach(check fig5 fig6 fig7 em1d future baselines compare regress analysis design)
+foreach(check fig5 fig6 fig7 em1d future baselines compare regress analysis design cells)
   add_test(NAME plots.${check} COMMAND ${ROASWEEP_PLOT_PYTHON} ${plot_check} ${check} ${plot_dir})
   # Label plot_scripts: only Python runs here (the sweeps are plots.setup's), so the
   # sanitizer pass, which has nothing instrumented to check in them, skips these.

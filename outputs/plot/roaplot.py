@@ -13,6 +13,11 @@ present and skipped otherwise:
   /results/x_L_spread, x_H_spread (m): a band of +-spread around each side;
   /results/x_L_certified, x_H_certified (m): the certified inner interval, a hatched band
       from -x_L_certified to x_H_certified with dashed edges, inside ROA'.
+  /results/cell_lo, cell_hi, cell_x_L_certified, cell_x_H_certified, cell_status (sweeps
+      with [roa] certify_cells): each cell's certified interval, proven for every value of
+      the cell, as a step over [cell_lo, cell_hi] at -cell_x_L_certified and
+      cell_x_H_certified; a refused cell as a cross on the axis at the cell's middle. Drawn
+      when the figure's horizontal axis is the cell axis (the points' x equal cell_hi).
 A side that sits on a model's stop threshold (em1d: x_H = escape_gap - x_e) is marked too
 (MODEL_BOUNDS below).
 
@@ -463,6 +468,7 @@ def draw_roa(ax, x, s, colour, label, book):
         first = first or h
     book.add_series(first, label)
     _draw_certified(ax, x, s, sides, f, colour, book)
+    _draw_cells(ax, x, s, f, colour, book)
     _draw_status(ax, x, s, sides, f, status, colour, book)
     _draw_paper(ax, x, s, f, colour, book)
     _draw_decided(ax, x, s, sides, f, colour, book)
@@ -592,6 +598,54 @@ def _draw_certified(ax, x, s, sides, f, colour, book):
                         lw=0, alpha=0.45, zorder=1.5)
     book.add_mark(("certified",), Patch(facecolor="none", edgecolor="0.25", hatch="////", ls="--", lw=1.1),
                   "certified inner interval (proven, no simulation)")
+
+
+def cell_steps(x, s, f):
+    """The cells to draw, as (x_lo, x_hi, -low, high) in the figure's units per proven cell, and
+    the middles of the refused ones; None when the file has no cells or the figure's x is not
+    the cell axis (the points' x must equal cell_hi in its display unit)."""
+    lo, hi = s.get("cell_lo"), s.get("cell_hi")
+    if lo is None or hi is None or s.get("cell_x_L_certified") is None:
+        return None
+    k, _ = s.display("cell_lo")
+    lo, hi = np.asarray(lo, float) * k, np.asarray(hi, float) * k
+    x = np.asarray(x, float)
+    has = np.isfinite(lo) & np.isfinite(hi)
+    if not has.any() or not np.allclose(hi[has], x[has], rtol=1e-9, atol=0):
+        return None
+    low = np.asarray(s.get("cell_x_L_certified"), float) * f
+    high = np.asarray(s.get("cell_x_H_certified"), float) * f
+    proven = has & np.isfinite(low) & np.isfinite(high)
+    status = s.get("cell_status")
+    names = s.legend("cell_status") if status is not None else {}
+    refused = np.zeros(x.shape, bool)
+    if status is not None:
+        code = {n: c for c, n in names.items()}.get("refused", -1)
+        refused = has & (np.asarray(status).astype(int) == code)
+    steps = [(lo[i], hi[i], -low[i], high[i]) for i in zip(*np.nonzero(proven))]
+    middles = [0.5 * (lo[i] + hi[i]) for i in zip(*np.nonzero(refused))]
+    return steps, middles
+
+
+def _draw_cells(ax, x, s, f, colour, book):
+    """Each cell's certified interval (valid for every value of the cell, the upper end's
+    controller) as a step: a thick solid segment over [cell_lo, cell_hi] at -cell_x_L_certified
+    and at cell_x_H_certified, translucent so the point's own band and ROA' show through; a
+    refused cell as a cross on the axis. Listed only when drawn."""
+    got = cell_steps(x, s, f)
+    if got is None:
+        return
+    steps, middles = got
+    for a, b, ylo, yhi in steps:
+        for y in (ylo, yhi):
+            ax.plot([a, b], [y, y], "-", color=colour, lw=3.2, alpha=0.55, solid_capstyle="butt", zorder=2.5)
+    if steps:
+        book.add_mark(("certified", "cell"), Line2D([], [], color="0.25", lw=3.2, alpha=0.55),
+                      "certified for the whole cell [p_i, p_i+1] (the upper end's controller)")
+    if middles:
+        ax.plot(middles, np.zeros(len(middles)), "x", ls="none", color=colour, ms=7, mew=1.5, zorder=4)
+        book.add_mark(("certified", "cell refused"), _proxy("x", color="0.25", mew=1.5),
+                      "cell not proven (cell_reason says why)")
 
 
 def _draw_decided(ax, x, s, sides, f, colour, book):

@@ -6,7 +6,7 @@
                                       optional quantities of newer results files added
   check_plots.py CHECK DIR            runs one plot script on them (CHECK: fig5, fig6, fig7,
                                       em1d, future, baselines, compare, regress,
-                                      analysis, design)
+                                      analysis, design, cells)
 
 Every plot check runs the script as a user would (a subprocess), requires exit status 0
 and a PNG, and compares the legend the script wrote into the PNG's text chunk 'Legend'
@@ -28,7 +28,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 PLOT = os.path.join(HERE, "..", "..", "outputs", "plot")
 CONFIGS = ["fig5_small", "fig6_small", "fig7_small", "em1d_small", "basin_small", "zip_small", "grid2_small",
-           "design_small"]
+           "design_small", "cells_small"]
 PY = sys.executable
 failures = []
 
@@ -60,6 +60,14 @@ def setup(roasweep, d):
         sys.exit(f"roasweep regress: exit {p.returncode}: {p.stderr}")
     with open(os.path.join(d, "fig5_small.regress.json"), "w") as f:
         f.write(p.stdout)
+    # The cells' columns under regress: a copy with one cell bound 2 % lower (checked by `cells`).
+    cells, moved = os.path.join(d, "cells_small.h5"), os.path.join(d, "cells_moved.h5")
+    shutil.copyfile(cells, moved)
+    with h5py.File(moved, "r+") as f:
+        f["results/cell_x_H_certified"][1, 2] *= 0.98
+    p = subprocess.run([roasweep, "regress", cells, moved], capture_output=True, text=True)
+    with open(os.path.join(d, "cells_regress.txt"), "w") as f:
+        f.write(f"{p.returncode}\n{p.stdout}{p.stderr}")
     # Region files of `roasweep slice`, one per kind: 32 rays in (x, v_x), a coarse grid, a
     # smallest lost displacement over 16 directions, a basin fraction of 40 samples (soybean oil).
     common = ["--medium", "soybean_oil", "--beta", "3.16e-6", "--force", "--threads", "2"]
@@ -154,6 +162,11 @@ def expected(h5):
             if side + "_certified" in res:  # listed only where one is drawn (finite somewhere)
                 drawn = np.isfinite(res[side + "_certified"][()]).any()
                 (must if drawn else must_not).append("certified inner interval")
+            if side == "x_H" and "cell_x_H_certified" in res:  # the cells' steps, where one is proven
+                drawn = np.isfinite(res["cell_x_H_certified"][()]).any()
+                (must if drawn else must_not).append("certified for the whole cell")
+            elif side == "x_H":
+                must_not.append("certified for the whole cell")
             if side + "_spread" in res and np.isfinite(res[side + "_spread"][()]).any():
                 must.append("±spread")  # NaN everywhere when sensitivity is off: nothing to draw
     return must, must_not
@@ -324,6 +337,47 @@ def marker_check(d):
     plt.close(fig)
 
 
+def cells_check(d, png):
+    """plot_sweep.py and plot_fig5.py draw each proven cell as a step over [cell_lo, cell_hi]
+    at -cell_x_L_certified and cell_x_H_certified (mm, from the file), list it, and draw
+    nothing of the cells where the figure's x is not the cell axis; `roasweep regress`
+    compares the cell columns (a cell bound 2 % lower is drift)."""
+    h5 = os.path.join(d, "cells_small.h5")
+    run_plot("plot_sweep.py", h5, png, ["certified for the whole cell"])
+    run_plot("plot_fig5.py", h5, os.path.join(d, "cells_fig5.png"), ["certified for the whole cell"])
+    sys.path.insert(0, PLOT)
+    import roaplot
+    import matplotlib.pyplot as plt
+    with h5py.File(h5, "r") as f:
+        res = f["results"]
+        lo, hi = res["cell_lo"][()] * 1e3, res["cell_hi"][()] * 1e3  # mm/s
+        low, high = res["cell_x_L_certified"][()] * 1e3, res["cell_x_H_certified"][()] * 1e3  # mm
+        status = res["cell_status"][()]
+        S = f["axes/slew_rate"][()] * 1e3
+    check(status.shape == (2, 3) and (status[:, 0] == 2).all() and (status[:, 1:] == 0).all(),
+          f"cells_small: want no cell at 40 mm/s and proven cells above it, cell_status {status}")
+    r = roaplot.Results(h5)
+    for m in range(2):
+        fig, ax = plt.subplots()
+        book = roaplot.LegendBook()
+        roaplot.draw_roa(ax, S, r.series((m, slice(None))), "#000000", "m", book)
+        segs = {(tuple(np.round(ln.get_xdata(), 9)), round(float(ln.get_ydata()[0]), 12))
+                for ln in ax.lines if len(ln.get_xdata()) == 2 and ln.get_linewidth() > 3}
+        for j in (1, 2):
+            for y in (-low[m, j], high[m, j]):
+                want = ((round(lo[m, j], 9), round(hi[m, j], 9)), round(float(y), 12))
+                check(want in segs, f"cell [{lo[m, j]}, {hi[m, j]}] mm/s at {y} mm not drawn: {sorted(segs)}")
+        check(len(segs) == 4, f"medium {m}: {len(segs)} cell segments drawn, want 4")
+        plt.close(fig)
+        # Against another x (not the cell axis) nothing of the cells is drawn.
+        check(roaplot.cell_steps(np.arange(3.0), r.series((m, slice(None))), 1e3) is None,
+              "cells drawn against an x that is not the cell axis")
+    # regress compares the cells (setup ran it): a copy with one cell bound 2 % lower drifts.
+    with open(os.path.join(d, "cells_regress.txt")) as f:
+        rc, _, out = f.read().partition("\n")
+    check(rc == "1" and "cell_x_H_certified" in out, f"regress of a moved cell bound: exit {rc}: {out[-600:]}")
+
+
 def main(argv):
     if len(argv) >= 4 and argv[1] == "setup":
         setup(argv[2], argv[3])
@@ -381,6 +435,8 @@ def main(argv):
                  ["medium = vacuum: basin-stability fraction", "medium = soybean oil: basin-stability fraction",
                   "medium = vacuum", "medium = soybean oil"])
         region_checks(d)
+    elif what == "cells":
+        cells_check(d, png)
     elif what == "design":
         h5, table = h("design_small"), os.path.join(d, "design_small.md")
         if os.path.exists(png):
