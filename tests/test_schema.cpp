@@ -169,8 +169,8 @@ TEST(SettingsSchema, EveryDefaultIsTheDefaultConstructedStructs) {
     // max_simulations; [roa] 9 (tol, scan_step, scan_max, check_interval, certify, certify_extend,
     // certify_cells, extend_undecided, sensitivity); [controller] settling_max, settling_norm,
     // settling_x0, design_max_evaluations, design_global_points, and with a tuning its _min,
-    // _max, _search.
-    EXPECT_EQ(solver_rows, 7 + 1 + 9 + 5 + (m->tuning ? 3 : 0)) << m->name;
+    // _max, _grid_per_decade, _search.
+    EXPECT_EQ(solver_rows, 7 + 1 + 9 + 5 + (m->tuning ? 4 : 0)) << m->name;
     rows += solver_rows;
     // The project's defaults are the structs': the certified start and the extended horizon.
     EXPECT_TRUE(none.solve.roa.certify) << m->name;
