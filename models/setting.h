@@ -75,6 +75,7 @@ struct Setting {
   // trajectory, no analysis) does. A given setting that does not apply is an error.
   std::vector<std::string> analyses;
   bool simulate = true;
+  bool sweep_only = false;  // only a sweep (`roasweep run`) uses it: the other commands refuse it
   // What the value does to a configuration, and for a solver option the value a
   // configuration holds: hooks of the layer that configures (SettingHooks,
   // sweeps/schema/settings.h, reached through setting_hooks), so that this layer names none
