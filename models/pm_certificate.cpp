@@ -310,11 +310,12 @@ void FlCertifier::refine(Proof& pr) const {
   const auto r = validated::refine_level(
       [&](double c) {
         CoverResult cr;
-        const bool ok = prove_level(pr.cert, c, &cr, opt);
+        const bool ok = pr.design == 3 ? prove_level_saturated(pr.cert, pr.H, c, &cr, opt)
+                                       : prove_level(pr.cert, c, &cr, opt);
         if (ok) pr.boxes = cr.tested;
         return ok;
       },
-      pr.level, pr.level * 1.05, 4e-3);
+      pr.level, std::min(pr.level * 1.05, pr.design == 3 ? pr.level_linear : INFINITY), 4e-3);
   pr.proofs += r.proofs;
   if (r.level > pr.level) {
     pr.level = r.level;
@@ -403,6 +404,9 @@ FlCertifier::Result FlCertifier::certify_detail() const {
   if (proofs.empty())
     if (auto p = prove_candidate(lyapunov(M_.mid(), Mat::Identity(4, 4)), 0))
       proofs.push_back(std::move(*p));
+  // The saturated loop's invariant ellipsoids (Hu–Lin sector), beside the unsaturated ones.
+  const auto eps = saturated_margins();
+  for (auto& p : saturated_proofs(eps)) proofs.push_back(std::move(p));
   if (proofs.empty()) return res;
   std::size_t bl = 0, bh = 0;
   for (std::size_t k = 1; k < proofs.size(); ++k) {
@@ -428,14 +432,29 @@ CertifiedInterval FlCertifier::certify_from(const Result& r) const {
   ci.high = r.high->high;
   ci.level_low = r.low->level;
   ci.level_high = r.high->level;
-  ci.boxes = r.low->boxes + (r.high->design != r.low->design ? r.high->boxes : 0);
+  ci.boxes = r.low->boxes +
+             (r.high->design != r.low->design || r.high->H != r.low->H ? r.high->boxes : 0);
   std::ostringstream os;
   os.precision(4);
-  os << "x0 maps by (9) into E_c = {zeta^T P zeta <= c} of the exactly linear FL loop; "
-        "P = invariant ellipsoid designed thin along xi (design "
-     << r.low->design << "/" << r.high->design
-     << "); M^T P + P M < 0 and, on E_c, |xi| <= alpha S, a'(x-y) > 0, w in ("
-     << (qdom_.lo + plant_.d) * 1e3 << ", " << (qdom_.hi + plant_.d) * 1e3 << ") mm, |y| < "
+  const bool sl = r.low->design == 3, sh = r.high->design == 3;
+  if (!sl && !sh) {
+    os << "x0 maps by (9) into E_c = {zeta^T P zeta <= c} of the exactly linear FL loop; "
+          "P = invariant ellipsoid designed thin along xi (design "
+       << r.low->design << "/" << r.high->design
+       << "); M^T P + P M < 0 and, on E_c, |xi| <= alpha S, a'(x-y) > 0, w in (";
+  } else {
+    os << "x0 maps by (9) into E_c = {zeta^T P zeta <= c}, an invariant ellipsoid of the "
+          "saturated FL loop zeta' = M zeta + e4 (sat(xi) - xi)/r (Hu-Lin sector, design "
+       << r.low->design << "/" << r.high->design << ", H = (";
+    const Vec4& H = (sl ? r.low : r.high)->H;
+    for (int i = 0; i < 4; ++i) os << (i ? ", " : "") << H(i);
+    os << ")" << (sl && sh && r.low->H != r.high->H ? " on the low side" : "")
+       << "); M^T P + P M < 0, |H zeta| <= alpha S on E_c, V' < 0 at the saturated vertex "
+          "zeta' = M zeta + e4 (H zeta - xi)/r on every slab of E_c"
+       << (sl && sh ? "" : " (the other side: |xi| <= alpha S on its E_c)")
+       << ", and a'(x-y) > 0, w in (";
+  }
+  os << (qdom_.lo + plant_.d) * 1e3 << ", " << (qdom_.hi + plant_.d) * 1e3 << ") mm, |y| < "
      << y_limit_ * 1e3 << " mm proven in outward-rounded interval arithmetic on " << ci.boxes
      << " slabs";
   ci.proof = os.str();

@@ -77,7 +77,8 @@ class FlCertifier {
   // A proven ellipsoid: its Lyapunov certificate, the level c and the bounds on the line.
   struct Proof {
     validated::LyapunovCertificate cert;
-    int design = 0;       // 1, 2: candidate_matrix(design); 0: MᵀP + PM = −I
+    int design = 0;       // 1, 2: candidate_matrix(design); 0: MᵀP + PM = −I; 3: saturated
+    Vec4 H = Vec4::Zero();  // design 3: the sector row (E_c ⊂ {|Hζ| ≤ αS})
     double level = 0.0;   // c
     double level_linear = 0.0;  // the level at which the linear part of ξ alone reaches αS
     long boxes = 0;       // slabs tested in the last successful cover
@@ -95,6 +96,26 @@ class FlCertifier {
     std::optional<Proof> low, high;  // the best proof for each side
   };
   Result certify_detail() const;
+
+  // ---- Invariant ellipsoid of the saturated loop (models/pm_certificate_sat.cpp) ----
+  // In ζ the saturated loop is exactly ζ̇ = Mζ + e4 (sat(ξ) − ξ)/r. For a row H with
+  // |Hζ| ≤ αS, sat(ξ) − ξ = θ(Hζ − ξ) with θ ∈ [0, 1] (Hu–Lin sector), so V̇ is affine in θ
+  // and E_c is invariant for the saturated loop when (1) MᵀP + PM ≺ 0, (2) V̇ < 0 at θ = 1,
+  // i.e. 2ζᵀP(Mζ + e4 (Hζ − ξ(ζ))/r) < 0 on E_c \ {0}, (3) sup over E_c of |Hζ| ≤ αS, and
+  // (b)–(d) hold on E_c. (2) per slab E ∈ [a, b]: (Hζ − ξ)/r = (H − ℓ + δ(H − ℓ + m_f) − w D)ζ
+  // with δ = 1/r − 1 and w = h r D enclosed over the slab, an interval family of matrices
+  // affine in (δ, w), proven negative definite at the four corners (congruence + Gershgorin).
+  bool prove_level_saturated(const validated::LyapunovCertificate& cert, const Vec4& H, double c,
+                             validated::CoverResult* result = nullptr,
+                             const validated::CoverOptions& opt = {}) const;
+  // Hu–Lin designs (engine/saturated_lmi.h) for the decay margins `eps` (1/s), each proven
+  // with its level searched (5 %); candidates that fail are left out.
+  std::vector<Proof> saturated_proofs(std::span<const double> eps) const;
+  // P (with E_c ⊂ {|Hζ| ≤ αS} at c ≤ 1) proven for the saturated loop, level searched (5 %);
+  // level 0 when no level is proven.
+  Proof prove_saturated(const Mat& P, const Vec4& H) const;
+  // The decay margins tried by certify_detail (fractions of M's slowest decay rate).
+  std::vector<double> saturated_margins() const;
   // Both sides; nullopt when no P can be proven a Lyapunov matrix of M.
   std::optional<CertifiedInterval> certify() const;
 

@@ -13,6 +13,7 @@ set(roasweep_test_sources
   test_care.cpp
   test_ce152.cpp
   test_certified.cpp
+  test_certified_saturated.cpp
   test_cli_roa.cpp
   test_config.cpp
   test_design.cpp
@@ -30,6 +31,7 @@ set(roasweep_test_sources
   test_regress.cpp
   test_results_format.cpp
   test_scheduler.cpp
+  test_saturated_lmi.cpp
   test_schema.cpp
   test_shard.cpp
   test_simulate_cli.cpp

@@ -322,9 +322,9 @@ TEST(BallSlabs, MaximumOfLinearFormIsAnUpperBoundAndAttained) {
 // |ξ| > αS. The proven level itself passes.
 TEST(PmCertificate, LevelWithSaturationInsideIsRefused) {
   const PmCase c = pm_case(0.025, 1e-6);
-  const auto res = c.cert->certify_detail();
-  ASSERT_TRUE(res.high.has_value());
-  const auto& pr = *res.high;
+  const auto p1 = c.cert->prove_candidate(c.cert->candidate_matrix(1), 1);  // unsaturated
+  ASSERT_TRUE(p1.has_value());
+  const auto& pr = *p1;
   ASSERT_GT(pr.level, 0.0);
   EXPECT_TRUE(c.cert->prove_level(pr.cert, pr.level));
   const Vec l = c.cert->ell();
