@@ -9,6 +9,7 @@
 
 #include "engine/integrator.h"
 #include "engine/outcome.h"
+#include "engine/roa_search.h"
 #include "models/pm_certificate.h"
 #include "models/pm_closed_loop.h"
 #include "test_support.h"
@@ -72,4 +73,38 @@ TEST(SaturatedCertificate, WrongRowOrLevelIsRefused) {
   EXPECT_FALSE(fc.prove_level_saturated(pr.cert, pr.H, 100.0 * pr.level_linear));
   EXPECT_FALSE(fc.prove_level_saturated(pr.cert, 3.0 * pr.H, pr.level_linear));
   EXPECT_FALSE(fc.prove_level_saturated(pr.cert, Vec4::Zero(), pr.level));
+}
+
+// The certified share of ROA′ on three light-media points of Fig. 5 (S = 81.62 mm/s, the
+// README's β*), where the saturated-loop ellipsoid is the larger certificate. Source: the
+// simulated boundary (find_roa, pm_levitation defaults, undecided runs extended); the
+// interval lies inside ROA′ (+ tol), its ends and interior points converge, and the share is
+// at least the measured value less 0.02 (measured: vacuum 0.455 / 0.444, soybean oil
+// 0.580 / 0.456, olive oil 0.383 / 0.224; before this certificate 0.39 / 0.38, 0.36 / 0.26,
+// 0.32 / 0.18 from the unsaturated ellipsoid).
+TEST(SaturatedCertificate, CertifiedShareOfSimulatedRoaInLightMedia) {
+  struct Case {
+    const char* medium;
+    double beta, min_low, min_high;
+  };
+  Integrator integ;
+  const IntegratorOptions io;
+  RoaOptions ro;
+  ro.extend_undecided = true;
+  for (const Case& k : {Case{"vacuum", 3.16e-6, 0.43, 0.42}, Case{"soybean_oil", 3.16e-6, 0.56, 0.43},
+                        Case{"olive_oil", 1.99e-6, 0.36, 0.20}}) {
+    ParamValues v = roasweep::testing::pm_params();
+    v.set_text("medium", k.medium);
+    const auto loop = roasweep::testing::pm_system(v)->close(k.beta);
+    const auto ci = loop->certified_interval();
+    ASSERT_TRUE(ci) << k.medium;
+    EXPECT_NE(ci->proof.find("saturated FL loop"), std::string::npos) << ci->proof;
+    const RoaResult r = find_roa(*loop, integ, io, ro);
+    EXPECT_GE(ci->low / r.low.boundary, k.min_low) << k.medium << ": " << ci->low << " of " << r.low.boundary;
+    EXPECT_GE(ci->high / r.high.boundary, k.min_high) << k.medium << ": " << ci->high << " of " << r.high.boundary;
+    EXPECT_LE(ci->low, r.low.boundary + ro.tol) << k.medium;
+    EXPECT_LE(ci->high, r.high.boundary + ro.tol) << k.medium;
+    for (double x0 : {-ci->low, -0.3 * ci->low, 0.7 * ci->high, ci->high})
+      EXPECT_EQ(integ.run_displacement(*loop, x0, io).outcome, Outcome::converged) << k.medium << " x0 = " << x0;
+  }
 }
