@@ -123,6 +123,12 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
   return side;
 }
 
+std::optional<CertifiedInterval> certified_interval(const ClosedLoop& loop, const RoaOptions& ropt) {
+  if (ropt.certify_saturated) return loop.certified_interval_saturated(ropt.certify_extend_steps);
+  return ropt.certify_extend_steps > 0 ? loop.certified_interval_extended(ropt.certify_extend_steps)
+                                       : loop.certified_interval();
+}
+
 RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                    const RoaOptions& ropt, const RoaHint* hint) {
   require_valid(iopt);
@@ -130,8 +136,7 @@ RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOp
   RoaResult r;
   RoaOptions o = ropt;
   if (ropt.certify && !hint) {
-    r.certified = ropt.certify_extend_steps > 0 ? loop.certified_interval_extended(ropt.certify_extend_steps)
-                                                : loop.certified_interval();
+    r.certified = certified_interval(loop, ropt);
     if (r.certified) {
       o.start_low = std::max(o.start_low, r.certified->low);
       o.start_high = std::max(o.start_high, r.certified->high);

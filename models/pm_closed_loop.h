@@ -46,6 +46,10 @@ class PmClosedLoop final : public ClosedLoop {
   // Extended by validated integration of the saturated loop (FlCertifier::extend, defined in
   // models/pm_certificate.cpp); cached for the last budget asked.
   std::optional<CertifiedInterval> certified_interval_extended(long max_steps) const override;
+  // With the invariant ellipsoids of the saturated loop among the candidates
+  // (FlCertifier::set_saturated, models/pm_certificate_sat.cpp), extended when max_steps > 0;
+  // cached for the last budget asked.
+  std::optional<CertifiedInterval> certified_interval_saturated(long max_steps) const override;
 
   // Feedback-linearising coordinates (9): (x, v_x, ỹ, ṽ_y).
   Vec4 fl_coordinates(const double* s) const;
@@ -89,6 +93,8 @@ class PmClosedLoop final : public ClosedLoop {
   mutable std::mutex ext_mutex_;
   mutable long ext_steps_ = -1;  // budget of ext_ (−1: none computed)
   mutable std::optional<CertifiedInterval> ext_;
+  mutable long sat_steps_ = -1;  // budget of sat_ (−1: none computed)
+  mutable std::optional<CertifiedInterval> sat_;
 };
 
 }  // namespace roasweep::pm

@@ -68,10 +68,9 @@ namespace {
 // Integrator) or the certificate of find_roa.
 DesignObjective objective_function(const std::string& objective, const SolveSettings& st) {
   if (objective == "certified") {
-    const long steps = st.roa.certify_extend_steps;
-    return [steps](const ClosedLoop& loop, Integrator&, OutcomeCounts&) {
-      const std::optional<CertifiedInterval> c =
-          steps > 0 ? loop.certified_interval_extended(steps) : loop.certified_interval();
+    const RoaOptions ro = st.roa;
+    return [ro](const ClosedLoop& loop, Integrator&, OutcomeCounts&) {
+      const std::optional<CertifiedInterval> c = certified_interval(loop, ro);
       return c ? std::min(c->low, c->high) : 0.0;
     };
   }

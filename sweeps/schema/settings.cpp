@@ -191,6 +191,12 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
                             "with certify: extend the certified interval outward by validated integration of "
                             "the saturated loop (docs/certificates.md), at most this many validated steps per "
                             "side (a deterministic budget: 20000 cost 0.01-2 s per Fig. 5 point); 0: off"));
+  rows.push_back(bool_row("roa", "certify_saturated", "roa.certify_saturated", &RoaOptions::certify_saturated,
+                          in_roa,
+                          "with certify: also try invariant ellipsoids of the saturated loop (pm_levitation: "
+                          "Hu-Lin sector, docs/certificates.md), keeping per side the larger proven bound; "
+                          "larger intervals in the light media, at a cost measured there (off: the "
+                          "unsaturated certificate alone)"));
   rows.push_back(bool_row("roa", "extend_undecided", "roa.extend_undecided", &RoaOptions::extend_undecided,
                           in_roa,
                           "re-run a run still undecided at the horizon with 4x the horizon, at most twice "
