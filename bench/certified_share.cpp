@@ -1,6 +1,7 @@
 // Certified share of ROA' on the points of Figs. 5–7 and the shipped model sweeps
 // (docs/certificates.md): per point the optimised tuning, ROA', the certified interval of
-// the invariant ellipsoid and the one extended by validated integration, with their costs.
+// the invariant ellipsoid and the one extended by validated integration, with their costs,
+// and the ellipsoid with the saturated loop's candidates as well (certify_saturated).
 //
 //   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps]
 //
@@ -64,11 +65,19 @@ void point(const std::string& label, const std::string& model, const ParamValues
     t_ext = now() - t2;
     if (ex) elo = ex->low, ehi = ex->high;
   }
+  // The certificate with the saturated loop's invariant sets among the candidates
+  // ([roa] certify_saturated), timed on its own (its cache is not the plain one's).
+  const double t3 = now();
+  const auto cs = loop->certified_interval_saturated(0);
+  const double t_sat = now() - t3;
+  const double slo = cs ? cs->low : 0.0, shi = cs ? cs->high : 0.0;
   const double xl = r.roa.low.boundary, xh = r.roa.high.boundary;
   if (ci)
-    std::printf("| %s | %.3g | [−%.3f, %.3f] | [−%.3f, %.3f] %.2f / %.2f | [−%.3f, %.3f] %.2f / %.2f | %.2f s | %.3f s | %.2f s |\n",
+    std::printf("| %s | %.3g | [−%.3f, %.3f] | [−%.3f, %.3f] %.2f / %.2f | [−%.3f, %.3f] %.2f / %.2f | %.2f s | %.3f s | %.2f s "
+                "| [−%.3f, %.3f] %.2f / %.2f | %.3f s |\n",
                 label.c_str(), r.tuning, xl * 1e3, xh * 1e3, ci->low * 1e3, ci->high * 1e3,
-                ci->low / xl, ci->high / xh, elo * 1e3, ehi * 1e3, elo / xl, ehi / xh, t_point, t_cert, t_ext);
+                ci->low / xl, ci->high / xh, elo * 1e3, ehi * 1e3, elo / xl, ehi / xh, t_point, t_cert, t_ext,
+                slo * 1e3, shi * 1e3, slo / xl, shi / xh, t_sat);
   else
     std::printf("| %s | %.3g | [−%.3f, %.3f] | none | none | %.2f s | %.3f s | |\n", label.c_str(), r.tuning,
                 xl * 1e3, xh * 1e3, t_point, t_cert);
@@ -80,8 +89,9 @@ void point(const std::string& label, const std::string& model, const ParamValues
 int main(int argc, char** argv) {
   const std::string set = argc > 1 ? argv[1] : "fig5";
   const long steps = argc > 2 ? std::atol(argv[2]) : 400000;
-  std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
+              "| with the saturated candidate (mm), share L / H | its time |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
   const ModelSpec& pm = find_model("pm_levitation");
   if (set == "fig5") {
     for (const char* medium : {"vacuum", "blood", "soybean_oil", "olive_oil", "corn_syrup"})

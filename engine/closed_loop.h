@@ -107,6 +107,12 @@ class ClosedLoop {
   virtual std::optional<CertifiedInterval> certified_interval_extended(long /*max_steps*/) const {
     return certified_interval();
   }
+  // The same with the model's invariant sets of the SATURATED loop among the candidates
+  // (RoaOptions::certify_saturated: larger where ROA' is made of saturated recoveries, and
+  // slower), extended as above when `max_steps` > 0; by default the interval without them.
+  virtual std::optional<CertifiedInterval> certified_interval_saturated(long max_steps) const {
+    return max_steps > 0 ? certified_interval_extended(max_steps) : certified_interval();
+  }
 
   // Named signals along a trajectory, for `roasweep simulate --out`.
   virtual std::vector<std::string> state_names() const;

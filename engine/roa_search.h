@@ -55,6 +55,10 @@ struct RoaOptions {
   // With certify: extend the certified interval by validated integration, at most this many
   // validated steps per side (ClosedLoop::certified_interval_extended); 0: no extension.
   long certify_extend_steps = 0;
+  // With certify: the model's invariant sets of the SATURATED loop are candidates too
+  // (ClosedLoop::certified_interval_saturated; seed 000: the Hu–Lin sector ellipsoid). Off by
+  // default: it costs more than the rest of the certificate (docs/certificates.md).
+  bool certify_saturated = false;
 
   // The numeric members with their valid ranges (engine/options.h), and the first violated
   // constraint: a range, scan_step <= scan_max, at most 1e6 scan points per side.
@@ -141,6 +145,10 @@ struct RoaHint {
 
 RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                    const RoaOptions& ropt, const RoaHint* hint = nullptr);
+
+// The loop's certified interval as `ropt` asks for it (certify_extend_steps,
+// certify_saturated; certify itself is the caller's test): the one find_roa reports.
+std::optional<CertifiedInterval> certified_interval(const ClosedLoop& loop, const RoaOptions& ropt);
 
 // The options of one classifying run under ropt: with extend_undecided (and early stop),
 // the horizon extend_factor^extend_max × iopt's. A run ends at its first stop event or at

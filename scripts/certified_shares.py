@@ -4,7 +4,8 @@
 Runs build/release/bench/roasweep_certified_share on the point sets of Figs. 5-7 and the
 shipped em/ce152 sweeps (or reads its saved tables) and prints, per system, the share of
 ROA' covered by the invariant ellipsoid alone and by the ellipsoid extended by validated
-integration, for each side (L = x_L, H = x_H).
+integration, for each side (L = x_L, H = x_H); then the ellipsoid without and with the
+saturated loop's candidates ([roa] certify_saturated) and that option's cost.
 
   scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [TABLE ...]
 
@@ -48,7 +49,7 @@ def parse(lines):
         label = cells[0]
         roa = INTERVAL.search(cells[2]) if len(cells) > 4 else None
         if roa is None:
-            rows.append((label, None, None, None))
+            rows.append((label, None, None, None, None))
             continue
         xl, xh = float(roa.group(1)), float(roa.group(2))
 
@@ -65,7 +66,10 @@ def parse(lines):
                 return 0.0
 
         times = [seconds(c) for c in cells[5:8]] if len(cells) >= 8 else [0.0, 0.0, 0.0]
-        rows.append((label, shares(cells[3]), shares(cells[4]), times))
+        # with the saturated loop's candidates (certify_saturated): its interval and time
+        sat = shares(cells[8]) if len(cells) >= 10 else None
+        times.append(seconds(cells[9]) if len(cells) >= 10 else 0.0)
+        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat))
     return rows
 
 
@@ -108,6 +112,22 @@ def main():
         cost = lambda v: "%.2f / %.2f" % (statistics.median(v), max(v)) if v else "n/a"
         print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols),
                                          cost(ratio(1)), cost(ratio(2))))
+    # The ellipsoid without and with the saturated loop's candidates ([roa] certify_saturated),
+    # and the option's cost: its certificate's time, and the time it adds, per point time.
+    print()
+    print("| system | points | ellipsoid L (min / median / max) | ellipsoid H | with saturated L | with saturated H "
+          "| its time / point time (median / max) | added time / point time (median / max) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, rows in groups.items():
+        ok = [r for r in rows if r[1] is not None and r[4] is not None]
+        if not ok:
+            continue
+        cols = [[r[1][0] for r in ok], [r[1][1] for r in ok], [r[4][0] for r in ok], [r[4][1] for r in ok]]
+        cost = lambda v: "%.2f / %.2f" % (statistics.median(v), max(v)) if v else "n/a"
+        full = [r[3][3] / r[3][0] for r in ok if r[3][0] > 0]
+        added = [(r[3][3] - r[3][1]) / r[3][0] for r in ok if r[3][0] > 0]
+        print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols),
+                                         cost(full), cost(added)))
 
 
 if __name__ == "__main__":

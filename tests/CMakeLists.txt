@@ -17,6 +17,7 @@ set(roasweep_test_sources
   test_cell_sweep.cpp
   test_ce152.cpp
   test_certified.cpp
+  test_certified_saturated.cpp
   test_cli_roa.cpp
   test_config.cpp
   test_design.cpp
@@ -35,6 +36,7 @@ set(roasweep_test_sources
   test_regress.cpp
   test_results_format.cpp
   test_scheduler.cpp
+  test_saturated_lmi.cpp
   test_schema.cpp
   test_shard.cpp
   test_simulate_cli.cpp

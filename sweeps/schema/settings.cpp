@@ -206,6 +206,12 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
   cells.simulate = false;
   cells.sweep_only = true;
   rows.push_back(cells);
+  rows.push_back(bool_row("roa", "certify_saturated", "roa.certify_saturated", &RoaOptions::certify_saturated,
+                          in_roa,
+                          "with certify: also try invariant ellipsoids of the saturated loop (pm_levitation: "
+                          "Hu-Lin sector, docs/certificates.md), keeping per side the larger proven bound; "
+                          "larger intervals in the light media, at a cost measured there (off: the "
+                          "unsaturated certificate alone)"));
   rows.push_back(bool_row("roa", "extend_undecided", "roa.extend_undecided", &RoaOptions::extend_undecided,
                           in_roa,
                           "re-run a run still undecided at the horizon with 4x the horizon, at most twice "
