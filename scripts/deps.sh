@@ -3,7 +3,7 @@
 # test.sh, reproduce.sh, nightly.sh. Needs root (or sudo) when something is missing.
 set -euo pipefail
 ROASWEEP_PACKAGES=(
-  g++ cmake make pkg-config git lld
+  g++ cmake ninja-build make pkg-config git lld
   libeigen3-dev libsundials-dev libhdf5-dev hdf5-tools zlib1g-dev libboost-math-dev
   googletest libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   python3 python3-h5py python3-matplotlib python3-numpy

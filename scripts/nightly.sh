@@ -33,7 +33,7 @@ ms() { echo $(( $(date +%s%N) / 1000000 )); }
 secs() { local d=$(( $(ms) - $1 )); printf '%d.%01d' $((d / 1000)) $(((d % 1000) / 100)); }
 start=$(ms)
 ./scripts/deps.sh
-cmake --preset release >/dev/null
+./scripts/configure.sh release
 cmake --build --preset release -j "$(nproc)" --target roasweep >/dev/null
 bin=build/release/sweeps/roasweep
 py=/usr/bin/python3   # Debian's python3 with matplotlib (not a pyenv on PATH)

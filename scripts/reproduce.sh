@@ -21,7 +21,7 @@ ms() { echo $(( $(date +%s%N) / 1000000 )); }
 secs() { local d=$(( $(ms) - $1 )); printf '%d.%01d' $((d / 1000)) $(((d % 1000) / 100)); }
 start=$(ms)
 ./scripts/deps.sh
-cmake --preset release >/dev/null
+./scripts/configure.sh release
 # The CLI, and the Python module roasweep._core when the build has it (ROASWEEP_PYTHON, on
 # when pybind11 and python3-dev are installed: scripts/deps.sh installs them).
 targets=(roasweep)
