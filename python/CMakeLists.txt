@@ -19,6 +19,7 @@ set_target_properties(roasweep_python_core PROPERTIES
 target_link_libraries(roasweep_python_core PRIVATE roasweep_sweeps)
 
 if(ROASWEEP_BUILD_TESTS)
+  add_dependencies(roasweep_suite roasweep_python_core)
   # pytest (Debian python3-pytest) on each test file; the tests that need the CLI find it in
   # ROASWEEP_BINARY. No cache or bytecode is written into the source tree.
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)

@@ -10,6 +10,11 @@
 # helpers of two test files (in their anonymous namespaces) must not share a name.
 include(GoogleTest)
 
+# roasweep_suite: every program ctest runs (the test executables, the roasweep CLI and, with
+# ROASWEEP_PYTHON, the Python module), without the benchmarks; scripts/test.sh builds this.
+add_custom_target(roasweep_suite)
+add_dependencies(roasweep_suite roasweep)
+
 set(roasweep_test_sources
   test_analysis.cpp
   test_bad_data.cpp
@@ -95,6 +100,7 @@ function(roasweep_test_executable name)
     target_precompile_headers(${name} REUSE_FROM roasweep_tests)  # same flags: one .gch
   endif()
   add_dependencies(${name} roasweep)
+  add_dependencies(roasweep_suite ${name})
   set(props TIMEOUT ${arg_TIMEOUT})
   if(arg_LABELS)
     list(APPEND props LABELS ${arg_LABELS})
