@@ -89,6 +89,12 @@ function(roasweep_test_executable name)
     # compile time and would check the tests' own arithmetic. The libraries and the roasweep CLI the
     # tests run keep both (top-level CMakeLists.txt).
     target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
+    if(NOT name MATCHES "^test_(alloc|fast_paths)$")
+      # and -Og instead of the pass's -O1: what runs long is the instrumented library code
+      # they call; their own compile time falls by a fifth (tests/test_pm_model.cpp 11.9
+      # against 9.5 CPU seconds). The allocation-counting and fast-path programs keep -O1.
+      target_compile_options(${name} PRIVATE -Og)
+    endif()
   endif()
   target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
