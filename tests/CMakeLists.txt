@@ -91,8 +91,8 @@ function(roasweep_test_executable name)
     target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
     if(NOT name MATCHES "^test_(alloc|fast_paths)$")
       # and -Og instead of the pass's -O1: what runs long is the instrumented library code
-      # they call; their own compile time falls by a fifth (tests/test_pm_model.cpp 11.9
-      # against 9.5 CPU seconds). The allocation-counting and fast-path programs keep -O1.
+      # they call; their own compile time falls by a fifth (tests/test_pm_model.cpp without
+      # the precompiled header: 11.9 against 9.5 CPU seconds). The allocation-counting and fast-path programs keep -O1.
       target_compile_options(${name} PRIVATE -Og)
     endif()
   endif()
