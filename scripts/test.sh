@@ -36,15 +36,16 @@ phase() {  # phase NAME COMMAND...: runs the command, records its wall time and 
 start=$(date +%s%N)
 ./scripts/configure.sh release
 phase "build release" cmake --build --preset release -j "$jobs" --target roasweep_suite
-# The benchmarks (bench/), which no test runs, are built beside the Release ctest (one job,
-# nice 10): they fill the CPU its tests leave idle (waiting on child processes, signals,
-# files) instead of delaying the tests; a compile error in them fails test.sh all the same.
+# The benchmarks (bench/), which no test runs, are built beside the Release ctest at nice 10:
+# they take the CPU its tests leave idle (waiting on child processes, signals, files), yield
+# it to the tests otherwise, and use both cores once the tests are done; a compile error in
+# them fails test.sh all the same.
 bench_log=build/release/bench_build.log
 bench_cpu=build/release/bench_build.cpu  # its CPU ticks: the shell reaps it whenever it ends
 rm -f "$bench_cpu"
 (
   rc=0
-  nice -n 10 ninja -C build/release -j 1 all >"$bench_log" 2>&1 || rc=$?
+  nice -n 10 ninja -C build/release -j "$jobs" all >"$bench_log" 2>&1 || rc=$?
   child_cpu "$BASHPID" >"$bench_cpu"
   exit $rc
 ) &
