@@ -10,6 +10,11 @@
 # helpers of two test files (in their anonymous namespaces) must not share a name.
 include(GoogleTest)
 
+# roasweep_suite: every program ctest runs (the test executables, the roasweep CLI and, with
+# ROASWEEP_PYTHON, the Python module), without the benchmarks; scripts/test.sh builds this.
+add_custom_target(roasweep_suite)
+add_dependencies(roasweep_suite roasweep)
+
 set(roasweep_test_sources
   test_analysis.cpp
   test_bad_data.cpp
@@ -87,6 +92,12 @@ function(roasweep_test_executable name)
     # compile time and would check the tests' own arithmetic. The libraries and the roasweep CLI the
     # tests run keep both (top-level CMakeLists.txt).
     target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
+    if(NOT name MATCHES "^test_(alloc|fast_paths)$")
+      # and -Og instead of the pass's -O1: what runs long is the instrumented library code
+      # they call; their own compile time falls by a fifth (tests/test_pm_model.cpp without
+      # the precompiled header: 11.9 against 9.5 CPU seconds). The allocation-counting and fast-path programs keep -O1.
+      target_compile_options(${name} PRIVATE -Og)
+    endif()
   endif()
   target_link_libraries(${name} PRIVATE roasweep_sweeps GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -98,6 +109,7 @@ function(roasweep_test_executable name)
     target_precompile_headers(${name} REUSE_FROM roasweep_tests)  # same flags: one .gch
   endif()
   add_dependencies(${name} roasweep)
+  add_dependencies(roasweep_suite ${name})
   set(props TIMEOUT ${arg_TIMEOUT})
   if(arg_LABELS)
     list(APPEND props LABELS ${arg_LABELS})
