@@ -2,9 +2,11 @@
 // (docs/certificates.md): per point the optimised tuning, ROA', the certified interval of
 // the invariant ellipsoid and the one extended by validated integration, with their costs.
 //
-//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps]
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover]
 //
-// `steps`: the validated-step budget per side of the extension (default 400000). Points:
+// `steps`: the validated-step budget per side of the extension (default 400000). `cover`:
+// the ellipsoid and its extension by the models' cover proof (RoaOptions::certify_cover,
+// ClosedLoop::certified_interval_cover) instead of the default one. Points:
 // Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
 // 6 magnet scales; em/ce152 at every point of their shipped sweeps (sweeps/configs). The
 // configs' settings (β range, settling limit, tol); no sensitivity (it does not change ROA').
@@ -27,6 +29,8 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+bool g_cover = false;
+
 void point(const std::string& label, const std::string& model, const ParamValues& v, long steps,
            double beta_lo = 1e-10) {
   const ModelSpec& spec = find_model(model);
@@ -47,10 +51,10 @@ void point(const std::string& label, const std::string& model, const ParamValues
   const auto sys = spec.build(v, rb::data());
   const auto loop = sys->close(r.tuning);
   const double t1 = now();
-  const auto ci = loop->certified_interval();
+  const auto ci = g_cover ? loop->certified_interval_cover(0) : loop->certified_interval();
   const double t_cert = now() - t1;
   double elo = NAN, ehi = NAN, t_ext = 0;
-  if (const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get()); pl && ci && steps > 0) {
+  if (const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get()); pl && ci && steps > 0 && !g_cover) {
     pm::FlCertifier::ExtendOptions eo;
     eo.max_steps = steps;
     const double stroke = pl->plant().p.stroke_m > 0 ? pl->plant().p.stroke_m : INFINITY;
@@ -60,7 +64,7 @@ void point(const std::string& label, const std::string& model, const ParamValues
     if (ex) elo = ex->low, ehi = ex->high;
   } else if (ci && steps > 0) {
     const double t2 = now();
-    const auto ex = loop->certified_interval_extended(steps);
+    const auto ex = g_cover ? loop->certified_interval_cover(steps) : loop->certified_interval_extended(steps);
     t_ext = now() - t2;
     if (ex) elo = ex->low, ehi = ex->high;
   }
@@ -80,6 +84,7 @@ void point(const std::string& label, const std::string& model, const ParamValues
 int main(int argc, char** argv) {
   const std::string set = argc > 1 ? argv[1] : "fig5";
   const long steps = argc > 2 ? std::atol(argv[2]) : 400000;
+  g_cover = argc > 3 && std::string(argv[3]) == "cover";
   std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
   const ModelSpec& pm = find_model("pm_levitation");

@@ -107,6 +107,12 @@ class ClosedLoop {
   virtual std::optional<CertifiedInterval> certified_interval_extended(long /*max_steps*/) const {
     return certified_interval();
   }
+  // With RoaOptions::certify_cover: the model's more expensive proof of a certified interval
+  // (a box cover instead of a norm bound, a designed Lyapunov matrix), extended as
+  // certified_interval_extended when extend_steps > 0; by default that one.
+  virtual std::optional<CertifiedInterval> certified_interval_cover(long extend_steps) const {
+    return extend_steps > 0 ? certified_interval_extended(extend_steps) : certified_interval();
+  }
 
   // Named signals along a trajectory, for `roasweep simulate --out`.
   virtual std::vector<std::string> state_names() const;

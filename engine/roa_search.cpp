@@ -130,8 +130,9 @@ RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOp
   RoaResult r;
   RoaOptions o = ropt;
   if (ropt.certify && !hint) {
-    r.certified = ropt.certify_extend_steps > 0 ? loop.certified_interval_extended(ropt.certify_extend_steps)
-                                                : loop.certified_interval();
+    r.certified = ropt.certify_cover            ? loop.certified_interval_cover(ropt.certify_extend_steps)
+                  : ropt.certify_extend_steps > 0 ? loop.certified_interval_extended(ropt.certify_extend_steps)
+                                                  : loop.certified_interval();
     if (r.certified) {
       o.start_low = std::max(o.start_low, r.certified->low);
       o.start_high = std::max(o.start_high, r.certified->high);

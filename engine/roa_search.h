@@ -55,6 +55,9 @@ struct RoaOptions {
   // With certify: extend the certified interval by validated integration, at most this many
   // validated steps per side (ClosedLoop::certified_interval_extended); 0: no extension.
   long certify_extend_steps = 0;
+  // With certify: the model's cover proof (ClosedLoop::certified_interval_cover; the em
+  // models: a designed Lyapunov matrix and a cover of directions, 1-3 s per loop).
+  bool certify_cover = false;
 
   // The numeric members with their valid ranges (engine/options.h), and the first violated
   // constraint: a range, scan_step <= scan_max, at most 1e6 scan points per side.

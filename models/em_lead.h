@@ -133,9 +133,18 @@ class LeadLoop final : public ClosedLoop {
   // lies inside the valid range and the drive stays unsaturated: runs from there reach the
   // converged set. Computed on the first call.
   std::optional<CertifiedInterval> certified_interval() const override;
+  // The proof of one level c of certified_interval() (E_c admissible and V̇ < 0 on
+  // {level ≤ V ≤ c}, the norm bound or the cover of directions): false when refused.
+  bool prove_certified_level(double c) const;
   // Extended outward by validated integration of the nonlinear loop (drive saturation
   // included) until inside E_c of certified_interval() (engine/validated_flow.h).
   std::optional<CertifiedInterval> certified_interval_extended(long max_steps) const override;
+  // The opt-in proof (RoaOptions::certify_cover, docs/models.md §5): a Lyapunov matrix chosen
+  // among designs (Ã + αI)ᵀP + P(Ã + αI) = −W by sampling V̇, and V̇ < 0 on {eps ≤ V ≤ c}
+  // proven by the norm bound or a cover of directions (validated::prove_annulus_decrease);
+  // the larger of its interval and that of P_ itself by the same proof. Extended by
+  // validated integration from its E_c when extend_steps > 0. About 1-3 s per loop.
+  std::optional<CertifiedInterval> certified_interval_cover(long extend_steps) const override;
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
@@ -165,6 +174,13 @@ class LeadLoop final : public ClosedLoop {
   mutable std::mutex ext_mutex_;
   mutable long ext_steps_ = -1;
   mutable std::optional<CertifiedInterval> ext_;
+  mutable std::once_flag cover_once_;
+  mutable std::optional<CertifiedInterval> cover_;  // certified_interval_cover()
+  mutable Mat4 cover_P_;                            // its Lyapunov matrix
+  mutable long cover_ext_steps_ = -1;
+  mutable std::optional<CertifiedInterval> cover_ext_;
+  // `base` (level_low of the Lyapunov matrix cert_P) extended by validated integration.
+  std::optional<CertifiedInterval> extend(const CertifiedInterval& base, const Mat4& cert_P, long max_steps) const;
   double level_ = 0.0;
   double stiffness_ = 0.0;
 };

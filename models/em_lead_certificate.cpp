@@ -10,9 +10,11 @@
 #include <sstream>
 #include <utility>
 
+#include "engine/care.h"
 #include "engine/interval.h"
 #include "engine/text.h"
 #include "engine/validated.h"
+#include "engine/validated_annulus_cover.h"
 #include "engine/validated_flow.h"
 #include "models/em_lead.h"
 
@@ -248,49 +250,192 @@ bool LeadLoop::prove_converged_set(double level) const {
   return ab && ab->decreasing(cs, K);
 }
 
+namespace {
+
+// The certified level's proof for one Lyapunov matrix (docs/models.md §5): V = zᵀPz in the
+// converged set's scaled coordinates, eps the inner level ({V ≤ eps} inside the converged
+// set). prove(c): E_c inside the valid range, away from the coils, the linear drive voltage
+// within its limits, and V̇ < 0 on {eps ≤ V ≤ c}: first by the norm bound
+// (validated::annulus_bound), then by the cover of directions
+// (validated::prove_annulus_decrease).
+class LevelProver {
+ public:
+  LevelProver(const LeadLoop& loop, const Lead& lead, const Drive& drive, double sign, const Vec4& sc,
+              const Mat4& Pm, double eps, bool cover)
+      : loop_(loop), P_(loop.plant()), drive_(drive), sc_(sc), eps_(eps), cover_(cover) {
+    const Plant& P = P_;
+    xe_ = Interval(P.set_point_m);
+    ie_ = Interval(P.i_e);
+    const Interval R(P.resistance_ohm), L(P.inductance_h);
+    const Interval k(lead.gain_v_per_m), zz(lead.zero_per_s), pp(lead.pole_per_s), sg(sign);
+    // Jacobian at the nominal equilibrium (x_e, 0, i_e, 0) of δ = (δx, δẋ, δi, ξ), in z.
+    const auto [a1, a3] = ball_accel_gradient(P, xe_, ie_);
+    Mz_ = scaled_matrix(lead_jacobian(P, lead, sign, a1, a3), sc);
+    cert_ = validated::prove_lyapunov(Mz_, Pm);
+    if (!cert_) return;
+    // f at the nominal equilibrium (≈ 0: rounding of i_e and v_e), in z.
+    f0_ = {Interval(0.0), ball_accel(P, xe_, ie_) / Interval(sc(1)), (Interval(P.v_e) - R * ie_) / L / Interval(sc(2)),
+           Interval(0.0)};
+    v_margin_ = std::min(drive.v_max_v - P.v_e, P.v_e - drive.v_min_v);
+    ell_ = {-(sg * k) * Interval(sc(0)), Interval(0.0), Interval(0.0), -(sg * k * (zz - pp)) * Interval(sc(3))};
+    ab_ = validated::annulus_bound(*cert_, Mz_, f0_);
+  }
+  const std::optional<validated::LyapunovCertificate>& cert() const { return cert_; }
+  bool limited() const { return std::isfinite(v_margin_); }
+  long pieces = 0;  // pieces tested by the covers so far
+  int covers = 0;   // covers run
+
+  // The remainder of ẍ/S_1 along a ray from the nominal equilibrium: for z = t y,
+  // R_1(t y)/t = t ½ δᵀHδ/S_1 with δ = (S_0 y_0, S_2 y_2) and H the Hessian of the ball
+  // acceleration enclosed over the hull of the segments from 0 (x, i in the box of the cone
+  // piece); the other components are linear (the drive unsaturated on E_c, checked first).
+  bool remainder(std::span<const Interval> y, const Interval& t, Interval* r) const {
+    const Plant& P = P_;
+    const Interval cB(P.cB_m3_per_s2_a2), sA(P.sA_m3_per_s2), pA(P.pA_m), pB(P.pB_m);
+    const bool hasA = P.sA_m3_per_s2 != 0.0;
+    const Interval seg(0.0, t.hi);
+    const Interval dx = Interval(sc_(0)) * y[0], di = Interval(sc_(2)) * y[2];
+    const Interval X = xe_ + seg * dx, I = ie_ + seg * di;
+    const Interval dB = X - pB;
+    if (dB.contains_zero() || (hasA && (X - pA).contains_zero())) return false;
+    Interval hxx = Interval(6.0) * cB * sqr(I) / sqr(sqr(dB));
+    if (hasA) hxx += Interval(6.0) * sA / sqr(sqr(X - pA));
+    const Interval hxi = Interval(-4.0) * cB * I / (sqr(dB) * dB);
+    const Interval hii = Interval(2.0) * cB / sqr(dB);
+    const Interval form = hxx * sqr(dx) + Interval(2.0) * hxi * dx * di + hii * sqr(di);
+    r[0] = r[2] = r[3] = Interval(0.0);
+    r[1] = t * Interval(0.5) * form / Interval(sc_(1));
+    return true;
+  }
+
+  bool operator()(double c) {
+    if (!cert_ || !(c >= eps_) || !(eps_ > 0)) return false;
+    const Plant& P = P_;
+    const BoxHalfWidths w = box_half_widths(*cert_, c, sc_);
+    const Interval X = xe_ + Interval(-w.x, w.x);
+    const Interval I = ie_ + Interval(-w.i, w.i);
+    if (!positions_admissible(P, X)) return false;
+    if (limited() && !(cert_->bound(cert_->in_eta(ell_), c) < v_margin_)) return false;
+    // first the cheap norm bound: |r_v| ≤ K_1 |z| from the Hessian of the ball acceleration on the box
+    const double K[4] = {0.0, remainder_bound(P, X, I, w, sc_), 0.0, 0.0};
+    if (ab_ && ab_->decreasing(eps_, K)) return true;
+    if (!cover_ || !(c > eps_)) return false;
+    // then the cover of directions; V̇ at sample points (floating point) only to stop early
+    const validated::PointDerivative vdot = [this](const double* z) {
+      const double s[4] = {P_.set_point_m + z[0] * sc_(0), z[1] * sc_(1), P_.i_e + z[2] * sc_(2), z[3] * sc_(3)};
+      double f[4];
+      loop_.rhs(s, f);
+      const Vec4 zz = Eigen::Map<const Vec4>(z), fz = Eigen::Map<const Vec4>(f).cwiseQuotient(sc_);
+      return 2.0 * zz.dot(cert_->P * fz);
+    };
+    const auto cr = validated::prove_annulus_decrease(
+        *cert_, Mz_, f0_, eps_, c,
+        [this](std::span<const Interval> y, const Interval& t, Interval* r) { return remainder(y, t, r); }, {},
+        vdot);
+    pieces += cr.tested;
+    ++covers;
+    return cr.proven;
+  }
+
+ private:
+  const LeadLoop& loop_;
+  const Plant& P_;
+  Drive drive_;
+  Vec4 sc_;
+  double eps_;
+  bool cover_;
+  Interval xe_, ie_;
+  IMat Mz_;
+  std::optional<validated::LyapunovCertificate> cert_;
+  std::array<Interval, 4> f0_, ell_;
+  double v_margin_ = 0.0;
+  std::optional<validated::AnnulusBound> ab_;
+};
+
+// The design step of a Lyapunov matrix for the certified level (floating point, never a
+// proof): candidates P solving (Ã + αI)ᵀP + P(Ã + αI) = −W for a few decay rates α and
+// diagonal weights W, each scored by the extent along the line, S_0 √(c/P_00), of its
+// largest level c at which V̇ < 0 at sampled points of the boundary of E_c (rays through a
+// lattice of the cube's faces in the whitened coordinates) and E_c keeps within the valid
+// range and the drive's limits. The best candidate is then proven (LevelProver).
+struct Candidate {
+  Mat4 P;
+  double level = 0.0;   // sampled estimate
+  double extent = 0.0;  // S_0 √(level/P_00)
+};
+
+Candidate sampled_candidate(const LeadLoop& loop, const Vec4& sc, const Mat4& P, double c_lo, double room,
+                            const Eigen::Matrix<double, 1, 4>& ell_t, double v_margin) {
+  Candidate cand;
+  cand.P = P;
+  const Eigen::LLT<Mat4> llt(P);
+  if (llt.info() != Eigen::Success) return cand;
+  const Mat4 T = Mat4(llt.matrixL()).inverse().transpose();
+  const Mat4 Pinv = P.inverse();
+  const double bx = sc(0) * std::sqrt(Pinv(0, 0));  // extent along x of E_1
+  double best = (room / bx) * (room / bx);
+  if (std::isfinite(v_margin)) best = std::min(best, v_margin * v_margin / (ell_t * Pinv * ell_t.transpose())(0, 0));
+  const Plant& pl = loop.plant();
+  auto vdot = [&](const Vec4& z) {
+    const double s[4] = {pl.set_point_m + z(0) * sc(0), z(1) * sc(1), pl.i_e + z(2) * sc(2), z(3) * sc(3)};
+    double f[4];
+    loop.rhs(s, f);
+    return 2.0 * z.dot(P * Eigen::Map<const Vec4>(f).cwiseQuotient(sc));
+  };
+  constexpr int kGrid = 5;
+  for (int face = 0; face < 8 && best > c_lo; ++face)
+    for (int a = 0; a < kGrid * kGrid * kGrid; ++a) {
+      Vec4 u;
+      int rest = a;
+      for (int i = 0, j = 0; i < 4; ++i) {
+        if (i == face / 2) {
+          u(i) = face % 2 ? -1.0 : 1.0;
+          continue;
+        }
+        u(i) = -1.0 + 2.0 * (rest % kGrid) / (kGrid - 1);
+        rest /= kGrid;
+        ++j;
+      }
+      Vec4 y = T * u;
+      y /= std::sqrt(y.dot(P * y));  // V(y) = 1
+      for (double c = c_lo; c < best; c *= 1.2)
+        if (!(vdot(std::sqrt(c) * y) < 0)) {
+          best = c / 1.2;
+          break;
+        }
+    }
+  cand.level = best;
+  cand.extent = sc(0) * std::sqrt(std::max(best, 0.0) / P(0, 0));
+  return cand;
+}
+
+}  // namespace
+
+bool LeadLoop::prove_certified_level(double c) const {
+  if (!(level_ > 0)) return false;
+  LevelProver prove(*this, lead_, drive_, sign_, scale_, P_, level_, true);
+  return prove(c);
+}
+
 std::optional<CertifiedInterval> LeadLoop::certified_interval() const {
   std::call_once(cert_once_, [this] {
     if (!(level_ > 0)) return;
     const Plant& P = plant_;
-    const Interval xe(P.set_point_m), ie(P.i_e), R(P.resistance_ohm), L(P.inductance_h);
-    const Interval k(lead_.gain_v_per_m), zz(lead_.zero_per_s), pp(lead_.pole_per_s), sg(sign_);
-    // Jacobian at the nominal equilibrium (x_e, 0, i_e, 0) of δ = (δx, δẋ, δi, ξ).
-    const auto [a1, a3] = ball_accel_gradient(P, xe, ie);
-    const IMat M = lead_jacobian(P, lead_, sign_, a1, a3);
+    const Vec4 sc = scale_;
     // Certificate coordinates: the converged-set certificate's own, z = S⁻¹δ with S =
     // scale_ and V = zᵀP_z (ÃᵀP_ + P_Ã = −I): its sublevel set {V ≤ level_} is the
-    // converged set, so eps = level_. (Trajectory-balanced scalings and ellipsoids designed
-    // thin along δx, δi were tried and certify no more: docs/models.md.)
-    const Vec4 sc = scale_;
-    const IMat Mz = scaled_matrix(M, sc);
-    const auto cert = validated::prove_lyapunov(Mz, P_);
+    // converged set, so eps = level_. V̇ < 0 by the norm bound only (the cover of
+    // directions and a designed P: certified_interval_cover).
+    LevelProver prove(*this, lead_, drive_, sign_, sc, P_, level_, false);
+    const auto& cert = prove.cert();
     if (!cert) return;
-    const double eps = level_;
-    // f at the nominal equilibrium (≈ 0: rounding of i_e and v_e), in z.
-    const std::array<Interval, 4> f0 = {Interval(0.0), ball_accel(P, xe, ie) / Interval(sc(1)),
-                                        (Interval(P.v_e) - R * ie) / L / Interval(sc(2)),
-                                        Interval(0.0)};
-    const double v_margin = std::min(drive_.v_max_v - P.v_e, P.v_e - drive_.v_min_v);
-    const std::array<Interval, 4> ell = {-(sg * k) * Interval(sc(0)), Interval(0.0), Interval(0.0),
-                                         -(sg * k * (zz - pp)) * Interval(sc(3))};
-    const auto ab = validated::annulus_bound(*cert, Mz, f0);
-    auto prove = [&](double c) {
-      const BoxHalfWidths w = box_half_widths(*cert, c, sc);
-      const Interval X = xe + Interval(-w.x, w.x);
-      const Interval I = ie + Interval(-w.i, w.i);
-      if (!positions_admissible(P, X)) return false;
-      if (std::isfinite(v_margin) && !(cert->bound(cert->in_eta(ell), c) < v_margin)) return false;
-      // |r_v| ≤ K_1 |z| from the Hessian of the ball acceleration on the box
-      const double K[4] = {0.0, remainder_bound(P, X, I, w, sc), 0.0, 0.0};
-      return ab && ab->decreasing(std::min(eps, c), K);
-    };
     // Upper end of the search: the level where the box reaches the nearer range bound.
     const double bx1 = cert->bound(cert->in_eta(unit4(0)), 1.0) * sc(0);
     const double room = std::min(P.set_point_m - P.x_low_m, P.x_high_m - P.set_point_m);
     const double c_max = (room / bx1) * (room / bx1);
-    const auto lvl = validated::largest_proven_level(prove, c_max, 4e-3, 80);
+    const auto lvl = validated::largest_proven_level([&](double c) { return prove(c); }, c_max, 4e-3, 80);
     CertifiedInterval ci;
-    if (lvl && lvl->level >= eps && eps > 0) {
+    if (lvl && lvl->level >= level_) {
       // V(d e1) = P11 (d/S1)² ≤ c
       const double d = (Interval(sc(0)) * sqrt(Interval(lvl->level) / Interval(cert->P(0, 0)))).lo;
       ci.low = ci.high = std::max(0.0, d);
@@ -302,7 +447,7 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval() const {
           "V' <= |z|^2 (-lambda_min(Q) + 2 sum |P_i| K_i) + 2 |z| |P f(0)|, |r_i| <= K_i |z| "
           "from the Hessian of the ball acceleration on the box of E_c; {V <= eps} is "
           "the converged set, E_c inside the valid range"
-       << (std::isfinite(v_margin) ? ", drive unsaturated" : "")
+       << (prove.limited() ? ", drive unsaturated" : "")
        << ", proven in outward-rounded interval arithmetic";
     ci.proof = os.str();
     cert_ = ci;
@@ -310,12 +455,118 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval() const {
   return cert_;
 }
 
+std::optional<CertifiedInterval> LeadLoop::certified_interval_cover(long extend_steps) const {
+  std::call_once(cover_once_, [this] {
+    if (!(level_ > 0)) return;
+    const Plant& P = plant_;
+    const Vec4 sc = scale_;
+    // The design step: candidate Lyapunov matrices scored by sampling (sampled_candidate);
+    // the converged set's own P_ (ÃᵀP_ + P_Ã = −I) is the first.
+    const Mat4 S = sc.asDiagonal();
+    const Mat4 At = sc.cwiseInverse().asDiagonal() * closed_loop_matrix() * S;
+    const double sigma = -At.eigenvalues().real().maxCoeff();
+    const double room = std::min(P.set_point_m - P.x_low_m, P.x_high_m - P.set_point_m);
+    Eigen::Matrix<double, 1, 4> ell;  // δv = ell · δ (unsaturated)
+    ell << -sign_ * lead_.gain_v_per_m, 0, 0, -sign_ * lead_.gain_v_per_m * (lead_.zero_per_s - lead_.pole_per_s);
+    const Eigen::Matrix<double, 1, 4> ell_t = ell * S;
+    const double v_margin = std::min(drive_.v_max_v - P.v_e, P.v_e - drive_.v_min_v);
+    std::vector<Candidate> cands{sampled_candidate(*this, sc, P_, level_, room, ell_t, v_margin)};
+    for (double alpha : {0.0, 0.5, 0.8})
+      for (const Vec4& w : {Vec4(1, 1, 1, 1), Vec4(1, 1, 0.01, 1), Vec4(1, 1, 100, 1), Vec4(100, 1, 1, 1),
+                           Vec4(1, 100, 1, 1), Vec4(1, 1, 1, 100), Vec4(0.01, 1, 1, 1)}) {
+        if (alpha == 0.0 && w == Vec4(1, 1, 1, 1)) continue;  // P_ itself
+        Mat4 Pc = lyapunov(At + alpha * sigma * Mat4::Identity(), Mat4(w.asDiagonal()));
+        Pc = 0.5 * (Pc + Pc.transpose());
+        Pc /= Pc.norm();
+        if (!Pc.allFinite()) continue;
+        cands.push_back(sampled_candidate(*this, sc, Pc, 1e-2 * level_, room, ell_t, v_margin));
+      }
+    // the candidates' inner levels: {zᵀP_c z ≤ eps_c} inside the converged set {zᵀP_z ≤ level_}
+    // when P_c − μ P_ ⪰ 0 (proven) and eps_c = μ level_
+    auto inner_level = [&](const Mat4& Pc) {
+      const Eigen::GeneralizedSelfAdjointEigenSolver<Mat4> ges(Pc, P_);
+      const double mu = 0.999 * ges.eigenvalues().minCoeff();
+      if (!(mu > 0)) return 0.0;
+      if (!validated::prove_positive_definite(IMat(Mat(Pc)) - IMat(Mat(mu * P_)))) return 0.0;
+      return (Interval(mu) * Interval(level_)).lo;
+    };
+    std::stable_sort(cands.begin() + 1, cands.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.extent > b.extent; });
+    CertifiedInterval ci;
+    long pieces = 0;
+    int covers = 0;
+    bool limited = false;
+    double best_d = 0.0;
+    const char* which = "";
+    // the best sampled candidate, then (if it proves less) the converged set's own P_
+    const std::vector<const Candidate*> order = cands.size() > 1 && cands[1].extent > cands[0].extent
+                                                    ? std::vector<const Candidate*>{&cands[1], &cands[0]}
+                                                    : std::vector<const Candidate*>{&cands[0]};
+    for (const Candidate* cand : order) {
+      const bool own = cand == &cands.front();
+      const double eps = own ? level_ : inner_level(cand->P);
+      if (!(eps > 0)) continue;
+      const double d_est = cand->extent;
+      if (d_est <= best_d) continue;
+      LevelProver prove(*this, lead_, drive_, sign_, sc, cand->P, eps, true);
+      const auto& cert = prove.cert();
+      if (!cert) continue;
+      // from the sampled level (or, for P_, the level where E_c reaches the nearer range bound)
+      const double bx1 = cert->bound(cert->in_eta(unit4(0)), 1.0) * sc(0);
+      const double c_max = own ? (room / bx1) * (room / bx1) : cand->level;
+      const auto lvl = validated::largest_proven_level([&](double c) { return prove(c); }, c_max, 1e-2, 80);
+      pieces += prove.pieces;
+      covers += prove.covers;
+      limited = prove.limited();
+      if (lvl && lvl->level >= eps) {
+        // V(d e1) = P11 (d/S1)² ≤ c
+        const double d = (Interval(sc(0)) * sqrt(Interval(lvl->level) / Interval(cert->P(0, 0)))).lo;
+        if (d > best_d) {
+          best_d = d;
+          ci.low = ci.high = std::max(0.0, d);
+          ci.level_low = ci.level_high = lvl->level;
+          cover_P_ = cert->P;
+          which = own ? "the converged-set certificate's P (M^T P + P M = -I in scaled coordinates)"
+                      : "P of (M + a I)^T P + P (M + a I) = -W (a design chosen by sampling; its inner level "
+                        "eps = mu level with P - mu P_conv >= 0 proven)";
+        }
+      }
+    }
+    std::ostringstream os;
+    os << "x0 e1 in E_c = {z^T P z <= c}, " << which
+       << ", proven Lyapunov for the linearisation; V' < 0 on {eps <= V <= c} for the "
+          "ODE of the plant and lead compensator with the stored parameters (f = f(0) + M z + R(z), R the "
+          "ball acceleration's Taylor remainder, its Hessian enclosed on the segments from the "
+          "equilibrium), by the norm bound or a cover of directions z = t T u (u on the faces of the cube, "
+          "t in [t_eps, t_c]: centred form of the quadratic part, exact ranges of the linear forms; "
+       << pieces << " pieces in " << covers
+       << " covers); {V <= eps} inside the converged set, E_c inside the valid range away from the coils"
+       << (limited ? ", drive unsaturated" : "") << ", proven in outward-rounded interval arithmetic";
+    ci.proof = os.str();
+    cover_ = ci;
+  });
+  if (!cover_ || extend_steps <= 0) return cover_;
+  const std::lock_guard<std::mutex> lock(ext_mutex_);
+  if (cover_ext_steps_ != extend_steps) {
+    cover_ext_steps_ = extend_steps;
+    cover_ext_ = extend(*cover_, cover_P_, extend_steps);
+  }
+  return cover_ext_;
+}
+
 std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_steps) const {
+  const auto base = certified_interval();
   const std::lock_guard<std::mutex> lock(ext_mutex_);
   if (ext_steps_ == max_steps) return ext_;
   ext_steps_ = max_steps;
-  ext_ = certified_interval();
-  if (!ext_ || !(ext_->level_low > 0) || max_steps <= 0) return ext_;
+  ext_ = base ? extend(*base, P_, max_steps) : base;
+  return ext_;
+}
+
+std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base, const Mat4& cert_P,
+                                                  long max_steps) const {
+  std::optional<CertifiedInterval> ext = base;
+  if (!(ext->level_low > 0) || max_steps <= 0) return ext;
   const Plant& P = plant_;
   const Vec4 sc = scale_;
   const Interval isc[4] = {Interval(sc(0)), Interval(sc(1)), Interval(sc(2)), Interval(sc(3))};
@@ -326,9 +577,9 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) Mz(i, j) = Interval(A(i, j) * sc(j) / sc(i));
   }
-  const auto cert = validated::prove_lyapunov(Mz, P_);  // only T, g are used (extents)
-  if (!cert) return ext_;
-  const double c = ext_->level_low;
+  const auto cert = validated::prove_lyapunov(Mz, cert_P);  // only T, g are used (extents)
+  if (!cert) return ext;
+  const double c = ext->level_low;
   validated::FlowModel fm;
   fm.n = 4;
   fm.f_point = [this, sc](const double* z, double* f) {
@@ -345,7 +596,7 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_
   fo.h = 0.25 / std::max(stiffness_, 1.0);
   fo.t_max = 5.0;
   fo.check_every = 4;
-  double bound[2] = {ext_->low, ext_->high};
+  double bound[2] = {ext->low, ext->high};
   long pieces = 0;
   double t_enter = 0;
   for (int side = 0; side < 2; ++side) {
@@ -362,7 +613,7 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_
       z0(0) = xm / sc(0);
       const std::array<Interval, 4> diff = {(X - Interval(xm)) / isc[0] + (Interval(xm) / isc[0] - Interval(z0(0))),
                                             Interval(0.0), Interval(0.0), Interval(0.0)};
-      const double r0 = validated::p_norm_upper(P_, diff);
+      const double r0 = validated::p_norm_upper(cert_P, diff);
       const auto fr = validated::prove_flow_enters(fm, *cert, c, z0, r0, fo);
       used += std::max<long>(fr.steps, 1);
       if (fr.proven) {
@@ -381,12 +632,12 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_
   os << "; extended by validated integration of the nonlinear loop (drive saturation included; RK4 "
         "reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, inside the "
         "valid range on the tube) until inside E_c: low "
-     << ext_->low * 1e3 << " -> " << bound[0] * 1e3 << " mm, high " << ext_->high * 1e3 << " -> "
+     << ext->low * 1e3 << " -> " << bound[0] * 1e3 << " mm, high " << ext->high * 1e3 << " -> "
      << bound[1] * 1e3 << " mm (" << pieces << " pieces, entry within " << t_enter << " s)";
-  ext_->low = bound[0];
-  ext_->high = bound[1];
-  ext_->proof += os.str();
-  return ext_;
+  ext->low = bound[0];
+  ext->high = bound[1];
+  ext->proof += os.str();
+  return ext;
 }
 
 }  // namespace roasweep::em

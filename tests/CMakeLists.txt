@@ -40,6 +40,7 @@ set(roasweep_test_sources
   test_sweep_runs.cpp
   test_trust.cpp
   test_tuning_search.cpp
+  test_validated_cover.cpp
 )
 
 # The end-to-end reliability tests: many CLI runs (kill/resume rounds, output faults) and a

@@ -1,0 +1,134 @@
+#include "engine/validated_annulus_cover.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace roasweep::validated {
+
+namespace {
+
+// Σ_j A(i, j) x_j over a box x (a linear form: each x_j appears once, so its range is exact
+// up to outward rounding).
+Interval row_dot(const IMat& A, int i, std::span<const Interval> x) {
+  Interval s(0.0);
+  for (int j = 0; j < A.cols; ++j) s += A(i, j) * x[j];
+  return s;
+}
+
+// Upper bound of |(A u_c)_i| r_i summed, times 2: the first-order term of a quadratic form's
+// centred form over a box of radii r around u_c.
+Interval gradient_term(const IMat& A, std::span<const Interval> uc, std::span<const double> r) {
+  Interval s(0.0);
+  for (int i = 0; i < A.rows; ++i)
+    if (r[i] > 0) s += Interval(2.0) * Interval(row_dot(A, i, uc).mag()) * Interval(r[i]);
+  return s;
+}
+
+}  // namespace
+
+AnnulusCoverResult prove_annulus_decrease(const LyapunovCertificate& cert, const IMat& M,
+                                          std::span<const Interval> f0, double eps, double c,
+                                          const RayRemainder& remainder,
+                                          const AnnulusCoverOptions& opt, const PointDerivative& vdot) {
+  AnnulusCoverResult res;
+  const int n = static_cast<int>(cert.P.rows());
+  if (!(eps > 0) || !(c >= eps) || !std::isfinite(c) || M.rows != n || static_cast<int>(f0.size()) != n)
+    return res;
+  const IMat IP(cert.P), IT(cert.T), ITt = transpose(IT);
+  const IMat PT = IP * IT;                                // P y = PT u
+  const IMat Pt = ITt * IP * IT;                          // V(t T u) = t² uᵀ Pt u
+  const IMat Qt = ITt * (transpose(M) * IP + IP * M) * IT;  // yᵀ(MᵀP + PM)y = uᵀ Qt u
+  std::vector<Interval> fl(n, Interval(0.0));             // yᵀP f(0) = fl · u
+  for (int j = 0; j < n; ++j)
+    for (int k = 0; k < n; ++k) fl[j] += PT(k, j) * f0[k];
+
+  struct Piece {
+    std::vector<Interval> u;
+    int fixed;  // the coordinate held at ±1 (the cube face)
+    int depth;
+  };
+  std::vector<Piece> stack;
+  for (int k = n - 1; k >= 0; --k)
+    for (double s : {1.0, -1.0}) {
+      Piece p{std::vector<Interval>(n, Interval(-1.0, 1.0)), k, 0};
+      p.u[k] = Interval(s);
+      stack.push_back(std::move(p));
+    }
+  std::vector<Interval> uc(n), y(n), py(n), r(n);
+  std::vector<double> rad(n);
+  const Interval ieps(eps), ic(c);
+  while (!stack.empty()) {
+    Piece p = std::move(stack.back());
+    stack.pop_back();
+    if (res.tested >= opt.max_pieces) return res;
+    ++res.tested;
+    res.depth = std::max(res.depth, p.depth);
+    for (int i = 0; i < n; ++i) {
+      uc[i] = Interval(p.u[i].mid());
+      rad[i] = i == p.fixed ? 0.0 : std::max(p.u[i].hi - uc[i].lo, uc[i].hi - p.u[i].lo);
+    }
+    // uᵀ Pt u over the piece: the larger of the direct lower bound, the centred form (the
+    // second-order term dᵀ Pt d ≥ 0 dropped) and g |u|² ≥ g (|u|∞ = 1 on a face).
+    const Interval pc = quad_form(Pt, uc, uc);
+    const Interval pg = gradient_term(Pt, uc, rad);
+    Interval d2(0.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) d2 += Interval(Pt(i, j).mag()) * Interval(rad[i]) * Interval(rad[j]);
+    const Interval pd = quad_form(Pt, p.u, p.u);
+    const double v_lo = std::max({pd.lo, (pc - pg).lo, cert.g});
+    const double v_hi = std::min(pd.hi, (pc + pg + d2).hi);
+    bool ok = false;
+    if (v_lo > 0 && std::isfinite(v_hi)) {
+      const double t_hi = sqrt(ic / Interval(v_lo)).hi;
+      const double t_lo = sqrt(ieps / Interval(v_hi)).lo;
+      if (t_lo > t_hi) {
+        ++res.vacuous;  // the cone's points of V ≤ c all have V < eps
+        continue;
+      }
+      const Interval t(t_lo, t_hi);
+      // the quadratic term, centred form (dᵀ Qt d ≤ 0 dropped)
+      const Interval q = quad_form(Qt, uc, uc) + gradient_term(Qt, uc, rad);
+      if (q.hi < 0 && t_lo > 0) {
+        for (int i = 0; i < n; ++i) {
+          y[i] = row_dot(IT, i, p.u);
+          py[i] = row_dot(PT, i, p.u);
+        }
+        if (remainder(y, t, r.data())) {
+          Interval s = q;
+          Interval F(0.0);
+          for (int j = 0; j < n; ++j) F += fl[j] * p.u[j];
+          s += Interval(2.0) * F / t;
+          for (int k = 0; k < n; ++k) s += Interval(2.0) * py[k] * r[k];
+          ok = s.hi < 0;
+        }
+      }
+    }
+    if (ok) continue;
+    if (vdot) {
+      Vec ucm(n);
+      for (int i = 0; i < n; ++i) ucm(i) = uc[i].lo;
+      // the point of the boundary V = c on the ray through the piece's centre
+      const Vec yz = cert.T * ucm;
+      const Vec z = std::sqrt(c / std::max(yz.dot(cert.P * yz), 1e-300)) * yz;
+      if (vdot(z.data()) >= 0) {
+        res.refuted = true;
+        return res;
+      }
+    }
+    if (p.depth >= opt.max_depth) return res;
+    int w = -1;
+    for (int i = 0; i < n; ++i)
+      if (i != p.fixed && (w < 0 || p.u[i].hi - p.u[i].lo > p.u[w].hi - p.u[w].lo)) w = i;
+    const double m = p.u[w].mid();
+    Piece a{p.u, p.fixed, p.depth + 1}, b{std::move(p.u), p.fixed, p.depth + 1};
+    a.u[w].hi = m;
+    b.u[w].lo = m;
+    stack.push_back(std::move(b));
+    stack.push_back(std::move(a));
+  }
+  res.proven = true;
+  return res;
+}
+
+}  // namespace roasweep::validated
