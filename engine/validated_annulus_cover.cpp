@@ -66,7 +66,7 @@ AnnulusCoverResult prove_annulus_decrease(const LyapunovCertificate& cert, const
     res.depth = std::max(res.depth, p.depth);
     for (int i = 0; i < n; ++i) {
       uc[i] = Interval(p.u[i].mid());
-      rad[i] = i == p.fixed ? 0.0 : std::max(p.u[i].hi - uc[i].lo, uc[i].hi - p.u[i].lo);
+      rad[i] = i == p.fixed ? 0.0 : std::max((Interval(p.u[i].hi) - uc[i]).hi, (uc[i] - Interval(p.u[i].lo)).hi);
     }
     // uᵀ Pt u over the piece: the larger of the direct lower bound, the centred form (the
     // second-order term dᵀ Pt d ≥ 0 dropped) and g |u|² ≥ g (|u|∞ = 1 on a face).

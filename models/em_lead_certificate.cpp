@@ -276,7 +276,8 @@ class LevelProver {
     // f at the nominal equilibrium (≈ 0: rounding of i_e and v_e), in z.
     f0_ = {Interval(0.0), ball_accel(P, xe_, ie_) / Interval(sc(1)), (Interval(P.v_e) - R * ie_) / L / Interval(sc(2)),
            Interval(0.0)};
-    v_margin_ = std::min(drive.v_max_v - P.v_e, P.v_e - drive.v_min_v);
+    // rounded down (the old floating-point difference could exceed the exact margin by half an ulp)
+    v_margin_ = std::min((Interval(drive.v_max_v) - Interval(P.v_e)).lo, (Interval(P.v_e) - Interval(drive.v_min_v)).lo);
     ell_ = {-(sg * k) * Interval(sc(0)), Interval(0.0), Interval(0.0), -(sg * k * (zz - pp)) * Interval(sc(3))};
     ab_ = validated::annulus_bound(*cert_, Mz_, f0_);
   }
@@ -487,7 +488,12 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_cover(long extend_
       const Eigen::GeneralizedSelfAdjointEigenSolver<Mat4> ges(Pc, P_);
       const double mu = 0.999 * ges.eigenvalues().minCoeff();
       if (!(mu > 0)) return 0.0;
-      if (!validated::prove_positive_definite(IMat(Mat(Pc)) - IMat(Mat(mu * P_)))) return 0.0;
+      // P_c − μ (P_ + P_ᵀ)/2 (the exact symmetric part of P_: V's form) in interval arithmetic
+      IMat D(4, 4);
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+          D(i, j) = Interval(Pc(i, j)) - Interval(mu) * (Interval(P_(i, j)) + Interval(P_(j, i))) * Interval(0.5);
+      if (!validated::prove_positive_definite(D)) return 0.0;
       return (Interval(mu) * Interval(level_)).lo;
     };
     std::stable_sort(cands.begin() + 1, cands.end(),
