@@ -124,9 +124,18 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
 }
 
 std::optional<CertifiedInterval> certified_interval(const ClosedLoop& loop, const RoaOptions& ropt) {
-  if (ropt.certify_saturated) return loop.certified_interval_saturated(ropt.certify_extend_steps);
-  return ropt.certify_extend_steps > 0 ? loop.certified_interval_extended(ropt.certify_extend_steps)
-                                       : loop.certified_interval();
+  const long steps = ropt.certify_extend_steps;
+  if (!ropt.certify_saturated && !ropt.certify_cover)
+    return steps > 0 ? loop.certified_interval_extended(steps) : loop.certified_interval();
+  // The opt-in proofs (a model implements the ones that serve it; the others fall back to the
+  // default proof): with both asked for, the one whose smaller side is larger.
+  std::optional<CertifiedInterval> best;
+  const auto take = [&best](std::optional<CertifiedInterval> c) {
+    if (c && (!best || std::min(c->low, c->high) > std::min(best->low, best->high))) best = std::move(c);
+  };
+  if (ropt.certify_saturated) take(loop.certified_interval_saturated(steps));
+  if (ropt.certify_cover) take(loop.certified_interval_cover(steps));
+  return best;
 }
 
 RoaResult find_roa(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
