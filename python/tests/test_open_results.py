@@ -206,7 +206,7 @@ def test_not_a_results_file_is_a_value_error(tmp_path):
 
 
 # [roa] certify_cells: one certified interval per cell between adjacent slew rates, per medium.
-CELLS = GRID.replace("tol_mm = 0.05", "tol_mm = 0.05\ncertify_cells = true").replace("[40, 81.62, 160]", "[40, 81.62]")
+CELLS = GRID.replace("\ntol_mm = 0.05\n", "\ntol_mm = 0.05\ncertify_cells = true\n").replace("[40, 81.62, 160]", "[40, 81.62]")
 
 
 def test_the_cell_columns_are_data_variables_equal_to_roa_cell(tmp_path):
@@ -217,7 +217,7 @@ def test_the_cell_columns_are_data_variables_equal_to_roa_cell(tmp_path):
         assert ds[q].dims == ("medium", "slew_rate"), q
     assert ds.cell_x_L_certified.attrs["units"] == "m" and ds.cell_lo.attrs["units"] == "m/s"
     assert ds.cell_status.attrs["legend"] == "0 proven, 1 refused, 2 not_applicable"
-    for medium in ("vacuum", "olive_oil"):
+    for medium in ("vacuum", "soybean_oil"):
         at = ds.sel(medium=medium)
         low = at.cell_x_L_certified.sel(slew_rate=0.04, method="nearest")
         assert np.isnan(float(low)) and int(at.cell_status.sel(slew_rate=0.04, method="nearest")) == 2
