@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/barrier_step.h"
 #include "engine/care.h"
 
 namespace roasweep::validated {
@@ -168,19 +169,8 @@ class BarrierSdp {
       const double dec = -g.dot(dx);  // Newton decrement squared
       if (!(dec >= 0)) return false;
       if (dec < 1e-7) return true;
-      double step = 1.0;
-      bool moved = false;
-      for (int ls = 0; ls < 60; ++ls, step *= 0.5) {
-        const XVec xn = x + step * dx;
-        const double fn = value(xn, t);
-        if (fn <= f - 0.25 * step * dec) {
-          x = xn;
-          f = fn;
-          moved = true;
-          break;
-        }
-      }
-      if (!moved) return true;  // no progress possible at this precision
+      if (!barrier::backtrack(x, f, dx, dec, [&](const auto& xn) { return value(xn, t); }))
+        return true;  // no progress possible at this precision
     }
     return true;
   }
