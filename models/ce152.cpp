@@ -272,6 +272,7 @@ LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   const Mat3 At = scaled_closed_loop(stable);
   const Mat3 S = scale_.asDiagonal();
   if (!stable) {
+    P_ = Mat3::Zero();  // no Lyapunov matrix: every proof refuses
     level_ = -1;
     return;
   }
@@ -325,7 +326,17 @@ LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
     const double M = pe2 * R2 / s2 + pe3 * R3 / s3;
     return std::sqrt(c / lam_min) <= 0.25 / M;
   };
-  level_ = largest_holding(feasible, 1e-24, 1e4, 60);
+  // The estimate is floating point; the converged set used is the largest level at or below
+  // it that prove_converged_set proves (none: no converged set, ROA' = 0).
+  const double guess = largest_holding(feasible, 1e-24, 1e4, 60);
+  level_ = -1.0;
+  for (int k = 0; k < 40 && guess > 0; ++k) {
+    const double c = std::ldexp(guess, -k);
+    if (prove_converged_set(c)) {
+      level_ = c;
+      break;
+    }
+  }
 }
 
 double LqrLoop::control(const double* s) const {
@@ -378,9 +389,10 @@ std::string LqrLoop::describe_convergence() const {
   std::ostringstream os;
   os << "z^T P z <= " << level_ << ", z = (x - x_e, v, i - i_e) ./ (" << scale_(0) << ", " << scale_(1)
      << ", " << scale_(2)
-     << ") and A~^T P + P A~ = -I: an invariant ellipsoid on which V decreases along the nonlinear "
-        "loop (second-order remainders bounded on the ellipsoid's box), inside half the device "
-        "range, amplifier unsaturated";
+     << ") and A~^T P + P A~ = -I: inside the basin of an enclosed equilibrium z*, proven in "
+        "outward-rounded interval arithmetic (V about z* decreases along the nonlinear loop, its "
+        "remainders bounded on the box of the set), inside the device range with i > 0, amplifier "
+        "unsaturated";
   return os.str();
 }
 

@@ -201,11 +201,11 @@ class FlLqrLoop final : public Ce152Loop {
 };
 
 // Plain LQR, u = sat(u_e − K δ), δ = (x − x_e, v, i − i_e), on the nonlinear plant.
-// Certificate: Lyapunov ellipsoid of A − BK (scaled), with the second-order remainders of
-// v̇ and di/dt bounded on the box the ellipsoid spans (sup of c, c′, c″, 1/L′, (2mc/L)′ over
-// the x-interval from a grid of spacing ≤ r_c/1000, inflated by 5 %) so that V̇ < 0 on it
-// with a factor 2 to spare; inside half the device range; drive unsaturated (exact: u is
-// linear in δ).
+// Converged set: a sublevel set of the Lyapunov function of A − BK (scaled). Its level is
+// first estimated in floating point (the second-order remainders of v̇ and di/dt bounded
+// on the box the ellipsoid spans from a grid of c, c′, c″, (1/L)′, (2mc/L)′, with a factor 2
+// to spare, inside half the device range, drive unsaturated), then the largest level at or
+// below the estimate (halving) that prove_converged_set proves is used (none: ROA' = 0).
 class LqrLoop final : public Ce152Loop {
  public:
   LqrLoop(const Plant& plant, const RowVec3& K);
@@ -222,8 +222,31 @@ class LqrLoop final : public Ce152Loop {
   double lyapunov_value(const double* s) const;
   double lyapunov_derivative(const double* s) const;  // along the nonlinear rhs
 
+  // Proof, in outward-rounded interval arithmetic (models/ce152_lqr_certificate.cpp), that
+  // {V ≤ level} lies in the basin of an equilibrium: the equilibrium z* is enclosed (a sign
+  // change of c(x) i(x)² − g along the line of v = 0, di/dt = 0), and on
+  // E* = {(z − z*)ᵀP(z − z*) ≤ (√level + √V(z*))²} ⊇ {V ≤ level} the derivative of
+  // (z − z*)ᵀP(z − z*) is negative off z* (validated::annulus_bound, the Jacobian enclosed
+  // at z*, the remainders from c, c′, c″, (1/L)′, (2mc/L)′ on the box of E*), E* lies inside
+  // the device range with i > 0, and the drive is unsaturated on it.
+  bool prove_converged_set(double level) const;
+  // Certified inner interval: the largest level c of V for which V̇ < 0 is proven on the
+  // annulus {level ≤ V ≤ c} by the norm bound (validated::annulus_bound), E_c inside the
+  // device range with i > 0 and the drive unsaturated; computed on the first call.
+  std::optional<CertifiedInterval> certified_interval() const override;
+  // The same with V̇ < 0 proven by the norm bound or the cover of directions
+  // (validated::prove_annulus_decrease; RoaOptions::certify_cover, opt-in). No extension.
+  std::optional<CertifiedInterval> certified_interval_cover(long extend_steps) const override;
+  // The proof of one level c of those (cover: with the cover of directions).
+  bool prove_certified_level(double c, bool cover) const;
+
   template <class T>
   void rhs_t(const T* s, T* ds) const;
+
+ private:
+  std::optional<CertifiedInterval> certify(bool cover) const;
+  mutable std::once_flag cert_once_, cover_once_;
+  mutable std::optional<CertifiedInterval> cert_, cover_;
 };
 
 // v̇ and di/dt of (26b)–(26c) for a given control voltage u.

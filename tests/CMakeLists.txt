@@ -21,6 +21,7 @@ set(roasweep_test_sources
   test_care.cpp
   test_cell_sweep.cpp
   test_ce152.cpp
+  test_ce152_certificate.cpp
   test_certified.cpp
   test_certified_saturated.cpp
   test_cli_roa.cpp

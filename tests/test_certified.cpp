@@ -547,8 +547,8 @@ TEST(Ce152Certificate, CertifiedIntervalLiesInsideSimulatedRoa) {
   }
   const auto lim = model_system("ce152", {{"u_min", 0.0}, {"u_max", 3.0}}, {{"controller", "fl"}});
   expect_certified_inside_roa(*lim->close(3.16e-3), spec, 0.3);
-  // plain LQR on the nonlinear plant: no certificate (docs/models.md says why)
-  EXPECT_FALSE(model_system("ce152", {})->close(1e-6)->certified_interval().has_value());
+  // plain LQR on the nonlinear plant: the annulus certificate (models/ce152_lqr_certificate.cpp)
+  expect_certified_inside_roa(*model_system("ce152", {})->close(1e-6), spec, 0.009);
 }
 
 // em1d / em2d (lead compensator on the nonlinear plant): the annulus certificate is small
