@@ -63,15 +63,19 @@ TEST(Ce152LqrCertificate, ConvergedSetProvenAndLargerLevelsRefused) {
     }
 }
 
-// With amplifier limits the converged set keeps the drive unsaturated: sampled on the
-// boundary of {V ≤ c} the linear control u_e − Kδ stays within [u_min, u_max], and a level at
-// which sampling finds it outside is refused (an independent check of the drive condition).
+// With amplifier limits u_e ± 1 mV (tight enough to set the level) the converged set keeps
+// the drive unsaturated: sampled on the boundary of {V ≤ c} the linear control u_e − Kδ stays
+// within the limits, and a level at which sampling finds it outside is refused, though the
+// same level is proven without limits (so the drive condition refuses it).
 TEST(Ce152LqrCertificate, ConvergedSetKeepsDriveUnsaturated) {
   Params p;
-  p.u_min_v = 1.8;
-  p.u_max_v = 2.2;
+  const Plant free_pl = make_plant(p);
+  p.u_min_v = free_pl.u_e - 1e-3;
+  p.u_max_v = free_pl.u_e + 1e-3;
   const Plant pl = make_plant(p);
   const LqrLoop loop(pl, lqr_gain(pl, 1e-6));
+  const LqrLoop free_loop(free_pl, lqr_gain(free_pl, 1e-6));
+  EXPECT_LT(loop.lyapunov_level(), 0.5 * free_loop.lyapunov_level());
   const double c = loop.lyapunov_level();
   ASSERT_GT(c, 0.0);
   EXPECT_TRUE(loop.prove_converged_set(c));
@@ -97,7 +101,10 @@ TEST(Ce152LqrCertificate, ConvergedSetKeepsDriveUnsaturated) {
   double bad = c;
   while (max_du(bad) < margin) bad *= 1.25;
   EXPECT_FALSE(loop.prove_converged_set(bad)) << bad / c;
-  std::printf("ce152 lqr, u in [1.8, 2.2] V: level %.4g, sampled |du| %.3f V of %.3f V\n", c, max_du(c), margin);
+  ASSERT_LT(bad, free_loop.lyapunov_level());
+  EXPECT_TRUE(free_loop.prove_converged_set(bad));
+  std::printf("ce152 lqr, u_e +- 1 mV: level %.4g (free %.4g), sampled |du| %.2e V of %.2e V\n", c,
+              free_loop.lyapunov_level(), max_du(c), margin);
 }
 
 // The certified interval exists, is symmetric, inside the device range, its ends and

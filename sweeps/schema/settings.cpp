@@ -215,8 +215,9 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
   rows.push_back(bool_row("roa", "certify_cover", "roa.certify_cover", &RoaOptions::certify_cover, in_roa,
                           "with certify: the model's slower proof where it has one (em1d, em2d: a Lyapunov "
                           "matrix designed by sampling and V' < 0 proven by a cover of directions instead of "
-                          "a norm bound, docs/certificates.md; 1-3 s per point against 0.03 s); other models: "
-                          "the default proof"));
+                          "a norm bound, docs/certificates.md; 1-3 s per point against 0.03 s; ce152 lqr: the "
+                          "cover for the converged set's P, about half a point's time); other models: the "
+                          "default proof"));
   rows.push_back(bool_row("roa", "extend_undecided", "roa.extend_undecided", &RoaOptions::extend_undecided,
                           in_roa,
                           "re-run a run still undecided at the horizon with 4x the horizon, at most twice "
