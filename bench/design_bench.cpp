@@ -2,12 +2,13 @@
 //  query    one fixed-tuning ROA' query (vacuum, beta = 1e-6) as `roa` runs it (certificate
 //           on), without the certificate, and as a design candidate runs it (no certificate,
 //           no interval check; warm-started from the incumbent's boundaries, and cold):
-//           microseconds per query and simulations per query.
+//           milliseconds per query (wall and the thread's CPU time) and simulations per query.
 //  design   `roasweep design` of one pm_levitation point (S = 81.62 mm/s) per medium: P of
 //           beta* and of the design, candidates, simulations, wall time.
 //  require  soybean oil, ROA' >= [-3, 3] mm: the smallest slew rate in [20, 300] mm/s.
-// Usage: roasweep_design_bench [query|design|require|all] [threads]
+// Usage: roasweep_design_bench [query|design|require|all] [threads] [query repetitions]
 #include <omp.h>
+#include <time.h>
 
 #include <chrono>
 #include <cstdio>
@@ -28,7 +29,15 @@ namespace {
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-void query() {
+// CPU seconds of the calling thread: on a shared machine a query's wall time grows with the
+// load, its CPU time much less (it still includes cache and core sharing).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void query(int reps) {
   const ModelSpec& spec = find_model("pm_levitation");
   const auto system = spec.build(bench::pm_params("vacuum"), bench::data());
   const SolveSettings st = default_settings(spec);
@@ -48,10 +57,10 @@ void query() {
   const RoaHint hint{ref.low.boundary, ref.high.boundary};
   std::printf("one fixed-tuning ROA' query, vacuum, beta = 1e-6 (each: a new loop, as a candidate is)\n");
   for (const Case& c : cases) {
-    const int reps = 300;
     long sims = 0;
     double xl = 0, xh = 0;
     const auto t0 = Clock::now();
+    const double c0 = thread_cpu_seconds();
     for (int i = 0; i < reps; ++i) {
       const auto loop = system->close(1e-6);  // the certificate is computed per loop
       const RoaResult r = find_roa(*loop, integ, st.integ, c.ro, c.hint ? &hint : nullptr);
@@ -59,9 +68,10 @@ void query() {
       xl = r.low.boundary;
       xh = r.high.boundary;
     }
+    const double cpu = (thread_cpu_seconds() - c0) / reps;
     const double dt = seconds_since(t0) / reps;
-    std::printf("  %-50s %8.3f ms/query  %5.1f simulations  [-%.4f, %.4f] mm\n", c.name, dt * 1e3,
-                static_cast<double>(sims) / reps, xl * 1e3, xh * 1e3);
+    std::printf("  %-50s %8.3f ms/query (CPU %6.3f ms)  %5.1f simulations  [-%.4f, %.4f] mm\n", c.name,
+                dt * 1e3, cpu * 1e3, static_cast<double>(sims) / reps, xl * 1e3, xh * 1e3);
   }
 }
 
@@ -113,7 +123,8 @@ void require(int threads) {
 int main(int argc, char** argv) {
   const std::string what = argc > 1 ? argv[1] : "all";
   const int threads = argc > 2 ? std::atoi(argv[2]) : omp_get_max_threads();
-  if (what == "query" || what == "all") query();
+  const int reps = argc > 3 ? std::atoi(argv[3]) : 300;
+  if (what == "query" || what == "all") query(reps > 0 ? reps : 300);
   if (what == "design" || what == "all") design(threads);
   if (what == "require" || what == "all") require(threads);
   return 0;
