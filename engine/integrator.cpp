@@ -27,12 +27,6 @@ const char* method_name(Method m) {
   return "?";
 }
 
-Method method_from_name(const std::string& name) {
-  for (Method m : {Method::automatic, Method::bdf, Method::adams, Method::dopri5})
-    if (name == method_name(m)) return m;
-  throw std::invalid_argument("unknown integration method '" + name + "'");
-}
-
 
 Integrator::Integrator() : impl_(std::make_unique<Impl>()) {}
 Integrator::~Integrator() = default;

@@ -37,8 +37,6 @@ enum class Method {
   dopri5,     // explicit Dormand–Prince 5(4), Hairer's control and dense output (engine/dopri5.h)
 };
 const char* method_name(Method m);
-// "auto", "bdf", "adams" -> Method; throws std::invalid_argument otherwise.
-Method method_from_name(const std::string& name);
 
 struct IntegratorOptions {
   double rtol = 1e-6;          // relative tolerance

@@ -56,8 +56,6 @@ struct Interval {
   double mig() const { return (lo <= 0 && hi >= 0) ? 0.0 : std::min(std::abs(lo), std::abs(hi)); }
   bool contains(double x) const { return lo <= x && x <= hi; }
   bool contains_zero() const { return lo <= 0.0 && 0.0 <= hi; }
-  bool subset_of(const Interval& o) const { return o.lo <= lo && hi <= o.hi; }
-  bool interior_of(const Interval& o) const { return o.lo < lo && hi < o.hi; }
   bool is_finite() const { return std::isfinite(lo) && std::isfinite(hi); }
   bool positive() const { return lo > 0.0; }
   bool negative() const { return hi < 0.0; }

@@ -3,7 +3,6 @@
 #pragma once
 #include <array>
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <string_view>
 
@@ -24,8 +23,6 @@ constexpr std::string_view outcome_name(Outcome o) {
       "converged", "captured", "escaped", "diverged", "undecided", "solver_failure"};
   return names[static_cast<int>(o)];
 }
-
-std::optional<Outcome> outcome_from_name(std::string_view name);
 
 // Number of simulations ending in each Outcome, and the message of the first
 // solver_failure (CVODE's flag name and message, RunResult::message) so that a failure is

@@ -14,12 +14,6 @@ const char* settling_norm_name(SettlingNorm n) {
   return n == SettlingNorm::state_si ? "state_si" : "position";
 }
 
-std::optional<SettlingNorm> settling_norm_from_name(std::string_view name) {
-  if (name == "state_si") return SettlingNorm::state_si;
-  if (name == "position") return SettlingNorm::position;
-  return std::nullopt;
-}
-
 double settling_time(const ClosedLoop& loop, Integrator& integ, const IntegratorOptions& iopt,
                      const SettlingOptions& sopt, OutcomeCounts* counts) {
   require_valid(iopt);

@@ -46,7 +46,6 @@ namespace roasweep {
 
 enum class SettlingNorm { state_si, position };
 const char* settling_norm_name(SettlingNorm n);
-std::optional<SettlingNorm> settling_norm_from_name(std::string_view name);
 
 struct SettlingOptions {
   SettlingNorm norm = SettlingNorm::state_si;

@@ -103,12 +103,6 @@ void Handle::reset() {
   id_ = -1;
 }
 
-Handle create_file(const std::string& path) {
-  quiet();
-  return Handle(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-                "cannot create file '" + path + "'");
-}
-
 Handle create_memory_file(const std::string& name, std::size_t increment_bytes) {
   quiet();
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
@@ -384,18 +378,6 @@ void attach_scale(hid_t ds, hid_t scale, unsigned dim, const std::string& name) 
          ") does not fit dimension " + std::to_string(dim) + " of a dataset of rank " + std::to_string(d.size()));
   check(H5DSattach_scale(ds, scale, dim), "attach dimension scale '" + name + "'");
   check(H5DSset_label(ds, dim, name.c_str()), "label dimension " + std::to_string(dim) + " '" + name + "'");
-}
-
-bool is_scale(hid_t ds) {
-  const htri_t r = H5DSis_scale(ds);
-  if (r < 0) fail("is the dataset a dimension scale");
-  return r > 0;
-}
-
-bool is_attached(hid_t ds, hid_t scale, unsigned dim) {
-  const htri_t r = H5DSis_attached(ds, scale, dim);
-  if (r < 0) fail("is a dimension scale attached");
-  return r > 0;
 }
 
 std::vector<std::vector<std::string>> attached_scales(hid_t ds) {

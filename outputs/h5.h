@@ -40,7 +40,6 @@ class Handle {
 enum class DType { f64, i64, i32, i8, str };
 
 // Files.
-Handle create_file(const std::string& path);  // fails if it exists
 // A file that lives in memory only (HDF5 core driver, no backing store); file_image() then
 // gives its bytes, which the caller writes with ordinary, fully checked system calls. A
 // failed write to disk then never leaves the HDF5 library holding a half-closed file.
@@ -98,8 +97,6 @@ std::string object_id(hid_t loc, const std::string& name);
 // dimension's size (checked).
 void make_scale(hid_t scale, const std::string& name);
 void attach_scale(hid_t ds, hid_t scale, unsigned dim, const std::string& name);
-bool is_scale(hid_t ds);
-bool is_attached(hid_t ds, hid_t scale, unsigned dim);
 // The NAME of every scale attached to each dimension of `ds` (empty lists when none).
 std::vector<std::vector<std::string>> attached_scales(hid_t ds);
 

@@ -243,9 +243,6 @@ TEST(SettlingNorm, BothReadingsMatchTheAnalyticSolution) {
       3.0, 8.0, 1e-10);
   EXPECT_NEAR(settling_time(loop, integ, o, so), t_si, 1.5e-3);
   EXPECT_GT(t_si, std::log(50.0) + 0.5);  // the readings differ here by more than the sampling
-  EXPECT_EQ(settling_norm_from_name("state_si"), SettlingNorm::state_si);
-  EXPECT_EQ(settling_norm_from_name("position"), SettlingNorm::position);
-  EXPECT_FALSE(settling_norm_from_name("euclid").has_value());
   EXPECT_EQ(SettlingOptions{}.norm, SettlingNorm::state_si);  // one default for all models
 }
 

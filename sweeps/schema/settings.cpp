@@ -164,7 +164,8 @@ void add_settling_rows(const std::string& lu, double lsi, std::vector<Setting>& 
                             "settling-time constraint T_s of the tuning: T(tuning) <= T_s", {"settling_max_s"}));
   rows.push_back(choice_row("controller", "settling_norm", "tuning.settling.norm", &SettlingOptions::norm,
                             in_settling,
-                            {{"state_si", SettlingNorm::state_si}, {"position", SettlingNorm::position}},
+                            {{settling_norm_name(SettlingNorm::state_si), SettlingNorm::state_si},
+                             {settling_norm_name(SettlingNorm::position), SettlingNorm::position}},
                             "what the settling time measures: state_si, the Euclidean norm of the whole "
                             "state's deviation in SI units (the literal reading of seed 000 section III-C), "
                             "or position, |x - x_e| along the line (docs/paper_readings.md)"));
