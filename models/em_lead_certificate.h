@@ -1,0 +1,85 @@
+// The lead-compensated loops' proofs (models/em_lead.h, docs/certificates.md): the interval
+// enclosures of the plant they share and the proof of one level of a Lyapunov matrix
+// (LevelProver). The proofs: the converged set and the certified level in
+// models/em_lead_certificate.cpp, the cover design in em_lead_certificate_cover.cpp, the
+// extension by validated integration in em_lead_certificate_flow.cpp.
+#pragma once
+#include <array>
+#include <optional>
+#include <span>
+#include <utility>
+
+#include "engine/interval.h"
+#include "engine/validated.h"
+#include "engine/validated_annulus_cover.h"
+#include "models/em_lead.h"
+
+namespace roasweep::em::proof {
+
+using validated::IMat;
+
+// The unit vector e_i.
+std::array<Interval, 4> unit4(int i);
+// ẍ = s0 + sA/(x − pA)² + cB i²/(x − pB)² over intervals of x, i.
+Interval ball_accel(const Plant& P, const Interval& x, const Interval& i);
+// Its gradient (a1, a3) = (∂ẍ/∂x, ∂ẍ/∂i) over intervals of x, i.
+std::pair<Interval, Interval> ball_accel_gradient(const Plant& P, const Interval& x, const Interval& i);
+// The loop's Jacobian in δ = (δx, δẋ, δi, ξ) with a1 = ∂ẍ/∂x, a3 = ∂ẍ/∂i given.
+IMat lead_jacobian(const Plant& P, const Lead& lead, double sign, const Interval& a1, const Interval& a3);
+// M in the certificates' coordinates z = S⁻¹δ (S = diag(sc)): Mz = S⁻¹ M S.
+IMat scaled_matrix(const IMat& M, const Vec4& sc);
+
+// Half-widths along x and i, in physical units and rounded up, of the box of an ellipsoid
+// {(z − z0)ᵀP(z − z0) ≤ c} of the certificate.
+struct BoxHalfWidths {
+  double x = 0.0, i = 0.0;
+};
+BoxHalfWidths box_half_widths(const validated::LyapunovCertificate& cert, double c, const Vec4& sc);
+// The ball positions X lie inside the valid range, away from the coils' singular points.
+bool positions_admissible(const Plant& P, const Interval& X);
+// K_1 of |r_1| ≤ K_1 |z − z0|, the remainder of ẍ/S_1 about the centre z0 of a box X × I
+// of half-widths w in (x, i): |r| ≤ ½ (w_x, w_i)ᵀ |H| (w_x, w_i) ≤ ½ ‖H‖_F w_max |z − z0|,
+// H the Hessian of the ball acceleration over the box (xx 6sA/(x−pA)⁴ + 6cB i²/(x−pB)⁴,
+// xi −4cB i/(x−pB)³, ii 2cB/(x−pB)²), w = (z1, z3) and w_max its largest norm on the
+// ellipsoid (only x and i enter the ball acceleration).
+double remainder_bound(const Plant& P, const Interval& X, const Interval& I, const BoxHalfWidths& w,
+                       const Vec4& sc);
+
+// The certified level's proof for one Lyapunov matrix (docs/models.md §5): V = zᵀPz in the
+// converged set's scaled coordinates, eps the inner level ({V ≤ eps} inside the converged
+// set). prove(c): E_c inside the valid range, away from the coils, the linear drive voltage
+// within its limits, and V̇ < 0 on {eps ≤ V ≤ c}: first by the norm bound
+// (validated::annulus_bound), then by the cover of directions
+// (validated::prove_annulus_decrease).
+class LevelProver {
+ public:
+  LevelProver(const LeadLoop& loop, const Lead& lead, const Drive& drive, double sign, const Vec4& sc,
+              const Mat4& Pm, double eps, bool cover);
+  const std::optional<validated::LyapunovCertificate>& cert() const { return cert_; }
+  bool limited() const { return std::isfinite(v_margin_); }
+  long pieces = 0;  // pieces tested by the covers so far
+  int covers = 0;   // covers run
+
+  // The remainder of ẍ/S_1 along a ray from the nominal equilibrium: for z = t y,
+  // R_1(t y)/t = t ½ δᵀHδ/S_1 with δ = (S_0 y_0, S_2 y_2) and H the Hessian of the ball
+  // acceleration enclosed over the hull of the segments from 0 (x, i in the box of the cone
+  // piece); the other components are linear (the drive unsaturated on E_c, checked first).
+  bool remainder(std::span<const Interval> y, const Interval& t, Interval* r) const;
+  bool operator()(double c);
+
+ private:
+  const LeadLoop& loop_;
+  const Plant& P_;
+  Drive drive_;
+  Vec4 sc_;
+  double eps_;
+  bool cover_;
+  Interval xe_, ie_;
+  IMat Mz_;
+  std::optional<validated::LyapunovCertificate> cert_;
+  std::array<Interval, 4> f0_, ell_;
+  double v_margin_ = 0.0;
+  std::optional<validated::AnnulusBound> ab_;
+};
+
+}  // namespace roasweep::em::proof

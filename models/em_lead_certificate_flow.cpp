@@ -1,0 +1,186 @@
+// The lead-compensated loops' certified intervals extended outward by validated integration
+// of the nonlinear loop (engine/validated_flow.h): the loop over boxes of the certificates'
+// coordinates, and the extension of each side until the flow provably enters E_c.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <span>
+#include <sstream>
+
+#include "engine/validated_flow.h"
+#include "models/em_lead_certificate.h"
+
+namespace roasweep::em {
+
+namespace {
+
+using validated::IMat;
+using proof::ball_accel;
+using proof::ball_accel_gradient;
+
+// The loop over boxes of the certificates' coordinates z (the physical state is the
+// equilibrium plus S z), for its validated integration: the saturated drive with its Clarke
+// derivative factor sat' in [0, 1].
+class BoxModel {
+ public:
+  BoxModel(const Plant& P, const Lead& lead, const Drive& drive, double sign, const Vec4& sc)
+      : P_(P), drive_(drive), xe_(P.set_point_m), ie_(P.i_e), pA_(P.pA_m), pB_(P.pB_m), R_(P.resistance_ohm),
+        L_(P.inductance_h), ve_(P.v_e), k_(lead.gain_v_per_m), zz_(lead.zero_per_s), pp_(lead.pole_per_s),
+        sg_(sign), hasA_(P.sA_m3_per_s2 != 0.0),
+        isc_{Interval(sc(0)), Interval(sc(1)), Interval(sc(2)), Interval(sc(3))} {}
+
+  // Inside the valid range, away from the coils' singular points.
+  bool admissible(std::span<const Interval> z) const {
+    Interval s[4];
+    phys(z, s);
+    if (!(s[0].lo > P_.x_low_m && s[0].hi < P_.x_high_m)) return false;
+    return !(s[0] - pB_).contains_zero() && !(hasA_ && (s[0] - pA_).contains_zero());
+  }
+  // f over the box, in z.
+  bool f(std::span<const Interval> z, Interval* f) const {
+    Interval s[4], v, ds;
+    phys(z, s);
+    voltage(s, v, ds);
+    const Interval a = ball_accel(P_, s[0], s[2]);
+    f[0] = s[1] / isc_[0];
+    f[1] = a / isc_[1];
+    f[2] = (v - R_ * s[2]) / L_ / isc_[2];
+    f[3] = (-pp_ * s[3] + (s[0] - xe_)) / isc_[3];
+    return true;
+  }
+  // Its Jacobian over the box, in z (row-major 4 x 4).
+  bool jacobian(std::span<const Interval> z, Interval* J) const {
+    Interval s[4], v, ds;
+    phys(z, s);
+    voltage(s, v, ds);
+    const auto [ax, ai] = ball_accel_gradient(P_, s[0], s[2]);
+    Interval Jp[16];
+    for (auto& x : Jp) x = Interval(0.0);
+    Jp[1] = Interval(1.0);
+    Jp[4] = ax;
+    Jp[6] = ai;
+    Jp[8] = ds * (-(sg_ * k_)) / L_;
+    Jp[10] = -R_ / L_;
+    Jp[11] = ds * (-(sg_ * k_ * (zz_ - pp_))) / L_;
+    Jp[12] = Interval(1.0);
+    Jp[15] = -pp_;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) J[i * 4 + j] = Jp[i * 4 + j] * isc_[j] / isc_[i];
+    return true;
+  }
+
+ private:
+  // The physical state over a box of z.
+  void phys(std::span<const Interval> z, Interval* s) const {
+    s[0] = xe_ + z[0] * isc_[0];
+    s[1] = z[1] * isc_[1];
+    s[2] = ie_ + z[2] * isc_[2];
+    s[3] = z[3] * isc_[3];
+  }
+  // The drive voltage (saturated) and its Clarke derivative factor.
+  void voltage(const Interval* s, Interval& v, Interval& dsat) const {
+    const double vmin = drive_.v_min_v, vmax = drive_.v_max_v;
+    const Interval u = ve_ - sg_ * k_ * ((zz_ - pp_) * s[3] + (s[0] - xe_));
+    v = Interval(std::clamp(u.lo, vmin, vmax), std::clamp(u.hi, vmin, vmax));
+    if (u.lo > vmin && u.hi < vmax) dsat = Interval(1.0);
+    else if (u.hi < vmin || u.lo > vmax) dsat = Interval(0.0);
+    else dsat = Interval(0.0, 1.0);
+  }
+
+  Plant P_;
+  Drive drive_;
+  Interval xe_, ie_, pA_, pB_, R_, L_, ve_, k_, zz_, pp_, sg_;
+  bool hasA_;
+  Interval isc_[4];
+};
+
+}  // namespace
+
+std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_steps) const {
+  const auto base = certified_interval();
+  const std::lock_guard<std::mutex> lock(ext_mutex_);
+  if (ext_steps_ == max_steps) return ext_;
+  ext_steps_ = max_steps;
+  ext_ = base ? extend(*base, P_, max_steps) : base;
+  return ext_;
+}
+
+std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base, const Mat4& cert_P,
+                                                  long max_steps) const {
+  std::optional<CertifiedInterval> ext = base;
+  if (!(ext->level_low > 0) || max_steps <= 0) return ext;
+  const Plant& P = plant_;
+  const Vec4 sc = scale_;
+  const Interval isc[4] = {Interval(sc(0)), Interval(sc(1)), Interval(sc(2)), Interval(sc(3))};
+  // the Lyapunov certificate of E_c (as in certified_interval)
+  IMat Mz(4, 4);
+  {
+    const Mat4 A = closed_loop_matrix();
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) Mz(i, j) = Interval(A(i, j) * sc(j) / sc(i));
+  }
+  const auto cert = validated::prove_lyapunov(Mz, cert_P);  // only T, g are used (extents)
+  if (!cert) return ext;
+  const double c = ext->level_low;
+  validated::FlowModel fm;
+  fm.n = 4;
+  fm.f_point = [this, sc](const double* z, double* f) {
+    const double s[4] = {plant_.set_point_m + z[0] * sc(0), z[1] * sc(1), plant_.i_e + z[2] * sc(2), z[3] * sc(3)};
+    double ds[4];
+    rhs(s, ds);
+    for (int i = 0; i < 4; ++i) f[i] = ds[i] / sc(i);
+  };
+  const auto box = std::make_shared<const BoxModel>(P, lead_, drive_, sign_, sc);
+  fm.admissible = [box](std::span<const Interval> z) { return box->admissible(z); };
+  fm.f_box = [box](std::span<const Interval> z, Interval* f) { return box->f(z, f); };
+  fm.jac_box = [box](std::span<const Interval> z, Interval* J) { return box->jacobian(z, J); };
+  validated::FlowOptions fo;
+  fo.h = 0.25 / std::max(stiffness_, 1.0);
+  fo.t_max = 5.0;
+  fo.check_every = 4;
+  double bound[2] = {ext->low, ext->high};
+  long pieces = 0;
+  double t_enter = 0;
+  for (int side = 0; side < 2; ++side) {
+    const int dir = side == 0 ? -1 : 1;
+    const double room = dir > 0 ? P.x_high_m - P.set_point_m : P.set_point_m - P.x_low_m;
+    long used = 0;
+    double b = bound[side], w = std::max(1e-6, 0.05 * b);
+    while (w >= 1e-6 && b < room && used < max_steps) {
+      fo.max_steps = std::min<long>(static_cast<long>(fo.t_max / fo.h) + 1, max_steps - used);
+      const double e = std::min(b + w, room);
+      const Interval X = dir > 0 ? Interval(b, e) : Interval(-e, -b);
+      const double xm = X.mid();
+      Vec z0 = Vec::Zero(4);
+      z0(0) = xm / sc(0);
+      const std::array<Interval, 4> diff = {(X - Interval(xm)) / isc[0] + (Interval(xm) / isc[0] - Interval(z0(0))),
+                                            Interval(0.0), Interval(0.0), Interval(0.0)};
+      const double r0 = validated::p_norm_upper(cert_P, diff);
+      const auto fr = validated::prove_flow_enters(fm, *cert, c, z0, r0, fo);
+      used += std::max<long>(fr.steps, 1);
+      if (fr.proven) {
+        b = e;
+        ++pieces;
+        t_enter = std::max(t_enter, fr.t_enter);
+        w *= 1.5;
+      } else {
+        w *= 0.5;
+      }
+    }
+    bound[side] = b;
+  }
+  std::ostringstream os;
+  os.precision(4);
+  os << "; extended by validated integration of the nonlinear loop (drive saturation included; RK4 "
+        "reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, inside the "
+        "valid range on the tube) until inside E_c: low "
+     << ext->low * 1e3 << " -> " << bound[0] * 1e3 << " mm, high " << ext->high * 1e3 << " -> "
+     << bound[1] * 1e3 << " mm (" << pieces << " pieces, entry within " << t_enter << " s)";
+  ext->low = bound[0];
+  ext->high = bound[1];
+  ext->proof += os.str();
+  return ext;
+}
+
+}  // namespace roasweep::em
