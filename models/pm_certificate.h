@@ -50,10 +50,8 @@ class FlCertifier {
 
   // a(q), a′(q), …, a^(n)(q) over every q in `q` (a = g − F_m(q + d)/m, eq. (4)), n ≤ 3.
   void a_derivs(const Interval& q, Interval* out, int n = 3) const;
-  // The domain of q = x − y used: a′ > 0 proven on it, w = q + d inside the valid range.
-  Interval q_domain() const { return qdom_; }
-  // Enclosure of every q in q_domain() with a(q) ∈ e; nullopt when some e ∈ e has no
-  // preimage strictly inside q_domain() (or the bracket cannot be verified).
+  // Enclosure of every q in the domain of q (qdom_) with a(q) ∈ e; nullopt when some e ∈ e
+  // has no preimage strictly inside it (or the bracket cannot be verified).
   std::optional<Interval> q_of(const Interval& e) const;
 
   using Box = std::array<Interval, 4>;
@@ -196,6 +194,8 @@ class FlCertifier {
     PointMemo<std::optional<double>> lo, hi;
   };
   std::optional<Interval> q_of(const Interval& e, QMemo* memo) const;
+  // prove_level's conditions on the slabs of one level (models/pm_certificate_level.cpp).
+  class SlabCheck;
   // prove_candidate, with the line bounds only when `bounds`.
   std::optional<Proof> prove_candidate(const Mat& P, int design, bool bounds) const;
   // candidate_matrix, given design 1's matrix (design 2's first step).
@@ -220,7 +220,7 @@ class FlCertifier {
   Interval a1_, sigma_, W_, Z2_, alpha_, sat_limit_, d_, g_, coef_;
   validated::IMat M_;
   std::array<Interval, 4> c_E_, c_D_, c_lin_, c_mf_;  // coefficients in ζ
-  Interval qdom_;
+  Interval qdom_;  // the domain of q = x − y used: a′ > 0 proven on it, w = q + d inside the valid range
 };
 
 }  // namespace roasweep::pm
