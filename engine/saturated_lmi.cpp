@@ -122,25 +122,33 @@ class LmiBarrier {
   double degree_ = 0.0;
 };
 
-}  // namespace
+// The design problem in scaled coordinates ζ = S ζ̂, time τ̂ = ω t, input in units of u:
+// Â = S⁻¹AS/ω, b̂ = S⁻¹b u/ω, F̂ = FS/u, with its strictly feasible start Q̂ and the output
+// limits ℓ̂ = Sℓ (ℓ̂ᵀQ̂ℓ̂ ≤ b²).
+struct ScaledProblem {
+  int n = 0;
+  Mat I, S, Si, As, M1h, ds, Qh;
+  Vec bs, Fs;
+  double es = 0.0, dq = 0.0;
+  std::vector<std::pair<Vec, double>> lims;
+};
 
-std::optional<SaturatedDesign> design_saturated_ellipsoid(const Mat& A, const Vec& b, const Vec& F,
-                                                          double u, const Mat& d, double eps,
-                                                          std::span<const SectorVertex> vertices,
-                                                          std::span<const OutputLimit> limits,
-                                                          double rel_gap) {
-  const int n = static_cast<int>(A.rows());
-  if (n < 1 || A.cols() != n || b.size() != n || F.size() != n || d.rows() != n || d.cols() < 1 ||
-      !(u > 0) || !(eps >= 0) || !A.allFinite() || !b.allFinite() || !F.allFinite() ||
-      !d.allFinite())
-    return std::nullopt;
+// The vertices given, or the one unsaturated vertex; nullopt when one is malformed.
+std::optional<std::vector<SectorVertex>> checked_vertices(std::span<const SectorVertex> vertices, int n) {
   std::vector<SectorVertex> vx(vertices.begin(), vertices.end());
   if (vx.empty()) vx.push_back({Vec::Zero(n), 1.0});
   for (auto& v : vx) {
     if (v.g.size() == 0) v.g = Vec::Zero(n);
     if (v.g.size() != n || !v.g.allFinite() || !(v.gain > 0)) return std::nullopt;
   }
-  const Mat I = Mat::Identity(n, n);
+  return vx;
+}
+
+std::optional<ScaledProblem> scaled_problem(const Mat& A, const Vec& b, const Vec& F, double u, const Mat& d,
+                                            double eps, std::span<const OutputLimit> limits) {
+  ScaledProblem pr;
+  const int n = pr.n = static_cast<int>(A.rows());
+  const Mat I = pr.I = Mat::Identity(n, n);
   const Mat M1 = A + b * F.transpose();
   // Strictly feasible start: Q0 with (M1 + eps/2)Q0 + Q0(M1 + eps/2)ᵀ = −I (then both
   // vertices hold with Y = F Q0, H = F). Its diagonal scales the coordinates.
@@ -154,72 +162,85 @@ std::optional<SaturatedDesign> design_saturated_ellipsoid(const Mat& A, const Ve
     if (!(Q0(i, i) > 0)) return std::nullopt;
     sc(i) = std::sqrt(Q0(i, i));
   }
-  // ζ = S ζ̂, time τ̂ = ω t, input in units of u: Â = S⁻¹AS/ω, b̂ = S⁻¹b u/ω, F̂ = FS/u.
-  const Mat S = sc.asDiagonal(), Si = sc.cwiseInverse().asDiagonal();
+  pr.S = sc.asDiagonal();
+  pr.Si = sc.cwiseInverse().asDiagonal();
+  const Mat& S = pr.S;
+  const Mat& Si = pr.Si;
   const Mat M1s = Si * M1 * S;
   const double om = M1s.norm();
   if (!(om > 0) || !std::isfinite(om)) return std::nullopt;
-  const Mat As = Si * A * S / om;
-  const Vec bs = Si * b * (u / om);
-  const Vec Fs = S * F / u;  // as a column: F̂ᵀ
-  Mat ds = Si * d;
-  const double es = eps / om;
-  const Mat M1h = As + bs * Fs.transpose();
-  Mat Qh = lyapunov((M1h + 0.5 * es * I).transpose(), I);
+  pr.As = Si * A * S / om;
+  pr.bs = Si * b * (u / om);
+  pr.Fs = S * F / u;  // as a column: F̂ᵀ
+  pr.ds = Si * d;
+  pr.es = eps / om;
+  pr.M1h = pr.As + pr.bs * pr.Fs.transpose();
+  Mat& Qh = pr.Qh = lyapunov((pr.M1h + 0.5 * pr.es * I).transpose(), I);
   if (!Qh.allFinite()) return std::nullopt;
-  const double fq = Fs.dot(Qh * Fs);
+  const double fq = pr.Fs.dot(Qh * pr.Fs);
   if (!(fq > 0)) return std::nullopt;
   // Output limits in the scaled coordinates: ℓ̂ = Sℓ, ℓ̂ᵀQ̂ℓ̂ ≤ b².
-  std::vector<std::pair<Vec, double>> lims;
   double fl = fq;
   for (const auto& o : limits) {
     if (o.ell.size() != n || !(o.limit > 0)) return std::nullopt;
     const Vec e = S * o.ell;
-    lims.emplace_back(e, o.limit * o.limit);
+    pr.lims.emplace_back(e, o.limit * o.limit);
     fl = std::max(fl, e.dot(Qh * e) / (o.limit * o.limit));
   }
   Qh *= 0.5 / fl;  // [1, F̂Q̂; ., Q̂] ≻ 0 and every output within half its limit
   double dq = 0;
-  for (int j = 0; j < ds.cols(); ++j) dq = std::max(dq, ds.col(j).dot(Qh.llt().solve(ds.col(j))));
+  for (int j = 0; j < pr.ds.cols(); ++j) dq = std::max(dq, pr.ds.col(j).dot(Qh.llt().solve(pr.ds.col(j))));
   if (!(dq > 0) || !std::isfinite(dq)) return std::nullopt;
-  ds /= std::sqrt(dq);  // τ in units of 1/dq: the start has τ = 1/2
+  pr.ds /= std::sqrt(dq);  // τ in units of 1/dq: the start has τ = 1/2
+  pr.dq = dq;
+  return pr;
+}
 
-  // Variables: the upper triangle of Q̂ (m entries), Ŷ (n), τ.
+// The variables: the upper triangle of Q̂ (its entries (i, k), i ≤ k), then Ŷ (n), then τ.
+std::vector<std::pair<int, int>> triangle(int n) {
   std::vector<std::pair<int, int>> idx;
   for (int i = 0; i < n; ++i)
     for (int k = i; k < n; ++k) idx.emplace_back(i, k);
-  const int m = static_cast<int>(idx.size()), nv = m + n + 1;
-  auto E = [&](int j) {
-    Mat e = Mat::Zero(n, n);
-    e(idx[j].first, idx[j].second) = 1.0;
-    e(idx[j].second, idx[j].first) = 1.0;
-    return e;
-  };
-  // Blocks: the unsaturated vertex, the saturated vertices, [1, Ŷ; Ŷᵀ, Q̂], Q̂ − τ d̂_j d̂_jᵀ.
-  // A saturated vertex (g, γ): Q(Â + b̂ĝᵀ)ᵀ + (Â + b̂ĝᵀ)Q + γ(b̂Ŷ + Ŷᵀb̂ᵀ) + εQ ⪯ 0 (ĝ = S g/u).
+  return idx;
+}
+
+// The symmetric unit matrix of Q̂'s variable (i, k).
+Mat sym_unit(int n, const std::pair<int, int>& ik) {
+  Mat e = Mat::Zero(n, n);
+  e(ik.first, ik.second) = 1.0;
+  e(ik.second, ik.first) = 1.0;
+  return e;
+}
+
+// Blocks: the unsaturated vertex, the saturated vertices, [1, Ŷ; Ŷᵀ, Q̂], Q̂ − τ d̂_j d̂_jᵀ,
+// the output limits, Q̂ ⪯ R I.
+// A saturated vertex (g, γ): Q(Â + b̂ĝᵀ)ᵀ + (Â + b̂ĝᵀ)Q + γ(b̂Ŷ + Ŷᵀb̂ᵀ) + εQ ⪯ 0 (ĝ = S g/u).
+std::vector<Block> lmi_blocks(const ScaledProblem& pr, const std::vector<SectorVertex>& vx, double u,
+                              const std::vector<std::pair<int, int>>& idx) {
+  const int n = pr.n, m = static_cast<int>(idx.size()), nv = m + n + 1;
+  auto E = [&](int j) { return sym_unit(n, idx[j]); };
   const Block zero{Mat::Zero(n, n), std::vector<Mat>(nv, Mat::Zero(n, n))};
   std::vector<Block> blocks;
   Block b1 = zero;
   for (int j = 0; j < m; ++j) {
     const Mat Ej = E(j);
-    b1.Fk[j] = -(Ej * M1h.transpose() + M1h * Ej + es * Ej);
+    b1.Fk[j] = -(Ej * pr.M1h.transpose() + pr.M1h * Ej + pr.es * Ej);
   }
   blocks.push_back(b1);
   for (const auto& v : vx) {
     Block b2 = zero;
-    const Mat Av = As + bs * (S * v.g / u).transpose();
+    const Mat Av = pr.As + pr.bs * (pr.S * v.g / u).transpose();
     for (int j = 0; j < m; ++j) {
       const Mat Ej = E(j);
-      b2.Fk[j] = -(Ej * Av.transpose() + Av * Ej + es * Ej);
+      b2.Fk[j] = -(Ej * Av.transpose() + Av * Ej + pr.es * Ej);
     }
     for (int i = 0; i < n; ++i) {
       Vec ei = Vec::Zero(n);
       ei(i) = 1.0;
-      b2.Fk[m + i] = -v.gain * (bs * ei.transpose() + ei * bs.transpose());
+      b2.Fk[m + i] = -v.gain * (pr.bs * ei.transpose() + ei * pr.bs.transpose());
     }
     blocks.push_back(b2);
   }
-  const int nsat = static_cast<int>(vx.size());
   Block b3{Mat::Zero(n + 1, n + 1), std::vector<Mat>(nv, Mat::Zero(n + 1, n + 1))};
   b3.F0(0, 0) = 1.0;
   for (int j = 0; j < m; ++j) b3.Fk[j].bottomRightCorner(n, n) = E(j);
@@ -228,34 +249,33 @@ std::optional<SaturatedDesign> design_saturated_ellipsoid(const Mat& A, const Ve
     b3.Fk[m + i](1 + i, 0) = 1.0;
   }
   blocks.push_back(b3);
-  for (int c = 0; c < ds.cols(); ++c) {
+  for (int c = 0; c < pr.ds.cols(); ++c) {
     Block b4 = zero;
     for (int j = 0; j < m; ++j) b4.Fk[j] = E(j);
-    b4.Fk[m + n] = -ds.col(c) * ds.col(c).transpose();
+    b4.Fk[m + n] = -pr.ds.col(c) * pr.ds.col(c).transpose();
     blocks.push_back(b4);
   }
-  for (const auto& [e, b2] : lims) {
+  for (const auto& [e, b2] : pr.lims) {
     Block bl{Mat::Constant(1, 1, b2), std::vector<Mat>(nv, Mat::Zero(1, 1))};
     for (int j = 0; j < m; ++j) bl.Fk[j](0, 0) = -e.dot(E(j) * e);
     blocks.push_back(bl);
   }
   // Q̂ ⪯ R I: a bound far above the start (R = 1e6 λ_max(Q̂0)) that keeps the barrier
   // problem bounded (the feasible set may contain rays of growing Q̂ at constant τ).
-  const double R = 1e6 * Eigen::SelfAdjointEigenSolver<Mat>(Qh).eigenvalues().maxCoeff();
+  const double R = 1e6 * Eigen::SelfAdjointEigenSolver<Mat>(pr.Qh).eigenvalues().maxCoeff();
   Block b5 = zero;
-  b5.F0 = R * I;
+  b5.F0 = R * pr.I;
   for (int j = 0; j < m; ++j) b5.Fk[j] = -E(j);
   blocks.push_back(b5);
-  Vec cvec = Vec::Zero(nv);
-  cvec(m + n) = 1.0;
+  return blocks;
+}
 
-  Vec x(nv);
-  for (int j = 0; j < m; ++j) x(j) = Qh(idx[j].first, idx[j].second);
-  x.segment(m, n) = Qh * Fs;  // Ŷ = F̂Q̂ (a row, stored as a column)
-  x(m + n) = 0.5;
-  SaturatedDesign out;
-  // Phase I when the start violates a perturbed saturated vertex: a slack s on those
-  // blocks (F_j + sI ⪰ 0), driven below 0 by the barrier method on −s.
+// Phase I when the start x violates a perturbed saturated vertex (blocks 1..nsat): a slack s
+// on those blocks (F_j + sI ⪰ 0), driven below 0 by the barrier method on −s; then τ restarted
+// strictly inside Q̂ ⪰ τ d̂d̂ᵀ. False when no robust design is found from x.
+bool phase_one(const std::vector<Block>& blocks, int nsat, const ScaledProblem& pr,
+               const std::vector<std::pair<int, int>>& idx, Vec& x, int& newton) {
+  const int n = pr.n, m = static_cast<int>(idx.size()), nv = m + n + 1;
   double worst = 0;
   for (int k = 1; k <= nsat; ++k) {
     const Block& bl = blocks[static_cast<std::size_t>(k)];
@@ -263,46 +283,76 @@ std::optional<SaturatedDesign> design_saturated_ellipsoid(const Mat& A, const Ve
     for (int j = 0; j < nv; ++j) Fv += x(j) * bl.Fk[j];
     worst = std::max(worst, -Eigen::SelfAdjointEigenSolver<Mat>(Fv).eigenvalues().minCoeff());
   }
-  if (worst > 0) {
-    std::vector<Block> ph = blocks;
-    for (auto& bl : ph) bl.Fk.push_back(Mat::Zero(bl.F0.rows(), bl.F0.cols()));
-    for (int k = 1; k <= nsat; ++k) ph[static_cast<std::size_t>(k)].Fk.back() = Mat::Identity(n, n);
-    // τ ≥ 0: without it the barrier of Q̂ ⪰ τd̂d̂ᵀ decreases without bound as τ → −∞ (τ is
-    // not in phase I's objective), so no centring converges and every one takes its full
-    // iteration budget.
-    Block bt{Mat::Zero(1, 1), std::vector<Mat>(nv + 1, Mat::Zero(1, 1))};
-    bt.Fk[m + n](0, 0) = 1.0;
-    ph.push_back(std::move(bt));
-    Vec c1 = Vec::Zero(nv + 1);
-    c1(nv) = -1.0;
-    Vec x1(nv + 1);
-    x1 << x, 2.0 * worst + 1e-9;
-    const LmiBarrier phase1(ph, c1);
-    phase1.solve(x1, 1e-9, INFINITY, out.newton, [&](const Vec& y) { return y(nv) < 0; });
-    if (!(x1(nv) < 0)) return std::nullopt;  // no robust design from here
-    x = x1.head(nv);
-    // Phase I leaves τ anywhere (even < 0): restart it strictly inside Q̂ ⪰ τ d̂d̂ᵀ.
-    Mat Q1 = Mat::Zero(n, n);
-    for (int j = 0; j < m; ++j) Q1(idx[j].first, idx[j].second) = Q1(idx[j].second, idx[j].first) = x(j);
-    const Eigen::LLT<Mat> l1(Q1);
-    if (l1.info() != Eigen::Success) return std::nullopt;
-    double dm = 0;
-    for (int j = 0; j < ds.cols(); ++j) dm = std::max(dm, ds.col(j).dot(l1.solve(ds.col(j))));
-    if (!(dm > 0) || !std::isfinite(dm)) return std::nullopt;
-    x(m + n) = 0.5 / dm;
-  }
+  if (!(worst > 0)) return true;
+  std::vector<Block> ph = blocks;
+  for (auto& bl : ph) bl.Fk.push_back(Mat::Zero(bl.F0.rows(), bl.F0.cols()));
+  for (int k = 1; k <= nsat; ++k) ph[static_cast<std::size_t>(k)].Fk.back() = Mat::Identity(n, n);
+  // τ ≥ 0: without it the barrier of Q̂ ⪰ τd̂d̂ᵀ decreases without bound as τ → −∞ (τ is
+  // not in phase I's objective), so no centring converges and every one takes its full
+  // iteration budget.
+  Block bt{Mat::Zero(1, 1), std::vector<Mat>(nv + 1, Mat::Zero(1, 1))};
+  bt.Fk[m + n](0, 0) = 1.0;
+  ph.push_back(std::move(bt));
+  Vec c1 = Vec::Zero(nv + 1);
+  c1(nv) = -1.0;
+  Vec x1(nv + 1);
+  x1 << x, 2.0 * worst + 1e-9;
+  const LmiBarrier phase1(ph, c1);
+  phase1.solve(x1, 1e-9, INFINITY, newton, [&](const Vec& y) { return y(nv) < 0; });
+  if (!(x1(nv) < 0)) return false;  // no robust design from here
+  x = x1.head(nv);
+  // Phase I leaves τ anywhere (even < 0): restart it strictly inside Q̂ ⪰ τ d̂d̂ᵀ.
+  Mat Q1 = Mat::Zero(n, n);
+  for (int j = 0; j < m; ++j) Q1(idx[j].first, idx[j].second) = Q1(idx[j].second, idx[j].first) = x(j);
+  const Eigen::LLT<Mat> l1(Q1);
+  if (l1.info() != Eigen::Success) return false;
+  double dm = 0;
+  for (int j = 0; j < pr.ds.cols(); ++j) dm = std::max(dm, pr.ds.col(j).dot(l1.solve(pr.ds.col(j))));
+  if (!(dm > 0) || !std::isfinite(dm)) return false;
+  x(m + n) = 0.5 / dm;
+  return true;
+}
+
+}  // namespace
+
+std::optional<SaturatedDesign> design_saturated_ellipsoid(const Mat& A, const Vec& b, const Vec& F,
+                                                          double u, const Mat& d, double eps,
+                                                          std::span<const SectorVertex> vertices,
+                                                          std::span<const OutputLimit> limits,
+                                                          double rel_gap) {
+  const int n = static_cast<int>(A.rows());
+  if (n < 1 || A.cols() != n || b.size() != n || F.size() != n || d.rows() != n || d.cols() < 1 ||
+      !(u > 0) || !(eps >= 0) || !A.allFinite() || !b.allFinite() || !F.allFinite() ||
+      !d.allFinite())
+    return std::nullopt;
+  const auto vx = checked_vertices(vertices, n);
+  if (!vx) return std::nullopt;
+  const auto pr = scaled_problem(A, b, F, u, d, eps, limits);
+  if (!pr) return std::nullopt;
+  const std::vector<std::pair<int, int>> idx = triangle(n);
+  const int m = static_cast<int>(idx.size()), nv = m + n + 1;
+  const std::vector<Block> blocks = lmi_blocks(*pr, *vx, u, idx);
+  Vec cvec = Vec::Zero(nv);
+  cvec(m + n) = 1.0;
+
+  Vec x(nv);
+  for (int j = 0; j < m; ++j) x(j) = pr->Qh(idx[j].first, idx[j].second);
+  x.segment(m, n) = pr->Qh * pr->Fs;  // Ŷ = F̂Q̂ (a row, stored as a column)
+  x(m + n) = 0.5;
+  SaturatedDesign out;
+  if (!phase_one(blocks, static_cast<int>(vx->size()), *pr, idx, x, out.newton)) return std::nullopt;
   const LmiBarrier sdp(blocks, cvec);
   if (!sdp.solve(x, rel_gap, 1e12, out.newton)) return std::nullopt;
   Mat Q = Mat::Zero(n, n);
   for (int j = 0; j < m; ++j) Q(idx[j].first, idx[j].second) = Q(idx[j].second, idx[j].first) = x(j);
   const Eigen::LLT<Mat> llt(Q);
   if (llt.info() != Eigen::Success) return std::nullopt;
-  const Mat Pq = llt.solve(I);  // P̂ = Q̂⁻¹
+  const Mat Pq = llt.solve(pr->I);  // P̂ = Q̂⁻¹
   const Vec Hh = Pq * x.segment(m, n);  // Ĥᵀ = Q̂⁻¹Ŷᵀ
-  out.P = Si * Pq * Si;   // ζ̂ᵀP̂ζ̂ = ζᵀ S⁻¹P̂S⁻¹ ζ
+  out.P = pr->Si * Pq * pr->Si;   // ζ̂ᵀP̂ζ̂ = ζᵀ S⁻¹P̂S⁻¹ ζ
   out.P = 0.5 * (out.P + out.P.transpose());
-  out.H = Si * Hh * u;    // Ĥζ̂ = Hζ/u
-  out.reach = std::sqrt(std::max(0.0, x(m + n)) / dq);
+  out.H = pr->Si * Hh * u;    // Ĥζ̂ = Hζ/u
+  out.reach = std::sqrt(std::max(0.0, x(m + n)) / pr->dq);
   if (!out.P.allFinite() || !out.H.allFinite()) return std::nullopt;
   return out;
 }

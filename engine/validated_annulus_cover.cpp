@@ -25,6 +25,84 @@ Interval gradient_term(const IMat& A, std::span<const Interval> uc, std::span<co
   return s;
 }
 
+// A piece of a face of the cube: u in the box, u[fixed] = ±1.
+struct Piece {
+  std::vector<Interval> u;
+  int fixed;  // the coordinate held at ±1 (the cube face)
+  int depth;
+};
+
+// What the cover proves on one piece of directions z = t T u (u on the piece): the forms of
+// V = zᵀPz and of V̇ = zᵀ(MᵀP + PM)z + 2zᵀP(f(0) + R(z)) in u, enclosed over the piece.
+class RayForms {
+ public:
+  enum class Verdict { proven, vacuous, open };
+
+  RayForms(const LyapunovCertificate& cert, const IMat& M, std::span<const Interval> f0)
+      : n_(static_cast<int>(cert.P.rows())), g_(cert.g), IT_(cert.T) {
+    const IMat IP(cert.P), ITt = transpose(IT_);
+    PT_ = IP * IT_;                                // P y = PT u
+    Pt_ = ITt * IP * IT_;                          // V(t T u) = t² uᵀ Pt u
+    Qt_ = ITt * (transpose(M) * IP + IP * M) * IT_;  // yᵀ(MᵀP + PM)y = uᵀ Qt u
+    fl_.assign(n_, Interval(0.0));                 // yᵀP f(0) = fl · u
+    for (int j = 0; j < n_; ++j)
+      for (int k = 0; k < n_; ++k) fl_[j] += PT_(k, j) * f0[k];
+    uc_.resize(n_);
+    y_.resize(n_);
+    py_.resize(n_);
+    r_.resize(n_);
+    rad_.resize(n_);
+  }
+
+  // Whether V̇ < 0 is proven on the piece's part of {eps ≤ V ≤ c} (vacuous: it has none).
+  Verdict test(const Piece& p, const Interval& ieps, const Interval& ic, const RayRemainder& remainder) {
+    const int n = n_;
+    for (int i = 0; i < n; ++i) {
+      uc_[i] = Interval(p.u[i].mid());
+      rad_[i] = i == p.fixed ? 0.0 : std::max((Interval(p.u[i].hi) - uc_[i]).hi, (uc_[i] - Interval(p.u[i].lo)).hi);
+    }
+    // uᵀ Pt u over the piece: the larger of the direct lower bound, the centred form (the
+    // second-order term dᵀ Pt d ≥ 0 dropped) and g |u|² ≥ g (|u|∞ = 1 on a face).
+    const Interval pc = quad_form(Pt_, uc_, uc_);
+    const Interval pg = gradient_term(Pt_, uc_, rad_);
+    Interval d2(0.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) d2 += Interval(Pt_(i, j).mag()) * Interval(rad_[i]) * Interval(rad_[j]);
+    const Interval pd = quad_form(Pt_, p.u, p.u);
+    const double v_lo = std::max({pd.lo, (pc - pg).lo, g_});
+    const double v_hi = std::min(pd.hi, (pc + pg + d2).hi);
+    if (!(v_lo > 0 && std::isfinite(v_hi))) return Verdict::open;
+    const double t_hi = sqrt(ic / Interval(v_lo)).hi;
+    const double t_lo = sqrt(ieps / Interval(v_hi)).lo;
+    if (t_lo > t_hi) return Verdict::vacuous;  // the cone's points of V ≤ c all have V < eps
+    const Interval t(t_lo, t_hi);
+    // the quadratic term, centred form (dᵀ Qt d ≤ 0 dropped)
+    const Interval q = quad_form(Qt_, uc_, uc_) + gradient_term(Qt_, uc_, rad_);
+    if (!(q.hi < 0 && t_lo > 0)) return Verdict::open;
+    for (int i = 0; i < n; ++i) {
+      y_[i] = row_dot(IT_, i, p.u);
+      py_[i] = row_dot(PT_, i, p.u);
+    }
+    if (!remainder(y_, t, r_.data())) return Verdict::open;
+    Interval s = q;
+    Interval F(0.0);
+    for (int j = 0; j < n; ++j) F += fl_[j] * p.u[j];
+    s += Interval(2.0) * F / t;
+    for (int k = 0; k < n; ++k) s += Interval(2.0) * py_[k] * r_[k];
+    return s.hi < 0 ? Verdict::proven : Verdict::open;
+  }
+
+  // The centre of the piece last tested.
+  const std::vector<Interval>& centre() const { return uc_; }
+
+ private:
+  int n_;
+  double g_;
+  IMat IT_, PT_, Pt_, Qt_;
+  std::vector<Interval> fl_, uc_, y_, py_, r_;
+  std::vector<double> rad_;
+};
+
 }  // namespace
 
 AnnulusCoverResult prove_annulus_decrease(const LyapunovCertificate& cert, const IMat& M,
@@ -35,19 +113,7 @@ AnnulusCoverResult prove_annulus_decrease(const LyapunovCertificate& cert, const
   const int n = static_cast<int>(cert.P.rows());
   if (!(eps > 0) || !(c >= eps) || !std::isfinite(c) || M.rows != n || static_cast<int>(f0.size()) != n)
     return res;
-  const IMat IP(cert.P), IT(cert.T), ITt = transpose(IT);
-  const IMat PT = IP * IT;                                // P y = PT u
-  const IMat Pt = ITt * IP * IT;                          // V(t T u) = t² uᵀ Pt u
-  const IMat Qt = ITt * (transpose(M) * IP + IP * M) * IT;  // yᵀ(MᵀP + PM)y = uᵀ Qt u
-  std::vector<Interval> fl(n, Interval(0.0));             // yᵀP f(0) = fl · u
-  for (int j = 0; j < n; ++j)
-    for (int k = 0; k < n; ++k) fl[j] += PT(k, j) * f0[k];
-
-  struct Piece {
-    std::vector<Interval> u;
-    int fixed;  // the coordinate held at ±1 (the cube face)
-    int depth;
-  };
+  RayForms forms(cert, M, f0);
   std::vector<Piece> stack;
   for (int k = n - 1; k >= 0; --k)
     for (double s : {1.0, -1.0}) {
@@ -55,8 +121,6 @@ AnnulusCoverResult prove_annulus_decrease(const LyapunovCertificate& cert, const
       p.u[k] = Interval(s);
       stack.push_back(std::move(p));
     }
-  std::vector<Interval> uc(n), y(n), py(n), r(n);
-  std::vector<double> rad(n);
   const Interval ieps(eps), ic(c);
   while (!stack.empty()) {
     Piece p = std::move(stack.back());
@@ -64,50 +128,12 @@ AnnulusCoverResult prove_annulus_decrease(const LyapunovCertificate& cert, const
     if (res.tested >= opt.max_pieces) return res;
     ++res.tested;
     res.depth = std::max(res.depth, p.depth);
-    for (int i = 0; i < n; ++i) {
-      uc[i] = Interval(p.u[i].mid());
-      rad[i] = i == p.fixed ? 0.0 : std::max((Interval(p.u[i].hi) - uc[i]).hi, (uc[i] - Interval(p.u[i].lo)).hi);
-    }
-    // uᵀ Pt u over the piece: the larger of the direct lower bound, the centred form (the
-    // second-order term dᵀ Pt d ≥ 0 dropped) and g |u|² ≥ g (|u|∞ = 1 on a face).
-    const Interval pc = quad_form(Pt, uc, uc);
-    const Interval pg = gradient_term(Pt, uc, rad);
-    Interval d2(0.0);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) d2 += Interval(Pt(i, j).mag()) * Interval(rad[i]) * Interval(rad[j]);
-    const Interval pd = quad_form(Pt, p.u, p.u);
-    const double v_lo = std::max({pd.lo, (pc - pg).lo, cert.g});
-    const double v_hi = std::min(pd.hi, (pc + pg + d2).hi);
-    bool ok = false;
-    if (v_lo > 0 && std::isfinite(v_hi)) {
-      const double t_hi = sqrt(ic / Interval(v_lo)).hi;
-      const double t_lo = sqrt(ieps / Interval(v_hi)).lo;
-      if (t_lo > t_hi) {
-        ++res.vacuous;  // the cone's points of V ≤ c all have V < eps
-        continue;
-      }
-      const Interval t(t_lo, t_hi);
-      // the quadratic term, centred form (dᵀ Qt d ≤ 0 dropped)
-      const Interval q = quad_form(Qt, uc, uc) + gradient_term(Qt, uc, rad);
-      if (q.hi < 0 && t_lo > 0) {
-        for (int i = 0; i < n; ++i) {
-          y[i] = row_dot(IT, i, p.u);
-          py[i] = row_dot(PT, i, p.u);
-        }
-        if (remainder(y, t, r.data())) {
-          Interval s = q;
-          Interval F(0.0);
-          for (int j = 0; j < n; ++j) F += fl[j] * p.u[j];
-          s += Interval(2.0) * F / t;
-          for (int k = 0; k < n; ++k) s += Interval(2.0) * py[k] * r[k];
-          ok = s.hi < 0;
-        }
-      }
-    }
-    if (ok) continue;
+    const RayForms::Verdict verdict = forms.test(p, ieps, ic, remainder);
+    if (verdict == RayForms::Verdict::vacuous) ++res.vacuous;
+    if (verdict != RayForms::Verdict::open) continue;
     if (vdot) {
       Vec ucm(n);
-      for (int i = 0; i < n; ++i) ucm(i) = uc[i].lo;
+      for (int i = 0; i < n; ++i) ucm(i) = forms.centre()[i].lo;
       // the point of the boundary V = c on the ray through the piece's centre
       const Vec yz = cert.T * ucm;
       const Vec z = std::sqrt(c / std::max(yz.dot(cert.P * yz), 1e-300)) * yz;
