@@ -54,15 +54,46 @@ int run_over_mpi(const SweepConfig& cfg, RunOptions opt) {
 }
 #endif
 
+// The command's flags as given.
+struct RunCmd {
+  std::string config;
+  std::string shard;
+  std::string fail_on;
+  RunOptions opt;
+};
+
+// `roasweep run`: the config loaded and checked, the sweep run (over MPI ranks when started
+// by mpirun).
+int execute_run(const RunCmd& cmd) {
+#ifdef ROASWEEP_WITH_MPI
+  if (mpi_enabled() && mpi_rank() != 0) {  // a worker: rank 0 reports config errors
+    SweepConfig worker_cfg;
+    try {
+      worker_cfg = load_config(cmd.config);
+    } catch (const InputError&) {
+      return 2;
+    }
+    RunOptions wopt = cmd.opt;
+    wopt.fail_on = parse_fail_on(cmd.fail_on);
+    return run_over_mpi(worker_cfg, wopt);
+  }
+#endif
+  RunOptions opt = cmd.opt;
+  opt.fail_on = parse_fail_on(cmd.fail_on);
+  const SweepConfig cfg = load_config(cmd.config);
+  if (!cmd.shard.empty()) {
+    parse_shard(cmd.shard, opt);
+    if (opt.output.empty()) opt.output = shard_output_name(cfg.output, opt);
+  }
+#ifdef ROASWEEP_WITH_MPI
+  if (mpi_enabled()) return run_over_mpi(cfg, opt);
+#endif
+  return run_sweep(cfg, opt, std::cerr);
+}
+
 }  // namespace
 
 void add_run_command(cli::App& app, std::function<int()>& action) {
-  struct RunCmd {
-    std::string config;
-    std::string shard;
-    std::string fail_on;
-    RunOptions opt;
-  };
   auto cmd = std::make_shared<RunCmd>();
   cli::App* sub = app.add_subcommand(
       "run", "run a parameter sweep described by a TOML config file (schema: docs/sweeps.md) "
@@ -110,34 +141,7 @@ void add_run_command(cli::App& app, std::function<int()>& action) {
       "written, no simulation), 4 output failure during the run (disk full, directory removed or "
       "read-only: OUTPUT not written, finished points kept in OUTPUT.journal), 130/143 "
       "interrupted.");
-  sub->callback([cmd, &action] {
-    action = [cmd]() -> int {
-#ifdef ROASWEEP_WITH_MPI
-      if (mpi_enabled() && mpi_rank() != 0) {  // a worker: rank 0 reports config errors
-        SweepConfig worker_cfg;
-        try {
-          worker_cfg = load_config(cmd->config);
-        } catch (const InputError&) {
-          return 2;
-        }
-        RunOptions wopt = cmd->opt;
-        wopt.fail_on = parse_fail_on(cmd->fail_on);
-        return run_over_mpi(worker_cfg, wopt);
-      }
-#endif
-      RunOptions opt = cmd->opt;
-      opt.fail_on = parse_fail_on(cmd->fail_on);
-      const SweepConfig cfg = load_config(cmd->config);
-      if (!cmd->shard.empty()) {
-        parse_shard(cmd->shard, opt);
-        if (opt.output.empty()) opt.output = shard_output_name(cfg.output, opt);
-      }
-#ifdef ROASWEEP_WITH_MPI
-      if (mpi_enabled()) return run_over_mpi(cfg, opt);
-#endif
-      return run_sweep(cfg, opt, std::cerr);
-    };
-  });
+  sub->callback([cmd, &action] { action = [cmd]() -> int { return execute_run(*cmd); }; });
 }
 
 }  // namespace roasweep

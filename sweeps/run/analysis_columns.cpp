@@ -33,6 +33,52 @@ std::string counts_text(const OutcomeCounts& c) {
 
 using Get = std::function<double(const RegionSummary&)>;
 
+// The one text line of the summary (roa's text view).
+ResultColumn summary_column(AnalysisKind kind, const std::optional<AnalysisPlan>& plan, const std::string& plane_text,
+                            const std::string& area_display, const std::vector<std::string>& names,
+                            const std::vector<std::string>& units) {
+  using K = AnalysisKind;
+  ResultColumn t;
+  t.name = "analysis_summary";
+  t.type = ColumnType::text;
+  t.views = kViewText;
+  const std::string kname = analysis_name(kind);
+  t.label = kname == "min_displacement" ? "min displacement" : kname == "basin_fraction" ? "basin fraction" : kname;
+  const std::string scales_text = plan ? milli_list(plan->scales, units) : std::string();
+  t.text_view = [kind, plan, plane_text, area_display, scales_text, names, units](const PointView& v) -> std::string {
+    if (!v.result.region) return "-";
+    const RegionSummary& r = *v.result.region;
+    const std::string au = area_display.empty() ? "" : " " + area_display;
+    switch (kind) {
+      case K::slice:
+        return "(" + plane_text + "), " + std::to_string(plan ? plan->slice.rays : 0) + " rays: area " +
+               fmt_num(r.slice_area * 1e6, "%.6g") + au + (r.region_limited ? " (a lower bound)" : "") + ", radius " +
+               fmt_num(r.slice_min_radius, "%.4g") + " to " + fmt_num(r.slice_max_radius, "%.4g") +
+               " reference magnitudes, " + std::to_string(r.slice_rays_limited) + " limited, " +
+               std::to_string(r.slice_rays_not_interval) + " not an interval";
+      case K::grid:
+        return "(" + plane_text + "): area " + fmt_num(r.grid_area * 1e6, "%.6g") + au + " (inner " +
+               fmt_num(r.grid_area_inner * 1e6, "%.6g") + ", outer " + fmt_num(r.grid_area_outer * 1e6, "%.6g") + ")" +
+               (r.region_limited ? ", lower bounds: the converged set reaches the box (" +
+                                       std::to_string(r.grid_clipped_vertices) + " vertices on its edge)"
+                                 : "");
+      case K::min_displacement:
+        return fmt_num(r.min_displacement, "%.4g") + " reference magnitudes (" + scales_text +
+               "; smallest found, an upper bound on the true minimum), then " +
+               (r.min_displacement_outcome >= 0 ? std::string(outcome_name(static_cast<Outcome>(r.min_displacement_outcome))) : std::string("?")) +
+               (r.min_displacement_state.size() == names.size() && !names.empty()
+                    ? "; --state " + state_assignments(names, units, r.min_displacement_state)
+                    : std::string());
+      case K::basin_fraction:
+        return fmt_num(r.basin_fraction, "%.4g") + " (Wilson 95 % [" + fmt_num(r.basin_low, "%.4g") + ", " +
+               fmt_num(r.basin_high, "%.4g") + "]) of " + std::to_string(r.basin_samples) + " samples";
+      case K::roa: break;
+    }
+    return "";
+  };
+  return t;
+}
+
 }  // namespace
 
 void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vector<ResultColumn>& cols) {
@@ -243,45 +289,7 @@ void analysis_columns(const ModelSpec& spec, const SolveSettings& st, std::vecto
     c.views = kViewFile | kViewJson;
     cols.push_back(c);
   }
-  // One text line of the summary (roa's text view).
-  ResultColumn t;
-  t.name = "analysis_summary";
-  t.type = ColumnType::text;
-  t.views = kViewText;
-  t.label = kname == "min_displacement" ? "min displacement" : kname == "basin_fraction" ? "basin fraction" : kname;
-  const std::string scales_text = plan ? milli_list(plan->scales, units) : std::string();
-  t.text_view = [kind, plan, plane_text, area_display, scales_text, names, units](const PointView& v) -> std::string {
-    if (!v.result.region) return "-";
-    const RegionSummary& r = *v.result.region;
-    const std::string au = area_display.empty() ? "" : " " + area_display;
-    switch (kind) {
-      case K::slice:
-        return "(" + plane_text + "), " + std::to_string(plan ? plan->slice.rays : 0) + " rays: area " +
-               fmt_num(r.slice_area * 1e6, "%.6g") + au + (r.region_limited ? " (a lower bound)" : "") + ", radius " +
-               fmt_num(r.slice_min_radius, "%.4g") + " to " + fmt_num(r.slice_max_radius, "%.4g") +
-               " reference magnitudes, " + std::to_string(r.slice_rays_limited) + " limited, " +
-               std::to_string(r.slice_rays_not_interval) + " not an interval";
-      case K::grid:
-        return "(" + plane_text + "): area " + fmt_num(r.grid_area * 1e6, "%.6g") + au + " (inner " +
-               fmt_num(r.grid_area_inner * 1e6, "%.6g") + ", outer " + fmt_num(r.grid_area_outer * 1e6, "%.6g") + ")" +
-               (r.region_limited ? ", lower bounds: the converged set reaches the box (" +
-                                       std::to_string(r.grid_clipped_vertices) + " vertices on its edge)"
-                                 : "");
-      case K::min_displacement:
-        return fmt_num(r.min_displacement, "%.4g") + " reference magnitudes (" + scales_text +
-               "; smallest found, an upper bound on the true minimum), then " +
-               (r.min_displacement_outcome >= 0 ? std::string(outcome_name(static_cast<Outcome>(r.min_displacement_outcome))) : std::string("?")) +
-               (r.min_displacement_state.size() == names.size() && !names.empty()
-                    ? "; --state " + state_assignments(names, units, r.min_displacement_state)
-                    : std::string());
-      case K::basin_fraction:
-        return fmt_num(r.basin_fraction, "%.4g") + " (Wilson 95 % [" + fmt_num(r.basin_low, "%.4g") + ", " +
-               fmt_num(r.basin_high, "%.4g") + "]) of " + std::to_string(r.basin_samples) + " samples";
-      case K::roa: break;
-    }
-    return "";
-  };
-  cols.push_back(t);
+  cols.push_back(summary_column(kind, plan, plane_text, area_display, names, units));
 }
 
 }  // namespace roasweep
