@@ -65,10 +65,7 @@ std::string design_json(const std::map<std::string, std::string>& settings) {
   const ModelSpec& spec = take_model(kv);
   DesignOptions d = take_design_options(kv);
   if (std::string v; take(kv, "objective", v)) d.objective = design_objective_info(v).name;
-  // As on the command line: an analysis objective makes the default analysis its own, so
-  // that analysis's keywords apply without analysis=.
-  if (const DesignObjectiveInfo& o = design_objective_info(d.objective); o.analysis != AnalysisKind::roa)
-    kv.emplace("analysis", analysis_name(o.analysis));
+  if (const auto kind = implied_analysis(d.objective, kv.count("analysis") > 0)) kv.emplace("analysis", *kind);
   Configured conf = configure_from_text(spec, kv);
   apply_design_objective(conf.solve, d.objective);
   FileDataSource data;

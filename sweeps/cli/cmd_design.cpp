@@ -288,12 +288,10 @@ Configured configure_design(DesignCmd& c, const cli::App& sub, const ModelSpec& 
     remove_dead_temporaries(c.out);
   }
   const DesignObjectiveInfo& objective = design_objective_info(c.design.objective, "--objective");  // before any simulation
-  // An analysis objective makes the default analysis its own before the flags are checked, so
-  // that analysis's flags (--rays, --basin-samples, ...) apply without --analysis, as in a
-  // config; the replay line then carries the --analysis it implies.
-  if (objective.analysis != AnalysisKind::roa)
-    if (const Setting* a = find_setting(c.settings.table, "analysis", "analysis"); a && !c.settings.raw.count(a)) {
-      c.settings.raw[a] = analysis_name(objective.analysis);
+  // An analysis objective's analysis, given before the flags are checked (implied_analysis).
+  if (const Setting* a = find_setting(c.settings.table, "analysis", "analysis"))
+    if (const auto kind = implied_analysis(objective.name, c.settings.raw.count(a) > 0)) {
+      c.settings.raw[a] = *kind;
       c.settings.flag[a] = "--analysis";
     }
   Configured conf = resolve_settings(c.settings, sub);

@@ -51,6 +51,12 @@ void apply_design_objective(SolveSettings& st, const std::string& objective, con
     throw InputError(key + " = certified maximises the certified interval: it needs certify = true (the default)");
 }
 
+std::optional<std::string> implied_analysis(const std::string& objective, bool analysis_given) {
+  const DesignObjectiveInfo& o = design_objective_info(objective);
+  if (o.analysis == AnalysisKind::roa || analysis_given) return std::nullopt;
+  return std::string(analysis_name(o.analysis));
+}
+
 double objective_value(const std::string& objective, const PointResult& r) {
   if (objective == "P") return r.roa.payoff();
   if (objective == "certified") return r.roa.certified ? std::min(r.roa.certified->low, r.roa.certified->high) : 0.0;

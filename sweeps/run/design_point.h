@@ -2,6 +2,7 @@
 // incumbent, the model's design space searched by engine/design.h, and the designed
 // controller re-evaluated as `roa --gains` evaluates it, so what is reported replays.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,12 @@ const DesignObjectiveInfo& design_objective_info(const std::string& name, const 
 // (the default); InputError naming `key` when another analysis is given, or certified
 // without certify.
 void apply_design_objective(SolveSettings& st, const std::string& objective, const std::string& key = "objective");
+// The analysis setting an objective implies when none is given: the name of the [analysis]
+// that measures it (slice_area: slice, ...); nullopt for P and certified, or when the
+// analysis is given. The design command and Python's design() add it to the settings as
+// given, so that the analysis's settings apply without it (as apply_design_objective makes
+// them apply in a config) and the replay line carries it.
+std::optional<std::string> implied_analysis(const std::string& objective, bool analysis_given);
 // The objective's value in a point's result, as reported (NaN when the point does not carry
 // it): P = roa.payoff(); the analysis summary; the certified interval's min side (0: none).
 double objective_value(const std::string& objective, const PointResult& r);
