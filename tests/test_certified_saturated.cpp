@@ -147,7 +147,7 @@ TEST(SaturatedCertificate, FindRoaReportsTheIntervalTheOptionAsksFor) {
   EXPECT_NEAR(sat.high.boundary, plain.high.boundary, ro.tol);
 }
 
-// The default path is the certificate as blessed before this candidate existed: the reduced
+// The default path (certify_saturated off) is the blessed certificate: the reduced
 // nightly sweep (tests/baselines/ctest_small.toml) reproduces the baseline's certified
 // columns exactly (zero tolerance); with `[roa] certify_saturated = true` the same sweep
 // proves more: regress finds drift only in the certified columns (each bound at least the
