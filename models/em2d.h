@@ -19,7 +19,7 @@
 // form; with both coils attracting a1 = 2I_hc²K_c1/(m x³) + 2i_e²K_c2/(m(b−x)³)
 // = 981 + 327 = 1308 s⁻² (poles ±36.2 1/s, the "positive pole (36)" of the seed's text) and
 // a3 = +2 i_e K_c2/(m (b−x)²) = +13.3646. We simulate the physical plant with the printed
-// compensator (polarity chosen for negative feedback); tests/test_em_models.cpp documents
+// compensator (polarity chosen for negative feedback); tests/test_em2d.cpp documents
 // both the printed design numbers and what the compensator does on the physical plant.
 #pragma once
 #include "models/em_lead.h"

@@ -17,36 +17,53 @@ add_dependencies(roasweep_suite roasweep)
 
 set(roasweep_test_sources
   test_analysis.cpp
+  test_analysis_slice.cpp
   test_bad_data.cpp
   test_care.cpp
   test_cell_sweep.cpp
   test_ce152.cpp
-  test_certified.cpp
+  test_certified_ce152.cpp
+  test_certified_em.cpp
+  test_certified_pm.cpp
   test_certified_saturated.cpp
   test_cli_roa.cpp
   test_config.cpp
-  test_design.cpp
+  test_design_models.cpp
+  test_design_objectives.cpp
+  test_design_search.cpp
+  test_design_sweeps.cpp
   test_dopri5.cpp
-  test_em_models.cpp
+  test_em1d.cpp
+  test_em2d.cpp
+  test_em_lead.cpp
   test_engine.cpp
   test_hostile.cpp
   test_integrator_events.cpp
+  test_interval.cpp
   test_journal.cpp
   test_line_search.cpp
   test_models_cli.cpp
   test_options.cpp
   test_pm_cell.cpp
   test_pm_model.cpp
-  test_region.cpp
+  test_region_basin.cpp
+  test_region_file.cpp
+  test_region_inputs.cpp
+  test_region_min_displacement.cpp
+  test_region_slices.cpp
   test_regress.cpp
+  test_require.cpp
   test_results_format.cpp
   test_scheduler.cpp
   test_saturated_lmi.cpp
   test_schema.cpp
+  test_schema_cli.cpp
+  test_schema_results.cpp
   test_shard.cpp
   test_simulate_cli.cpp
   test_sweep_runs.cpp
-  test_trust.cpp
+  test_trust_evidence.cpp
+  test_trust_pm.cpp
   test_tuning_search.cpp
   test_validated_cover.cpp
 )
@@ -57,7 +74,9 @@ set(roasweep_test_sources
 set(roasweep_long_test_sources
   test_config_corpus.cpp
   test_fuzz_readers.cpp
-  test_reliability.cpp
+  test_reliability_output.cpp
+  test_reliability_resume.cpp
+  test_reliability_solver.cpp
 )
 
 # Headers every test file parses, precompiled once for all test executables

@@ -1,5 +1,5 @@
 // Helpers shared by the end-to-end tests of the CLI (tests/test_sweep_runs.cpp,
-// tests/test_reliability.cpp): temp directories, running and spawning the CLI (with an
+// tests/test_reliability_*.cpp): temp directories, running and spawning the CLI (with an
 // environment for the child and an optional drop of root's file-permission override),
 // waiting on the journal, reading a dataset. Two results files are compared by
 // tests/results_diff.h.

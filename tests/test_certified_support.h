@@ -1,0 +1,66 @@
+// Helpers of the certificate tests (tests/test_certified_*.cpp, tests/test_interval.cpp).
+#pragma once
+#include "models/ce152.h"
+#include "models/ce152_certificate.h"
+#include "models/em_lead.h"
+#include "models/registry.h"
+#include "sweeps/run/data_files.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <thread>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "engine/care.h"
+#include "engine/ellipsoid_design.h"
+#include "engine/integrator.h"
+#include "engine/interval.h"
+#include "engine/roa_search.h"
+#include "engine/roots.h"
+#include "engine/validated.h"
+#include "models/pm_certificate.h"
+#include "test_support.h"
+
+using namespace roasweep;
+using roasweep::testing::pm_plant;
+
+namespace {
+
+// ------------------------------------------------------------------ other models --
+inline std::unique_ptr<System> model_system(const std::string& name, const std::map<std::string, double>& num,
+                                            const std::map<std::string, std::string>& text = {}) {
+  static FileDataSource data;
+  const ModelSpec& spec = find_model(name);
+  ParamValues v = default_params(spec);
+  for (const auto& [k, x] : num) v.set_number(k, x * spec.find(k)->si_per_unit);
+  for (const auto& [k, t] : text) v.set_text(k, t);
+  return spec.build(v, data);
+}
+
+// Certified ⊂ ROA' (find_roa with the model's default search) and a fixed-seed sample of
+// x0 inside converges, for any model loop.
+inline void expect_certified_inside_roa(const ClosedLoop& loop, const ModelSpec& spec, double min_mm) {
+  const auto ci = loop.certified_interval();
+  ASSERT_TRUE(ci.has_value());
+  EXPECT_GT(std::min(ci->low, ci->high), min_mm * 1e-3) << ci->proof;
+  Integrator integ;
+  IntegratorOptions io;
+  RoaOptions ro;
+  ro.tol = spec.default_tol;
+  ro.scan_step = spec.default_scan_step;
+  ro.scan_max = spec.default_scan_max;
+  const RoaResult r = find_roa(loop, integ, io, ro);
+  EXPECT_LE(ci->low, r.low.boundary + ro.tol);
+  EXPECT_LE(ci->high, r.high.boundary + ro.tol);
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 10; ++k) {
+    const double x0 = -ci->low + u(rng) * (ci->low + ci->high);
+    EXPECT_EQ(integ.run_displacement(loop, x0, io).outcome, Outcome::converged) << "x0 = " << x0;
+  }
+}
+
+}  // namespace
