@@ -50,9 +50,10 @@ class PieceProver {
  public:
   // `fl`: the slab checks of ξ (the controller's: σ0 under mismatch, σ over the sub-range
   // for the family); `mismatch`: the Lyapunov inequality carries the mismatch term.
+  // `a1`: the enclosure of a′(0) over the plants (M is affine in it, like in σ).
   PieceProver(const FlCertifier& fl, const Plant& plant, const RowVec4& K, double stroke, const Interval& sig,
-              bool mismatch)
-      : fl_(fl), sig_(sig), sigma0_(plant.sigma), a1_(plant.a1), mismatch_(mismatch) {
+              bool mismatch, const Interval& a1)
+      : fl_(fl), sig_(sig), sigma0_(plant.sigma), a1_(a1), mismatch_(mismatch) {
     M_ = fl.closed_loop();
     M_(1, 1) = -sig;
     for (int j = 0; j < 4; ++j) c_lin_[j] = M_(3, j);  // ℓ = row 4 of M + α e4
@@ -152,19 +153,25 @@ class PieceProver {
   // u (σ − σ0)) with u = a′(q)/a′(0) − 1 ∈ U, and that set lies in the convex hull of its
   // four corners (σ ∈ {lo, hi}, u ∈ {U.lo, U.hi}; bilinear in σ and u), so negative
   // definiteness at the corners (each enclosed in intervals) proves it everywhere. Without
-  // U (before a level is chosen): γ = 0, the two ends of the σ range.
+  // U (before a level is chosen): γ = 0, the two ends of the σ range. A range of a′(0) (a
+  // magnet_scale cell; no mismatch term there) adds its two ends: M is affine in a′(0).
   std::optional<LyapunovCertificate> lyapunov_vertices(const Mat& P, const std::optional<Interval>& U) const {
     std::optional<LyapunovCertificate> first;
+    const bool a1_range = a1_.lo != a1_.hi;
     for (double s : {sig_.lo, sig_.hi}) {
-      IMat Mv = M_;
-      Mv(1, 1) = -Interval(s);
-      const int nu = U ? 2 : 1;
-      for (int k = 0; k < nu; ++k) {
-        IMat Mu = Mv;
-        if (U) Mu(3, 1) += Interval(k == 0 ? U->lo : U->hi) * (Interval(s) - Interval(sigma0_));
-        auto cert = validated::prove_lyapunov(Mu, P);
-        if (!cert) return std::nullopt;
-        if (!first) first = std::move(cert);
+      for (double a : {a1_.lo, a1_.hi}) {
+        IMat Mv = M_;
+        Mv(1, 1) = -Interval(s);
+        if (a1_range) Mv(1, 0) = Interval(a), Mv(1, 2) = -Interval(a);
+        const int nu = U ? 2 : 1;
+        for (int k = 0; k < nu; ++k) {
+          IMat Mu = Mv;
+          if (U) Mu(3, 1) += Interval(k == 0 ? U->lo : U->hi) * (Interval(s) - Interval(sigma0_));
+          auto cert = validated::prove_lyapunov(Mu, P);
+          if (!cert) return std::nullopt;
+          if (!first) first = std::move(cert);
+        }
+        if (!a1_range) break;
       }
       if (sig_.lo == sig_.hi) break;
     }
@@ -215,12 +222,109 @@ std::string fmt(double v) {
   return os.str();
 }
 
+// One sub-box of the bisection: a σ range and a k range.
+struct Item {
+  Interval s, k;
+  int depth;
+};
+
+// The proof of one sub-box: the point's magnet (k fixed) or the family of magnets of the k
+// range, each plant with its own equilibrium and feedback linearisation.
+PieceResult prove_piece(const FlCertifier& fl, const Plant& ctrl, const RowVec4& K, double stroke, const Item& it,
+                        bool k_fixed, bool mismatch, Interval* d_range) {
+  if (k_fixed) {
+    if (mismatch) return PieceProver(fl, ctrl, K, stroke, it.s, true, Interval(ctrl.a1)).run();
+    const FlCertifier fc(ctrl, K, stroke, it.s);
+    return PieceProver(fc, ctrl, K, stroke, it.s, false, Interval(ctrl.a1)).run();
+  }
+  const MagnetFamily fam = magnet_family(ctrl, it.k, it.s, stroke);
+  if (!fam.ok) {
+    PieceResult r;
+    r.why = fam.refused;
+    return r;
+  }
+  const FlCertifier fc(fam.mid, K, stroke, fam.enc);
+  PieceResult r = PieceProver(fc, fam.mid, K, stroke, it.s, false, fam.enc.a1).run();
+  if (r.ok) *d_range = d_range->lo <= d_range->hi ? hull(*d_range, fam.enc.d) : fam.enc.d;
+  return r;
+}
+
+// The two halves of a sub-box: k when only k varies, σ when only σ does, in turn when both.
+std::pair<Item, Item> split(const Item& it, bool k_fixed) {
+  const bool split_k = !k_fixed && (it.s.lo == it.s.hi || it.depth % 2 == 0);
+  const double m = split_k ? it.k.mid() : it.s.mid();
+  Item a = it, b = it;
+  a.depth = b.depth = it.depth + 1;
+  (split_k ? a.k : a.s) = Interval(split_k ? it.k.lo : it.s.lo, m);
+  (split_k ? b.k : b.s) = Interval(m, split_k ? it.k.hi : it.s.hi);
+  return {a, b};
+}
+
+// A magnet_scale cell's pieces are proven with enclosures over the whole piece, so a wide
+// piece proves a small interval: the piece that bounds the cell's interval (the smallest
+// min(low, high)) is bisected again while both halves are proven with a bound larger than
+// its by kRefineGain (relative), up to the depth limit and kRefineRounds rounds
+// (deterministic).
+constexpr int kRefineRounds = 24;
+constexpr double kRefineGain = 0.01;
+template <class Prove>
+void refine_pieces(std::vector<std::pair<Item, PieceResult>>& done, int max_depth, Prove&& prove) {
+  auto key = [](const PieceResult& r) { return std::min(r.low, r.high); };
+  for (int round = 0; round < kRefineRounds && !done.empty(); ++round) {
+    std::size_t w = 0;
+    for (std::size_t i = 1; i < done.size(); ++i)
+      if (key(done[i].second) < key(done[w].second)) w = i;
+    if (done[w].first.depth >= max_depth) return;
+    const auto [a, b] = split(done[w].first, false);
+    PieceResult ra = prove(a), rb = prove(b);
+    if (!ra.ok || !rb.ok || !(std::min(key(ra), key(rb)) > (1.0 + kRefineGain) * key(done[w].second))) return;
+    done[w] = {a, std::move(ra)};
+    done.insert(done.begin() + static_cast<std::ptrdiff_t>(w) + 1, {b, std::move(rb)});
+  }
+}
+
+std::string range_text(const Interval& x, double f = 1.0) { return "[" + fmt(x.lo * f) + ", " + fmt(x.hi * f) + "]"; }
+
+std::string cell_proof_text(const Plant& nominal, const CellProof& out, const std::string& s_text, bool k_fixed,
+                            bool mismatch) {
+  std::ostringstream os;
+  os << "for every sigma in " << range_text(out.sigma) << " 1/s";
+  if (!k_fixed)
+    os << ", every magnet_scale k in " << range_text(out.magnet_scale)
+       << " (F_m = k F0(w), the fitted F0 shared; each plant at its own equilibrium, the unique root of "
+          "k F0(d) = m g in d in "
+       << range_text(out.d, 1e3) << " mm, x0 measured from it)";
+  os << " and every " << s_text << ", the gains K of the point held fixed, ";
+  if (mismatch)
+    os << "the feedback linearisation held at sigma0 = " << fmt(nominal.sigma)
+       << " 1/s (model mismatch): zeta' = M(sigma) zeta + e4 (a'(q)/a'(0) - 1)(sigma - sigma0) zeta2 in the "
+          "controller's coordinates (9), M^T P + P M < 0 at the corners of (sigma, mismatch term) over the q "
+          "range of E_c";
+  else if (k_fixed)
+    os << "the feedback linearisation at the plant's sigma (the exactly linear FL loop zeta' = M(sigma) zeta), "
+          "M^T P + P M < 0 at the sub-range's ends (affine in sigma)";
+  else
+    os << "the feedback linearisation with the plant's own sigma, a(q) and a'(0) (the exactly linear FL loop "
+          "zeta' = M(sigma, a'(0)) zeta), M^T P + P M < 0 at the corners of (sigma, a'(0)) (affine in both), "
+          "a(q) and its derivatives enclosed over k C and d";
+  os << "; " << out.pieces << " sub-range(s) of " << (k_fixed ? "sigma" : "(sigma, k)")
+     << ", each with its own ellipsoid E_c on which |xi| <= alpha S_lo "
+     << "(xi's forms enclosed over " << (k_fixed ? "sigma" : "the sub-range") << "), a'(x-y) > 0, w in the valid range and |y| below the travel "
+        "limit are proven in outward-rounded interval arithmetic ("
+     << out.boxes << " slabs); the interval is the smallest over the sub-ranges";
+  return os.str();
+}
+
 }  // namespace
 
 CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& box, double stroke_m,
                        const CellOptions& opt) {
   CellProof out;
   out.sigma = sigma_range(nominal, box);
+  const double k0 = nominal.p.magnet_scale;
+  out.magnet_scale = box.magnet_scale ? *box.magnet_scale : Interval(k0);
+  const bool k_fixed = out.magnet_scale.lo == k0 && out.magnet_scale.hi == k0;
+  out.d = Interval(nominal.d);
   // The controller's certifier: ξ of the point's controller, the saturation level α S_lo.
   Plant ctrl = nominal;
   ctrl.p.slew_rate_m_per_s = box.slew_rate.lo;
@@ -229,7 +333,11 @@ CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& bo
   const std::string s_text = "S >= " + fmt(box.slew_rate.lo * 1e3) +
                              " mm/s (the saturation level alpha S_lo bounds alpha S from below; S enters "
                              "nowhere else)";
-  if (out.sigma.lo == out.sigma.hi && out.sigma.lo == nominal.sigma) {
+  if (!k_fixed && opt.mismatch) {
+    out.refused = kMagnetMismatch;
+    return out;
+  }
+  if (k_fixed && out.sigma.lo == out.sigma.hi && out.sigma.lo == nominal.sigma) {
     // No drag uncertainty: the point certificate of the plant at S_lo with the same gains.
     const auto r = fl.certify();
     out.pieces = 1;
@@ -244,59 +352,44 @@ CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& bo
     out.proof = "for every " + s_text + ": " + r->proof;
     return out;
   }
-  // Bisection of the σ range, depth first, low half first (deterministic).
-  struct Item {
-    Interval s;
-    int depth;
-  };
-  std::vector<Item> stack{{out.sigma, 0}};
-  double low = std::numeric_limits<double>::infinity(), high = low;
+  // Bisection of the (σ, k) box, depth first, low half first (deterministic): k and σ in
+  // turn when both vary.
+  std::vector<Item> stack{{out.sigma, out.magnet_scale, 0}};
+  std::vector<std::pair<Item, PieceResult>> done;
+  Interval d_range(1.0, 0.0);  // empty until a family piece is proven
   while (!stack.empty()) {
     const Item it = stack.back();
     stack.pop_back();
-    PieceResult r;
-    if (opt.mismatch) {
-      r = PieceProver(fl, ctrl, K, stroke_m, it.s, true).run();
-    } else {
-      const FlCertifier fc(ctrl, K, stroke_m, it.s);
-      r = PieceProver(fc, ctrl, K, stroke_m, it.s, false).run();
-    }
+    PieceResult r = prove_piece(fl, ctrl, K, stroke_m, it, k_fixed, opt.mismatch, &d_range);
     if (r.ok) {
-      ++out.pieces;
-      low = std::min(low, r.low);
-      high = std::min(high, r.high);
-      out.boxes += r.boxes;
+      done.emplace_back(it, std::move(r));
       continue;
     }
     if (it.depth >= opt.max_depth) {
-      out.refused = "sigma in [" + fmt(it.s.lo) + ", " + fmt(it.s.hi) + "] 1/s (after " +
-                    std::to_string(it.depth) + " bisections of [" + fmt(out.sigma.lo) + ", " +
-                    fmt(out.sigma.hi) + "]): " + r.why;
+      out.refused = (k_fixed ? "" : "k in " + range_text(it.k) + ", ") + "sigma in " + range_text(it.s) +
+                    " 1/s (after " + std::to_string(it.depth) + " bisections of " +
+                    (k_fixed ? range_text(out.sigma) : "the cell") + "): " + r.why;
       return out;
     }
-    const double m = it.s.mid();
-    stack.push_back({Interval(m, it.s.hi), it.depth + 1});
-    stack.push_back({Interval(it.s.lo, m), it.depth + 1});
+    const auto [a, b] = split(it, k_fixed);
+    stack.push_back(b);
+    stack.push_back(a);
+  }
+  if (!k_fixed) refine_pieces(done, opt.max_depth, [&](const Item& it) {
+      return prove_piece(fl, ctrl, K, stroke_m, it, false, false, &d_range);
+    });
+  double low = std::numeric_limits<double>::infinity(), high = low;
+  for (const auto& [it, r] : done) {
+    ++out.pieces;
+    low = std::min(low, r.low);
+    high = std::min(high, r.high);
+    out.boxes += r.boxes;
   }
   out.proven = true;
   out.low = low;
   out.high = high;
-  std::ostringstream os;
-  os << "for every sigma in [" << fmt(out.sigma.lo) << ", " << fmt(out.sigma.hi) << "] 1/s and every " << s_text
-     << ", the gains K of the point held fixed, ";
-  if (opt.mismatch)
-    os << "the feedback linearisation held at sigma0 = " << fmt(nominal.sigma)
-       << " 1/s (model mismatch): zeta' = M(sigma) zeta + e4 (a'(q)/a'(0) - 1)(sigma - sigma0) zeta2 in the "
-          "controller's coordinates (9), M^T P + P M < 0 at the corners of (sigma, mismatch term) over the q "
-          "range of E_c";
-  else
-    os << "the feedback linearisation at the plant's sigma (the exactly linear FL loop zeta' = M(sigma) zeta), "
-          "M^T P + P M < 0 at the sub-range's ends (affine in sigma)";
-  os << "; " << out.pieces << " sub-range(s) of sigma, each with its own ellipsoid E_c on which |xi| <= alpha S_lo "
-     << "(xi's forms enclosed over sigma), a'(x-y) > 0, w in the valid range and |y| below the travel limit are "
-        "proven in outward-rounded interval arithmetic ("
-     << out.boxes << " slabs); the interval is the smallest over the sub-ranges";
-  out.proof = os.str();
+  if (!k_fixed) out.d = d_range;
+  out.proof = cell_proof_text(nominal, out, s_text, k_fixed, opt.mismatch);
   return out;
 }
 

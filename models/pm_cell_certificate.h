@@ -18,10 +18,19 @@
 // mismatch), which proves it on their convex hull. The σ range is bisected until every
 // sub-range has its own proven ellipsoid (a matrix thin along ξ stays Lyapunov only over a
 // narrow range of σ); the cell's interval is the smallest over the sub-ranges.
+//
+// magnet_scale k (family only): F_m = k F₀(w) moves the equilibrium distance d (k F₀(d) = mg)
+// and with it a(q) = g − k F₀(q + d)/m and a′(0). Each plant is taken at its own equilibrium
+// (x0 measured from it) with its own feedback linearisation, so its FL loop is exactly
+// ζ̇ = M(σ, a′(0))ζ in its own coordinates (9); FlCertifier takes kC, d and a′(0) as
+// enclosures over the k sub-range (magnet_family), M is affine in a′(0) (its corners are
+// proven), and the (σ, k) box is bisected, k and σ in turn.
 #pragma once
+#include <optional>
 #include <string>
 
 #include "engine/interval.h"
+#include "models/pm_certificate.h"
 #include "models/pm_plant.h"
 
 namespace roasweep::pm {
@@ -30,6 +39,7 @@ namespace roasweep::pm {
 // the point's own value must lie in each range.
 struct CellBox {
   Interval viscosity, radius, slew_rate;
+  std::optional<Interval> magnet_scale;  // k; unset: held at the point's value
 };
 
 struct CellOptions {
@@ -43,12 +53,22 @@ struct CellProof {
   bool proven = false;
   double low = 0.0, high = 0.0;  // m: every x0 in [−low, high] converges for every plant of the box
   Interval sigma;                // the σ range covered (1/s)
+  Interval magnet_scale;         // the k range covered
+  Interval d;                    // the equilibrium distances of its plants (m): enclosure
   double sat_limit = 0.0;        // α S_lo rounded down (m/s²)
   int pieces = 0;                // σ sub-ranges, each with its own Lyapunov matrix
   long boxes = 0;                // slabs of the final covers, summed over the sub-ranges
   std::string proof;             // one line: what was proven
   std::string refused;           // when not proven: which check failed, and where
 };
+
+// Why a magnet_scale cell is refused under model mismatch.
+inline constexpr const char* kMagnetMismatch =
+    "magnet_scale cells are certified for the family of plants only (each with its own feedback "
+    "linearisation and equilibrium): a controller that keeps the point's magnet model k0 cancels "
+    "g - k0 F0(w) where the plant has g - k F0(w), so the residual (k - k0) F0(w) moves the loop's "
+    "equilibrium away from the point's, which the mismatch certificate (a term e4 gamma zeta2 vanishing "
+    "at the equilibrium) does not cover";
 
 // The cell certificate of the loop (plant `nominal`, gains K; `stroke_m` as FlCertifier's).
 // Deterministic; throws nothing for a box it cannot prove (refused says why).
@@ -59,5 +79,18 @@ CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& bo
 // stored (floating-point) σ at its corners and at the point; the point's σ itself when
 // neither η nor r varies.
 Interval sigma_range(const Plant& nominal, const CellBox& box);
+
+// The plants of a magnet_scale range k (models/pm_cell_magnet.cpp): F_m = k F₀(w), the fitted
+// polynomial shared. `enc` encloses, for every k of the range (the plant as make_plant builds
+// it), kC, the equilibrium distance d (proven the unique root of kC F̂(d) = g in enc.d) and
+// a′(0), with σ = `sigma`; `mid` is the plant at the range's midpoint (its σ = sigma.mid()),
+// for designs and estimates only. !ok: `refused` says why (no equilibrium, or not proven).
+struct MagnetFamily {
+  bool ok = false;
+  Plant mid;
+  FlCertifier::Enclosure enc;
+  std::string refused;
+};
+MagnetFamily magnet_family(const Plant& nominal, const Interval& k, const Interval& sigma, double stroke_m);
 
 }  // namespace roasweep::pm

@@ -17,19 +17,24 @@ FlCertifier::FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m)
     : FlCertifier(plant, K, stroke_m, Interval(plant.sigma)) {}
 
 FlCertifier::FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m, const Interval& sigma)
+    : FlCertifier(plant, K, stroke_m,
+                  Enclosure{sigma, Interval(plant.a1), Interval(plant.d), Interval(plant.magnet->coefficient())}) {}
+
+FlCertifier::FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m, const Enclosure& enc)
     : plant_(plant), K_(K) {
   const Params& p = plant_.p;
   y_limit_ = std::min(p.servo_travel_m, stroke_m);
-  a1_ = Interval(plant_.a1);
-  sigma_ = sigma;
+  a1_ = enc.a1;
+  sigma_ = enc.sigma;
   const Interval wn(p.omega_n_per_s);
   W_ = wn * wn;
   Z2_ = Interval(2.0) * Interval(p.zeta) * wn;
   alpha_ = Interval(p.alpha_per_s);
   sat_limit_ = alpha_ * Interval(p.slew_rate_m_per_s);
-  d_ = Interval(plant_.d);
+  d_ = enc.d;
   g_ = Interval(p.g_m_per_s2);
-  coef_ = Interval(plant_.magnet->coefficient());
+  coef_ = enc.coef;
+  family_eps_ = enc.a0_eps;
 
   // M = A − BK of (6)–(7): the last row is ṽ_y′ = −2ζω_n ṽ_y − ω_n² ỹ + ω_n² ũ, ũ = −Kζ.
   const Interval k[4] = {Interval(K_(0)), Interval(K_(1)), Interval(K_(2)), Interval(K_(3))};
@@ -95,6 +100,7 @@ void FlCertifier::a_derivs(const Interval& q, Interval* out, int n) const {
     t[k] = -(s * t[0]);
   }
   out[0] = g_ + coef_ * t[1];  // ψ′ = t1
+  if (family_eps_ >= 0) out[0] = family_a(q, out[0]);
   for (int k = 1; k <= n; ++k) out[k] = coef_ * (Interval(fact[k + 1]) * t[k + 1]);  // ψ^(k+1)
 }
 
@@ -126,7 +132,8 @@ std::optional<double> FlCertifier::q_end(double e, double q0, int side) const {
   auto a_of = [&](double q) {
     Interval pv[2];
     plant_.magnet->inv_b2().eval_derivs(Interval(q) + d_, pv, 2);
-    return g_ - coef_ * (pv[1] / sqr(pv[0]));
+    const Interval a = g_ - coef_ * (pv[1] / sqr(pv[0]));
+    return family_eps_ >= 0 ? family_a(Interval(q), a) : a;
   };
   for (double del = 1e-15 + 1e-13 * std::abs(q0); del < 1e-3; del *= 16) {
     if (side < 0) {

@@ -47,6 +47,18 @@ class FlCertifier {
   // The same for every drag rate σ in `sigma` (plant and feedback linearisation alike, the
   // gains K fixed): σ enters M and ξ's forms as an interval (models/pm_cell_certificate.h).
   FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m, const Interval& sigma);
+  // The same for every plant whose σ, a′(0), equilibrium distance d and magnet coefficient
+  // kC lie in the given enclosures (the fitted polynomial shared): every proof below holds
+  // for each such plant in its own coordinates (9). `plant` serves the floating-point
+  // estimates only (designs, point estimates, refutations).
+  struct Enclosure {
+    Interval sigma, a1, d, coef;
+    // ≥ 0: the magnets of a magnet_scale range, each at its own equilibrium with
+    // |a(0)| ≤ a0_eps; a(q) is then also enclosed by its mean-value form in d
+    // (models/pm_cell_magnet.cpp), which keeps the correlation of kC and d.
+    double a0_eps = -1.0;
+  };
+  FlCertifier(const Plant& plant, const RowVec4& K, double stroke_m, const Enclosure& enc);
 
   // a(q), a′(q), …, a^(n)(q) over every q in `q` (a = g − F_m(q + d)/m, eq. (4)), n ≤ 3.
   void a_derivs(const Interval& q, Interval* out, int n = 3) const;
@@ -212,6 +224,10 @@ class FlCertifier {
   // (the proven covers of the media's loops reach depths 9 to 15; failing ones went on to
   // the depth limit of 40).
   static constexpr int kHopelessDepth = 10;
+  // a(q) over the magnets of Enclosure::a0_eps ≥ 0 (models/pm_cell_magnet.cpp), intersected
+  // with `direct`, the direct enclosure.
+  Interval family_a(const Interval& q, const Interval& direct) const;
+  double family_eps_ = -1.0;
   bool exhaustive_ = false;
   bool saturated_ = false;
   Plant plant_;

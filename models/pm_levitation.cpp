@@ -78,17 +78,20 @@ CellCertificate PmSystem::certify_cell(const ClosedLoop& loop, const std::vector
   if (!pm) throw InputError("cell: the loop is not a pm_levitation loop");
   const Params& p = plant_.p;
   CellBox box{Interval(p.viscosity_pa_s), Interval(p.radius_m), Interval(p.slew_rate_m_per_s)};
+  Interval k(p.magnet_scale);
   for (const CellRange& r : cell) {
     Interval* slot = r.name == "viscosity" ? &box.viscosity
                      : r.name == "radius"  ? &box.radius
                      : r.name == "slew_rate" ? &box.slew_rate
+                     : r.name == "magnet_scale" ? &k
                                              : nullptr;
     if (!slot)
-      throw InputError("cell " + r.name + ": pm_levitation certifies cells of viscosity, radius and slew_rate" +
-                       (r.name == "magnet_scale"
-                            ? std::string(" (magnet_scale moves the equilibrium distance d and the shape of a(q), "
-                                          "which this certificate does not enclose)")
-                            : std::string(" (") + r.name + " is held at the point's value)"));
+      throw InputError("cell " + r.name +
+                       ": pm_levitation certifies cells of viscosity, radius, slew_rate and magnet_scale (" + r.name +
+                       " is held at the point's value)");
+    if (r.name == "magnet_scale" && mismatch)
+      throw InputError("cell magnet_scale = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
+                       " with the mismatch claim: " + kMagnetMismatch);
     if (!(r.lo <= r.hi))
       throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
                        ": the low end exceeds the high end");
@@ -104,13 +107,14 @@ CellCertificate PmSystem::certify_cell(const ClosedLoop& loop, const std::vector
       throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
                        " does not contain the point's value " + user_value(r.name, v) +
                        " (the cell certifies the point's controller on every plant of the cell)");
-    if ((r.name == "radius" || r.name == "slew_rate") && !(r.lo > 0))
+    if ((r.name == "radius" || r.name == "slew_rate" || r.name == "magnet_scale") && !(r.lo > 0))
       throw InputError("cell " + r.name + " = " + user_value(r.name, r.lo) + " : " + user_value(r.name, r.hi) +
                        ": must be > 0");
     *slot = Interval(lo, hi);
   }
   // The loops of this system use the corrected sign of (10) (the FL loop exactly linear).
   const double stroke = p.stroke_m > 0 ? p.stroke_m : std::numeric_limits<double>::infinity();
+  if (k.lo != k.hi) box.magnet_scale = k;
   CellOptions opt;
   opt.mismatch = mismatch;
   const CellProof pr = pm::certify_cell(pm->plant(), pm->gains(), box, stroke, opt);

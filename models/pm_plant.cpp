@@ -38,10 +38,20 @@ MagnetModel::MagnetModel(const std::vector<double>& distance_m,
   std::vector<double> inv_b2(field_t.size());
   for (std::size_t i = 0; i < field_t.size(); ++i) inv_b2[i] = 1.0 / (field_t[i] * field_t[i]);
   poly_ = ScaledPolynomial::fit(distance_m, inv_b2, p.fit_order);
-  const double chi = p.susceptibility;
-  coef_ = p.magnet_scale * chi / (1.0 + chi / 3.0) / (2.0 * p.density_kg_per_m3 * p.mu0);
+  coef_ = coefficient_for(p);
   wmin_ = distance_m.front();
   wmax_ = distance_m.back();
+}
+
+double MagnetModel::coefficient_for(const Params& p) {
+  const double chi = p.susceptibility;
+  return p.magnet_scale * chi / (1.0 + chi / 3.0) / (2.0 * p.density_kg_per_m3 * p.mu0);
+}
+
+std::shared_ptr<const MagnetModel> MagnetModel::rescaled(const Params& p) const {
+  auto m = std::make_shared<MagnetModel>(*this);
+  m->coef_ = coefficient_for(p);
+  return m;
 }
 
 template <class T>

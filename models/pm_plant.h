@@ -58,6 +58,12 @@ class MagnetModel {
   double w_max() const { return wmax_; }
   const ScaledPolynomial& inv_b2() const { return poly_; }
   double coefficient() const { return coef_; }  // k C  [m²/s² per (1/T²)/m … see header]
+  // kC of p (p.magnet_scale k), the constructor's floating-point expression: non-decreasing
+  // in k (each rounded operation is monotone and the divisors are positive).
+  static double coefficient_for(const Params& p);
+  // The same fit with the coefficient of p (another magnet_scale): the magnet of a plant
+  // at that k, as make_model builds it.
+  std::shared_ptr<const MagnetModel> rescaled(const Params& p) const;
 
   template <class T>
   void accel_t(const T& w, T out[3]) const;  // F_m/m, d/dw, d²/dw² on any scalar type

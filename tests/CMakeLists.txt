@@ -36,6 +36,7 @@ set(roasweep_test_sources
   test_models_cli.cpp
   test_options.cpp
   test_pm_cell.cpp
+  test_pm_cell_magnet.cpp
   test_pm_model.cpp
   test_region.cpp
   test_regress.cpp

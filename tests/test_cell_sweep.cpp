@@ -173,7 +173,9 @@ TEST_F(CellSweep, OneAndTwoThreadsAndAResumedRunGiveIdenticalFiles) {
   EXPECT_TRUE(d2.empty()) << d2.front();
 }
 
-TEST(CellSweepRefusals, AMagnetScaleCellIsRefusedWithItsReason) {
+TEST(CellSweepMagnet, AMagnetScaleAxisCertifiesItsCells) {
+  // Source: the cell [0.999, 1] of the point k = 1 (the family claim: each plant at its own
+  // equilibrium) is bounded by the point certificate of its upper end, the point itself.
   TempDir t;
   write(t.path / "k.toml", R"(
 [model]
@@ -185,29 +187,23 @@ tol_mm = 0.05
 certify_cells = true
 [[sweep.axis]]
 key = "magnet_scale"
-values = [0.9, 1.0]
+values = [0.999, 1.0]
 )");
   const fs::path out = t.path / "k.h5";
   const CliResult r = run_cli("run " + quote((t.path / "k.toml").string()) + " --quiet -o " + quote(out.string()),
                               t.path / "err");
-  ASSERT_EQ(r.status, 0) << r.err;  // a refused cell is information about the cell, not a failed point
+  ASSERT_EQ(r.status, 0) << r.err;
   const ResultsFile f = read_results(out.string());
-  EXPECT_EQ(column(f, "cell_status").values, (std::vector<double>{2, 1}));
+  EXPECT_EQ(column(f, "cell_status").values, (std::vector<double>{2, 0}));
   EXPECT_EQ(column(f, "cell_controller").values, (std::vector<double>{0, 1}));
-  EXPECT_EQ(column(f, "cell_lo").values[1], 0.9);
-  EXPECT_TRUE(std::isnan(column(f, "cell_x_L_certified").values[1]));
-  EXPECT_TRUE(std::isnan(column(f, "cell_x_H_certified").values[1]));
-  const std::string why = column(f, "cell_reason").texts[1];
-  EXPECT_NE(why.find("magnet_scale"), std::string::npos) << why;
-  EXPECT_NE(why.find("viscosity, radius and slew_rate"), std::string::npos) << why;
+  EXPECT_EQ(column(f, "cell_lo").values[1], 0.999);
+  const double lo = column(f, "cell_x_L_certified").values[1], hi = column(f, "cell_x_H_certified").values[1];
+  EXPECT_GT(lo, 0.0);
+  EXPECT_GT(hi, 0.0);
+  EXPECT_LE(lo, column(f, "x_L_certified").values[1]);
+  EXPECT_LE(hi, column(f, "x_H_certified").values[1]);
+  EXPECT_NE(column(f, "cell_proof").texts[1].find("magnet_scale k in [0.999, 1]"), std::string::npos);
   EXPECT_EQ(column(f, "status").values, (std::vector<double>{0, 0}));
-  // info counts the cells' states from the file's legend.
-  std::string info;
-  ASSERT_EQ(run_cli("info " + quote(out.string()), t.path / "err", &info).status, 0);
-  EXPECT_NE(info.find("cell_status"), std::string::npos) << info;
-  EXPECT_NE(info.find("refused 1"), std::string::npos) << info;
-  EXPECT_NE(info.find("cells refused: 1"), std::string::npos) << info;
-  EXPECT_NE(info.find("point 1: cell magnet_scale"), std::string::npos) << info;
 }
 
 TEST(CellSweepRefusals, ConfigsWithoutOneCellAxisAndOtherCommandsAreRefused) {

@@ -202,7 +202,7 @@ TEST(PmCell, CliNamesTheCellAndRefusesBadOnes) {
            {"--cell viscositee=0.8:2.5", "unknown parameter"},
            {"--cell viscosity=2.5:0.8", "low end exceeds the high end"},
            {"--cell viscosity=0.8", "expected NAME=LO:HI"},
-           {"--cell magnet_scale=0.9:1.1", "magnet_scale moves the equilibrium distance"},
+           {"--cell magnet_scale=0.9:1.1 --cell-mismatch", "family of plants only"},
            {"--cell viscosity=0.8:1.2", "does not contain the point's value 1.3806"},
            {"--cell slew_rate=-1:81.62", "out of range"},
            {"--cell-mismatch", "needs --cell"},
