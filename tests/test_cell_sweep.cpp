@@ -206,6 +206,43 @@ values = [0.999, 1.0]
   EXPECT_EQ(column(f, "status").values, (std::vector<double>{0, 0}));
 }
 
+TEST(CellSweepRefusals, AServoParameterCellIsRefusedWithItsReason) {
+  TempDir t;
+  write(t.path / "z.toml", R"(
+[model]
+medium = "vacuum"
+[controller]
+beta = 1e-6
+[roa]
+tol_mm = 0.05
+certify_cells = true
+[[sweep.axis]]
+key = "zeta"
+values = [0.69, 0.7]
+)");
+  const fs::path out = t.path / "z.h5";
+  const CliResult r = run_cli("run " + quote((t.path / "z.toml").string()) + " --quiet -o " + quote(out.string()),
+                              t.path / "err");
+  ASSERT_EQ(r.status, 0) << r.err;  // a refused cell is information about the cell, not a failed point
+  const ResultsFile f = read_results(out.string());
+  EXPECT_EQ(column(f, "cell_status").values, (std::vector<double>{2, 1}));
+  EXPECT_EQ(column(f, "cell_controller").values, (std::vector<double>{0, 1}));
+  EXPECT_EQ(column(f, "cell_lo").values[1], 0.69);
+  EXPECT_TRUE(std::isnan(column(f, "cell_x_L_certified").values[1]));
+  EXPECT_TRUE(std::isnan(column(f, "cell_x_H_certified").values[1]));
+  const std::string why = column(f, "cell_reason").texts[1];
+  EXPECT_NE(why.find("zeta is held at the point's value"), std::string::npos) << why;
+  EXPECT_NE(why.find("viscosity, radius, slew_rate and magnet_scale"), std::string::npos) << why;
+  EXPECT_EQ(column(f, "status").values, (std::vector<double>{0, 0}));
+  // info counts the cells' states from the file's legend.
+  std::string info;
+  ASSERT_EQ(run_cli("info " + quote(out.string()), t.path / "err", &info).status, 0);
+  EXPECT_NE(info.find("cell_status"), std::string::npos) << info;
+  EXPECT_NE(info.find("refused 1"), std::string::npos) << info;
+  EXPECT_NE(info.find("cells refused: 1"), std::string::npos) << info;
+  EXPECT_NE(info.find("point 1: cell zeta"), std::string::npos) << info;
+}
+
 TEST(CellSweepRefusals, ConfigsWithoutOneCellAxisAndOtherCommandsAreRefused) {
   TempDir t;
   const std::string head = "[controller]\nbeta = 1e-6\n[roa]\ncertify_cells = true\n";
