@@ -46,6 +46,7 @@ set(roasweep_test_sources
   test_models_cli.cpp
   test_options.cpp
   test_pm_cell.cpp
+  test_pm_cell_magnet.cpp
   test_pm_model.cpp
   test_region_basin.cpp
   test_region_file.cpp
