@@ -61,7 +61,7 @@ set(roasweep_long_test_sources
 )
 
 # Headers every test file parses, precompiled once for all test executables
-# (target_precompile_headers; the others reuse the one of roasweep_tests):
+# (target_precompile_headers of roasweep_test_pch, below; the executables reuse it):
 # GoogleTest, Eigen, nlohmann/json and the standard library. Project headers stay out of it,
 # so a test file still has to include what it uses.
 set(roasweep_test_pch
@@ -69,13 +69,9 @@ set(roasweep_test_pch
   <algorithm> <cmath> <filesystem> <fstream> <functional> <map> <memory> <sstream> <string>
   <vector>)
 
-# roasweep_test_executable(NAME SOURCES f.cpp... [TIMEOUT s] [LABELS l...])
-function(roasweep_test_executable name)
-  cmake_parse_arguments(arg "" "TIMEOUT;COST" "SOURCES;LABELS" ${ARGN})
-  if(NOT arg_TIMEOUT)
-    set(arg_TIMEOUT 600)
-  endif()
-  add_executable(${name} ${arg_SOURCES})
+# roasweep_test_flags(TARGET): the compile flags of the test files (and of the target that
+# owns their precompiled header, which must be compiled with the same flags).
+function(roasweep_test_flags name)
   if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT name MATCHES "^test_(alloc|fast_paths)$")
     # Test code is compiled at -O1: it calls the -O3 libraries, and its own arithmetic is
     # IEEE-identical at -O1 (no -ffast-math), so results are the same and the test files
@@ -104,12 +100,42 @@ function(roasweep_test_executable name)
   target_compile_definitions(${name} PRIVATE
     ROASWEEP_BINARY="$<TARGET_FILE:roasweep>"
     ROASWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  if(ROASWEEP_PCH AND name STREQUAL "roasweep_tests")
-    target_precompile_headers(${name} PRIVATE ${roasweep_test_pch})
-  elseif(ROASWEEP_PCH)
-    target_precompile_headers(${name} REUSE_FROM roasweep_tests)  # same flags: one .gch
+endfunction()
+
+# The precompiled header belongs to an object library of one empty file that nothing links:
+# the test executables reuse it (same flags: one .gch). Reusing it from roasweep_tests instead
+# made the other test executables' files wait until roasweep_tests was linked (REUSE_FROM
+# orders after the whole target), a chain in which one core idled.
+if(ROASWEEP_PCH)
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp CONTENT "")
+  add_library(roasweep_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
+  roasweep_test_flags(roasweep_test_pch)
+  target_precompile_headers(roasweep_test_pch PRIVATE ${roasweep_test_pch})
+  if(CMAKE_POSITION_INDEPENDENT_CODE)  # the executables' -fPIE, not a library's -fPIC
+    set_target_properties(roasweep_test_pch PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+    target_compile_options(roasweep_test_pch PRIVATE ${CMAKE_CXX_COMPILE_OPTIONS_PIE})
   endif()
-  add_dependencies(${name} roasweep)
+endif()
+
+# roasweep_test_executable(NAME SOURCES f.cpp... [TIMEOUT s] [LABELS l...])
+function(roasweep_test_executable name)
+  cmake_parse_arguments(arg "" "TIMEOUT;COST" "SOURCES;LABELS" ${ARGN})
+  if(NOT arg_TIMEOUT)
+    set(arg_TIMEOUT 600)
+  endif()
+  add_executable(${name} ${arg_SOURCES})
+  roasweep_test_flags(${name})
+  if(ROASWEEP_PCH)
+    target_precompile_headers(${name} REUSE_FROM roasweep_test_pch)
+  endif()
+  # The tests run the roasweep CLI. With Ninja the dependency is the link step's (LINK_DEPENDS):
+  # a target-level one (add_dependencies) made every test file, and the precompiled header,
+  # wait until all libraries were compiled and roasweep linked, with one core idle meanwhile.
+  if(CMAKE_GENERATOR MATCHES "Ninja")
+    set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:roasweep>)
+  else()
+    add_dependencies(${name} roasweep)
+  endif()
   add_dependencies(roasweep_suite ${name})
   set(props TIMEOUT ${arg_TIMEOUT})
   if(arg_LABELS)
