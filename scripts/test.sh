@@ -3,8 +3,9 @@
 # a Release build, then the same suite under AddressSanitizer + UndefinedBehaviorSanitizer
 # (preset "sanitize"; the test files there with AddressSanitizer only). Both presets use the
 # Ninja generator, compile unity (batches of 8 files) and link with lld (docs/architecture.md).
-# The Release pass first builds what ctest runs (target roasweep_suite), the benchmarks beside
-# its ctest. Exit status: ctest's (non-zero if either run or the benchmarks' build fails).
+# The Release pass first builds what ctest runs (target roasweep_suite); the benchmarks and
+# then the sanitizer build are compiled beside its ctest. Exit status: ctest's (non-zero if
+# either run or the benchmarks' or the sanitizer build fails).
 # At the end it prints each phase's wall time and CPU time (user + system, all processes;
 # the CPU time stays comparable when the machine is shared) and the load.
 #   Usage: ./scripts/test.sh [extra ctest args]
@@ -34,40 +35,62 @@ phase() {  # phase NAME COMMAND...: runs the command, records its wall time and 
   return $rc
 }
 start=$(date +%s%N)
+sanitize=1
+[ "${ROASWEEP_SKIP_SANITIZE:-0}" = 1 ] && sanitize=0
 ./scripts/configure.sh release
+if [ $sanitize = 1 ]; then ./scripts/configure.sh sanitize; fi
 phase "build release" cmake --build --preset release -j "$jobs" --target roasweep_suite
-# The benchmarks (bench/), which no test runs, are built beside the Release ctest at nice 10:
-# they take the CPU its tests leave idle (waiting on child processes, signals, files), yield
-# it to the tests otherwise, and use both cores once the tests are done; a compile error in
-# them fails test.sh all the same.
-bench_log=build/release/bench_build.log
-bench_cpu=build/release/bench_build.cpu  # its CPU ticks: the shell reaps it whenever it ends
-rm -f "$bench_cpu"
+# Beside the Release ctest, at nice 10, one after the other: the benchmarks (bench/), which no
+# test runs, then the sanitizer build. They take the CPU the tests leave idle (waiting on
+# child processes, signals, files), yield it to the tests otherwise, and use both cores once
+# the tests are done; a compile error in them fails test.sh all the same. Each step appends
+# "name log wall-tenths CPU-ticks exit-status" to $side_steps.
+side_steps=build/release/side_steps.txt
+rm -f "$side_steps"
+side_step() {  # side_step NAME LOG COMMAND...: in the background job, output into LOG
+  local name=$1 log=$2 t0 c0 rc=0
+  shift 2
+  t0=$(date +%s%N)
+  c0=$(child_cpu "$BASHPID")
+  nice -n 10 "$@" >"$log" 2>&1 || rc=$?
+  echo "$name $log $(( ($(date +%s%N) - t0) / 100000000 )) $(( $(child_cpu "$BASHPID") - c0 )) $rc" >>"$side_steps"
+}
 (
-  rc=0
-  nice -n 10 ninja -C build/release -j "$jobs" all >"$bench_log" 2>&1 || rc=$?
-  child_cpu "$BASHPID" >"$bench_cpu"
-  exit $rc
+  side_step bench build/release/bench_build.log ninja -C build/release -j "$jobs" all
+  if [ $sanitize = 1 ]; then
+    side_step sanitize build/sanitize/build.log ninja -C build/sanitize -j "$jobs"
+  fi
 ) &
-bench_pid=$!
-trap 'kill "$bench_pid" 2>/dev/null || true' EXIT  # ninja stops its compilers on SIGTERM
+side_pid=$!
+# On an early exit: SIGTERM to the job's ninja (which stops its compilers) and to the job.
+trap 'pkill -TERM -P "$side_pid" 2>/dev/null; kill "$side_pid" 2>/dev/null || true' EXIT
 phase "ctest release" ctest --preset release -j "$jobs" "$@" || status=$?
-if ! phase "build bench" wait "$bench_pid"; then
-  cat "$bench_log" >&2
-  echo "test.sh: building the benchmarks failed ($bench_log)" >&2
+# The builds left go on at nice 0 where lowering the nice value is allowed (root), else at 10.
+pgid=$(ps -o pgid= $$)
+renice -n 0 -g ${pgid// /} >/dev/null 2>&1 || true
+phase "wait builds" wait "$side_pid"
+trap - EXIT
+# The background job's CPU time is in the ctest phase's or in the wait's, whichever reaped it:
+# the ctest phase gets its own back, the wait none, each side step its own (its wall: all of it).
+n=${#cpus[@]} side_cpu=0 sanitize_built=0 built=0
+while read -r name log wall cpu rc; do
+  names+=("build $name") walls+=("$wall") cpus+=("$cpu")
+  side_cpu=$(( side_cpu + cpu )) built=$(( built + 1 ))
+  if [ "$rc" != 0 ]; then
+    cat "$log" >&2
+    echo "test.sh: building the $name programs failed ($log)" >&2
+    status=1
+  elif [ "$name" = sanitize ]; then
+    sanitize_built=1
+  fi
+done < <(cat "$side_steps" 2>/dev/null)
+if [ $built != $(( 1 + sanitize )) ]; then
+  echo "test.sh: the background builds stopped early ($side_steps)" >&2
   status=1
 fi
-# The benchmarks' CPU time is in the ctest phase's or in the wait's, whichever reaped them.
-n=${#cpus[@]}
-if [ -s "$bench_cpu" ]; then
-  b=$(<"$bench_cpu")
-  cpus[n-2]=$(( cpus[n-2] + cpus[n-1] - b ))
-  cpus[n-1]=$b
-fi
-if [ "${ROASWEEP_SKIP_SANITIZE:-0}" != 1 ]; then
+cpus[n-2]=$(( cpus[n-2] + cpus[n-1] - side_cpu )) cpus[n-1]=0
+if [ $sanitize_built = 1 ]; then
   echo "== the same suite under AddressSanitizer + UndefinedBehaviorSanitizer =="
-  ./scripts/configure.sh sanitize
-  phase "build sanitize" cmake --build --preset sanitize -j "$jobs"
   phase "ctest sanitize" ctest --preset sanitize -j "$jobs" "$@" || status=$?
 fi
 echo "== test.sh phases: wall and CPU seconds (load: $(cut -d' ' -f1-3 /proc/loadavg)) =="
