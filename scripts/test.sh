@@ -23,6 +23,12 @@ child_cpu() {  # CPU ticks (user + system) of the finished children of shell $1 
   set -- ${stat##*) }  # the fields after "pid (comm) ": cutime and cstime are the 14th, 15th
   echo $(( ${14} + ${15} ))
 }
+pgrp() {  # the process group of process $1 (the 5th field of /proc/$1/stat)
+  local stat
+  read -r stat < "/proc/$1/stat"
+  set -- ${stat##*) }
+  echo "$3"
+}
 phase() {  # phase NAME COMMAND...: runs the command, records its wall time and CPU ticks
   local name=$1 t0 c0 rc=0
   shift
@@ -46,14 +52,16 @@ phase "build release" cmake --build --preset release -j "$jobs" --target roaswee
 # the tests are done; a compile error in them fails test.sh all the same. Each step appends
 # "name log wall-tenths CPU-ticks exit-status" to $side_steps.
 side_steps=build/release/side_steps.txt
-rm -f "$side_steps"
+rm -f "$side_steps" "$side_steps.pid"
 side_step() {  # side_step NAME LOG COMMAND...: in the background job, output into LOG
-  local name=$1 log=$2 t0 c0 rc=0
+  local name=$1 log=$2 me=$BASHPID t0 c0 rc=0  # (in $(...), $BASHPID would be that subshell's)
   shift 2
   t0=$(date +%s%N)
-  c0=$(child_cpu "$BASHPID")
-  nice -n 10 "$@" >"$log" 2>&1 || rc=$?
-  echo "$name $log $(( ($(date +%s%N) - t0) / 100000000 )) $(( $(child_cpu "$BASHPID") - c0 )) $rc" >>"$side_steps"
+  c0=$(child_cpu "$me")
+  nice -n 10 "$@" >"$log" 2>&1 &
+  echo $! >"$side_steps.pid"  # for the trap below
+  wait $! || rc=$?
+  echo "$name $log $(( ($(date +%s%N) - t0) / 100000000 )) $(( $(child_cpu "$me") - c0 )) $rc" >>"$side_steps"
 }
 (
   side_step bench build/release/bench_build.log ninja -C build/release -j "$jobs" all
@@ -63,11 +71,10 @@ side_step() {  # side_step NAME LOG COMMAND...: in the background job, output in
 ) &
 side_pid=$!
 # On an early exit: SIGTERM to the job's ninja (which stops its compilers) and to the job.
-trap 'pkill -TERM -P "$side_pid" 2>/dev/null; kill "$side_pid" 2>/dev/null || true' EXIT
+trap 'kill $(cat "$side_steps.pid" 2>/dev/null) "$side_pid" 2>/dev/null || true' EXIT
 phase "ctest release" ctest --preset release -j "$jobs" "$@" || status=$?
 # The builds left go on at nice 0 where lowering the nice value is allowed (root), else at 10.
-pgid=$(ps -o pgid= $$)
-renice -n 0 -g ${pgid// /} >/dev/null 2>&1 || true
+renice -n 0 -g "$(pgrp $$)" >/dev/null 2>&1 || true
 phase "wait builds" wait "$side_pid"
 trap - EXIT
 # The background job's CPU time is in the ctest phase's or in the wait's, whichever reaped it:
