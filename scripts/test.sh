@@ -44,10 +44,9 @@ start=$(date +%s%N)
 sanitize=1
 [ "${ROASWEEP_SKIP_SANITIZE:-0}" = 1 ] && sanitize=0
 ./scripts/configure.sh release
-if [ $sanitize = 1 ]; then ./scripts/configure.sh sanitize; fi
 phase "build release" cmake --build --preset release -j "$jobs" --target roasweep_suite
 # Beside the Release ctest, at nice 10, one after the other: the benchmarks (bench/), which no
-# test runs, then the sanitizer build. They take the CPU the tests leave idle (waiting on
+# test runs, then the sanitizer preset's configuration and build. They take the CPU the tests leave idle (waiting on
 # child processes, signals, files), yield it to the tests otherwise, and use both cores once
 # the tests are done; a compile error in them fails test.sh all the same. Each step appends
 # "name log wall-tenths CPU-ticks exit-status" to $side_steps.
@@ -58,15 +57,17 @@ side_step() {  # side_step NAME LOG COMMAND...: in the background job, output in
   shift 2
   t0=$(date +%s%N)
   c0=$(child_cpu "$me")
-  nice -n 10 "$@" >"$log" 2>&1 &
+  "$@" >"$log" 2>&1 &
   echo $! >"$side_steps.pid"  # for the trap below
   wait $! || rc=$?
   echo "$name $log $(( ($(date +%s%N) - t0) / 100000000 )) $(( $(child_cpu "$me") - c0 )) $rc" >>"$side_steps"
 }
 (
+  renice -n 10 -p "$BASHPID" >/dev/null  # the job and all it starts, until the renice below
   side_step bench build/release/bench_build.log ninja -C build/release -j "$jobs" all
   if [ $sanitize = 1 ]; then
-    side_step sanitize build/sanitize/build.log ninja -C build/sanitize -j "$jobs"
+    side_step sanitize build/sanitize_build.log \
+      bash -c './scripts/configure.sh sanitize && exec ninja -C build/sanitize -j "$1"' - "$jobs"
   fi
 ) &
 side_pid=$!
