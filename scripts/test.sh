@@ -41,15 +41,16 @@ phase() {  # phase NAME COMMAND...: runs the command, records its wall time and 
   return $rc
 }
 start=$(date +%s%N)
+nice0=$(nice)
 sanitize=1
 [ "${ROASWEEP_SKIP_SANITIZE:-0}" = 1 ] && sanitize=0
 ./scripts/configure.sh release
 phase "build release" cmake --build --preset release -j "$jobs" --target roasweep_suite
 # Beside the Release ctest, at nice 10, one after the other: the benchmarks (bench/), which no
-# test runs, then the sanitizer preset's configuration and build. They take the CPU the tests leave idle (waiting on
-# child processes, signals, files), yield it to the tests otherwise, and use both cores once
-# the tests are done; a compile error in them fails test.sh all the same. Each step appends
-# "name log wall-tenths CPU-ticks exit-status" to $side_steps.
+# test runs, then the sanitizer preset's configuration and build. They take the CPU the tests
+# leave idle (waiting on child processes, signals, files), yield it to the tests otherwise,
+# and use both cores once the tests are done; a compile error in them fails test.sh all the
+# same. Each step appends "name log wall-tenths CPU-ticks exit-status" to $side_steps.
 side_steps=build/release/side_steps.txt
 rm -f "$side_steps" "$side_steps.pid"
 side_step() {  # side_step NAME LOG COMMAND...: in the background job, output into LOG
@@ -63,7 +64,8 @@ side_step() {  # side_step NAME LOG COMMAND...: in the background job, output in
   echo "$name $log $(( ($(date +%s%N) - t0) / 100000000 )) $(( $(child_cpu "$me") - c0 )) $rc" >>"$side_steps"
 }
 (
-  renice -n 10 -p "$BASHPID" >/dev/null  # the job and all it starts, until the renice below
+  # the job and all it starts, until the renice below
+  renice -n $(( nice0 + 10 )) -p "$BASHPID" >/dev/null || true
   side_step bench build/release/bench_build.log ninja -C build/release -j "$jobs" all
   if [ $sanitize = 1 ]; then
     side_step sanitize build/sanitize_build.log \
@@ -74,8 +76,9 @@ side_pid=$!
 # On an early exit: SIGTERM to the job's ninja (which stops its compilers) and to the job.
 trap 'kill $(cat "$side_steps.pid" 2>/dev/null) "$side_pid" 2>/dev/null || true' EXIT
 phase "ctest release" ctest --preset release -j "$jobs" "$@" || status=$?
-# The builds left go on at nice 0 where lowering the nice value is allowed (root), else at 10.
-renice -n 0 -g "$(pgrp $$)" >/dev/null 2>&1 || true
+# The builds left go on at test.sh's own nice value where lowering it is allowed (root), else
+# at 10 more.
+renice -n "$nice0" -g "$(pgrp $$)" >/dev/null 2>&1 || true
 phase "wait builds" wait "$side_pid"
 trap - EXIT
 # The background job's CPU time is in the ctest phase's or in the wait's, whichever reaped it:
