@@ -105,9 +105,10 @@ endfunction()
 # The precompiled header belongs to an object library of one empty file that nothing links:
 # the test executables reuse it (same flags: one .gch). Reusing it from roasweep_tests instead
 # made the other test executables' files wait until roasweep_tests was linked (REUSE_FROM
-# orders after the whole target), a chain in which one core idled (with the LINK_DEPENDS below,
-# replayed per-step times of -j2 builds: Release roasweep_suite 294.2 -> 287.4 s, a sanitizer build on
-# a loaded machine 2622.8 -> 2569.9 s; idle core-seconds 18.3 -> 4.6 and 115.0 -> 3.8).
+# orders after the whole target), a chain in which one core idled. With the LINK_DEPENDS
+# below, replaying the per-step times of -j2 builds: Release roasweep_suite 294.2 -> 287.4 s,
+# a sanitizer build on a loaded machine 2622.8 -> 2569.9 s (idle core-seconds 18.3 -> 4.6 and
+# 115.0 -> 3.8).
 if(ROASWEEP_PCH)
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp CONTENT "")
   add_library(roasweep_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
