@@ -3,11 +3,13 @@
 // the invariant ellipsoid and the one extended by validated integration, with their costs,
 // and the ellipsoid with the saturated loop's candidates as well (certify_saturated).
 //
-//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover]
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext]
 //
 // `steps`: the validated-step budget per side of the extension (default 400000). `cover`:
 // the ellipsoid and its extension by the models' cover proof (RoaOptions::certify_cover,
-// ClosedLoop::certified_interval_cover) instead of the default one. Points:
+// ClosedLoop::certified_interval_cover) instead of the default one. `satext`: two more
+// columns, the saturated loop's certificate extended by validated integration (both
+// certify_saturated and certify_extend on: ClosedLoop::certified_interval_saturated(steps)). Points:
 // Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
 // 6 magnet scales; em/ce152 at every point of their shipped sweeps (sweeps/configs). The
 // configs' settings (β range, settling limit, tol); no sensitivity (it does not change ROA').
@@ -31,6 +33,7 @@ double now() {
 }
 
 bool g_cover = false;
+bool g_satext = false;
 
 void point(const std::string& label, const std::string& model, const ParamValues& v, long steps,
            double beta_lo = 1e-10) {
@@ -76,13 +79,21 @@ void point(const std::string& label, const std::string& model, const ParamValues
   const double t_sat = now() - t3;
   const double slo = cs ? cs->low : 0.0, shi = cs ? cs->high : 0.0;
   const double xl = r.roa.low.boundary, xh = r.roa.high.boundary;
-  if (ci)
+  if (ci) {
     std::printf("| %s | %.3g | [−%.3f, %.3f] | [−%.3f, %.3f] %.2f / %.2f | [−%.3f, %.3f] %.2f / %.2f | %.2f s | %.3f s | %.2f s "
-                "| [−%.3f, %.3f] %.2f / %.2f | %.3f s |\n",
+                "| [−%.3f, %.3f] %.2f / %.2f | %.3f s |",
                 label.c_str(), r.tuning, xl * 1e3, xh * 1e3, ci->low * 1e3, ci->high * 1e3,
                 ci->low / xl, ci->high / xh, elo * 1e3, ehi * 1e3, elo / xl, ehi / xh, t_point, t_cert, t_ext,
                 slo * 1e3, shi * 1e3, slo / xl, shi / xh, t_sat);
-  else
+    if (g_satext) {  // the saturated certificate extended (certify_saturated with certify_extend)
+      const double t4 = now();
+      const auto cx = loop->certified_interval_saturated(steps);
+      const double t_sx = now() - t4;
+      const double xlo = cx ? cx->low : 0.0, xhi = cx ? cx->high : 0.0;
+      std::printf(" [−%.3f, %.3f] %.2f / %.2f | %.3f s |", xlo * 1e3, xhi * 1e3, xlo / xl, xhi / xh, t_sx);
+    }
+    std::printf("\n");
+  } else
     std::printf("| %s | %.3g | [−%.3f, %.3f] | none | none | %.2f s | %.3f s | |\n", label.c_str(), r.tuning,
                 xl * 1e3, xh * 1e3, t_point, t_cert);
   std::fflush(stdout);
@@ -94,9 +105,11 @@ int main(int argc, char** argv) {
   const std::string set = argc > 1 ? argv[1] : "fig5";
   const long steps = argc > 2 ? std::atol(argv[2]) : 400000;
   g_cover = argc > 3 && std::string(argv[3]) == "cover";
+  g_satext = argc > 3 && std::string(argv[3]) == "satext";
   std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
-              "| with the saturated candidate (mm), share L / H | its time |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+              "| with the saturated candidate (mm), share L / H | its time |%s\n",
+              g_satext ? " saturated and extended (mm), share L / H | its time |" : "");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n", g_satext ? " --- | --- |" : "");
   const ModelSpec& pm = find_model("pm_levitation");
   if (set == "fig5") {
     for (const char* medium : {"vacuum", "blood", "soybean_oil", "olive_oil", "corn_syrup"})

@@ -5,9 +5,11 @@ Runs build/release/bench/roasweep_certified_share on the point sets of Figs. 5-7
 shipped em/ce152 sweeps (or reads its saved tables) and prints, per system, the share of
 ROA' covered by the invariant ellipsoid alone and by the ellipsoid extended by validated
 integration, for each side (L = x_L, H = x_H); then the ellipsoid without and with the
-saturated loop's candidates ([roa] certify_saturated) and that option's cost.
+saturated loop's candidates ([roa] certify_saturated) and that option's cost; with --satext
+also the saturated loop's certificate extended by validated integration (certify_saturated
+with certify_extend), beside the better of the two alone per side, and its cost.
 
-  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [TABLE ...]
+  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext] [TABLE ...]
 
 With TABLE files (saved outputs of the benchmark) nothing is run.
 """
@@ -39,8 +41,9 @@ INTERVAL = re.compile(r"\[[−-]?([\d.]+), ([\d.]+)\]")
 
 
 def parse(lines):
-    """Rows (label, (ellipsoid L, H), (extended L, H), [point, ellipsoid, extension seconds]):
-    shares computed from the printed mm values (three decimals)."""
+    """Rows (label, (ellipsoid L, H), (extended L, H), [point, ellipsoid, extension, saturated
+    seconds], (saturated L, H), (saturated and extended L, H, seconds) or None): shares computed
+    from the printed mm values (three decimals)."""
     rows = []
     for line in lines:
         if not line.startswith("| ") or line.startswith("| point") or line.startswith("| ---"):
@@ -49,7 +52,7 @@ def parse(lines):
         label = cells[0]
         roa = INTERVAL.search(cells[2]) if len(cells) > 4 else None
         if roa is None:
-            rows.append((label, None, None, None, None))
+            rows.append((label, None, None, None, None, None))
             continue
         xl, xh = float(roa.group(1)), float(roa.group(2))
 
@@ -69,7 +72,9 @@ def parse(lines):
         # with the saturated loop's candidates (certify_saturated): its interval and time
         sat = shares(cells[8]) if len(cells) >= 10 else None
         times.append(seconds(cells[9]) if len(cells) >= 10 else 0.0)
-        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat))
+        # the saturated certificate extended (bench mode satext)
+        satext = shares(cells[10]) + (seconds(cells[11]),) if len(cells) >= 12 else None
+        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext))
     return rows
 
 
@@ -84,6 +89,8 @@ def main():
     ap.add_argument("--bench", default="build/release/bench/roasweep_certified_share")
     ap.add_argument("--steps", default="400000")
     ap.add_argument("--sets", default=",".join(SETS))
+    ap.add_argument("--satext", action="store_true",
+                    help="also run the saturated certificate extended by validated integration")
     ap.add_argument("tables", nargs="*")
     a = ap.parse_args()
     lines = []
@@ -95,7 +102,7 @@ def main():
         if not os.access(a.bench, os.X_OK):
             sys.exit("certified_shares.py: %s: not an executable (build the target roasweep_certified_share)" % a.bench)
         for s in a.sets.split(","):
-            out = subprocess.run([a.bench, s, a.steps], check=True, capture_output=True, text=True).stdout
+            out = subprocess.run([a.bench, s, a.steps] + (["satext"] if a.satext else []), check=True, capture_output=True, text=True).stdout
             sys.stdout.write(out)
             lines += out.splitlines()
     groups = {}
@@ -128,6 +135,28 @@ def main():
         added = [(r[3][3] - r[3][1]) / r[3][0] for r in ok if r[3][0] > 0]
         print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols),
                                          cost(full), cost(added)))
+    satext_table(groups)
+
+
+def satext_table(groups):
+    """The saturated certificate extended (certify_saturated with certify_extend) beside the
+    larger of the extended unsaturated one and the saturated one alone, per side; its time
+    per point time."""
+    if not any(r[5] is not None for rows in groups.values() for r in rows):
+        return
+    print()
+    print("| system | points | larger of extended and saturated L (min / median / max) | H "
+          "| saturated and extended L | saturated and extended H | its time / point time (median / max) |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for name, rows in groups.items():
+        ok = [r for r in rows if r[1] is not None and r[4] is not None and r[5] is not None]
+        if not ok:
+            continue
+        cols = [[max(r[2][0], r[4][0]) for r in ok], [max(r[2][1], r[4][1]) for r in ok],
+                [r[5][0] for r in ok], [r[5][1] for r in ok]]
+        t = [r[5][2] / r[3][0] for r in ok if r[3][0] > 0]
+        cost = "%.2f / %.2f" % (statistics.median(t), max(t)) if t else "n/a"
+        print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost))
 
 
 if __name__ == "__main__":
