@@ -95,6 +95,14 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
   Extension ext;
   ext.bound = start;
   if (!(proof.level > 0)) return ext;
+  // The target E_c must be forward invariant for the loop integrated below and lie in the
+  // basin: proven here again for the proof's own matrix and level (the saturated loop's
+  // sector conditions for design 3, (a)–(d) of the exactly linear loop otherwise), so a
+  // target that is not proven (e.g. a level too large) extends nothing. The covers allow
+  // more slabs than the level searches did, so every level those proved passes again.
+  const bool target = proof.design == 3 ? prove_level_saturated(proof.cert, proof.H, proof.level)
+                                        : prove_level(proof.cert, proof.level);
+  if (!target) return ext;
   const validated::FlowModel fm = flow_model();
   const Mat Mm = M_.mid();
   const double rate = std::max({Mm.eigenvalues().cwiseAbs().maxCoeff(), plant_.sigma, plant_.p.alpha_per_s});

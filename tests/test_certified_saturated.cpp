@@ -198,3 +198,65 @@ TEST(SaturatedCertificate, DefaultSweepKeepsTheBlessedCertifiedColumnsOptInGrows
   std::error_code ec;
   fs::remove_all(dir, ec);
 }
+
+// Both options on (certify_saturated with certify_extend): the extension starts from the
+// saturated loop's certificate where that is larger and integrates into its ellipsoid, which
+// may contain saturated states. Olive oil, S = 81.62 mm/s, β = 2.02e-6 (the point of Fig. 5):
+// on the low side the saturated ellipsoid's bound is the larger (measured: 1.731 mm against
+// 1.457 mm) and the extension adds to it (measured: 1.850 mm). Source: simulation (the
+// Integrator, 10 s horizon) from the extended ends and from interior points of the added
+// pieces, and the simulated ROA′ (find_roa) bounding the certified interval.
+TEST(SaturatedCertificate, CombinedWithExtensionGrowsAndItsPointsConverge) {
+  const auto loop = roasweep::testing::pm_loop("olive_oil", 2.02e-6);
+  const auto sat = loop->certified_interval_saturated(0);
+  const auto both = loop->certified_interval_saturated(20000);
+  ASSERT_TRUE(sat && both);
+  EXPECT_NE(both->proof.find("saturated FL loop"), std::string::npos) << both->proof;
+  EXPECT_NE(both->proof.find("validated integration"), std::string::npos) << both->proof;
+  EXPECT_GT(both->low, sat->low * 1.03) << both->proof;  // measured: 1.850 / 1.731 = 1.07
+  EXPECT_GE(both->high, sat->high);
+  Integrator integ;
+  const IntegratorOptions io;
+  RoaOptions ro;
+  ro.extend_undecided = true;
+  const RoaResult r = find_roa(*loop, integ, io, ro);
+  EXPECT_LE(both->low, r.low.boundary + ro.tol);
+  EXPECT_LE(both->high, r.high.boundary + ro.tol);
+  for (double x0 : {-both->low, -0.5 * (both->low + sat->low), both->high})
+    EXPECT_EQ(integ.run_displacement(*loop, x0, io).outcome, Outcome::converged) << "x0 = " << x0;
+  // find_roa with both options reports this interval
+  ro.certify_saturated = true;
+  ro.certify_extend_steps = 20000;
+  const auto viaSearch = certified_interval(*loop, ro);
+  ASSERT_TRUE(viaSearch);
+  EXPECT_EQ(viaSearch->low, both->low);
+  EXPECT_EQ(viaSearch->high, both->high);
+}
+
+// The extension proves its target set before integrating into it: the saturated loop's
+// proof with its proven level extends the low side (pieces > 0), the same proof with the
+// level raised to 100 times its sector bound c_max (E_c then leaves the band |Hζ| ≤ αS,
+// condition (3)) or to 0 extends nothing (bound = start, no pieces). Source: the proof's own
+// conditions (prove_level_saturated refuses that level, WrongRowOrLevelIsRefused).
+TEST(SaturatedCertificate, ExtensionRefusesAnUnprovenTarget) {
+  const auto loop = roasweep::testing::pm_loop("olive_oil", 2.02e-6);
+  const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get());
+  ASSERT_NE(pl, nullptr);
+  pm::FlCertifier fc(pl->plant(), pl->gains());
+  fc.set_saturated(true);
+  const auto res = fc.certify_detail();
+  ASSERT_TRUE(res.low);
+  ASSERT_EQ(res.low->design, 3);
+  pm::FlCertifier::ExtendOptions eo;
+  eo.max_steps = 20000;
+  const auto good = fc.extend(*res.low, -1, res.low->low, eo);
+  EXPECT_GT(good.pieces, 0);
+  EXPECT_GT(good.bound, res.low->low);
+  for (double level : {100.0 * res.low->level_linear, 0.0}) {
+    pm::FlCertifier::Proof wrong = *res.low;
+    wrong.level = level;
+    const auto ext = fc.extend(wrong, -1, res.low->low, eo);
+    EXPECT_EQ(ext.pieces, 0) << "level " << level;
+    EXPECT_EQ(ext.bound, res.low->low) << "level " << level;
+  }
+}
