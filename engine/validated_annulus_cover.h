@@ -56,4 +56,25 @@ AnnulusCoverResult prove_annulus_decrease(const LyapunovCertificate& cert, const
                                           const AnnulusCoverOptions& opt = {},
                                           const PointDerivative& vdot = {});
 
+// One level of a model's cover proof: prove_annulus_decrease for {eps ≤ V ≤ c}, with the
+// floating-point V̇(z) = 2 zᵀP S⁻¹ f(s) for its refutations built from the model's
+// right-hand side `rhs(s, f)` (f = ds/dt, N components) at the state s = `state(z)` (the
+// state map from the certificate's coordinates z = S⁻¹(s − s_e), S = diag(sc)).
+template <int N, class StateMap, class Rhs>
+AnnulusCoverResult prove_model_annulus(const LyapunovCertificate& cert, const IMat& M,
+                                       std::span<const Interval> f0, double eps, double c,
+                                       const RayRemainder& remainder,
+                                       const Eigen::Matrix<double, N, 1>& sc, const StateMap& state,
+                                       const Rhs& rhs) {
+  using VecN = Eigen::Matrix<double, N, 1>;
+  const PointDerivative vdot = [&](const double* z) {
+    double s[N], f[N];
+    state(z, s);
+    rhs(s, f);
+    const VecN zz = Eigen::Map<const VecN>(z), fz = Eigen::Map<const VecN>(f).cwiseQuotient(sc);
+    return 2.0 * zz.dot(cert.P * fz);
+  };
+  return prove_annulus_decrease(cert, M, f0, eps, c, remainder, {}, vdot);
+}
+
 }  // namespace roasweep::validated

@@ -246,17 +246,13 @@ class LqrLevelProver {
     const auto K = remainder_constants(k_, x_bounds(p_, k_, X, 32), I, W, sc_, lam0_);
     if (ab_ && ab_->decreasing(eps_, K)) return true;
     if (!cover_ || !(c > eps_)) return false;
-    const validated::PointDerivative vdot = [this](const double* z) {
-      const double s[3] = {p_.set_point_m + z[0] * sc_(0), z[1] * sc_(1), loop_.plant().i_e + z[2] * sc_(2)};
-      double f[3];
-      loop_.rhs(s, f);
-      const Vec3 zz = Eigen::Map<const Vec3>(z), fz = Eigen::Map<const Vec3>(f).cwiseQuotient(sc_);
-      return 2.0 * zz.dot(cert_->P * fz);
-    };
-    const auto cr = validated::prove_annulus_decrease(
+    const auto cr = validated::prove_model_annulus<3>(
         *cert_, Mz_, f0_, eps_, c,
-        [this](std::span<const Interval> y, const Interval& t, Interval* r) { return remainder(y, t, r); }, {},
-        vdot);
+        [this](std::span<const Interval> y, const Interval& t, Interval* r) { return remainder(y, t, r); }, sc_,
+        [this](const double* z, double* s) {
+          s[0] = p_.set_point_m + z[0] * sc_(0), s[1] = z[1] * sc_(1), s[2] = loop_.plant().i_e + z[2] * sc_(2);
+        },
+        [this](const double* s, double* f) { loop_.rhs(s, f); });
     pieces += cr.tested;
     ++covers;
     return cr.proven;

@@ -143,17 +143,14 @@ bool LevelProver::operator()(double c) {
   if (ab_ && ab_->decreasing(eps_, K)) return true;
   if (!cover_ || !(c > eps_)) return false;
   // then the cover of directions; V̇ at sample points (floating point) only to stop early
-  const validated::PointDerivative vdot = [this](const double* z) {
-    const double s[4] = {P_.set_point_m + z[0] * sc_(0), z[1] * sc_(1), P_.i_e + z[2] * sc_(2), z[3] * sc_(3)};
-    double f[4];
-    loop_.rhs(s, f);
-    const Vec4 zz = Eigen::Map<const Vec4>(z), fz = Eigen::Map<const Vec4>(f).cwiseQuotient(sc_);
-    return 2.0 * zz.dot(cert_->P * fz);
-  };
-  const auto cr = validated::prove_annulus_decrease(
+  const auto cr = validated::prove_model_annulus<4>(
       *cert_, Mz_, f0_, eps_, c,
-      [this](std::span<const Interval> y, const Interval& t, Interval* r) { return remainder(y, t, r); }, {},
-      vdot);
+      [this](std::span<const Interval> y, const Interval& t, Interval* r) { return remainder(y, t, r); }, sc_,
+      [this](const double* z, double* s) {
+        s[0] = P_.set_point_m + z[0] * sc_(0), s[1] = z[1] * sc_(1), s[2] = P_.i_e + z[2] * sc_(2),
+        s[3] = z[3] * sc_(3);
+      },
+      [this](const double* s, double* f) { loop_.rhs(s, f); });
   pieces += cr.tested;
   ++covers;
   return cr.proven;
