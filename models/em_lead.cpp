@@ -155,6 +155,7 @@ void LeadLoop::find_converged_set() {
       break;
     }
   }
+  norm_level_ = level_;
 }
 
 Mat4 LeadLoop::closed_loop_matrix() const {

@@ -124,6 +124,16 @@ class LeadLoop final : public ClosedLoop {
   // valid range away from the coils and the drive is unsaturated on it. The constructor
   // uses the largest level (from the floating-point estimate down) this proves.
   bool prove_converged_set(double level) const;
+  // The converged set {V ≤ level} proven by the cover of directions: {V ≤ eps0} by
+  // prove_converged_set (eps0 = norm_level(), the norm bound's level) and V̇ < 0 on
+  // {eps0 ≤ V ≤ level} about the nominal equilibrium by the norm bound or the cover
+  // (proof::LevelProver, E_level admissible and the drive unsaturated on it).
+  bool prove_converged_set_cover(double level) const;
+  // The level the norm bound proves (prove_converged_set): the inner level of the cover's.
+  double norm_level() const { return norm_level_; }
+  // The certificate's coordinates z = S⁻¹(s − s_e) (S = diag(lyapunov_scale())) and V = zᵀPz.
+  const Vec4& lyapunov_scale() const { return scale_; }
+  const Mat4& lyapunov_matrix() const { return P_; }
   // V(s) = zᵀPz of the certificate and its derivative along the nonlinear rhs.
   double lyapunov_value(const double* s) const;
   double lyapunov_derivative(const double* s) const;
@@ -182,6 +192,7 @@ class LeadLoop final : public ClosedLoop {
   // `base` (level_low of the Lyapunov matrix cert_P) extended by validated integration.
   std::optional<CertifiedInterval> extend(const CertifiedInterval& base, const Mat4& cert_P, long max_steps) const;
   double level_ = 0.0;
+  double norm_level_ = 0.0;  // the converged level prove_converged_set proves
   double stiffness_ = 0.0;
 };
 

@@ -218,6 +218,13 @@ bool LeadLoop::prove_converged_set(double level) const {
   return ab && ab->decreasing(cs, K);
 }
 
+bool LeadLoop::prove_converged_set_cover(double level) const {
+  if (!(norm_level_ > 0) || !(level >= norm_level_) || !std::isfinite(level)) return false;
+  if (!prove_converged_set(norm_level_)) return false;
+  proof::LevelProver prove(*this, lead_, drive_, sign_, scale_, P_, norm_level_, true);
+  return prove(level);
+}
+
 bool LeadLoop::prove_certified_level(double c) const {
   if (!(level_ > 0)) return false;
   proof::LevelProver prove(*this, lead_, drive_, sign_, scale_, P_, level_, true);

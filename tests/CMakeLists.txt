@@ -25,6 +25,7 @@ set(roasweep_test_sources
   test_ce152_certificate.cpp
   test_certified_ce152.cpp
   test_certified_em.cpp
+  test_em_converged_cover.cpp
   test_certified_pm.cpp
   test_certified_saturated.cpp
   test_cli_roa.cpp
