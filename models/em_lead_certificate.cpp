@@ -108,7 +108,20 @@ LevelProver::LevelProver(const LeadLoop& loop, const Lead& lead, const Drive& dr
   // rounded down (a floating-point difference could exceed the exact margin by half an ulp)
   v_margin_ = std::min((Interval(drive.v_max_v) - Interval(P.v_e)).lo, (Interval(P.v_e) - Interval(drive.v_min_v)).lo);
   ell_ = {-(sg * k) * Interval(sc(0)), Interval(0.0), Interval(0.0), -(sg * k * (zz - pp)) * Interval(sc(3))};
+  m_lo_ = Interval(P.v_e) - Interval(drive.v_min_v);
+  m_hi_ = Interval(drive.v_max_v) - Interval(P.v_e);
   ab_ = validated::annulus_bound(*cert_, Mz_, f0_);
+}
+
+Interval LevelProver::dead_zone(const Interval& a, const Interval& t) const {
+  Interval g(0.0);
+  if (std::isfinite(drive_.v_max_v))
+    g += Interval(std::max(0.0, (Interval(a.lo) - m_hi_ / Interval(t.lo)).lo),
+                  std::max(0.0, (Interval(a.hi) - m_hi_ / Interval(t.hi)).hi));
+  if (std::isfinite(drive_.v_min_v))
+    g += Interval(std::min(0.0, (Interval(a.lo) + m_lo_ / Interval(t.hi)).lo),
+                  std::min(0.0, (Interval(a.hi) + m_lo_ / Interval(t.lo)).hi));
+  return g;
 }
 
 bool LevelProver::remainder(std::span<const Interval> y, const Interval& t, Interval* r) const {
@@ -127,6 +140,12 @@ bool LevelProver::remainder(std::span<const Interval> y, const Interval& t, Inte
   const Interval form = hxx * sqr(dx) + Interval(2.0) * hxi * dx * di + hii * sqr(di);
   r[0] = r[2] = r[3] = Interval(0.0);
   r[1] = t * Interval(0.5) * form / Interval(sc_(1));
+  if (saturating_) {
+    if (!(t.lo > 0)) return false;
+    Interval a(0.0);  // δv/t = ℓ·y on the linear drive
+    for (int k = 0; k < 4; ++k) a += ell_[k] * y[k];
+    r[2] = -dead_zone(a, t) / (Interval(P.inductance_h) * Interval(sc_(2)));
+  }
   return true;
 }
 
@@ -137,10 +156,12 @@ bool LevelProver::operator()(double c) {
   const Interval X = xe_ + Interval(-w.x, w.x);
   const Interval I = ie_ + Interval(-w.i, w.i);
   if (!positions_admissible(P, X)) return false;
-  if (limited() && !(cert_->bound(cert_->in_eta(ell_), c) < v_margin_)) return false;
-  // first the cheap norm bound: |r_v| ≤ K_1 |z| from the Hessian of the ball acceleration on the box
+  saturating_ = limited() && !(cert_->bound(cert_->in_eta(ell_), c) < v_margin_);
+  if (saturating_ && !cover_) return false;
+  // first the cheap norm bound (drive unsaturated on E_c): |r_v| ≤ K_1 |z| from the Hessian
+  // of the ball acceleration on the box
   const double K[4] = {0.0, remainder_bound(P, X, I, w, sc_), 0.0, 0.0};
-  if (ab_ && ab_->decreasing(eps_, K)) return true;
+  if (!saturating_ && ab_ && ab_->decreasing(eps_, K)) return true;
   if (!cover_ || !(c > eps_)) return false;
   // then the cover of directions; V̇ at sample points (floating point) only to stop early
   const auto cr = validated::prove_model_annulus<4>(

@@ -50,7 +50,8 @@ double remainder_bound(const Plant& P, const Interval& X, const Interval& I, con
 // set). prove(c): E_c inside the valid range, away from the coils, the linear drive voltage
 // within its limits, and V̇ < 0 on {eps ≤ V ≤ c}: first by the norm bound
 // (validated::annulus_bound), then by the cover of directions
-// (validated::prove_annulus_decrease).
+// (validated::prove_annulus_decrease). With the cover the drive may saturate on E_c: its
+// dead zone is then part of the remainder (the norm bound is not tried).
 class LevelProver {
  public:
   LevelProver(const LeadLoop& loop, const Lead& lead, const Drive& drive, double sign, const Vec4& sc,
@@ -60,11 +61,17 @@ class LevelProver {
   long pieces = 0;  // pieces tested by the covers so far
   int covers = 0;   // covers run
 
-  // The remainder of ẍ/S_1 along a ray from the nominal equilibrium: for z = t y,
+  // The remainder along a ray from the nominal equilibrium, for z = t y: of ẍ/S_1,
   // R_1(t y)/t = t ½ δᵀHδ/S_1 with δ = (S_0 y_0, S_2 y_2) and H the Hessian of the ball
   // acceleration enclosed over the hull of the segments from 0 (x, i in the box of the cone
-  // piece); the other components are linear (the drive unsaturated on E_c, checked first).
+  // piece); of di/dt/S_2 the drive's dead zone, R_2(t y)/t = −dead_zone(ℓ·y, t)/(L S_2), when
+  // the drive can saturate on E_c (0 when it cannot: checked first); ẋ and ξ̇ are linear.
   bool remainder(std::span<const Interval> y, const Interval& t, Interval* r) const;
+  // g(a, t) = dz(t a)/t over intervals of a and of t > 0, dz(w) = w − clamp(w, −m_lo, m_hi)
+  // the dead zone of the drive (m_lo = v_e − v_min, m_hi = v_max − v_e):
+  // max(0, a − m_hi/t) + min(0, a + m_lo/t), each term monotone in a and in t, so its range
+  // comes from the ends (rounded outward).
+  Interval dead_zone(const Interval& a, const Interval& t) const;
   bool operator()(double c);
 
  private:
@@ -79,6 +86,8 @@ class LevelProver {
   std::optional<validated::LyapunovCertificate> cert_;
   std::array<Interval, 4> f0_, ell_;
   double v_margin_ = 0.0;
+  Interval m_lo_, m_hi_;  // v_e − v_min, v_max − v_e
+  bool saturating_ = false;  // the drive may saturate on the E_c being proven (cover only)
   std::optional<validated::AnnulusBound> ab_;
 };
 

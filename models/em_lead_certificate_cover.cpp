@@ -21,16 +21,15 @@ using validated::IMat;
 // proof): candidates P solving (Ã + αI)ᵀP + P(Ã + αI) = −W for a few decay rates α and
 // diagonal weights W, each scored by the extent along the line, S_0 √(c/P_00), of its
 // largest level c at which V̇ < 0 at sampled points of the boundary of E_c (rays through a
-// lattice of the cube's faces in the whitened coordinates) and E_c keeps within the valid
-// range and the drive's limits. The best candidate is then proven (LevelProver).
+// lattice of the cube's faces in the whitened coordinates; the model's saturated drive) and
+// E_c keeps within the valid range. The best candidate is then proven (LevelProver).
 struct Candidate {
   Mat4 P;
   double level = 0.0;   // sampled estimate
   double extent = 0.0;  // S_0 √(level/P_00)
 };
 
-Candidate sampled_candidate(const LeadLoop& loop, const Vec4& sc, const Mat4& P, double c_lo, double room,
-                            const Eigen::Matrix<double, 1, 4>& ell_t, double v_margin) {
+Candidate sampled_candidate(const LeadLoop& loop, const Vec4& sc, const Mat4& P, double c_lo, double room) {
   Candidate cand;
   cand.P = P;
   const Eigen::LLT<Mat4> llt(P);
@@ -38,8 +37,7 @@ Candidate sampled_candidate(const LeadLoop& loop, const Vec4& sc, const Mat4& P,
   const Mat4 T = Mat4(llt.matrixL()).inverse().transpose();
   const Mat4 Pinv = P.inverse();
   const double bx = sc(0) * std::sqrt(Pinv(0, 0));  // extent along x of E_1
-  double best = (room / bx) * (room / bx);
-  if (std::isfinite(v_margin)) best = std::min(best, v_margin * v_margin / (ell_t * Pinv * ell_t.transpose())(0, 0));
+  double best = (room / bx) * (room / bx);  // the drive may saturate on E_c (LevelProver)
   const Plant& pl = loop.plant();
   auto vdot = [&](const Vec4& z) {
     const double s[4] = {pl.set_point_m + z(0) * sc(0), z(1) * sc(1), pl.i_e + z(2) * sc(2), z(3) * sc(3)};
@@ -77,11 +75,11 @@ Candidate sampled_candidate(const LeadLoop& loop, const Vec4& sc, const Mat4& P,
 // The design step: candidate Lyapunov matrices scored by sampling (sampled_candidate); the
 // converged set's own P0 (ÃᵀP0 + P0Ã = −I) is the first, the others follow by extent.
 std::vector<Candidate> cover_candidates(const LeadLoop& loop, const Vec4& sc, const Mat4& P0, double level,
-                                        double room, const Eigen::Matrix<double, 1, 4>& ell_t, double v_margin) {
+                                        double room) {
   const Mat4 S = sc.asDiagonal();
   const Mat4 At = sc.cwiseInverse().asDiagonal() * loop.closed_loop_matrix() * S;
   const double sigma = -At.eigenvalues().real().maxCoeff();
-  std::vector<Candidate> cands{sampled_candidate(loop, sc, P0, level, room, ell_t, v_margin)};
+  std::vector<Candidate> cands{sampled_candidate(loop, sc, P0, level, room)};
   for (double alpha : {0.0, 0.5, 0.8})
     for (const Vec4& w : {Vec4(1, 1, 1, 1), Vec4(1, 1, 0.01, 1), Vec4(1, 1, 100, 1), Vec4(100, 1, 1, 1),
                          Vec4(1, 100, 1, 1), Vec4(1, 1, 1, 100), Vec4(0.01, 1, 1, 1)}) {
@@ -90,7 +88,7 @@ std::vector<Candidate> cover_candidates(const LeadLoop& loop, const Vec4& sc, co
       Pc = 0.5 * (Pc + Pc.transpose());
       Pc /= Pc.norm();
       if (!Pc.allFinite()) continue;
-      cands.push_back(sampled_candidate(loop, sc, Pc, 1e-2 * level, room, ell_t, v_margin));
+      cands.push_back(sampled_candidate(loop, sc, Pc, 1e-2 * level, room));
     }
   std::stable_sort(cands.begin() + 1, cands.end(),
                    [](const Candidate& a, const Candidate& b) { return a.extent > b.extent; });
@@ -175,7 +173,10 @@ std::string cover_proof_text(const CoverProof& r) {
         "t in [t_eps, t_c]: centred form of the quadratic part, exact ranges of the linear forms; "
      << r.pieces << " pieces in " << r.covers
      << " covers); {V <= eps} inside the converged set, E_c inside the valid range away from the coils"
-     << (r.limited ? ", drive unsaturated" : "") << ", proven in outward-rounded interval arithmetic";
+     << (r.limited ? "; where the linear drive voltage can leave its limits on E_c, R holds the drive's dead zone "
+                     "(max(0, a - m_hi/t) + min(0, a + m_lo/t) over the cone piece, a the linear voltage's slope)"
+                   : "")
+     << ", proven in outward-rounded interval arithmetic";
   return os.str();
 }
 
@@ -186,13 +187,8 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_cover(long extend_
     if (!(level_ > 0)) return;
     const Plant& P = plant_;
     const Vec4 sc = scale_;
-    const Mat4 S = sc.asDiagonal();
     const double room = std::min(P.set_point_m - P.x_low_m, P.x_high_m - P.set_point_m);
-    Eigen::Matrix<double, 1, 4> ell;  // δv = ell · δ (unsaturated)
-    ell << -sign_ * lead_.gain_v_per_m, 0, 0, -sign_ * lead_.gain_v_per_m * (lead_.zero_per_s - lead_.pole_per_s);
-    const Eigen::Matrix<double, 1, 4> ell_t = ell * S;
-    const double v_margin = std::min(drive_.v_max_v - P.v_e, P.v_e - drive_.v_min_v);
-    const std::vector<Candidate> cands = cover_candidates(*this, sc, P_, level_, room, ell_t, v_margin);
+    const std::vector<Candidate> cands = cover_candidates(*this, sc, P_, level_, room);
     CoverProof best = prove_candidates(*this, lead_, drive_, sign_, sc, cands, level_, room);
     best.ci.proof = cover_proof_text(best);
     cover_P_ = best.P;
