@@ -13,7 +13,7 @@ add_library(roasweep_sweeps STATIC
   # cli/: the roasweep command line (CLI11 only in cli/cli.cpp)
   cli/cli.cpp cli/cli_common.cpp cli/cmd_design.cpp cli/cmd_info.cpp cli/cmd_merge.cpp
   cli/cmd_regress.cpp cli/cmd_require.cpp cli/cmd_roa.cpp cli/cmd_run.cpp cli/cmd_schema.cpp
-  cli/cmd_simulate.cpp cli/cmd_slice.cpp cli/progress.cpp cli/slice_views.cpp
+  cli/cmd_simulate.cpp cli/cmd_slice.cpp cli/progress.cpp cli/program.cpp cli/slice_views.cpp
   # api/: the entry points of the Python module
   api/api.cpp api/design_api.cpp
 )

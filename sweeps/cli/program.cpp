@@ -1,0 +1,113 @@
+// The roasweep command line as a function (sweeps/cli/program.h).
+#include "sweeps/cli/program.h"
+
+#include <exception>
+#include <algorithm>
+#include <functional>
+#include <string>
+#include <vector>
+#include <iostream>
+
+#include "engine/error.h"
+#include "engine/message.h"
+#include "engine/text.h"
+#include "sweeps/cli/cli.h"
+#include "sweeps/cli/commands.h"
+#include "sweeps/version.h"
+#ifdef ROASWEEP_WITH_MPI
+#include <mpi.h>
+
+namespace {
+// MPI_Init_thread / MPI_Finalize around the whole program (sweeps/run/mpi_run.h). Only the
+// calling thread talks to MPI; rank 0 uses no OpenMP threads when distributing over ranks.
+struct MpiSession {
+  MpiSession(int* argc, char*** argv) {
+    int provided = 0;
+    MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  }
+  ~MpiSession() { MPI_Finalize(); }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+}  // namespace
+#endif
+
+namespace {
+
+const std::vector<std::string> kCommands = {"roa", "simulate", "slice", "design", "require", "run", "info", "regress", "merge", "schema"};
+
+// The first argument that is not an option: the subcommand as typed (or "").
+std::string typed_command(const std::vector<std::string>& args) {
+  for (const std::string& a : args)
+    if (a.empty() || a[0] != '-') return a;
+  return "";
+}
+
+}  // namespace
+
+namespace roasweep::cli {
+
+int run_program(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  const std::string typed = typed_command(args);
+  if (!typed.empty() && std::find(kCommands.begin(), kCommands.end(), typed) == kCommands.end()) {
+    std::cerr << "roasweep: error: '" << shown(typed) << "' is not a subcommand" << did_you_mean(shown(typed), kCommands)
+              << "; subcommands: " << join(kCommands) << " (roasweep --help)\n";
+    return 2;
+  }
+  // The model whose settings the flags are: the one --model names (its flags alone are
+  // registered, so --help is per model).
+  const ModelSpec* spec = nullptr;
+  try {
+    spec = &model_from_args(args);
+  } catch (const InputError& e) {
+    std::cerr << "roasweep: error: --model: " << message_line(e.what()) << "\n";
+    return 2;
+  }
+#ifdef ROASWEEP_WITH_MPI
+  MpiSession mpi(&argc, &argv);
+#endif
+  cli::Program program("roasweep " + std::string(kVersion) +
+                       ": regions of attraction (ROA' = [-x_L, x_H]) of magnetic levitation control "
+                       "systems by simulation, and sweeps of them over system parameters.");
+  program.require_subcommand(1);
+  program.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
+  program.footer("Run 'roasweep SUBCOMMAND --help' for the flags of each subcommand.\n"
+                 "Exit status: 0 completed (flags that qualify a result are information), 1 a point without a valid "
+                 "result (solver_failure, error) or a flag named by --fail-on, or drift (regress), 2 bad input, a "
+                 "damaged file or files not comparable, 3 internal error, 4 output failure (nothing partial written; "
+                 "a run's finished points kept in the journal).");
+  std::function<int()> action;
+  cli::App& app = program.app();
+  add_roa_command(app, action, *spec);
+  add_simulate_command(app, action, *spec);
+  add_slice_command(app, action, *spec);
+  add_design_command(app, action, *spec);
+  add_require_command(app, action, *spec);
+  add_run_command(app, action);
+  add_info_command(app, action);
+  add_regress_command(app, action);
+  add_merge_command(app, action);
+  add_schema_command(app, action, *spec);
+  try {
+    const int status = program.parse_or_report(argc, argv, kCommands);
+    if (status >= 0) return status;
+  } catch (const InputError& e) {
+    std::cerr << "roasweep: error: " << message_line(e.what()) << "\n";
+    return 2;
+  }
+  try {
+    return action ? action() : 2;
+  } catch (const InputError& e) {
+    std::cerr << "roasweep: error: " << message_line(e.what()) << "\n";
+    return 2;
+  } catch (const OutputError& e) {
+    std::cerr << "roasweep: output error: " << message_line(e.what()) << "\n";
+    return 4;
+  } catch (const std::exception& e) {
+    std::cerr << "roasweep: internal error: " << message_line(e.what()) << "\n";
+    return 3;
+  }
+}
+
+}  // namespace roasweep::cli
