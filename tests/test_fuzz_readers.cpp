@@ -5,21 +5,23 @@
 // seed, so a failure is reproducible (the case number and the mutant are kept in the message
 // and in the failure folder). ROASWEEP_FUZZ_CASES sets the cases per reader (default 1000; the ctest
 // presets run 300 in Release and 200 under the sanitizers, CMakePresets.json).
-// Some mutants make the HDF5 library loop: the readers stop their checking child after
-// ROASWEEP_READ_TIME_LIMIT_S (set to 3 s here; 30 s + 2 s/MiB by default) and exit 2.
+// Each case is the whole command line, cli::run_program (what main() calls), run in a forked
+// child of this test that exits with its status: the same code path as the roasweep binary
+// from the parsing of argv on, without starting a process per case (which is most of a
+// case's time, 0.65 of 0.85 s under the sanitizers; the binary itself is run by the other
+// CLI tests). Some mutants make the HDF5 library loop: the readers stop their checking child
+// after ROASWEEP_READ_TIME_LIMIT_S (set to 1 s here, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
 #include "sweep_support.h"
+#include "sweeps/cli/program.h"
 
-#include <poll.h>
-#include <spawn.h>
-
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <map>
 #include <random>
-
-extern char** environ;
 
 namespace roasweep::sweeptest {
 namespace {
@@ -73,39 +75,53 @@ struct Case {
   std::string file;
 };
 
+// Starts `roasweep ARGS` in a forked child, its output discarded; the child exits with
+// run_program's status (std::exit: at-exit handlers such as LeakSanitizer's run as in the
+// binary). -1 when fork fails.
+pid_t start_case(std::vector<std::string> args) {
+  args.insert(args.begin(), ROASWEEP_BINARY);
+  std::vector<char*> argv;
+  for (std::string& s : args) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null < 0 || ::dup2(null, STDOUT_FILENO) < 0 || ::dup2(null, STDERR_FILENO) < 0) ::_exit(125);
+    std::exit(cli::run_program(static_cast<int>(args.size()), argv.data()));
+  }
+  return pid;
+}
+
+// The read time limit the cases are given (ROASWEEP_READ_TIME_LIMIT_S).
+constexpr double kReadLimitS = 1.0;
+
 // Runs `count` cases of `args(file)` two at a time; returns exit-status counts, with -SIG for
-// a signal and -1000 for a case killed after 30 s.
+// a signal and -1000 for a case killed after 30 s. `at_limit` counts the cases that took
+// longer than kReadLimitS (their reader was stopped by the limit).
 std::map<int, int> fuzz(const std::string& name, const std::string& seed_file, const std::string& other_file,
                         int count, const std::function<std::vector<std::string>(const std::string&)>& args,
-                        const fs::path& dir, std::vector<std::string>& failures) {
+                        const fs::path& dir, std::vector<std::string>& failures, int& at_limit) {
   const std::string a = slurp(seed_file), b = slurp(other_file);
   std::mt19937_64 rng(std::hash<std::string>{}(name));
   std::map<int, int> seen;
   std::vector<Case> running;
   int next = 0;
   const int slots = 2;
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
   while (next < count || !running.empty()) {
     while (next < count && static_cast<int>(running.size()) < slots) {
       Case c;
       c.number = next++;
       c.file = (dir / (name + "_" + std::to_string(c.number % (slots * 2)) + ".h5")).string();
       write(c.file, mutate(a, b, rng));
-      std::vector<std::string> v{ROASWEEP_BINARY};
-      for (std::string& s : args(c.file)) v.push_back(std::move(s));
-      std::vector<char*> argv;
-      for (std::string& s : v) argv.push_back(s.data());
-      argv.push_back(nullptr);
-      int spawned = -1;
-      for (int attempt = 0; attempt < 100 && spawned != 0; ++attempt) {  // EAGAIN: the machine's process limit
-        spawned = posix_spawn(&c.pid, ROASWEEP_BINARY, &fa, nullptr, argv.data(), environ);
-        if (spawned != 0) ::usleep(20000);
+      for (int attempt = 0; attempt < 100 && c.pid < 0; ++attempt) {  // EAGAIN: the machine's process limit
+        c.pid = start_case(args(c.file));
+        if (c.pid < 0) ::usleep(20000);
       }
-      if (spawned != 0) {
-        failures.push_back(name + ": spawn failed: " + std::strerror(spawned));
+      if (c.pid < 0) {
+        failures.push_back(name + ": fork failed: " + std::strerror(errno));
         return seen;
       }
       c.start = std::chrono::steady_clock::now();
@@ -128,6 +144,7 @@ std::map<int, int> fuzz(const std::string& name, const std::string& seed_file, c
       }
       const int code = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
       ++seen[code];
+      if (std::chrono::steady_clock::now() - running[i].start > std::chrono::duration<double>(kReadLimitS)) ++at_limit;
       if (code < 0 || code > 2) {
         const fs::path keep = dir / ("failed_" + name + "_" + std::to_string(running[i].number) + ".h5");
         fs::copy_file(running[i].file, keep, fs::copy_options::overwrite_existing);
@@ -138,7 +155,6 @@ std::map<int, int> fuzz(const std::string& name, const std::string& seed_file, c
     }
     ::usleep(500);
   }
-  posix_spawn_file_actions_destroy(&fa);
   return seen;
 }
 
@@ -166,25 +182,27 @@ TEST(FuzzReaders, EveryMutantExitsZeroOneOrTwo) {
   ASSERT_EQ(made.status, 0) << made.err;
   const std::string out = (t.path / "merged.h5").string();
   std::vector<std::string> failures;
-  ::setenv("ROASWEEP_READ_TIME_LIMIT_S", "3", 1);
+  ::setenv("ROASWEEP_READ_TIME_LIMIT_S", std::to_string(kReadLimitS).c_str(), 1);
+  int at_limit = 0;
   const int n = cases();
   const auto t0 = std::chrono::steady_clock::now();
   const auto info_results = fuzz("info_results", results, region, n / 2, [](const std::string& f) {
     return std::vector<std::string>{"info", f};
-  }, t.path, failures);
+  }, t.path, failures, at_limit);
   const auto info_region = fuzz("info_region", region, results, n - n / 2, [](const std::string& f) {
     return std::vector<std::string>{"info", f};
-  }, t.path, failures);
+  }, t.path, failures, at_limit);
   const auto regress = fuzz("regress", results, region, n, [&](const std::string& f) {
     return std::vector<std::string>{"regress", results, f};
-  }, t.path, failures);
+  }, t.path, failures, at_limit);
   const auto merge = fuzz("merge", shard0, shard1, n, [&](const std::string& f) {
     return std::vector<std::string>{"merge", out, f, shard1, "--force", "--quiet"};
-  }, t.path, failures);
+  }, t.path, failures, at_limit);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "info (results file): " << counts(info_results) << "\ninfo (region file): " << counts(info_region)
             << "\nregress: " << counts(regress) << "\nmerge: " << counts(merge) << "\n"
-            << 3 * n << " cases in " << s << " s\n";
+            << 3 * n << " cases in " << s << " s, " << at_limit << " of them stopped by the " << kReadLimitS
+            << " s read time limit\n";
   for (const std::string& f : failures) ADD_FAILURE() << f;
   // The mutants must reach the readers' checks, not only fail to open: some read cleanly.
   EXPECT_GT(info_results.count(0) ? info_results.at(0) : 0, 0);
