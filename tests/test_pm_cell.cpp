@@ -126,7 +126,7 @@ TEST(PmCell, MismatchCellIsProvenNearThePointAndBelowIt) {
 // The point's controller (its feedback linearisation at sigma0 included) on the plant of
 // `plant` (another sigma, S): the model-mismatch loop, which no model builds. Classical RK4
 // with a fixed step well inside its stability region (sigma dt <= 0.12); true when x and y
-// have decayed below 1e-3 of |x0| after 6 s.
+// have decayed below 1e-3 of |x0| and stayed there for 1 s, within 6 s.
 bool mismatch_run_converges(const pm::PmClosedLoop& ctrl, const pm::Plant& plant, double x0) {
   auto f = [&](const std::array<double, 4>& s, std::array<double, 4>& ds) {
     const double u = ctrl.control(s.data());
@@ -137,7 +137,8 @@ bool mismatch_run_converges(const pm::PmClosedLoop& ctrl, const pm::Plant& plant
   std::array<double, 4> s{};
   ctrl.initial_state(x0, s.data());
   const double dt = 2e-5;
-  for (int k = 0; k < 300000; ++k) {
+  const int hold = 50000;  // steps of 1 s
+  for (int k = 0, below = 0; k < 300000 && below < hold; ++k) {
     std::array<double, 4> k1, k2, k3, k4, t;
     f(s, k1);
     for (int i = 0; i < 4; ++i) t[i] = s[i] + 0.5 * dt * k1[i];
@@ -148,6 +149,7 @@ bool mismatch_run_converges(const pm::PmClosedLoop& ctrl, const pm::Plant& plant
     f(t, k4);
     for (int i = 0; i < 4; ++i) s[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
     if (!std::isfinite(s[0])) return false;
+    below = std::abs(s[0]) < 1e-3 * std::abs(x0) && std::abs(s[2]) < 1e-3 * std::abs(x0) ? below + 1 : 0;
   }
   return std::abs(s[0]) < 1e-3 * std::abs(x0) && std::abs(s[2]) < 1e-3 * std::abs(x0);
 }
