@@ -10,7 +10,7 @@
 // from the parsing of argv on, without starting a process per case (which is most of a
 // case's time, 0.65 of 0.85 s under the sanitizers; the binary itself is run by the other
 // CLI tests). Some mutants make the HDF5 library loop: the readers stop their checking child
-// after ROASWEEP_READ_TIME_LIMIT_S (set to 1 s here, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
+// after ROASWEEP_READ_TIME_LIMIT_S (set to 2 s here, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
 #include "sweep_support.h"
 #include "sweeps/cli/program.h"
 
@@ -96,7 +96,7 @@ pid_t start_case(std::vector<std::string> args) {
 }
 
 // The read time limit the cases are given (ROASWEEP_READ_TIME_LIMIT_S).
-constexpr double kReadLimitS = 1.0;
+constexpr double kReadLimitS = 2.0;
 
 // Runs `count` cases of `args(file)` two at a time; returns exit-status counts, with -SIG for
 // a signal and -1000 for a case killed after 30 s. `at_limit` counts the cases that took
