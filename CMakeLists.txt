@@ -37,6 +37,11 @@ endif()
 if(ROASWEEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # The instrumented executables are linked at fixed addresses (not position-independent):
+  # the sanitizers' per-check data make the roasweep binary carry about 10⁶ relative
+  # relocations, which the dynamic loader applied at every start of a process, and the suite
+  # starts about 800 (the CLI and every test). `roasweep --version` 0.27 -> 0.19 CPU seconds.
+  add_link_options($<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:-no-pie>)
 endif()
 
 # ---- dependencies: Debian packages only -------------------------------------------------
