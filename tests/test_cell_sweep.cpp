@@ -173,26 +173,23 @@ TEST_F(CellSweep, OneAndTwoThreadsAndAResumedRunGiveIdenticalFiles) {
   EXPECT_TRUE(d2.empty()) << d2.front();
 }
 
+// Runs a two-point vacuum sweep along `key` (its TOML `values`) with certify_cells; the
+// results file is written to *out.
+void run_cell_axis(const TempDir& t, const std::string& key, const std::string& values, fs::path* out) {
+  const fs::path cfg = t.path / (key + ".toml");
+  write(cfg, "[model]\nmedium = \"vacuum\"\n[controller]\nbeta = 1e-6\n[roa]\ntol_mm = 0.05\n"
+             "certify_cells = true\n[[sweep.axis]]\nkey = \"" + key + "\"\nvalues = " + values + "\n");
+  *out = t.path / (key + ".h5");
+  const CliResult r = run_cli("run " + quote(cfg.string()) + " --quiet -o " + quote(out->string()), t.path / "err");
+  ASSERT_EQ(r.status, 0) << r.err;  // a refused cell is information about the cell, not a failed point
+}
+
 TEST(CellSweepMagnet, AMagnetScaleAxisCertifiesItsCells) {
   // Source: the cell [0.999, 1] of the point k = 1 (the family claim: each plant at its own
   // equilibrium) is bounded by the point certificate of its upper end, the point itself.
   TempDir t;
-  write(t.path / "k.toml", R"(
-[model]
-medium = "vacuum"
-[controller]
-beta = 1e-6
-[roa]
-tol_mm = 0.05
-certify_cells = true
-[[sweep.axis]]
-key = "magnet_scale"
-values = [0.999, 1.0]
-)");
-  const fs::path out = t.path / "k.h5";
-  const CliResult r = run_cli("run " + quote((t.path / "k.toml").string()) + " --quiet -o " + quote(out.string()),
-                              t.path / "err");
-  ASSERT_EQ(r.status, 0) << r.err;
+  fs::path out;
+  ASSERT_NO_FATAL_FAILURE(run_cell_axis(t, "magnet_scale", "[0.999, 1.0]", &out));
   const ResultsFile f = read_results(out.string());
   EXPECT_EQ(column(f, "cell_status").values, (std::vector<double>{2, 0}));
   EXPECT_EQ(column(f, "cell_controller").values, (std::vector<double>{0, 1}));
@@ -208,22 +205,8 @@ values = [0.999, 1.0]
 
 TEST(CellSweepRefusals, AServoParameterCellIsRefusedWithItsReason) {
   TempDir t;
-  write(t.path / "z.toml", R"(
-[model]
-medium = "vacuum"
-[controller]
-beta = 1e-6
-[roa]
-tol_mm = 0.05
-certify_cells = true
-[[sweep.axis]]
-key = "zeta"
-values = [0.69, 0.7]
-)");
-  const fs::path out = t.path / "z.h5";
-  const CliResult r = run_cli("run " + quote((t.path / "z.toml").string()) + " --quiet -o " + quote(out.string()),
-                              t.path / "err");
-  ASSERT_EQ(r.status, 0) << r.err;  // a refused cell is information about the cell, not a failed point
+  fs::path out;
+  ASSERT_NO_FATAL_FAILURE(run_cell_axis(t, "zeta", "[0.69, 0.7]", &out));
   const ResultsFile f = read_results(out.string());
   EXPECT_EQ(column(f, "cell_status").values, (std::vector<double>{2, 1}));
   EXPECT_EQ(column(f, "cell_controller").values, (std::vector<double>{0, 1}));

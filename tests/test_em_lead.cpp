@@ -83,17 +83,26 @@ TEST(EmLeadLoop, CertifiedNeighbourhoodIsDecreasing) {
   }
 }
 
+// The ROA' search of the lead-loop comparisons: a 0.25 mm scan to 25 mm, 0.02 mm
+// tolerance, no interval check.
+namespace {
+RoaOptions lead_search() {
+  RoaOptions ro;
+  ro.scan_step = 2.5e-4;
+  ro.scan_max = 25e-3;
+  ro.tol = 2e-5;
+  ro.check_interval = false;
+  return ro;
+}
+}  // namespace
+
 // em1d with the 4690/√2 compensator and em2d-vertical with 4690 are the same loop in x:
 // their ROA' must agree (to the bisection tolerance; different current scales change the
 // certified set slightly, so 2 tolerances).
 TEST(EmLeadLoop, Em1dAndVerticalHaveTheSameRoa) {
   Integrator integ;
   IntegratorOptions io;
-  RoaOptions ro;
-  ro.scan_step = 2.5e-4;
-  ro.scan_max = 25e-3;
-  ro.tol = 2e-5;
-  ro.check_interval = false;
+  const RoaOptions ro = lead_search();
   const auto s1 = build(em1d::spec(), default_params(em1d::spec()));
   const auto s2 = build(em2d::vertical_spec(), default_params(em2d::vertical_spec()));
   const RoaResult r1 = find_roa(*s1->close(0), integ, io, ro);
@@ -113,11 +122,7 @@ TEST(EmLeadLoop, Em1dAndVerticalHaveTheSameRoa) {
 TEST(EmLeadLoop, LowerVoltageLimitPreventsCurrentReversal) {
   Integrator integ;
   IntegratorOptions io;
-  RoaOptions ro;
-  ro.scan_step = 2.5e-4;
-  ro.scan_max = 25e-3;
-  ro.tol = 2e-5;
-  ro.check_interval = false;
+  const RoaOptions ro = lead_search();
   ParamValues v = default_params(em2d::vertical_spec());
   const auto free = build(em2d::vertical_spec(), v);
   double i_min = 1e9;

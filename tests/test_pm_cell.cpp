@@ -5,25 +5,18 @@
 
 #include <array>
 
-#include "engine/integrator.h"
-#include "models/pm_cell_certificate.h"
-#include "models/pm_certificate.h"
-#include "test_support.h"
+#include "test_pm_cell_support.h"
 
 namespace roasweep {
 namespace {
 
 using namespace roasweep::testing;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using namespace roasweep::pm_cell_test;
 
 // Corn syrup at the tuning `roa --medium corn_syrup` optimises (beta = 1.05328e-9).
 const pm::PmClosedLoop& corn_loop() {
   static const auto loop = pm_loop("corn_syrup", 1.05328e-9);
   return dynamic_cast<const pm::PmClosedLoop&>(*loop);
-}
-
-pm::CellBox point_box(const pm::Plant& p) {
-  return {Interval(p.p.viscosity_pa_s), Interval(p.p.radius_m), Interval(p.p.slew_rate_m_per_s)};
 }
 
 // The plant of the point with another viscosity and slew rate (magnet, radius as the point's).
@@ -35,29 +28,9 @@ pm::Plant plant_at(const pm::Plant& base, double eta, double S) {
   return p;
 }
 
-// Every start in {±low, ±high, ±low/2, ±high/2} converges for the loop of `plant` with gains K.
-void expect_converges(const pm::Plant& plant, const RowVec4& K, double low, double high) {
-  const pm::PmClosedLoop loop(plant, K);
-  Integrator integ;
-  for (double x0 : {-low, -0.5 * low, 0.5 * high, high}) {
-    double s[4];
-    loop.initial_state(x0, s);
-    const RunResult r = integ.run(loop, s, IntegratorOptions{});
-    EXPECT_EQ(r.outcome, Outcome::converged) << "eta " << plant.p.viscosity_pa_s << " S " << plant.p.slew_rate_m_per_s
-                                             << " x0 " << x0;
-  }
-}
-
 TEST(PmCell, DegenerateBoxIsThePointCertificate) {
-  // Source: a box of one point is that point; the same proof, bit for bit.
-  const auto& L = corn_loop();
-  const auto point = pm::FlCertifier(L.plant(), L.gains()).certify();
-  ASSERT_TRUE(point);
-  const pm::CellProof cell = pm::certify_cell(L.plant(), L.gains(), point_box(L.plant()), kInf);
-  ASSERT_TRUE(cell.proven) << cell.refused;
-  EXPECT_EQ(cell.low, point->low);
-  EXPECT_EQ(cell.high, point->high);
-  EXPECT_EQ(cell.pieces, 1);
+  // Source: a box of one point is that point (expect_point_cell).
+  expect_point_cell(corn_loop(), point_box(corn_loop().plant()));
 }
 
 TEST(PmCell, SlewRateCellIsThePointCertificateAtItsLowEnd) {

@@ -4,16 +4,13 @@
 // and simulations of plants built independently (tests' pm_plant, from the field data).
 #include <gtest/gtest.h>
 
-#include "engine/integrator.h"
-#include "models/pm_cell_certificate.h"
-#include "models/pm_certificate.h"
-#include "test_support.h"
+#include "test_pm_cell_support.h"
 
 namespace roasweep {
 namespace pm_cell_magnet {
 
 using namespace roasweep::testing;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using namespace roasweep::pm_cell_test;
 
 // The vacuum loop of `roa --medium vacuum --beta 1e-6`.
 const pm::PmClosedLoop& vacuum_loop() {
@@ -22,7 +19,7 @@ const pm::PmClosedLoop& vacuum_loop() {
 }
 
 pm::CellBox box_of(const pm::Plant& p, double k_lo, double k_hi) {
-  pm::CellBox b{Interval(p.p.viscosity_pa_s), Interval(p.p.radius_m), Interval(p.p.slew_rate_m_per_s)};
+  pm::CellBox b = point_box(p);
   b.magnet_scale = Interval(k_lo, k_hi);
   return b;
 }
@@ -49,16 +46,10 @@ TEST(PmCellMagnet, RescaledMagnetIsTheModelsOwn) {
 }
 
 TEST(PmCellMagnet, OnePointRangeIsThePointCertificate) {
-  // Source: a range of one k (the point's) is the point: the same proof, bit for bit.
+  // Source: a range of one k (the point's) is the point (expect_point_cell).
   const auto& L = vacuum_loop();
-  const auto point = pm::FlCertifier(L.plant(), L.gains()).certify();
-  ASSERT_TRUE(point);
   const double k = L.plant().p.magnet_scale;
-  const pm::CellProof cell = pm::certify_cell(L.plant(), L.gains(), box_of(L.plant(), k, k), kInf);
-  ASSERT_TRUE(cell.proven) << cell.refused;
-  EXPECT_EQ(cell.low, point->low);
-  EXPECT_EQ(cell.high, point->high);
-  EXPECT_EQ(cell.pieces, 1);
+  expect_point_cell(L, box_of(L.plant(), k, k));
 }
 
 TEST(PmCellMagnet, CellWithinThePointCertificatesAndConverges) {
@@ -75,7 +66,6 @@ TEST(PmCellMagnet, CellWithinThePointCertificatesAndConverges) {
   EXPECT_GT(cell.low, 0.0);
   EXPECT_GT(cell.high, 0.0);
   EXPECT_NE(cell.proof.find("magnet_scale k in [0.99, 1.01]"), std::string::npos) << cell.proof;
-  Integrator integ;
   for (double k : {0.99, 1.0, 1.01}) {
     const pm::Plant p = plant_k(L.plant(), k);
     EXPECT_TRUE(cell.d.contains(p.d)) << k;
@@ -83,12 +73,7 @@ TEST(PmCellMagnet, CellWithinThePointCertificatesAndConverges) {
     ASSERT_TRUE(pc) << k;
     EXPECT_LE(cell.low, pc->low) << k;
     EXPECT_LE(cell.high, pc->high) << k;
-    const pm::PmClosedLoop loop(p, L.gains());
-    for (double x0 : {-cell.low, -0.5 * cell.low, 0.5 * cell.high, cell.high}) {
-      double s[4];
-      loop.initial_state(x0, s);
-      EXPECT_EQ(integ.run(loop, s, IntegratorOptions{}).outcome, Outcome::converged) << "k " << k << " x0 " << x0;
-    }
+    expect_converges(p, L.gains(), cell.low, cell.high);
   }
 }
 
