@@ -1,23 +1,7 @@
 // Basin-stability fractions (engine/region.h): the Philox generator's published known answers,
 // the Wilson interval, analytic fractions of test systems, and independence of threads, shards
 // and resume.
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <numbers>
-
-#include "engine/error.h"
-#include "engine/integrator.h"
-#include "engine/region.h"
-#include "engine/roa_search.h"
-#include "outputs/h5.h"
-#include "outputs/slice_file.h"
-#include "sweeps/schema/region_schema.h"
 #include "test_region_support.h"
-#include "test_support.h"
-
-using namespace roasweep;
-using roasweep::testing::pm_plant;
 
 // ----------------------------------------------------------- basin stability --
 
@@ -47,10 +31,7 @@ TEST(Basin, WilsonInterval) {
 // interval of 2000 samples.
 TEST(Basin, Cubic1DHalfOfBox) {
   Cubic1D loop;
-  BasinOptions o;
-  o.low = {-2.0};
-  o.high = {2.0};
-  o.samples = 2000;
+  BasinOptions o = basin_box({-2.0}, {2.0}, 2000);
   o.seed = 7;
   const BasinResult b = basin_fraction(loop, tight(), o, {2});
   EXPECT_EQ(b.samples(), 2000);
@@ -68,11 +49,7 @@ TEST(Basin, Cubic1DHalfOfBox) {
 // The unit disk in the box [−1, 1]²: true fraction π/4 (analytic).
 TEST(Basin, UnitDiskPiOverFour) {
   RadialDisk loop;
-  BasinOptions o;
-  o.low = {-1.0, -1.0};
-  o.high = {1.0, 1.0};
-  o.samples = 2000;
-  const BasinResult b = basin_fraction(loop, tight(), o, {2});
+  const BasinResult b = basin_fraction(loop, tight(), basin_box({-1.0, -1.0}, {1.0, 1.0}, 2000), {2});
   EXPECT_LT(b.wilson_low(), std::numbers::pi / 4);
   EXPECT_GT(b.wilson_high(), std::numbers::pi / 4);
   RegionSummary sum;
@@ -84,10 +61,7 @@ TEST(Basin, UnitDiskPiOverFour) {
 // Any thread count, any split into shards, any resume gives the same samples and counts.
 TEST(Basin, IdenticalForThreadsShardsAndResume) {
   RadialDisk loop;
-  BasinOptions o;
-  o.low = {-1.2, -0.5};
-  o.high = {1.2, 1.5};
-  o.samples = 700;
+  BasinOptions o = basin_box({-1.2, -0.5}, {1.2, 1.5}, 700);
   o.seed = 12345678901ULL;
   const BasinResult whole = basin_fraction(loop, tight(), o, {1});
   const BasinResult a = basin_fraction(loop, tight(), o, {2}, 0, 333);

@@ -1,22 +1,6 @@
 // The region file (outputs/slice_file.h, sweeps/schema/region_schema.h): every analysis's group
 // with its units and legends.
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <numbers>
-
-#include "engine/error.h"
-#include "engine/integrator.h"
-#include "engine/region.h"
-#include "engine/roa_search.h"
-#include "outputs/h5.h"
-#include "outputs/slice_file.h"
-#include "sweeps/schema/region_schema.h"
 #include "test_region_support.h"
-#include "test_support.h"
-
-using namespace roasweep;
-using roasweep::testing::pm_plant;
 
 // ------------------------------------------------------------------ region file --
 
@@ -24,28 +8,15 @@ using roasweep::testing::pm_plant;
 // units from the loop's state_units, legends, optional ROA'/certified datasets only when set.
 TEST(RegionFile, WritesEveryAnalysisWithUnitsAndLegends) {
   RadialDisk loop;
-  SliceOptions so;
-  so.plane = {0, 1, 0.5, 2.0};
-  so.rays = 8;
-  so.search = unit_search();
-  so.search.scan_step = 0.3;
+  const SliceOptions so = unit_rays(8, 0.5, 2.0, 0.3);
   const RaySlice s = ray_slice(loop, tight(), so, {2});
-  GridOptions go;
-  go.plane = {0, 1, 1.0, 1.0};
-  go.a_lo = go.b_lo = -1.3;
-  go.a_hi = go.b_hi = 1.37;
-  go.coarse = 3;
-  go.levels = 2;
-  const GridSlice g = grid_slice(loop, tight(), go, {2});
+  const GridSlice g = grid_slice(loop, tight(), square_grid(-1.3, 1.37, 3, 2), {2});
   MinDisplacementOptions mo;
   mo.scales = {1.0, 0.5};
   mo.directions = 3;
   mo.search = so.search;
   const MinDisplacement m = min_displacement(loop, tight(), mo, {2});
-  BasinOptions bo;
-  bo.low = {-1.0, -1.0};
-  bo.high = {1.0, 1.0};
-  bo.samples = 200;
+  BasinOptions bo = basin_box({-1.0, -1.0}, {1.0, 1.0}, 200);
   bo.seed = 18446744073709551557ULL;  // needs all 64 bits: written as decimal text
   const BasinResult b = basin_fraction(loop, tight(), bo, {2});
 
@@ -123,12 +94,7 @@ TEST(RegionFile, WritesEveryAnalysisWithUnitsAndLegends) {
 
 TEST(RegionFile, RejectsAStateBlockThatDoesNotFit) {
   RadialDisk loop;
-  SliceOptions so;
-  so.plane = {0, 1, 1.0, 1.0};
-  so.rays = 4;
-  so.search = unit_search();
-  so.search.scan_step = 0.3;
-  const RaySlice s = ray_slice(loop, tight(), so, {1});
+  const RaySlice s = ray_slice(loop, tight(), unit_rays(4, 1.0, 1.0, 0.3), {1});
   RegionFile f;
   RegionResults r;
   r.slice = &s;

@@ -1,22 +1,6 @@
 // The region analyses' inputs: the closed-loop seam's arbitrary initial states for every
 // registered model, and bad input refused with the value.
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <numbers>
-
-#include "engine/error.h"
-#include "engine/integrator.h"
-#include "engine/region.h"
-#include "engine/roa_search.h"
-#include "outputs/h5.h"
-#include "outputs/slice_file.h"
-#include "sweeps/schema/region_schema.h"
 #include "test_region_support.h"
-#include "test_support.h"
-
-using namespace roasweep;
-using roasweep::testing::pm_plant;
 
 // ------------------------------------------------------- the seam, every model --
 

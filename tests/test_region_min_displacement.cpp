@@ -1,22 +1,6 @@
 // The smallest lost displacement (engine/region.h): analytic minima of test systems, the
 // directions' cover of the sphere, and the seed 000 loop against its ROA' line.
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <numbers>
-
-#include "engine/error.h"
-#include "engine/integrator.h"
-#include "engine/region.h"
-#include "engine/roa_search.h"
-#include "outputs/h5.h"
-#include "outputs/slice_file.h"
-#include "sweeps/schema/region_schema.h"
 #include "test_region_support.h"
-#include "test_support.h"
-
-using namespace roasweep;
-using roasweep::testing::pm_plant;
 
 namespace {
 

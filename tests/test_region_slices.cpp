@@ -1,23 +1,7 @@
 // ROA slices by rays and by a quadtree grid (engine/region.h) on test systems whose regions of
 // attraction are known analytically, and the seed 000 loop's axis rays against the ROA' line
 // search (engine/roa_search.h) at the same settings; thread-count independence.
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <numbers>
-
-#include "engine/error.h"
-#include "engine/integrator.h"
-#include "engine/region.h"
-#include "engine/roa_search.h"
-#include "outputs/h5.h"
-#include "outputs/slice_file.h"
-#include "sweeps/schema/region_schema.h"
 #include "test_region_support.h"
-#include "test_support.h"
-
-using namespace roasweep;
-using roasweep::testing::pm_plant;
 
 namespace {
 
@@ -69,11 +53,8 @@ TEST(RaySearch, ScanPoints) {
 // rays of radius 1 has area (N/2) sin(2π/N).
 TEST(RaySlice, UnitDiskRadiusOneOnEveryRay) {
   RadialDisk loop;
-  SliceOptions o;
-  o.plane = {0, 1, 1.0, 1.0};
-  o.rays = 16;
-  o.search = unit_search();
-  o.search.scan_step = 0.3;  // no scan or bisection point exactly on the unstable circle r = 1
+  // Scan step 0.3: no scan or bisection point exactly on the unstable circle r = 1.
+  const SliceOptions o = unit_rays(16, 1.0, 1.0, 0.3);
   const RaySlice s = ray_slice(loop, tight(), o, {2});
   ASSERT_EQ(s.ray.size(), 16u);
   for (const RayResult& r : s.ray) {
@@ -180,13 +161,7 @@ TEST(RaySlice, BitIdenticalForOneAndTwoThreads) {
 // square's boundary, uniform converged leaves lie inside the closed square.
 TEST(GridSlice, DecoupledSquareWithinResolution) {
   DecoupledSquare loop;
-  GridOptions o;
-  o.plane = {0, 1, 1.0, 1.0};
-  o.a_lo = o.b_lo = -1.45;
-  o.a_hi = o.b_hi = 1.55;
-  o.coarse = 6;
-  o.levels = 4;
-  const GridSlice g = grid_slice(loop, tight(), o, {2});
+  const GridSlice g = grid_slice(loop, tight(), square_grid(-1.45, 1.55, 6, 4), {2});
   const double h = 3.0 / g.n;  // finest cell edge
   EXPECT_EQ(g.n, 96);
   EXPECT_LE(g.area_inner(), 4.0);
@@ -213,12 +188,7 @@ TEST(GridSlice, DecoupledSquareWithinResolution) {
 // The unit disk: rays and the grid agree with π within their resolutions.
 TEST(GridSlice, UnitDiskAreaBracketsPi) {
   RadialDisk loop;
-  GridOptions o;
-  o.plane = {0, 1, 1.0, 1.0};
-  o.a_lo = o.b_lo = -1.3;
-  o.a_hi = o.b_hi = 1.37;
-  o.coarse = 4;
-  o.levels = 5;
+  const GridOptions o = square_grid(-1.3, 1.37, 4, 5);
   const GridSlice g = grid_slice(loop, tight(), o, {2});
   EXPECT_LE(g.area_inner(), std::numbers::pi);
   EXPECT_GE(g.area_outer(), std::numbers::pi);
@@ -231,12 +201,7 @@ TEST(GridSlice, UnitDiskAreaBracketsPi) {
 
 TEST(GridSlice, BitIdenticalForOneAndTwoThreads) {
   Trap loop;  // a region that is not star-shaped
-  GridOptions o;
-  o.plane = {0, 1, 1.0, 1.0};
-  o.a_lo = o.b_lo = -0.2;
-  o.a_hi = o.b_hi = 1.5;
-  o.coarse = 8;
-  o.levels = 3;
+  GridOptions o = square_grid(-0.2, 1.5, 8, 3);
   o.split_on_outcome = true;
   const GridSlice g1 = grid_slice(loop, tight(), o, {1});
   const GridSlice g2 = grid_slice(loop, tight(), o, {2});

@@ -1,10 +1,16 @@
-// Test systems of the region analyses' tests (tests/test_region_*.cpp) whose regions of
-// attraction are known analytically, and their integrator and search settings.
+// The common setup of the region analyses' tests (tests/test_region_*.cpp): test systems
+// whose regions of attraction are known analytically, their integrator and search settings,
+// the options of a ray slice, a square grid and a basin box, and the headers they all use.
 #pragma once
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "engine/error.h"
 #include "engine/integrator.h"
@@ -107,6 +113,37 @@ inline RaySearchOptions unit_search() {
   s.tol = 1e-3;
   s.scan_max = 5.0;
   return s;
+}
+
+// Rays in the plane of components 0 and 1 at scales (scale_a, scale_b), searched by
+// unit_search() with its scan step set to `scan_step`.
+inline SliceOptions unit_rays(int rays, double scale_a, double scale_b, double scan_step) {
+  SliceOptions o;
+  o.plane = {0, 1, scale_a, scale_b};
+  o.rays = rays;
+  o.search = unit_search();
+  o.search.scan_step = scan_step;
+  return o;
+}
+
+// The quadtree grid over the square [lo, hi]² of components 0 and 1 (unit scales).
+inline GridOptions square_grid(double lo, double hi, int coarse, int levels) {
+  GridOptions o;
+  o.plane = {0, 1, 1.0, 1.0};
+  o.a_lo = o.b_lo = lo;
+  o.a_hi = o.b_hi = hi;
+  o.coarse = coarse;
+  o.levels = levels;
+  return o;
+}
+
+// `samples` uniform samples of the box [low, high] (BasinOptions' default seed).
+inline BasinOptions basin_box(std::vector<double> low, std::vector<double> high, long samples) {
+  BasinOptions o;
+  o.low = std::move(low);
+  o.high = std::move(high);
+  o.samples = samples;
+  return o;
 }
 
 inline std::shared_ptr<const pm::PmClosedLoop> region_pm_loop(double beta = 1e-6) {
