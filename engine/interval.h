@@ -57,8 +57,6 @@ struct Interval {
   bool contains(double x) const { return lo <= x && x <= hi; }
   bool contains_zero() const { return lo <= 0.0 && 0.0 <= hi; }
   bool is_finite() const { return std::isfinite(lo) && std::isfinite(hi); }
-  bool positive() const { return lo > 0.0; }
-  bool negative() const { return hi < 0.0; }
 };
 
 inline Interval outward(double l, double h) { return {next_down(l), next_up(h)}; }
