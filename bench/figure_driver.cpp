@@ -205,7 +205,7 @@ Run run_variant(const SweepConfig& cfg, std::size_t npts, const DataSource& data
                  pr.optimized};
           }
           if (v.blockingdone) {
-            // The former scheduler: done() inside a critical section on the worker
+            // Blocking done(): done() inside a critical section on the worker
             // that ran the job, so a worker waits while another one journals.
             std::lock_guard<std::mutex> lock(journal_mu);
             journal.append(i);

@@ -3,7 +3,7 @@
 //   roasweep_paper_readings [--threads N] [TABLE...]
 //
 // prints markdown tables of ROA' = [−x_L, x_H] for seed 000 under each reading of what the
-// paper leaves open: the stop criteria (the old 150 mm distance cut, other cuts, the
+// paper leaves open: the stop criteria (a 150 mm distance cut, other cuts, the
 // physical criteria of docs/models.md, a servo stroke), the horizon (10 s, 40 s, undecided
 // runs extended to 160 s), the settling-time norm that constrains β (state_si, position)
 // and the corn-syrup viscosity (0.8–2.5 Pa s; the paper gives none). TABLE is any of
@@ -273,7 +273,7 @@ int main(int argc, char** argv) {
   const Point corn;  // corn syrup 1.3806 Pa s (ASSUMED), S = 81.62 mm/s, r = 0.5 mm
 
   if (on("acceptance")) {
-    // Vacuum and soybean oil at fixed β: the old reading (cut 150 mm) and the new default.
+    // Vacuum and soybean oil at fixed β: a 150 mm cut and the default (physical criteria).
     std::vector<Point> cols(2);
     cols[0].medium = "vacuum";
     cols[1].medium = "soybean_oil";
@@ -282,7 +282,7 @@ int main(int argc, char** argv) {
       rows.push_back(fixed_beta(cut(150, 10), b));
       rows.push_back(fixed_beta(physical(10, false), b));
     }
-    table("Acceptance: vacuum and soybean oil at fixed β (old cut vs physical criteria)",
+    table("Acceptance: vacuum and soybean oil at fixed β (150 mm cut vs physical criteria)",
           {"vacuum", "soybean oil"}, cols, rows, threads, false);
   }
 

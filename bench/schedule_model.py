@@ -7,8 +7,8 @@ COSTS_FILE is written by `roasweep_figure CONFIG --costs FILE` (one line per poi
 CPU seconds, ...). The model replays engine/scheduler.h's dynamic schedule (chunk 1) with
 each point taking its measured CPU time, and a journal record of F ms (fdatasync) per point:
 
-  blocking  done() in a critical section on the worker that ran the job (the former
-            scheduler): a worker that finishes while another journals waits;
+  blocking  done() in a critical section on the worker that ran the job (the
+            `blockingdone` variant of roasweep_figure): a worker that finishes while another journals waits;
   queued    the worker queues its result and takes the next job; the worker that finds no
             done() running journals what is queued (the scheduler now).
 

@@ -15,7 +15,7 @@
 // attributes. outputs/ only writes and reads this structure; what the quantities mean is
 // decided by the sweep runner (sweeps/run/runner.cpp).
 //
-// Dimension scales (new in version 2; docs/sweeps.md). The axes are HDF5 dimension scales
+// Dimension scales (format version 2 and later; docs/sweeps.md). The axes are HDF5 dimension scales
 // (H5DS: CLASS, NAME, REFERENCE_LIST) attached to the dimensions of every per-point dataset
 // (DIMENSION_LIST, and DIMENSION_LABELS naming the axis), so that h5py's `dims`, xarray's
 // h5netcdf engine and netCDF tools see named coordinates:

@@ -249,8 +249,8 @@ TEST(SliceCli, ScalesAreNotCheckedAgainstAPlaneMinDisplacementDoesNotHave) {
 }
 
 // One name per quantity across models: the ball's velocity is v_x everywhere; em's and
-// ce152's former name v is its alias.
-TEST(SliceCli, StateNamesAreOnePerQuantityWithTheOldNamesAsAliases) {
+// ce152's v is an alias of it.
+TEST(SliceCli, StateNamesAreOnePerQuantityWithVAsAnAlias) {
   for (const char* model : {"ce152", "em1d"}) {
     auto r = run_command(roasweep_cmd(std::string("slice --model ") + model + " --plane v_x,x --rays 4 --json"));
     ASSERT_LE(r.status, 1) << model << r.err;

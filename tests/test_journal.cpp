@@ -30,14 +30,14 @@ TEST(Journal, Crc32CheckValue) {
   EXPECT_EQ(crc32(""), 0u);  // CRC-32/ISO-HDLC of no bytes: init 0xFFFFFFFF xor-out 0xFFFFFFFF
 }
 
-// Journals written before crc32 moved to zlib still read: these two lines were encoded by
-// the hand-written table CRC (commit ca8fbda); Python's zlib.crc32 gives the same checksums
-// of their payloads (e4279f97, cd6c9b4c). Encoding the same records now gives the same
-// bytes, and decoding the old lines gives the records back.
-TEST(Journal, LinesOfTheHandWrittenCrcStillVerify) {
-  const std::string old_header =
+// Journals of a hand-written table CRC read: these two lines were encoded by one (commit
+// ca8fbda); Python's zlib.crc32 gives the same checksums of their payloads (e4279f97,
+// cd6c9b4c). Encoding the same records gives the same bytes, and decoding the lines gives
+// the records back.
+TEST(Journal, LinesOfTheHandWrittenCrcVerify) {
+  const std::string table_header =
       "e4279f97\tH\troasweep-journal\t1\tn:points=0x1.9p+7\ts:fingerprint=0123abcd\n";
-  const std::string old_point =
+  const std::string table_point =
       "cd6c9b4c\tR\t17\tn:beta=0x1.a86f0875fcf95p-19\tn:x_H=0x1.31a9fbe76c8b4p-8"
       "\tn:x_L=0x1.76c8b43958106p-9\ts:message=tab\\there\n";
   JournalRecord h;
@@ -49,14 +49,14 @@ TEST(Journal, LinesOfTheHandWrittenCrcStillVerify) {
   p.data.numbers["x_H"] = 4.6640625e-3;
   p.data.numbers["beta"] = 3.1622776601683795e-06;
   p.data.texts["message"] = "tab\there";
-  EXPECT_EQ(encode_header(h), old_header);
-  EXPECT_EQ(encode_point(p), old_point);
+  EXPECT_EQ(encode_header(h), table_header);
+  EXPECT_EQ(encode_point(p), table_point);
   bool is_header = false;
   JournalPoint q;
-  ASSERT_TRUE(decode_line(old_header, is_header, q));
+  ASSERT_TRUE(decode_line(table_header, is_header, q));
   EXPECT_TRUE(is_header);
   EXPECT_EQ(q.data.text("fingerprint"), "0123abcd");
-  ASSERT_TRUE(decode_line(old_point, is_header, q));
+  ASSERT_TRUE(decode_line(table_point, is_header, q));
   EXPECT_FALSE(is_header);
   EXPECT_EQ(q.index, 17u);
   EXPECT_EQ(q.data.number("x_H", 0), 4.6640625e-3);

@@ -71,7 +71,7 @@ TEST(ResultSchema, AColumnAddedThroughTheSchemaAloneReachesJsonHdf5InfoAndRegres
   Configured c = configure_from_text(spec, {{"beta", "1e-6"}, {"tol", "0.05"}});
   const PointResult r = solve_vacuum(spec, c.params, c.solve);
   ResultSchema schema = result_schema(spec, c.solve);
-  // The new quantity: the width of ROA', x_L + x_H, shown in mm, compared to 1e-6 m.
+  // A quantity the schema does not have: the width of ROA', x_L + x_H, shown in mm, compared to 1e-6 m.
   ResultColumn w;
   w.name = "roa_width";
   w.unit = "m";

@@ -199,7 +199,7 @@ TEST(PmStopCriteria, StrokeEndStopsHoldTheServoAndBoundItsReach) {
 // the servo can follow (escaped); x_H: the servo chases the ball, overshoots and the ball
 // is pulled into the magnet (captured, below the field data, 15 mm). Neither is
 // horizon-limited and no run inside the interval leaves the field data. The boundaries are those of the seed's §IV reading
-// (1.336 / 1.508 mm, README table; unchanged by the new criteria).
+// (1.336 / 1.508 mm, README table; the same with the physical criteria and with a 150 mm cut).
 TEST(PmDecidedBy, VacuumIsDecidedByTheInstability) {
   const auto loop = pm_loop(medium(0.0), 1e-6);
   Integrator integ;
@@ -274,7 +274,7 @@ TEST(PmSensitivity, VacuumBoundariesDoNotMove) {
 
 // Corn syrup, β = 1e-9 with a 150 mm escape cut (escape_distance): x_L is decided by the cut, so
 // doubling it moves x_L by millimetres: flagged.
-TEST(PmSensitivity, CornSyrupWithTheOldCutIsFlagged) {
+TEST(PmSensitivity, CornSyrupWithA150mmEscapeCutIsFlagged) {
   static FileDataSource data;
   const ModelSpec& spec = pm::spec();
   ParamValues v = default_params(spec);

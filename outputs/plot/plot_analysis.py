@@ -37,7 +37,7 @@ def flagged(ax, x, y, status, legend, colour, book):
 
 
 def first(r, *names):
-    """The first of `names` the file has (the Wilson interval's columns were renamed)."""
+    """The first of `names` the file has (the Wilson interval's columns have two namings among results files)."""
     for n in names:
         if r.has(n):
             return r.get(n)
