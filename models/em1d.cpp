@@ -35,15 +35,9 @@ std::unique_ptr<System> build(const ParamValues& v, const DataSource&) {
 }
 
 ModelSpec make_spec() {
-  ModelSpec s;
-  s.name = "em1d";
-  s.states = em::lead_states();
-  s.derived = em::lead_derived();
-  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
-  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
-  s.summary = "electromagnet levitating a ball (1-D), lead compensator on the nonlinear plant";
-  s.source = "seed 002 (Sorour) section 2.3, eqs. (2.6)-(2.19); compensator of section 4.3.1 rescaled";
-  s.build = &build;
+  ModelSpec s = em::lead_model_spec(
+      "em1d", "electromagnet levitating a ball (1-D), lead compensator on the nonlinear plant",
+      "seed 002 (Sorour) section 2.3, eqs. (2.6)-(2.19); compensator of section 4.3.1 rescaled", &build);
   using namespace units;
   s.params = {
       param("set_point", &Params::set_point_m, mm, {0.0, 1e3, true},
@@ -60,13 +54,8 @@ ModelSpec make_spec() {
             "optional distance cut: gap above which a run ends as escaped; 0 = off (default: "
             "escaped only beyond the coil's reach with a bounded drive)"),
   };
-  for (auto& q : em::lead_params({4690.0 / std::sqrt(2.0), 34.71, 354.44},
-                                 "default: seed 002 (4.3.1) gain 4690 scaled by 1/sqrt(2), RECONSTRUCTED"))
-    s.params.push_back(q);
-  for (auto& q : em::drive_params()) s.params.push_back(q);
-  s.default_scan_step = 1e-4;
-  s.default_scan_max = 25e-3;
-  s.default_tol = 1e-5;
+  em::add_lead_rows(s, {4690.0 / std::sqrt(2.0), 34.71, 354.44},
+                    "default: seed 002 (4.3.1) gain 4690 scaled by 1/sqrt(2), RECONSTRUCTED", 25e-3);
   s.assumptions = {{"capture_gap", {0.8, 1.2}}, {"escape_gap", {2.0}, true}};
   return s;
 }

@@ -98,15 +98,9 @@ std::unique_ptr<System> build_horizontal(const ParamValues& v, const DataSource&
 }
 
 ModelSpec make_vertical() {
-  ModelSpec s;
-  s.name = "em2d-vertical";
-  s.states = em::lead_states();
-  s.derived = em::lead_derived();
-  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
-  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
-  s.summary = "two solenoids in series, vertical axis, seed lead compensator on the nonlinear plant";
-  s.source = "seed 002 (Sorour) section 2.4.1, eqs. (2.31)-(2.46), compensator (4.3.1)";
-  s.build = &build_vertical;
+  ModelSpec s = em::lead_model_spec(
+      "em2d-vertical", "two solenoids in series, vertical axis, seed lead compensator on the nonlinear plant",
+      "seed 002 (Sorour) section 2.4.1, eqs. (2.31)-(2.46), compensator (4.3.1)", &build_vertical);
   using namespace units;
   s.params = coil_params(true);
   s.params.push_back(param("set_point", &VerticalParams::set_point_m, mm, {0.0, 1e3, true},
@@ -116,25 +110,17 @@ ModelSpec make_vertical() {
   s.params.push_back(param("escape_gap", &VerticalParams::escape_gap_m, mm, {0.0, 1e4},
                            "optional distance cut: gap above which a run ends as escaped; 0 = "
                            "off (default: escaped only beyond the coil's reach with a bounded drive)"));
-  for (auto& q : em::lead_params({4690.0, 34.71, 354.44}, "seed 002 section 4.3.1")) s.params.push_back(q);
-  for (auto& q : em::drive_params()) s.params.push_back(q);
-  s.default_scan_step = 1e-4;
-  s.default_scan_max = 25e-3;
-  s.default_tol = 1e-5;
+  em::add_lead_rows(s, {4690.0, 34.71, 354.44}, "seed 002 section 4.3.1", 25e-3);
   s.assumptions = {{"capture_gap", {0.8, 1.2}}, {"escape_gap", {2.0}, true}};
   return s;
 }
 
 ModelSpec make_horizontal() {
-  ModelSpec s;
-  s.name = "em2d-horizontal";
-  s.states = em::lead_states();
-  s.derived = em::lead_derived();
-  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
-  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
-  s.summary = "two solenoids, horizontal axis: coil 1 at constant current, coil 2 driven, seed lead compensator";
-  s.source = "seed 002 (Sorour) section 2.4.2, eqs. (2.47)-(2.75) with the force signs corrected, compensator (4.3.2)";
-  s.build = &build_horizontal;
+  ModelSpec s = em::lead_model_spec(
+      "em2d-horizontal",
+      "two solenoids, horizontal axis: coil 1 at constant current, coil 2 driven, seed lead compensator",
+      "seed 002 (Sorour) section 2.4.2, eqs. (2.47)-(2.75) with the force signs corrected, compensator (4.3.2)",
+      &build_horizontal);
   using namespace units;
   s.params = coil_params(false);
   s.params.push_back(param("set_point", &HorizontalParams::set_point_m, mm, {0.0, 1e3, true},
@@ -148,11 +134,7 @@ ModelSpec make_horizontal() {
   s.params.push_back(not_swept(param("force_signs", &ForceLaw::force_signs,
                                      "attracting: both coils pull the ball (physical); printed: the signs of the "
                                      "seed's (2.60), both coils pushing (SEED SLIP, for comparison)")));
-  for (auto& q : em::lead_params({10590.0, 24.0, 360.0}, "seed 002 section 4.3.2")) s.params.push_back(q);
-  for (auto& q : em::drive_params()) s.params.push_back(q);
-  s.default_scan_step = 1e-4;
-  s.default_scan_max = 30e-3;
-  s.default_tol = 1e-5;
+  em::add_lead_rows(s, {10590.0, 24.0, 360.0}, "seed 002 section 4.3.2", 30e-3);
   s.assumptions = {{"capture_gap", {0.8, 1.2}}};
   return s;
 }

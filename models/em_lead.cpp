@@ -387,6 +387,28 @@ const std::vector<Quantity>& lead_derived() {
   return d;
 }
 
+ModelSpec lead_model_spec(std::string name, std::string summary, std::string source,
+                          std::unique_ptr<System> (*build)(const ParamValues&, const DataSource&)) {
+  ModelSpec s;
+  s.name = std::move(name);
+  s.states = lead_states();
+  s.derived = lead_derived();
+  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
+  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
+  s.summary = std::move(summary);
+  s.source = std::move(source);
+  s.build = build;
+  return s;
+}
+
+void add_lead_rows(ModelSpec& s, const Lead& defaults, const std::string& source, double scan_max) {
+  for (auto& q : lead_params(defaults, source)) s.params.push_back(std::move(q));
+  for (auto& q : drive_params()) s.params.push_back(std::move(q));
+  s.default_scan_step = 1e-4;
+  s.default_scan_max = scan_max;
+  s.default_tol = 1e-5;
+}
+
 std::vector<Setting> drive_params() {
   return {
       unset(param("v_max", &Drive::v_max_v, units::volt, {},

@@ -193,6 +193,13 @@ std::unique_ptr<System> make_system(const Plant& plant, const Lead& lead, const 
 // compensator, quoted from `source`) and the drive limits (unset: unlimited).
 std::vector<Setting> lead_params(const Lead& defaults, const std::string& source);
 std::vector<Setting> drive_params();
+// The ModelSpec of a lead-compensated em model: `name`, `summary`, `source` and `build`
+// with lead_states(), lead_derived() and the compensator's gains (k, z, p).
+ModelSpec lead_model_spec(std::string name, std::string summary, std::string source,
+                          std::unique_ptr<System> (*build)(const ParamValues&, const DataSource&));
+// Appends lead_params(defaults, source) and drive_params() to s.params and sets the em
+// models' search defaults: scan step 0.1 mm, tolerance 0.01 mm, scan limit `scan_max` (m).
+void add_lead_rows(ModelSpec& s, const Lead& defaults, const std::string& source, double scan_max);
 // The drive limits of `rows` (drive_params) from `v`; throws InputError unless v_min < v_max.
 Drive read_drive(const std::vector<Setting>& rows, const ParamValues& v);
 
