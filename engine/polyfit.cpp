@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include "engine/linalg.h"
 
@@ -54,21 +55,17 @@ double ScaledPolynomial::eval(double w, int k) const {
 }
 
 void ScaledPolynomial::eval_derivs(double w, double* out, int count) const {
-  const double s = (w - center_) / half_;
-  // Horner on the Taylor coefficients: after the loop d[k] = (d^k p/ds^k)/k!.
-  double d[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  for (int j = order(); j >= 0; --j) {
-    for (int k = count - 1; k >= 1; --k) d[k] = d[k] * s + d[k - 1];
-    d[0] = d[0] * s + c_[j];
-  }
-  const double h = 1.0 / half_;
-  double fact = 1.0, hk = 1.0;
-  for (int k = 0; k < count; ++k) {
-    if (k > 0) {
-      fact *= k;
-      hk *= h;
-    }
-    out[k] = d[k] * fact * hk;
+  switch (count) {
+    case 1: return eval_derivs_fixed<1>(w, out);
+    case 2: return eval_derivs_fixed<2>(w, out);
+    case 3: return eval_derivs_fixed<3>(w, out);
+    case 4: return eval_derivs_fixed<4>(w, out);
+    case 5: return eval_derivs_fixed<5>(w, out);
+    case 6: return eval_derivs_fixed<6>(w, out);
+    case 7: return eval_derivs_fixed<7>(w, out);
+    case 8: return eval_derivs_fixed<8>(w, out);
+    default: throw std::invalid_argument("ScaledPolynomial::eval_derivs: count " + std::to_string(count) +
+                                         " outside [1, 8]");
   }
 }
 

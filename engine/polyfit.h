@@ -28,14 +28,16 @@ class ScaledPolynomial {
   double operator()(double w) const { return eval(w, 0); }
   // k-th derivative with respect to w at w (k = 0..order).
   double eval(double w, int k) const;
-  // p, p′, …, p^(count−1) at w in one Horner pass (count ≤ 8).
+  // p, p′, …, p^(count−1) at w in one Horner pass (1 ≤ count ≤ 8: eval_derivs_fixed<count>;
+  // std::invalid_argument otherwise).
   void eval_derivs(double w, double* out, int count) const;
   // Interval enclosures of p, p′, …, p^(count−1) over every w in `w` (count ≤ 8): Horner on
   // the Taylor coefficients in outward-rounded interval arithmetic, for the real polynomial
   // with the stored (double) coefficients, centre and half-width (engine/interval.h).
   void eval_derivs(const Interval& w, Interval* out, int count) const;
-  // The same with the count known at compile time (unrolled; same arithmetic, so the same
-  // values bit for bit). For right-hand sides that call it millions of times.
+  // The same with the count known at compile time (unrolled), for right-hand sides that call
+  // it millions of times. Horner on the Taylor coefficients: after the first loop
+  // d[k] = (d^k p/ds^k)/k!, then the chain rule (1/half)^k and k!.
   template <int Count>
   void eval_derivs_fixed(double w, double* out) const {
     static_assert(Count >= 1 && Count <= 8);

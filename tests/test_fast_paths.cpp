@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <stdexcept>
 
 // Counts heap allocations of this test binary (to check "the rhs must not allocate").
 static std::atomic<long> g_allocs{0};
@@ -220,21 +221,28 @@ TEST(FastPaths, RepeatedSearchesOnOneIntegratorGiveTheSameRoa) {
 namespace roasweep {
 namespace {
 
-// The unrolled Horner pass used by the magnet model gives the general pass's values
-// bit for bit (same operations in the same order).
-TEST(FastPaths, FixedCountHornerMatchesTheGeneralOne) {
+// The Horner pass used by the magnet model gives p^(k) independently of how many
+// derivatives it is asked for, bit for bit (d[k] sees the same operations for every count
+// > k), and each equals the direct evaluation eval(x, k) (falling factorials on the
+// monomials, another formula) to within 1e-13 relative (measured: at most 2.6e-15); a count
+// outside [1, 8] is refused.
+TEST(FastPaths, HornerPassIsCountIndependentAndMatchesEval) {
   const std::vector<double> w = {0.015, 0.02, 0.025, 0.03, 0.035, 0.04, 0.045, 0.05};
   std::vector<double> y;
   for (double x : w) y.push_back(1.0 / (x * x + 0.3 * x * x * x));
   const ScaledPolynomial p = ScaledPolynomial::fit(w, y, 5);
   for (double x : {0.012, 0.0353, 0.049}) {
-    double a[5], b[5], c[4];
-    p.eval_derivs(x, a, 5);
-    p.eval_derivs_fixed<5>(x, b);
+    double a[6], c[4], one[1];
+    p.eval_derivs(x, a, 6);
     p.eval_derivs_fixed<4>(x, c);
-    for (int k = 0; k < 5; ++k) EXPECT_EQ(a[k], b[k]) << k;
+    p.eval_derivs(x, one, 1);
     for (int k = 0; k < 4; ++k) EXPECT_EQ(a[k], c[k]) << k;
+    EXPECT_EQ(a[0], one[0]);
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(a[k], p.eval(x, k), 1e-13 * std::abs(p.eval(x, k))) << k;
   }
+  double out[9];
+  EXPECT_THROW(p.eval_derivs(0.03, out, 9), std::invalid_argument);
+  EXPECT_THROW(p.eval_derivs(0.03, out, 0), std::invalid_argument);
 }
 
 }  // namespace
