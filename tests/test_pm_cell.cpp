@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "test_pm_cell_support.h"
 

@@ -4,6 +4,10 @@
 // and simulations of plants built independently (tests' pm_plant, from the field data).
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
 #include "test_pm_cell_support.h"
 
 namespace roasweep {

@@ -1,6 +1,8 @@
 // Shared helpers for tests: building the seed 000 system, running the CLI.
 #pragma once
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
