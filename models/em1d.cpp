@@ -1,15 +1,10 @@
 #include "models/em1d.h"
 
 #include <cmath>
-#include <limits>
-
-#include "engine/error.h"
 
 namespace roasweep::em1d {
 
 em::Plant make_plant(const Params& p) {
-  if (p.escape_gap_m > 0 && !(p.capture_gap_m < p.escape_gap_m))
-    throw InputError("capture_gap must be below escape_gap");
   em::Plant pl;
   pl.s0_m_per_s2 = p.g_m_per_s2;
   pl.cB_m3_per_s2_a2 = -p.coil_constant_n_m2_per_a2 / p.mass_kg;
@@ -17,11 +12,7 @@ em::Plant make_plant(const Params& p) {
   pl.resistance_ohm = p.resistance_ohm;
   pl.inductance_h = p.inductance_h;
   pl.set_point_m = p.set_point_m;
-  pl.x_low_m = p.capture_gap_m;
-  pl.x_high_m = p.escape_gap_m > 0 ? p.escape_gap_m : std::numeric_limits<double>::infinity();
-  pl.low_name = "captured: gap < capture_gap";
-  pl.high_name = "escaped: gap > escape_gap (distance cut)";
-  pl.high_threshold = true;
+  pl.set_gap_stops(p.capture_gap_m, p.escape_gap_m);
   pl.equilibrate("em1d");
   return pl;
 }

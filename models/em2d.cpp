@@ -1,15 +1,12 @@
 #include "models/em2d.h"
 
 #include <cmath>
-#include <limits>
 
 #include "engine/error.h"
 
 namespace roasweep::em2d {
 
 em::Plant make_vertical_plant(const VerticalParams& p) {
-  if (p.escape_gap_m > 0 && !(p.capture_gap_m < p.escape_gap_m))
-    throw InputError("capture_gap must be below escape_gap");
   const Coils& c = p.coils;
   em::Plant pl;
   pl.s0_m_per_s2 = c.g_m_per_s2;
@@ -17,11 +14,7 @@ em::Plant make_vertical_plant(const VerticalParams& p) {
   pl.resistance_ohm = c.resistance_1_ohm + c.resistance_2_ohm;
   pl.inductance_h = c.inductance_1_h + c.inductance_2_h;
   pl.set_point_m = p.set_point_m;
-  pl.x_low_m = p.capture_gap_m;
-  pl.x_high_m = p.escape_gap_m > 0 ? p.escape_gap_m : std::numeric_limits<double>::infinity();
-  pl.low_name = "captured: gap < capture_gap";
-  pl.high_name = "escaped: gap > escape_gap (distance cut)";
-  pl.high_threshold = true;
+  pl.set_gap_stops(p.capture_gap_m, p.escape_gap_m);
   pl.equilibrate("em2d-vertical");
   return pl;
 }

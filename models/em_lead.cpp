@@ -14,6 +14,15 @@ namespace roasweep::em {
 
 // ----------------------------------------------------------------------------- plant --
 
+void Plant::set_gap_stops(double capture_gap_m, double escape_gap_m) {
+  if (escape_gap_m > 0 && !(capture_gap_m < escape_gap_m)) throw InputError("capture_gap must be below escape_gap");
+  x_low_m = capture_gap_m;
+  x_high_m = escape_gap_m > 0 ? escape_gap_m : std::numeric_limits<double>::infinity();
+  low_name = "captured: gap < capture_gap";
+  high_name = "escaped: gap > escape_gap (distance cut)";
+  high_threshold = true;
+}
+
 void Plant::equilibrate(const std::string& what) {
   const double x = set_point_m;
   if (!(x > x_low_m && x < x_high_m))

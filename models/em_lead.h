@@ -62,6 +62,10 @@ struct Plant {
     const T dA = x - pA_m, dB = x - pB_m;
     return s0_m_per_s2 + sA_m3_per_s2 / (dA * dA) + cB_m3_per_s2_a2 * i * i / (dB * dB);
   }
+  // The stops of an axis that is the gap below a magnet: captured below capture_gap,
+  // escaped above escape_gap (a distance cut; 0: none). Throws InputError unless
+  // capture_gap < escape_gap when the cut is set.
+  void set_gap_stops(double capture_gap_m, double escape_gap_m);
   // Solves for i_e > 0 and v_e; throws InputError (with `what` naming the model's
   // parameters) when the set point admits no equilibrium.
   void equilibrate(const std::string& what);
