@@ -14,6 +14,15 @@ namespace roasweep::em {
 
 // ----------------------------------------------------------------------------- plant --
 
+void Plant::set_gap_stops(double capture_gap_m, double escape_gap_m) {
+  if (escape_gap_m > 0 && !(capture_gap_m < escape_gap_m)) throw InputError("capture_gap must be below escape_gap");
+  x_low_m = capture_gap_m;
+  x_high_m = escape_gap_m > 0 ? escape_gap_m : std::numeric_limits<double>::infinity();
+  low_name = "captured: gap < capture_gap";
+  high_name = "escaped: gap > escape_gap (distance cut)";
+  high_threshold = true;
+}
+
 void Plant::equilibrate(const std::string& what) {
   const double x = set_point_m;
   if (!(x > x_low_m && x < x_high_m))
@@ -386,6 +395,28 @@ const std::vector<Quantity>& lead_derived() {
       {"spectral_abscissa", "1/s", "largest real part of the linearised closed-loop poles", 1.0, "1/s"},
   };
   return d;
+}
+
+ModelSpec lead_model_spec(std::string name, std::string summary, std::string source,
+                          std::unique_ptr<System> (*build)(const ParamValues&, const DataSource&)) {
+  ModelSpec s;
+  s.name = std::move(name);
+  s.states = lead_states();
+  s.derived = lead_derived();
+  s.gain_names = {"lead_gain", "lead_zero", "lead_pole"};
+  s.gain_help = "the lead compensator k (s + z)/(s + p): k in V/m, z and p in 1/s (SI)";
+  s.summary = std::move(summary);
+  s.source = std::move(source);
+  s.build = build;
+  return s;
+}
+
+void add_lead_rows(ModelSpec& s, const Lead& defaults, const std::string& source, double scan_max) {
+  for (auto& q : lead_params(defaults, source)) s.params.push_back(std::move(q));
+  for (auto& q : drive_params()) s.params.push_back(std::move(q));
+  s.default_scan_step = 1e-4;
+  s.default_scan_max = scan_max;
+  s.default_tol = 1e-5;
 }
 
 std::vector<Setting> drive_params() {
