@@ -83,4 +83,12 @@ double largest_holding(const std::function<bool(double)>& holds, double lo, doub
   return std::exp(l);
 }
 
+double first_holding_halving(const std::function<bool(double)>& holds, double start, int halvings) {
+  for (int k = 0; k < halvings && start > 0; ++k) {
+    const double c = std::ldexp(start, -k);
+    if (holds(c)) return c;
+  }
+  return -1.0;
+}
+
 }  // namespace roasweep

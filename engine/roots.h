@@ -20,4 +20,9 @@ std::optional<double> first_root_in(const std::function<double(double)>& f, doub
 // certified Lyapunov level of a closed loop.
 double largest_holding(const std::function<bool(double)>& holds, double lo, double hi, int iterations);
 
+// The first of start, start/2, start/4, ... (`halvings` values in all) for which `holds(c)`
+// is true; −1 if none is, or if start ≤ 0. Used to take a floating-point estimate of a
+// Lyapunov level down to one that an interval proof accepts.
+double first_holding_halving(const std::function<bool(double)>& holds, double start, int halvings);
+
 }  // namespace roasweep

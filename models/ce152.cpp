@@ -329,14 +329,7 @@ LqrLoop::LqrLoop(const Plant& plant, const RowVec3& K) : Ce152Loop(plant, K) {
   // The estimate is floating point; the converged set used is the largest level at or below
   // it that prove_converged_set proves (none: no converged set, ROA' = 0).
   const double guess = largest_holding(feasible, 1e-24, 1e4, 60);
-  level_ = -1.0;
-  for (int k = 0; k < 40 && guess > 0; ++k) {
-    const double c = std::ldexp(guess, -k);
-    if (prove_converged_set(c)) {
-      level_ = c;
-      break;
-    }
-  }
+  level_ = first_holding_halving([&](double c) { return prove_converged_set(c); }, guess, 40);
 }
 
 double LqrLoop::control(const double* s) const {

@@ -156,14 +156,7 @@ void LeadLoop::find_converged_set() {
   // The estimate above is floating point; the converged set used is the largest level at
   // or below it that prove_converged_set proves (none: no converged set, ROA' = 0).
   const double guess = largest_holding(feasible, 1e-24, 1e4, 80);
-  level_ = -1.0;
-  for (int k = 0; k < 40 && guess > 0; ++k) {
-    const double c = std::ldexp(guess, -k);
-    if (prove_converged_set(c)) {
-      level_ = c;
-      break;
-    }
-  }
+  level_ = first_holding_halving([&](double c) { return prove_converged_set(c); }, guess, 40);
   norm_level_ = level_;
 }
 
