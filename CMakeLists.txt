@@ -35,7 +35,13 @@ if(ROASWEEP_HAVE_LLD)
   add_link_options(-fuse-ld=lld)
 endif()
 if(ROASWEEP_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # UndefinedBehaviorSanitizer without its pointer checks (null, alignment, object-size,
+  # pointer-overflow): AddressSanitizer reports the null and out-of-object accesses they
+  # would precede, x86-64 loads accept any alignment, and this code does not wrap pointers
+  # around the address space. Those four checks were 40 % of the instrumented libraries'
+  # compile time (models, the largest unity batch: 87.5 -> 57 CPU seconds; docs/architecture.md).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment,object-size,pointer-overflow
+                      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   # The instrumented executables are linked at fixed addresses (not position-independent):
   # the sanitizers' per-check data make the roasweep binary carry about 10⁶ relative

@@ -129,7 +129,7 @@ inline std::string exact_text(double si, double si_per_unit) {
   const double user = si / si_per_unit;
   std::string text;
   for (int digits = 6; digits <= 17; ++digits) {
-    char format[8];
+    char format[16];  // "%.17g" needs 6 bytes; room for any int keeps -Wformat-truncation quiet
     std::snprintf(format, sizeof format, "%%.%dg", digits);
     text = fmt_num(user, format);
     if (std::strtod(text.c_str(), nullptr) * si_per_unit == si) break;

@@ -12,7 +12,13 @@
 #   ROASWEEP_SKIP_SANITIZE=1 skips the sanitizer run (for quick local iterations).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./scripts/deps.sh
+# What the build needs first; what only the tests run (Python's h5py, matplotlib, xarray,
+# pytest; hdf5-tools) is installed in the background while the Release build compiles, and
+# the Release ctest waits for it.
+./scripts/deps.sh build
+mkdir -p build
+nice -n 10 ./scripts/deps.sh runtime >build/deps_runtime.log 2>&1 &
+deps_pid=$!
 jobs=$(nproc)
 status=0
 names=() walls=() cpus=()
@@ -46,6 +52,11 @@ sanitize=1
 [ "${ROASWEEP_SKIP_SANITIZE:-0}" = 1 ] && sanitize=0
 ./scripts/configure.sh release
 phase "build release" cmake --build --preset release -j "$jobs" --target roasweep_suite
+if ! wait "$deps_pid"; then
+  cat build/deps_runtime.log >&2
+  echo "test.sh: installing the packages the tests run failed (build/deps_runtime.log)" >&2
+  exit 1
+fi
 # Beside the Release ctest, at nice 10, one after the other: the benchmarks (bench/), which no
 # test runs, then the sanitizer preset's configuration and build. They take the CPU the tests
 # leave idle (waiting on child processes, signals, files), yield it to the tests otherwise,
