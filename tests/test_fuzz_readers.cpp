@@ -6,11 +6,11 @@
 // and in the failure folder). ROASWEEP_FUZZ_CASES sets the cases per reader (default 1000; the ctest
 // presets run 300 in Release and 200 under the sanitizers, CMakePresets.json).
 // Each case is the whole command line, cli::run_program (what main() calls), run in a forked
-// child of this test that exits with its status: the same code path as the roasweep binary
-// from the parsing of argv on, without starting a process per case (which is most of a
-// case's time, 0.65 of 0.85 s under the sanitizers; the binary itself is run by the other
-// CLI tests). Some mutants make the HDF5 library loop: the readers stop their checking child
-// after ROASWEEP_READ_TIME_LIMIT_S (set to 2 s here, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
+// child of this test, ten consecutive cases to a child (kBatch), each case's status sent to
+// this test: the same code path as the roasweep binary from the parsing of argv on, without
+// starting a process per case (the binary itself is run by the other CLI tests). Some mutants
+// make the HDF5 library loop: the readers stop their checking child after
+// ROASWEEP_READ_TIME_LIMIT_S (set to 2 s here, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
 #include "sweep_support.h"
 #include "sweeps/cli/program.h"
 
@@ -68,94 +68,212 @@ std::string mutate(const std::string& a, const std::string& other, std::mt19937_
   return m;
 }
 
+// One case: its number, its mutant file and its command line.
 struct Case {
-  pid_t pid = -1;
-  std::chrono::steady_clock::time_point start;
   int number = 0;
   std::string file;
+  std::vector<std::string> args;
 };
 
-// Starts `roasweep ARGS` in a forked child, its output discarded; the child exits with
-// run_program's status (std::exit: at-exit handlers such as LeakSanitizer's run as in the
-// binary). -1 when fork fails.
-pid_t start_case(std::vector<std::string> args) {
-  args.insert(args.begin(), ROASWEEP_BINARY);
-  std::vector<char*> argv;
-  for (std::string& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
+// kBatch consecutive cases run one after another in one forked child of this test, each the
+// whole command line (cli::run_program, what main() calls) with its status sent to the parent
+// through a pipe, so that a case's exit status is still checked case by case; the child then
+// ends by std::exit, whose at-exit handlers (LeakSanitizer's check among them) run as in the
+// binary, once for the batch. The fork, the at-exit handlers and the leak check (which scans
+// the instrumented executable's 30 MB of writable data) are most of an `info` case under the
+// sanitizers when paid per case.
+constexpr std::size_t kBatch = 10;
+
+struct Batch {
+  pid_t pid = -1;
+  int fd = -1;  // the read end of the pipe of statuses
+  std::vector<Case> cases;
+  std::size_t done = 0;  // statuses received
+  std::string bytes;     // of a status not received whole yet
+  std::chrono::steady_clock::time_point since;  // start of case `done`
+};
+
+// The child of a batch: each case's output discarded, its status written to `fd`; stderr is
+// given back before the exit so that a sanitizer's report at exit is seen.
+[[noreturn]] void run_batch(std::vector<Case> cases, int fd) {
+  const int keep_err = ::dup(STDERR_FILENO);
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (keep_err < 0 || null < 0 || ::dup2(null, STDOUT_FILENO) < 0 || ::dup2(null, STDERR_FILENO) < 0) ::_exit(125);
+  for (Case& c : cases) {
+    std::vector<std::string> args = c.args;
+    args.insert(args.begin(), ROASWEEP_BINARY);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int code = cli::run_program(static_cast<int>(args.size()), argv.data());
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    if (::write(fd, &code, sizeof code) != static_cast<ssize_t>(sizeof code)) ::_exit(125);
+  }
+  ::dup2(keep_err, STDERR_FILENO);
+  std::exit(0);
+}
+
+// Starts the batch's child; false when pipe or fork fails (EAGAIN: the machine's process limit).
+bool start_batch(Batch& b) {
+  int p[2];
+  if (::pipe(p) != 0) return false;
   std::cout.flush();
   std::cerr.flush();
   std::fflush(nullptr);
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (null < 0 || ::dup2(null, STDOUT_FILENO) < 0 || ::dup2(null, STDERR_FILENO) < 0) ::_exit(125);
-    std::exit(cli::run_program(static_cast<int>(args.size()), argv.data()));
+    ::close(p[0]);
+    run_batch(b.cases, p[1]);
   }
-  return pid;
+  ::close(p[1]);
+  if (pid < 0) {
+    ::close(p[0]);
+    return false;
+  }
+  ::fcntl(p[0], F_SETFL, O_NONBLOCK);
+  b.pid = pid;
+  b.fd = p[0];
+  b.since = std::chrono::steady_clock::now();
+  return true;
 }
 
 // The read time limit the cases are given (ROASWEEP_READ_TIME_LIMIT_S).
 constexpr double kReadLimitS = 2.0;
 
-// Runs `count` cases of `args(file)` two at a time; returns exit-status counts, with -SIG for
-// a signal and -1000 for a case killed after 30 s. `at_limit` counts the cases that took
-// longer than kReadLimitS (their reader was stopped by the limit).
+struct Tally {
+  std::string name;
+  fs::path dir;
+  std::map<int, int> seen;
+  std::vector<std::string>& failures;
+  int& at_limit;
+
+  // Case c ended with `code` (-SIG for a signal) after `s` seconds.
+  void record(const Case& c, int code, double s) {
+    ++seen[code];
+    if (s > kReadLimitS) ++at_limit;
+    if (code < 0 || code > 2) {
+      const fs::path keep = dir / ("failed_" + name + "_" + std::to_string(c.number) + ".h5");
+      fs::copy_file(c.file, keep, fs::copy_options::overwrite_existing);
+      failures.push_back(name + " case " + std::to_string(c.number) + ": exit " + std::to_string(code) +
+                         " (mutant kept as " + keep.string() + ")");
+    }
+    fs::remove(c.file);
+  }
+};
+
+// Reads the statuses the batch's child has sent so far.
+void receive(Batch& b, Tally& t) {
+  char buf[256];
+  for (;;) {
+    const ssize_t n = ::read(b.fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;
+    b.bytes.append(buf, static_cast<std::size_t>(n));
+    while (b.bytes.size() >= sizeof(int) && b.done < b.cases.size()) {
+      int code = 0;
+      std::memcpy(&code, b.bytes.data(), sizeof code);
+      b.bytes.erase(0, sizeof code);
+      const auto now = std::chrono::steady_clock::now();
+      t.record(b.cases[b.done++], code, std::chrono::duration<double>(now - b.since).count());
+      b.since = now;
+    }
+  }
+}
+
+// The batch's child has ended with wait status `st`: a child ended before its last case ran
+// was ended by case `done` (its status or signal is that case's); the cases after it go back
+// to `pending`. A child ended otherwise than by std::exit(0) after its cases failed at exit
+// (LeakSanitizer reports a leak there).
+void finish(Batch& b, int st, Tally& t, std::vector<Case>& pending) {
+  receive(b, t);
+  ::close(b.fd);
+  const int code = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
+  if (b.done < b.cases.size()) {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - b.since).count();
+    t.record(b.cases[b.done], code, s);
+    pending.insert(pending.begin(), b.cases.begin() + static_cast<long>(b.done) + 1, b.cases.end());
+  } else if (code != 0) {
+    t.failures.push_back(t.name + " cases " + std::to_string(b.cases.front().number) + " to " +
+                         std::to_string(b.cases.back().number) + ": the child's exit after them: status " +
+                         std::to_string(code) + " (a sanitizer's report at exit is printed above)");
+  }
+}
+
+// Runs `count` cases of `args(file)`, two batches at a time; returns exit-status counts, with
+// -SIG for a signal and -1000 for a case killed after 30 s. `at_limit` counts the cases that
+// took longer than kReadLimitS (their reader was stopped by the limit).
 std::map<int, int> fuzz(const std::string& name, const std::string& seed_file, const std::string& other_file,
                         int count, const std::function<std::vector<std::string>(const std::string&)>& args,
                         const fs::path& dir, std::vector<std::string>& failures, int& at_limit) {
   const std::string a = slurp(seed_file), b = slurp(other_file);
   std::mt19937_64 rng(std::hash<std::string>{}(name));
-  std::map<int, int> seen;
-  std::vector<Case> running;
-  int next = 0;
-  const int slots = 2;
-  while (next < count || !running.empty()) {
-    while (next < count && static_cast<int>(running.size()) < slots) {
-      Case c;
-      c.number = next++;
-      c.file = (dir / (name + "_" + std::to_string(c.number % (slots * 2)) + ".h5")).string();
-      write(c.file, mutate(a, b, rng));
-      for (int attempt = 0; attempt < 100 && c.pid < 0; ++attempt) {  // EAGAIN: the machine's process limit
-        c.pid = start_case(args(c.file));
-        if (c.pid < 0) ::usleep(20000);
+  Tally tally{name, dir, {}, failures, at_limit};
+  std::vector<Case> pending;
+  for (int k = 0; k < count; ++k) {
+    Case c{k, (dir / (name + "_" + std::to_string(k) + ".h5")).string(), {}};
+    c.args = args(c.file);
+    pending.push_back(std::move(c));
+  }
+  int written = 0;  // the mutants are made in case order, a batch's before it starts
+  std::vector<Batch> running;
+  const std::size_t slots = 2;
+  while (!pending.empty() || !running.empty()) {
+    while (!pending.empty() && running.size() < slots) {
+      Batch bt;
+      const std::size_t n = std::min(kBatch, pending.size());
+      bt.cases.assign(pending.begin(), pending.begin() + static_cast<long>(n));
+      pending.erase(pending.begin(), pending.begin() + static_cast<long>(n));
+      for (const Case& c : bt.cases)
+        if (c.number == written) {
+          write(c.file, mutate(a, b, rng));
+          ++written;
+        }
+      bool started = false;
+      for (int attempt = 0; attempt < 100 && !started; ++attempt) {
+        started = start_batch(bt);
+        if (!started) ::usleep(20000);
       }
-      if (c.pid < 0) {
+      if (!started) {
         failures.push_back(name + ": fork failed: " + std::strerror(errno));
-        return seen;
+        for (Batch& r : running) {
+          ::kill(r.pid, SIGKILL);
+          ::waitpid(r.pid, nullptr, 0);
+          ::close(r.fd);
+        }
+        return tally.seen;
       }
-      c.start = std::chrono::steady_clock::now();
-      running.push_back(c);
+      running.push_back(std::move(bt));
     }
     for (std::size_t i = 0; i < running.size();) {
+      Batch& r = running[i];
+      receive(r, tally);
       int st = 0;
-      const pid_t r = ::waitpid(running[i].pid, &st, WNOHANG);
-      if (r == 0) {
-        if (std::chrono::steady_clock::now() - running[i].start > std::chrono::seconds(30)) {
-          ::kill(running[i].pid, SIGKILL);
-          ::waitpid(running[i].pid, &st, 0);
-          ++seen[-1000];
-          failures.push_back(name + " case " + std::to_string(running[i].number) + ": hung (killed after 30 s)");
-          running.erase(running.begin() + static_cast<long>(i));
-          continue;
+      const pid_t w = ::waitpid(r.pid, &st, WNOHANG);
+      if (w == 0 && std::chrono::steady_clock::now() - r.since > std::chrono::seconds(30)) {
+        ::kill(r.pid, SIGKILL);
+        ::waitpid(r.pid, &st, 0);
+        receive(r, tally);
+        ::close(r.fd);
+        if (r.done < r.cases.size()) {
+          ++tally.seen[-1000];
+          failures.push_back(name + " case " + std::to_string(r.cases[r.done].number) + ": hung (killed after 30 s)");
+          pending.insert(pending.begin(), r.cases.begin() + static_cast<long>(r.done) + 1, r.cases.end());
         }
+        running.erase(running.begin() + static_cast<long>(i));
+        continue;
+      }
+      if (w == 0) {
         ++i;
         continue;
       }
-      const int code = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
-      ++seen[code];
-      if (std::chrono::steady_clock::now() - running[i].start > std::chrono::duration<double>(kReadLimitS)) ++at_limit;
-      if (code < 0 || code > 2) {
-        const fs::path keep = dir / ("failed_" + name + "_" + std::to_string(running[i].number) + ".h5");
-        fs::copy_file(running[i].file, keep, fs::copy_options::overwrite_existing);
-        failures.push_back(name + " case " + std::to_string(running[i].number) + ": exit " + std::to_string(code) +
-                           " (mutant kept as " + keep.string() + ")");
-      }
+      finish(r, st, tally, pending);
       running.erase(running.begin() + static_cast<long>(i));
     }
     ::usleep(500);
   }
-  return seen;
+  return tally.seen;
 }
 
 std::string counts(const std::map<int, int>& m) {
