@@ -29,20 +29,22 @@ class Reliability : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     write(config(), kSweep);
-    const CliResult r = run_cli("run " + quote(config().string()) + " --quiet --threads 2 -o " + quote(ref().string()),
-                                dir_->path / "err");
-    if (r.status != 0) setup_error_ = "reference run: exit " + std::to_string(r.status) + ": " + r.err;
   }
-  // A failure of the shared setup fails every test of the suite (an ASSERT in
-  // SetUpTestSuite would make gtest skip them, and ctest would count them as skipped).
-  void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << "suite setup failed: " << setup_error_; }
-  static inline std::string setup_error_;
   static void TearDownTestSuite() {
     delete dir_;
     dir_ = nullptr;
   }
   static fs::path config() { return dir_->path / "sweep.toml"; }
-  static fs::path ref() { return dir_->path / "ref.h5"; }
+  // The uninterrupted reference run (2 threads), made when a test first asks for it (ctest
+  // runs each test in a process of its own, and some tests compare with no reference).
+  static fs::path ref() {
+    const fs::path out = dir_->path / "ref.h5";
+    if (!fs::exists(out)) {
+      const CliResult r = run_cli(run_args(out), dir_->path / "err");
+      EXPECT_EQ(r.status, 0) << "reference run: " << r.err;
+    }
+    return out;
+  }
   static std::string run_args(const fs::path& out, const std::string& extra = "") {
     return "run " + quote(config().string()) + " --quiet --threads 2 -o " + quote(out.string()) + " " + extra;
   }

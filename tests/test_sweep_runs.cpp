@@ -50,28 +50,29 @@ class SweepRuns : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     write(dir_->path / "small.toml", kSmallSweep);
-    const CliResult r2 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 2 -o " +
-                                     quote(ref2().string()),
-                                 dir_->path / "err");
-    if (r2.status != 0) return fail_setup("run --threads 2: exit " + std::to_string(r2.status) + ": " + r2.err);
-    const CliResult r1 = run_cli("run " + quote((dir_->path / "small.toml").string()) + " --quiet --threads 1 -o " +
-                                     quote(ref1().string()),
-                                 dir_->path / "err");
-    if (r1.status != 0) return fail_setup("run --threads 1: exit " + std::to_string(r1.status) + ": " + r1.err);
   }
-  // A failure of the shared setup fails every test of the suite (an ASSERT in
-  // SetUpTestSuite would make gtest skip them, and ctest would count them as skipped).
-  static void fail_setup(const std::string& why) { setup_error_ = why; }
-  void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << "suite setup failed: " << setup_error_; }
-  static inline std::string setup_error_;
   static void TearDownTestSuite() {
     delete dir_;
     dir_ = nullptr;
   }
-  static fs::path ref1() { return dir_->path / "ref1.h5"; }
-  static fs::path ref2() { return dir_->path / "ref2.h5"; }
+  // The reference runs of the sweep, with 1 and 2 threads, made when a test first asks for
+  // one (ctest runs each test in a process of its own, and most need only ref2 or neither).
+  static fs::path ref1() { return reference("1"); }
+  static fs::path ref2() { return reference("2"); }
   static fs::path config() { return dir_->path / "small.toml"; }
   static TempDir* dir_;
+
+ private:
+  static fs::path reference(const std::string& threads) {
+    const fs::path out = dir_->path / ("ref" + threads + ".h5");
+    if (!fs::exists(out)) {
+      const CliResult r = run_cli("run " + quote(config().string()) + " --quiet --threads " + threads + " -o " +
+                                      quote(out.string()),
+                                  dir_->path / "err");
+      EXPECT_EQ(r.status, 0) << "reference run --threads " << threads << ": " << r.err;
+    }
+    return out;
+  }
 };
 TempDir* SweepRuns::dir_ = nullptr;
 
