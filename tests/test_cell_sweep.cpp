@@ -59,24 +59,29 @@ class CellSweep : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     write(config(), kSlewCells);
-    for (const auto& [threads, out] : {std::pair{"1", ref1()}, std::pair{"2", ref2()}}) {
-      const CliResult r = run_cli("run " + quote(config().string()) + " --quiet --threads " + threads + " -o " +
-                                      quote(out.string()),
-                                  dir_->path / "err");
-      if (r.status != 0) setup_error_ += std::string("run --threads ") + threads + ": exit " +
-                                         std::to_string(r.status) + ": " + r.err;
-    }
   }
   static void TearDownTestSuite() {
     delete dir_;
     dir_ = nullptr;
   }
-  void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << "suite setup failed: " << setup_error_; }
   static fs::path config() { return dir_->path / "cells.toml"; }
-  static fs::path ref1() { return dir_->path / "ref1.h5"; }
-  static fs::path ref2() { return dir_->path / "ref2.h5"; }
-  static inline std::string setup_error_;
+  // The runs of the sweep with 1 and 2 threads, each made when a test first asks for it
+  // (ctest runs each test in a process of its own).
+  static fs::path ref1() { return reference("1"); }
+  static fs::path ref2() { return reference("2"); }
   static inline TempDir* dir_ = nullptr;
+
+ private:
+  static fs::path reference(const std::string& threads) {
+    const fs::path out = dir_->path / ("ref" + threads + ".h5");
+    if (!fs::exists(out)) {
+      const CliResult r = run_cli("run " + quote(config().string()) + " --quiet --threads " + threads + " -o " +
+                                      quote(out.string()),
+                                  dir_->path / "err");
+      EXPECT_EQ(r.status, 0) << "run --threads " << threads << ": " << r.err;
+    }
+    return out;
+  }
 };
 
 TEST_F(CellSweep, EachCellIsRoaCellOfTheSamePointBitForBit) {

@@ -43,24 +43,7 @@ class Shards : public ::testing::Test {
     fs::create_directories(*dir_);
     std::ofstream(cfg()) << kSweep;
     std::ofstream(other_cfg()) << kSweep << "# another config text\n";
-    auto r = run_command(roasweep_cmd("run " + cfg() + " --quiet --threads 2 -o " + p("single.h5")));
-    if (r.status != 0) {
-      setup_error_ = "single run: exit " + std::to_string(r.status) + ": " + r.err;
-      return;
-    }
-    for (int i = 0; i < 3; ++i) {
-      r = run_command(roasweep_cmd("run " + cfg() + " --quiet --threads 1 --shard " + std::to_string(i) +
-                                   "/3 -o " + shard(i)));
-      if (r.status != 0) {
-        setup_error_ = "shard " + std::to_string(i) + ": exit " + std::to_string(r.status) + ": " + r.err;
-        return;
-      }
-    }
   }
-  // A failure of the shared setup fails every test of the suite (an ASSERT in
-  // SetUpTestSuite would make gtest skip them, and ctest would count them as skipped).
-  void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << "suite setup failed: " << setup_error_; }
-  static inline std::string setup_error_;
   static void TearDownTestSuite() {
     std::error_code ec;
     fs::remove_all(*dir_, ec);
@@ -69,8 +52,22 @@ class Shards : public ::testing::Test {
   static std::string p(const std::string& name) { return (*dir_ / name).string(); }
   static std::string cfg() { return p("sweep.toml"); }
   static std::string other_cfg() { return p("other.toml"); }
-  static std::string shard(int i) { return p("s" + std::to_string(i) + ".h5"); }
+  // The whole run (2 threads) and the shards i/3 (1 thread), each made when a test first
+  // asks for it (ctest runs each test in a process of its own, and most need a few of them).
+  static std::string single() { return made(p("single.h5"), "--threads 2"); }
+  static std::string shard(int i) {
+    return made(p("s" + std::to_string(i) + ".h5"), "--threads 1 --shard " + std::to_string(i) + "/3");
+  }
   static fs::path* dir_;
+
+ private:
+  static std::string made(const std::string& out, const std::string& flags) {
+    if (!fs::exists(out)) {
+      const auto r = run_command(roasweep_cmd("run " + cfg() + " --quiet " + flags + " -o " + out));
+      EXPECT_EQ(r.status, 0) << "run " << flags << ": " << r.err;
+    }
+    return out;
+  }
 };
 fs::path* Shards::dir_ = nullptr;
 
@@ -80,10 +77,10 @@ TEST_F(Shards, MergedShardsEqualTheSingleRun) {
   const auto r = run_command(roasweep_cmd("merge " + out + " " + shard(2) + " " + shard(0) + " " + shard(1)));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("6 points from 3 shards"), std::string::npos) << r.err;
-  const auto d = differences(p("single.h5"), out);
+  const auto d = differences(single(), out);
   EXPECT_TRUE(d.empty()) << d.size() << " differences, first: " << d.front();
   // And regress agrees, with the tightest tolerances (exact) on every quantity.
-  const auto g = run_command(roasweep_cmd("regress " + p("single.h5") + " " + out + " --tol x_L=0 --tol x_H=0 --tol P=0"));
+  const auto g = run_command(roasweep_cmd("regress " + single() + " " + out + " --tol x_L=0 --tol x_H=0 --tol P=0"));
   EXPECT_EQ(g.status, 0) << g.out;
   const ResultsFile m = read_results(out);
   EXPECT_EQ(root_attr_text(m, "merged_shards"), "3");
@@ -116,7 +113,7 @@ TEST_F(Shards, MissingDuplicatedOrForeignShardsAreRefused) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("are shards of different sweeps: root attribute config differs"), std::string::npos) << r.err;
   // A whole-run file is not a shard.
-  r = run_command(roasweep_cmd("merge " + p("m4.h5") + " " + p("single.h5")));
+  r = run_command(roasweep_cmd("merge " + p("m4.h5") + " " + single()));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("not a shard file"), std::string::npos) << r.err;
   // An output that cannot be written is bad input too, not an internal error.
