@@ -37,5 +37,5 @@ if(NLopt_FOUND)
   target_link_libraries(roasweep_design_nlopt PRIVATE roasweep_sweeps ${NLOPT_LIBRARIES})
 endif()
 # Saturated arcs of seed 000's recoveries along the ROA' line (docs/certificates.md).
-add_executable(roasweep_saturated_arcs saturated_arcs.cpp)
+add_executable(roasweep_saturated_arcs saturated_arcs.cpp corner_model.cpp)
 target_link_libraries(roasweep_saturated_arcs PRIVATE roasweep_sweeps)

@@ -12,7 +12,8 @@
 // a 1 % grid of each side. `handover`: for x0 = 1, 2, 3, 3.4 mm, the reference state when ξ
 // has fallen to (1 + δ)·αS at the end of the first arc, and prove_flow_enters
 // (engine/validated_flow.h, the loop of FlCertifier::flow_model) from P-balls of radius r0
-// around its ζ, in the Lyapunov norm W of M and in P; and |dζ/dx0|_P there.
+// around its ζ, in the Lyapunov norm W of M and in P; and |dζ/dx0|_P there. `corner`: the
+// affine set model of pieces of the line through the corner (bench/corner_model.cpp).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -173,9 +174,13 @@ void handover(const pm::PmClosedLoop& L, double h) {
 
 }  // namespace
 
+// bench/corner_model.cpp
+void corner_mode(const pm::PmClosedLoop& L, bool brief);
+void corner_jacobian(const pm::PmClosedLoop& L, double x0, const Mat4& N);
+
 int main(int argc, char** argv) {
   if (argc < 5) {
-    std::fprintf(stderr, "usage: %s MEDIUM BETA XL_MM XH_MM [S_MM_PER_S] [arcs|scan|handover]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s MEDIUM BETA XL_MM XH_MM [S_MM_PER_S] [arcs|scan|handover|corner]\n", argv[0]);
     return 2;
   }
   const double S = argc > 5 ? std::atof(argv[5]) * 1e-3 : 81.62e-3;
@@ -190,6 +195,11 @@ int main(int argc, char** argv) {
     scan(L, xl, xh, h);
   } else if (mode == "handover") {
     handover(L, h);
+  } else if (mode == "corner") {
+    corner_mode(L, argc > 7);
+  } else if (mode == "jacobian") {  // x0 = XH_MM
+    const pm::FlCertifier fc(L.plant(), L.gains());
+    corner_jacobian(L, xh, lyapunov(fc.closed_loop().mid(), Mat::Identity(4, 4)));
   } else {
     for (double f : {0.25, 0.5, 0.9, 0.99}) {
       run(L, f * xh, h, 30.0, false);
