@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "models/pm_certificate.h"
 #include "models/pm_closed_loop.h"
@@ -64,6 +65,20 @@ struct Corner {
     return m;
   }
   double xi(const Vec4& z) const { return fc.xi_point(z); }
+  // Jacobian of g, f with the branch `br` (+1, −1: saturated; 0: not) of sat extended
+  // smoothly: M − e4 ∇(φ (ξ − br αS)) (central differences; an estimate).
+  Mat4 jac_branch(const Vec4& z, int br) const {
+    Mat4 J = fc.closed_loop().mid();
+    if (br == 0) return J;
+    for (int j = 0; j < 4; ++j) {
+      const double hj = 1e-7 * std::max(1e-3, std::abs(z(j)));
+      Vec4 a = z, b = z;
+      a(j) += hj;
+      b(j) -= hj;
+      J(3, j) -= (phi(a) * (xi(a) - br * S) - phi(b) * (xi(b) - br * S)) / (2 * hj);
+    }
+    return J;
+  }
   Vec4 grad_xi(const Vec4& z) const {
     Vec4 g;
     for (int j = 0; j < 4; ++j) {
@@ -89,8 +104,12 @@ double lognorm(const Mat4& J, const Mat4& N, const Mat4& Linv) {
 }
 double nrm(const Vec4& v, const Mat4& N) { return std::sqrt(v.dot(N * v)); }
 
+// `sampled` ≠ 2: the radius the variation of the Jacobian of the reference's branch g
+// (jac_branch, branch `sampled`) at the box's 16 corners takes (what a tight enclosure of
+// g's Jacobian would reach) instead of flow_model's interval Jacobian (2: with the corner's
+// hull sat′ ∈ [0, 1] where the box straddles it).
 double hull_lognorm(const Corner& C, const Vec4& z, const Vec4& s, double eps, const Mat4& N,
-                    const Mat4& Linv) {
+                    const Mat4& Linv, int sampled) {
   const Mat4 Ninv = N.inverse();
   Interval b[4], J[16];
   for (int i = 0; i < 4; ++i) {
@@ -100,6 +119,15 @@ double hull_lognorm(const Corner& C, const Vec4& z, const Vec4& s, double eps, c
   if (!C.fm.jac_box(std::span<const Interval>(b, 4), J)) return NAN;
   Mat4 Jm, Jr;
   for (int i = 0; i < 16; ++i) Jm(i / 4, i % 4) = J[i].mid(), Jr(i / 4, i % 4) = J[i].rad();
+  if (sampled != 2) {  // the branch `sampled` of the reference
+    Jm = C.jac_branch(z, sampled);
+    Jr.setZero();
+    for (int k = 0; k < 16; ++k) {
+      Vec4 zc = z;
+      for (int i = 0; i < 4; ++i) zc(i) += (k >> i & 1) ? b[i].hi - z(i) : b[i].lo - z(i);
+      Jr = Jr.cwiseMax((C.jac_branch(zc, sampled) - Jm).cwiseAbs());
+    }
+  }
   const Mat4 Na = N.cwiseAbs();
   return lognorm(Jm, N, Linv) +
          (Linv.cwiseAbs() * (Jr.transpose() * Na + Na * Jr) * Linv.cwiseAbs().transpose()).norm();
@@ -133,9 +161,11 @@ struct PieceResult {
 };
 
 // The affine model of the piece [m − ρ, m + ρ] until inside E_c of (P, c): the error norm N.
-// `mu_mode`: the ε multiplier from J(z̃) alone (0), the largest log-norm of J(z̃ + us) over the
-// sampled u (1), or the interval Jacobian over the box hull of z̃ ± s ± ε (2, its mid's
-// log-norm plus the radius term of validated_flow's lognorm_bound).
+// `mu_mode`: the ε multiplier from J(z̃) alone (0); the largest log-norm of g's Jacobian (the
+// reference's branch) at z̃ + us over the sampled u (1); flow_model's interval Jacobian over
+// the box hull of z̃ ± s ± ε, its mid's log-norm plus the radius term of validated_flow's
+// lognorm_bound (2); that radius term with the variation of g's Jacobian at the hull's
+// corners (3).
 PieceResult run_piece(const Corner& C, double m, double rho, const Mat4& P, double c, const Mat4& N,
                       double h, double t_max, int mu_mode) {
   PieceResult res;
@@ -158,9 +188,10 @@ PieceResult run_piece(const Corner& C, double m, double rho, const Mat4& P, doub
     const Mat4 J = C.jac(z);
     if (!J.allFinite()) return res.why = "jacobian not finite", res;
     double mu = lognorm(J, N, Linv);
+    const int br = xr > C.S ? 1 : (xr < -C.S ? -1 : 0);
     if (mu_mode == 1)
-      for (double u : {-1.0, -0.5, 0.5, 1.0}) mu = std::max(mu, lognorm(C.jac(z + u * s), N, Linv));
-    if (mu_mode == 2) mu = hull_lognorm(C, z, s, eps, N, Linv);
+      for (double u : {-1.0, -0.5, 0.5, 1.0}) mu = std::max(mu, lognorm(C.jac_branch(z + u * s, br), N, Linv));
+    if (mu_mode >= 2) mu = hull_lognorm(C, z, s, eps, N, Linv, mu_mode == 3 ? br : 2);
     if (!std::isfinite(mu)) return res.why = "tube not admissible", res;
     const Vec4 fz = C.f(z), g = C.grad_xi(z);
     double r2 = 0, xi2 = 0;
@@ -208,12 +239,10 @@ PieceResult run_piece(const Corner& C, double m, double rho, const Mat4& P, doub
 
 }  // namespace
 
-// For each side: pieces of width w = 2ρ starting at 1.02, 1.1, 1.3 and 1.6 times the larger
+// For each side: pieces of width w = 2ρ starting at `factors` times the larger
 // certificate's bound (saturated loop's ellipsoid allowed), into that side's ellipsoid, in
 // the norms W (Lyapunov matrix of M) and P.
-bool g_brief = false;
-void corner_mode(const pm::PmClosedLoop& L, bool brief) {
-  g_brief = brief;
+void corner_mode(const pm::PmClosedLoop& L, const std::vector<double>& factors) {
   const Corner C(L);
   const auto r = C.fc.certify_detail();
   if (!r.low || !r.high) return (void)std::printf("no certificate\n");
@@ -226,14 +255,13 @@ void corner_mode(const pm::PmClosedLoop& L, bool brief) {
     const double bound = side > 0 ? pr.high : pr.low;
     std::printf("side %+d: design %d, bound %.4f mm, sqrt(c) %.3g, h %.3g s\n", side, pr.design, bound * 1e3,
                 std::sqrt(pr.level), h);
-    for (double f : {1.02, 1.1, 1.3, 1.6})
-      for (int mm = 0; mm < 3; ++mm)
+    for (double f : factors)
+      for (int mm = 0; mm < 4; ++mm)
       for (double w : {1e-7, 1e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3})
         for (int ni = 0; ni < 2; ++ni) {
           const Mat4 N = ni == 0 ? W : Mat4(pr.cert.P);
           const double m = side * (f * bound + 0.5 * w);
           const PieceResult p = run_piece(C, m, 0.5 * w, pr.cert.P, pr.level, N, h, 1.0, mm);
-          if (g_brief && !p.entered) continue;
           std::printf("  x0 %.2fx mu%d w %6.0e m %s: %-28s t %.4f s, windows %d (%.2e s), int mu %.1f, kink gain %.3g,"
                       " eps pre/post 1st window %.2e/%.2e, eps max %.2e, true rem %.2e\n",
                       f, mm, w, ni ? "P" : "W", p.why, p.t, p.windows, p.win_time, p.mu_int, p.kink_gain, p.eps_pre,

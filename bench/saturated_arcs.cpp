@@ -13,7 +13,10 @@
 // has fallen to (1 + δ)·αS at the end of the first arc, and prove_flow_enters
 // (engine/validated_flow.h, the loop of FlCertifier::flow_model) from P-balls of radius r0
 // around its ζ, in the Lyapunov norm W of M and in P; and |dζ/dx0|_P there. `corner`: the
-// affine set model of pieces of the line through the corner (bench/corner_model.cpp).
+// affine set model of pieces of the line through the corner (bench/corner_model.cpp) from
+// FACTORS (comma list, default 1.02,1.1,1.3,1.6) times each side's certified bound;
+// `jacobian`: flow_model's interval Jacobian over boxes around ζ0(XH_MM) against its
+// variation at the boxes' corners.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -175,12 +178,12 @@ void handover(const pm::PmClosedLoop& L, double h) {
 }  // namespace
 
 // bench/corner_model.cpp
-void corner_mode(const pm::PmClosedLoop& L, bool brief);
+void corner_mode(const pm::PmClosedLoop& L, const std::vector<double>& factors);
 void corner_jacobian(const pm::PmClosedLoop& L, double x0, const Mat4& N);
 
 int main(int argc, char** argv) {
   if (argc < 5) {
-    std::fprintf(stderr, "usage: %s MEDIUM BETA XL_MM XH_MM [S_MM_PER_S] [arcs|scan|handover|corner]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s MEDIUM BETA XL_MM XH_MM [S_MM_PER_S] [arcs|scan|handover|corner [FACTORS]|jacobian]\n", argv[0]);
     return 2;
   }
   const double S = argc > 5 ? std::atof(argv[5]) * 1e-3 : 81.62e-3;
@@ -196,7 +199,7 @@ int main(int argc, char** argv) {
   } else if (mode == "handover") {
     handover(L, h);
   } else if (mode == "corner") {
-    corner_mode(L, argc > 7);
+    corner_mode(L, rb::parse_list(argc > 7 ? argv[7] : "1.02,1.1,1.3,1.6"));
   } else if (mode == "jacobian") {  // x0 = XH_MM
     const pm::FlCertifier fc(L.plant(), L.gains());
     corner_jacobian(L, xh, lyapunov(fc.closed_loop().mid(), Mat::Identity(4, 4)));
