@@ -104,22 +104,24 @@ double lognorm(const Mat4& J, const Mat4& N, const Mat4& Linv) {
 }
 double nrm(const Vec4& v, const Mat4& N) { return std::sqrt(v.dot(N * v)); }
 
-// `sampled` ≠ 2: the radius the variation of the Jacobian of the reference's branch g
+// `sampled` ≥ 3: FlCertifier::branch_jacobian of the branch `sampled` − 4 over the box;
+// `sampled` < 2: the radius the variation of the Jacobian of the reference's branch g
 // (jac_branch, branch `sampled`) at the box's 16 corners takes (what a tight enclosure of
 // g's Jacobian would reach) instead of flow_model's interval Jacobian (2: with the corner's
 // hull sat′ ∈ [0, 1] where the box straddles it).
 double hull_lognorm(const Corner& C, const Vec4& z, const Vec4& s, double eps, const Mat4& N,
-                    const Mat4& Linv, int sampled) {
+                    const Mat4& Linv, int sampled, Mat4* dev = nullptr) {
   const Mat4 Ninv = N.inverse();
   Interval b[4], J[16];
   for (int i = 0; i < 4; ++i) {
     const double w = std::abs(s(i)) + eps * std::sqrt(Ninv(i, i));
     b[i] = Interval(z(i) - w, z(i) + w);
   }
-  if (!C.fm.jac_box(std::span<const Interval>(b, 4), J)) return NAN;
+  const std::span<const Interval> box(b, 4);
+  if (sampled >= 3 ? !C.fc.branch_jacobian(box, sampled - 4, J) : !C.fm.jac_box(box, J)) return NAN;
   Mat4 Jm, Jr;
   for (int i = 0; i < 16; ++i) Jm(i / 4, i % 4) = J[i].mid(), Jr(i / 4, i % 4) = J[i].rad();
-  if (sampled != 2) {  // the branch `sampled` of the reference
+  if (sampled < 2) {  // the branch `sampled` of the reference
     Jm = C.jac_branch(z, sampled);
     Jr.setZero();
     for (int k = 0; k < 16; ++k) {
@@ -129,6 +131,7 @@ double hull_lognorm(const Corner& C, const Vec4& z, const Vec4& s, double eps, c
     }
   }
   const Mat4 Na = N.cwiseAbs();
+  if (dev) *dev = Jr + (Jm - C.jac_branch(z, sampled >= 3 ? sampled - 4 : 0)).cwiseAbs();  // |J(hull) − J(z̃)|
   return lognorm(Jm, N, Linv) +
          (Linv.cwiseAbs() * (Jr.transpose() * Na + Na * Jr) * Linv.cwiseAbs().transpose()).norm();
 }
@@ -165,7 +168,8 @@ struct PieceResult {
 // reference's branch) at z̃ + us over the sampled u (1); flow_model's interval Jacobian over
 // the box hull of z̃ ± s ± ε, its mid's log-norm plus the radius term of validated_flow's
 // lognorm_bound (2); that radius term with the variation of g's Jacobian at the hull's
-// corners (3).
+// corners (3); the interval Jacobian of g (FlCertifier::branch_jacobian, the gains cancelled)
+// over that hull (4); and (5) with R₂ bounded by its mean-value form |(J(hull) − J(z̃)) s|.
 PieceResult run_piece(const Corner& C, double m, double rho, const Mat4& P, double c, const Mat4& N,
                       double h, double t_max, int mu_mode) {
   PieceResult res;
@@ -191,7 +195,9 @@ PieceResult run_piece(const Corner& C, double m, double rho, const Mat4& P, doub
     const int br = xr > C.S ? 1 : (xr < -C.S ? -1 : 0);
     if (mu_mode == 1)
       for (double u : {-1.0, -0.5, 0.5, 1.0}) mu = std::max(mu, lognorm(C.jac_branch(z + u * s, br), N, Linv));
-    if (mu_mode >= 2) mu = hull_lognorm(C, z, s, eps, N, Linv, mu_mode == 3 ? br : 2);
+    Mat4 dev = Mat4::Zero();
+    if (mu_mode >= 2)
+      mu = hull_lognorm(C, z, s, eps, N, Linv, mu_mode == 3 ? br : (mu_mode >= 4 ? br + 4 : 2), &dev);
     if (!std::isfinite(mu)) return res.why = "tube not admissible", res;
     const Vec4 fz = C.f(z), g = C.grad_xi(z);
     double r2 = 0, xi2 = 0;
@@ -204,6 +210,8 @@ PieceResult run_piece(const Corner& C, double m, double rho, const Mat4& P, doub
       r2 = std::max(r2, nrm(rs, N));
       xi2 = std::max(xi2, std::abs(xu - xr - u * xs));
     }
+    // mode 5: R₂ by the mean-value form |(J(hull) − J(z̃)) s| instead of sampled
+    if (mu_mode == 5) r2 = std::max(r2, nrm(dev * s.cwiseAbs(), N.cwiseAbs()));
     const double gd = std::sqrt(g.dot(Ninv * g)), del = std::abs(xs) + xi2 + gd * eps;
     // the band [ξ̃ − Δ, ξ̃ + Δ] over the step meets a corner: the time it needs to pass it
     Vec4 zn = z, sn = s;
@@ -256,7 +264,7 @@ void corner_mode(const pm::PmClosedLoop& L, const std::vector<double>& factors) 
     std::printf("side %+d: design %d, bound %.4f mm, sqrt(c) %.3g, h %.3g s\n", side, pr.design, bound * 1e3,
                 std::sqrt(pr.level), h);
     for (double f : factors)
-      for (int mm = 0; mm < 4; ++mm)
+      for (int mm = 0; mm < 6; ++mm)
       for (double w : {1e-7, 1e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3})
         for (int ni = 0; ni < 2; ++ni) {
           const Mat4 N = ni == 0 ? W : Mat4(pr.cert.P);
@@ -298,6 +306,12 @@ void corner_jacobian(const pm::PmClosedLoop& L, double x0, const Mat4& N) {
     }
     std::printf("  delta %.0e: row 4 variation at the corners %.3g %.3g %.3g %.3g\n", d, dmax(3, 0), dmax(3, 1),
                 dmax(3, 2), dmax(3, 3));
+    Interval Jb[16];
+    const int br = C.xi(z) > C.S ? 1 : (C.xi(z) < -C.S ? -1 : 0);
+    if (C.fc.branch_jacobian(std::span<const Interval>(b, 4), br, Jb))
+      std::printf("  delta %.0e: branch_jacobian row 4 mid %.6g %.6g %.6g %.6g (point: %.6g %.6g %.6g %.6g), "
+                  "radii %.3g %.3g %.3g %.3g\n", d, Jb[12].mid(), Jb[13].mid(), Jb[14].mid(), Jb[15].mid(),
+                  J0(3, 0), J0(3, 1), J0(3, 2), J0(3, 3), Jb[12].rad(), Jb[13].rad(), Jb[14].rad(), Jb[15].rad());
     std::printf("  delta %.0e: row 4 radii %.3g %.3g %.3g %.3g, mu(mid) %.3g + radius term %.3g 1/s\n", d, Jr(3, 0),
                 Jr(3, 1), Jr(3, 2), Jr(3, 3), lognorm(Jm, N, Linv), rad);
   }

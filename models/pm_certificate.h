@@ -151,6 +151,11 @@ class FlCertifier {
   // invertible: (9b) gives ṽ_y′ = Lζ + (a′(q)/a′(0))(v̇_y − v̇_y|unsaturated)). Boxes are
   // admissible when (b)–(d) hold on them; the Jacobian encloses sat′ ∈ [0, 1] at the corners.
   validated::FlowModel flow_model() const;
+  // The Jacobian over a box of g, the loop with the branch `branch` of sat extended smoothly
+  // (0: ζ̇ = Mζ; ±1: ζ̇ = Mζ − e4 (ξ − branch·αS)/r), whatever ξ is on the box; its last row
+  // with the high gains cancelled symbolically: g4 = (1 − ρ)(E + (α − σ)ζ2) − αζ4
+  // − a′(0) w D² + branch·ρ αS, ρ = a′(q)/a′(0), w = a″(q)/a′(q)². False when (b)–(d) fail.
+  bool branch_jacobian(std::span<const Interval> box, int branch, Interval* J) const;
   struct ExtendOptions {
     long max_steps = 400000;    // validated steps per side (a deterministic budget)
     double t_max_s = 10.0;      // longest proven recovery (s)

@@ -90,6 +90,28 @@ validated::FlowModel FlCertifier::flow_model() const {
   return fm;
 }
 
+bool FlCertifier::branch_jacobian(std::span<const Interval> z, int branch, Interval* J) const {
+  const Interval E = dot4(c_E_, z.data()), D = dot4(c_D_, z.data());
+  const auto q = q_of(E);  // (b), (c)
+  if (!q || !((abs(z[0] - *q)).hi < y_limit_)) return false;  // (d): y = x − q
+  Interval ad[4];
+  a_derivs(*q, ad, 3);
+  if (!(ad[1].lo > 0)) return false;
+  for (int i = 0; i < 16; ++i) J[i] = M_.a[i];
+  if (branch == 0) return true;
+  // ∂g4/∂ζ = (1 − ρ)(c_E + (α − σ)e2) − αe4 + k_E c_E + k_D c_D, with ρ′ = dρ/dE, w′ = dw/dE:
+  // k_E = −ρ′(E + (α − σ)ζ2) − a′(0) w′ D² + branch·ρ′ αS, k_D = −2 a′(0) w D
+  const Interval inv = Interval(1.0) / ad[1], as = alpha_ - sigma_;
+  const Interval rho = ad[1] / a1_, drho = ad[2] * inv / a1_;
+  const Interval w = ad[2] * sqr(inv), dw = (ad[3] * ad[1] - Interval(2.0) * sqr(ad[2])) * sqr(sqr(inv));
+  const Interval kE = -drho * (E + as * z[1]) - a1_ * dw * sqr(D) + drho * Interval(branch) * sat_limit_;
+  const Interval kD = -(Interval(2.0) * a1_ * w * D), cE = Interval(1.0) - rho + kE;
+  for (int j = 0; j < 4; ++j) J[12 + j] = cE * c_E_[j] + kD * c_D_[j];
+  J[13] += (Interval(1.0) - rho) * as;
+  J[15] -= alpha_;
+  return true;
+}
+
 FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double start,
                                            const ExtendOptions& opt) const {
   Extension ext;
