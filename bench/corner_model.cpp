@@ -312,6 +312,19 @@ void corner_jacobian(const pm::PmClosedLoop& L, double x0, const Mat4& N) {
       std::printf("  delta %.0e: branch_jacobian row 4 mid %.6g %.6g %.6g %.6g (point: %.6g %.6g %.6g %.6g), "
                   "radii %.3g %.3g %.3g %.3g\n", d, Jb[12].mid(), Jb[13].mid(), Jb[14].mid(), Jb[15].mid(),
                   J0(3, 0), J0(3, 1), J0(3, 2), J0(3, 3), Jb[12].rad(), Jb[13].rad(), Jb[14].rad(), Jb[15].rad());
+    {  // the terms of branch_jacobian's c_E coefficient (scratch: where its width comes from)
+      const Interval a1(C.plant.a1), E = a1 * (b[0] - b[2]), D = b[1] - b[3];
+      const auto q = C.fc.q_of(E);
+      Interval ad[4];
+      C.fc.a_derivs(*q, ad, 3);
+      const Interval inv = Interval(1.0) / ad[1], as = Interval(C.plant.p.alpha_per_s) - Interval(C.plant.sigma);
+      const Interval rho = ad[1] / a1, drho = ad[2] * inv / a1;
+      const Interval dw = (ad[3] * ad[1] - Interval(2.0) * sqr(ad[2])) * sqr(sqr(inv));
+      std::printf("  delta %.0e: q rad %.3g; a' a'' a''' rad %.3g %.3g %.3g (mid %.3g %.3g %.3g); terms x a1: "
+                  "rho %.3g, drho(E + as z2) %.3g, a1 dw D^2 %.3g, drho S %.3g\n", d, q->rad(), ad[1].rad(),
+                  ad[2].rad(), ad[3].rad(), ad[1].mid(), ad[2].mid(), ad[3].mid(), (rho * a1).rad(),
+                  (drho * (E + as * b[1]) * a1).rad(), (a1 * dw * sqr(D) * a1).rad(), (drho * Interval(C.S) * a1).rad());
+    }
     std::printf("  delta %.0e: row 4 radii %.3g %.3g %.3g %.3g, mu(mid) %.3g + radius term %.3g 1/s\n", d, Jr(3, 0),
                 Jr(3, 1), Jr(3, 2), Jr(3, 3), lognorm(Jm, N, Linv), rad);
   }

@@ -94,11 +94,18 @@ bool FlCertifier::branch_jacobian(std::span<const Interval> z, int branch, Inter
   const Interval E = dot4(c_E_, z.data()), D = dot4(c_D_, z.data());
   const auto q = q_of(E);  // (b), (c)
   if (!q || !((abs(z[0] - *q)).hi < y_limit_)) return false;  // (d): y = x − q
-  Interval ad[4];
+  Interval ad[4], am[4];
   a_derivs(*q, ad, 3);
   if (!(ad[1].lo > 0)) return false;
   for (int i = 0; i < 16; ++i) J[i] = M_.a[i];
   if (branch == 0) return true;
+  // a′ and a″ also by their centred forms a^(k)(qm) + a^(k+1)(Q)(Q − qm), intersected with
+  // the direct (interval Horner) enclosures, which overestimate by an order of magnitude
+  const double qm = q->mid();
+  a_derivs(Interval(qm), am, 2);
+  const Interval dq = *q - Interval(qm);
+  ad[2] = intersect(ad[2], am[2] + ad[3] * dq);
+  ad[1] = intersect(ad[1], am[1] + ad[2] * dq);
   // ∂g4/∂ζ = (1 − ρ)(c_E + (α − σ)e2) − αe4 + k_E c_E + k_D c_D, with ρ′ = dρ/dE, w′ = dw/dE:
   // k_E = −ρ′(E + (α − σ)ζ2) − a′(0) w′ D² + branch·ρ′ αS, k_D = −2 a′(0) w D
   const Interval inv = Interval(1.0) / ad[1], as = alpha_ - sigma_;
