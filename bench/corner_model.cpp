@@ -174,7 +174,8 @@ PieceResult run_piece(const Corner& C, double m, double rho, const Mat4& P, doub
                       double h, double t_max, int mu_mode) {
   PieceResult res;
   const Mat4 Linv = Mat4(Eigen::LLT<Mat4>(N).matrixL()).inverse(), Ninv = N.inverse();
-  const double kappa = std::sqrt(Eigen::SelfAdjointEigenSolver<Mat4>(Linv * P * Linv.transpose()).eigenvalues().maxCoeff());
+  const Mat4 PL = Linv * P * Linv.transpose();
+  const double kappa = std::sqrt(Eigen::SelfAdjointEigenSolver<Mat4>(PL).eigenvalues().maxCoeff());
   const double e4 = std::sqrt(N(3, 3)), sc = std::sqrt(c);
   double a[4];
   C.plant.a_derivs(m, a);
@@ -323,7 +324,8 @@ void corner_jacobian(const pm::PmClosedLoop& L, double x0, const Mat4& N) {
       std::printf("  delta %.0e: q rad %.3g; a' a'' a''' rad %.3g %.3g %.3g (mid %.3g %.3g %.3g); terms x a1: "
                   "rho %.3g, drho(E + as z2) %.3g, a1 dw D^2 %.3g, drho S %.3g\n", d, q->rad(), ad[1].rad(),
                   ad[2].rad(), ad[3].rad(), ad[1].mid(), ad[2].mid(), ad[3].mid(), (rho * a1).rad(),
-                  (drho * (E + as * b[1]) * a1).rad(), (a1 * dw * sqr(D) * a1).rad(), (drho * Interval(C.S) * a1).rad());
+                  (drho * (E + as * b[1]) * a1).rad(), (a1 * dw * sqr(D) * a1).rad(),
+                  (drho * Interval(C.S) * a1).rad());
     }
     std::printf("  delta %.0e: row 4 radii %.3g %.3g %.3g %.3g, mu(mid) %.3g + radius term %.3g 1/s\n", d, Jr(3, 0),
                 Jr(3, 1), Jr(3, 2), Jr(3, 3), lognorm(Jm, N, Linv), rad);
