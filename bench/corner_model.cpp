@@ -316,6 +316,7 @@ void corner_jacobian(const pm::PmClosedLoop& L, double x0, const Mat4& N) {
     {  // the terms of branch_jacobian's c_E coefficient (scratch: where its width comes from)
       const Interval a1(C.plant.a1), E = a1 * (b[0] - b[2]), D = b[1] - b[3];
       const auto q = C.fc.q_of(E);
+      if (!q) continue;
       Interval ad[4];
       C.fc.a_derivs(*q, ad, 3);
       const Interval inv = Interval(1.0) / ad[1], as = Interval(C.plant.p.alpha_per_s) - Interval(C.plant.sigma);
