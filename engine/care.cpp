@@ -73,7 +73,7 @@ LqrResult lqr(const Mat& A, const Mat& B, const Mat& Q, const Mat& R, const Mat&
   for (int it = 0; it < 8; ++it) {
     const Mat Kb = Rl.solve(B.transpose() * P);
     const Mat Acl = Abar - B * Kb;
-    if ((Acl.eigenvalues().real().array() >= 0).any()) break;
+    if ((eigenvalues(Acl).real().array() >= 0).any()) break;
     const Mat Pn = lyapunov(Acl, Qbar + Kb.transpose() * R * Kb);
     const double change = (Pn - P).norm() / std::max(1e-300, Pn.norm());
     P = Pn;
@@ -84,7 +84,7 @@ LqrResult lqr(const Mat& A, const Mat& B, const Mat& Q, const Mat& R, const Mat&
   out.P = P;
   out.K = Rl.solve(B.transpose() * P + N.transpose());
   out.residual = care_residual(A, B, Q, R, N, P);
-  out.closed_loop_real_parts = (A - B * out.K).eigenvalues().real();
+  out.closed_loop_real_parts = eigenvalues(Mat(A - B * out.K)).real();
   if (!P.allFinite() || (out.closed_loop_real_parts.array() >= 0).any())
     throw std::runtime_error("lqr: no stabilising solution found (is (A,B) stabilisable?)");
   if (!(out.residual < 1e-8))

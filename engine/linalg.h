@@ -8,4 +8,9 @@ using Mat = Eigen::MatrixXd;
 using Vec4 = Eigen::Matrix<double, 4, 1>;
 using Mat4 = Eigen::Matrix<double, 4, 4>;
 using RowVec4 = Eigen::Matrix<double, 1, 4>;
+
+// The eigenvalues of a general real matrix (engine/linalg.cpp), the same numbers as
+// A.eigenvalues(): call these instead, so the solver is compiled once.
+Eigen::VectorXcd eigenvalues(const Mat& A);
+Eigen::Vector4cd eigenvalues(const Mat4& A);
 }  // namespace roasweep

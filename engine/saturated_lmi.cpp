@@ -153,7 +153,7 @@ std::optional<ScaledProblem> scaled_problem(const Mat& A, const Vec& b, const Ve
   // Strictly feasible start: Q0 with (M1 + eps/2)Q0 + Q0(M1 + eps/2)ᵀ = −I (then both
   // vertices hold with Y = F Q0, H = F). Its diagonal scales the coordinates.
   const Mat M1e = M1 + 0.5 * eps * I;
-  if (!(Eigen::EigenSolver<Mat>(M1e, false).eigenvalues().real().maxCoeff() < 0))
+  if (!(eigenvalues(M1e).real().maxCoeff() < 0))
     return std::nullopt;
   Mat Q0 = lyapunov(M1e.transpose(), I);
   if (!Q0.allFinite()) return std::nullopt;

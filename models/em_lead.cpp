@@ -106,7 +106,7 @@ void LeadLoop::find_converged_set() {
   // limits. Such a sublevel set is invariant and every solution in it tends to the
   // equilibrium (V̇ < 0 except at 0).
   const Mat4 Acl = closed_loop_matrix();
-  const auto ev = Acl.eigenvalues();
+  const auto ev = eigenvalues(Acl);
   stiffness_ = ev.cwiseAbs().maxCoeff();
   if (ev.real().maxCoeff() >= 0) {
     level_ = -1.0;  // no certificate: converged() is never true, ROA' = 0
@@ -248,7 +248,7 @@ std::string LeadLoop::describe_convergence() const {
   std::ostringstream os;
   if (level_ <= 0) {
     os << "none: the linearised closed loop is not asymptotically stable (max Re lambda = "
-       << closed_loop_matrix().eigenvalues().real().maxCoeff() << " 1/s), no run converges";
+       << eigenvalues(closed_loop_matrix()).real().maxCoeff() << " 1/s), no run converges";
     return os.str();
   }
   os << "z^T P z <= " << level_ << " with z = ((x-x_e)/" << scale_(0) << " m, v/" << scale_(1)
@@ -295,7 +295,7 @@ class LeadSystem final : public System {
     loop_ = std::make_shared<LeadLoop>(plant_, lead_, drive_);  // validates the drive limits
   }
   std::vector<double> derived() const override {
-    const double abscissa = loop_->closed_loop_matrix().eigenvalues().real().maxCoeff();
+    const double abscissa = eigenvalues(loop_->closed_loop_matrix()).real().maxCoeff();
     return {plant_.set_point_m, plant_.i_e, plant_.v_e, plant_.a1, plant_.a3, abscissa};
   }
   std::shared_ptr<const ClosedLoop> close(double) const override { return loop_; }
@@ -311,7 +311,7 @@ class LeadSystem final : public System {
     for (double v : g)
       if (!(std::isfinite(v) && v > 0)) throw InputError("gains: lead_gain, lead_zero and lead_pole must be > 0");
     auto loop = std::make_shared<LeadLoop>(plant_, Lead{g[0], g[1], g[2]}, drive_);
-    const double abscissa = loop->closed_loop_matrix().eigenvalues().real().maxCoeff();
+    const double abscissa = eigenvalues(loop->closed_loop_matrix()).real().maxCoeff();
     if (!(abscissa < 0))
       throw InputError("gains (" + fmt_num(g[0], "%.6g") + ", " + fmt_num(g[1], "%.6g") + ", " + fmt_num(g[2], "%.6g") +
                        ") do not stabilise the linearised loop (largest real part of its poles " +

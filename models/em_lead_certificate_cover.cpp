@@ -78,7 +78,7 @@ std::vector<Candidate> cover_candidates(const LeadLoop& loop, const Vec4& sc, co
                                         double room) {
   const Mat4 S = sc.asDiagonal();
   const Mat4 At = sc.cwiseInverse().asDiagonal() * loop.closed_loop_matrix() * S;
-  const double sigma = -At.eigenvalues().real().maxCoeff();
+  const double sigma = -eigenvalues(At).real().maxCoeff();
   std::vector<Candidate> cands{sampled_candidate(loop, sc, P0, level, room)};
   for (double alpha : {0.0, 0.5, 0.8})
     for (const Vec4& w : {Vec4(1, 1, 1, 1), Vec4(1, 1, 0.01, 1), Vec4(1, 1, 100, 1), Vec4(100, 1, 1, 1),

@@ -105,7 +105,7 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
   if (!target) return ext;
   const validated::FlowModel fm = flow_model();
   const Mat Mm = M_.mid();
-  const double rate = std::max({Mm.eigenvalues().cwiseAbs().maxCoeff(), plant_.sigma, plant_.p.alpha_per_s});
+  const double rate = std::max({eigenvalues(Mm).cwiseAbs().maxCoeff(), plant_.sigma, plant_.p.alpha_per_s});
   validated::FlowOptions fo;
   fo.h = 0.25 / rate;
   fo.t_max = opt.t_max_s;

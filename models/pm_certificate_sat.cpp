@@ -112,7 +112,7 @@ bool FlCertifier::prove_level_saturated(const LyapunovCertificate& cert, const V
 
 std::vector<double> FlCertifier::saturated_margins() const {
   const Mat Mm = M_.mid();
-  const double decay = -Eigen::EigenSolver<Mat>(Mm, false).eigenvalues().real().maxCoeff();
+  const double decay = -eigenvalues(Mm).real().maxCoeff();
   if (!(decay > 0)) return {};
   // One margin: of 0.2 and 0.6 × the decay rate, 0.2 gave the larger interval on each of 75
   // Fig. 5 points (5 media × 5 slew rates × β ∈ {1e-8, 1e-6, 3.16e-6}), so the second design

@@ -89,7 +89,7 @@ PmClosedLoop::PmClosedLoop(const Plant& plant, const RowVec4& K, bool printed_si
   const double lim = 50e-6;
   lyap_level_ = std::min({half * half / (ell * Pinv * ell.transpose())(0, 0),
                           lim * lim / Pinv(0, 0), lim * lim / Pinv(2, 2)});
-  const auto ev = Acl.eigenvalues();
+  const auto ev = eigenvalues(Acl);
   stiffness_ = std::max({ev.cwiseAbs().maxCoeff(), plant_.sigma, p.alpha_per_s});
 }
 

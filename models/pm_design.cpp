@@ -48,7 +48,7 @@ std::shared_ptr<const ClosedLoop> close_with_gains(const Plant& plant, const std
   }
   const Linearization L = linearize(plant);
   const Mat4 Acl = L.A - L.B * K;
-  const Eigen::Vector4cd ev = Eigen::EigenSolver<Mat4>(Acl).eigenvalues();
+  const Eigen::Vector4cd ev = eigenvalues(Acl);
   for (int i = 0; i < 4; ++i)
     if (!(ev(i).real() < 0)) {
       std::string t;
