@@ -79,16 +79,20 @@ int run_program(int argc, char** argv) {
                  "a run's finished points kept in the journal).");
   std::function<int()> action;
   cli::App& app = program.app();
-  add_roa_command(app, action, *spec);
-  add_simulate_command(app, action, *spec);
-  add_slice_command(app, action, *spec);
-  add_design_command(app, action, *spec);
-  add_require_command(app, action, *spec);
-  add_run_command(app, action);
-  add_info_command(app, action);
-  add_regress_command(app, action);
-  add_merge_command(app, action);
-  add_schema_command(app, action, *spec);
+  // The flags of the typed subcommand only (those of roa, simulate, slice, design and
+  // require are every settings row of the model: building all of them was a third of a
+  // start under the sanitizers); every subcommand when none is typed (roasweep --help).
+  const auto wanted = [&typed](const char* name) { return typed.empty() || typed == name; };
+  if (wanted("roa")) add_roa_command(app, action, *spec);
+  if (wanted("simulate")) add_simulate_command(app, action, *spec);
+  if (wanted("slice")) add_slice_command(app, action, *spec);
+  if (wanted("design")) add_design_command(app, action, *spec);
+  if (wanted("require")) add_require_command(app, action, *spec);
+  if (wanted("run")) add_run_command(app, action);
+  if (wanted("info")) add_info_command(app, action);
+  if (wanted("regress")) add_regress_command(app, action);
+  if (wanted("merge")) add_merge_command(app, action);
+  if (wanted("schema")) add_schema_command(app, action, *spec);
   try {
     const int status = program.parse_or_report(argc, argv, kCommands);
     if (status >= 0) return status;
