@@ -3,13 +3,15 @@
 // the invariant ellipsoid and the one extended by validated integration, with their costs,
 // and the ellipsoid with the saturated loop's candidates as well (certify_saturated).
 //
-//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext]
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner]
 //
 // `steps`: the validated-step budget per side of the extension (default 400000). `cover`:
 // the ellipsoid and its extension by the models' cover proof (RoaOptions::certify_cover,
 // ClosedLoop::certified_interval_cover) instead of the default one. `satext`: two more
 // columns, the saturated loop's certificate extended by validated integration (both
-// certify_saturated and certify_extend on: ClosedLoop::certified_interval_saturated(steps)). Points:
+// certify_saturated and certify_extend on: ClosedLoop::certified_interval_saturated(steps)). `corner`:
+// those two columns and two more, the same extension with each piece carried as a segment of
+// starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only). Points:
 // Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
 // 6 magnet scales; em/ce152 at every point of their shipped sweeps (sweeps/configs). The
 // configs' settings (β range, settling limit, tol); no sensitivity (it does not change ROA').
@@ -34,6 +36,24 @@ double now() {
 
 bool g_cover = false;
 bool g_satext = false;
+bool g_corner = false;
+
+// The saturated certificate extended with ExtendOptions::corner (pm_levitation): the bounds
+// (0 when none) and the time.
+void corner_column(const ClosedLoop& loop, long steps) {
+  const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(&loop);
+  if (!pl) return;
+  const double stroke = pl->plant().p.stroke_m > 0 ? pl->plant().p.stroke_m : INFINITY;
+  pm::FlCertifier fc(pl->plant(), pl->gains(), stroke);
+  fc.set_saturated(true);
+  pm::FlCertifier::ExtendOptions eo;
+  eo.max_steps = steps;
+  eo.corner = true;
+  const double t0 = now();
+  const auto cx = fc.certify_extended(eo);
+  const double t = now() - t0;
+  std::printf(" [−%.3f, %.3f] | %.3f s |", cx ? cx->low * 1e3 : 0.0, cx ? cx->high * 1e3 : 0.0, t);
+}
 
 void point(const std::string& label, const std::string& model, const ParamValues& v, long steps,
            double beta_lo = 1e-10) {
@@ -91,6 +111,7 @@ void point(const std::string& label, const std::string& model, const ParamValues
       const double t_sx = now() - t4;
       const double xlo = cx ? cx->low : 0.0, xhi = cx ? cx->high : 0.0;
       std::printf(" [−%.3f, %.3f] %.2f / %.2f | %.3f s |", xlo * 1e3, xhi * 1e3, xlo / xl, xhi / xh, t_sx);
+      if (g_corner) corner_column(*loop, steps);
     }
     std::printf("\n");
   } else
@@ -105,11 +126,15 @@ int main(int argc, char** argv) {
   const std::string set = argc > 1 ? argv[1] : "fig5";
   const long steps = argc > 2 ? std::atol(argv[2]) : 400000;
   g_cover = argc > 3 && std::string(argv[3]) == "cover";
-  g_satext = argc > 3 && std::string(argv[3]) == "satext";
+  g_corner = argc > 3 && std::string(argv[3]) == "corner";
+  g_satext = g_corner || (argc > 3 && std::string(argv[3]) == "satext");
   std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
               "| with the saturated candidate (mm), share L / H | its time |%s\n",
-              g_satext ? " saturated and extended (mm), share L / H | its time |" : "");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n", g_satext ? " --- | --- |" : "");
+              g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time |"
+                                   : " saturated and extended (mm), share L / H | its time |")
+                       : "");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n",
+              g_corner ? " --- | --- | --- | --- |" : (g_satext ? " --- | --- |" : ""));
   const ModelSpec& pm = find_model("pm_levitation");
   if (set == "fig5") {
     for (const char* medium : {"vacuum", "blood", "soybean_oil", "olive_oil", "corn_syrup"})

@@ -4,84 +4,15 @@
 #include <cmath>
 #include <vector>
 
+#include "engine/validated_flow_detail.h"
+
 namespace roasweep::validated {
 
 namespace {
 
-// |u|_P over boxes: P = LLᵀ + R with L a double Cholesky factor and R the rounding residual
-// enclosed in intervals, so |u|_P² ≤ |Lᵀu|² + ‖R‖_F |u|² (both in interval arithmetic).
-class PNorm {
- public:
-  explicit PNorm(const Mat& P) : n_(static_cast<int>(P.rows())) {
-    const Eigen::LLT<Mat> llt(P);
-    L_ = llt.matrixL();
-    if (llt.info() != Eigen::Success || !L_.allFinite()) {
-      ok_ = false;
-      return;
-    }
-    Interval r2(0.0);
-    for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < n_; ++j) {
-        Interval s(P(i, j));
-        for (int k = 0; k < n_; ++k) s -= Interval(L_(i, k)) * Interval(L_(j, k));
-        r2 += sqr(s);
-      }
-    rnorm_ = sqrt(r2).hi;
-  }
-  bool ok() const { return ok_; }
-  double upper(std::span<const Interval> u) const {
-    Interval q(0.0), u2(0.0);
-    for (int j = 0; j < n_; ++j) {
-      Interval s(0.0);  // (Lᵀu)_j = Σ_i L_ij u_i
-      for (int i = j; i < n_; ++i) s += Interval(L_(i, j)) * u[i];
-      q += sqr(s);
-      u2 += sqr(u[j]);
-    }
-    const Interval t = q + Interval(rnorm_) * u2;  // exactly ≥ 0; rounding may cross 0
-    return sqrt(Interval(std::max(0.0, t.lo), t.hi)).hi;
-  }
-
- private:
-  int n_;
-  Mat L_;
-  double rnorm_ = 0.0;
-  bool ok_ = true;
-};
-
-// A proven t with JᵀP + PJ ≺ 2tP for every J of the interval matrix (the P-logarithmic
-// norm bound); NaN when the proof fails.
-double lognorm_bound(const IMat& J, const Mat& P, const Mat& Linv) {
-  const int n = J.rows;
-  const Mat Jm = J.mid();
-  const Mat S = Linv * (Jm.transpose() * P + P * Jm) * Linv.transpose() * 0.5;
-  const Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
-  if (es.info() != Eigen::Success) return NAN;
-  const double lam = es.eigenvalues().maxCoeff();
-  Mat Jr(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) Jr(i, j) = J(i, j).rad();
-  const Mat Pa = P.cwiseAbs();
-  const double rad = (Linv.cwiseAbs() * (Jr.transpose() * Pa + Pa * Jr) * Linv.cwiseAbs().transpose()).norm();
-  double t = lam + rad + 1e-9 * std::abs(lam) + 1e-12;
-  const IMat IP(P);
-  const IMat S2 = transpose(J) * IP + IP * J;
-  for (int attempt = 0; attempt < 4; ++attempt) {
-    IMat C(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) C(i, j) = Interval(2.0) * Interval(t) * IP(i, j) - S2(i, j);
-    if (prove_positive_definite(C)) return t;
-    t += std::max(1e-6 * std::abs(t), rad + 1e-9) * (1 << (2 * attempt));
-  }
-  return NAN;
-}
-
-// Upper bound of exp(x) for x ≤ 1 given as a double upper bound of the exponent.
-double exp_upper(double x) {
-  const Interval X(x);
-  if (x >= 0) return (Interval(1.0) + X + sqr(X)).hi;          // Σ_{k≥2} x^k/k! ≤ x² (x ≤ 1)
-  if (x >= -1) return (Interval(1.0) + X + Interval(0.5) * sqr(X)).hi;  // alternating tail ≤ 0
-  return 1.0;  // exp(x) ≤ 1 for x ≤ 0
-}
+using detail::exp_upper;
+using detail::lognorm_bound;
+using detail::PNorm;
 
 }  // namespace
 
@@ -107,32 +38,8 @@ double p_norm_upper(const Mat& P, std::span<const Interval> u) {
 
 namespace {
 
-// κ with |u|_target ≤ κ |u|_W, proven by κ² W − target ≻ 0; NaN when not proven.
-double norm_conversion(const Mat& W, const Mat& target) {
-  const int n = static_cast<int>(W.rows());
-  const Mat Lw = Mat(Eigen::LLT<Mat>(W).matrixL()).inverse();
-  const Eigen::SelfAdjointEigenSolver<Mat> es(Lw * target * Lw.transpose(), Eigen::EigenvaluesOnly);
-  double k2 = es.eigenvalues().maxCoeff() * (1 + 1e-6) + 1e-300;
-  bool ok = false;
-  for (int a = 0; a < 6 && !ok; ++a, k2 *= 1.01) {
-    IMat C(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) C(i, j) = Interval(k2) * Interval(W(i, j)) - Interval(target(i, j));
-    ok = prove_positive_definite(C);
-  }
-  return ok ? sqrt(Interval(k2)).hi : NAN;
-}
-
-// The proven extent of the unit ball of nc's norm along each axis.
-std::vector<double> axis_extents(const LyapunovCertificate& nc, int n) {
-  std::vector<double> ax(n);
-  for (int i = 0; i < n; ++i) {
-    std::vector<Interval> e(n, Interval(0.0));
-    e[i] = Interval(1.0);
-    ax[i] = nc.bound(nc.in_eta(e), 1.0);
-  }
-  return ax;
-}
+using detail::axis_extents;
+using detail::norm_conversion;
 
 // A validated integration in progress: the RK4 reference node z and the proven bound e of
 // the error's norm (nc's P) around it, advanced one validated step at a time (the method:

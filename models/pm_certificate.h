@@ -30,6 +30,7 @@
 #include "engine/interval.h"
 #include "engine/validated.h"
 #include "engine/validated_flow.h"
+#include "engine/validated_segment.h"
 #include "models/pm_levitation.h"
 
 namespace roasweep::pm {
@@ -156,10 +157,19 @@ class FlCertifier {
   // with the high gains cancelled symbolically: g4 = (1 − ρ)(E + (α − σ)ζ2) − αζ4
   // − a′(0) w D² + branch·ρ αS, ρ = a′(q)/a′(0), w = a″(q)/a′(q)². False when (b)–(d) fail.
   bool branch_jacobian(std::span<const Interval> box, int branch, Interval* J) const;
+  // flow_model with the Jacobian of the branches of sat that ξ's range on a box allows
+  // (branch_jacobian, their hull where the range holds a corner): the Clarke Jacobian of the
+  // loop, much narrower than flow_model's on saturated arcs (models/pm_certificate_corner.cpp).
+  validated::FlowModel corner_flow_model() const;
   struct ExtendOptions {
     long max_steps = 400000;    // validated steps per side (a deterministic budget)
     double t_max_s = 10.0;      // longest proven recovery (s)
     double min_piece_m = 1e-5;  // pieces narrower than this are not tried
+    // Each piece as a segment of starts carried by the affine set model
+    // (prove_piece_corner) instead of a ball around its midpoint; the step is then
+    // corner_step / (the loop's fastest rate) instead of 0.25 / rate.
+    bool corner = false;
+    double corner_step = 0.01;
   };
   struct Extension {
     double bound = 0.0;  // |x0| proven on the side (≥ the ellipsoid's bound)
@@ -172,6 +182,12 @@ class FlCertifier {
   Extension extend(const Proof& proof, int dir, double start, const ExtendOptions& opt) const;
   // certify() followed by extend() on both sides; the proof text says what was added.
   std::optional<CertifiedInterval> certify_extended(const ExtendOptions& opt) const;
+
+  // Every x0 ∈ X reaches E_c of `proof`: the piece as the segment ζ0(m) + u ρ ζ0′(m) with the
+  // Taylor remainder of ζ0 proven, by validated::prove_segment_enters with corner_flow_model
+  // (so.flow.norm: the remainder's norm; none: the proof's P).
+  validated::FlowResult prove_piece_corner(const Proof& proof, const Interval& X,
+                                           const validated::SegmentOptions& so) const;
 
   // ζ0(x0) = Φ(x0, 0, 0, 0) = (x0, 0, x0 − a(x0)/a′(0), 0).
   Vec4 initial_zeta(double x0) const;

@@ -136,7 +136,7 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
   const Mat Mm = M_.mid();
   const double rate = std::max({Mm.eigenvalues().cwiseAbs().maxCoeff(), plant_.sigma, plant_.p.alpha_per_s});
   validated::FlowOptions fo;
-  fo.h = 0.25 / rate;
+  fo.h = (opt.corner ? opt.corner_step : 0.25) / rate;
   fo.t_max = opt.t_max_s;
   fo.max_steps = static_cast<long>(opt.t_max_s / fo.h) + 1;
   fo.check_every = 4;
@@ -170,7 +170,8 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
       fo.norm = norm == 0 ? &*wc : nullptr;
       fo.max_steps = std::min<long>(static_cast<long>(opt.t_max_s / fo.h) + 1, opt.max_steps - used);
       const double r0 = validated::p_norm_upper(norm == 0 ? wc->P : proof.cert.P, diff);
-      fr = validated::prove_flow_enters(fm, proof.cert, proof.level, zc, r0, fo);
+      fr = opt.corner ? prove_piece_corner(proof, X, validated::SegmentOptions{fo, {}})
+                      : validated::prove_flow_enters(fm, proof.cert, proof.level, zc, r0, fo);
       used += std::max<long>(fr.steps, 1);
     }
     if (fr.proven) {

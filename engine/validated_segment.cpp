@@ -1,0 +1,228 @@
+#include "engine/validated_segment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "engine/validated_flow_detail.h"
+
+namespace roasweep::validated {
+
+namespace {
+
+using detail::PNorm;
+
+// The segment's tube in progress: reference node z, sensitivity s and the proven bound e of
+// |E|_N, advanced one validated step at a time (the method: engine/validated_segment.h).
+class SegmentTube {
+ public:
+  SegmentTube(const FlowModel& model, const LyapunovCertificate& nc, const PNorm& pn, const PNorm& pt,
+              double kappa, double c, const Vec& z0, const Vec& s0, double eps0)
+      : model_(model), pn_(pn), pt_(pt), P_(nc.P), n_(model.n), kappa_(kappa),
+        sqrt_c_(sqrt(Interval(c)).lo), ax_(detail::axis_extents(nc, model.n)),
+        z_(z0.data(), z0.data() + model.n), s_(s0.data(), s0.data() + model.n), e_(eps0) {
+    Linv_ = Mat(Eigen::LLT<Mat>(P_).matrixL()).inverse();
+    for (auto* v : {&zn_, &sn_, &f_, &p_, &g_, &q_}) v->resize(n_);
+    for (auto* v : {&Z_, &Hs_, &B_, &F_, &D_, &Ds_, &Q_}) v->resize(n_);
+    JH_.resize(n_ * n_);
+    JB_.resize(n_ * n_);
+  }
+
+  double e() const { return e_; }
+  Vec z() const { return Eigen::Map<const Vec>(z_.data(), n_); }
+  Vec s() const { return Eigen::Map<const Vec>(s_.data(), n_); }
+
+  // Both ends of the segment and their error balls proven inside E_c.
+  bool inside() {
+    double m = 0.0;
+    for (int sign : {-1, 1}) {
+      for (int i = 0; i < n_; ++i) Z_[i] = Interval(z_[i]) + Interval(sign) * Interval(s_[i]);
+      m = std::max(m, pt_.upper(Z_));
+    }
+    return (Interval(m) + Interval(kappa_) * Interval(e_)).hi <= sqrt_c_;
+  }
+
+  const char* step(double h) {
+    double d = 0.0, jump = 0.0;
+    if (const char* why = reference_arc(h, d, jump)) return why;
+    return confirm_tube(h, d, jump);
+  }
+
+  void accept() {
+    z_ = zn_;
+    s_ = sn_;
+    e_ = e_next_;
+  }
+
+ private:
+  // ż = f(z), ṡ = (f(z + s) − f(z − s))/2 at (z, s): the stage (kz, ks).
+  void rhs(const double* z, const double* s, double* kz, double* ks) {
+    tp_.resize(n_);
+    tm_.resize(n_);
+    fp_.resize(n_);
+    fm_.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      tp_[i] = z[i] + s[i];
+      tm_[i] = z[i] - s[i];
+    }
+    model_.f_point(z, kz);
+    model_.f_point(tp_.data(), fp_.data());
+    model_.f_point(tm_.data(), fm_.data());
+    for (int i = 0; i < n_; ++i) ks[i] = 0.5 * (fp_[i] - fm_[i]);
+  }
+
+  void rk4(double h) {
+    std::vector<double> kz[4], ks[4], az(n_), as(n_);
+    for (int k = 0; k < 4; ++k) {
+      kz[k].resize(n_);
+      ks[k].resize(n_);
+      const double c = k == 0 ? 0.0 : (k == 3 ? h : 0.5 * h);
+      for (int i = 0; i < n_; ++i) {
+        az[i] = k == 0 ? z_[i] : z_[i] + c * kz[k - 1][i];
+        as[i] = k == 0 ? s_[i] : s_[i] + c * ks[k - 1][i];
+      }
+      rhs(az.data(), as.data(), kz[k].data(), ks[k].data());
+    }
+    for (int i = 0; i < n_; ++i) {
+      f_[i] = kz[0][i];
+      p_[i] = ks[0][i];
+      zn_[i] = z_[i] + h / 6.0 * (kz[0][i] + 2 * kz[1][i] + 2 * kz[2][i] + kz[3][i]);
+      sn_[i] = s_[i] + h / 6.0 * (ks[0][i] + 2 * ks[1][i] + 2 * ks[2][i] + ks[3][i]);
+    }
+  }
+
+  // The RK4 step and the quadratic arcs z̃(τ) = z + τf + ½τ²g, s(τ) = s + τp + ½τ²q through
+  // its nodes; d bounds |δ_z|_N + |δ_s|_N over the step, jump the arcs' gap to the next nodes.
+  const char* reference_arc(double h, double& d, double& jump) {
+    const Interval T(0.0, h), T2 = Interval(0.5) * sqr(T), Hh(h), H2 = Interval(0.5) * sqr(Hh);
+    rk4(h);
+    for (int i = 0; i < n_; ++i) {
+      g_[i] = 2.0 * (zn_[i] - z_[i] - h * f_[i]) / (h * h);
+      q_[i] = 2.0 * (sn_[i] - s_[i] - h * p_[i]) / (h * h);
+      if (!std::isfinite(g_[i]) || !std::isfinite(q_[i])) return "reference not finite";
+      Z_[i] = Interval(z_[i]);
+      const Interval zarc = Z_[i] + T * Interval(f_[i]) + T2 * Interval(g_[i]);
+      const Interval sarc = Interval(s_[i]) + T * Interval(p_[i]) + T2 * Interval(q_[i]);
+      Hs_[i] = zarc + Interval(-1.0, 1.0) * sarc;  // the segment's hull over the step
+    }
+    if ((model_.admissible && !model_.admissible(Hs_)) || !model_.jac_box(Hs_, JH_.data()) ||
+        !model_.f_box(Z_, F_.data()))
+      return "segment left the admissible set";
+    for (int i = 0; i < n_; ++i) {
+      Interval jf(0.0), jg(0.0), js(0.0), jp(0.0), jq(0.0);
+      for (int j = 0; j < n_; ++j) {
+        const Interval& a = JH_[i * n_ + j];
+        jf += a * Interval(f_[j]);
+        jg += a * Interval(g_[j]);
+        js += a * Interval(s_[j]);
+        jp += a * Interval(p_[j]);
+        jq += a * Interval(q_[j]);
+      }
+      // δ_z(τ) ∈ (f − F(z)) + τ(g − J f) − ½τ² J g;  δ_s(τ) ∈ (J s − p) + τ(J p − q) + ½τ² J q
+      D_[i] = (Interval(f_[i]) - F_[i]) + T * (Interval(g_[i]) - jf) - T2 * jg;
+      Ds_[i] = (js - Interval(p_[i])) + T * (jp - Interval(q_[i])) + T2 * jq;
+      Q_[i] = Z_[i] + Hh * Interval(f_[i]) + H2 * Interval(g_[i]) - Interval(zn_[i]);
+    }
+    d = (Interval(pn_.upper(D_)) + Interval(pn_.upper(Ds_))).hi;
+    jump = pn_.upper(Q_);
+    for (int i = 0; i < n_; ++i)
+      Q_[i] = Interval(s_[i]) + Hh * Interval(p_[i]) + H2 * Interval(q_[i]) - Interval(sn_[i]);
+    jump = (Interval(jump) + Interval(pn_.upper(Q_))).hi;
+    return nullptr;
+  }
+
+  // The a-priori bound Ē of ε over the step, confirmed on the tube (the segment's hull widened
+  // by Ē) by the log-norm bound; the bound at the next node in e_next_.
+  const char* confirm_tube(double h, double d, double jump) {
+    const Interval Hh(h);
+    double ebar = e_ * 1.01 + 2.0 * d * h + 1e-300;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      for (int i = 0; i < n_; ++i) B_[i] = Hs_[i] + Interval(-ebar, ebar) * Interval(ax_[i]);
+      if ((model_.admissible && !model_.admissible(B_)) || !model_.jac_box(B_, JB_.data()))
+        return "tube left the admissible set";
+      IMat J(n_, n_);
+      for (int i = 0; i < n_ * n_; ++i) J.a[i] = JB_[i];
+      const double mu = detail::lognorm_bound(J, P_, Linv_);
+      if (!std::isfinite(mu)) return "log-norm bound failed";
+      const double muh = (Interval(mu) * Hh).hi;
+      if (muh > 1.0) return "step too large for the log-norm";
+      const double E = detail::exp_upper(muh), G = std::max(1.0, E);
+      const double esup = (Interval(e_) * Interval(G) + Interval(d) * Hh * Interval(G)).hi;
+      if (esup < ebar) {
+        e_next_ = (Interval(e_) * Interval(E) + Interval(d) * Hh * Interval(G) + Interval(jump)).hi;
+        return nullptr;
+      }
+      ebar = 1.5 * esup;
+    }
+    return "a-priori bound not confirmed";
+  }
+
+  const FlowModel& model_;
+  const PNorm& pn_;  // the error's norm
+  const PNorm& pt_;  // the target's norm
+  const Mat& P_;
+  const int n_;
+  const double kappa_;
+  const double sqrt_c_;
+  const std::vector<double> ax_;
+  Mat Linv_;
+  std::vector<double> z_, s_, zn_, sn_, f_, p_, g_, q_, tp_, tm_, fp_, fm_;
+  std::vector<Interval> Z_, Hs_, B_, F_, D_, Ds_, Q_, JH_, JB_;
+  double e_;
+  double e_next_ = 0.0;
+};
+
+}  // namespace
+
+FlowResult prove_segment_enters(const FlowModel& model, const LyapunovCertificate& cert, double c,
+                                const Vec& z0, const Vec& s0, double eps0, const SegmentOptions& sopt) {
+  FlowResult res;
+  const FlowOptions& opt = sopt.flow;
+  const LyapunovCertificate& nc = opt.norm ? *opt.norm : cert;
+  const PNorm pn(nc.P), pt(cert.P);
+  if (!pn.ok() || !pt.ok() || !(c > 0) || !(eps0 >= 0) || z0.size() != model.n || s0.size() != model.n) {
+    res.failed = "bad input";
+    return res;
+  }
+  double kappa = 1.0;  // |u|_target ≤ κ |u|_N
+  if (opt.norm && std::isnan(kappa = detail::norm_conversion(nc.P, cert.P))) {
+    res.failed = "norm conversion not proven";
+    return res;
+  }
+  SegmentTube tube(model, nc, pn, pt, kappa, c, z0, s0, eps0);
+  double h = opt.h, t = 0.0;
+  const double h_min = opt.h / 4;
+  long k = 0;
+  if (sopt.observe) sopt.observe(0.0, tube.z(), tube.s(), tube.e());
+  bool in = tube.inside();
+  while (!in && k < opt.max_steps && t < opt.t_max) {
+    const char* why = tube.step(h);
+    ++k;
+    if (why) {
+      if (h * 0.5 < h_min) {
+        res.failed = why;
+        break;
+      }
+      h *= 0.5;
+      continue;
+    }
+    tube.accept();
+    t += h;
+    h = std::min(opt.h, 1.25 * h);
+    res.e_max = std::max(res.e_max, tube.e());
+    if (sopt.observe) sopt.observe(t, tube.z(), tube.s(), tube.e());
+    if (!std::isfinite(tube.e())) {
+      res.failed = "error bound not finite";
+      break;
+    }
+    in = k % opt.check_every == 0 && tube.inside();
+  }
+  res.steps = k;
+  res.e_end = tube.e();
+  res.proven = in;
+  res.t_enter = in ? t : 0.0;
+  if (!in && !*res.failed) res.failed = "horizon reached";
+  return res;
+}
+
+}  // namespace roasweep::validated
