@@ -113,6 +113,12 @@ class ClosedLoop {
   virtual std::optional<CertifiedInterval> certified_interval_saturated(long max_steps) const {
     return max_steps > 0 ? certified_interval_extended(max_steps) : certified_interval();
   }
+  // With RoaOptions::certify_corner: certified_interval_saturated with its extension's
+  // pieces carried across the saturation corner as segments of starts (seed 000: the affine
+  // set model, docs/certificates.md "Crossing the corner"); by default that one.
+  virtual std::optional<CertifiedInterval> certified_interval_corner(long max_steps) const {
+    return certified_interval_saturated(max_steps);
+  }
   // With RoaOptions::certify_cover: the model's more expensive proof of a certified interval
   // (a box cover instead of a norm bound, a designed Lyapunov matrix), extended as
   // certified_interval_extended when extend_steps > 0; by default that one.

@@ -125,7 +125,7 @@ RoaSide find_roa_side(const ClosedLoop& loop, Integrator& integ, const Integrato
 
 std::optional<CertifiedInterval> certified_interval(const ClosedLoop& loop, const RoaOptions& ropt) {
   const long steps = ropt.certify_extend_steps;
-  if (!ropt.certify_saturated && !ropt.certify_cover)
+  if (!ropt.certify_saturated && !ropt.certify_corner && !ropt.certify_cover)
     return steps > 0 ? loop.certified_interval_extended(steps) : loop.certified_interval();
   // The opt-in proofs (a model implements the ones that serve it; the others fall back to the
   // default proof): with both asked for, the one whose smaller side is larger.
@@ -133,7 +133,8 @@ std::optional<CertifiedInterval> certified_interval(const ClosedLoop& loop, cons
   const auto take = [&best](std::optional<CertifiedInterval> c) {
     if (c && (!best || std::min(c->low, c->high) > std::min(best->low, best->high))) best = std::move(c);
   };
-  if (ropt.certify_saturated) take(loop.certified_interval_saturated(steps));
+  if (ropt.certify_corner) take(loop.certified_interval_corner(steps));
+  else if (ropt.certify_saturated) take(loop.certified_interval_saturated(steps));
   if (ropt.certify_cover) take(loop.certified_interval_cover(steps));
   return best;
 }

@@ -59,6 +59,9 @@ struct RoaOptions {
   // (ClosedLoop::certified_interval_saturated; seed 000: the Hu–Lin sector ellipsoid). Off by
   // default: it costs more than the rest of the certificate (docs/certificates.md).
   bool certify_saturated = false;
+  // With certify and certify_saturated's candidates: the extension's pieces carried across the
+  // saturation corner as segments (ClosedLoop::certified_interval_corner). Off by default.
+  bool certify_corner = false;
   // With certify: the model's cover proof (ClosedLoop::certified_interval_cover; the em
   // models: a designed Lyapunov matrix and a cover of directions, 1-3 s per loop).
   bool certify_cover = false;

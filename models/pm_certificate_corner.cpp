@@ -4,8 +4,11 @@
 // (FlCertifier::branch_jacobian), and the piece's start as a segment with a proven remainder.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <mutex>
 
 #include "models/pm_certificate.h"
+#include "models/pm_closed_loop.h"
 
 namespace roasweep::pm {
 
@@ -57,6 +60,27 @@ validated::FlowResult FlCertifier::prove_piece_corner(const Proof& proof, const 
   const validated::FlowOptions& fo = so.flow;
   const double eps0 = validated::p_norm_upper(fo.norm ? fo.norm->P : proof.cert.P, e0);
   return validated::prove_segment_enters(corner_flow_model(), proof.cert, proof.level, Vec(z0), s0, eps0, so);
+}
+
+std::optional<CertifiedInterval> PmClosedLoop::certified_interval_corner(long max_steps) const {
+  if (!(max_steps > 0)) return certified_interval_saturated(max_steps);
+  const std::lock_guard<std::mutex> lock(ext_mutex_);
+  if (corner_steps_ == max_steps) return corner_;
+  corner_steps_ = max_steps;
+  corner_.reset();
+  if (printed_sign_) return corner_;
+  const double stroke = plant_.p.stroke_m > 0 ? plant_.p.stroke_m : std::numeric_limits<double>::infinity();
+  FlCertifier fc(plant_, K_, stroke);
+  fc.set_saturated(true);
+  try {
+    FlCertifier::ExtendOptions opt;
+    opt.max_steps = max_steps;
+    opt.corner = true;
+    corner_ = fc.certify_extended(opt);
+  } catch (const std::exception&) {
+    corner_ = fc.certify();
+  }
+  return corner_;
 }
 
 }  // namespace roasweep::pm

@@ -50,6 +50,7 @@ class PmClosedLoop final : public ClosedLoop {
   // (FlCertifier::set_saturated, models/pm_certificate_sat.cpp), extended when max_steps > 0;
   // cached for the last budget asked.
   std::optional<CertifiedInterval> certified_interval_saturated(long max_steps) const override;
+  std::optional<CertifiedInterval> certified_interval_corner(long max_steps) const override;
 
   // Feedback-linearising coordinates (9): (x, v_x, ỹ, ṽ_y).
   Vec4 fl_coordinates(const double* s) const;
@@ -95,6 +96,8 @@ class PmClosedLoop final : public ClosedLoop {
   mutable std::optional<CertifiedInterval> ext_;
   mutable long sat_steps_ = -1;  // budget of sat_ (−1: none computed)
   mutable std::optional<CertifiedInterval> sat_;
+  mutable long corner_steps_ = -1;  // budget of corner_ (−1: none computed)
+  mutable std::optional<CertifiedInterval> corner_;
 };
 
 }  // namespace roasweep::pm

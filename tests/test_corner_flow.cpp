@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/integrator.h"
+#include "engine/roa_search.h"
 #include "models/pm_certificate.h"
 #include "models/pm_closed_loop.h"
 #include "test_support.h"
@@ -158,4 +159,28 @@ TEST(CornerFlow, RefusesAWidePieceAWrongLevelAndANonStabilisingGain) {
     ASSERT_GT(z.dot(proof.cert.P * z), proof.level) << "enters at step " << k;
   }
   EXPECT_FALSE(bad.prove_piece_corner(proof, X, so).proven);
+}
+
+// `[roa] certify_corner` (RoaOptions::certify_corner with certify_extend): the certified
+// interval find_roa reports is the loop's certified_interval_corner, larger than the
+// saturated certificate's extension by ball pieces on vacuum's high side (measured: 0.780
+// against 0.678 mm, β = 3.16e-6, S = 81.62 mm/s); the plant converges from its ends
+// (the Integrator, 10 s horizon).
+TEST(CornerFlow, CertifyCornerOptionReportsTheSegmentExtension) {
+  const auto loop = roasweep::testing::pm_loop("vacuum", 3.16e-6);
+  RoaOptions ro;
+  ro.certify_corner = true;
+  ro.certify_extend_steps = 20000;
+  const auto ci = certified_interval(*loop, ro);
+  const auto direct = loop->certified_interval_corner(20000);
+  const auto sat = loop->certified_interval_saturated(20000);
+  ASSERT_TRUE(ci && direct && sat);
+  EXPECT_EQ(ci->low, direct->low);
+  EXPECT_EQ(ci->high, direct->high);
+  EXPECT_GE(ci->low, sat->low);
+  EXPECT_GT(ci->high, 1.1 * sat->high);  // measured 1.15
+  Integrator integ;
+  const IntegratorOptions io;
+  for (double x0 : {-ci->low, ci->high})
+    EXPECT_EQ(integ.run_displacement(*loop, x0, io).outcome, Outcome::converged) << "x0 = " << x0;
 }

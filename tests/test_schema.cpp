@@ -170,11 +170,11 @@ TEST(SettingsSchema, EveryDefaultIsTheDefaultConstructedStructs) {
       EXPECT_EQ(shown.boolean, def.boolean) << m->name << " " << s.name;
     }
     // [simulation] 7 (rtol, atol, horizon, method, nonstiff_method, max_steps, early_stop) and
-    // max_simulations; [roa] 11 (tol, scan_step, scan_max, check_interval, certify, certify_extend,
-    // certify_cells, certify_saturated, certify_cover, extend_undecided, sensitivity);
+    // max_simulations; [roa] 12 (tol, scan_step, scan_max, check_interval, certify, certify_extend,
+    // certify_cells, certify_saturated, certify_corner, certify_cover, extend_undecided, sensitivity);
     // [controller] settling_max, settling_norm, settling_x0, design_max_evaluations,
     // design_global_points, and with a tuning its _min, _max, _grid_per_decade, _search.
-    EXPECT_EQ(solver_rows, 7 + 1 + 11 + 5 + (m->tuning ? 4 : 0)) << m->name;
+    EXPECT_EQ(solver_rows, 7 + 1 + 12 + 5 + (m->tuning ? 4 : 0)) << m->name;
     rows += solver_rows;
     // The project's defaults are the structs': the certified start and the extended horizon.
     EXPECT_TRUE(none.solve.roa.certify) << m->name;
