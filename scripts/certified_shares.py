@@ -7,9 +7,11 @@ ROA' covered by the invariant ellipsoid alone and by the ellipsoid extended by v
 integration, for each side (L = x_L, H = x_H); then the ellipsoid without and with the
 saturated loop's candidates ([roa] certify_saturated) and that option's cost; with --satext
 also the saturated loop's certificate extended by validated integration (certify_saturated
-with certify_extend), beside the better of the two alone per side, and its cost.
+with certify_extend), beside the better of the two alone per side, and its cost; with
+--corner also that certificate extended with the affine set model ([roa] certify_corner)
+beside it, and its cost.
 
-  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext] [TABLE ...]
+  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext|--corner] [TABLE ...]
 
 With TABLE files (saved outputs of the benchmark) nothing is run.
 """
@@ -52,7 +54,7 @@ def parse(lines):
         label = cells[0]
         roa = INTERVAL.search(cells[2]) if len(cells) > 4 else None
         if roa is None:
-            rows.append((label, None, None, None, None, None))
+            rows.append((label, None, None, None, None, None, None))
             continue
         xl, xh = float(roa.group(1)), float(roa.group(2))
 
@@ -74,7 +76,9 @@ def parse(lines):
         times.append(seconds(cells[9]) if len(cells) >= 10 else 0.0)
         # the saturated certificate extended (bench mode satext)
         satext = shares(cells[10]) + (seconds(cells[11]),) if len(cells) >= 12 else None
-        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext))
+        # the same with the affine set model (bench mode corner)
+        corner = shares(cells[12]) + (seconds(cells[13]),) if len(cells) >= 14 else None
+        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext, corner))
     return rows
 
 
@@ -91,6 +95,8 @@ def main():
     ap.add_argument("--sets", default=",".join(SETS))
     ap.add_argument("--satext", action="store_true",
                     help="also run the saturated certificate extended by validated integration")
+    ap.add_argument("--corner", action="store_true",
+                    help="also run that certificate extended with the affine set model (implies --satext)")
     ap.add_argument("tables", nargs="*")
     a = ap.parse_args()
     lines = []
@@ -102,7 +108,8 @@ def main():
         if not os.access(a.bench, os.X_OK):
             sys.exit("certified_shares.py: %s: not an executable (build the target roasweep_certified_share)" % a.bench)
         for s in a.sets.split(","):
-            out = subprocess.run([a.bench, s, a.steps] + (["satext"] if a.satext else []), check=True, capture_output=True, text=True).stdout
+            mode = ["corner"] if a.corner else (["satext"] if a.satext else [])
+            out = subprocess.run([a.bench, s, a.steps] + mode, check=True, capture_output=True, text=True).stdout
             sys.stdout.write(out)
             lines += out.splitlines()
     groups = {}
@@ -136,6 +143,7 @@ def main():
         print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols),
                                          cost(full), cost(added)))
     satext_table(groups)
+    corner_table(groups)
 
 
 def satext_table(groups):
@@ -155,6 +163,26 @@ def satext_table(groups):
         cols = [[max(r[2][0], r[4][0]) for r in ok], [max(r[2][1], r[4][1]) for r in ok],
                 [r[5][0] for r in ok], [r[5][1] for r in ok]]
         t = [r[5][2] / r[3][0] for r in ok if r[3][0] > 0]
+        cost = "%.2f / %.2f" % (statistics.median(t), max(t)) if t else "n/a"
+        print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost))
+
+
+
+def corner_table(groups):
+    """The saturated certificate extended with ball pieces beside the same with the affine set
+    model (certify_corner), per side; the latter's time per point time."""
+    if not any(r[6] is not None for rows in groups.values() for r in rows):
+        return
+    print()
+    print("| system | points | saturated and extended L (min / median / max) | H "
+          "| with the corner model L | with the corner model H | its time / point time (median / max) |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for name, rows in groups.items():
+        ok = [r for r in rows if r[5] is not None and r[6] is not None]
+        if not ok:
+            continue
+        cols = [[r[5][0] for r in ok], [r[5][1] for r in ok], [r[6][0] for r in ok], [r[6][1] for r in ok]]
+        t = [r[6][2] / r[3][0] for r in ok if r[3][0] > 0]
         cost = "%.2f / %.2f" % (statistics.median(t), max(t)) if t else "n/a"
         print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost))
 
