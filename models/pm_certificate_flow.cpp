@@ -197,8 +197,12 @@ std::optional<CertifiedInterval> FlCertifier::certify_extended(const ExtendOptio
   std::ostringstream os;
   os.precision(4);
   os << "; extended by validated integration of the saturated FL loop zeta' = M zeta + e4 (sat(xi) - xi)/r "
-        "(RK4 reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, "
-        "no stop event on the tube) until inside E_c: low "
+     << (opt.corner ? "(each piece of the line carried as a segment z~ + u s + E across the saturation corner, "
+                      "the kink by the hull of the branch Jacobians; RK4 reference and secant sensitivity, defect and "
+                      "P-log-norm bounds in outward-rounded interval arithmetic, no stop event on the tube)"
+                    : "(RK4 reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, "
+                      "no stop event on the tube)")
+     << " until inside E_c: low "
      << ci.low * 1e3 << " -> " << lo.bound * 1e3 << " mm (" << lo.pieces << " pieces), high "
      << ci.high * 1e3 << " -> " << hi.bound * 1e3 << " mm (" << hi.pieces << " pieces), entry within "
      << std::max(lo.t_max, hi.t_max) << " s";

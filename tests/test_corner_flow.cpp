@@ -179,6 +179,9 @@ TEST(CornerFlow, CertifyCornerOptionReportsTheSegmentExtension) {
   EXPECT_EQ(ci->high, direct->high);
   EXPECT_GE(ci->low, sat->low);
   EXPECT_GT(ci->high, 1.1 * sat->high);  // measured 1.15
+  // The evidence names the method that proved the extension, and the ball method's does not.
+  EXPECT_NE(ci->proof.find("carried as a segment"), std::string::npos) << ci->proof;
+  EXPECT_EQ(sat->proof.find("carried as a segment"), std::string::npos) << sat->proof;
   Integrator integ;
   const IntegratorOptions io;
   for (double x0 : {-ci->low, ci->high})
