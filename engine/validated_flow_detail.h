@@ -10,6 +10,7 @@
 #include "engine/interval.h"
 #include "engine/linalg.h"
 #include "engine/validated.h"
+#include "engine/validated_flow.h"
 
 namespace roasweep::validated::detail {
 
@@ -113,6 +114,40 @@ inline std::vector<double> axis_extents(const LyapunovCertificate& nc, int n) {
     ax[i] = nc.bound(nc.in_eta(e), 1.0);
   }
   return ax;
+}
+
+// The a-priori bound Ē of the error over a step of length h, from the bound e at its start
+// and the defect bound d: the tube (the step's hull H widened by Ē along the extents ax) is
+// checked admissible and its interval Jacobian's P-log-norm bounded, and Ē is confirmed
+// when the error cannot reach it within the step. On success the bound at the next node
+// (plus `jump`) is in e_next and the result is nullptr; else why not. B and JB are the
+// caller's scratch (n and n·n entries).
+inline const char* confirm_tube(const FlowModel& model, std::span<const Interval> H,
+                                std::span<const double> ax, const Mat& P, const Mat& Linv, double e,
+                                double h, double d, double jump, std::vector<Interval>& B,
+                                std::vector<Interval>& JB, double& e_next) {
+  const int n = static_cast<int>(H.size());
+  const Interval Hh(h);
+  double ebar = e * 1.01 + 2.0 * d * h + 1e-300;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    for (int i = 0; i < n; ++i) B[i] = H[i] + Interval(-ebar, ebar) * Interval(ax[i]);
+    if ((model.admissible && !model.admissible(B)) || !model.jac_box(B, JB.data()))
+      return "tube left the admissible set";
+    IMat J(n, n);
+    for (int i = 0; i < n * n; ++i) J.a[i] = JB[i];
+    const double mu = lognorm_bound(J, P, Linv);
+    if (!std::isfinite(mu)) return "log-norm bound failed";
+    const double muh = (Interval(mu) * Hh).hi;
+    if (muh > 1.0) return "step too large for the log-norm";
+    const double E = exp_upper(muh), G = std::max(1.0, E);
+    const double esup = (Interval(e) * Interval(G) + Interval(d) * Hh * Interval(G)).hi;
+    if (esup < ebar) {
+      e_next = (Interval(e) * Interval(E) + Interval(d) * Hh * Interval(G) + Interval(jump)).hi;
+      return nullptr;
+    }
+    ebar = 1.5 * esup;
+  }
+  return "a-priori bound not confirmed";
 }
 
 }  // namespace roasweep::validated::detail

@@ -45,7 +45,7 @@ class SegmentTube {
   const char* step(double h) {
     double d = 0.0, jump = 0.0;
     if (const char* why = reference_arc(h, d, jump)) return why;
-    return confirm_tube(h, d, jump);
+    return detail::confirm_tube(model_, Hs_, ax_, P_, Linv_, e_, h, d, jump, B_, JB_, e_next_);
   }
 
   void accept() {
@@ -129,32 +129,6 @@ class SegmentTube {
       Q_[i] = Interval(s_[i]) + Hh * Interval(p_[i]) + H2 * Interval(q_[i]) - Interval(sn_[i]);
     jump = (Interval(jump) + Interval(pn_.upper(Q_))).hi;
     return nullptr;
-  }
-
-  // The a-priori bound Ē of ε over the step, confirmed on the tube (the segment's hull widened
-  // by Ē) by the log-norm bound; the bound at the next node in e_next_.
-  const char* confirm_tube(double h, double d, double jump) {
-    const Interval Hh(h);
-    double ebar = e_ * 1.01 + 2.0 * d * h + 1e-300;
-    for (int attempt = 0; attempt < 4; ++attempt) {
-      for (int i = 0; i < n_; ++i) B_[i] = Hs_[i] + Interval(-ebar, ebar) * Interval(ax_[i]);
-      if ((model_.admissible && !model_.admissible(B_)) || !model_.jac_box(B_, JB_.data()))
-        return "tube left the admissible set";
-      IMat J(n_, n_);
-      for (int i = 0; i < n_ * n_; ++i) J.a[i] = JB_[i];
-      const double mu = detail::lognorm_bound(J, P_, Linv_);
-      if (!std::isfinite(mu)) return "log-norm bound failed";
-      const double muh = (Interval(mu) * Hh).hi;
-      if (muh > 1.0) return "step too large for the log-norm";
-      const double E = detail::exp_upper(muh), G = std::max(1.0, E);
-      const double esup = (Interval(e_) * Interval(G) + Interval(d) * Hh * Interval(G)).hi;
-      if (esup < ebar) {
-        e_next_ = (Interval(e_) * Interval(E) + Interval(d) * Hh * Interval(G) + Interval(jump)).hi;
-        return nullptr;
-      }
-      ebar = 1.5 * esup;
-    }
-    return "a-priori bound not confirmed";
   }
 
   const FlowModel& model_;
