@@ -75,6 +75,11 @@ TEST(CliSchema, TyposGetDidYouMean) {
   expect_exit2("roa --medium soybean --beta 1e-6", "did you mean 'soybean_oil'?");
   expect_exit2("roa --model em1 --help", "did you mean 'em1d'?");
   expect_exit2("roa --method bfd", "did you mean 'bdf'?");
+  // Flags typed before the subcommand: the message names the flag and the order.
+  expect_exit2("--model em1d roa", "'--model' comes before the subcommand 'roa': flags go after it");
+  expect_exit2("--model=em1d roa", "'--model=em1d' comes before the subcommand 'roa'");
+  expect_exit2("--threads 2 run x.toml", "'--threads' comes before the subcommand 'run'");
+  expect_exit2("nosuch --model em1d", "'nosuch' is not a subcommand");
 }
 
 TEST(CliSchema, HelpIsPerModelAndInOneFormat) {

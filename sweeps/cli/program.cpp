@@ -43,6 +43,24 @@ std::string typed_command(const std::vector<std::string>& args) {
   return "";
 }
 
+bool is_command(const std::string& a) { return std::find(kCommands.begin(), kCommands.end(), a) != kCommands.end(); }
+
+// The first flag typed before the subcommand ("roasweep --model em1d roa"), or "": every flag
+// but --help and --version belongs to a subcommand.
+std::string flag_before_command(const std::vector<std::string>& args) {
+  const auto command = std::find_if(args.begin(), args.end(), is_command);
+  for (auto a = args.begin(); a != command; ++a)
+    if (a->rfind("-", 0) == 0 && *a != "-h" && *a != "--help" && *a != "--version")
+      return command == args.end() ? std::string() : *a;
+  return "";
+}
+
+// The subcommand typed after the flag `early`.
+std::string typed_after(const std::vector<std::string>& args, const std::string& early) {
+  const auto from = std::find(args.begin(), args.end(), early);
+  return *std::find_if(from, args.end(), is_command);
+}
+
 }  // namespace
 
 namespace roasweep::cli {
@@ -50,6 +68,11 @@ namespace roasweep::cli {
 int run_program(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   const std::string typed = typed_command(args);
+  if (const std::string early = flag_before_command(args); !early.empty()) {
+    std::cerr << "roasweep: error: '" << shown(early) << "' comes before the subcommand '" << typed_after(args, early)
+              << "': flags go after it (roasweep " << typed_after(args, early) << " " << shown(early) << " ...)\n";
+    return 2;
+  }
   if (!typed.empty() && std::find(kCommands.begin(), kCommands.end(), typed) == kCommands.end()) {
     std::cerr << "roasweep: error: '" << shown(typed) << "' is not a subcommand" << did_you_mean(shown(typed), kCommands)
               << "; subcommands: " << join(kCommands) << " (roasweep --help)\n";
