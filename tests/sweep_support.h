@@ -82,6 +82,20 @@ inline CliResult run_cli(const std::string& args, const fs::path& errfile, std::
   return r;
 }
 
+// The run of the sweep `config` with `threads` threads into `dir`/ref<threads>.h5, made when a
+// test first asks for it (ctest runs each test in a process of its own, and most tests of a
+// suite need one of the runs or none).
+inline fs::path reference_run(const fs::path& dir, const fs::path& config, const std::string& threads) {
+  const fs::path out = dir / ("ref" + threads + ".h5");
+  if (!fs::exists(out)) {
+    const CliResult r = run_cli("run " + quote(config.string()) + " --quiet --threads " + threads + " -o " +
+                                    quote(out.string()),
+                                dir / "err");
+    EXPECT_EQ(r.status, 0) << "reference run --threads " << threads << ": " << r.err;
+  }
+  return out;
+}
+
 struct SpawnOptions {
   std::vector<std::string> env;   // NAME=VALUE added to the child's environment
   bool drop_dac_override = false; // as root: remove CAP_DAC_OVERRIDE/CAP_DAC_READ_SEARCH/CAP_FOWNER

@@ -9,6 +9,7 @@
 #include "engine/integrator.h"
 #include "models/registry.h"
 #include "sweeps/run/data_files.h"
+#include "counting_new.h"
 #include "test_support.h"
 
 #include <gtest/gtest.h>
@@ -19,21 +20,8 @@
 #include <vector>
 
 namespace {
-std::atomic<long> g_news{0};
 std::atomic<long> g_mallocs{0};
 }  // namespace
-
-void* operator new(std::size_t n) {
-  ++g_news;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// The replacements pair malloc with free by design; GCC cannot see that through inlining.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 // The C allocator, for SUNDIALS's own malloc calls (N_VNew_Serial, CVodeCreate, ...):
 // glibc lets an executable interpose malloc; the sanitizers interpose it themselves.

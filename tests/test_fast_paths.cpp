@@ -18,18 +18,7 @@
 #include <stdexcept>
 
 // Counts heap allocations of this test binary (to check "the rhs must not allocate").
-static std::atomic<long> g_allocs{0};
-void* operator new(std::size_t n) {
-  ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// The replacements pair malloc with free by design; GCC cannot see that through inlining.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "counting_new.h"
 
 namespace roasweep {
 namespace {
@@ -168,14 +157,14 @@ TEST(FastPaths, ModelCallbacksDoNotAllocate) {
   const auto loop = pm_loop("vacuum", 1e-6);
   double x[4] = {1e-3, 1e-3, 2e-4, 5e-3}, dx[4], J[16], g[8];
   ASSERT_LE(loop->events().size(), 8u);
-  const long before = g_allocs.load();
+  const long before = g_news.load();
   for (int i = 0; i < 100; ++i) {
     loop->rhs(x, dx);
     loop->jacobian(x, J);
     loop->event_functions(x, g);
     (void)loop->converged(x);
   }
-  EXPECT_EQ(g_allocs.load() - before, 0);
+  EXPECT_EQ(g_news.load() - before, 0);
 }
 
 TEST(FastPaths, IntegratorIsReusedAcrossRunsAndAllocatesLittlePerRun) {
@@ -184,12 +173,12 @@ TEST(FastPaths, IntegratorIsReusedAcrossRunsAndAllocatesLittlePerRun) {
   IntegratorOptions io;
   io.method = Method::adams;  // CVODE memory (the DOPRI5 path has none to create)
   integ.run_displacement(*loop, 1e-3, io);
-  const long before = g_allocs.load();
+  const long before = g_news.load();
   for (int i = 0; i < 20; ++i) integ.run_displacement(*loop, (0.5 + 0.05 * i) * 1e-3, io);
   EXPECT_EQ(integ.creations(), 1);
   // Per run: the returned result's own storage only (x_end, and a long event name);
   // the run into a reused RunResult allocates nothing (tests/test_alloc.cpp).
-  EXPECT_LE(g_allocs.load() - before, 20 * 3);
+  EXPECT_LE(g_news.load() - before, 20 * 3);
 }
 
 }  // namespace

@@ -35,16 +35,8 @@ class Reliability : public ::testing::Test {
     dir_ = nullptr;
   }
   static fs::path config() { return dir_->path / "sweep.toml"; }
-  // The uninterrupted reference run (2 threads), made when a test first asks for it (ctest
-  // runs each test in a process of its own, and some tests compare with no reference).
-  static fs::path ref() {
-    const fs::path out = dir_->path / "ref.h5";
-    if (!fs::exists(out)) {
-      const CliResult r = run_cli(run_args(out), dir_->path / "err");
-      EXPECT_EQ(r.status, 0) << "reference run: " << r.err;
-    }
-    return out;
-  }
+  // The uninterrupted reference run (2 threads), made on first use (sweep_support.h).
+  static fs::path ref() { return reference_run(dir_->path, config(), "2"); }
   static std::string run_args(const fs::path& out, const std::string& extra = "") {
     return "run " + quote(config().string()) + " --quiet --threads 2 -o " + quote(out.string()) + " " + extra;
   }

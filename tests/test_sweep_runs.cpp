@@ -55,24 +55,11 @@ class SweepRuns : public ::testing::Test {
     delete dir_;
     dir_ = nullptr;
   }
-  // The reference runs of the sweep, with 1 and 2 threads, made when a test first asks for
-  // one (ctest runs each test in a process of its own, and most need only ref2 or neither).
-  static fs::path ref1() { return reference("1"); }
-  static fs::path ref2() { return reference("2"); }
+  // The runs of the sweep with 1 and 2 threads, made on first use (sweep_support.h).
+  static fs::path ref1() { return reference_run(dir_->path, config(), "1"); }
+  static fs::path ref2() { return reference_run(dir_->path, config(), "2"); }
   static fs::path config() { return dir_->path / "small.toml"; }
   static TempDir* dir_;
-
- private:
-  static fs::path reference(const std::string& threads) {
-    const fs::path out = dir_->path / ("ref" + threads + ".h5");
-    if (!fs::exists(out)) {
-      const CliResult r = run_cli("run " + quote(config().string()) + " --quiet --threads " + threads + " -o " +
-                                      quote(out.string()),
-                                  dir_->path / "err");
-      EXPECT_EQ(r.status, 0) << "reference run --threads " << threads << ": " << r.err;
-    }
-    return out;
-  }
 };
 TempDir* SweepRuns::dir_ = nullptr;
 
