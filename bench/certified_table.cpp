@@ -15,7 +15,6 @@
 #include "engine/roa_search.h"
 #include "models/pm_certificate.h"
 
-#include <unsupported/Eigen/MatrixFunctions>
 
 namespace rb = roasweep::bench;
 using namespace roasweep;
@@ -28,10 +27,10 @@ double linear_bound(const ClosedLoop& loop) {
   const auto* pm = dynamic_cast<const pm::PmClosedLoop*>(&loop);
   if (!pm) return 0.0;
   const pm::FlCertifier fc(pm->plant(), pm->gains());
-  const Mat M = pm->closed_loop_matrix();
+  const Mat4 M = pm->closed_loop_matrix();
   const Vec l = fc.ell();
-  const double rate = -M.eigenvalues().real().maxCoeff();
-  const Mat step = (M * (20.0 / rate / 20000)).exp();
+  const double rate = -eigenvalues(M).real().maxCoeff();
+  const Mat4 step = expm(Mat4(M * (20.0 / rate / 20000)));
   Vec z = Vec::Unit(4, 0);
   double sup = 0;
   for (int k = 0; k <= 20000; ++k, z = step * z) sup = std::max(sup, std::abs(l.dot(z)));

@@ -100,7 +100,7 @@ struct Corner {
 
 double lognorm(const Mat4& J, const Mat4& N, const Mat4& Linv) {
   const Mat4 A = Linv * (J.transpose() * N + N * J) * Linv.transpose() * 0.5;
-  return Eigen::SelfAdjointEigenSolver<Mat4>(0.5 * (A + A.transpose())).eigenvalues().maxCoeff();
+  return symmetric_eigenvalues(Mat4(0.5 * (A + A.transpose()))).maxCoeff();
 }
 double nrm(const Vec4& v, const Mat4& N) { return std::sqrt(v.dot(N * v)); }
 
@@ -175,7 +175,7 @@ PieceResult run_piece(const Corner& C, double m, double rho, const Mat4& P, doub
   PieceResult res;
   const Mat4 Linv = Mat4(Eigen::LLT<Mat4>(N).matrixL()).inverse(), Ninv = N.inverse();
   const Mat4 PL = Linv * P * Linv.transpose();
-  const double kappa = std::sqrt(Eigen::SelfAdjointEigenSolver<Mat4>(PL).eigenvalues().maxCoeff());
+  const double kappa = std::sqrt(symmetric_eigenvalues(PL).maxCoeff());
   const double e4 = std::sqrt(N(3, 3)), sc = std::sqrt(c);
   double a[4];
   C.plant.a_derivs(m, a);
@@ -257,7 +257,7 @@ void corner_mode(const pm::PmClosedLoop& L, const std::vector<double>& factors) 
   if (!r.low || !r.high) return (void)std::printf("no certificate\n");
   const Mat4 Mm = C.fc.closed_loop().mid();
   const Mat4 W = lyapunov(Mm, Mat::Identity(4, 4));
-  const double rate = std::max({Mm.eigenvalues().cwiseAbs().maxCoeff(), C.plant.sigma, C.plant.p.alpha_per_s});
+  const double rate = std::max({eigenvalues(Mm).cwiseAbs().maxCoeff(), C.plant.sigma, C.plant.p.alpha_per_s});
   const double h = 0.02 / rate;
   for (int side : {+1, -1}) {
     const auto& pr = side > 0 ? *r.high : *r.low;

@@ -13,4 +13,11 @@ using RowVec4 = Eigen::Matrix<double, 1, 4>;
 // A.eigenvalues(): call these instead, so the solver is compiled once.
 Eigen::VectorXcd eigenvalues(const Mat& A);
 Eigen::Vector4cd eigenvalues(const Mat4& A);
+// The eigenvalues of a symmetric matrix (its lower triangle is read), in ascending order:
+// the same numbers as Eigen::SelfAdjointEigenSolver's, compiled once.
+Eigen::VectorXd symmetric_eigenvalues(const Mat& A);
+Eigen::Vector4d symmetric_eigenvalues(const Mat4& A);
+// The matrix exponential e^A (Eigen's MatrixFunctions: Padé approximant with scaling and
+// squaring), compiled once.
+Mat4 expm(const Mat4& A);
 }  // namespace roasweep

@@ -99,7 +99,7 @@ TEST(Ce152, FeedbackLinearisationHasLqrLinearisation) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       EXPECT_NEAR(J[i + 3 * j], Acl(i, j), 1e-8 * Acl.cwiseAbs().maxCoeff()) << i << "," << j;
-  EXPECT_LT(Acl.eigenvalues().real().maxCoeff(), 0.0);
+  EXPECT_LT(eigenvalues(Mat(Acl)).real().maxCoeff(), 0.0);
   EXPECT_NEAR(loop.control(s), pl.u_e, 1e-12);
 }
 

@@ -16,7 +16,6 @@
 #include <map>
 #include <random>
 #include <thread>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "engine/care.h"
 #include "engine/ellipsoid_design.h"
@@ -143,8 +142,7 @@ TEST(PmCertificate, LyapunovProofAcceptsLyapunovMatrixAndRefusesIdentity) {
   const Mat M = c.loop->closed_loop_matrix();
   const Mat P = lyapunov(M, Mat::Identity(4, 4));
   EXPECT_TRUE(validated::prove_lyapunov(c.cert->closed_loop(), P).has_value());
-  const Eigen::SelfAdjointEigenSolver<Mat> es(M + M.transpose());
-  ASSERT_GT(es.eigenvalues().maxCoeff(), 0.0);
+  ASSERT_GT(symmetric_eigenvalues(Mat(M + M.transpose())).maxCoeff(), 0.0);
   EXPECT_FALSE(validated::prove_lyapunov(c.cert->closed_loop(), Mat::Identity(4, 4)).has_value());
 }
 
@@ -159,7 +157,7 @@ TEST(PmCertificate, DesignedEllipsoidNearsTheTrajectoryBound) {
     const double S = c.cert->sat_limit();
     double sup = 0.0;
     for (int i = 0; i <= 4000; ++i) {
-      const Vec4 z = (M * (i * 1e-3)).exp().col(0);
+      const Vec4 z = expm(Mat4(M * (i * 1e-3))).col(0);
       sup = std::max(sup, std::abs(l.dot(z)));
     }
     const double bound = S / sup;

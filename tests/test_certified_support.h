@@ -12,7 +12,6 @@
 #include <map>
 #include <random>
 #include <thread>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "engine/care.h"
 #include "engine/ellipsoid_design.h"

@@ -30,7 +30,7 @@ struct Case {
     fc.set_saturated(saturated);
     res = fc.certify_detail();
     const Mat Mm = fc.closed_loop().mid();
-    rate = std::max({Mm.eigenvalues().cwiseAbs().maxCoeff(), pl->plant().sigma, pl->plant().p.alpha_per_s});
+    rate = std::max({eigenvalues(Mm).cwiseAbs().maxCoeff(), pl->plant().sigma, pl->plant().p.alpha_per_s});
   }
 };
 
@@ -149,7 +149,7 @@ TEST(CornerFlow, RefusesAWidePieceAWrongLevelAndANonStabilisingGain) {
   EXPECT_EQ(ext.bound, proof.low);
   const RowVec4 K = -c.pl->gains();
   const pm::FlCertifier bad(c.pl->plant(), K);
-  ASSERT_GT(bad.closed_loop().mid().eigenvalues().real().maxCoeff(), 0.0);
+  ASSERT_GT(eigenvalues(bad.closed_loop().mid()).real().maxCoeff(), 0.0);
   const Interval X(-proof.low - 1e-5, -proof.low);
   Vec4 z = bad.initial_zeta(X.mid());
   const auto fm = bad.flow_model();

@@ -30,7 +30,7 @@ std::vector<cd> roots(std::vector<double> c) {
   Mat C = Mat::Zero(n, n);
   for (int j = 0; j < n; ++j) C(0, j) = -c[j + 1] / c[0];
   for (int i = 1; i < n; ++i) C(i, i - 1) = 1.0;
-  const Eigen::VectorXcd ev = C.eigenvalues();
+  const Eigen::VectorXcd ev = eigenvalues(C);
   std::vector<cd> r(ev.data(), ev.data() + n);
   std::sort(r.begin(), r.end(), [](cd a, cd b) {
     return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();

@@ -179,7 +179,7 @@ TEST(EmLeadLoop, UnstableLinearisationHasNoCertificate) {
   const auto sys = build(em2d::vertical_spec(), v);
   const auto loop = std::dynamic_pointer_cast<const em::LeadLoop>(sys->close(0));
   ASSERT_TRUE(loop);
-  EXPECT_GT(loop->closed_loop_matrix().eigenvalues().real().maxCoeff(), 0.0);
+  EXPECT_GT(eigenvalues(loop->closed_loop_matrix()).real().maxCoeff(), 0.0);
   double s0[4];
   loop->initial_state(0.0, s0);
   EXPECT_FALSE(loop->converged(s0));

@@ -25,7 +25,7 @@ using em::Mat3;
 using em::Vec3;
 
 inline std::vector<cd> sorted_eigs(const Mat& A) {
-  const Eigen::VectorXcd ev = A.eigenvalues();
+  const Eigen::VectorXcd ev = eigenvalues(A);
   std::vector<cd> r(ev.data(), ev.data() + ev.size());
   std::sort(r.begin(), r.end(), [](cd a, cd b) {
     return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "engine/error.h"
 #include "engine/integrator.h"
@@ -188,7 +187,7 @@ double fl_error(bool printed_sign, double* max_xi_ratio) {
   const double lim = plant.p.alpha_per_s * plant.p.slew_rate_m_per_s;
   SampleObserver obs{0.005, [&](double t, const double* s) {
                        const Vec4 z = loop.fl_coordinates(s);
-                       const Vec4 zl = (Acl * t).exp() * z0;
+                       const Vec4 zl = expm(Mat4(Acl * t)) * z0;
                        err = std::max(err, (z - zl).norm() / z0.norm());
                        ximax = std::max(ximax, std::abs(loop.saturation_argument(s)) / lim);
                      }};

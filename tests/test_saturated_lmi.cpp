@@ -45,7 +45,7 @@ Loop linearised_pm(double sigma) {
 }
 
 double max_eig(const Mat& S) {
-  return Eigen::SelfAdjointEigenSolver<Mat>(0.5 * (S + S.transpose())).eigenvalues().maxCoeff();
+  return symmetric_eigenvalues(Mat(0.5 * (S + S.transpose()))).maxCoeff();
 }
 
 }  // namespace
@@ -78,7 +78,7 @@ TEST(SaturatedLmi, ResultSatisfiesTheVertexInequalities) {
     ASSERT_TRUE(d.has_value());
     const Mat& P = d->P;
     const Mat M1 = l.A + l.b * l.F.transpose(), M2 = l.A + l.b * d->H.transpose();
-    const double pn = Eigen::SelfAdjointEigenSolver<Mat>(P).eigenvalues().maxCoeff();
+    const double pn = symmetric_eigenvalues(P).maxCoeff();
     EXPECT_LE(max_eig(M1.transpose() * P + P * M1 + eps * P), 1e-6 * pn * M1.norm());
     EXPECT_LE(max_eig(M2.transpose() * P + P * M2 + eps * P), 1e-6 * pn * M1.norm());
     const double hph = d->H.dot(P.llt().solve(d->H));  // sup over E of (Hζ)²
