@@ -10,7 +10,7 @@
 // this test: the same code path as the roasweep binary from the parsing of argv on, without
 // starting a process per case (the binary itself is run by the other CLI tests). Some mutants
 // make the HDF5 library loop: the readers stop their checking child after
-// ROASWEEP_READ_TIME_LIMIT_S (set to 2 s here, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
+// ROASWEEP_READ_TIME_LIMIT_S (set to 0.5 s here, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
 #include "sweep_support.h"
 #include "sweeps/cli/program.h"
 
@@ -140,7 +140,7 @@ bool start_batch(Batch& b) {
 }
 
 // The read time limit the cases are given (ROASWEEP_READ_TIME_LIMIT_S).
-constexpr double kReadLimitS = 2.0;
+constexpr double kReadLimitS = 0.5;
 
 struct Tally {
   std::string name;

@@ -70,7 +70,7 @@ def run_checked(path, read):
             os.kill(pid, signal.SIGKILL)
             os.waitpid(pid, 0)
             raise ValueError(f"{path}: damaged or not an HDF5 file: reading it did not finish within "
-                             f"{limit:.0f} s (the HDF5 library loops on it; stopped in a checking child process)")
+                             f"{limit:.3g} s (the HDF5 library loops on it; stopped in a checking child process)")
         time.sleep(delay)
         delay = min(delay * 2, 0.02)
     if os.WIFSIGNALED(status):

@@ -117,7 +117,7 @@ int run_isolated(const std::vector<std::string>& files, const std::function<int(
       ::close(out_fd);
       ::close(err_fd);
       std::cerr << "roasweep: error: " << names(files) << ": damaged or not an HDF5 file: reading it did not "
-                << "finish within " << fmt_num(limit, "%.0f") << " s (the HDF5 library loops on it; stopped "
+                << "finish within " << fmt_num(limit, "%.3g") << " s (the HDF5 library loops on it; stopped "
                 << "in the checking child process)\n";
       return 2;
     }
