@@ -1,6 +1,8 @@
 // Shared set-up of the benchmarks: seed 000's closed loop (models/pm_levitation) built the
 // way `roasweep roa` builds it, from the shipped data files.
 #pragma once
+#include <cstdio>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -65,6 +67,24 @@ inline std::vector<double> parse_list(const std::string& s) {
     i = j + 1;
   }
   return v;
+}
+
+// The calling thread's CPU time [s] (CLOCK_THREAD_CPUTIME_ID).
+inline double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The machine's one-minute load average (/proc/loadavg), -1 if unreadable: printed beside
+// timings taken on a shared machine.
+inline double loadavg1() {
+  double l = -1;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
+    std::fclose(f);
+  }
+  return l;
 }
 
 }  // namespace roasweep::bench

@@ -42,27 +42,15 @@
 
 #include "engine/scheduler.h"
 #include "sweeps/schema/config.h"
+#include "bench/common.h"
 #include "sweeps/run/data_files.h"
 #include "sweeps/run/point.h"
 
 using namespace roasweep;
+using bench::loadavg1;
+using bench::thread_cpu_s;
 
 namespace {
-
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double loadavg1() {
-  double l = -1;
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
-}
 
 struct PointOut {
   double beta = 0, x_L = 0, x_H = 0, P = 0, cpu_s = 0;

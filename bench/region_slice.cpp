@@ -26,17 +26,10 @@
 
 namespace rb = roasweep::bench;
 using namespace roasweep;
+using bench::loadavg1;
+using bench::thread_cpu_s;
 
 namespace {
-
-double loadavg1() {
-  double l = -1;
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

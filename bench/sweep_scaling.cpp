@@ -29,6 +29,8 @@
 
 namespace rb = roasweep::bench;
 using namespace roasweep;
+using bench::loadavg1;
+using bench::thread_cpu_s;
 
 namespace {
 
@@ -49,21 +51,6 @@ struct Run {
   std::vector<Outcome1> results;
   std::vector<double> thread_cpu_s;  // CPU time of each thread in the parallel region
 };
-
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double loadavg1() {
-  double l = -1;
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
-}
 
 Run run_sweep(const std::vector<Point>& pts, int threads) {
   const ModelSpec& spec = find_model("pm_levitation");
