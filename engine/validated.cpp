@@ -303,8 +303,9 @@ CoverResult cover_range(const Interval& range, const PieceTest& test, const Cove
     }
     if (depth >= opt.max_depth) return res;
     const double m = X.mid();
-    stack.push_back({Interval(m, X.hi), depth + 1});
-    stack.push_back({Interval(X.lo, m), depth + 1});
+    const bool right_first = opt.focus >= m;  // false for NaN
+    stack.push_back({right_first ? Interval(X.lo, m) : Interval(m, X.hi), depth + 1});
+    stack.push_back({right_first ? Interval(m, X.hi) : Interval(X.lo, m), depth + 1});
   }
   res.proven = true;
   return res;

@@ -18,6 +18,7 @@
 // randomness, no threads, fixed traversal order.
 #pragma once
 #include <functional>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -97,6 +98,11 @@ std::optional<AnnulusBound> annulus_bound(const LyapunovCertificate& cert, const
 struct CoverOptions {
   long max_boxes = 20000;  // tests allowed in one cover
   int max_depth = 40;      // bisections along one branch
+  // cover_range: the half of a failing piece that contains `focus` is tested first (NaN:
+  // the left one). The order changes neither which pieces a proven cover tests nor, for
+  // tests and refutations that depend on the piece alone, whether a cover is proven; only
+  // how soon a failing one ends.
+  double focus = std::numeric_limits<double>::quiet_NaN();
 };
 struct CoverResult {
   bool proven = false;

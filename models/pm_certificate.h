@@ -79,6 +79,11 @@ class FlCertifier {
   // and so every certified bit, as the exhaustive cover has it; true: the exhaustive cover
   // (to check that in tests).
   void set_exhaustive(bool on) { exhaustive_ = on; }
+  // Each level proof's cover starts where the previous proven cover of the same matrix was
+  // tightest (Proof::focus), so a failing one ends sooner; false: every cover left to right.
+  // The order changes no proven level, no slab count of a proven cover and no certified bit
+  // (checked in tests), only the slabs of the failing covers.
+  void set_focus(bool on) { focus_ = on; }
   // certify_detail proves the invariant ellipsoids of the saturated loop (below) beside the
   // unsaturated designs when on (RoaOptions::certify_saturated); off by default.
   void set_saturated(bool on) { saturated_ = on; }
@@ -111,6 +116,10 @@ class FlCertifier {
     int proofs = 0;       // level proofs attempted
     long tested = 0;      // slabs tested in all of them, proven or not
     double low = 0.0, high = 0.0;  // |x0| certified on each side (m)
+    // Where the level proofs' covers start (prove_level): E at the tightest slab of the
+    // last proven cover, in units of the half-range of E (NaN: none yet). Steers the order
+    // of the slabs only.
+    double focus = std::numeric_limits<double>::quiet_NaN();
   };
   // The designed matrix P (floating point; see the .cpp): design 1, or 2 with limits on
   // the factors of ξ's nonlinear terms. `margin`: design_invariant_ellipsoid's Lyapunov
@@ -229,6 +238,9 @@ class FlCertifier {
   std::optional<Interval> q_of(const Interval& e, QMemo* memo) const;
   // prove_level's conditions on the slabs of one level (models/pm_certificate_level.cpp).
   class SlabCheck;
+  // prove_level, its cover started at `focus` (Proof::focus; read and updated).
+  bool prove_level(const validated::LyapunovCertificate& cert, double c, validated::CoverResult* result,
+                   const validated::CoverOptions& opt, double* focus) const;
   // prove_candidate, with the line bounds only when `bounds`.
   std::optional<Proof> prove_candidate(const Mat& P, int design, bool bounds) const;
   // candidate_matrix, given design 1's matrix (design 2's first step).
@@ -250,6 +262,7 @@ class FlCertifier {
   Interval family_a(const Interval& q, const Interval& direct) const;
   double family_eps_ = -1.0;
   bool exhaustive_ = false;
+  bool focus_ = true;
   bool saturated_ = false;
   Plant plant_;
   RowVec4 K_;

@@ -69,6 +69,7 @@ class FlCertifier::SlabCheck {
   // first condition that fails and, from xi_hi on, the bounds computed so far in `bound`
   // (the lower one only when the upper one holds).
   Fail check(const Interval& range, double* bound) {
+    margin_ = -INFINITY;
     const auto sl = slabs_.slab(range);
     if (sl.empty) return Fail::none;  // misses the ball, hence E_c
     const auto q = fc_.q_of(range, &memo_);  // (b), (c): unique preimage strictly inside the domain
@@ -91,13 +92,18 @@ class FlCertifier::SlabCheck {
     for (double uu : {u.lo, u.hi}) hi = std::max(hi, slabs_.max(sl, combined(l_, m_, uu)));
     const double xi_hi = (Interval(hi) + Interval(std::max(0.0, v.hi)) * D2).hi;
     if (bound) *bound = xi_hi;
+    margin_ = xi_hi;
     if (!(xi_hi <= S_)) return Fail::xi_hi;
     double lo = INFINITY;
     for (double uu : {u.lo, u.hi}) lo = std::min(lo, -slabs_.max(sl, combined(ml_, mm_, uu)));
     const double xi_lo = (Interval(lo) + Interval(std::min(0.0, v.lo)) * D2).lo;
     if (bound) *bound = xi_lo;
+    margin_ = std::max(xi_hi, -xi_lo);
     return xi_lo >= -S_ ? Fail::none : Fail::xi_lo;
   }
+
+  // The larger of the bounds |ξ| of the last check (−inf: none computed).
+  double margin() const { return margin_; }
 
   // Whether no cover can succeed because of the one-point slab E = x: every slab that
   // contains x has a bound at least T(x) = max over the slab {E = x} of (ℓ + u(x) m)ζ
@@ -144,7 +150,7 @@ class FlCertifier::SlabCheck {
   const validated::BallSlabs slabs_;
   validated::BallSlabs::Form fz1_, fmz1_, fD_, fmD_;
   const double S_;
-  double eb_ = 0.0, deep_ = 0.0;
+  double eb_ = 0.0, deep_ = 0.0, margin_ = -INFINITY;
   QMemo memo_;
   Interval q_last_;  // the enclosure of q of the last slab that had one
   PointMemo<bool> hopeless_at_;  // a narrow slab shares its ends with its neighbours
@@ -152,11 +158,30 @@ class FlCertifier::SlabCheck {
 
 bool FlCertifier::prove_level(const LyapunovCertificate& cert, double c, CoverResult* result,
                               const validated::CoverOptions& opt) const {
+  return prove_level(cert, c, result, opt, nullptr);
+}
+
+bool FlCertifier::prove_level(const LyapunovCertificate& cert, double c, CoverResult* result,
+                              const validated::CoverOptions& opt, double* focus) const {
   SlabCheck slabs(*this, cert, c);
+  const double eb = slabs.eb();
+  if (!focus_) focus = nullptr;
+  validated::CoverOptions o = opt;
+  if (focus && std::isfinite(*focus)) o.focus = *focus * eb;
+  double tightest = -INFINITY, tight_at = NAN;
   const CoverResult r = validated::cover_range(
-      Interval(-slabs.eb(), slabs.eb()),
-      [&](const Interval& range) { return slabs.check(range, nullptr) == SlabCheck::Fail::none; }, opt,
+      Interval(-eb, eb),
+      [&](const Interval& range) {
+        const bool ok = slabs.check(range, nullptr) == SlabCheck::Fail::none;
+        if (ok && slabs.margin() > tightest) tightest = slabs.margin(), tight_at = range.mid();
+        return ok;
+      },
+      o,
       [&](const Interval& range) { return slabs.refute(range); });
+  // The next level's cover starts where this proven one was tightest: a failing cover
+  // ends there soonest (the slabs that a cover tests, and so whether it is proven, do not
+  // depend on the order).
+  if (focus && eb > 0 && r.proven && std::isfinite(tight_at)) *focus = tight_at / eb;
   if (result) *result = r;
   return r.proven;
 }
@@ -179,10 +204,11 @@ std::optional<FlCertifier::Proof> FlCertifier::prove_candidate(const Mat& P, int
   pr.level_linear = c_lin;
   validated::CoverOptions opt;
   opt.max_boxes = 400;
+  pr.focus = NAN;
   const auto lvl = validated::largest_proven_level(
       [&](double c) {
         CoverResult r;
-        const bool ok = prove_level(pr.cert, c, &r, opt);
+        const bool ok = prove_level(pr.cert, c, &r, opt, &pr.focus);
         pr.tested += r.tested;
         if (ok) pr.boxes = r.tested;
         return ok;
@@ -206,7 +232,7 @@ void FlCertifier::refine(Proof& pr) const {
       [&](double c) {
         CoverResult cr;
         const bool ok = pr.design == 3 ? prove_level_saturated(pr.cert, pr.H, c, &cr, opt)
-                                       : prove_level(pr.cert, c, &cr, opt);
+                                       : prove_level(pr.cert, c, &cr, opt, &pr.focus);
         pr.tested += cr.tested;
         if (ok) pr.boxes = cr.tested;
         return ok;

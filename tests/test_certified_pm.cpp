@@ -283,31 +283,42 @@ TEST(PmCertificate, DeterministicCachedAndAbsentForPrintedSign) {
 }
 
 // The level searches end a cover once a narrow failing slab has an end at which the bound
-// exceeds αS at every depth: the same certified bits as the exhaustive covers (every
-// proven level the same), with fewer slabs tested where covers fail deep (corn syrup; the
-// media's viscosities of data/media.csv).
+// exceeds αS at every depth, and start each cover where the previous proven one was
+// tightest: the same certified bits as the exhaustive covers tested left to right (every
+// proven level and proven cover the same), with fewer slabs tested where covers fail deep
+// (corn syrup; the media's viscosities of data/media.csv).
 TEST(PmCertificate, EarlyRefutationKeepsEveryCertifiedBit) {
-  long fast_tested = 0, full_tested = 0;
+  long fast_tested = 0, plain_tested = 0, full_tested = 0, sum_fast = 0, sum_plain = 0;
   for (const auto& [mu, beta] : {std::pair{0.0, 1e-6}, {0.025, 1e-6}, {0.056, 1e-5}, {1.3806, 1e-6},
                                  {1.3806, 1e-9}, {0.0035, 1e-7}}) {
     const PmCase c = pm_case(mu, beta);
-    pm::FlCertifier full(c.plant, c.K);
+    pm::FlCertifier plain(c.plant, c.K), full(c.plant, c.K);
+    plain.set_focus(false);
+    full.set_focus(false);
     full.set_exhaustive(true);
-    const auto a = c.cert->certify_detail(), b = full.certify_detail();
-    ASSERT_TRUE(a.low && a.high && b.low && b.high) << mu;
-    EXPECT_EQ(a.low->low, b.low->low) << mu << " " << beta;
-    EXPECT_EQ(a.high->high, b.high->high) << mu << " " << beta;
-    EXPECT_EQ(a.low->level, b.low->level) << mu << " " << beta;
-    EXPECT_EQ(a.high->level, b.high->level) << mu << " " << beta;
-    EXPECT_EQ(a.low->boxes, b.low->boxes) << mu << " " << beta;
-    EXPECT_EQ(a.low->proofs, b.low->proofs) << mu << " " << beta;
-    EXPECT_LE(a.low->tested, b.low->tested) << mu << " " << beta;
+    const auto a = c.cert->certify_detail(), p = plain.certify_detail(), b = full.certify_detail();
+    ASSERT_TRUE(a.low && a.high && p.low && p.high && b.low && b.high) << mu;
+    for (const auto* x : {&a, &p}) {
+      EXPECT_EQ(x->low->low, b.low->low) << mu << " " << beta;
+      EXPECT_EQ(x->high->high, b.high->high) << mu << " " << beta;
+      EXPECT_EQ(x->low->level, b.low->level) << mu << " " << beta;
+      EXPECT_EQ(x->high->level, b.high->level) << mu << " " << beta;
+      EXPECT_EQ(x->low->boxes, b.low->boxes) << mu << " " << beta;
+      EXPECT_EQ(x->high->boxes, b.high->boxes) << mu << " " << beta;
+      EXPECT_EQ(x->low->proofs, b.low->proofs) << mu << " " << beta;
+    }
+    EXPECT_LE(p.low->tested, b.low->tested) << mu << " " << beta;
+    sum_fast += a.low->tested;
+    sum_plain += p.low->tested;
     if (mu == 1.3806 && beta == 1e-6) {
       fast_tested = a.low->tested;
+      plain_tested = p.low->tested;
       full_tested = b.low->tested;
     }
   }
-  EXPECT_LT(2 * fast_tested, full_tested);  // measured: 2386 against 4920 slabs
+  EXPECT_LT(2 * plain_tested, full_tested);  // measured: 2386 against 4920 slabs
+  EXPECT_LT(3 * fast_tested, 2 * plain_tested);  // measured: 1293 against 2386
+  EXPECT_LT(sum_fast, sum_plain);
 }
 
 // The escape thresholds w_S, w_g (certified_force_below) are proven: F_m/m < c at every w
