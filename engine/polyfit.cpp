@@ -69,40 +69,15 @@ void ScaledPolynomial::eval_derivs(double w, double* out, int count) const {
   }
 }
 
-namespace {
-
-// a·s for finite a and finite s ≥ 0: operator*'s bounds (the least and the greatest of the
-// four rounded products, then outward) with the extreme products picked by the signs, as
-// rounding is monotone: a.lo·s_j ≤ a.hi·s_j, and a.lo·s.hi ≤ a.lo·s.lo when a.lo < 0.
-inline Interval mul_nonneg(const Interval& a, const Interval& s) {
-  return outward(a.lo * (a.lo >= 0 ? s.lo : s.hi), a.hi * (a.hi >= 0 ? s.hi : s.lo));
-}
-
-// Horner on the Taylor coefficients: d[k] ← d[k]·s + d[k−1]. When s has one sign the
-// products are mul_nonneg's (for s ≤ 0 by a·s = −(a·(−s)), exact negations), the same bits
-// as operator*; otherwise, and for a non-finite d[k], operator* itself.
-void horner(const std::vector<double>& c, const Interval& s, Interval* d, int count) {
-  const bool one_sign = s.is_finite() && (s.lo >= 0 || s.hi <= 0);
-  const bool neg = s.hi <= 0 && !(s.lo >= 0);
-  const Interval sp = neg ? -s : s;
-  auto mul = [&](const Interval& a) {
-    if (!one_sign || !a.is_finite()) return a * s;
-    return neg ? -mul_nonneg(a, sp) : mul_nonneg(a, sp);
-  };
-  for (int k = 0; k < count; ++k) d[k] = Interval(0.0);
-  for (int j = static_cast<int>(c.size()) - 1; j >= 0; --j) {
-    for (int k = count - 1; k >= 1; --k) d[k] = mul(d[k]) + d[k - 1];
-    d[0] = mul(d[0]) + Interval(c[j]);
-  }
-}
-
-}  // namespace
-
 void ScaledPolynomial::eval_derivs(const Interval& w, Interval* out, int count) const {
   const Interval h = Interval::quotient(1.0, half_);
   const Interval s = (w - Interval(center_)) * h;
   Interval d[8];
-  horner(c_, s, d, count);
+  for (int k = 0; k < count; ++k) d[k] = Interval(0.0);
+  for (int j = order(); j >= 0; --j) {
+    for (int k = count - 1; k >= 1; --k) d[k] = d[k] * s + d[k - 1];
+    d[0] = d[0] * s + Interval(c_[j]);
+  }
   Interval fact(1.0), hk(1.0);
   for (int k = 0; k < count; ++k) {
     if (k > 0) {

@@ -133,49 +133,6 @@ TEST(PolyfitInterval, EnclosesPointValuesOfFitAndDerivatives) {
   EXPECT_LT(pt[0].width(), 1e-13 * std::abs(pt[0].mid()));
 }
 
-// The interval Horner picks the extreme products by the sign of s = (w − centre)/half-width:
-// the same bits as Horner with operator* (written out here) for w on either side of the
-// centre, across it, and for point intervals.
-TEST(PolyfitInterval, SignedHornerHasTheBitsOfPlainHorner) {
-  const pm::Plant plant = pm_plant();
-  const ScaledPolynomial& p = plant.magnet->inv_b2();
-  auto plain = [&](const Interval& w, Interval* out, int count) {
-    const Interval h = Interval::quotient(1.0, p.half_width());
-    const Interval s = (w - Interval(p.center())) * h;
-    Interval d[8];
-    for (int k = 0; k < count; ++k) d[k] = Interval(0.0);
-    const auto& c = p.coefficients_scaled();
-    for (int j = p.order(); j >= 0; --j) {
-      for (int k = count - 1; k >= 1; --k) d[k] = d[k] * s + d[k - 1];
-      d[0] = d[0] * s + Interval(c[j]);
-    }
-    Interval fact(1.0), hk(1.0);
-    for (int k = 0; k < count; ++k) {
-      if (k > 0) fact *= Interval(static_cast<double>(k)), hk *= h;
-      out[k] = d[k] * fact * hk;
-    }
-  };
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> c(0.0, 0.080), lw(-16.0, -1.5), u(0.0, 1.0);
-  int below = 0, above = 0, across = 0;
-  for (int k = 0; k < 3000; ++k) {
-    const double mid = k % 7 == 0 ? p.center() : c(rng), half = k % 11 == 0 ? 0.0 : std::pow(10.0, lw(rng));
-    const Interval W(mid - half, mid + half);
-    const int count = 1 + k % 8;
-    Interval a[8], b[8];
-    p.eval_derivs(W, a, count);
-    plain(W, b, count);
-    for (int d = 0; d < count; ++d) {
-      ASSERT_EQ(a[d].lo, b[d].lo) << "w = [" << W.lo << ", " << W.hi << "], derivative " << d;
-      ASSERT_EQ(a[d].hi, b[d].hi) << "w = [" << W.lo << ", " << W.hi << "], derivative " << d;
-    }
-    (W.hi < p.center() ? below : W.lo > p.center() ? above : across) += 1;
-  }
-  EXPECT_GT(below, 300);
-  EXPECT_GT(above, 300);
-  EXPECT_GT(across, 300);
-}
-
 // Exact maximum of a linear form over ball ∩ slab: random points of the set stay below the
 // bound, and the bound is attained (to rounding) at the returned maximiser.
 TEST(BallSlabs, MaximumOfLinearFormIsAnUpperBoundAndAttained) {
