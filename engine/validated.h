@@ -152,8 +152,9 @@ class BallSlabs {
   Vec em_, eh_;
   Interval ne_, widen_;
 };
-// 1-D cover of `range` by pieces, bisected where `test` fails (depth first, left to right),
-// with the same budget and refutation rules as cover_ball.
+// 1-D cover of `range` by pieces, bisected where `test` fails (depth first, left to right
+// or towards CoverOptions::focus first), with the same budget and refutation rules as
+// cover_ball.
 using PieceTest = std::function<bool(const Interval&)>;
 CoverResult cover_range(const Interval& range, const PieceTest& test, const CoverOptions& opt = {},
                         const PieceTest& refute = {});
