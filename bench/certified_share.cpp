@@ -3,7 +3,7 @@
 // the invariant ellipsoid and the one extended by validated integration, with their costs,
 // and the ellipsoid with the saturated loop's candidates as well (certify_saturated).
 //
-//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner]
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner|emseg]
 //
 // `steps`: the validated-step budget per side of the extension (default 400000). `cover`:
 // the ellipsoid and its extension by the models' cover proof (RoaOptions::certify_cover,
@@ -11,7 +11,9 @@
 // columns, the saturated loop's certificate extended by validated integration (both
 // certify_saturated and certify_extend on: ClosedLoop::certified_interval_saturated(steps)). `corner`:
 // those two columns and two more, the same extension with each piece carried as a segment of
-// starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only). Points:
+// starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only). `emseg`
+// (em): four more columns, the cover's certificate alone, extended by balls and by segments of
+// starts, and the default certificate extended by segments ([roa] certify_corner). Points:
 // Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
 // 6 magnet scales; em/ce152 at every point of their shipped sweeps (sweeps/configs). The
 // configs' settings (β range, settling limit, tol); no sensitivity (it does not change ROA').
@@ -25,6 +27,9 @@
 #include "models/pm_certificate.h"
 #include "sweeps/run/point.h"
 
+namespace roasweep::bench {
+void em_probe(const std::string& model, const std::string& key, double value);  // em_segment_probe.cpp
+}
 namespace rb = roasweep::bench;
 using namespace roasweep;
 
@@ -37,6 +42,24 @@ double now() {
 bool g_cover = false;
 bool g_satext = false;
 bool g_corner = false;
+bool g_emseg = false;
+
+// The em loops' extensions by segments of starts ([roa] certify_corner): the cover's E_c
+// (certify_cover) extended by balls and by segments, and the default E_c by segments, each
+// with its bounds, shares and time (the cover's own time in the first).
+void emseg_columns(const ClosedLoop& loop, long steps, double xl, double xh) {
+  const auto col = [&](auto&& f) {
+    const double t0 = now();
+    const auto c = f();
+    const double t = now() - t0;
+    const double lo = c ? c->low : 0.0, hi = c ? c->high : 0.0;
+    std::printf(" [−%.3f, %.3f] %.3f / %.3f | %.3f s |", lo * 1e3, hi * 1e3, lo / xl, hi / xh, t);
+  };
+  col([&] { return loop.certified_interval_cover(0); });
+  col([&] { return loop.certified_interval_cover(steps); });
+  col([&] { return loop.certified_interval_cover_corner(steps); });
+  col([&] { return loop.certified_interval_corner(steps); });
+}
 
 // The saturated certificate extended with ExtendOptions::corner (pm_levitation): the bounds
 // (0 when none) and the time.
@@ -113,6 +136,7 @@ void point(const std::string& label, const std::string& model, const ParamValues
       std::printf(" [−%.3f, %.3f] %.2f / %.2f | %.3f s |", xlo * 1e3, xhi * 1e3, xlo / xl, xhi / xh, t_sx);
       if (g_corner) corner_column(*loop, steps);
     }
+    if (g_emseg) emseg_columns(*loop, steps, xl, xh);
     std::printf("\n");
   } else
     std::printf("| %s | %.3g | [−%.3f, %.3f] | none | none | %.2f s | %.3f s | |\n", label.c_str(), r.tuning,
@@ -124,17 +148,29 @@ void point(const std::string& label, const std::string& model, const ParamValues
 
 int main(int argc, char** argv) {
   const std::string set = argc > 1 ? argv[1] : "fig5";
+  if (set == "emprobe") {
+    rb::em_probe("em1d", "set_point", 5e-3);
+    rb::em_probe("em1d", "set_point", 10e-3);
+    rb::em_probe("em1d", "set_point", 20e-3);
+    rb::em_probe("em2d-horizontal", "fixed_current", 0.275);
+    rb::em_probe("em2d-vertical", "lead_gain", 4899.0);
+    return 0;
+  }
   const long steps = argc > 2 ? std::atol(argv[2]) : 400000;
   g_cover = argc > 3 && std::string(argv[3]) == "cover";
   g_corner = argc > 3 && std::string(argv[3]) == "corner";
   g_satext = g_corner || (argc > 3 && std::string(argv[3]) == "satext");
+  g_emseg = argc > 3 && std::string(argv[3]) == "emseg";
   std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
               "| with the saturated candidate (mm), share L / H | its time |%s\n",
               g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time |"
                                    : " saturated and extended (mm), share L / H | its time |")
-                       : "");
+                       : (g_emseg ? " cover (mm), share L / H | its time | cover extended by balls | its time | cover "
+                                    "extended by segments | its time | extended by segments | its time |"
+                                  : ""));
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n",
-              g_corner ? " --- | --- | --- | --- |" : (g_satext ? " --- | --- |" : ""));
+              g_corner ? " --- | --- | --- | --- |"
+                       : (g_satext ? " --- | --- |" : (g_emseg ? " --- | --- | --- | --- | --- | --- | --- | --- |" : "")));
   const ModelSpec& pm = find_model("pm_levitation");
   if (set == "fig5") {
     for (const char* medium : {"vacuum", "blood", "soybean_oil", "olive_oil", "corn_syrup"})

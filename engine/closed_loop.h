@@ -115,7 +115,8 @@ class ClosedLoop {
   }
   // With RoaOptions::certify_corner: certified_interval_saturated with its extension's
   // pieces carried across the saturation corner as segments of starts (seed 000: the affine
-  // set model, docs/certificates.md "Crossing the corner"); by default that one.
+  // set model, docs/certificates.md "Crossing the corner"; the em loops: their certified
+  // interval extended by segments); by default that one.
   virtual std::optional<CertifiedInterval> certified_interval_corner(long max_steps) const {
     return certified_interval_saturated(max_steps);
   }
@@ -124,6 +125,12 @@ class ClosedLoop {
   // certified_interval_extended when extend_steps > 0; by default that one.
   virtual std::optional<CertifiedInterval> certified_interval_cover(long extend_steps) const {
     return extend_steps > 0 ? certified_interval_extended(extend_steps) : certified_interval();
+  }
+  // With both RoaOptions::certify_cover and certify_corner: certified_interval_cover with its
+  // extension's pieces carried as segments of starts where the model can (the em loops); by
+  // default certified_interval_cover.
+  virtual std::optional<CertifiedInterval> certified_interval_cover_corner(long extend_steps) const {
+    return certified_interval_cover(extend_steps);
   }
 
   // Named signals along a trajectory, for `roasweep simulate --out`.

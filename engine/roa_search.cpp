@@ -135,7 +135,8 @@ std::optional<CertifiedInterval> certified_interval(const ClosedLoop& loop, cons
   };
   if (ropt.certify_corner) take(loop.certified_interval_corner(steps));
   else if (ropt.certify_saturated) take(loop.certified_interval_saturated(steps));
-  if (ropt.certify_cover) take(loop.certified_interval_cover(steps));
+  if (ropt.certify_cover)
+    take(ropt.certify_corner ? loop.certified_interval_cover_corner(steps) : loop.certified_interval_cover(steps));
   return best;
 }
 

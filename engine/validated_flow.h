@@ -42,6 +42,12 @@ struct FlowModel {
   // True when the box is proven free of stop events and inside the coordinates' domain
   // (empty: jac_box makes this check and returns false for such a box).
   std::function<bool(std::span<const Interval> box)> admissible;
+  // Optional: up to two interval Jacobians (row-major, one after the other) whose convex hull
+  // holds every (Clarke) Jacobian over the box, e.g. one per branch of a saturation where the
+  // box holds its corner; returns how many (0: not admissible). When set, the log-norm bound
+  // of the tube is the larger of theirs (the log-norm is convex in the matrix); jac_box still
+  // encloses the whole hull for the other bounds.
+  std::function<int(std::span<const Interval> box, Interval* J)> jac_vertices;
 };
 
 struct FlowOptions {

@@ -135,7 +135,23 @@ inline const char* confirm_tube(const FlowModel& model, std::span<const Interval
       return "tube left the admissible set";
     IMat J(n, n);
     for (int i = 0; i < n * n; ++i) J.a[i] = JB[i];
-    const double mu = lognorm_bound(J, P, Linv);
+    double mu = NAN;
+    if (model.jac_vertices) {  // the largest of the vertices' bounds
+      std::vector<Interval> JV(2 * n * n);
+      const int k = model.jac_vertices(B, JV.data());
+      if (k < 1 || k > 2) return "tube left the admissible set";
+      for (int v = 0; v < k; ++v) {
+        for (int i = 0; i < n * n; ++i) J.a[i] = JV[v * n * n + i];
+        const double mv = lognorm_bound(J, P, Linv);
+        if (!std::isfinite(mv)) {
+          mu = NAN;
+          break;
+        }
+        mu = v == 0 ? mv : std::max(mu, mv);
+      }
+    } else {
+      mu = lognorm_bound(J, P, Linv);
+    }
     if (!std::isfinite(mu)) return "log-norm bound failed";
     const double muh = (Interval(mu) * Hh).hi;
     if (muh > 1.0) return "step too large for the log-norm";

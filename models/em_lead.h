@@ -30,6 +30,7 @@
 
 #include "engine/closed_loop.h"
 #include "engine/linalg.h"
+#include "engine/validated_flow.h"
 #include "models/model.h"
 
 namespace roasweep::em {
@@ -159,6 +160,26 @@ class LeadLoop final : public ClosedLoop {
   // the larger of its interval and that of P_ itself by the same proof. Extended by
   // validated integration from its E_c when extend_steps > 0. About 1-3 s per loop.
   std::optional<CertifiedInterval> certified_interval_cover(long extend_steps) const override;
+  // With RoaOptions::certify_corner (opt-in): certified_interval() extended as
+  // certified_interval_extended, each piece of the line carried as a segment of starts
+  // z~ + u s + E (validated::prove_segment_enters) instead of a ball; with certify_cover as
+  // well, the cover's E_c extended this way (certified_interval_cover_corner).
+  std::optional<CertifiedInterval> certified_interval_corner(long max_steps) const override;
+  std::optional<CertifiedInterval> certified_interval_cover_corner(long max_steps) const override;
+  // The loop over boxes of the certificates' coordinates z (the drive's Clarke derivative
+  // sat' in [0, 1] at a corner), for validated integration; with `vertices`, the log-norm
+  // bound of a tube that holds a corner from the two branches' Jacobians (jac_vertices).
+  validated::FlowModel flow_model(bool vertices = false) const;
+  // The certificate (extents T, g) of a Lyapunov matrix of the scaled linear loop.
+  std::optional<validated::LyapunovCertificate> flow_certificate(const Mat4& cert_P) const;
+  // One piece X of the line (SI displacements) proven to enter {zᵀPz ≤ c} (P = cert.P): as a
+  // ball around its centre or, with `segment`, as the segment of its starts.
+  validated::FlowResult prove_piece(const validated::FlowModel& fm, const validated::LyapunovCertificate& cert,
+                                    double c, const Interval& X, bool segment, const validated::FlowOptions& fo) const;
+  // The cover's Lyapunov matrix (after certified_interval_cover()).
+  const Mat4& cover_matrix() const { return cover_P_; }
+  // The validated step of the segment pieces, in units of 1/stiffness_hint() (ball pieces: 0.25).
+  static constexpr double kSegmentStep = 0.01;
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
@@ -194,7 +215,10 @@ class LeadLoop final : public ClosedLoop {
   mutable long cover_ext_steps_ = -1;
   mutable std::optional<CertifiedInterval> cover_ext_;
   // `base` (level_low of the Lyapunov matrix cert_P) extended by validated integration.
-  std::optional<CertifiedInterval> extend(const CertifiedInterval& base, const Mat4& cert_P, long max_steps) const;
+  std::optional<CertifiedInterval> extend(const CertifiedInterval& base, const Mat4& cert_P, long max_steps,
+                                         bool segment = false) const;
+  mutable long seg_steps_ = -1, cover_seg_steps_ = -1;
+  mutable std::optional<CertifiedInterval> seg_, cover_seg_;  // certified_interval_corner, _cover_corner
   double level_ = 0.0;
   double norm_level_ = 0.0;  // the converged level prove_converged_set proves
   double stiffness_ = 0.0;

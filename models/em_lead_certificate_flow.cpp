@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "engine/validated_flow.h"
+#include "engine/validated_segment.h"
 #include "models/em_lead_certificate.h"
 
 namespace roasweep::em {
@@ -54,6 +55,28 @@ class BoxModel {
     Interval s[4], v, ds;
     phys(z, s);
     voltage(s, v, ds);
+    fill_jacobian(s, ds, J);
+    return true;
+  }
+  // The Jacobians of the two branches where the box holds a corner of the drive (sat' = 0
+  // and 1: every Clarke Jacobian over the box, sat' ∈ [0, 1] in the voltage row, is a convex
+  // combination of the two with the same other entries), else the one Jacobian.
+  int jacobian_vertices(std::span<const Interval> z, Interval* J) const {
+    Interval s[4], v, ds;
+    phys(z, s);
+    voltage(s, v, ds);
+    if (ds.lo == ds.hi) {
+      fill_jacobian(s, ds, J);
+      return 1;
+    }
+    fill_jacobian(s, Interval(0.0), J);
+    fill_jacobian(s, Interval(1.0), J + 16);
+    return 2;
+  }
+
+ private:
+  // The Jacobian at the physical box s with the drive's derivative factor ds.
+  void fill_jacobian(const Interval* s, const Interval& ds, Interval* J) const {
     const auto [ax, ai] = ball_accel_gradient(P_, s[0], s[2]);
     Interval Jp[16];
     for (auto& x : Jp) x = Interval(0.0);
@@ -67,10 +90,7 @@ class BoxModel {
     Jp[15] = -pp_;
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) J[i * 4 + j] = Jp[i * 4 + j] * isc_[j] / isc_[i];
-    return true;
   }
-
- private:
   // The physical state over a box of z.
   void phys(std::span<const Interval> z, Interval* s) const {
     s[0] = xe_ + z[0] * isc_[0];
@@ -106,23 +126,27 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_
   return ext_;
 }
 
-std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base, const Mat4& cert_P,
-                                                  long max_steps) const {
-  std::optional<CertifiedInterval> ext = base;
-  if (!(ext->level_low > 0) || max_steps <= 0) return ext;
-  const Plant& P = plant_;
+std::optional<CertifiedInterval> LeadLoop::certified_interval_corner(long max_steps) const {
+  const auto base = certified_interval();
+  const std::lock_guard<std::mutex> lock(ext_mutex_);
+  if (seg_steps_ == max_steps) return seg_;
+  seg_steps_ = max_steps;
+  seg_ = base ? extend(*base, P_, max_steps, true) : base;
+  return seg_;
+}
+
+std::optional<CertifiedInterval> LeadLoop::certified_interval_cover_corner(long max_steps) const {
+  const auto base = certified_interval_cover(0);
+  if (!base || max_steps <= 0) return base;
+  const std::lock_guard<std::mutex> lock(ext_mutex_);
+  if (cover_seg_steps_ == max_steps) return cover_seg_;
+  cover_seg_steps_ = max_steps;
+  cover_seg_ = base ? extend(*base, cover_P_, max_steps, true) : base;
+  return cover_seg_;
+}
+
+validated::FlowModel LeadLoop::flow_model(bool vertices) const {
   const Vec4 sc = scale_;
-  const Interval isc[4] = {Interval(sc(0)), Interval(sc(1)), Interval(sc(2)), Interval(sc(3))};
-  // the Lyapunov certificate of E_c (as in certified_interval)
-  IMat Mz(4, 4);
-  {
-    const Mat4 A = closed_loop_matrix();
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) Mz(i, j) = Interval(A(i, j) * sc(j) / sc(i));
-  }
-  const auto cert = validated::prove_lyapunov(Mz, cert_P);  // only T, g are used (extents)
-  if (!cert) return ext;
-  const double c = ext->level_low;
   validated::FlowModel fm;
   fm.n = 4;
   fm.f_point = [this, sc](const double* z, double* f) {
@@ -131,12 +155,59 @@ std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base,
     rhs(s, ds);
     for (int i = 0; i < 4; ++i) f[i] = ds[i] / sc(i);
   };
-  const auto box = std::make_shared<const BoxModel>(P, lead_, drive_, sign_, sc);
+  const auto box = std::make_shared<const BoxModel>(plant_, lead_, drive_, sign_, sc);
   fm.admissible = [box](std::span<const Interval> z) { return box->admissible(z); };
   fm.f_box = [box](std::span<const Interval> z, Interval* f) { return box->f(z, f); };
   fm.jac_box = [box](std::span<const Interval> z, Interval* J) { return box->jacobian(z, J); };
+  if (vertices)
+    fm.jac_vertices = [box](std::span<const Interval> z, Interval* J) { return box->jacobian_vertices(z, J); };
+  return fm;
+}
+
+std::optional<validated::LyapunovCertificate> LeadLoop::flow_certificate(const Mat4& cert_P) const {
+  IMat Mz(4, 4);
+  const Mat4 A = closed_loop_matrix();
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) Mz(i, j) = Interval(A(i, j) * scale_(j) / scale_(i));
+  return validated::prove_lyapunov(Mz, cert_P);  // only T, g are used (extents)
+}
+
+validated::FlowResult LeadLoop::prove_piece(const validated::FlowModel& fm, const validated::LyapunovCertificate& cert,
+                                            double c, const Interval& X, bool segment,
+                                            const validated::FlowOptions& fo) const {
+  // The line's starts z(x) = (x/S_0, 0, 0, 0), x ∈ X: exact reals, so the ball's radius and
+  // the segment's remainder are the roundings of the double centre and half-width.
+  const Interval is0(scale_(0));
+  const double xm = X.mid();
+  Vec z0 = Vec::Zero(4);
+  z0(0) = xm / scale_(0);
+  const Interval zc = Interval(xm) / is0 - Interval(z0(0));
+  if (!segment) {
+    const std::array<Interval, 4> diff = {(X - Interval(xm)) / is0 + zc, Interval(0.0), Interval(0.0), Interval(0.0)};
+    return validated::prove_flow_enters(fm, cert, c, z0, validated::p_norm_upper(cert.P, diff), fo);
+  }
+  // x = xm + u ρ, |u| ≤ 1, ρ ≥ X's radius: z(x) = z0 + u s0 + E0 with
+  // E0_0 = [xm/S_0 − z0_0] + u [ρ/S_0 − s0_0]
+  const double rho = std::max((Interval(X.hi) - Interval(xm)).hi, (Interval(xm) - Interval(X.lo)).hi);
+  Vec s0 = Vec::Zero(4);
+  s0(0) = rho / scale_(0);
+  const std::array<Interval, 4> e0 = {zc + Interval(-1.0, 1.0) * (Interval(rho) / is0 - Interval(s0(0))),
+                                      Interval(0.0), Interval(0.0), Interval(0.0)};
+  const double eps0 = validated::p_norm_upper(fo.norm ? fo.norm->P : cert.P, e0);
+  return validated::prove_segment_enters(fm, cert, c, z0, s0, eps0, validated::SegmentOptions{fo, {}});
+}
+
+std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base, const Mat4& cert_P,
+                                                  long max_steps, bool segment) const {
+  std::optional<CertifiedInterval> ext = base;
+  if (!(ext->level_low > 0) || max_steps <= 0) return ext;
+  const Plant& P = plant_;
+  const auto cert = flow_certificate(cert_P);
+  if (!cert) return ext;
+  const double c = ext->level_low;
+  const validated::FlowModel fm = flow_model(segment);
   validated::FlowOptions fo;
-  fo.h = 0.25 / std::max(stiffness_, 1.0);
+  fo.h = (segment ? kSegmentStep : 0.25) / std::max(stiffness_, 1.0);
   fo.t_max = 5.0;
   fo.check_every = 4;
   double bound[2] = {ext->low, ext->high};
@@ -151,19 +222,13 @@ std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base,
       fo.max_steps = std::min<long>(static_cast<long>(fo.t_max / fo.h) + 1, max_steps - used);
       const double e = std::min(b + w, room);
       const Interval X = dir > 0 ? Interval(b, e) : Interval(-e, -b);
-      const double xm = X.mid();
-      Vec z0 = Vec::Zero(4);
-      z0(0) = xm / sc(0);
-      const std::array<Interval, 4> diff = {(X - Interval(xm)) / isc[0] + (Interval(xm) / isc[0] - Interval(z0(0))),
-                                            Interval(0.0), Interval(0.0), Interval(0.0)};
-      const double r0 = validated::p_norm_upper(cert_P, diff);
-      const auto fr = validated::prove_flow_enters(fm, *cert, c, z0, r0, fo);
+      const auto fr = prove_piece(fm, *cert, c, X, segment, fo);
       used += std::max<long>(fr.steps, 1);
       if (fr.proven) {
         b = e;
         ++pieces;
         t_enter = std::max(t_enter, fr.t_enter);
-        w *= 1.5;
+        w *= segment ? 2.0 : 1.5;
       } else {
         w *= 0.5;
       }
@@ -172,8 +237,10 @@ std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base,
   }
   std::ostringstream os;
   os.precision(4);
-  os << "; extended by validated integration of the nonlinear loop (drive saturation included; RK4 "
-        "reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, inside the "
+  os << "; extended by validated integration of the nonlinear loop (drive saturation included; "
+     << (segment ? "each piece of the line carried as a segment z~ + u s + E, RK4 reference and secant sensitivity, "
+                 : "RK4 reference, ")
+     << "defect and P-log-norm bounds in outward-rounded interval arithmetic, inside the "
         "valid range on the tube) until inside E_c: low "
      << ext->low * 1e3 << " -> " << bound[0] * 1e3 << " mm, high " << ext->high * 1e3 << " -> "
      << bound[1] * 1e3 << " mm (" << pieces << " pieces, entry within " << t_enter << " s)";

@@ -218,7 +218,9 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
                           "carrying each piece of the line across the saturation corner as a segment of "
                           "starts (pm_levitation: the affine set model, docs/certificates.md; larger on the "
                           "light media; at certify_extend = 400000: 0.01-6 s per point there, up to 50 s in corn "
-                          "syrup); other models: as certify_saturated"));
+                          "syrup); em1d, em2d: their certificate extended by segments of starts, with "
+                          "certify_cover the cover's (docs/certificates.md; 10-60 s per point at 100000); "
+                          "other models: as certify_saturated"));
   rows.push_back(bool_row("roa", "certify_cover", "roa.certify_cover", &RoaOptions::certify_cover, in_roa,
                           "with certify: the model's slower proof where it has one (em1d, em2d: a Lyapunov "
                           "matrix designed by sampling and V' < 0 proven by a cover of directions instead of "
