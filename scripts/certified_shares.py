@@ -9,9 +9,11 @@ saturated loop's candidates ([roa] certify_saturated) and that option's cost; wi
 also the saturated loop's certificate extended by validated integration (certify_saturated
 with certify_extend), beside the better of the two alone per side, and its cost; with
 --corner also that certificate extended with the affine set model ([roa] certify_corner)
-beside it, and its cost.
+beside it, and its cost; with --emseg (the em set) the cover's certificate alone, extended by
+balls and by segments of starts, and the default one extended by segments, with their costs
+(the cover's included in the cover's extension).
 
-  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext|--corner] [TABLE ...]
+  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext|--corner|--emseg] [TABLE ...]
 
 With TABLE files (saved outputs of the benchmark) nothing is run.
 """
@@ -42,7 +44,7 @@ def system_of(label):
 INTERVAL = re.compile(r"\[[−-]?([\d.]+), ([\d.]+)\]")
 
 
-def parse(lines):
+def parse(lines, emseg=False):
     """Rows (label, (ellipsoid L, H), (extended L, H), [point, ellipsoid, extension, saturated
     seconds], (saturated L, H), (saturated and extended L, H, seconds) or None): shares computed
     from the printed mm values (three decimals)."""
@@ -74,11 +76,16 @@ def parse(lines):
         # with the saturated loop's candidates (certify_saturated): its interval and time
         sat = shares(cells[8]) if len(cells) >= 10 else None
         times.append(seconds(cells[9]) if len(cells) >= 10 else 0.0)
-        # the saturated certificate extended (bench mode satext)
-        satext = shares(cells[10]) + (seconds(cells[11]),) if len(cells) >= 12 else None
-        # the same with the affine set model (bench mode corner)
-        corner = shares(cells[12]) + (seconds(cells[13]),) if len(cells) >= 14 else None
-        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext, corner))
+        satext = corner = segs = None
+        if emseg:  # bench mode emseg: cover, cover + balls, cover + segments, default + segments
+            if len(cells) >= 18:
+                segs = [shares(cells[k]) + (seconds(cells[k + 1]),) for k in (10, 12, 14, 16)]
+        else:
+            # the saturated certificate extended (bench mode satext)
+            satext = shares(cells[10]) + (seconds(cells[11]),) if len(cells) >= 12 else None
+            # the same with the affine set model (bench mode corner)
+            corner = shares(cells[12]) + (seconds(cells[13]),) if len(cells) >= 14 else None
+        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext, corner, segs))
     return rows
 
 
@@ -97,6 +104,8 @@ def main():
                     help="also run the saturated certificate extended by validated integration")
     ap.add_argument("--corner", action="store_true",
                     help="also run that certificate extended with the affine set model (implies --satext)")
+    ap.add_argument("--emseg", action="store_true",
+                    help="the em loops' cover and its extensions by balls and by segments (bench mode emseg)")
     ap.add_argument("tables", nargs="*")
     a = ap.parse_args()
     lines = []
@@ -108,12 +117,12 @@ def main():
         if not os.access(a.bench, os.X_OK):
             sys.exit("certified_shares.py: %s: not an executable (build the target roasweep_certified_share)" % a.bench)
         for s in a.sets.split(","):
-            mode = ["corner"] if a.corner else (["satext"] if a.satext else [])
+            mode = ["emseg"] if a.emseg else (["corner"] if a.corner else (["satext"] if a.satext else []))
             out = subprocess.run([a.bench, s, a.steps] + mode, check=True, capture_output=True, text=True).stdout
             sys.stdout.write(out)
             lines += out.splitlines()
     groups = {}
-    for row in parse(lines):
+    for row in parse(lines, a.emseg):
         groups.setdefault(system_of(row[0]), []).append(row)
     print()
     print("| system | points | ellipsoid L (min / median / max) | ellipsoid H | extended L | extended H "
@@ -144,6 +153,7 @@ def main():
                                          cost(full), cost(added)))
     satext_table(groups)
     corner_table(groups)
+    emseg_table(groups)
 
 
 def satext_table(groups):
@@ -185,6 +195,28 @@ def corner_table(groups):
         t = [r[6][2] / r[3][0] for r in ok if r[3][0] > 0]
         cost = "%.2f / %.2f" % (statistics.median(t), max(t)) if t else "n/a"
         print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost))
+
+
+def emseg_table(groups):
+    """The em loops' cover alone, extended by balls and by segments, and the default certificate
+    extended by segments, per side; the cover with its segment extension and the default one's
+    segment extension in time per point time."""
+    if not any(r[7] is not None for rows in groups.values() for r in rows):
+        return
+    print()
+    print("| system | points | cover L (min / median / max) | cover H | cover + balls L | cover + balls H "
+          "| cover + segments L | cover + segments H | default + segments L | default + segments H "
+          "| cover + segments time / point time (median / max) | default + segments time / point time |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, rows in groups.items():
+        ok = [r for r in rows if r[7] is not None]
+        if not ok:
+            continue
+        cols = [[r[7][k][side] for r in ok] for k in range(4) for side in (0, 1)]
+        cost = lambda v: "%.0f / %.0f" % (statistics.median(v), max(v)) if v else "n/a"
+        tc = [(r[7][0][2] + r[7][2][2]) / r[3][0] for r in ok if r[3][0] > 0]
+        td = [r[7][3][2] / r[3][0] for r in ok if r[3][0] > 0]
+        print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost(tc), cost(td)))
 
 
 if __name__ == "__main__":
