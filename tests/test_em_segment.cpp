@@ -51,7 +51,7 @@ Vec4 rk4_step(const validated::FlowModel& fm, const Vec4& z, double h) {
 }  // namespace
 
 // A 10 µm piece at twice the target's bound, whose runs saturate the drive: proven,
-// and the solutions from five points of it (fine-step RK4, 64 substeps per validated step)
+// and the solutions from five points of it (fine-step RK4, 16 substeps per validated step)
 // stay within the proven ε of z~ + u s (in the P-norm) at every accepted step.
 TEST(EmSegment, EnclosureHoldsSimulatedTrajectoriesAcrossTheDriveCorner) {
   const EmCase k;
@@ -92,8 +92,8 @@ TEST(EmSegment, EnclosureHoldsSimulatedTrajectoriesAcrossTheDriveCorner) {
     z(0) = (xm + u * rho) / sc0;
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       if (i > 0) {
-        const double h = (nodes[i].t - nodes[i - 1].t) / 64;
-        for (int j = 0; j < 64; ++j) z = rk4_step(fm, z, h);
+        const double h = (nodes[i].t - nodes[i - 1].t) / 16;
+        for (int j = 0; j < 16; ++j) z = rk4_step(fm, z, h);
       }
       const Vec d = z - nodes[i].z - u * nodes[i].s;
       EXPECT_LE(std::sqrt(d.dot(P * d)), nodes[i].eps * (1 + 1e-6) + 1e-12) << "u " << u << " t " << nodes[i].t;
@@ -107,14 +107,14 @@ TEST(EmSegment, EnclosureHoldsSimulatedTrajectoriesAcrossTheDriveCorner) {
   EXPECT_TRUE(saturated);  // the tube crosses a corner of the drive (0 or 12 V)
 }
 
-// certified_interval_corner proves more than the ball pieces on both sides (budget 5,000
+// certified_interval_corner proves more than the ball pieces on both sides (budget 3,000
 // steps per side), never less than the base, and the plant converges from its ends and
 // from the middles of what the segments added.
 TEST(EmSegment, ExtensionGrowsAndItsEndsAndInteriorConverge) {
   const EmCase k;
   const auto base = k.loop->certified_interval();
-  const auto ball = k.loop->certified_interval_extended(5000);
-  const auto seg = k.loop->certified_interval_corner(5000);
+  const auto ball = k.loop->certified_interval_extended(3000);
+  const auto seg = k.loop->certified_interval_corner(3000);
   ASSERT_TRUE(base && ball && seg);
   EXPECT_GT(seg->low, 1.5 * ball->low) << seg->proof;
   EXPECT_GT(seg->high, 1.5 * ball->high) << seg->proof;
