@@ -100,7 +100,7 @@ void lognorm_run(const em::LeadLoop& ll, const Mat4& P, double c, double x0) {
       const Mat L = Eigen::LLT<Mat>(norms[n].second).matrixL();
       const Mat Li = L.inverse();
       const Mat S = Li * (Jz.transpose() * norms[n].second + norms[n].second * Jz) * Li.transpose();
-      const double mu = 0.5 * Eigen::SelfAdjointEigenSolver<Mat>(S).eigenvalues().maxCoeff();
+      const double mu = 0.5 * symmetric_eigenvalues(S).maxCoeff();
       integ[n] += mu * h;
       mx[n] = std::max(mx[n], mu);
     }
