@@ -3,7 +3,7 @@
 // the invariant ellipsoid and the one extended by validated integration, with their costs,
 // and the ellipsoid with the saturated loop's candidates as well (certify_saturated).
 //
-//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner]
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner|probe] [LABEL]
 //
 // `steps`: the validated-step budget per side of the extension (default 400000). `cover`:
 // the ellipsoid and its extension by the models' cover proof (RoaOptions::certify_cover,
@@ -11,7 +11,10 @@
 // columns, the saturated loop's certificate extended by validated integration (both
 // certify_saturated and certify_extend on: ClosedLoop::certified_interval_saturated(steps)). `corner`:
 // those two columns and two more, the same extension with each piece carried as a segment of
-// starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only). Points:
+// starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only), as first
+// built (corner_sharp off) and branch by branch with halving (corner_sharp; env CORNER_STEP,
+// CORNER_SPLIT: corner_step, corner_split). `probe`: where the corner pieces stop
+// (bench/stiff_probe.cpp). LABEL: only the points whose label holds it. Points:
 // Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
 // 6 magnet scales; em/ce152 at every point of their shipped sweeps (sweeps/configs). The
 // configs' settings (β range, settling limit, tol); no sensitivity (it does not change ROA').
@@ -25,6 +28,10 @@
 #include "models/pm_certificate.h"
 #include "sweeps/run/point.h"
 
+// bench/stiff_probe.cpp
+namespace roasweep::pm { class PmClosedLoop; }
+void stiff_probe(const roasweep::pm::PmClosedLoop& pl);
+
 namespace rb = roasweep::bench;
 using namespace roasweep;
 
@@ -37,6 +44,8 @@ double now() {
 bool g_cover = false;
 bool g_satext = false;
 bool g_corner = false;
+bool g_probe = false;             // mode `probe` (bench/stiff_probe.cpp)
+const char* g_filter = nullptr;  // only the points whose label holds this text
 
 // The saturated certificate extended with ExtendOptions::corner (pm_levitation): the bounds
 // (0 when none) and the time.
@@ -49,10 +58,15 @@ void corner_column(const ClosedLoop& loop, long steps) {
   pm::FlCertifier::ExtendOptions eo;
   eo.max_steps = steps;
   eo.corner = true;
-  const double t0 = now();
-  const auto cx = fc.certify_extended(eo);
-  const double t = now() - t0;
-  std::printf(" [−%.3f, %.3f] | %.3f s |", cx ? cx->low * 1e3 : 0.0, cx ? cx->high * 1e3 : 0.0, t);
+  if (const char* cs = std::getenv("CORNER_STEP")) eo.corner_step = std::atof(cs);  // a study of the step
+  if (const char* cs = std::getenv("CORNER_SPLIT")) eo.corner_split = std::atoi(cs);
+  for (bool sharp : {false, true}) {  // the corner model as first built, then branch by branch
+    eo.corner_sharp = sharp;
+    const double t0 = now();
+    const auto cx = fc.certify_extended(eo);
+    const double t = now() - t0;
+    std::printf(" [−%.3f, %.3f] | %.3f s |", cx ? cx->low * 1e3 : 0.0, cx ? cx->high * 1e3 : 0.0, t);
+  }
 }
 
 void point(const std::string& label, const std::string& model, const ParamValues& v, long steps,
@@ -62,6 +76,7 @@ void point(const std::string& label, const std::string& model, const ParamValues
   st.roa.certify = true;
   st.tuning.lo = beta_lo;
   if (model != "pm_levitation") st.roa.tol = 0.01e-3;
+  if (g_filter && label.find(g_filter) == std::string::npos) return;
   Integrator integ;
   const double t0 = now();
   PointResult r;
@@ -74,6 +89,12 @@ void point(const std::string& label, const std::string& model, const ParamValues
   const double t_point = now() - t0;
   const auto sys = spec.build(v, rb::data());
   const auto loop = sys->close(r.tuning);
+  if (g_probe) {
+    std::printf("%s: tuning %.4g, ROA' [-%.3f, %.3f] mm\n", label.c_str(), r.tuning, r.roa.low.boundary * 1e3,
+                r.roa.high.boundary * 1e3);
+    if (const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get())) stiff_probe(*pl);
+    return;
+  }
   const double t1 = now();
   const auto ci = g_cover ? loop->certified_interval_cover(0) : loop->certified_interval();
   const double t_cert = now() - t1;
@@ -127,14 +148,16 @@ int main(int argc, char** argv) {
   const long steps = argc > 2 ? std::atol(argv[2]) : 400000;
   g_cover = argc > 3 && std::string(argv[3]) == "cover";
   g_corner = argc > 3 && std::string(argv[3]) == "corner";
+  if (argc > 4) g_filter = argv[4];
+  g_probe = argc > 4 && std::string(argv[3]) == "probe";
   g_satext = g_corner || (argc > 3 && std::string(argv[3]) == "satext");
   std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
               "| with the saturated candidate (mm), share L / H | its time |%s\n",
-              g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time |"
+              g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time | with the corner model, branch by branch (mm) | its time |"
                                    : " saturated and extended (mm), share L / H | its time |")
                        : "");
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n",
-              g_corner ? " --- | --- | --- | --- |" : (g_satext ? " --- | --- |" : ""));
+              g_corner ? " --- | --- | --- | --- | --- | --- |" : (g_satext ? " --- | --- |" : ""));
   const ModelSpec& pm = find_model("pm_levitation");
   if (set == "fig5") {
     for (const char* medium : {"vacuum", "blood", "soybean_oil", "olive_oil", "corn_syrup"})

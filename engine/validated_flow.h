@@ -39,6 +39,15 @@ struct FlowModel {
   std::function<bool(std::span<const Interval> box, Interval* f)> f_box;
   // Enclosure of the (Clarke) Jacobian over a box, row-major n×n; false when not admissible.
   std::function<bool(std::span<const Interval> box, Interval* J)> jac_box;
+  // Optional, for a piecewise-smooth f: k ≤ kMaxBranches interval matrices (row-major, one
+  // after the other in J) whose convex hull holds every matrix of the mean-value theorem of
+  // f on the box (row i a Clarke gradient of f_i somewhere on the box; e.g. branches that
+  // differ in one row only); returns k, 0 when not admissible. The log-norm is convex, so
+  // its bound over the hull is the largest of the matrices' bounds, and an expression affine
+  // in the matrix is bounded by the largest of its bounds at each (used by
+  // engine/validated_segment.h when SegmentOptions::branches is on).
+  static constexpr int kMaxBranches = 3;
+  std::function<int(std::span<const Interval> box, Interval* J)> jac_branches;
   // True when the box is proven free of stop events and inside the coordinates' domain
   // (empty: jac_box makes this check and returns false for such a box).
   std::function<bool(std::span<const Interval> box)> admissible;
@@ -65,6 +74,7 @@ struct FlowResult {
   double e_end = 0.0;    // error bound at the end (P-norm)
   double e_max = 0.0;    // largest error bound along the way
   const char* failed = "";  // why not proven
+  long splits = 0;       // halvings of a segment in flight (validated_segment.h)
 };
 
 // Every solution from {z : |z − z0|_P ≤ r0} reaches E_c = {zᵀPz ≤ c}; `cert` is a proven

@@ -116,6 +116,26 @@ inline std::vector<double> axis_extents(const LyapunovCertificate& nc, int n) {
   return ax;
 }
 
+// The largest proven P-log-norm bound of model.jac_branches' matrices on the box B: by the
+// log-norm's convexity a bound over their convex hull (NaN when not admissible or not
+// proven). JB: scratch, resized.
+inline double branch_lognorm(const FlowModel& model, std::span<const Interval> B, const Mat& P, const Mat& Linv,
+                             std::vector<Interval>& JB) {
+  const int n = static_cast<int>(B.size());
+  JB.resize(static_cast<std::size_t>(FlowModel::kMaxBranches * n * n));
+  const int k = model.jac_branches(B, JB.data());
+  if (k <= 0) return NAN;
+  double mu = -INFINITY;
+  for (int b = 0; b < k; ++b) {
+    IMat J(n, n);
+    for (int i = 0; i < n * n; ++i) J.a[i] = JB[b * n * n + i];
+    const double mb = lognorm_bound(J, P, Linv);
+    if (std::isnan(mb)) return NAN;
+    mu = std::max(mu, mb);
+  }
+  return mu;
+}
+
 // The a-priori bound Ē of the error over a step of length h, from the bound e at its start
 // and the defect bound d: the tube (the step's hull H widened by Ē along the extents ax) is
 // checked admissible and its interval Jacobian's P-log-norm bounded, and Ē is confirmed
@@ -125,7 +145,7 @@ inline std::vector<double> axis_extents(const LyapunovCertificate& nc, int n) {
 inline const char* confirm_tube(const FlowModel& model, std::span<const Interval> H,
                                 std::span<const double> ax, const Mat& P, const Mat& Linv, double e,
                                 double h, double d, double jump, std::vector<Interval>& B,
-                                std::vector<Interval>& JB, double& e_next) {
+                                std::vector<Interval>& JB, double& e_next, bool branches = false) {
   const int n = static_cast<int>(H.size());
   const Interval Hh(h);
   double ebar = e * 1.01 + 2.0 * d * h + 1e-300;
@@ -135,7 +155,11 @@ inline const char* confirm_tube(const FlowModel& model, std::span<const Interval
       return "tube left the admissible set";
     IMat J(n, n);
     for (int i = 0; i < n * n; ++i) J.a[i] = JB[i];
-    const double mu = lognorm_bound(J, P, Linv);
+    double mu = lognorm_bound(J, P, Linv);
+    if (branches) {  // the smaller of two proven bounds (NaN: that one not proven)
+      const double mb = branch_lognorm(model, B, P, Linv, JB);
+      if (std::isnan(mu) || mb < mu) mu = mb;
+    }
     if (!std::isfinite(mu)) return "log-norm bound failed";
     const double muh = (Interval(mu) * Hh).hi;
     if (muh > 1.0) return "step too large for the log-norm";

@@ -12,13 +12,24 @@ namespace {
 
 using detail::PNorm;
 
+// A half of a segment waiting to be carried: its start time, step, node, sensitivity,
+// error bound and depth of halving.
+struct Part {
+  double t = 0.0, h = 0.0;
+  std::vector<double> z, s;
+  double e = 0.0;
+  int depth = 0;
+  double u_lo = -1.0, u_hi = 1.0;  // the part's range of the start's u
+};
+
 // The segment's tube in progress: reference node z, sensitivity s and the proven bound e of
 // |E|_N, advanced one validated step at a time (the method: engine/validated_segment.h).
 class SegmentTube {
  public:
   SegmentTube(const FlowModel& model, const LyapunovCertificate& nc, const PNorm& pn, const PNorm& pt,
-              double kappa, double c, const Vec& z0, const Vec& s0, double eps0)
+              double kappa, double c, const Vec& z0, const Vec& s0, double eps0, bool branches)
       : model_(model), pn_(pn), pt_(pt), P_(nc.P), n_(model.n), kappa_(kappa),
+        branches_(branches && model.jac_branches),
         sqrt_c_(sqrt(Interval(c)).lo), ax_(detail::axis_extents(nc, model.n)),
         z_(z0.data(), z0.data() + model.n), s_(s0.data(), s0.data() + model.n), e_(eps0) {
     Linv_ = Mat(Eigen::LLT<Mat>(P_).matrixL()).inverse();
@@ -45,13 +56,50 @@ class SegmentTube {
   const char* step(double h) {
     double d = 0.0, jump = 0.0;
     if (const char* why = reference_arc(h, d, jump)) return why;
-    return detail::confirm_tube(model_, Hs_, ax_, P_, Linv_, e_, h, d, jump, B_, JB_, e_next_);
+    return detail::confirm_tube(model_, Hs_, ax_, P_, Linv_, e_, h, d, jump, B_, JB_, e_next_, branches_);
   }
 
   void accept() {
     z_ = zn_;
     s_ = sn_;
     e_ = e_next_;
+  }
+
+  // The last step's increase of the error bound, and |s|_N.
+  double growth() const { return e_next_ - e_; }
+  double s_norm() {
+    for (int i = 0; i < n_; ++i) Z_[i] = Interval(s_[i]);
+    return pn_.upper(Z_);
+  }
+
+  // The set {z + u s + E} is the union of its halves {z ± s′ + u′ s′ + E′}, s′ = s/2 and
+  // z ± s′ rounded: |E′|_N ≤ e + |z ± s/2 − fl(z ± s′)|_N + 2 |s/2 − s′|_N (the rounding,
+  // in intervals). The tube continues with the lower half; the upper one is returned.
+  Part split(double t, double h, int depth) {
+    Part up{t, h, std::vector<double>(n_), std::vector<double>(n_), 0.0, depth};
+    std::vector<double> lo(n_);
+    double r[2] = {0.0, 0.0};
+    for (int sign : {-1, 1}) {
+      std::vector<double>& zc = sign < 0 ? lo : up.z;
+      for (int i = 0; i < n_; ++i) {
+        up.s[i] = 0.5 * s_[i];
+        zc[i] = z_[i] + sign * up.s[i];
+        Z_[i] = Interval(z_[i]) + Interval(sign) * Interval(up.s[i]) - Interval(zc[i]);
+        Q_[i] = Interval(0.5) * Interval(s_[i]) - Interval(up.s[i]);
+      }
+      r[sign > 0] = (Interval(pn_.upper(Z_)) + Interval(2.0) * Interval(pn_.upper(Q_))).hi;
+    }
+    up.e = (Interval(e_) + Interval(r[1])).hi;
+    z_ = lo;
+    s_ = up.s;
+    e_ = (Interval(e_) + Interval(r[0])).hi;
+    return up;
+  }
+
+  void set(const Part& p) {
+    z_ = p.z;
+    s_ = p.s;
+    e_ = p.e;
   }
 
  private:
@@ -108,27 +156,50 @@ class SegmentTube {
     if ((model_.admissible && !model_.admissible(Hs_)) || !model_.jac_box(Hs_, JH_.data()) ||
         !model_.f_box(Z_, F_.data()))
       return "segment left the admissible set";
+    defects(JH_.data(), T, T2);
+    d = (Interval(pn_.upper(D_)) + Interval(pn_.upper(Ds_))).hi;
+    if (branches_) d = std::min(d, branch_defect(T, T2));
+    for (int i = 0; i < n_; ++i) Q_[i] = Z_[i] + Hh * Interval(f_[i]) + H2 * Interval(g_[i]) - Interval(zn_[i]);
+    jump = pn_.upper(Q_);
+    for (int i = 0; i < n_; ++i)
+      Q_[i] = Interval(s_[i]) + Hh * Interval(p_[i]) + H2 * Interval(q_[i]) - Interval(sn_[i]);
+    jump = (Interval(jump) + Interval(pn_.upper(Q_))).hi;
+    return nullptr;
+  }
+
+  // The defects' enclosures over the step for one Jacobian enclosure J (n·n) of the hull:
+  // δ_z(τ) ∈ (f − F(z)) + τ(g − J f) − ½τ² J g and δ_s(τ) ∈ (J s − p) + τ(J p − q) + ½τ² J q
+  // in D_ and Ds_.
+  void defects(const Interval* J, const Interval& T, const Interval& T2) {
     for (int i = 0; i < n_; ++i) {
       Interval jf(0.0), jg(0.0), js(0.0), jp(0.0), jq(0.0);
       for (int j = 0; j < n_; ++j) {
-        const Interval& a = JH_[i * n_ + j];
+        const Interval& a = J[i * n_ + j];
         jf += a * Interval(f_[j]);
         jg += a * Interval(g_[j]);
         js += a * Interval(s_[j]);
         jp += a * Interval(p_[j]);
         jq += a * Interval(q_[j]);
       }
-      // δ_z(τ) ∈ (f − F(z)) + τ(g − J f) − ½τ² J g;  δ_s(τ) ∈ (J s − p) + τ(J p − q) + ½τ² J q
       D_[i] = (Interval(f_[i]) - F_[i]) + T * (Interval(g_[i]) - jf) - T2 * jg;
       Ds_[i] = (js - Interval(p_[i])) + T * (jp - Interval(q_[i])) + T2 * jq;
-      Q_[i] = Z_[i] + Hh * Interval(f_[i]) + H2 * Interval(g_[i]) - Interval(zn_[i]);
     }
-    d = (Interval(pn_.upper(D_)) + Interval(pn_.upper(Ds_))).hi;
-    jump = pn_.upper(Q_);
-    for (int i = 0; i < n_; ++i)
-      Q_[i] = Interval(s_[i]) + Hh * Interval(p_[i]) + H2 * Interval(q_[i]) - Interval(sn_[i]);
-    jump = (Interval(jump) + Interval(pn_.upper(Q_))).hi;
-    return nullptr;
+  }
+
+  // Both defects are affine in the mean-value matrix, which lies in the convex hull of the
+  // branches' matrices: sup |δ_z|_N + sup |δ_s|_N ≤ the largest of each over the branches
+  // (infinity when a branch is not admissible).
+  double branch_defect(const Interval& T, const Interval& T2) {
+    JK_.resize(static_cast<std::size_t>(FlowModel::kMaxBranches * n_ * n_));
+    const int k = model_.jac_branches(Hs_, JK_.data());
+    if (k <= 0) return INFINITY;
+    double dz = 0.0, ds = 0.0;
+    for (int b = 0; b < k; ++b) {
+      defects(JK_.data() + b * n_ * n_, T, T2);
+      dz = std::max(dz, pn_.upper(D_));
+      ds = std::max(ds, pn_.upper(Ds_));
+    }
+    return (Interval(dz) + Interval(ds)).hi;
   }
 
   const FlowModel& model_;
@@ -137,11 +208,12 @@ class SegmentTube {
   const Mat& P_;
   const int n_;
   const double kappa_;
+  const bool branches_;
   const double sqrt_c_;
   const std::vector<double> ax_;
   Mat Linv_;
   std::vector<double> z_, s_, zn_, sn_, f_, p_, g_, q_, tp_, tm_, fp_, fm_;
-  std::vector<Interval> Z_, Hs_, B_, F_, D_, Ds_, Q_, JH_, JB_;
+  std::vector<Interval> Z_, Hs_, B_, F_, D_, Ds_, Q_, JH_, JB_, JK_;
   double e_;
   double e_next_ = 0.0;
 };
@@ -163,38 +235,71 @@ FlowResult prove_segment_enters(const FlowModel& model, const LyapunovCertificat
     res.failed = "norm conversion not proven";
     return res;
   }
-  SegmentTube tube(model, nc, pn, pt, kappa, c, z0, s0, eps0);
+  SegmentTube tube(model, nc, pn, pt, kappa, c, z0, s0, eps0, sopt.branches);
+  std::vector<Part> todo;  // the halves still to carry
   double h = opt.h, t = 0.0;
+  int depth = 0;
+  double u_lo = -1.0, u_hi = 1.0;
   const double h_min = opt.h / 4;
   long k = 0;
+  if (sopt.observe_part) sopt.observe_part(u_lo, u_hi);
   if (sopt.observe) sopt.observe(0.0, tube.z(), tube.s(), tube.e());
   bool in = tube.inside();
-  while (!in && k < opt.max_steps && t < opt.t_max) {
-    const char* why = tube.step(h);
-    ++k;
-    if (why) {
-      if (h * 0.5 < h_min) {
-        res.failed = why;
+  for (;;) {
+    while (!in && k < opt.max_steps && t < opt.t_max) {
+      const char* why = tube.step(h);
+      ++k;
+      const bool grows = !why && depth < sopt.max_split && tube.growth() > sopt.split_growth * tube.s_norm() &&
+                         tube.e() < 0.5 * tube.s_norm();  // halving the segment pays
+      if (grows || (why && h * 0.5 < h_min && depth < sopt.max_split)) {
+        todo.push_back(tube.split(t, h, ++depth));  // carry one half now, the other later
+        todo.back().u_lo = 0.5 * (u_lo + u_hi);
+        todo.back().u_hi = u_hi;
+        u_hi = todo.back().u_lo;
+        ++res.splits;
+        if (sopt.observe_part) sopt.observe_part(u_lo, u_hi);
+        if (sopt.observe) sopt.observe(t, tube.z(), tube.s(), tube.e());
+        in = tube.inside();
+        continue;
+      }
+      if (why) {
+        if (h * 0.5 < h_min) {
+          res.failed = why;
+          break;
+        }
+        h *= 0.5;
+        continue;
+      }
+      tube.accept();
+      t += h;
+      h = std::min(opt.h, 1.25 * h);
+      res.e_max = std::max(res.e_max, tube.e());
+      if (sopt.observe) sopt.observe(t, tube.z(), tube.s(), tube.e());
+      if (!std::isfinite(tube.e())) {
+        res.failed = "error bound not finite";
         break;
       }
-      h *= 0.5;
-      continue;
+      in = k % opt.check_every == 0 && tube.inside();
     }
-    tube.accept();
-    t += h;
-    h = std::min(opt.h, 1.25 * h);
-    res.e_max = std::max(res.e_max, tube.e());
+    if (!in) break;
+    res.t_enter = std::max(res.t_enter, t);
+    if (todo.empty()) break;
+    const Part part = todo.back();
+    todo.pop_back();
+    tube.set(part);
+    t = part.t;
+    h = part.h;
+    depth = part.depth;
+    u_lo = part.u_lo;
+    u_hi = part.u_hi;
+    if (sopt.observe_part) sopt.observe_part(u_lo, u_hi);
     if (sopt.observe) sopt.observe(t, tube.z(), tube.s(), tube.e());
-    if (!std::isfinite(tube.e())) {
-      res.failed = "error bound not finite";
-      break;
-    }
-    in = k % opt.check_every == 0 && tube.inside();
+    in = tube.inside();
   }
   res.steps = k;
   res.e_end = tube.e();
   res.proven = in;
-  res.t_enter = in ? t : 0.0;
+  if (!in) res.t_enter = 0.0;
   if (!in && !*res.failed) res.failed = "horizon reached";
   return res;
 }

@@ -30,6 +30,20 @@ struct SegmentOptions {
   // Called at the start and after every accepted step with the time, the reference node, the
   // sensitivity and the proven bound of |E|_N (for tests).
   std::function<void(double t, const Vec& z, const Vec& s, double eps)> observe;
+  // Called at the start and whenever another part of a halved segment is carried (before
+  // its first observe) with the part's range of u (for tests).
+  std::function<void(double u_lo, double u_hi)> observe_part;
+  // With a model's jac_branches: the log-norm and the defects bounded branch by branch (the
+  // largest bound of the branches' matrices, by convexity), each kept only where it is
+  // below the bound from the interval hull (jac_box), which is computed as well.
+  bool branches = false;
+  // Up to this many halvings of the segment in flight (0: none): where a step fails at the
+  // smallest step, or would add more than split_growth |s|_N to the error bound, the set
+  // {z̃ + u s + E} is carried on as its two halves (u ≤ 0, u ≥ 0), each a segment of half the
+  // sensitivity with the rounding of the new centres in its bound; proven when every part
+  // has entered (depth first; the steps of all parts count against flow.max_steps).
+  int max_split = 0;
+  double split_growth = 0.01;
 };
 
 // Every solution from {z0 + u s0 + E : |u| ≤ 1, |E|_N ≤ eps0} reaches E_c = {zᵀPz ≤ c}, with

@@ -204,7 +204,7 @@ Vec FlCertifier::ell() const {
   return l;
 }
 
-double FlCertifier::xi_point(const Vec4& z) const {
+double FlCertifier::xi_point(const Vec4& z, double tol_abs) const {
   auto dot = [&](const std::array<Interval, 4>& c) {
     return c[0].mid() * z(0) + c[1].mid() * z(1) + c[2].mid() * z(2) + c[3].mid() * z(3);
   };
@@ -213,7 +213,7 @@ double FlCertifier::xi_point(const Vec4& z) const {
   if (std::isnan(q)) return NAN;
   double a[4];
   plant_.a_derivs(q, a);
-  if (!(a[1] > 0) || std::abs(a[0] - E) > 1e-9 * (std::abs(E) + 1e-6)) return NAN;
+  if (!(a[1] > 0) || std::abs(a[0] - E) > 1e-9 * (std::abs(E) + 1e-6) + tol_abs) return NAN;
   const double a1 = plant_.a1, inv = 1.0 / a[1];
   return lin + (a1 * inv - 1.0) * mf + a[2] * a1 * a1 * inv * inv * inv * D * D;
 }

@@ -90,7 +90,8 @@ class FlCertifier {
 
   // ξ at one point ζ in floating point (NaN outside the domain): for refutations and
   // tests only, never for a proof.
-  double xi_point(const Vec4& zeta) const;
+  // `tol_abs`: an absolute tolerance of a(q) = E for q = a⁻¹(E), besides the relative one.
+  double xi_point(const Vec4& zeta, double tol_abs = 0.0) const;
 
   // Proof that (a)–(d) hold on E_c for the Lyapunov matrix of `cert`, by a cover of E_c
   // with slabs E ∈ [a, b] (validated::BallSlabs): on a slab q, r − 1 and h r² are
@@ -160,7 +161,9 @@ class FlCertifier {
   // flow_model with the Jacobian of the branches of sat that ξ's range on a box allows
   // (branch_jacobian, their hull where the range holds a corner): the Clarke Jacobian of the
   // loop, much narrower than flow_model's on saturated arcs (models/pm_certificate_corner.cpp).
-  validated::FlowModel corner_flow_model() const;
+  // sharp: also jac_branches (each branch's Jacobian) and a reference that stays finite
+  // near E = 0 (SegmentOptions::branches, ExtendOptions::corner_sharp).
+  validated::FlowModel corner_flow_model(bool sharp = false) const;
   struct ExtendOptions {
     long max_steps = 400000;    // validated steps per side (a deterministic budget)
     double t_max_s = 10.0;      // longest proven recovery (s)
@@ -170,6 +173,10 @@ class FlCertifier {
     // corner_step / (the loop's fastest rate) instead of 0.25 / rate.
     bool corner = false;
     double corner_step = 0.01;
+    // With corner: the log-norm and the defects bounded branch by branch of sat where a
+    // segment's hull holds the corner (SegmentOptions::branches; corner_flow_model(true)).
+    bool corner_sharp = true;
+    int corner_split = 4;  // with corner_sharp: SegmentOptions::max_split
   };
   struct Extension {
     double bound = 0.0;  // |x0| proven on the side (≥ the ellipsoid's bound)
@@ -234,6 +241,7 @@ class FlCertifier {
   // candidate_matrix, given design 1's matrix (design 2's first step).
   Mat candidate_matrix(int design, const Mat* design1, double margin = 1e-3) const;
   std::optional<double> q_end(double e, double q0, int side) const;
+  void corner_sharp(validated::FlowModel& fm) const;  // corner_flow_model(true)'s additions
   struct Forms {  // values of the linear forms over a box
     Interval z[4], E, D, lin, mf;
   };

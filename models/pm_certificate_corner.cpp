@@ -12,8 +12,9 @@
 
 namespace roasweep::pm {
 
-validated::FlowModel FlCertifier::corner_flow_model() const {
+validated::FlowModel FlCertifier::corner_flow_model(bool sharp) const {
   validated::FlowModel fm = flow_model();
+  if (sharp) corner_sharp(fm);
   // On a box f is the branch of sat that ξ's range selects (0: |ξ| ≤ αS, ±1: ±ξ ≥ αS, for
   // every level in [S.lo, S.hi]); where the range holds a corner, every (Clarke) gradient of
   // f's last row is a convex combination of the active branches' gradients, so the interval
@@ -35,6 +36,35 @@ validated::FlowModel FlCertifier::corner_flow_model() const {
     return !first;
   };
   return fm;
+}
+
+void FlCertifier::corner_sharp(validated::FlowModel& fm) const {
+  // The reference: ξ with q = a⁻¹(E) accepted to |a(q) − E| ≤ 1e-12 m/s² besides the relative
+  // tolerance (a = g − F_m/m is a difference of terms of size g: near E = 0 its rounding
+  // alone exceeds the relative tolerance, which made the reference NaN there). A guess only.
+  const Mat Mm = M_.mid();
+  const double S = sat_limit_.mid(), a1 = plant_.a1;
+  fm.f_point = [this, Mm, S, a1](const double* z, double* f) {
+    const Vec4 zeta(z[0], z[1], z[2], z[3]);
+    const double xi = xi_point(zeta, 1e-12);
+    double a[4];
+    plant_.a_derivs(q_point(a1 * (z[0] - z[2])), a);
+    const double dz = xi - std::clamp(xi, -S, S);
+    const Vec4 lin = Mm * zeta;
+    for (int i = 0; i < 4; ++i) f[i] = lin(i);
+    f[3] -= dz * a[1] / a1;
+  };
+  // The branches' Jacobians one by one: they differ in the last row only, so every matrix
+  // of the mean-value theorem (row 4 a Clarke gradient) is a convex combination of them.
+  fm.jac_branches = [this](std::span<const Interval> z, Interval* J) {
+    const Interval x = xi(Box{z[0], z[1], z[2], z[3]});
+    const Interval S = sat_limit_;
+    const bool on[3] = {x.lo <= -S.lo, x.lo <= S.hi && x.hi >= -S.hi, x.hi >= S.lo};  // −1, 0, +1
+    int k = 0;
+    for (int br = -1; br <= 1; ++br)
+      if (on[br + 1] && !branch_jacobian(z, br, J + 16 * k++)) return 0;
+    return k;
+  };
 }
 
 validated::FlowResult FlCertifier::prove_piece_corner(const Proof& proof, const Interval& X,
@@ -59,7 +89,8 @@ validated::FlowResult FlCertifier::prove_piece_corner(const Proof& proof, const 
   const std::array<Interval, 4> e0 = {Interval(0.0), Interval(0.0), e3, Interval(0.0)};
   const validated::FlowOptions& fo = so.flow;
   const double eps0 = validated::p_norm_upper(fo.norm ? fo.norm->P : proof.cert.P, e0);
-  return validated::prove_segment_enters(corner_flow_model(), proof.cert, proof.level, Vec(z0), s0, eps0, so);
+  return validated::prove_segment_enters(corner_flow_model(so.branches), proof.cert, proof.level, Vec(z0), s0, eps0,
+                                         so);
 }
 
 std::optional<CertifiedInterval> PmClosedLoop::certified_interval_corner(long max_steps) const {

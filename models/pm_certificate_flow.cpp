@@ -170,7 +170,7 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
       fo.norm = norm == 0 ? &*wc : nullptr;
       fo.max_steps = std::min<long>(static_cast<long>(opt.t_max_s / fo.h) + 1, opt.max_steps - used);
       const double r0 = validated::p_norm_upper(norm == 0 ? wc->P : proof.cert.P, diff);
-      fr = opt.corner ? prove_piece_corner(proof, X, validated::SegmentOptions{fo, {}})
+      fr = opt.corner ? prove_piece_corner(proof, X, validated::SegmentOptions{fo, {}, {}, opt.corner_sharp, opt.corner_sharp ? opt.corner_split : 0})
                       : validated::prove_flow_enters(fm, proof.cert, proof.level, zc, r0, fo);
       used += std::max<long>(fr.steps, 1);
     }
@@ -197,11 +197,16 @@ std::optional<CertifiedInterval> FlCertifier::certify_extended(const ExtendOptio
   std::ostringstream os;
   os.precision(4);
   os << "; extended by validated integration of the saturated FL loop zeta' = M zeta + e4 (sat(xi) - xi)/r "
-     << (opt.corner ? "(each piece of the line carried as a segment z~ + u s + E across the saturation corner, "
-                      "the kink by the hull of the branch Jacobians; RK4 reference and secant sensitivity, defect and "
-                      "P-log-norm bounds in outward-rounded interval arithmetic, no stop event on the tube)"
-                    : "(RK4 reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, "
-                      "no stop event on the tube)")
+     << (!opt.corner ? "(RK4 reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, "
+                       "no stop event on the tube)"
+         : opt.corner_sharp
+             ? "(each piece of the line carried as a segment z~ + u s + E across the saturation corner, the kink by "
+               "the branch Jacobians of sat, the log-norm and the defects bounded branch by branch (their convex "
+               "hull), the segment halved in flight where its bound grows; RK4 reference and secant sensitivity, "
+               "defect and log-norm bounds in outward-rounded interval arithmetic, no stop event on the tube)"
+             : "(each piece of the line carried as a segment z~ + u s + E across the saturation corner, "
+               "the kink by the hull of the branch Jacobians; RK4 reference and secant sensitivity, defect and "
+               "P-log-norm bounds in outward-rounded interval arithmetic, no stop event on the tube)")
      << " until inside E_c: low "
      << ci.low * 1e3 << " -> " << lo.bound * 1e3 << " mm (" << lo.pieces << " pieces), high "
      << ci.high * 1e3 << " -> " << hi.bound * 1e3 << " mm (" << hi.pieces << " pieces), entry within "

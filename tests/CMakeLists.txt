@@ -30,6 +30,7 @@ set(roasweep_test_sources
   test_certified_saturated.cpp
   test_branch_jacobian.cpp
   test_corner_flow.cpp
+  test_corner_split.cpp
   test_cli_roa.cpp
   test_config.cpp
   test_design_models.cpp

@@ -110,6 +110,7 @@ TEST(CornerFlow, ExtensionGrowsAndItsEndsAndInteriorConverge) {
   const auto ball = c.fc.extend(*c.res.high, 1, c.res.high->high, eo);
   eo.corner = true;
   eo.corner_step = 0.05;
+  eo.corner_sharp = false;  // the model as first built (branch by branch: tests/test_corner_split.cpp)
   const auto lo = c.fc.extend(*c.res.low, -1, c.res.low->low, eo);
   const auto hi = c.fc.extend(*c.res.high, 1, c.res.high->high, eo);
   EXPECT_GT(lo.bound, 1.08 * c.res.low->low);  // measured 1.12
@@ -163,22 +164,23 @@ TEST(CornerFlow, RefusesAWidePieceAWrongLevelAndANonStabilisingGain) {
 
 // `[roa] certify_corner` (RoaOptions::certify_corner with certify_extend): the certified
 // interval find_roa reports is the loop's certified_interval_corner, larger than the
-// saturated certificate's extension by ball pieces on vacuum's high side (measured: 0.780
-// against 0.678 mm, β = 3.16e-6, S = 81.62 mm/s); the plant converges from its ends
-// (the Integrator, 10 s horizon).
+// saturated certificate's extension by ball pieces on vacuum's both sides (measured at 4,000
+// steps per side, branch by branch with halving: 0.894 / 1.017 against 0.616 / 0.678 mm,
+// β = 3.16e-6, S = 81.62 mm/s); the plant converges from its ends (the Integrator, 10 s
+// horizon).
 TEST(CornerFlow, CertifyCornerOptionReportsTheSegmentExtension) {
   const auto loop = roasweep::testing::pm_loop("vacuum", 3.16e-6);
   RoaOptions ro;
   ro.certify_corner = true;
-  ro.certify_extend_steps = 20000;
+  ro.certify_extend_steps = 4000;
   const auto ci = certified_interval(*loop, ro);
-  const auto direct = loop->certified_interval_corner(20000);
-  const auto sat = loop->certified_interval_saturated(20000);
+  const auto direct = loop->certified_interval_corner(4000);
+  const auto sat = loop->certified_interval_saturated(4000);
   ASSERT_TRUE(ci && direct && sat);
   EXPECT_EQ(ci->low, direct->low);
   EXPECT_EQ(ci->high, direct->high);
-  EXPECT_GE(ci->low, sat->low);
-  EXPECT_GT(ci->high, 1.1 * sat->high);  // measured 1.15
+  EXPECT_GT(ci->low, 1.2 * sat->low);    // measured 1.45
+  EXPECT_GT(ci->high, 1.2 * sat->high);  // measured 1.50
   // The evidence names the method that proved the extension, and the ball method's does not.
   EXPECT_NE(ci->proof.find("carried as a segment"), std::string::npos) << ci->proof;
   EXPECT_EQ(sat->proof.find("carried as a segment"), std::string::npos) << sat->proof;
