@@ -9,7 +9,8 @@ saturated loop's candidates ([roa] certify_saturated) and that option's cost; wi
 also the saturated loop's certificate extended by validated integration (certify_saturated
 with certify_extend), beside the better of the two alone per side, and its cost; with
 --corner also that certificate extended with the affine set model ([roa] certify_corner)
-beside it, and its cost.
+beside it, as first built and branch by branch with halving (the option's method), and their
+costs.
 
   scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext|--corner] [TABLE ...]
 
@@ -54,7 +55,7 @@ def parse(lines):
         label = cells[0]
         roa = INTERVAL.search(cells[2]) if len(cells) > 4 else None
         if roa is None:
-            rows.append((label, None, None, None, None, None, None))
+            rows.append((label, None, None, None, None, None, None, None))
             continue
         xl, xh = float(roa.group(1)), float(roa.group(2))
 
@@ -78,7 +79,9 @@ def parse(lines):
         satext = shares(cells[10]) + (seconds(cells[11]),) if len(cells) >= 12 else None
         # the same with the affine set model (bench mode corner)
         corner = shares(cells[12]) + (seconds(cells[13]),) if len(cells) >= 14 else None
-        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext, corner))
+        # the corner model branch by branch, with halving (the bench's last two columns)
+        sharp = shares(cells[14]) + (seconds(cells[15]),) if len(cells) >= 16 else None
+        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext, corner, sharp))
     return rows
 
 
@@ -185,6 +188,29 @@ def corner_table(groups):
         t = [r[6][2] / r[3][0] for r in ok if r[3][0] > 0]
         cost = "%.2f / %.2f" % (statistics.median(t), max(t)) if t else "n/a"
         print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost))
+    sharp_table(groups)
+
+
+def sharp_table(groups):
+    """The corner model as first built beside the same branch by branch with halving (the
+    default of certify_corner), per side; the times of both per point time."""
+    if not any(r[7] is not None for rows in groups.values() for r in rows):
+        return
+    print()
+    print("| system | points | corner model as first built L (min / median / max) | H "
+          "| branch by branch, halved L | H | first built time / point time (median / max) "
+          "| branch by branch time / point time (median / max) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, rows in groups.items():
+        ok = [r for r in rows if r[6] is not None and r[7] is not None]
+        if not ok:
+            continue
+        cols = [[r[6][0] for r in ok], [r[6][1] for r in ok], [r[7][0] for r in ok], [r[7][1] for r in ok]]
+        costs = []
+        for k in (6, 7):
+            t = [r[k][2] / r[3][0] for r in ok if r[3][0] > 0]
+            costs.append("%.1f / %.1f" % (statistics.median(t), max(t)) if t else "n/a")
+        print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), " | ".join(costs)))
 
 
 if __name__ == "__main__":
