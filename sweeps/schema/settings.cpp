@@ -216,9 +216,10 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
   rows.push_back(bool_row("roa", "certify_corner", "roa.certify_corner", &RoaOptions::certify_corner, in_roa,
                           "with certify and certify_extend: certify_saturated's certificate, its extension "
                           "carrying each piece of the line across the saturation corner as a segment of "
-                          "starts (pm_levitation: the affine set model, docs/certificates.md; larger on the "
-                          "light media; at certify_extend = 400000: 0.01-6 s per point there, up to 50 s in corn "
-                          "syrup); other models: as certify_saturated"));
+                          "starts (pm_levitation: the affine set model, bounded branch by branch of the "
+                          "saturation and halved in flight, docs/certificates.md; larger on the light media; at "
+                          "certify_extend = 400000: 3-160 s per point on a loaded machine); other models: as "
+                          "certify_saturated"));
   rows.push_back(bool_row("roa", "certify_cover", "roa.certify_cover", &RoaOptions::certify_cover, in_roa,
                           "with certify: the model's slower proof where it has one (em1d, em2d: a Lyapunov "
                           "matrix designed by sampling and V' < 0 proven by a cover of directions instead of "
