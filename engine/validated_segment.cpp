@@ -237,44 +237,48 @@ FlowResult prove_segment_enters(const FlowModel& model, const LyapunovCertificat
   }
   SegmentTube tube(model, nc, pn, pt, kappa, c, z0, s0, eps0, sopt.branches);
   std::vector<Part> todo;  // the halves still to carry
-  double h = opt.h, t = 0.0;
-  int depth = 0;
-  double u_lo = -1.0, u_hi = 1.0;
+  Part cur{0.0, opt.h};    // the part carried: its time, step, depth and range of u
   const double h_min = opt.h / 4;
   long k = 0;
-  if (sopt.observe_part) sopt.observe_part(u_lo, u_hi);
-  if (sopt.observe) sopt.observe(0.0, tube.z(), tube.s(), tube.e());
-  bool in = tube.inside();
-  for (;;) {
-    while (!in && k < opt.max_steps && t < opt.t_max) {
-      const char* why = tube.step(h);
+  bool in = false;
+  for (bool first = true; first || !todo.empty(); first = false) {
+    if (!first) {
+      cur = todo.back();
+      todo.pop_back();
+      tube.set(cur);
+    }
+    if (sopt.observe_part) sopt.observe_part(cur.u_lo, cur.u_hi);
+    if (sopt.observe) sopt.observe(cur.t, tube.z(), tube.s(), tube.e());
+    in = tube.inside();
+    while (!in && k < opt.max_steps && cur.t < opt.t_max) {
+      const char* why = tube.step(cur.h);
       ++k;
-      const bool grows = !why && depth < sopt.max_split && tube.growth() > sopt.split_growth * tube.s_norm() &&
+      const bool grows = !why && cur.depth < sopt.max_split && tube.growth() > sopt.split_growth * tube.s_norm() &&
                          tube.e() < 0.5 * tube.s_norm();  // halving the segment pays
-      if (grows || (why && h * 0.5 < h_min && depth < sopt.max_split)) {
-        todo.push_back(tube.split(t, h, ++depth));  // carry one half now, the other later
-        todo.back().u_lo = 0.5 * (u_lo + u_hi);
-        todo.back().u_hi = u_hi;
-        u_hi = todo.back().u_lo;
+      if (grows || (why && cur.h * 0.5 < h_min && cur.depth < sopt.max_split)) {
+        todo.push_back(tube.split(cur.t, cur.h, ++cur.depth));  // carry one half now, the other later
+        todo.back().u_lo = 0.5 * (cur.u_lo + cur.u_hi);
+        todo.back().u_hi = cur.u_hi;
+        cur.u_hi = todo.back().u_lo;
         ++res.splits;
-        if (sopt.observe_part) sopt.observe_part(u_lo, u_hi);
-        if (sopt.observe) sopt.observe(t, tube.z(), tube.s(), tube.e());
+        if (sopt.observe_part) sopt.observe_part(cur.u_lo, cur.u_hi);
+        if (sopt.observe) sopt.observe(cur.t, tube.z(), tube.s(), tube.e());
         in = tube.inside();
         continue;
       }
       if (why) {
-        if (h * 0.5 < h_min) {
+        if (cur.h * 0.5 < h_min) {
           res.failed = why;
           break;
         }
-        h *= 0.5;
+        cur.h *= 0.5;
         continue;
       }
       tube.accept();
-      t += h;
-      h = std::min(opt.h, 1.25 * h);
+      cur.t += cur.h;
+      cur.h = std::min(opt.h, 1.25 * cur.h);
       res.e_max = std::max(res.e_max, tube.e());
-      if (sopt.observe) sopt.observe(t, tube.z(), tube.s(), tube.e());
+      if (sopt.observe) sopt.observe(cur.t, tube.z(), tube.s(), tube.e());
       if (!std::isfinite(tube.e())) {
         res.failed = "error bound not finite";
         break;
@@ -282,19 +286,7 @@ FlowResult prove_segment_enters(const FlowModel& model, const LyapunovCertificat
       in = k % opt.check_every == 0 && tube.inside();
     }
     if (!in) break;
-    res.t_enter = std::max(res.t_enter, t);
-    if (todo.empty()) break;
-    const Part part = todo.back();
-    todo.pop_back();
-    tube.set(part);
-    t = part.t;
-    h = part.h;
-    depth = part.depth;
-    u_lo = part.u_lo;
-    u_hi = part.u_hi;
-    if (sopt.observe_part) sopt.observe_part(u_lo, u_hi);
-    if (sopt.observe) sopt.observe(t, tube.z(), tube.s(), tube.e());
-    in = tube.inside();
+    res.t_enter = std::max(res.t_enter, cur.t);
   }
   res.steps = k;
   res.e_end = tube.e();
