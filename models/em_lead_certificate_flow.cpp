@@ -160,7 +160,7 @@ validated::FlowModel LeadLoop::flow_model(bool vertices) const {
   fm.f_box = [box](std::span<const Interval> z, Interval* f) { return box->f(z, f); };
   fm.jac_box = [box](std::span<const Interval> z, Interval* J) { return box->jacobian(z, J); };
   if (vertices)
-    fm.jac_vertices = [box](std::span<const Interval> z, Interval* J) { return box->jacobian_vertices(z, J); };
+    fm.jac_branches = [box](std::span<const Interval> z, Interval* J) { return box->jacobian_vertices(z, J); };
   return fm;
 }
 
@@ -194,7 +194,10 @@ validated::FlowResult LeadLoop::prove_piece(const validated::FlowModel& fm, cons
   const std::array<Interval, 4> e0 = {zc + Interval(-1.0, 1.0) * (Interval(rho) / is0 - Interval(s0(0))),
                                       Interval(0.0), Interval(0.0), Interval(0.0)};
   const double eps0 = validated::p_norm_upper(fo.norm ? fo.norm->P : cert.P, e0);
-  return validated::prove_segment_enters(fm, cert, c, z0, s0, eps0, validated::SegmentOptions{fo, {}});
+  validated::SegmentOptions so;
+  so.flow = fo;
+  so.branches = static_cast<bool>(fm.jac_branches);  // the drive's two branches (flow_model(true))
+  return validated::prove_segment_enters(fm, cert, c, z0, s0, eps0, so);
 }
 
 std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base, const Mat4& cert_P,

@@ -9,9 +9,10 @@ saturated loop's candidates ([roa] certify_saturated) and that option's cost; wi
 also the saturated loop's certificate extended by validated integration (certify_saturated
 with certify_extend), beside the better of the two alone per side, and its cost; with
 --corner also that certificate extended with the affine set model ([roa] certify_corner)
-beside it, and its cost; with --emseg (the em set) the cover's certificate alone, extended by
-balls and by segments of starts, and the default one extended by segments, with their costs
-(the cover's included in the cover's extension).
+beside it, as first built and branch by branch with halving (the option's method), and their
+costs; with --emseg (the em set) the cover's certificate alone, extended by balls and by
+segments of starts, and the default one extended by segments, with their costs (the cover's
+included in the cover's extension).
 
   scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext|--corner|--emseg] [TABLE ...]
 
@@ -56,7 +57,7 @@ def parse(lines, emseg=False):
         label = cells[0]
         roa = INTERVAL.search(cells[2]) if len(cells) > 4 else None
         if roa is None:
-            rows.append((label, None, None, None, None, None, None))
+            rows.append((label, None, None, None, None, None, None, None))
             continue
         xl, xh = float(roa.group(1)), float(roa.group(2))
 
@@ -76,7 +77,7 @@ def parse(lines, emseg=False):
         # with the saturated loop's candidates (certify_saturated): its interval and time
         sat = shares(cells[8]) if len(cells) >= 10 else None
         times.append(seconds(cells[9]) if len(cells) >= 10 else 0.0)
-        satext = corner = segs = None
+        satext = corner = sharp = segs = None
         if emseg:  # bench mode emseg: cover, cover + balls, cover + segments, default + segments
             if len(cells) >= 18:
                 segs = [shares(cells[k]) + (seconds(cells[k + 1]),) for k in (10, 12, 14, 16)]
@@ -85,7 +86,9 @@ def parse(lines, emseg=False):
             satext = shares(cells[10]) + (seconds(cells[11]),) if len(cells) >= 12 else None
             # the same with the affine set model (bench mode corner)
             corner = shares(cells[12]) + (seconds(cells[13]),) if len(cells) >= 14 else None
-        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext, corner, segs))
+            # the corner model branch by branch, with halving (the bench's last two columns)
+            sharp = shares(cells[14]) + (seconds(cells[15]),) if len(cells) >= 16 else None
+        rows.append((label, shares(cells[3]), shares(cells[4]), times, sat, satext, corner, sharp, segs))
     return rows
 
 
@@ -195,13 +198,36 @@ def corner_table(groups):
         t = [r[6][2] / r[3][0] for r in ok if r[3][0] > 0]
         cost = "%.2f / %.2f" % (statistics.median(t), max(t)) if t else "n/a"
         print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost))
+    sharp_table(groups)
+
+
+def sharp_table(groups):
+    """The corner model as first built beside the same branch by branch with halving (the
+    default of certify_corner), per side; the times of both per point time."""
+    if not any(r[7] is not None for rows in groups.values() for r in rows):
+        return
+    print()
+    print("| system | points | corner model as first built L (min / median / max) | H "
+          "| branch by branch, halved L | H | first built time / point time (median / max) "
+          "| branch by branch time / point time (median / max) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, rows in groups.items():
+        ok = [r for r in rows if r[6] is not None and r[7] is not None]
+        if not ok:
+            continue
+        cols = [[r[6][0] for r in ok], [r[6][1] for r in ok], [r[7][0] for r in ok], [r[7][1] for r in ok]]
+        costs = []
+        for k in (6, 7):
+            t = [r[k][2] / r[3][0] for r in ok if r[3][0] > 0]
+            costs.append("%.1f / %.1f" % (statistics.median(t), max(t)) if t else "n/a")
+        print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), " | ".join(costs)))
 
 
 def emseg_table(groups):
     """The em loops' cover alone, extended by balls and by segments, and the default certificate
     extended by segments, per side; the cover with its segment extension and the default one's
     segment extension in time per point time."""
-    if not any(r[7] is not None for rows in groups.values() for r in rows):
+    if not any(r[8] is not None for rows in groups.values() for r in rows):
         return
     print()
     print("| system | points | cover L (min / median / max) | cover H | cover + balls L | cover + balls H "
@@ -209,13 +235,13 @@ def emseg_table(groups):
           "| cover + segments time / point time (median / max) | default + segments time / point time |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, rows in groups.items():
-        ok = [r for r in rows if r[7] is not None]
+        ok = [r for r in rows if r[8] is not None]
         if not ok:
             continue
-        cols = [[r[7][k][side] for r in ok] for k in range(4) for side in (0, 1)]
+        cols = [[r[8][k][side] for r in ok] for k in range(4) for side in (0, 1)]
         cost = lambda v: "%.0f / %.0f" % (statistics.median(v), max(v)) if v else "n/a"
-        tc = [(r[7][0][2] + r[7][2][2]) / r[3][0] for r in ok if r[3][0] > 0]
-        td = [r[7][3][2] / r[3][0] for r in ok if r[3][0] > 0]
+        tc = [(r[8][0][2] + r[8][2][2]) / r[3][0] for r in ok if r[3][0] > 0]
+        td = [r[8][3][2] / r[3][0] for r in ok if r[3][0] > 0]
         print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost(tc), cost(td)))
 
 
