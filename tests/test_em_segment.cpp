@@ -71,6 +71,7 @@ TEST(EmSegment, EnclosureHoldsSimulatedTrajectoriesAcrossTheDriveCorner) {
   validated::SegmentOptions so{k.fo(), [&](double t, const Vec& z, const Vec& s, double e) {
                                  nodes.push_back({t, z, s, e});
                                }};
+  so.branches = true;  // as prove_piece runs it: the drive's two branches
   const auto fm = k.ll.flow_model(true);
   // the proof as prove_piece runs it, observed
   const double xm = X.mid(), rho = 0.5 * X.width() * (1 + 1e-12);
