@@ -10,7 +10,7 @@
 // this test: the same code path as the roasweep binary from the parsing of argv on, without
 // starting a process per case (the binary itself is run by the other CLI tests). Some mutants
 // make the HDF5 library loop: the readers stop their checking child after
-// ROASWEEP_READ_TIME_LIMIT_S (set to 0.5 s here, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
+// ROASWEEP_READ_TIME_LIMIT_S (set to 1 s here, 2 s under the sanitizers, kReadLimitS; 30 s + 2 s/MiB by default) and exit 2.
 #include "sweep_support.h"
 #include "sweeps/cli/program.h"
 
@@ -139,8 +139,15 @@ bool start_batch(Batch& b) {
   return true;
 }
 
-// The read time limit the cases are given (ROASWEEP_READ_TIME_LIMIT_S).
-constexpr double kReadLimitS = 0.5;
+// The read time limit the cases are given (ROASWEEP_READ_TIME_LIMIT_S): long enough for a
+// clean read of these small files (at most 0.47 s measured in Release under a load of 8;
+// under the sanitizers 0.5 s stopped 57 of 600 cases, 2 s 8), short enough that the mutants
+// on which HDF5 loops (about 1 in 80) do not dominate the test's time.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kReadLimitS = 2.0;
+#else
+constexpr double kReadLimitS = 1.0;
+#endif
 
 struct Tally {
   std::string name;

@@ -90,7 +90,7 @@ def test_open_results_survives_damaged_files(tmp_path):
     outcomes = {}
     t0 = time.monotonic()
     n = int(os.environ.get("ROASWEEP_PY_FUZZ_CASES", "200"))  # about 0.2 s each (fork + two reads)
-    os.environ["ROASWEEP_READ_TIME_LIMIT_S"] = "0.5"  # mutants that make HDF5 loop cost 0.5 s each
+    os.environ["ROASWEEP_READ_TIME_LIMIT_S"] = "1"  # a looping mutant costs 1 s (a clean read < 0.5 s)
     for k in range(n):
         src, other = (a, b) if k % 2 else (b, a)
         path = tmp_path / f"m{k % 4}.h5"
