@@ -167,10 +167,10 @@ class LeadLoop final : public ClosedLoop {
   std::optional<CertifiedInterval> certified_interval_corner(long max_steps) const override;
   std::optional<CertifiedInterval> certified_interval_cover_corner(long max_steps) const override;
   // The loop over boxes of the certificates' coordinates z (the drive's Clarke derivative
-  // sat' in [0, 1] at a corner), for validated integration; with `vertices`, the log-norm
+  // sat' in [0, 1] at a corner), for validated integration; with `branches`, the log-norm
   // bound and the defects of a tube that holds a corner from the two branches' Jacobians
   // (FlowModel::jac_branches; they differ in the circuit's row only).
-  validated::FlowModel flow_model(bool vertices = false) const;
+  validated::FlowModel flow_model(bool branches = false) const;
   // The certificate (extents T, g) of a Lyapunov matrix of the scaled linear loop.
   std::optional<validated::LyapunovCertificate> flow_certificate(const Mat4& cert_P) const;
   // One piece X of the line (SI displacements) proven to enter {zᵀPz ≤ c} (P = cert.P): as a

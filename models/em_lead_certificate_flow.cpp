@@ -61,7 +61,7 @@ class BoxModel {
   // The Jacobians of the two branches where the box holds a corner of the drive (sat' = 0
   // and 1: every Clarke Jacobian over the box, sat' ∈ [0, 1] in the voltage row, is a convex
   // combination of the two with the same other entries), else the one Jacobian.
-  int jacobian_vertices(std::span<const Interval> z, Interval* J) const {
+  int jacobian_branches(std::span<const Interval> z, Interval* J) const {
     Interval s[4], v, ds;
     phys(z, s);
     voltage(s, v, ds);
@@ -145,7 +145,7 @@ std::optional<CertifiedInterval> LeadLoop::certified_interval_cover_corner(long 
   return cover_seg_;
 }
 
-validated::FlowModel LeadLoop::flow_model(bool vertices) const {
+validated::FlowModel LeadLoop::flow_model(bool branches) const {
   const Vec4 sc = scale_;
   validated::FlowModel fm;
   fm.n = 4;
@@ -159,8 +159,8 @@ validated::FlowModel LeadLoop::flow_model(bool vertices) const {
   fm.admissible = [box](std::span<const Interval> z) { return box->admissible(z); };
   fm.f_box = [box](std::span<const Interval> z, Interval* f) { return box->f(z, f); };
   fm.jac_box = [box](std::span<const Interval> z, Interval* J) { return box->jacobian(z, J); };
-  if (vertices)
-    fm.jac_branches = [box](std::span<const Interval> z, Interval* J) { return box->jacobian_vertices(z, J); };
+  if (branches)
+    fm.jac_branches = [box](std::span<const Interval> z, Interval* J) { return box->jacobian_branches(z, J); };
   return fm;
 }
 

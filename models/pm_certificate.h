@@ -254,6 +254,10 @@ class FlCertifier {
   Mat candidate_matrix(int design, const Mat* design1, double margin = 1e-3) const;
   std::optional<double> q_end(double e, double q0, int side) const;
   void corner_sharp(validated::FlowModel& fm) const;  // corner_flow_model(true)'s additions
+  // The floating-point right-hand side of the saturated loop in ζ (flow_model's f_point, a
+  // guess only), ξ with q = a⁻¹(E) accepted to |a(q) − E| ≤ xi_tol_abs besides the relative
+  // tolerance (xi_point).
+  std::function<void(const double*, double*)> point_rhs(double xi_tol_abs = 0.0) const;
   struct Forms {  // values of the linear forms over a box
     Interval z[4], E, D, lin, mf;
   };

@@ -42,18 +42,7 @@ void FlCertifier::corner_sharp(validated::FlowModel& fm) const {
   // The reference: ξ with q = a⁻¹(E) accepted to |a(q) − E| ≤ 1e-12 m/s² besides the relative
   // tolerance (a = g − F_m/m is a difference of terms of size g: near E = 0 its rounding
   // alone exceeds the relative tolerance, which made the reference NaN there). A guess only.
-  const Mat Mm = M_.mid();
-  const double S = sat_limit_.mid(), a1 = plant_.a1;
-  fm.f_point = [this, Mm, S, a1](const double* z, double* f) {
-    const Vec4 zeta(z[0], z[1], z[2], z[3]);
-    const double xi = xi_point(zeta, 1e-12);
-    double a[4];
-    plant_.a_derivs(q_point(a1 * (z[0] - z[2])), a);
-    const double dz = xi - std::clamp(xi, -S, S);
-    const Vec4 lin = Mm * zeta;
-    for (int i = 0; i < 4; ++i) f[i] = lin(i);
-    f[3] -= dz * a[1] / a1;
-  };
+  fm.f_point = point_rhs(1e-12);
   // The branches' Jacobians one by one: they differ in the last row only, so every matrix
   // of the mean-value theorem (row 4 a Clarke gradient) is a convex combination of them.
   fm.jac_branches = [this](std::span<const Interval> z, Interval* J) {

@@ -12,14 +12,12 @@ namespace roasweep::pm {
 
 // ------------------------------------------------------ extension by validated flow --
 
-validated::FlowModel FlCertifier::flow_model() const {
-  validated::FlowModel fm;
-  fm.n = 4;
+std::function<void(const double*, double*)> FlCertifier::point_rhs(double xi_tol_abs) const {
   const Mat Mm = M_.mid();
   const double S = sat_limit_.mid(), a1 = plant_.a1;
-  fm.f_point = [this, Mm, S, a1](const double* z, double* f) {
+  return [this, Mm, S, a1, xi_tol_abs](const double* z, double* f) {
     const Vec4 zeta(z[0], z[1], z[2], z[3]);
-    const double xi = xi_point(zeta);
+    const double xi = xi_point(zeta, xi_tol_abs);
     double a[4];
     plant_.a_derivs(q_point(a1 * (z[0] - z[2])), a);
     const double dz = xi - std::clamp(xi, -S, S);
@@ -27,6 +25,12 @@ validated::FlowModel FlCertifier::flow_model() const {
     for (int i = 0; i < 4; ++i) f[i] = lin(i);
     f[3] -= dz * a[1] / a1;
   };
+}
+
+validated::FlowModel FlCertifier::flow_model() const {
+  validated::FlowModel fm;
+  fm.n = 4;
+  fm.f_point = point_rhs();
   // ξ, its gradient and the deadzone over a box; false when not admissible
   struct Terms {
     Interval xi, grad[4], dz, dzp, ap, app;

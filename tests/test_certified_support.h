@@ -20,6 +20,7 @@
 #include "engine/roa_search.h"
 #include "engine/roots.h"
 #include "engine/validated.h"
+#include "engine/validated_flow.h"
 #include "models/pm_certificate.h"
 #include "test_support.h"
 
@@ -60,6 +61,22 @@ inline void expect_certified_inside_roa(const ClosedLoop& loop, const ModelSpec&
     const double x0 = -ci->low + u(rng) * (ci->low + ci->high);
     EXPECT_EQ(integ.run_displacement(loop, x0, io).outcome, Outcome::converged) << "x0 = " << x0;
   }
+}
+
+// Fixed-step RK4 of ζ̇ = f(ζ) (the flow model's floating-point right-hand side) over [0, t]
+// in n steps: the simulations the validated enclosures are checked against.
+inline Vec4 rk4_flow(const validated::FlowModel& fm, Vec4 z, double t, int n) {
+  auto f = [&](const Vec4& y) {
+    Vec4 r;
+    fm.f_point(y.data(), r.data());
+    return r;
+  };
+  const double h = t / n;
+  for (int i = 0; i < n; ++i) {
+    const Vec4 k1 = f(z), k2 = f(z + 0.5 * h * k1), k3 = f(z + 0.5 * h * k2), k4 = f(z + h * k3);
+    z += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return z;
 }
 
 }  // namespace

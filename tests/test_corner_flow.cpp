@@ -12,7 +12,7 @@
 #include "engine/roa_search.h"
 #include "models/pm_certificate.h"
 #include "models/pm_closed_loop.h"
-#include "test_support.h"
+#include "test_certified_support.h"
 
 using namespace roasweep;
 
@@ -33,21 +33,6 @@ struct Case {
     rate = std::max({eigenvalues(Mm).cwiseAbs().maxCoeff(), pl->plant().sigma, pl->plant().p.alpha_per_s});
   }
 };
-
-// RK4 of ζ̇ = f(ζ) (the loop's floating-point right-hand side) over [0, t] in n steps.
-Vec4 rk4(const validated::FlowModel& fm, Vec4 z, double t, int n) {
-  auto f = [&](const Vec4& y) {
-    Vec4 r;
-    fm.f_point(y.data(), r.data());
-    return r;
-  };
-  const double h = t / n;
-  for (int i = 0; i < n; ++i) {
-    const Vec4 k1 = f(z), k2 = f(z + 0.5 * h * k1), k3 = f(z + 0.5 * h * k2), k4 = f(z + h * k3);
-    z += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
-  return z;
-}
 
 }  // namespace
 
@@ -86,7 +71,7 @@ TEST(CornerFlow, EnclosureHoldsSimulatedTrajectoriesOfThePiece) {
   for (double u : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
     Vec4 z = c.fc.initial_zeta(m + u * rho);
     for (size_t k = 0; k < nodes.size(); ++k) {
-      if (k > 0) z = rk4(fm, z, nodes[k].t - nodes[k - 1].t, 64);
+      if (k > 0) z = rk4_flow(fm, z, nodes[k].t - nodes[k - 1].t, 64);
       const Vec d = z - nodes[k].z - u * nodes[k].s;
       const double err = std::sqrt(d.dot(wc->P * d));
       EXPECT_LE(err, nodes[k].eps * (1 + 1e-9) + 1e-15) << "u " << u << " step " << k << " t " << nodes[k].t;
@@ -155,7 +140,7 @@ TEST(CornerFlow, RefusesAWidePieceAWrongLevelAndANonStabilisingGain) {
   Vec4 z = bad.initial_zeta(X.mid());
   const auto fm = bad.flow_model();
   for (int k = 0; k < 1000; ++k) {
-    z = rk4(fm, z, 1e-3, 20);
+    z = rk4_flow(fm, z, 1e-3, 20);
     if (!z.allFinite()) break;  // left the coordinates' domain
     ASSERT_GT(z.dot(proof.cert.P * z), proof.level) << "enters at step " << k;
   }

@@ -13,7 +13,7 @@
 #include "engine/integrator.h"
 #include "models/pm_certificate.h"
 #include "models/pm_closed_loop.h"
-#include "test_support.h"
+#include "test_certified_support.h"
 
 using namespace roasweep;
 
@@ -49,20 +49,6 @@ struct Slow {
     return so;
   }
 };
-
-Vec4 rk4_zeta(const validated::FlowModel& fm, Vec4 z, double t, int n) {
-  auto f = [&](const Vec4& y) {
-    Vec4 r;
-    fm.f_point(y.data(), r.data());
-    return r;
-  };
-  const double h = t / n;
-  for (int i = 0; i < n; ++i) {
-    const Vec4 k1 = f(z), k2 = f(z + 0.5 * h * k1), k3 = f(z + 0.5 * h * k2), k4 = f(z + h * k3);
-    z += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
-  return z;
-}
 
 }  // namespace
 
@@ -100,7 +86,7 @@ TEST(CornerSplit, HalvesHoldSimulatedTrajectoriesOfThePiece) {
     Vec4 z = c.fc.initial_zeta(m + u * rho);
     double t = 0;
     for (const Node& nd : nodes) {
-      if (nd.t > t) z = rk4_zeta(fm, z, nd.t - t, 32), t = nd.t;
+      if (nd.t > t) z = rk4_flow(fm, z, nd.t - t, 32), t = nd.t;
       if (u < nd.u_lo || u > nd.u_hi) continue;
       const double up = (2 * u - nd.u_lo - nd.u_hi) / (nd.u_hi - nd.u_lo);
       const Vec d = z - nd.z - up * nd.s;
@@ -133,7 +119,7 @@ TEST(CornerSplit, RefusesAWidePieceAndANonStabilisingGain) {
   Vec4 z = bad.initial_zeta(X.mid());
   const auto fm = bad.flow_model();
   for (int k = 0; k < 1000; ++k) {
-    z = rk4_zeta(fm, z, 1e-3, 20);
+    z = rk4_flow(fm, z, 1e-3, 20);
     if (!z.allFinite()) break;
     ASSERT_GT(z.dot(proof.cert.P * z), proof.level) << "enters at step " << k;
   }

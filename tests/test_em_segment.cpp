@@ -38,16 +38,6 @@ struct EmCase {
 // (the cover proves up to 0.0434 here, docs/certificates.md "The converged set").
 constexpr double kLevel = 0.04;
 
-Vec4 rk4_step(const validated::FlowModel& fm, const Vec4& z, double h) {
-  auto f = [&](const Vec4& y) {
-    Vec4 r;
-    fm.f_point(y.data(), r.data());
-    return r;
-  };
-  const Vec4 k1 = f(z), k2 = f(z + 0.5 * h * k1), k3 = f(z + 0.5 * h * k2), k4 = f(z + h * k3);
-  return z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-}
-
 }  // namespace
 
 // A 10 µm piece at twice the target's bound, whose runs saturate the drive: proven,
@@ -94,7 +84,7 @@ TEST(EmSegment, EnclosureHoldsSimulatedTrajectoriesAcrossTheDriveCorner) {
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       if (i > 0) {
         const double h = (nodes[i].t - nodes[i - 1].t) / 16;
-        for (int j = 0; j < 16; ++j) z = rk4_step(fm, z, h);
+        for (int j = 0; j < 16; ++j) z = rk4_flow(fm, z, h, 1);
       }
       const Vec d = z - nodes[i].z - u * nodes[i].s;
       EXPECT_LE(std::sqrt(d.dot(P * d)), nodes[i].eps * (1 + 1e-6) + 1e-12) << "u " << u << " t " << nodes[i].t;
