@@ -60,8 +60,9 @@ def _dims_from_scales(ds):
 
 def open_results(path):
     """Opens a roasweep results file as an xarray.Dataset (loaded into memory); see
-    _open_results. The file is read in a checking child process first (roasweep._h5check):
-    a file that crashes the HDF5 library raises ValueError here instead."""
+    _open_results. The file is read in a checking child process (roasweep._h5check), which
+    sends the Dataset back: a file that crashes the HDF5 library raises ValueError here
+    instead, and this process never opens the file."""
     path = os.fspath(path)
     if not os.path.exists(path):
         raise FileNotFoundError(f"{path}: no such file")
@@ -72,7 +73,7 @@ def open_results(path):
             return _open_results(path)
         except (KeyError, IndexError, TypeError, AttributeError, UnicodeDecodeError) as e:
             raise ValueError(f"{path}: not a readable roasweep results file ({type(e).__name__}: {e})") from e
-    return run_checked(path, read)
+    return run_checked(path, read, from_child=True)
 
 
 def _open_results(path):

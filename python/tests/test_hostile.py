@@ -89,7 +89,7 @@ def test_open_results_survives_damaged_files(tmp_path):
     rng = random.Random(18)
     outcomes = {}
     t0 = time.monotonic()
-    n = int(os.environ.get("ROASWEEP_PY_FUZZ_CASES", "200"))  # about 0.2 s each (fork + two reads)
+    n = int(os.environ.get("ROASWEEP_PY_FUZZ_CASES", "200"))  # about 0.1-0.2 s each (fork + a read)
     os.environ["ROASWEEP_READ_TIME_LIMIT_S"] = "1"  # a looping mutant costs 1 s (a clean read < 0.5 s)
     for k in range(n):
         src, other = (a, b) if k % 2 else (b, a)
@@ -105,3 +105,45 @@ def test_open_results_survives_damaged_files(tmp_path):
         outcomes[key] = outcomes.get(key, 0) + 1
     print(f"{n} mutants in {time.monotonic() - t0:.1f} s: {outcomes}")
     assert outcomes.get("opened", 0) > 0
+
+
+def test_the_checking_child_reads_once_and_sends_back_its_result():
+    """run_checked(from_child=True) returns what read() returned or raised in the child, and
+    this process runs read() only when the child's result cannot be sent (not picklable);
+    by default read() runs again here. A child killed by a signal is a ValueError, and
+    read() is not run here."""
+    from roasweep._h5check import run_checked
+    path = FIXTURES / "v1_small.h5"
+    calls = []  # appended to by read() in this process only (the child has its own copy)
+
+    def pid():
+        calls.append("pid")
+        return os.getpid()
+
+    assert run_checked(path, pid, from_child=True) != os.getpid() and calls == []
+    assert run_checked(path, pid) == os.getpid() and calls == ["pid"]
+
+    def fails():
+        calls.append("fails")
+        raise KeyError("no such group")
+
+    calls.clear()
+    with pytest.raises(KeyError, match="no such group"):
+        run_checked(path, fails, from_child=True)
+    assert calls == []
+
+    def unpicklable():
+        calls.append("unpicklable")
+        return lambda: 7
+
+    calls.clear()
+    assert run_checked(path, unpicklable, from_child=True)() == 7 and calls == ["unpicklable"]
+
+    def crashes():
+        calls.append("crashes")
+        os.kill(os.getpid(), signal.SIGSEGV)
+
+    calls.clear()
+    with pytest.raises(ValueError, match="crashed reading it .SIGSEGV"):
+        run_checked(path, crashes, from_child=True)
+    assert calls == []
