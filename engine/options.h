@@ -51,9 +51,15 @@ struct OptionField {
   Range range;
   const char* unit = "";  // SI unit for messages ("" dimensionless or the line's unit)
 
+  // GCC 12 cannot tell which alternative a visit of a member pointer reads and warns, for a
+  // default-constructed S whose members are all initialised, that the others may be
+  // uninitialised (-Wmaybe-uninitialized): a false positive, silenced here only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
   double get(const S& s) const {
     return std::visit([&](auto m) { return static_cast<double>(s.*m); }, member);
   }
+#pragma GCC diagnostic pop
   void set(S& s, double v) const {
     std::visit([&](auto m) { s.*m = static_cast<std::remove_reference_t<decltype(s.*m)>>(v); }, member);
   }
