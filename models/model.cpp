@@ -146,7 +146,7 @@ const Setting* ModelSpec::find(const std::string& param_name) const {
   return nullptr;
 }
 
-CellCertificate System::certify_cell(const ClosedLoop&, const std::vector<CellRange>&, bool) const {
+CellCertificate System::certify_cell(const ClosedLoop&, const std::vector<CellRange>&, bool, long) const {
   throw InputError("cell: this model has no certificate for parameter cells (pm_levitation has)");
 }
 

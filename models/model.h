@@ -156,9 +156,11 @@ class System {
   // throws InputError when the model has no cell certificate, a range is not one it can
   // certify or does not contain the point's value, or the prover refuses the cell (the
   // message says which check failed). `mismatch`: the controller held entirely at the point's
-  // parameters (also its model of the plant), not only its gains.
+  // parameters (also its model of the plant), not only its gains. `corner_steps` > 0 (roa's
+  // certify_corner with certify_extend; cell_corner_steps): the model's extension of the cell's
+  // interval by validated integration, at most that many steps per side (and sub-range).
   virtual CellCertificate certify_cell(const ClosedLoop& loop, const std::vector<CellRange>& cell,
-                                       bool mismatch = false) const;
+                                       bool mismatch = false, long corner_steps = 0) const;
 };
 
 // A stop threshold or other modelling assumption that is a parameter of the model, with

@@ -44,6 +44,7 @@ struct PieceResult {
   double low = 0.0, high = 0.0;
   long boxes = 0;
   std::string why;  // when !ok
+  FlCertifier::Proof plow, phigh;  // when ok: the ellipsoids of the two bounds
 };
 
 class PieceProver {
@@ -134,6 +135,15 @@ class PieceProver {
     res.low = cands[bl].low;
     res.high = cands[bh].high;
     res.boxes = cands[bl].boxes + (bh != bl ? cands[bh].boxes : 0);
+    for (auto [k, pr] : {std::pair{bl, &res.plow}, std::pair{bh, &res.phigh}}) {
+      pr->cert = cands[k].cert;
+      pr->design = cands[k].design;
+      pr->level = cands[k].level;
+      pr->level_linear = cands[k].level_linear;
+      pr->boxes = cands[k].boxes;
+      pr->low = cands[k].low;
+      pr->high = cands[k].high;
+    }
     if (!res.ok) res.why = "the line's initial states are not proven inside the ellipsoid";
     return res;
   }
@@ -339,8 +349,9 @@ CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& bo
   }
   if (k_fixed && out.sigma.lo == out.sigma.hi && out.sigma.lo == nominal.sigma) {
     // No drag uncertainty: the point certificate of the plant at S_lo with the same gains.
-    const auto r = fl.certify();
+    const FlCertifier::Result det = fl.certify_detail();
     out.pieces = 1;
+    const auto r = det.low && det.high ? std::optional(fl.certify_from(det)) : std::nullopt;
     if (!r || !(r->low > 0) || !(r->high > 0)) {
       out.refused = "no invariant ellipsoid proven at S = " + fmt(box.slew_rate.lo * 1e3) + " mm/s";
       return out;
@@ -350,6 +361,8 @@ CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& bo
     out.high = r->high;
     out.boxes = r->boxes;
     out.proof = "for every " + s_text + ": " + r->proof;
+    out.sub_ranges.push_back({out.sigma, out.magnet_scale, *det.low, *det.high});
+    extend_cell_corner(ctrl, K, stroke_m, box.slew_rate, opt, out);
     return out;
   }
   // Bisection of the (σ, k) box, depth first, low half first (deterministic): k and σ in
@@ -390,6 +403,8 @@ CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& bo
   out.high = high;
   if (!k_fixed) out.d = d_range;
   out.proof = cell_proof_text(nominal, out, s_text, k_fixed, opt.mismatch);
+  for (const auto& [it, r] : done) out.sub_ranges.push_back({it.s, it.k, r.plow, r.phigh});
+  extend_cell_corner(ctrl, K, stroke_m, box.slew_rate, opt, out);
   return out;
 }
 

@@ -28,6 +28,7 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "engine/interval.h"
 #include "models/pm_certificate.h"
@@ -47,6 +48,18 @@ struct CellOptions {
   // sweep point is computed); true: the point's feedback linearisation (σ0) on every plant.
   bool mismatch = false;
   int max_depth = 10;  // bisections of the σ range (at most 2^max_depth sub-ranges)
+  // > 0 (the family only; `[roa] certify_corner` with `certify_extend`): each side of each
+  // sub-range that bounds the cell's interval is extended by the corner model (segments of
+  // starts, models/pm_cell_corner.cpp), at most this many validated steps per side and
+  // sub-range. 0: the ellipsoids alone.
+  long corner_steps = 0;
+};
+
+// One proven sub-range of a cell: its σ and k ranges and the ellipsoids that bound its two
+// sides (Proof::low of `low`, Proof::high of `high`), each proven for every plant of it.
+struct CellPiece {
+  Interval sigma, k;
+  FlCertifier::Proof low, high;
 };
 
 struct CellProof {
@@ -60,6 +73,13 @@ struct CellProof {
   long boxes = 0;                // slabs of the final covers, summed over the sub-ranges
   std::string proof;             // one line: what was proven
   std::string refused;           // when not proven: which check failed, and where
+  std::vector<CellPiece> sub_ranges;  // the proven sub-ranges (empty when not proven)
+  // The interval of the ellipsoids alone (= low, high without CellOptions::corner_steps),
+  // and what the corner extension used: sub-range sides extended, proven pieces of the line,
+  // validated steps in them.
+  double ellipsoid_low = 0.0, ellipsoid_high = 0.0;
+  int corner_sides = 0;
+  long corner_pieces = 0, corner_steps = 0;
 };
 
 // Why a magnet_scale cell is refused under model mismatch.
@@ -92,5 +112,22 @@ struct MagnetFamily {
   std::string refused;
 };
 MagnetFamily magnet_family(const Plant& nominal, const Interval& k, const Interval& sigma, double stroke_m);
+
+// ---- The corner extension of a cell (models/pm_cell_corner.cpp) ----
+// The certifier of every plant of a sub-range for the validated flow: `ctrl` the point's plant
+// at S = slew.lo, σ over piece.sigma, the magnets of piece.k (magnet_family; the point's when k
+// is the point's value) and every saturation level αS, S in `slew` (set_slew_range). nullopt
+// when the magnet family is not proven.
+std::optional<FlCertifier> cell_certifier(const Plant& ctrl, const RowVec4& K, double stroke_m, const CellPiece& piece,
+                                          const Interval& slew);
+// With opt.corner_steps > 0, `out` (proven, its sub_ranges set; slew the cell's S range)
+// extended per side: the sub-ranges in order of their bound, each one below the smallest
+// extended bound so far extended by FlCertifier::extend with the corner model (cell_certifier:
+// every solution of every plant of the sub-range from a proven piece enters its own E_c), up to
+// that bound; the cell's bound is the smallest over the sub-ranges. The proof text names the
+// method, the box and the bounds; ellipsoid_low/high keep the interval before it. Not under
+// model mismatch (the flow model is the family's loop): the text says so. Deterministic.
+void extend_cell_corner(const Plant& ctrl, const RowVec4& K, double stroke_m, const Interval& slew,
+                        const CellOptions& opt, CellProof& out);
 
 }  // namespace roasweep::pm

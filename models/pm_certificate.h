@@ -87,6 +87,11 @@ class FlCertifier {
   // certify_detail proves the invariant ellipsoids of the saturated loop (below) beside the
   // unsaturated designs when on (RoaOptions::certify_saturated); off by default.
   void set_saturated(bool on) { saturated_ = on; }
+  // The saturation level αS for every slew rate S in `S` (S.lo the plant's own): the flow
+  // models (flow_model, corner_flow_model) then enclose the loop for each such level; the
+  // checks of E_c keep its lower end (sat_limit()), which bounds αS from below for all of them
+  // (a parameter cell's range of S, models/pm_cell_certificate.h).
+  void set_slew_range(const Interval& S) { sat_limit_ = hull(sat_limit_, alpha_ * S); }
 
   // Closed-loop matrix M = A − BK in interval arithmetic (parameters as stored).
   const validated::IMat& closed_loop() const { return M_; }
@@ -156,6 +161,8 @@ class FlCertifier {
   std::vector<double> saturated_margins() const;
   // Both sides; nullopt when no P can be proven a Lyapunov matrix of M.
   std::optional<CertifiedInterval> certify() const;
+  // certify()'s interval and proof text from certify_detail()'s proofs (both sides given).
+  CertifiedInterval certify_from(const Result& r) const;
 
   // ---- Extension by validated integration (engine/validated_flow.h) ----
   // The saturated loop in ζ: ζ̇ = Mζ + e4 (sat(ξ) − ξ)/r, r = a′(0)/a′(q) (exact while Φ is
@@ -186,6 +193,9 @@ class FlCertifier {
     // segment's hull holds the corner (SegmentOptions::branches; corner_flow_model(true)).
     bool corner_sharp = true;
     int corner_split = 4;  // with corner_sharp: SegmentOptions::max_split
+    // No piece is tried once the side's proven bound reaches this (m; a parameter cell
+    // needs each sub-range only as far as the smallest bound of the others).
+    double stop_at_m = std::numeric_limits<double>::infinity();
   };
   struct Extension {
     double bound = 0.0;  // |x0| proven on the side (≥ the ellipsoid's bound)
@@ -262,7 +272,6 @@ class FlCertifier {
     Interval z[4], E, D, lin, mf;
   };
   Interval xi_from(const Forms& f, const Interval& q) const;
-  CertifiedInterval certify_from(const Result& r) const;
   double q_point(double e) const;  // floating-point a⁻¹(e) on the domain (NaN if none)
 
   // A failing slab narrower than 2^-kHopelessDepth of the cover's range has its ends checked

@@ -151,7 +151,7 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
   const double q_end = dir > 0 ? qdom_.hi : -qdom_.lo;
   long used = 0;  // validated steps, proven or not
   double b = start, w = std::max(opt.min_piece_m, 0.05 * start);
-  while (w >= opt.min_piece_m && b < 0.99 * q_end && used < opt.max_steps) {
+  while (w >= opt.min_piece_m && b < 0.99 * q_end && b < opt.stop_at_m && used < opt.max_steps) {
     const double e = std::min(b + w, 0.99 * q_end);
     // ζ0 over X = dir·[b, e]: centre ζ0(mid), radius by the mean-value form ζ0′(X)(X − mid)
     const Interval X = dir > 0 ? Interval(b, e) : Interval(-e, -b);

@@ -56,7 +56,8 @@ class PmSystem final : public System {
   }
   std::optional<DesignSpace> design_space(double beta) const override { return pm::design_space(plant_, beta); }
   std::vector<double> design_gains(const std::vector<double>& z) const override { return pm::design_gains(plant_, z); }
-  CellCertificate certify_cell(const ClosedLoop& loop, const std::vector<CellRange>& cell, bool mismatch) const override;
+  CellCertificate certify_cell(const ClosedLoop& loop, const std::vector<CellRange>& cell, bool mismatch,
+                               long corner_steps) const override;
 
  private:
   Plant plant_;
@@ -73,7 +74,8 @@ std::string user_value(const std::string& name, double si) {
   return os.str();
 }
 
-CellCertificate PmSystem::certify_cell(const ClosedLoop& loop, const std::vector<CellRange>& cell, bool mismatch) const {
+CellCertificate PmSystem::certify_cell(const ClosedLoop& loop, const std::vector<CellRange>& cell, bool mismatch,
+                                       long corner_steps) const {
   const auto* pm = dynamic_cast<const PmClosedLoop*>(&loop);
   if (!pm) throw InputError("cell: the loop is not a pm_levitation loop");
   const Params& p = plant_.p;
@@ -117,6 +119,7 @@ CellCertificate PmSystem::certify_cell(const ClosedLoop& loop, const std::vector
   if (k.lo != k.hi) box.magnet_scale = k;
   CellOptions opt;
   opt.mismatch = mismatch;
+  opt.corner_steps = corner_steps;
   const CellProof pr = pm::certify_cell(pm->plant(), pm->gains(), box, stroke, opt);
   if (!pr.proven) {
     std::string names;

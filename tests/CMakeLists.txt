@@ -52,6 +52,7 @@ set(roasweep_test_sources
   test_options.cpp
   test_pm_cell.cpp
   test_pm_cell_magnet.cpp
+  test_pm_cell_corner.cpp
   test_pm_model.cpp
   test_region_basin.cpp
   test_region_file.cpp

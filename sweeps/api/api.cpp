@@ -159,7 +159,8 @@ std::string roa_json(const std::map<std::string, std::string>& settings) {
   const PointResult r = solve_any_point(*spec, conf.params, data, conf.solve, integ);
   const ResultSchema schema = result_schema(*spec, conf.solve);
   nlohmann::ordered_json j = point_json(schema, PointView{*spec, conf.params, conf.solve, r});
-  if (!cells.empty()) j["cell"] = cell_json(*spec, certify_point_cell(*spec, conf.params, data, r, cells, mismatch));
+  if (!cells.empty()) j["cell"] = cell_json(*spec, certify_point_cell(*spec, conf.params, data, r, cells, mismatch,
+                                                                                   cell_corner_steps(conf.solve)));
   if (conf.solve.analysis.kind != AnalysisKind::roa) {
     // The analysis's details (rays, cells, samples) as `slice --json` gives them for the
     // designed gains: the replay of the designed controller, whose summary equals the

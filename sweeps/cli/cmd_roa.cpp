@@ -46,7 +46,8 @@ void add_roa_command(cli::App& app, std::function<int()>& action, const ModelSpe
       if (cmd->cell_mismatch && cells.empty()) throw InputError("--cell-mismatch needs --cell");
       const PointResult r = solve_any_point(spec, c.params, data, c.solve, integ);
       std::optional<CellResult> cell;
-      if (!cells.empty()) cell = certify_point_cell(spec, c.params, data, r, cells, cmd->cell_mismatch);
+      if (!cells.empty()) cell = certify_point_cell(spec, c.params, data, r, cells, cmd->cell_mismatch,
+                                                     cell_corner_steps(c.solve));
       const ResultSchema schema = result_schema(spec, c.solve);
       const PointView v{spec, c.params, c.solve, r};
       if (cmd->json) {

@@ -43,18 +43,23 @@ std::vector<CellRange> parse_cells(const ModelSpec& spec, const std::vector<std:
 }
 
 CellResult certify_point_cell(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
-                              const PointResult& r, const std::vector<CellRange>& cell, bool mismatch) {
-  return certify_point_cell(*spec.build(params, data), r, cell, mismatch);
+                              const PointResult& r, const std::vector<CellRange>& cell, bool mismatch,
+                              long corner_steps) {
+  return certify_point_cell(*spec.build(params, data), r, cell, mismatch, corner_steps);
+}
+
+long cell_corner_steps(const SolveSettings& st) {
+  return st.roa.certify && st.roa.certify_corner ? st.roa.certify_extend_steps : 0;
 }
 
 CellResult certify_point_cell(const System& system, const PointResult& r, const std::vector<CellRange>& cell,
-                              bool mismatch) {
+                              bool mismatch, long corner_steps) {
   CellResult c;
   c.cell = cell;
   c.mismatch = mismatch;
   const auto loop = system.close_gains(r.gains);
   const auto t0 = std::chrono::steady_clock::now();
-  c.cert = system.certify_cell(*loop, cell, mismatch);
+  c.cert = system.certify_cell(*loop, cell, mismatch, corner_steps);
   c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return c;
 }

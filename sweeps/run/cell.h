@@ -26,12 +26,17 @@ struct CellResult {
   double wall_s = 0;  // the cell proof's time
 };
 // The cell certificate of the point's controller (its gains as `r` reports them).
-// Throws InputError when the model refuses the cell (the message says why).
+// Throws InputError when the model refuses the cell (the message says why). `corner_steps`:
+// System::certify_cell's (cell_corner_steps of the point's settings).
 CellResult certify_point_cell(const ModelSpec& spec, const ParamValues& params, const DataSource& data,
-                              const PointResult& r, const std::vector<CellRange>& cell, bool mismatch = false);
+                              const PointResult& r, const std::vector<CellRange>& cell, bool mismatch = false,
+                              long corner_steps = 0);
 // The same on the point's System (as spec.build(params, data) gives it).
 CellResult certify_point_cell(const System& system, const PointResult& r, const std::vector<CellRange>& cell,
-                              bool mismatch = false);
+                              bool mismatch = false, long corner_steps = 0);
+// The cell's extension as the point's certificate asks for it: `[roa] certify_corner` with
+// `certify_extend` = N (and certify on) gives N validated steps per side; 0 otherwise.
+long cell_corner_steps(const SolveSettings& st);
 
 // The keys of the "cell" object of roa's JSON, in order, with the unit they are shown in
 // (the line's unit for the certified bounds) and their meaning (docs/schema.md).

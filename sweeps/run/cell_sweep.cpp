@@ -57,7 +57,7 @@ SweepCell sweep_cell(const System& system, const ParamValues& params, const Solv
   }
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const CellResult cr = certify_point_cell(system, r, {CellRange{st.cell_axis, c.lo, c.hi}});
+    const CellResult cr = certify_point_cell(system, r, {CellRange{st.cell_axis, c.lo, c.hi}}, false, cell_corner_steps(st));
     c.status = SweepCell::Status::proven;
     c.low = cr.cert.low;
     c.high = cr.cert.high;
