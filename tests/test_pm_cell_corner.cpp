@@ -6,8 +6,9 @@
 // refusals.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
 
 #include "engine/roa_search.h"
 #include "test_certified_support.h"
@@ -176,6 +177,23 @@ TEST(PmCellCorner, RefusesAPieceBeyondTheSlowestPlantAndAWideCell) {
   EXPECT_FALSE(refused.proven);
   EXPECT_EQ(refused.low, 0.0);
   EXPECT_NE(refused.refused.find("M^T P + P M < 0 refused"), std::string::npos) << refused.refused;
+}
+
+TEST(PmCellCorner, RoaPassesCertifyCornerToTheCell) {
+  // Source: the option's path (cell_corner_steps): roa's cell with --certify-corner and
+  // --certify-extend N is the extended cell (its proof names the method, the S range and N),
+  // within the point's own interval with the same options.
+  const auto r = run_command(roasweep_cmd("roa --medium vacuum --slew-rate 80 --beta 1e-6 --json "
+                                          "--cell slew_rate=79.9:80 --certify-corner --certify-extend 3000"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const std::string proof = j["cell"]["proof"];
+  EXPECT_NE(proof.find("the corner model"), std::string::npos) << proof;
+  EXPECT_NE(proof.find("S in [79.9, 80] mm/s"), std::string::npos) << proof;
+  EXPECT_NE(proof.find("at most 3000 validated steps"), std::string::npos) << proof;
+  EXPECT_GT(j["cell"]["x_L_certified_mm"].get<double>(), 0.0);
+  EXPECT_LE(j["cell"]["x_L_certified_mm"].get<double>(), j["x_L_certified_mm"].get<double>());
+  EXPECT_LE(j["cell"]["x_H_certified_mm"].get<double>(), j["x_H_certified_mm"].get<double>());
 }
 
 }  // namespace roasweep

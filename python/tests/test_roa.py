@@ -190,6 +190,20 @@ def test_roa_cell_equals_the_cli_and_is_within_the_point_certificate():
 
 
 @needs_roa
+def test_roa_cell_with_certify_corner_is_extended():
+    # Source: the same cell without the options (its ellipsoids alone), which the extension can
+    # only grow, and the proof text naming the method (docs/certificates.md, "Cells extended by
+    # the corner model"; measured [-0.467, 0.500] -> [-0.631, 0.676] mm).
+    kw = dict(medium="vacuum", slew_rate=0.08, beta=1e-6, cell={"slew_rate": (0.0799, 0.08)})
+    plain = roasweep.roa(**kw)
+    ext = roasweep.roa(**kw, certify_corner=True, certify_extend=3000)
+    assert "the corner model" in ext["cell"]["proof"]
+    assert "corner model" not in plain["cell"]["proof"]
+    assert ext["cell"]["x_L_certified_mm"] > 1.2 * plain["cell"]["x_L_certified_mm"]
+    assert ext["cell"]["x_H_certified_mm"] > 1.2 * plain["cell"]["x_H_certified_mm"]
+
+
+@needs_roa
 def test_roa_cell_refusals_are_input_errors():
     with pytest.raises(roasweep.InputError, match="does not contain the point's value"):
         roasweep.roa(medium="soybean_oil", beta=1e-6, cell={"slew_rate": (0.01, 0.05)})

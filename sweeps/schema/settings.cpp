@@ -221,7 +221,9 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
                           "certify_extend = 400000: 3-160 s per point on a loaded machine); em1d, em2d: their "
                           "certificate extended by segments of starts, with certify_cover the cover's "
                           "(docs/certificates.md; 10-60 s per point at 100000); other models: as "
-                          "certify_saturated"));
+                          "certify_saturated. With a pm_levitation cell (roa --cell, certify_cells), the cell's "
+                          "interval is extended the same way for every plant of the cell (its sub-ranges' "
+                          "ellipsoids as targets, certify_extend steps per side and sub-range)"));
   rows.push_back(bool_row("roa", "certify_cover", "roa.certify_cover", &RoaOptions::certify_cover, in_roa,
                           "with certify: the model's slower proof where it has one (em1d, em2d: a Lyapunov "
                           "matrix designed by sampling and V' < 0 proven by a cover of directions instead of "
