@@ -325,6 +325,25 @@ std::string cell_proof_text(const Plant& nominal, const CellProof& out, const st
   return os.str();
 }
 
+// A cell in S only: the point certificate of `fl` (the plant at S_lo, the point's gains) into
+// `out`; false (out.refused set) when it has no proven ellipsoid.
+bool slew_cell(const FlCertifier& fl, double s_lo, const std::string& s_text, CellProof& out) {
+  const FlCertifier::Result det = fl.certify_detail();
+  out.pieces = 1;
+  const auto r = det.low && det.high ? std::optional(fl.certify_from(det)) : std::nullopt;
+  if (!r || !(r->low > 0) || !(r->high > 0)) {
+    out.refused = "no invariant ellipsoid proven at S = " + fmt(s_lo * 1e3) + " mm/s";
+    return false;
+  }
+  out.proven = true;
+  out.low = r->low;
+  out.high = r->high;
+  out.boxes = r->boxes;
+  out.proof = "for every " + s_text + ": " + r->proof;
+  out.sub_ranges.push_back({out.sigma, out.magnet_scale, *det.low, *det.high});
+  return true;
+}
+
 }  // namespace
 
 CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& box, double stroke_m,
@@ -349,20 +368,7 @@ CellProof certify_cell(const Plant& nominal, const RowVec4& K, const CellBox& bo
   }
   if (k_fixed && out.sigma.lo == out.sigma.hi && out.sigma.lo == nominal.sigma) {
     // No drag uncertainty: the point certificate of the plant at S_lo with the same gains.
-    const FlCertifier::Result det = fl.certify_detail();
-    out.pieces = 1;
-    const auto r = det.low && det.high ? std::optional(fl.certify_from(det)) : std::nullopt;
-    if (!r || !(r->low > 0) || !(r->high > 0)) {
-      out.refused = "no invariant ellipsoid proven at S = " + fmt(box.slew_rate.lo * 1e3) + " mm/s";
-      return out;
-    }
-    out.proven = true;
-    out.low = r->low;
-    out.high = r->high;
-    out.boxes = r->boxes;
-    out.proof = "for every " + s_text + ": " + r->proof;
-    out.sub_ranges.push_back({out.sigma, out.magnet_scale, *det.low, *det.high});
-    extend_cell_corner(ctrl, K, stroke_m, box.slew_rate, opt, out);
+    if (slew_cell(fl, box.slew_rate.lo, s_text, out)) extend_cell_corner(ctrl, K, stroke_m, box.slew_rate, opt, out);
     return out;
   }
   // Bisection of the (σ, k) box, depth first, low half first (deterministic): k and σ in
