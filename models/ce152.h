@@ -37,6 +37,7 @@
 
 #include "engine/closed_loop.h"
 #include "engine/linalg.h"
+#include "engine/validated_flow.h"
 #include "models/model.h"
 
 namespace roasweep::ce152 {
@@ -145,6 +146,9 @@ class Ce152Loop : public ClosedLoop {
 
   Mat3 closed_loop_matrix() const;  // A − BK
   double lyapunov_level() const { return level_; }
+  // The certificate's scaling S (z = S⁻¹δ) and Lyapunov matrix P.
+  const Vec3& lyapunov_scale() const { return scale_; }
+  const Mat3& lyapunov_matrix() const { return P_; }
   const Plant& plant() const { return plant_; }
   const RowVec3& gains() const { return K_; }
 
@@ -183,6 +187,12 @@ class FlLqrLoop final : public Ce152Loop {
 
   // Certified inner interval (models/ce152_certificate.h), computed on the first call.
   std::optional<CertifiedInterval> certified_interval() const override;
+  // With RoaOptions::certify_corner (opt-in): certified_interval() extended outward, each
+  // piece of the line carried as a segment of starts through the exactly linear loop until
+  // inside its E_c (FlCertifier::extend); at most `max_steps` validated steps per side.
+  std::optional<CertifiedInterval> certified_interval_corner(long max_steps) const override;
+  // The validated step of that extension, in units of 1/stiffness_hint().
+  static constexpr double kSegmentStep = 0.25;
 
   Vec3 fl_coordinates(const double* s) const;
   double control(const double* s) const;  // unsaturated u
@@ -198,6 +208,9 @@ class FlLqrLoop final : public Ce152Loop {
   double i_floor_ = 0;  // current below which the FL law is undefined (stop, diverged)
   mutable std::once_flag cert_once_;
   mutable std::optional<CertifiedInterval> cert_;
+  mutable std::mutex seg_mutex_;
+  mutable long seg_steps_ = -1;
+  mutable std::optional<CertifiedInterval> seg_;  // certified_interval_corner
 };
 
 // Plain LQR, u = sat(u_e − K δ), δ = (x − x_e, v, i − i_e), on the nonlinear plant.
@@ -239,6 +252,31 @@ class LqrLoop final : public Ce152Loop {
   std::optional<CertifiedInterval> certified_interval_cover(long extend_steps) const override;
   // The proof of one level c of those (cover: with the cover of directions).
   bool prove_certified_level(double c, bool cover) const;
+  // With RoaOptions::certify_corner (opt-in): certified_interval() extended outward, each
+  // piece of the line carried as a segment of starts z~ + u s + E until inside its E_c
+  // (validated::prove_segment_enters, models/ce152_lqr_certificate_flow.cpp); with
+  // certify_cover as well, the cover's E_c extended this way. At most `max_steps` validated
+  // steps per side; computed once per budget.
+  std::optional<CertifiedInterval> certified_interval_corner(long max_steps) const override;
+  std::optional<CertifiedInterval> certified_interval_cover_corner(long max_steps) const override;
+  // The loop over boxes of z = S⁻¹(x − x_e, v, i − i_e), for validated integration: inside
+  // the device range with i > 0 (admissible); with amplifier limits, the drive's Clarke
+  // derivative sat′ ∈ [0, 1] at a corner and the two branches' Jacobians
+  // (FlowModel::jac_branches; they differ in the current's row only).
+  validated::FlowModel flow_model() const;
+  // The certificate (extents T, g) of the converged set's P for the scaled linear loop.
+  std::optional<validated::LyapunovCertificate> flow_certificate() const;
+  // The piece X of the line (SI displacements) carried as the segment of its starts, proven
+  // to enter {zᵀPz ≤ c} (P = cert.P).
+  validated::FlowResult prove_piece(const validated::FlowModel& fm, const validated::LyapunovCertificate& cert,
+                                    double c, const Interval& X, const validated::FlowOptions& fo,
+                                    int max_split = kSegmentSplit) const;
+  // `base` (its level_low of P_) extended by segments, at most max_steps validated steps per side.
+  std::optional<CertifiedInterval> extend(const CertifiedInterval& base, long max_steps) const;
+  // The validated step, in units of 1/stiffness_hint(), and the halvings of a segment in
+  // flight (SegmentOptions::max_split).
+  static constexpr double kSegmentStep = 0.05;
+  static constexpr int kSegmentSplit = 0;
 
   template <class T>
   void rhs_t(const T* s, T* ds) const;
@@ -247,6 +285,9 @@ class LqrLoop final : public Ce152Loop {
   std::optional<CertifiedInterval> certify(bool cover) const;
   mutable std::once_flag cert_once_, cover_once_;
   mutable std::optional<CertifiedInterval> cert_, cover_;
+  mutable std::mutex seg_mutex_;
+  mutable long seg_steps_ = -1, cover_seg_steps_ = -1;
+  mutable std::optional<CertifiedInterval> seg_, cover_seg_;  // certified_interval_corner, _cover_corner
 };
 
 // v̇ and di/dt of (26b)–(26c) for a given control voltage u.

@@ -166,7 +166,7 @@ bool FlCertifier::prove_level(const LyapunovCertificate& cert, double c,
   return r.proven;
 }
 
-std::optional<CertifiedInterval> FlCertifier::certify() const {
+std::optional<LyapunovCertificate> FlCertifier::certificate(std::vector<validated::OutputLimit>* limits) const {
   const Params& p = plant_.p;
   const Mat Mm = M_.mid();
   // Design: the invariant ellipsoid through e1 thinnest relative to the room of the linear
@@ -182,6 +182,14 @@ std::optional<CertifiedInterval> FlCertifier::certify() const {
   const Mat P = validated::design_invariant_ellipsoid(Mm, Vec3(1, 0, 0), out);
   auto cert = validated::prove_lyapunov(M_, P);
   if (!cert) cert = validated::prove_lyapunov(M_, lyapunov(Mm, Mat::Identity(3, 3)));
+  if (limits) *limits = std::move(out);
+  return cert;
+}
+
+std::optional<CertifiedInterval> FlCertifier::certify() const {
+  const Params& p = plant_.p;
+  std::vector<validated::OutputLimit> out;
+  const auto cert = certificate(&out);
   if (!cert) return std::nullopt;
   double c_max = INFINITY;  // the largest level the linear outputs allow
   for (const auto& o : out) {

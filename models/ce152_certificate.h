@@ -15,10 +15,13 @@
 #pragma once
 #include <array>
 #include <optional>
+#include <vector>
 
 #include "engine/closed_loop.h"
+#include "engine/ellipsoid_design.h"
 #include "engine/interval.h"
 #include "engine/validated.h"
+#include "engine/validated_flow.h"
 #include "models/ce152.h"
 
 namespace roasweep::ce152 {
@@ -41,6 +44,26 @@ class FlCertifier {
   bool prove_level(const validated::LyapunovCertificate& cert, double c,
                    validated::CoverResult* cover = nullptr) const;
   std::optional<CertifiedInterval> certify() const;
+  // The Lyapunov certificate certify() proves its levels for (the designed invariant
+  // ellipsoid of M in ζ, or the one of MᵀP + PM = −I); with `limits`, the linear forms and
+  // their rooms it was designed for.
+  std::optional<validated::LyapunovCertificate> certificate(
+      std::vector<validated::OutputLimit>* limits = nullptr) const;
+
+  // The extension by segments of starts (models/ce152_certificate_flow.cpp): where (a)–(c)
+  // hold on a box of ζ (the state inside the device range, i above the floor, the FL control
+  // within the amplifier limits) the loop is exactly ζ̇ = Mζ; the FlowModel of that loop with
+  // this test as its admissible set.
+  bool admissible(const Box& zeta) const;
+  validated::FlowModel flow_model() const;
+  // The piece X of the line (SI displacements) carried as a segment of its starts
+  // ζ0(d) = (d, 0, (c(x_e + d) i_e² − g − a1 d)/a3) (the curve's deviation from the chord
+  // in the initial bound), proven to enter {ζᵀPζ ≤ c} (P = cert.P).
+  validated::FlowResult prove_piece(const validated::FlowModel& fm, const validated::LyapunovCertificate& cert,
+                                    double c, const Interval& X, const validated::FlowOptions& fo) const;
+  // `base` (certify()'s interval, its level_low of certificate()) extended outward piece by
+  // piece of the line, at most max_steps validated steps per side; step h (s).
+  std::optional<CertifiedInterval> extend(const CertifiedInterval& base, long max_steps, double h) const;
 
  private:
   Interval c_of(const Interval& x, Interval* dc = nullptr) const;  // c(x), c′(x)

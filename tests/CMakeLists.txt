@@ -23,6 +23,7 @@ set(roasweep_test_sources
   test_cell_sweep.cpp
   test_ce152.cpp
   test_ce152_certificate.cpp
+  test_ce152_segment.cpp
   test_certified_ce152.cpp
   test_certified_em.cpp
   test_em_converged_cover.cpp

@@ -220,8 +220,9 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
                           "saturation and halved in flight, docs/certificates.md; larger on the light media; at "
                           "certify_extend = 400000: 3-160 s per point on a loaded machine); em1d, em2d: their "
                           "certificate extended by segments of starts, with certify_cover the cover's "
-                          "(docs/certificates.md; 10-60 s per point at 100000); other models: as "
-                          "certify_saturated"));
+                          "(docs/certificates.md; 10-60 s per point at 100000); ce152: the same, for lqr "
+                          "with certify_cover the cover's (about 12-15 s per point at 100000), for fl through "
+                          "its exactly linear loop (0.1-0.7 s); other models: as certify_saturated"));
   rows.push_back(bool_row("roa", "certify_cover", "roa.certify_cover", &RoaOptions::certify_cover, in_roa,
                           "with certify: the model's slower proof where it has one (em1d, em2d: a Lyapunov "
                           "matrix designed by sampling and V' < 0 proven by a cover of directions instead of "
