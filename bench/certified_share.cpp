@@ -14,9 +14,10 @@
 // starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only), as first
 // built (corner_sharp off) and branch by branch with halving (corner_sharp; env CORNER_STEP,
 // CORNER_SPLIT: corner_step, corner_split). `probe`: where the corner pieces stop
-// (bench/stiff_probe.cpp). `emseg` (em): four more columns, the cover's certificate alone,
-// extended by balls and by segments of starts, and the default certificate extended by
-// segments ([roa] certify_corner). LABEL: only the points whose label holds it. Points:
+// (bench/stiff_probe.cpp; ce152 `lqr`: bench/ce152_segment_probe.cpp, env PROBE_FULL). `emseg`
+// (em, ce152): four more columns, the cover's certificate alone, extended by balls and by
+// segments of starts, and the default certificate extended by segments ([roa]
+// certify_corner; ce152 `fl` has no cover: its first three repeat the default). LABEL: only the points whose label holds it. Points:
 // Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
 // 6 magnet scales; em/ce152 at every point of their shipped sweeps (sweeps/configs). The
 // configs' settings (β range, settling limit, tol); no sensitivity (it does not change ROA').
@@ -32,6 +33,7 @@
 
 namespace roasweep::bench {
 void em_probe(const std::string& model, const std::string& key, double value);  // em_segment_probe.cpp
+void ce152_probe(const ClosedLoop& loop, double xl, double xh);                  // ce152_segment_probe.cpp
 }
 // bench/stiff_probe.cpp
 namespace roasweep::pm { class PmClosedLoop; }
@@ -116,6 +118,7 @@ void point(const std::string& label, const std::string& model, const ParamValues
     std::printf("%s: tuning %.4g, ROA' [-%.3f, %.3f] mm\n", label.c_str(), r.tuning, r.roa.low.boundary * 1e3,
                 r.roa.high.boundary * 1e3);
     if (const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get())) stiff_probe(*pl);
+    rb::ce152_probe(*loop, r.roa.low.boundary, r.roa.high.boundary);
     return;
   }
   const double t1 = now();
