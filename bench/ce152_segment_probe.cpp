@@ -62,7 +62,8 @@ void float_run(const ce152::LqrLoop& ll, double c, double x0, double h) {
     for (int i = 0; i < 3; ++i) z[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
     t += h;
   }
-  std::printf("    float run x0=%.4f mm: enters at t=%.4g s, max mu_P %.4g /s, int mu_P dt %.3g, min i %.4g A (i_e %.4g), max x %.4g mm\n",
+  std::printf("    float run x0=%.4f mm: enters at t=%.4g s, max mu_P %.4g /s, int mu_P dt %.3g, min i %.4g A "
+              "(i_e %.4g), max x %.4g mm\n",
               x0 * 1e3, t, mu_max, mu_int, imin, ll.plant().i_e, xmax * 1e3);
 }
 
@@ -86,7 +87,8 @@ void probe_target(const ce152::LqrLoop& ll, const char* name, const CertifiedInt
       for (double w : {1e-6, 1e-5, 1e-4}) {
         if (!full && w != 1e-5) continue;
         const Interval X = dir > 0 ? Interval(s, s + w) : Interval(-s - w, -s);
-        for (const auto& [hs, split] : {std::pair{0.25, 0}, std::pair{0.05, 0}, std::pair{0.02, 0}, std::pair{0.05, 6}}) {
+        for (const auto& [hs, split] :
+             {std::pair{0.25, 0}, std::pair{0.05, 0}, std::pair{0.02, 0}, std::pair{0.05, 6}}) {
           if (!full && split > 0) continue;
           validated::FlowOptions fo;
           fo.h = hs / std::max(ll.stiffness_hint(), 1.0);

@@ -11,6 +11,7 @@
 
 #include "engine/validated_segment.h"
 #include "models/ce152_certificate.h"
+#include "models/ce152_segment_line.h"
 
 namespace roasweep::ce152 {
 
@@ -100,31 +101,11 @@ std::optional<CertifiedInterval> FlCertifier::extend(const CertifiedInterval& ba
   fo.h = h;
   fo.t_max = 5.0;
   fo.check_every = 4;
-  double bound[2] = {ext->low, ext->high};
-  long pieces = 0;
-  double t_enter = 0;
-  for (int side = 0; side < 2; ++side) {
-    const int dir = side == 0 ? -1 : 1;
-    const double room = dir > 0 ? -p.set_point_m : p.set_point_m - p.x_min_m;
-    long used = 0;
-    double b = bound[side], w = std::max(1e-6, 0.05 * b);
-    while (w >= 1e-6 && b < room && used < max_steps) {
-      fo.max_steps = std::min<long>(static_cast<long>(fo.t_max / fo.h) + 1, max_steps - used);
-      const double e = std::min(b + w, room);
-      const Interval X = dir > 0 ? Interval(b, e) : Interval(-e, -b);
-      const auto fr = prove_piece(fm, *cert, c, X, fo);
-      used += std::max<long>(fr.steps, 1);
-      if (fr.proven) {
-        b = e;
-        ++pieces;
-        t_enter = std::max(t_enter, fr.t_enter);
-        w *= 2.0;
-      } else {
-        w *= 0.5;
-      }
-    }
-    bound[side] = b;
-  }
+  const double start[2] = {ext->low, ext->high};
+  const double room[2] = {p.set_point_m - p.x_min_m, -p.set_point_m};
+  const LineExtension le =
+      extend_line(start, room, max_steps, fo,
+                  [&](const Interval& X, const validated::FlowOptions& f) { return prove_piece(fm, *cert, c, X, f); });
   std::ostringstream os;
   os.precision(4);
   os << "; extended by validated integration of the exactly linear loop zeta' = M zeta, each piece of the line "
@@ -132,10 +113,10 @@ std::optional<CertifiedInterval> FlCertifier::extend(const CertifiedInterval& ba
         "with x_min < x < 0, N > c(x) i_floor^2"
      << (std::isfinite(p.u_min_v) || std::isfinite(p.u_max_v) ? " and u_min <= u <= u_max" : "")
      << " proven on every box of its tube, in outward-rounded interval arithmetic, until inside E_c: low "
-     << ext->low * 1e3 << " -> " << bound[0] * 1e3 << " mm, high " << ext->high * 1e3 << " -> " << bound[1] * 1e3
-     << " mm (" << pieces << " pieces, entry within " << t_enter << " s)";
-  ext->low = bound[0];
-  ext->high = bound[1];
+     << ext->low * 1e3 << " -> " << le.bound[0] * 1e3 << " mm, high " << ext->high * 1e3 << " -> " << le.bound[1] * 1e3
+     << " mm (" << le.pieces << " pieces, entry within " << le.t_enter << " s)";
+  ext->low = le.bound[0];
+  ext->high = le.bound[1];
   ext->proof += os.str();
   return ext;
 }

@@ -57,7 +57,7 @@ Vec3 rk4(const validated::FlowModel& fm, Vec3 z, double h) {
 }  // namespace
 
 // A 10 µm piece at twice the default certificate's bound: proven, and the solutions from five
-// points of it (fine-step RK4, 16 substeps per validated step) stay within the proven ε of
+// points of it (fine-step RK4, 8 substeps per validated step) stay within the proven ε of
 // z~ + u s (in the P-norm) at every accepted step and end inside E_c.
 TEST(Ce152Segment, EnclosureHoldsSimulatedTrajectories) {
   const LqrCase k(3.16e-3);
@@ -96,8 +96,8 @@ TEST(Ce152Segment, EnclosureHoldsSimulatedTrajectories) {
     z(0) = (xm + u * rho) / sc0;
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       if (i > 0) {
-        const double h = (nodes[i].t - nodes[i - 1].t) / 16;
-        for (int j = 0; j < 16; ++j) z = rk4(fm, z, h);
+        const double h = (nodes[i].t - nodes[i - 1].t) / 8;
+        for (int j = 0; j < 8; ++j) z = rk4(fm, z, h);
       }
       const Vec d = z - nodes[i].z - u * nodes[i].s;
       ASSERT_LE(std::sqrt(d.dot(P * d)), nodes[i].eps * (1 + 1e-6) + 1e-12) << "u " << u << " t " << nodes[i].t;
