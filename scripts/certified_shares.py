@@ -10,7 +10,7 @@ also the saturated loop's certificate extended by validated integration (certify
 with certify_extend), beside the better of the two alone per side, and its cost; with
 --corner also that certificate extended with the affine set model ([roa] certify_corner)
 beside it, as first built and branch by branch with halving (the option's method), and their
-costs; with --emseg (the em set) the cover's certificate alone, extended by balls and by
+costs; with --emseg (the em and ce152 sets) the cover's certificate alone, extended by balls and by
 segments of starts, and the default one extended by segments, with their costs (the cover's
 included in the cover's extension).
 
@@ -108,7 +108,7 @@ def main():
     ap.add_argument("--corner", action="store_true",
                     help="also run that certificate extended with the affine set model (implies --satext)")
     ap.add_argument("--emseg", action="store_true",
-                    help="the em loops' cover and its extensions by balls and by segments (bench mode emseg)")
+                    help="the em and ce152 loops' cover and its extensions by balls and by segments (bench mode emseg)")
     ap.add_argument("tables", nargs="*")
     a = ap.parse_args()
     lines = []
@@ -224,7 +224,7 @@ def sharp_table(groups):
 
 
 def emseg_table(groups):
-    """The em loops' cover alone, extended by balls and by segments, and the default certificate
+    """The em and ce152 loops' cover alone (ce152 fl: no cover, the default certificate), extended by balls and by segments, and the default certificate
     extended by segments, per side; the cover with its segment extension and the default one's
     segment extension in time per point time."""
     if not any(r[8] is not None for rows in groups.values() for r in rows):
