@@ -7,6 +7,8 @@
 
 #include <array>
 #include <cmath>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "engine/integrator.h"
@@ -20,10 +22,12 @@ using namespace roasweep;
 
 namespace {
 
-// ce152 `lqr` at its defaults (set point −2.85 mm, no amplifier limits) with the LQR weight ρ.
+// ce152 `lqr` at its defaults (set point −2.85 mm, no amplifier limits unless given) with the
+// LQR weight ρ.
 struct LqrCase {
-  explicit LqrCase(double rho) : loop(sys->close(rho)) {}
-  std::unique_ptr<System> sys = model_system("ce152", {});
+  explicit LqrCase(double rho, const std::map<std::string, double>& num = {})
+      : sys(model_system("ce152", num)), loop(sys->close(rho)) {}
+  std::unique_ptr<System> sys;
   std::shared_ptr<const ClosedLoop> loop;
   const ce152::LqrLoop& ll = dynamic_cast<const ce152::LqrLoop&>(*loop);
   validated::FlowOptions fo() const {
@@ -54,20 +58,19 @@ Vec3 rk4(const validated::FlowModel& fm, Vec3 z, double h) {
   return z + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
 }
 
-}  // namespace
-
-// A 10 µm piece at twice the default certificate's bound: proven, and the solutions from five
-// points of it (fine-step RK4, 8 substeps per validated step) stay within the proven ε of
-// z~ + u s (in the P-norm) at every accepted step and end inside E_c.
-TEST(Ce152Segment, EnclosureHoldsSimulatedTrajectories) {
-  const LqrCase k(3.16e-3);
+// A piece of `width` (m) at `factor` times the default certificate's bound on side `dir`: proven, and
+// the solutions from five points of it (fine-step RK4, 8 substeps per validated step) stay
+// within the proven ε of z~ + u s (in the P-norm) at every accepted step and end inside E_c.
+// Returns whether the simulated linear law passes a limit of the amplifier.
+bool expect_enclosure(const LqrCase& k, int dir, double factor, double width) {
   const auto base = k.loop->certified_interval();
-  ASSERT_TRUE(base);
   const auto cert = k.ll.flow_certificate();
-  ASSERT_TRUE(cert);
+  EXPECT_TRUE(base && cert);
+  if (!base || !cert) return false;
   const Mat3 P = k.ll.lyapunov_matrix();
   const double c = base->level_low, sc0 = k.ll.lyapunov_scale()(0);
-  const Interval X(-2 * base->low - 10e-6, -2 * base->low);
+  const double b = factor * (dir > 0 ? base->high : base->low);
+  const Interval X = dir > 0 ? Interval(b, b + width) : Interval(-b - width, -b);
   struct Node {
     double t;
     Vec z, s;
@@ -78,6 +81,7 @@ TEST(Ce152Segment, EnclosureHoldsSimulatedTrajectories) {
                                  nodes.push_back({t, z, s, e});
                                }};
   const auto fm = k.ll.flow_model();
+  so.branches = static_cast<bool>(fm.jac_branches);
   // the proof as prove_piece runs it, observed
   const double xm = X.mid(), rho = 0.5 * X.width() * (1 + 1e-12);
   Vec z0 = Vec::Zero(3), s0 = Vec::Zero(3);
@@ -88,9 +92,12 @@ TEST(Ce152Segment, EnclosureHoldsSimulatedTrajectories) {
                                           Interval(-1.0, 1.0) * (Interval(rho) / is0 - Interval(s0(0))),
                                       Interval(0.0), Interval(0.0)};
   const auto fr = validated::prove_segment_enters(fm, *cert, c, z0, s0, validated::p_norm_upper(cert->P, e0), so);
-  ASSERT_TRUE(fr.proven) << fr.failed;
+  EXPECT_TRUE(fr.proven) << fr.failed;
   EXPECT_TRUE(k.ll.prove_piece(fm, *cert, c, X, k.fo()).proven);
-  ASSERT_GT(nodes.size(), 10u);
+  EXPECT_GT(nodes.size(), 10u);
+  const ce152::Plant& pl = k.ll.plant();
+  const Vec3& sc = k.ll.lyapunov_scale();
+  bool limited = false;
   for (double u : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
     Vec3 z = Vec3::Zero();
     z(0) = (xm + u * rho) / sc0;
@@ -100,10 +107,31 @@ TEST(Ce152Segment, EnclosureHoldsSimulatedTrajectories) {
         for (int j = 0; j < 8; ++j) z = rk4(fm, z, h);
       }
       const Vec d = z - nodes[i].z - u * nodes[i].s;
-      ASSERT_LE(std::sqrt(d.dot(P * d)), nodes[i].eps * (1 + 1e-6) + 1e-12) << "u " << u << " t " << nodes[i].t;
+      EXPECT_LE(std::sqrt(d.dot(P * d)), nodes[i].eps * (1 + 1e-6) + 1e-12) << "u " << u << " t " << nodes[i].t;
+      const double un = pl.u_e - k.ll.gains().dot(Vec3(z.cwiseProduct(sc)));  // the linear law's voltage
+      limited = limited || un < pl.p.u_min_v || un > pl.p.u_max_v;
     }
     EXPECT_LE(z.dot(P * z), c * 1.0001);  // the runs end inside the target
   }
+  return limited;
+}
+
+}  // namespace
+
+// Without amplifier limits: a 10 µm piece at twice the bound below the set point.
+TEST(Ce152Segment, EnclosureHoldsSimulatedTrajectories) {
+  const LqrCase k(3.16e-3);
+  EXPECT_FALSE(expect_enclosure(k, -1, 2.0, 10e-6));
+}
+
+// With the amplifier's lower limit 0.0224 V below u_e = 2.0024 V (K1 = 831 V/m: the linear
+// law reaches it about 0.027 mm above the set point): a 1 µm piece at three times the bound
+// above it (0.032 mm), whose runs pass the limit (asserted), proven with the drive's two
+// branch Jacobians (a 10 µm piece there is not proven).
+TEST(Ce152Segment, EnclosureHoldsSimulatedTrajectoriesAcrossTheAmplifierLimit) {
+  const LqrCase k(3.16e-3, {{"u_min", 1.98}});
+  ASSERT_TRUE(k.ll.flow_model().jac_branches);
+  EXPECT_TRUE(expect_enclosure(k, 1, 3.0, 1e-6));
 }
 
 // certified_interval_corner proves more than the default certificate on both sides, and the
