@@ -92,8 +92,7 @@ bool expect_enclosure(const LqrCase& k, int dir, double factor, double width) {
                                           Interval(-1.0, 1.0) * (Interval(rho) / is0 - Interval(s0(0))),
                                       Interval(0.0), Interval(0.0)};
   const auto fr = validated::prove_segment_enters(fm, *cert, c, z0, s0, validated::p_norm_upper(cert->P, e0), so);
-  EXPECT_TRUE(fr.proven) << fr.failed;
-  EXPECT_TRUE(k.ll.prove_piece(fm, *cert, c, X, k.fo()).proven);
+  EXPECT_TRUE(fr.proven) << fr.failed;  // prove_piece itself: the refusal test's control
   EXPECT_GT(nodes.size(), 10u);
   const ce152::Plant& pl = k.ll.plant();
   const Vec3& sc = k.ll.lyapunov_scale();
