@@ -24,7 +24,7 @@ target_link_libraries(roasweep_certified_table PRIVATE roasweep_sweeps)
 add_executable(roasweep_figure figure_driver.cpp)
 target_link_libraries(roasweep_figure PRIVATE roasweep_sweeps OpenMP::OpenMP_CXX)
 # Certified share of ROA' on the points of Figs. 5–7 and the model sweeps (docs/certificates.md).
-add_executable(roasweep_certified_share certified_share.cpp em_segment_probe.cpp stiff_probe.cpp)
+add_executable(roasweep_certified_share certified_share.cpp em_segment_probe.cpp em_split_probe.cpp stiff_probe.cpp)
 target_link_libraries(roasweep_certified_share PRIVATE roasweep_sweeps)
 # Controller design, requirements and the one-query cost (docs/design.md).
 add_executable(roasweep_design_bench design_bench.cpp)

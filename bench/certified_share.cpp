@@ -3,7 +3,8 @@
 // the invariant ellipsoid and the one extended by validated integration, with their costs,
 // and the ellipsoid with the saturated loop's candidates as well (certify_saturated).
 //
-//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner|emseg|probe] [LABEL]
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner|emseg|emsplit|probe] [LABEL]
+//   build/release/bench/roasweep_certified_share emlimit MODEL KEY VALUE SIDE [steps]  (bench/em_split_probe.cpp)
 //
 // `steps`: the validated-step budget per side of the extension (default 400000). `cover`:
 // the ellipsoid and its extension by the models' cover proof (RoaOptions::certify_cover,
@@ -16,7 +17,8 @@
 // CORNER_SPLIT: corner_step, corner_split). `probe`: where the corner pieces stop
 // (bench/stiff_probe.cpp). `emseg` (em): four more columns, the cover's certificate alone,
 // extended by balls and by segments of starts, and the default certificate extended by
-// segments ([roa] certify_corner). LABEL: only the points whose label holds it. Points:
+// segments ([roa] certify_corner). `emsplit` (em): only the point, the cover's certificate
+// and the cover's certificate extended by segments (certify_cover with certify_corner), timed. LABEL: only the points whose label holds it. Points:
 // Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
 // 6 magnet scales; em/ce152 at every point of their shipped sweeps (sweeps/configs). The
 // configs' settings (β range, settling limit, tol); no sensitivity (it does not change ROA').
@@ -32,6 +34,7 @@
 
 namespace roasweep::bench {
 void em_probe(const std::string& model, const std::string& key, double value);  // em_segment_probe.cpp
+void em_limit(const std::string& model, const std::string& key, double value, int dir, long budget);  // em_split_probe.cpp
 }
 // bench/stiff_probe.cpp
 namespace roasweep::pm { class PmClosedLoop; }
@@ -67,6 +70,7 @@ void emseg_columns(const ClosedLoop& loop, long steps, double xl, double xh) {
   col([&] { return loop.certified_interval_cover_corner(steps); });
   col([&] { return loop.certified_interval_corner(steps); });
 }
+bool g_emsplit = false;  // mode `emsplit`: only the cover and the cover extended by segments
 bool g_probe = false;             // mode `probe` (bench/stiff_probe.cpp)
 const char* g_filter = nullptr;  // only the points whose label holds this text
 
@@ -116,6 +120,22 @@ void point(const std::string& label, const std::string& model, const ParamValues
     std::printf("%s: tuning %.4g, ROA' [-%.3f, %.3f] mm\n", label.c_str(), r.tuning, r.roa.low.boundary * 1e3,
                 r.roa.high.boundary * 1e3);
     if (const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get())) stiff_probe(*pl);
+    return;
+  }
+  if (g_emsplit) {
+    const double t1 = now();
+    const auto cc = loop->certified_interval_cover(0);
+    const double t_cov = now() - t1;
+    const double xl = r.roa.low.boundary, xh = r.roa.high.boundary;
+    std::printf("| %s | [−%.3f, %.3f] | %.2f s | [−%.3f, %.3f] %.3f / %.3f | %.2f s |", label.c_str(), xl * 1e3, xh * 1e3,
+                t_point, cc ? cc->low * 1e3 : 0.0, cc ? cc->high * 1e3 : 0.0, cc ? cc->low / xl : 0.0,
+                cc ? cc->high / xh : 0.0, t_cov);
+    const double t2 = now();
+    const auto cs = loop->certified_interval_cover_corner(steps);
+    const double t_seg = now() - t2;
+    std::printf(" [−%.3f, %.3f] %.3f / %.3f | %.2f s |\n", cs ? cs->low * 1e3 : 0.0, cs ? cs->high * 1e3 : 0.0,
+                cs ? cs->low / xl : 0.0, cs ? cs->high / xh : 0.0, t_seg);
+    std::fflush(stdout);
     return;
   }
   const double t1 = now();
@@ -177,6 +197,10 @@ int main(int argc, char** argv) {
     rb::em_probe("em2d-vertical", "lead_gain", 4899.0);
     return 0;
   }
+  if (set == "emlimit" && argc > 5) {
+    rb::em_limit(argv[2], argv[3], std::atof(argv[4]), std::atoi(argv[5]), argc > 6 ? std::atol(argv[6]) : 100000);
+    return 0;
+  }
   const long steps = argc > 2 ? std::atol(argv[2]) : 400000;
   g_cover = argc > 3 && std::string(argv[3]) == "cover";
   g_corner = argc > 3 && std::string(argv[3]) == "corner";
@@ -184,6 +208,11 @@ int main(int argc, char** argv) {
   g_probe = argc > 4 && std::string(argv[3]) == "probe";
   g_satext = g_corner || (argc > 3 && std::string(argv[3]) == "satext");
   g_emseg = argc > 3 && std::string(argv[3]) == "emseg";
+  g_emsplit = argc > 3 && std::string(argv[3]) == "emsplit";
+  if (g_emsplit) {
+    std::printf("| point | ROA' (mm) | point time | cover (mm), share L / H | its time | cover extended by segments (mm), "
+                "share L / H | its time |\n| --- | --- | --- | --- | --- | --- | --- |\n");
+  } else {
   std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
               "| with the saturated candidate (mm), share L / H | its time |%s\n",
               g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time | with the corner model, branch by branch (mm) | its time |"
@@ -194,6 +223,7 @@ int main(int argc, char** argv) {
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n",
               g_corner ? " --- | --- | --- | --- | --- | --- |"
                        : (g_satext ? " --- | --- |" : (g_emseg ? " --- | --- | --- | --- | --- | --- | --- | --- |" : "")));
+  }
   const ModelSpec& pm = find_model("pm_levitation");
   if (set == "fig5") {
     for (const char* medium : {"vacuum", "blood", "soybean_oil", "olive_oil", "corn_syrup"})

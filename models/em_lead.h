@@ -31,6 +31,7 @@
 #include "engine/closed_loop.h"
 #include "engine/linalg.h"
 #include "engine/validated_flow.h"
+#include "engine/validated_segment.h"
 #include "models/model.h"
 
 namespace roasweep::em {
@@ -177,6 +178,10 @@ class LeadLoop final : public ClosedLoop {
   // ball around its centre or, with `segment`, as the segment of its starts.
   validated::FlowResult prove_piece(const validated::FlowModel& fm, const validated::LyapunovCertificate& cert,
                                     double c, const Interval& X, bool segment, const validated::FlowOptions& fo) const;
+  // The segment of X's starts z0 + u s0 + E0 (E0 the rounding of X's centre and radius,
+  // enclosed) proven to enter {zᵀPz ≤ c} by validated::prove_segment_enters with `so`.
+  validated::FlowResult prove_segment(const validated::FlowModel& fm, const validated::LyapunovCertificate& cert,
+                                      double c, const Interval& X, const validated::SegmentOptions& so) const;
   // The cover's Lyapunov matrix (after certified_interval_cover()).
   const Mat4& cover_matrix() const { return cover_P_; }
   // The validated step of the segment pieces, in units of 1/stiffness_hint() (ball pieces: 0.25).

@@ -5,6 +5,7 @@
 // extension by validated integration in em_lead_certificate_flow.cpp.
 #pragma once
 #include <array>
+#include <functional>
 #include <optional>
 #include <span>
 #include <utility>
@@ -44,6 +45,27 @@ bool positions_admissible(const Plant& P, const Interval& X);
 // ellipsoid (only x and i enter the ball acceleration).
 double remainder_bound(const Plant& P, const Interval& X, const Interval& I, const BoxHalfWidths& w,
                        const Vec4& sc);
+
+// One side of the line in LeadLoop::extend: direction, room to the valid range's end, the
+// proven bound b and the next piece's width w (m), the validated steps used.
+struct LineSide {
+  int dir;
+  double room, b, w;
+  long used = 0;
+  bool after_failure = false;  // the last piece was refused
+  bool open() const { return w >= 1e-6 && b < room; }  // pieces not below 1 µm, the end not reached
+};
+struct PieceOutcome {
+  bool proven;
+  long steps;
+};
+// The extension's schedule: pieces [b, b + w] (or their mirror) handed to `prove` with the
+// side's steps left, each side within max_steps (N). A proven piece moves b and grows w
+// (balls ×1.5; segments ×2, or ×1 right after a refusal, which costs about as many steps as a
+// proof), a refused one halves w. With `segment` a side that stops before its N leaves the
+// rest to the other (2N in all). Only the steps count, so the schedule is deterministic.
+void extend_line(LineSide (&sides)[2], long max_steps, bool segment,
+                 const std::function<PieceOutcome(const Interval& X, long budget)>& prove);
 
 // The certified level's proof for one Lyapunov matrix (docs/models.md §5): V = zᵀPz in the
 // converged set's scaled coordinates, eps the inner level ({V ≤ eps} inside the converged

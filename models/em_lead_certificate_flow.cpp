@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <span>
 #include <sstream>
@@ -117,6 +118,31 @@ class BoxModel {
 
 }  // namespace
 
+namespace proof {
+
+void extend_line(LineSide (&sides)[2], long max_steps, bool segment,
+                 const std::function<PieceOutcome(const Interval& X, long budget)>& prove) {
+  const auto advance = [&](LineSide& sd, long quota) {  // until `quota` steps are used or it stops
+    while (sd.open() && sd.used < quota) {
+      const double e = std::min(sd.b + sd.w, sd.room);
+      const PieceOutcome fr = prove(sd.dir > 0 ? Interval(sd.b, e) : Interval(-e, -sd.b), quota - sd.used);
+      sd.used += std::max<long>(fr.steps, 1);
+      if (fr.proven) {
+        sd.b = e;
+        sd.w *= segment ? (sd.after_failure ? 1.0 : 2.0) : 1.5;
+      } else {
+        sd.w *= 0.5;
+      }
+      sd.after_failure = !fr.proven;
+    }
+  };
+  advance(sides[0], max_steps);
+  advance(sides[1], max_steps + (segment && !sides[0].open() ? max_steps - sides[0].used : 0));
+  if (segment && !sides[1].open()) advance(sides[0], 2 * max_steps - sides[1].used);
+}
+
+}  // namespace proof
+
 std::optional<CertifiedInterval> LeadLoop::certified_interval_extended(long max_steps) const {
   const auto base = certified_interval();
   const std::lock_guard<std::mutex> lock(ext_mutex_);
@@ -175,28 +201,41 @@ std::optional<validated::LyapunovCertificate> LeadLoop::flow_certificate(const M
 validated::FlowResult LeadLoop::prove_piece(const validated::FlowModel& fm, const validated::LyapunovCertificate& cert,
                                             double c, const Interval& X, bool segment,
                                             const validated::FlowOptions& fo) const {
-  // The line's starts z(x) = (x/S_0, 0, 0, 0), x ∈ X: exact reals, so the ball's radius and
-  // the segment's remainder are the roundings of the double centre and half-width.
+  if (segment) {
+    validated::SegmentOptions so;
+    so.flow = fo;
+    so.branches = static_cast<bool>(fm.jac_branches);  // the drive's two branches (flow_model(true))
+    // no halving in flight (SegmentOptions::max_split): on the em loops it costs steps and
+    // proves no wider piece (docs/certificates.md)
+    return prove_segment(fm, cert, c, X, so);
+  }
+  // The line's starts z(x) = (x/S_0, 0, 0, 0), x ∈ X: exact reals, so the ball's radius is
+  // the rounding of the double centre and half-width.
   const Interval is0(scale_(0));
   const double xm = X.mid();
   Vec z0 = Vec::Zero(4);
   z0(0) = xm / scale_(0);
   const Interval zc = Interval(xm) / is0 - Interval(z0(0));
-  if (!segment) {
-    const std::array<Interval, 4> diff = {(X - Interval(xm)) / is0 + zc, Interval(0.0), Interval(0.0), Interval(0.0)};
-    return validated::prove_flow_enters(fm, cert, c, z0, validated::p_norm_upper(cert.P, diff), fo);
-  }
+  const std::array<Interval, 4> diff = {(X - Interval(xm)) / is0 + zc, Interval(0.0), Interval(0.0), Interval(0.0)};
+  return validated::prove_flow_enters(fm, cert, c, z0, validated::p_norm_upper(cert.P, diff), fo);
+}
+
+validated::FlowResult LeadLoop::prove_segment(const validated::FlowModel& fm, const validated::LyapunovCertificate& cert,
+                                              double c, const Interval& X, const validated::SegmentOptions& so) const {
   // x = xm + u ρ, |u| ≤ 1, ρ ≥ X's radius: z(x) = z0 + u s0 + E0 with
-  // E0_0 = [xm/S_0 − z0_0] + u [ρ/S_0 − s0_0]
+  // E0_0 = [xm/S_0 − z0_0] + u [ρ/S_0 − s0_0] (exact reals: the roundings of the double
+  // centre and half-width)
+  const Interval is0(scale_(0));
+  const double xm = X.mid();
+  Vec z0 = Vec::Zero(4);
+  z0(0) = xm / scale_(0);
+  const Interval zc = Interval(xm) / is0 - Interval(z0(0));
   const double rho = std::max((Interval(X.hi) - Interval(xm)).hi, (Interval(xm) - Interval(X.lo)).hi);
   Vec s0 = Vec::Zero(4);
   s0(0) = rho / scale_(0);
   const std::array<Interval, 4> e0 = {zc + Interval(-1.0, 1.0) * (Interval(rho) / is0 - Interval(s0(0))),
                                       Interval(0.0), Interval(0.0), Interval(0.0)};
-  const double eps0 = validated::p_norm_upper(fo.norm ? fo.norm->P : cert.P, e0);
-  validated::SegmentOptions so;
-  so.flow = fo;
-  so.branches = static_cast<bool>(fm.jac_branches);  // the drive's two branches (flow_model(true))
+  const double eps0 = validated::p_norm_upper(so.flow.norm ? so.flow.norm->P : cert.P, e0);
   return validated::prove_segment_enters(fm, cert, c, z0, s0, eps0, so);
 }
 
@@ -213,31 +252,17 @@ std::optional<CertifiedInterval> LeadLoop::extend(const CertifiedInterval& base,
   fo.h = (segment ? kSegmentStep : 0.25) / std::max(stiffness_, 1.0);
   fo.t_max = 5.0;
   fo.check_every = 4;
-  double bound[2] = {ext->low, ext->high};
+  proof::LineSide sides[2] = {{-1, P.set_point_m - P.x_low_m, ext->low, std::max(1e-6, 0.05 * ext->low)},
+                              {1, P.x_high_m - P.set_point_m, ext->high, std::max(1e-6, 0.05 * ext->high)}};
   long pieces = 0;
   double t_enter = 0;
-  for (int side = 0; side < 2; ++side) {
-    const int dir = side == 0 ? -1 : 1;
-    const double room = dir > 0 ? P.x_high_m - P.set_point_m : P.set_point_m - P.x_low_m;
-    long used = 0;
-    double b = bound[side], w = std::max(1e-6, 0.05 * b);
-    while (w >= 1e-6 && b < room && used < max_steps) {
-      fo.max_steps = std::min<long>(static_cast<long>(fo.t_max / fo.h) + 1, max_steps - used);
-      const double e = std::min(b + w, room);
-      const Interval X = dir > 0 ? Interval(b, e) : Interval(-e, -b);
-      const auto fr = prove_piece(fm, *cert, c, X, segment, fo);
-      used += std::max<long>(fr.steps, 1);
-      if (fr.proven) {
-        b = e;
-        ++pieces;
-        t_enter = std::max(t_enter, fr.t_enter);
-        w *= segment ? 2.0 : 1.5;
-      } else {
-        w *= 0.5;
-      }
-    }
-    bound[side] = b;
-  }
+  proof::extend_line(sides, max_steps, segment, [&](const Interval& X, long budget) {
+    fo.max_steps = std::min<long>(static_cast<long>(fo.t_max / fo.h) + 1, budget);
+    const auto fr = prove_piece(fm, *cert, c, X, segment, fo);
+    if (fr.proven) ++pieces, t_enter = std::max(t_enter, fr.t_enter);
+    return proof::PieceOutcome{fr.proven, fr.steps};
+  });
+  const double bound[2] = {sides[0].b, sides[1].b};
   std::ostringstream os;
   os.precision(4);
   os << "; extended by validated integration of the nonlinear loop (drive saturation included; "

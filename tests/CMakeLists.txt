@@ -31,6 +31,7 @@ set(roasweep_test_sources
   test_branch_jacobian.cpp
   test_corner_flow.cpp
   test_em_segment.cpp
+  test_em_extend_line.cpp
   test_corner_split.cpp
   test_cli_roa.cpp
   test_config.cpp
