@@ -13,7 +13,8 @@
 // those two columns and two more, the same extension with each piece carried as a segment of
 // starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only), as first
 // built (corner_sharp off) and branch by branch with halving (corner_sharp; env CORNER_STEP,
-// CORNER_SPLIT: corner_step, corner_split). `probe`: where the corner pieces stop
+// CORNER_SPLIT: corner_step, corner_split; STIFF_STEP, STIFF_RATIO, STIFF_GROWTH: the stiff step,
+// ExtendOptions::stiff_step etc.; MIN_PIECE: min_piece_m; CORNER_SHARP_ONLY: the first column skipped). `probe`: where the corner pieces stop
 // (bench/stiff_probe.cpp). `emseg` (em): four more columns, the cover's certificate alone,
 // extended by balls and by segments of starts, and the default certificate extended by
 // segments ([roa] certify_corner). LABEL: only the points whose label holds it. Points:
@@ -83,7 +84,15 @@ void corner_column(const ClosedLoop& loop, long steps) {
   eo.corner = true;
   if (const char* cs = std::getenv("CORNER_STEP")) eo.corner_step = std::atof(cs);  // a study of the step
   if (const char* cs = std::getenv("CORNER_SPLIT")) eo.corner_split = std::atoi(cs);
+  if (const char* cs = std::getenv("STIFF_STEP")) eo.stiff_step = std::atof(cs);
+  if (const char* cs = std::getenv("STIFF_RATIO")) eo.stiff_ratio = std::atof(cs);
+  if (const char* cs = std::getenv("STIFF_GROWTH")) eo.stiff_growth = std::atof(cs);
+  if (const char* cs = std::getenv("MIN_PIECE")) eo.min_piece_m = std::atof(cs);
   for (bool sharp : {false, true}) {  // the corner model as first built, then branch by branch
+    if (!sharp && std::getenv("CORNER_SHARP_ONLY")) {  // env: skip the first-built column
+      std::printf(" – | – |");
+      continue;
+    }
     eo.corner_sharp = sharp;
     const double t0 = now();
     const auto cx = fc.certify_extended(eo);

@@ -50,6 +50,14 @@ static void probe_piece(const pm::FlCertifier& fc, const validated::FlowModel& f
     so.flow.max_steps = 400000;
     so.flow.check_every = 4;
     so.flow.norm = w_norm ? &nc : nullptr;
+    if (const char* st = std::getenv("STIFF_STEP")) {  // the stiff step (SegmentOptions::ref_h)
+      const double slow = eigenvalues(fc.closed_loop().mid()).real().cwiseAbs().minCoeff();
+      so.ref_h = so.h_min = so.flow.h;
+      so.flow.h = std::atof(st) / slow;
+      so.growth_time = 1.0 / slow;
+      if (const char* g = std::getenv("STIFF_GROWTH")) so.stiff_growth = std::atof(g);
+      so.max_split = std::getenv("CORNER_SPLIT") ? std::atoi(std::getenv("CORNER_SPLIT")) : 0;
+    }
     Last last;
     const bool trace = std::getenv("PROBE_TRACE") && std::abs(w - std::atof(std::getenv("PROBE_TRACE")) * 1e-6) < 1e-9;
     so.observe = [&](double t, const Vec& z, const Vec& s, double e) {
@@ -106,9 +114,9 @@ static void probe_piece(const pm::FlCertifier& fc, const validated::FlowModel& f
                     zz(0) - zz(2));
       }
     }
-    std::printf("  w %5.0f um %s: %s%s, steps %ld, t %.4g ms, eps %.3g, |s|_N %.3g, xi/aS %.3f; h*(lam_mid, rad) "
+    std::printf("  w %5.0f um %s: %s%s, steps %ld, splits %ld, t %.4g ms, eps %.3g, |s|_N %.3g, xi/aS %.3f; h*(lam_mid, rad) "
                 "hull %.3g %.3g, point %.3g %.3g; J44 hull [%.4g, %.4g]%s\n",
-                w * 1e6, norm == 0 ? "W" : "P", fr.proven ? "proven" : "refused: ", fr.failed, fr.steps,
+                w * 1e6, norm == 0 ? "W" : "P", fr.proven ? "proven" : "refused: ", fr.failed, fr.steps, fr.splits,
                 last.t * 1e3, last.eps, std::sqrt(last.s.dot(nc.P * last.s)),
                 fc.xi_point(z4) / fc.sat_limit(), lam * so.flow.h, rad * so.flow.h, lamp * so.flow.h,
                 radp * so.flow.h, J[15].lo, J[15].hi, br.c_str());

@@ -81,8 +81,23 @@ inline double lognorm_bound(const IMat& J, const Mat& P, const Mat& Linv) {
   return NAN;
 }
 
-// Upper bound of exp(x) for x ≤ 1 given as a double upper bound of the exponent.
+// Upper bound of exp(x) given as a double upper bound x of the exponent. For x > 1:
+// exp(x) = exp(y)^(2^k), y = x/2^k ≤ 2^-8 exact (a power of two), exp(y) ≤ Σ_{j≤6} y^j/j!
+// + 2 y^7/7! (Taylor's remainder e^θ y^7/7!, e^θ ≤ 2), squared k times in intervals
+// (+inf past the range of doubles).
 inline double exp_upper(double x) {
+  if (std::isnan(x)) return NAN;
+  if (x > 1.0) {
+    if (!std::isfinite(x)) return INFINITY;
+    int k = 0;
+    double y = x;
+    while (y > 0x1p-8) y *= 0.5, ++k;
+    const Interval Y(y);
+    Interval E(2.0);  // the remainder's factor 2, then Horner from the top
+    for (int j = 7; j >= 1; --j) E = Interval(1.0) + Y * E / Interval(static_cast<double>(j));
+    for (int i = 0; i < k && std::isfinite(E.hi); ++i) E = sqr(Interval(E.hi));
+    return std::isfinite(E.hi) ? E.hi : INFINITY;
+  }
   const Interval X(x);
   if (x >= 0) return (Interval(1.0) + X + sqr(X)).hi;          // Σ_{k≥2} x^k/k! ≤ x² (x ≤ 1)
   if (x >= -1) return (Interval(1.0) + X + Interval(0.5) * sqr(X)).hi;  // alternating tail ≤ 0
@@ -141,11 +156,16 @@ inline double branch_lognorm(const FlowModel& model, std::span<const Interval> B
 // checked admissible and its interval Jacobian's P-log-norm bounded, and Ē is confirmed
 // when the error cannot reach it within the step. On success the bound at the next node
 // (plus `jump`) is in e_next and the result is nullptr; else why not. B and JB are the
-// caller's scratch (n and n·n entries).
+// caller's scratch (n and n·n entries). Why Ē bounds the error on the whole step: ε is
+// continuous; were ε > Ē somewhere in the step, at the first τ* with ε(τ*) = Ē the solution
+// is in the tube on [0, τ*], so D⁺ε ≤ μ ε + d there and ε(τ*) ≤ e G + d τ* G ≤ esup < Ē
+// (G = max(1, e^{μh}) ≥ e^{μτ}), a contradiction. muh_max only limits the search: the bound
+// e^{μh} is exact for any μh (exp_upper).
 inline const char* confirm_tube(const FlowModel& model, std::span<const Interval> H,
                                 std::span<const double> ax, const Mat& P, const Mat& Linv, double e,
                                 double h, double d, double jump, std::vector<Interval>& B,
-                                std::vector<Interval>& JB, double& e_next, bool branches = false) {
+                                std::vector<Interval>& JB, double& e_next, bool branches = false,
+                                double muh_max = 1.0) {
   const int n = static_cast<int>(H.size());
   const Interval Hh(h);
   double ebar = e * 1.01 + 2.0 * d * h + 1e-300;
@@ -162,7 +182,7 @@ inline const char* confirm_tube(const FlowModel& model, std::span<const Interval
     }
     if (!std::isfinite(mu)) return "log-norm bound failed";
     const double muh = (Interval(mu) * Hh).hi;
-    if (muh > 1.0) return "step too large for the log-norm";
+    if (muh > muh_max) return "step too large for the log-norm";  // a limit of the search, not of the bound
     const double E = exp_upper(muh), G = std::max(1.0, E);
     const double esup = (Interval(e) * Interval(G) + Interval(d) * Hh * Interval(G)).hi;
     if (esup < ebar) {

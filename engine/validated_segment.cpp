@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "engine/validated_flow_detail.h"
@@ -27,15 +28,16 @@ struct Part {
 class SegmentTube {
  public:
   SegmentTube(const FlowModel& model, const LyapunovCertificate& nc, const PNorm& pn, const PNorm& pt,
-              double kappa, double c, const Vec& z0, const Vec& s0, double eps0, bool branches)
+              double kappa, double c, const Vec& z0, const Vec& s0, double eps0, bool branches, double ref_h)
       : model_(model), pn_(pn), pt_(pt), P_(nc.P), n_(model.n), kappa_(kappa),
-        branches_(branches && model.jac_branches),
+        branches_(branches && model.jac_branches), ref_h_(ref_h),
         sqrt_c_(sqrt(Interval(c)).lo), ax_(detail::axis_extents(nc, model.n)),
         z_(z0.data(), z0.data() + model.n), s_(s0.data(), s0.data() + model.n), e_(eps0) {
     Linv_ = Mat(Eigen::LLT<Mat>(P_).matrixL()).inverse();
     for (auto* v : {&zn_, &sn_, &f_, &p_, &g_, &q_}) v->resize(n_);
-    for (auto* v : {&Z_, &Hs_, &B_, &F_, &D_, &Ds_, &Q_}) v->resize(n_);
+    for (auto* v : {&Z_, &Hs_, &Hr_, &B_, &F_, &D_, &Ds_, &Q_}) v->resize(n_);
     JH_.resize(n_ * n_);
+    JR_.resize(n_ * n_);
     JB_.resize(n_ * n_);
   }
 
@@ -56,7 +58,8 @@ class SegmentTube {
   const char* step(double h) {
     double d = 0.0, jump = 0.0;
     if (const char* why = reference_arc(h, d, jump)) return why;
-    return detail::confirm_tube(model_, Hs_, ax_, P_, Linv_, e_, h, d, jump, B_, JB_, e_next_, branches_);
+    return detail::confirm_tube(model_, Hs_, ax_, P_, Linv_, e_, h, d, jump, B_, JB_, e_next_, branches_,
+                                ref_h_ > 0 ? INFINITY : 1.0);
   }
 
   void accept() {
@@ -64,6 +67,9 @@ class SegmentTube {
     s_ = sn_;
     e_ = e_next_;
   }
+
+  // √c / κ: the error bound that alone would fill E_c.
+  double margin() const { return sqrt_c_ / kappa_; }
 
   // The last step's increase of the error bound, and |s|_N.
   double growth() const { return e_next_ - e_; }
@@ -119,23 +125,34 @@ class SegmentTube {
     for (int i = 0; i < n_; ++i) ks[i] = 0.5 * (fp_[i] - fm_[i]);
   }
 
+  // The next nodes (zn, sn) by RK4 from (z, s): one step of h, or with ref_h substeps of at
+  // most ref_h (a guess either way); f, p the derivatives at the start.
   void rk4(double h) {
+    const int m = ref_h_ > 0 ? std::max(1, static_cast<int>(std::ceil(h / ref_h_))) : 1;
+    const double hs = h / m;
     std::vector<double> kz[4], ks[4], az(n_), as(n_);
-    for (int k = 0; k < 4; ++k) {
-      kz[k].resize(n_);
-      ks[k].resize(n_);
-      const double c = k == 0 ? 0.0 : (k == 3 ? h : 0.5 * h);
-      for (int i = 0; i < n_; ++i) {
-        az[i] = k == 0 ? z_[i] : z_[i] + c * kz[k - 1][i];
-        as[i] = k == 0 ? s_[i] : s_[i] + c * ks[k - 1][i];
+    zn_ = z_;
+    sn_ = s_;
+    for (int sub = 0; sub < m; ++sub) {
+      for (int k = 0; k < 4; ++k) {
+        kz[k].resize(n_);
+        ks[k].resize(n_);
+        const double c = k == 0 ? 0.0 : (k == 3 ? hs : 0.5 * hs);
+        for (int i = 0; i < n_; ++i) {
+          az[i] = k == 0 ? zn_[i] : zn_[i] + c * kz[k - 1][i];
+          as[i] = k == 0 ? sn_[i] : sn_[i] + c * ks[k - 1][i];
+        }
+        rhs(az.data(), as.data(), kz[k].data(), ks[k].data());
       }
-      rhs(az.data(), as.data(), kz[k].data(), ks[k].data());
-    }
-    for (int i = 0; i < n_; ++i) {
-      f_[i] = kz[0][i];
-      p_[i] = ks[0][i];
-      zn_[i] = z_[i] + h / 6.0 * (kz[0][i] + 2 * kz[1][i] + 2 * kz[2][i] + kz[3][i]);
-      sn_[i] = s_[i] + h / 6.0 * (ks[0][i] + 2 * ks[1][i] + 2 * ks[2][i] + ks[3][i]);
+      if (sub == 0)
+        for (int i = 0; i < n_; ++i) {
+          f_[i] = kz[0][i];
+          p_[i] = ks[0][i];
+        }
+      for (int i = 0; i < n_; ++i) {
+        zn_[i] += hs / 6.0 * (kz[0][i] + 2 * kz[1][i] + 2 * kz[2][i] + kz[3][i]);
+        sn_[i] += hs / 6.0 * (ks[0][i] + 2 * ks[1][i] + 2 * ks[2][i] + ks[3][i]);
+      }
     }
   }
 
@@ -152,13 +169,21 @@ class SegmentTube {
       const Interval zarc = Z_[i] + T * Interval(f_[i]) + T2 * Interval(g_[i]);
       const Interval sarc = Interval(s_[i]) + T * Interval(p_[i]) + T2 * Interval(q_[i]);
       Hs_[i] = zarc + Interval(-1.0, 1.0) * sarc;  // the segment's hull over the step
+      Hr_[i] = zarc;                                // the reference arc's hull
     }
     if ((model_.admissible && !model_.admissible(Hs_)) || !model_.jac_box(Hs_, JH_.data()) ||
         !model_.f_box(Z_, F_.data()))
       return "segment left the admissible set";
-    defects(JH_.data(), T, T2);
-    d = (Interval(pn_.upper(D_)) + Interval(pn_.upper(Ds_))).hi;
-    if (branches_) d = std::min(d, branch_defect(T, T2));
+    if (ref_h_ > 0) {
+      if (!stiff_defect(T, T2, d)) return "segment left the admissible set";
+    } else {
+      defects(JH_.data(), T, T2);
+      d = (Interval(pn_.upper(D_)) + Interval(pn_.upper(Ds_))).hi;
+      if (branches_) {
+        const auto [bz, bs] = branch_defect(Hs_, T, T2);
+        d = std::min(d, (Interval(bz) + Interval(bs)).hi);
+      }
+    }
     for (int i = 0; i < n_; ++i) Q_[i] = Z_[i] + Hh * Interval(f_[i]) + H2 * Interval(g_[i]) - Interval(zn_[i]);
     jump = pn_.upper(Q_);
     for (int i = 0; i < n_; ++i)
@@ -187,19 +212,37 @@ class SegmentTube {
   }
 
   // Both defects are affine in the mean-value matrix, which lies in the convex hull of the
-  // branches' matrices: sup |δ_z|_N + sup |δ_s|_N ≤ the largest of each over the branches
-  // (infinity when a branch is not admissible).
-  double branch_defect(const Interval& T, const Interval& T2) {
+  // branches' matrices on the box: sup |δ_z|_N + sup |δ_s|_N ≤ the largest of each over the
+  // branches: (that bound of |δ_z|_N, of |δ_s|_N), infinite when a branch is not admissible.
+  std::pair<double, double> branch_defect(std::span<const Interval> box, const Interval& T, const Interval& T2) {
     JK_.resize(static_cast<std::size_t>(FlowModel::kMaxBranches * n_ * n_));
-    const int k = model_.jac_branches(Hs_, JK_.data());
-    if (k <= 0) return INFINITY;
+    const int k = model_.jac_branches(box, JK_.data());
+    if (k <= 0) return {INFINITY, INFINITY};
     double dz = 0.0, ds = 0.0;
     for (int b = 0; b < k; ++b) {
       defects(JK_.data() + b * n_ * n_, T, T2);
       dz = std::max(dz, pn_.upper(D_));
       ds = std::max(ds, pn_.upper(Ds_));
     }
-    return (Interval(dz) + Interval(ds)).hi;
+    return {dz, ds};
+  }
+
+  // With ref_h: d ≥ sup |δ_z|_N + sup |δ_s|_N with δ_z bounded by the Jacobian over the
+  // reference arc's hull (f(z̃(τ)) − f(z_k) is a mean value on the chord, inside the arc's
+  // hull) and δ_s by the one over the segment's hull; each the smaller of the interval
+  // hull's and the branches' bound. False when the arc's hull is not admissible.
+  bool stiff_defect(const Interval& T, const Interval& T2, double& d) {
+    if (!model_.jac_box(Hr_, JR_.data())) return false;
+    defects(JR_.data(), T, T2);
+    double dz = pn_.upper(D_);
+    defects(JH_.data(), T, T2);
+    double ds = pn_.upper(Ds_);
+    if (branches_) {
+      dz = std::min(dz, branch_defect(Hr_, T, T2).first);
+      ds = std::min(ds, branch_defect(Hs_, T, T2).second);
+    }
+    d = (Interval(dz) + Interval(ds)).hi;
+    return true;
   }
 
   const FlowModel& model_;
@@ -209,11 +252,12 @@ class SegmentTube {
   const int n_;
   const double kappa_;
   const bool branches_;
+  const double ref_h_;
   const double sqrt_c_;
   const std::vector<double> ax_;
   Mat Linv_;
   std::vector<double> z_, s_, zn_, sn_, f_, p_, g_, q_, tp_, tm_, fp_, fm_;
-  std::vector<Interval> Z_, Hs_, B_, F_, D_, Ds_, Q_, JH_, JB_, JK_;
+  std::vector<Interval> Z_, Hs_, Hr_, B_, F_, D_, Ds_, Q_, JH_, JR_, JB_, JK_;
   double e_;
   double e_next_ = 0.0;
 };
@@ -235,10 +279,11 @@ FlowResult prove_segment_enters(const FlowModel& model, const LyapunovCertificat
     res.failed = "norm conversion not proven";
     return res;
   }
-  SegmentTube tube(model, nc, pn, pt, kappa, c, z0, s0, eps0, sopt.branches);
+  SegmentTube tube(model, nc, pn, pt, kappa, c, z0, s0, eps0, sopt.branches, sopt.ref_h);
   std::vector<Part> todo;  // the halves still to carry
   Part cur{0.0, opt.h};    // the part carried: its time, step, depth and range of u
-  const double h_min = opt.h / 4;
+  const bool stiff = sopt.ref_h > 0;
+  const double h_min = stiff && sopt.h_min > 0 ? std::min(sopt.h_min, opt.h) : opt.h / 4;
   long k = 0;
   bool in = false;
   for (bool first = true; first || !todo.empty(); first = false) {
@@ -253,7 +298,14 @@ FlowResult prove_segment_enters(const FlowModel& model, const LyapunovCertificat
     while (!in && k < opt.max_steps && cur.t < opt.t_max) {
       const char* why = tube.step(cur.h);
       ++k;
-      const bool grows = !why && cur.depth < sopt.max_split && tube.growth() > sopt.split_growth * tube.s_norm() &&
+      // with ref_h: the growth per ref_h of time; a step that grows too fast is retried at h/2
+      const double grown = stiff ? tube.growth() * (sopt.ref_h / cur.h) : tube.growth();
+      if (stiff && !why && cur.h * 0.5 >= h_min &&
+          tube.growth() > sopt.stiff_growth * tube.margin() * cur.h / sopt.growth_time) {
+        cur.h *= 0.5;
+        continue;
+      }
+      const bool grows = !why && cur.depth < sopt.max_split && grown > sopt.split_growth * tube.s_norm() &&
                          tube.e() < 0.5 * tube.s_norm();  // halving the segment pays
       if (grows || (why && cur.h * 0.5 < h_min && cur.depth < sopt.max_split)) {
         todo.push_back(tube.split(cur.t, cur.h, ++cur.depth));  // carry one half now, the other later

@@ -44,6 +44,19 @@ struct SegmentOptions {
   // has entered (depth first; the steps of all parts count against flow.max_steps).
   int max_split = 0;
   double split_growth = 0.01;
+  // A step not tied to the fastest rate (stiff loops; ref_h = 0: off). The floating-point
+  // reference and sensitivity (guesses) take RK4 substeps of at most ref_h inside each
+  // validated step of up to flow.h (RK4 alone is unstable beyond 2.8/rate); the quadratic
+  // arcs still pass through the step's nodes, the reference's defect is bounded with the
+  // Jacobian over the reference arc's own hull (the segment's hull only for the sensitivity's
+  // defect), a step whose bound grows by more than stiff_growth (√c/κ) h / growth_time is
+  // retried at half the step down to h_min (a choice of step, no bound), the halving rule
+  // above takes the growth per ref_h of time, and μh is not limited (exp_upper holds for
+  // any μh; the growth e^{μh} still counts).
+  double ref_h = 0.0;
+  double h_min = 0.0;  // smallest validated step with ref_h (0: flow.h / 4)
+  double stiff_growth = 0.1;
+  double growth_time = 1.0;  // s
 };
 
 // Every solution from {z0 + u s0 + E : |u| ≤ 1, |E|_N ≤ eps0} reaches E_c = {zᵀPz ≤ c}, with

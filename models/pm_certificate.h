@@ -186,6 +186,12 @@ class FlCertifier {
     // segment's hull holds the corner (SegmentOptions::branches; corner_flow_model(true)).
     bool corner_sharp = true;
     int corner_split = 4;  // with corner_sharp: SegmentOptions::max_split
+    // With corner_sharp, on a stiff loop (fastest rate > stiff_ratio × the slowest mode's
+    // rate): validated steps up to stiff_step / (the slowest rate), the reference in RK4
+    // substeps of corner_step / rate (SegmentOptions::ref_h; 0: off).
+    double stiff_step = 0.0;
+    double stiff_ratio = 100.0;
+    double stiff_growth = 0.1;  // SegmentOptions::stiff_growth (growth_time: 1 / the slowest rate)
   };
   struct Extension {
     double bound = 0.0;  // |x0| proven on the side (≥ the ellipsoid's bound)
@@ -196,6 +202,9 @@ class FlCertifier {
   // Every x0 (sign `dir`) in [start, bound] is proven to reach E_c of `proof` (pieces of
   // the line, each a small P-ball around ζ0 of its midpoint, integrated until inside).
   Extension extend(const Proof& proof, int dir, double start, const ExtendOptions& opt) const;
+  // The segment prover's options of a corner piece (the step fo.h = corner_step / rate).
+  validated::SegmentOptions corner_segment_options(const ExtendOptions& opt, validated::FlowOptions fo,
+                                                   double rate) const;
   // certify() followed by extend() on both sides; the proof text says what was added.
   std::optional<CertifiedInterval> certify_extended(const ExtendOptions& opt) const;
 

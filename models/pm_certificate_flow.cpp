@@ -123,6 +123,23 @@ bool FlCertifier::branch_jacobian(std::span<const Interval> z, int branch, Inter
   return true;
 }
 
+validated::SegmentOptions FlCertifier::corner_segment_options(const ExtendOptions& opt, validated::FlowOptions fo,
+                                                              double rate) const {
+  validated::SegmentOptions so{fo, {}, {}, opt.corner_sharp, opt.corner_sharp ? opt.corner_split : 0};
+  // A stiff loop (the fastest rate over stiff_ratio times the slowest mode's): the validated
+  // step stiff_step / (the slowest rate), the reference's RK4 substeps corner_step / rate.
+  const Mat Mm = M_.mid();
+  const double slow = eigenvalues(Mm).real().cwiseAbs().minCoeff();
+  if (opt.corner_sharp && opt.stiff_step > 0 && rate > opt.stiff_ratio * slow) {
+    so.ref_h = fo.h;
+    so.h_min = fo.h;
+    so.flow.h = std::max(fo.h, opt.stiff_step / slow);
+    so.stiff_growth = opt.stiff_growth;
+    so.growth_time = 1.0 / slow;
+  }
+  return so;
+}
+
 FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double start,
                                            const ExtendOptions& opt) const {
   Extension ext;
@@ -174,7 +191,7 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
       fo.norm = norm == 0 ? &*wc : nullptr;
       fo.max_steps = std::min<long>(static_cast<long>(opt.t_max_s / fo.h) + 1, opt.max_steps - used);
       const double r0 = validated::p_norm_upper(norm == 0 ? wc->P : proof.cert.P, diff);
-      fr = opt.corner ? prove_piece_corner(proof, X, validated::SegmentOptions{fo, {}, {}, opt.corner_sharp, opt.corner_sharp ? opt.corner_split : 0})
+      fr = opt.corner ? prove_piece_corner(proof, X, corner_segment_options(opt, fo, rate))
                       : validated::prove_flow_enters(fm, proof.cert, proof.level, zc, r0, fo);
       used += std::max<long>(fr.steps, 1);
     }

@@ -32,6 +32,7 @@ set(roasweep_test_sources
   test_corner_flow.cpp
   test_em_segment.cpp
   test_corner_split.cpp
+  test_corner_stiff.cpp
   test_cli_roa.cpp
   test_config.cpp
   test_design_models.cpp
