@@ -68,8 +68,11 @@ class SegmentTube {
     e_ = e_next_;
   }
 
-  // √c / κ: the error bound that alone would fill E_c.
-  double margin() const { return sqrt_c_ / kappa_; }
+  // With ref_h: the last step's growth above stiff_growth (√c/κ) h / growth_time (√c/κ:
+  // the error bound that alone would fill E_c).
+  bool too_fast(const SegmentOptions& so, double h) const {
+    return growth() > so.stiff_growth * (sqrt_c_ / kappa_) * h / so.growth_time;
+  }
 
   // The last step's increase of the error bound, and |s|_N.
   double growth() const { return e_next_ - e_; }
@@ -298,13 +301,11 @@ FlowResult prove_segment_enters(const FlowModel& model, const LyapunovCertificat
     while (!in && k < opt.max_steps && cur.t < opt.t_max) {
       const char* why = tube.step(cur.h);
       ++k;
-      // with ref_h: the growth per ref_h of time; a step that grows too fast is retried at h/2
-      const double grown = stiff ? tube.growth() * (sopt.ref_h / cur.h) : tube.growth();
-      if (stiff && !why && cur.h * 0.5 >= h_min &&
-          tube.growth() > sopt.stiff_growth * tube.margin() * cur.h / sopt.growth_time) {
-        cur.h *= 0.5;
+      if (stiff && !why && cur.h * 0.5 >= h_min && tube.too_fast(sopt, cur.h)) {
+        cur.h *= 0.5;  // with ref_h: a step whose bound grows too fast is retried at h/2
         continue;
       }
+      const double grown = stiff ? tube.growth() * (sopt.ref_h / cur.h) : tube.growth();  // per ref_h
       const bool grows = !why && cur.depth < sopt.max_split && grown > sopt.split_growth * tube.s_norm() &&
                          tube.e() < 0.5 * tube.s_norm();  // halving the segment pays
       if (grows || (why && cur.h * 0.5 < h_min && cur.depth < sopt.max_split)) {
