@@ -34,6 +34,7 @@ set(roasweep_test_sources
   test_em_segment.cpp
   test_em_extend_line.cpp
   test_corner_split.cpp
+  test_corner_stiff.cpp
   test_cli_roa.cpp
   test_config.cpp
   test_design_models.cpp
