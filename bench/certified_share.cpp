@@ -3,7 +3,7 @@
 // the invariant ellipsoid and the one extended by validated integration, with their costs,
 // and the ellipsoid with the saturated loop's candidates as well (certify_saturated).
 //
-//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner|emseg|probe] [LABEL]
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner|emseg|probe|stiff] [LABEL]
 //
 // `steps`: the validated-step budget per side of the extension (default 400000). `cover`:
 // the ellipsoid and its extension by the models' cover proof (RoaOptions::certify_cover,
@@ -15,7 +15,8 @@
 // built (corner_sharp off) and branch by branch with halving (corner_sharp; env CORNER_STEP,
 // CORNER_SPLIT: corner_step, corner_split; STIFF_STEP, STIFF_RATIO, STIFF_GROWTH: the stiff step,
 // ExtendOptions::stiff_step etc.; MIN_PIECE: min_piece_m; CORNER_SHARP_ONLY: the first column skipped). `probe`: where the corner pieces stop
-// (bench/stiff_probe.cpp). `emseg` (em): four more columns, the cover's certificate alone,
+// (bench/stiff_probe.cpp). `stiff`: per point only the fastest rate, the slowest mode's rate
+// and their ratio, as the corner extension tests them (FlCertifier::rates). `emseg` (em): four more columns, the cover's certificate alone,
 // extended by balls and by segments of starts, and the default certificate extended by
 // segments ([roa] certify_corner). LABEL: only the points whose label holds it. Points:
 // Fig. 5 at S ∈ {10, 40, 81.62, 140, 200} mm/s for each medium; Fig. 6 at 7 radii; Fig. 7 at
@@ -69,6 +70,7 @@ void emseg_columns(const ClosedLoop& loop, long steps, double xl, double xh) {
   col([&] { return loop.certified_interval_corner(steps); });
 }
 bool g_probe = false;             // mode `probe` (bench/stiff_probe.cpp)
+bool g_stiff = false;             // mode `stiff`: the stiffness ratio only
 const char* g_filter = nullptr;  // only the points whose label holds this text
 
 // The saturated certificate extended with ExtendOptions::corner (pm_levitation): the bounds
@@ -121,6 +123,16 @@ void point(const std::string& label, const std::string& model, const ParamValues
   const double t_point = now() - t0;
   const auto sys = spec.build(v, rb::data());
   const auto loop = sys->close(r.tuning);
+  if (g_stiff) {  // the stiffness ratio the corner extension tests (FlCertifier::rates)
+    if (const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get())) {
+      const double stroke = pl->plant().p.stroke_m > 0 ? pl->plant().p.stroke_m : INFINITY;
+      const auto rt = pm::FlCertifier(pl->plant(), pl->gains(), stroke).rates();
+      std::printf("| %s | %.4g | %.5g | %.4g | %.1f | %s |\n", label.c_str(), r.tuning, rt.fastest, rt.slowest,
+                  rt.fastest / rt.slowest, rt.fastest > 100.0 * rt.slowest ? "yes" : "no");
+      std::fflush(stdout);
+    }
+    return;
+  }
   if (g_probe) {
     std::printf("%s: tuning %.4g, ROA' [-%.3f, %.3f] mm\n", label.c_str(), r.tuning, r.roa.low.boundary * 1e3,
                 r.roa.high.boundary * 1e3);
@@ -193,16 +205,22 @@ int main(int argc, char** argv) {
   g_probe = argc > 4 && std::string(argv[3]) == "probe";
   g_satext = g_corner || (argc > 3 && std::string(argv[3]) == "satext");
   g_emseg = argc > 3 && std::string(argv[3]) == "emseg";
-  std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
-              "| with the saturated candidate (mm), share L / H | its time |%s\n",
-              g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time | with the corner model, branch by branch (mm) | its time |"
-                                   : " saturated and extended (mm), share L / H | its time |")
-                       : (g_emseg ? " cover (mm), share L / H | its time | cover extended by balls | its time | cover "
-                                    "extended by segments | its time | extended by segments | its time |"
-                                  : ""));
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n",
-              g_corner ? " --- | --- | --- | --- | --- | --- |"
-                       : (g_satext ? " --- | --- |" : (g_emseg ? " --- | --- | --- | --- | --- | --- | --- | --- |" : "")));
+  g_stiff = argc > 3 && std::string(argv[3]) == "stiff";
+  if (g_stiff) {
+    std::printf("| point | tuning | fastest rate (1/s) | slowest mode's rate (1/s) | ratio | stiff (> 100) |\n");
+    std::printf("| --- | --- | --- | --- | --- | --- |\n");
+  } else {
+    std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
+                "| with the saturated candidate (mm), share L / H | its time |%s\n",
+                g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time | with the corner model, branch by branch (mm) | its time |"
+                                     : " saturated and extended (mm), share L / H | its time |")
+                         : (g_emseg ? " cover (mm), share L / H | its time | cover extended by balls | its time | cover "
+                                      "extended by segments | its time | extended by segments | its time |"
+                                    : ""));
+    std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n",
+                g_corner ? " --- | --- | --- | --- | --- | --- |"
+                         : (g_satext ? " --- | --- |" : (g_emseg ? " --- | --- | --- | --- | --- | --- | --- | --- |" : "")));
+  }
   const ModelSpec& pm = find_model("pm_levitation");
   if (set == "fig5") {
     for (const char* medium : {"vacuum", "blood", "soybean_oil", "olive_oil", "corn_syrup"})

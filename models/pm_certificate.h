@@ -90,6 +90,13 @@ class FlCertifier {
 
   // Closed-loop matrix M = A − BK in interval arithmetic (parameters as stored).
   const validated::IMat& closed_loop() const { return M_; }
+  // The loop's fastest rate (the largest of |λ(M)|, σ and α at M's midpoint; the extension's
+  // step is a fraction of its inverse) and the slowest mode's |Re λ(M)|; the extension's
+  // corner pieces take the stiff step where fastest > ExtendOptions::stiff_ratio × slowest.
+  struct Rates {
+    double fastest = 0.0, slowest = 0.0;
+  };
+  Rates rates() const;
   // The linearised saturation argument ℓ (ℓζ = linear part of ξ), midpoints.
   Vec ell() const;
 

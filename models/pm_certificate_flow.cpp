@@ -123,13 +123,18 @@ bool FlCertifier::branch_jacobian(std::span<const Interval> z, int branch, Inter
   return true;
 }
 
+FlCertifier::Rates FlCertifier::rates() const {
+  const Mat Mm = M_.mid();
+  const auto lam = eigenvalues(Mm);
+  return {std::max({lam.cwiseAbs().maxCoeff(), plant_.sigma, plant_.p.alpha_per_s}), lam.real().cwiseAbs().minCoeff()};
+}
+
 validated::SegmentOptions FlCertifier::corner_segment_options(const ExtendOptions& opt, validated::FlowOptions fo,
                                                               double rate) const {
   validated::SegmentOptions so{fo, {}, {}, opt.corner_sharp, opt.corner_sharp ? opt.corner_split : 0};
   // A stiff loop (the fastest rate over stiff_ratio times the slowest mode's): the validated
   // step stiff_step / (the slowest rate), the reference's RK4 substeps corner_step / rate.
-  const Mat Mm = M_.mid();
-  const double slow = eigenvalues(Mm).real().cwiseAbs().minCoeff();
+  const double slow = rates().slowest;
   if (opt.corner_sharp && opt.stiff_step > 0 && rate > opt.stiff_ratio * slow) {
     so.ref_h = fo.h;
     so.h_min = fo.h;
@@ -155,7 +160,7 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
   if (!target) return ext;
   const validated::FlowModel fm = flow_model();
   const Mat Mm = M_.mid();
-  const double rate = std::max({eigenvalues(Mm).cwiseAbs().maxCoeff(), plant_.sigma, plant_.p.alpha_per_s});
+  const double rate = rates().fastest;
   validated::FlowOptions fo;
   fo.h = (opt.corner ? opt.corner_step : 0.25) / rate;
   fo.t_max = opt.t_max_s;
