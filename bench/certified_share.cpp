@@ -13,7 +13,7 @@
 // those two columns and two more, the same extension with each piece carried as a segment of
 // starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only), as first
 // built (corner_sharp off) and branch by branch with halving (corner_sharp; env CORNER_STEP,
-// CORNER_SPLIT: corner_step, corner_split; STIFF_STEP, STIFF_RATIO, STIFF_GROWTH: the stiff step,
+// CORNER_SPLIT: corner_step, corner_split; STIFF_STEP, STIFF_RATIO, STIFF_GROWTH: the stiff step (on by default on stiff loops; STIFF_STEP=0: off),
 // ExtendOptions::stiff_step etc.; MIN_PIECE: min_piece_m; CORNER_SHARP_ONLY: the first column skipped). `probe`: where the corner pieces stop
 // (bench/stiff_probe.cpp). `stiff`: per point only the fastest rate, the slowest mode's rate
 // and their ratio, as the corner extension tests them (FlCertifier::rates). `emseg` (em): four more columns, the cover's certificate alone,

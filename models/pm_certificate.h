@@ -193,12 +193,13 @@ class FlCertifier {
     // segment's hull holds the corner (SegmentOptions::branches; corner_flow_model(true)).
     bool corner_sharp = true;
     int corner_split = 4;  // with corner_sharp: SegmentOptions::max_split
-    // With corner_sharp, on a stiff loop (fastest rate > stiff_ratio × the slowest mode's
-    // rate): validated steps up to stiff_step / (the slowest rate), the reference in RK4
-    // substeps of corner_step / rate (SegmentOptions::ref_h; 0: off).
-    double stiff_step = 0.0;
+    // With corner_sharp, on a stiff loop (rates(): fastest > stiff_ratio × slowest):
+    // validated steps up to stiff_step / slowest, the reference in RK4 substeps of
+    // corner_step / rate (SegmentOptions::ref_h; stiff_step = 0: off). On by default: of
+    // Figs. 5–7 only corn syrup (ratio 302–327) and r = 0.05 mm (1480) are above 100.
+    double stiff_step = 0.01;
     double stiff_ratio = 100.0;
-    double stiff_growth = 0.1;  // SegmentOptions::stiff_growth (growth_time: 1 / the slowest rate)
+    double stiff_growth = 0.01;  // SegmentOptions::stiff_growth (growth_time: 1 / slowest)
   };
   struct Extension {
     double bound = 0.0;  // |x0| proven on the side (≥ the ellipsoid's bound)

@@ -220,16 +220,22 @@ std::optional<CertifiedInterval> FlCertifier::certify_extended(const ExtendOptio
   auto ci = certify_from(r);
   const Extension lo = extend(*r.low, -1, r.low->low, opt);
   const Extension hi = extend(*r.high, +1, r.high->high, opt);
+  const Rates rt = rates();
+  const bool stiff = opt.corner_sharp && opt.stiff_step > 0 && rt.fastest > opt.stiff_ratio * rt.slowest;
   std::ostringstream os;
   os.precision(4);
   os << "; extended by validated integration of the saturated FL loop zeta' = M zeta + e4 (sat(xi) - xi)/r "
      << (!opt.corner ? "(RK4 reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, "
                        "no stop event on the tube)"
          : opt.corner_sharp
-             ? "(each piece of the line carried as a segment z~ + u s + E across the saturation corner, the kink by "
-               "the branch Jacobians of sat, the log-norm and the defects bounded branch by branch (their convex "
-               "hull), the segment halved in flight where its bound grows; RK4 reference and secant sensitivity, "
-               "defect and log-norm bounds in outward-rounded interval arithmetic, no stop event on the tube)"
+             ? std::string("(each piece of the line carried as a segment z~ + u s + E across the saturation corner, "
+                           "the kink by the branch Jacobians of sat, the log-norm and the defects bounded branch by "
+                           "branch (their convex hull), the segment halved in flight where its bound grows; ") +
+                   (stiff ? "a stiff loop (fastest rate > stiff_ratio x the slowest mode's): validated steps up to "
+                            "stiff_step / the slowest rate, the reference in RK4 substeps; "
+                          : "") +
+                   "RK4 reference and secant sensitivity, defect and log-norm bounds in outward-rounded interval "
+                   "arithmetic, no stop event on the tube)"
              : "(each piece of the line carried as a segment z~ + u s + E across the saturation corner, "
                "the kink by the hull of the branch Jacobians; RK4 reference and secant sensitivity, defect and "
                "P-log-norm bounds in outward-rounded interval arithmetic, no stop event on the tube)")

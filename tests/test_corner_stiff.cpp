@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "engine/integrator.h"
@@ -147,4 +148,40 @@ TEST(CornerStiff, RefusesAWidePieceAndANonStabilisingGainAtTheLargeStep) {
   validated::SegmentOptions so = c.options();
   so.flow.max_steps = 2000;  // at least 2000 h_min = 6.3 ms of the unstable loop (11,487 steps refuse it outright)
   EXPECT_FALSE(bad.prove_piece_corner(proof, X, so).proven);
+}
+
+// The extension's defaults (certify_corner) take the stiff step exactly where the fastest
+// rate exceeds 100 × the slowest mode's |Re λ(M)|, both computed here from M by Eigen:
+// corn syrup at 81.62 mm/s (ratio 327) gets steps up to 0.01 / slow with RK4 substeps of
+// corner_step / rate; soybean oil at the same S (β = 3.162e-6, ratio 7.0) keeps its step.
+TEST(CornerStiff, DefaultExtensionTakesTheStiffStepOnlyOnAStiffLoop) {
+  for (const char* medium : {"corn_syrup", "soybean_oil"}) {
+    ParamValues v = roasweep::testing::pm_params();
+    v.set_text("medium", medium);
+    v.set_number("slew_rate", 81.62e-3);
+    const bool syrup = std::string(medium) == "corn_syrup";
+    const auto loop = roasweep::testing::pm_system(v)->close(syrup ? 1.053e-9 : 3.162e-6);
+    const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get());
+    ASSERT_TRUE(pl);
+    const pm::FlCertifier fc(pl->plant(), pl->gains());
+    const Mat Mm = fc.closed_loop().mid();
+    const double rate = std::max({Mm.eigenvalues().cwiseAbs().maxCoeff(), pl->plant().sigma, pl->plant().p.alpha_per_s});
+    const double slow = Mm.eigenvalues().real().cwiseAbs().minCoeff();
+    EXPECT_NEAR(fc.rates().fastest, rate, 1e-9 * rate) << medium;
+    EXPECT_NEAR(fc.rates().slowest, slow, 1e-9 * slow) << medium;
+    EXPECT_EQ(rate > 100 * slow, syrup) << medium << ": " << rate / slow;
+    const pm::FlCertifier::ExtendOptions eo;  // as certify_corner
+    validated::FlowOptions fo;
+    fo.h = eo.corner_step / rate;
+    const validated::SegmentOptions so = fc.corner_segment_options(eo, fo, rate);
+    if (syrup) {
+      EXPECT_EQ(so.ref_h, fo.h);
+      EXPECT_NEAR(so.flow.h, 0.01 / slow, 1e-12 / slow);
+      EXPECT_GT(so.flow.h, 2.8 / rate);  // beyond RK4's stability limit
+      EXPECT_EQ(so.stiff_growth, 0.01);
+    } else {
+      EXPECT_EQ(so.ref_h, 0.0);
+      EXPECT_EQ(so.flow.h, fo.h);
+    }
+  }
 }

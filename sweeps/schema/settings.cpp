@@ -217,8 +217,10 @@ void add_roa_rows(const std::string& lu, double lsi, std::vector<Setting>& rows)
                           "with certify and certify_extend: certify_saturated's certificate, its extension "
                           "carrying each piece of the line across the saturation corner as a segment of "
                           "starts (pm_levitation: the affine set model, bounded branch by branch of the "
-                          "saturation and halved in flight, docs/certificates.md; larger on the light media; at "
-                          "certify_extend = 400000: 3-160 s per point on a loaded machine); em1d, em2d: their "
+                          "saturation and halved in flight, on stiff loops (fastest rate > 100 x the slowest "
+                          "mode's: corn syrup, r = 0.05 mm) with validated steps up to 0.01 / the slowest rate, "
+                          "docs/certificates.md; larger on the light media; at certify_extend = 400000: 3-200 s "
+                          "per point on a loaded machine); em1d, em2d: their "
                           "certificate extended by segments of starts, with certify_cover the cover's "
                           "(docs/certificates.md; 10-60 s per point at 100000); other models: as "
                           "certify_saturated"));
