@@ -3,7 +3,7 @@
 // the invariant ellipsoid and the one extended by validated integration, with their costs,
 // and the ellipsoid with the saturated loop's candidates as well (certify_saturated).
 //
-//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner|emseg|emsplit|probe] [LABEL]
+//   build/release/bench/roasweep_certified_share fig5|fig6|fig7|em|ce152 [steps] [cover|satext|corner|emseg|emsplit|probe|stiff] [LABEL]
 //   build/release/bench/roasweep_certified_share emlimit MODEL KEY VALUE SIDE [steps]  (bench/em_split_probe.cpp)
 //
 // `steps`: the validated-step budget per side of the extension (default 400000). `cover`:
@@ -14,10 +14,12 @@
 // those two columns and two more, the same extension with each piece carried as a segment of
 // starts by the affine set model (FlCertifier::ExtendOptions::corner; pm_levitation only), as first
 // built (corner_sharp off) and branch by branch with halving (corner_sharp; env CORNER_STEP,
-// CORNER_SPLIT: corner_step, corner_split; STIFF_STEP, STIFF_RATIO, STIFF_GROWTH: the stiff step,
-// ExtendOptions::stiff_step etc.; MIN_PIECE: min_piece_m; CORNER_SHARP_ONLY: the first column
-// skipped). `probe`: where the corner pieces stop (bench/stiff_probe.cpp; ce152 `lqr`:
-// bench/ce152_segment_probe.cpp, env PROBE_FULL). `emseg` (em, ce152): four more columns, the
+// CORNER_SPLIT: corner_step, corner_split; STIFF_STEP, STIFF_RATIO, STIFF_GROWTH: the stiff step
+// (on by default on stiff loops; STIFF_STEP=0: off), ExtendOptions::stiff_step etc.; MIN_PIECE:
+// min_piece_m; CORNER_SHARP_ONLY: the first column skipped). `probe`: where the corner pieces
+// stop (bench/stiff_probe.cpp; ce152 `lqr`: bench/ce152_segment_probe.cpp, env PROBE_FULL).
+// `stiff`: per point only the fastest rate, the slowest mode's rate and their ratio, as the
+// corner extension tests them (FlCertifier::rates). `emseg` (em, ce152): four more columns, the
 // cover's certificate alone, extended by balls and by segments of starts, and the default
 // certificate extended by segments ([roa] certify_corner; ce152 `fl` has no cover: its first
 // three repeat the default). `emsplit` (em): only the point, the cover's certificate and the
@@ -77,6 +79,7 @@ void emseg_columns(const ClosedLoop& loop, long steps, double xl, double xh) {
 }
 bool g_emsplit = false;  // mode `emsplit`: only the cover and the cover extended by segments
 bool g_probe = false;             // mode `probe` (bench/stiff_probe.cpp)
+bool g_stiff = false;             // mode `stiff`: the stiffness ratio only
 const char* g_filter = nullptr;  // only the points whose label holds this text
 
 // The saturated certificate extended with ExtendOptions::corner (pm_levitation): the bounds
@@ -129,6 +132,16 @@ void point(const std::string& label, const std::string& model, const ParamValues
   const double t_point = now() - t0;
   const auto sys = spec.build(v, rb::data());
   const auto loop = sys->close(r.tuning);
+  if (g_stiff) {  // the stiffness ratio the corner extension tests (FlCertifier::rates)
+    if (const auto* pl = dynamic_cast<const pm::PmClosedLoop*>(loop.get())) {
+      const double stroke = pl->plant().p.stroke_m > 0 ? pl->plant().p.stroke_m : INFINITY;
+      const auto rt = pm::FlCertifier(pl->plant(), pl->gains(), stroke).rates();
+      std::printf("| %s | %.4g | %.5g | %.4g | %.1f | %s |\n", label.c_str(), r.tuning, rt.fastest, rt.slowest,
+                  rt.fastest / rt.slowest, rt.fastest > 100.0 * rt.slowest ? "yes" : "no");
+      std::fflush(stdout);
+    }
+    return;
+  }
   if (g_probe) {
     std::printf("%s: tuning %.4g, ROA' [-%.3f, %.3f] mm\n", label.c_str(), r.tuning, r.roa.low.boundary * 1e3,
                 r.roa.high.boundary * 1e3);
@@ -223,20 +236,24 @@ int main(int argc, char** argv) {
   g_satext = g_corner || (argc > 3 && std::string(argv[3]) == "satext");
   g_emseg = argc > 3 && std::string(argv[3]) == "emseg";
   g_emsplit = argc > 3 && std::string(argv[3]) == "emsplit";
-  if (g_emsplit) {
+  g_stiff = argc > 3 && std::string(argv[3]) == "stiff";
+  if (g_stiff) {
+    std::printf("| point | tuning | fastest rate (1/s) | slowest mode's rate (1/s) | ratio | stiff (> 100) |\n");
+    std::printf("| --- | --- | --- | --- | --- | --- |\n");
+  } else if (g_emsplit) {
     std::printf("| point | ROA' (mm) | point time | cover (mm), share L / H | its time | cover extended by segments (mm), "
                 "share L / H | its time |\n| --- | --- | --- | --- | --- | --- | --- |\n");
   } else {
-  std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
-              "| with the saturated candidate (mm), share L / H | its time |%s\n",
-              g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time | with the corner model, branch by branch (mm) | its time |"
-                                   : " saturated and extended (mm), share L / H | its time |")
-                       : (g_emseg ? " cover (mm), share L / H | its time | cover extended by balls | its time | cover "
-                                    "extended by segments | its time | extended by segments | its time |"
-                                  : ""));
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n",
-              g_corner ? " --- | --- | --- | --- | --- | --- |"
-                       : (g_satext ? " --- | --- |" : (g_emseg ? " --- | --- | --- | --- | --- | --- | --- | --- |" : "")));
+    std::printf("| point | tuning | ROA' (mm) | ellipsoid (mm), share L / H | extended (mm), share L / H | point time | ellipsoid time | extension time "
+                "| with the saturated candidate (mm), share L / H | its time |%s\n",
+                g_satext ? (g_corner ? " saturated and extended (mm), share L / H | its time | with the corner model (mm) | its time | with the corner model, branch by branch (mm) | its time |"
+                                     : " saturated and extended (mm), share L / H | its time |")
+                         : (g_emseg ? " cover (mm), share L / H | its time | cover extended by balls | its time | cover "
+                                      "extended by segments | its time | extended by segments | its time |"
+                                    : ""));
+    std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |%s\n",
+                g_corner ? " --- | --- | --- | --- | --- | --- |"
+                         : (g_satext ? " --- | --- |" : (g_emseg ? " --- | --- | --- | --- | --- | --- | --- | --- |" : "")));
   }
   const ModelSpec& pm = find_model("pm_levitation");
   if (set == "fig5") {

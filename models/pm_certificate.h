@@ -95,6 +95,13 @@ class FlCertifier {
 
   // Closed-loop matrix M = A − BK in interval arithmetic (parameters as stored).
   const validated::IMat& closed_loop() const { return M_; }
+  // The loop's fastest rate (the largest of |λ(M)|, σ and α at M's midpoint; the extension's
+  // step is a fraction of its inverse) and the slowest mode's |Re λ(M)|; the extension's
+  // corner pieces take the stiff step where fastest > ExtendOptions::stiff_ratio × slowest.
+  struct Rates {
+    double fastest = 0.0, slowest = 0.0;
+  };
+  Rates rates() const;
   // The linearised saturation argument ℓ (ℓζ = linear part of ξ), midpoints.
   Vec ell() const;
 
@@ -196,12 +203,13 @@ class FlCertifier {
     // No piece is tried once the side's proven bound reaches this (m; a parameter cell
     // needs each sub-range only as far as the smallest bound of the others).
     double stop_at_m = std::numeric_limits<double>::infinity();
-    // With corner_sharp, on a stiff loop (fastest rate > stiff_ratio × the slowest mode's
-    // rate): validated steps up to stiff_step / (the slowest rate), the reference in RK4
-    // substeps of corner_step / rate (SegmentOptions::ref_h; 0: off).
-    double stiff_step = 0.0;
+    // With corner_sharp, on a stiff loop (rates(): fastest > stiff_ratio × slowest):
+    // validated steps up to stiff_step / slowest, the reference in RK4 substeps of
+    // corner_step / rate (SegmentOptions::ref_h; stiff_step = 0: off). On by default: of
+    // Figs. 5–7 only corn syrup (ratio 302–327) and r = 0.05 mm (1480) are above 100.
+    double stiff_step = 0.01;
     double stiff_ratio = 100.0;
-    double stiff_growth = 0.1;  // SegmentOptions::stiff_growth (growth_time: 1 / the slowest rate)
+    double stiff_growth = 0.01;  // SegmentOptions::stiff_growth (growth_time: 1 / slowest)
   };
   struct Extension {
     double bound = 0.0;  // |x0| proven on the side (≥ the ellipsoid's bound)

@@ -123,13 +123,18 @@ bool FlCertifier::branch_jacobian(std::span<const Interval> z, int branch, Inter
   return true;
 }
 
+FlCertifier::Rates FlCertifier::rates() const {
+  const Mat Mm = M_.mid();
+  const auto lam = eigenvalues(Mm);
+  return {std::max({lam.cwiseAbs().maxCoeff(), plant_.sigma, plant_.p.alpha_per_s}), lam.real().cwiseAbs().minCoeff()};
+}
+
 validated::SegmentOptions FlCertifier::corner_segment_options(const ExtendOptions& opt, validated::FlowOptions fo,
                                                               double rate) const {
   validated::SegmentOptions so{fo, {}, {}, opt.corner_sharp, opt.corner_sharp ? opt.corner_split : 0};
   // A stiff loop (the fastest rate over stiff_ratio times the slowest mode's): the validated
   // step stiff_step / (the slowest rate), the reference's RK4 substeps corner_step / rate.
-  const Mat Mm = M_.mid();
-  const double slow = eigenvalues(Mm).real().cwiseAbs().minCoeff();
+  const double slow = rates().slowest;
   if (opt.corner_sharp && opt.stiff_step > 0 && rate > opt.stiff_ratio * slow) {
     so.ref_h = fo.h;
     so.h_min = fo.h;
@@ -155,7 +160,7 @@ FlCertifier::Extension FlCertifier::extend(const Proof& proof, int dir, double s
   if (!target) return ext;
   const validated::FlowModel fm = flow_model();
   const Mat Mm = M_.mid();
-  const double rate = std::max({eigenvalues(Mm).cwiseAbs().maxCoeff(), plant_.sigma, plant_.p.alpha_per_s});
+  const double rate = rates().fastest;
   validated::FlowOptions fo;
   fo.h = (opt.corner ? opt.corner_step : 0.25) / rate;
   fo.t_max = opt.t_max_s;
@@ -215,16 +220,22 @@ std::optional<CertifiedInterval> FlCertifier::certify_extended(const ExtendOptio
   auto ci = certify_from(r);
   const Extension lo = extend(*r.low, -1, r.low->low, opt);
   const Extension hi = extend(*r.high, +1, r.high->high, opt);
+  const Rates rt = rates();
+  const bool stiff = opt.corner_sharp && opt.stiff_step > 0 && rt.fastest > opt.stiff_ratio * rt.slowest;
   std::ostringstream os;
   os.precision(4);
   os << "; extended by validated integration of the saturated FL loop zeta' = M zeta + e4 (sat(xi) - xi)/r "
      << (!opt.corner ? "(RK4 reference, defect and P-log-norm bounds in outward-rounded interval arithmetic, "
                        "no stop event on the tube)"
          : opt.corner_sharp
-             ? "(each piece of the line carried as a segment z~ + u s + E across the saturation corner, the kink by "
-               "the branch Jacobians of sat, the log-norm and the defects bounded branch by branch (their convex "
-               "hull), the segment halved in flight where its bound grows; RK4 reference and secant sensitivity, "
-               "defect and log-norm bounds in outward-rounded interval arithmetic, no stop event on the tube)"
+             ? std::string("(each piece of the line carried as a segment z~ + u s + E across the saturation corner, "
+                           "the kink by the branch Jacobians of sat, the log-norm and the defects bounded branch by "
+                           "branch (their convex hull), the segment halved in flight where its bound grows; ") +
+                   (stiff ? "a stiff loop (fastest rate > stiff_ratio x the slowest mode's): validated steps up to "
+                            "stiff_step / the slowest rate, the reference in RK4 substeps; "
+                          : "") +
+                   "RK4 reference and secant sensitivity, defect and log-norm bounds in outward-rounded interval "
+                   "arithmetic, no stop event on the tube)"
              : "(each piece of the line carried as a segment z~ + u s + E across the saturation corner, "
                "the kink by the hull of the branch Jacobians; RK4 reference and secant sensitivity, defect and "
                "P-log-norm bounds in outward-rounded interval arithmetic, no stop event on the tube)")
