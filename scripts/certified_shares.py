@@ -12,9 +12,10 @@ with certify_extend), beside the better of the two alone per side, and its cost;
 beside it, as first built and branch by branch with halving (the option's method), and their
 costs; with --emseg (the em and ce152 sets) the cover's certificate alone, extended by balls and by
 segments of starts, and the default one extended by segments, with their costs (the cover's
-included in the cover's extension).
+included in the cover's extension); with --emsplit (the em sets) the cover alone and extended by
+segments, each timed.
 
-  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext|--corner|--emseg] [TABLE ...]
+  scripts/certified_shares.py [--bench PATH] [--steps N] [--sets fig5,fig6,...] [--satext|--corner|--emseg|--emsplit] [TABLE ...]
 
 With TABLE files (saved outputs of the benchmark) nothing is run.
 """
@@ -43,6 +44,7 @@ def system_of(label):
 
 
 INTERVAL = re.compile(r"\[[−-]?([\d.]+), ([\d.]+)\]")
+SHARES = re.compile(r"\] ([\d.]+) / ([\d.]+)")
 
 
 def parse(lines, emseg=False):
@@ -109,6 +111,8 @@ def main():
                     help="also run that certificate extended with the affine set model (implies --satext)")
     ap.add_argument("--emseg", action="store_true",
                     help="the em and ce152 loops' cover and its extensions by balls and by segments (bench mode emseg)")
+    ap.add_argument("--emsplit", action="store_true",
+                    help="the em cover alone and extended by segments, timed (bench mode emsplit; em sets only)")
     ap.add_argument("tables", nargs="*")
     a = ap.parse_args()
     lines = []
@@ -120,129 +124,126 @@ def main():
         if not os.access(a.bench, os.X_OK):
             sys.exit("certified_shares.py: %s: not an executable (build the target roasweep_certified_share)" % a.bench)
         for s in a.sets.split(","):
-            mode = ["emseg"] if a.emseg else (["corner"] if a.corner else (["satext"] if a.satext else []))
+            mode = ["emsplit"] if a.emsplit else ["emseg"] if a.emseg else (["corner"] if a.corner else (["satext"] if a.satext else []))
             out = subprocess.run([a.bench, s, a.steps] + mode, check=True, capture_output=True, text=True).stdout
             sys.stdout.write(out)
             lines += out.splitlines()
     groups = {}
-    for row in parse(lines, a.emseg):
+    for row in parse_emsplit(lines) if a.emsplit else parse(lines, a.emseg):
         groups.setdefault(system_of(row[0]), []).append(row)
-    print()
-    print("| system | points | ellipsoid L (min / median / max) | ellipsoid H | extended L | extended H "
-          "| ellipsoid time / point time (median / max) | extension time / point time (median / max) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for name, rows in groups.items():
-        ok = [r for r in rows if r[1] is not None]
-        cols = [[r[1][0] for r in ok], [r[1][1] for r in ok], [r[2][0] for r in ok], [r[2][1] for r in ok]]
-        ratio = lambda k: [r[3][k] / r[3][0] for r in ok if r[3][0] > 0]
-        cost = lambda v: "%.2f / %.2f" % (statistics.median(v), max(v)) if v else "n/a"
-        print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols),
-                                         cost(ratio(1)), cost(ratio(2))))
+    side_table(groups, lambda r: r[1] is not None,
+               ["ellipsoid L (min / median / max)", "ellipsoid H", "extended L", "extended H",
+                "ellipsoid time / point time (median / max)", "extension time / point time (median / max)"],
+               lambda r: (r[1][0], r[1][1], r[2][0], r[2][1]),
+               [lambda ok: ratio_cost(ok, lambda r: r[3][1]), lambda ok: ratio_cost(ok, lambda r: r[3][2])])
     # The ellipsoid without and with the saturated loop's candidates ([roa] certify_saturated),
     # and the option's cost: its certificate's time, and the time it adds, per point time.
-    print()
-    print("| system | points | ellipsoid L (min / median / max) | ellipsoid H | with saturated L | with saturated H "
-          "| its time / point time (median / max) | added time / point time (median / max) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for name, rows in groups.items():
-        ok = [r for r in rows if r[1] is not None and r[4] is not None]
-        if not ok:
-            continue
-        cols = [[r[1][0] for r in ok], [r[1][1] for r in ok], [r[4][0] for r in ok], [r[4][1] for r in ok]]
-        cost = lambda v: "%.2f / %.2f" % (statistics.median(v), max(v)) if v else "n/a"
-        full = [r[3][3] / r[3][0] for r in ok if r[3][0] > 0]
-        added = [(r[3][3] - r[3][1]) / r[3][0] for r in ok if r[3][0] > 0]
-        print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols),
-                                         cost(full), cost(added)))
+    side_table(groups, lambda r: r[1] is not None and r[4] is not None,
+               ["ellipsoid L (min / median / max)", "ellipsoid H", "with saturated L", "with saturated H",
+                "its time / point time (median / max)", "added time / point time (median / max)"],
+               lambda r: (r[1][0], r[1][1], r[4][0], r[4][1]),
+               [lambda ok: ratio_cost(ok, lambda r: r[3][3]), lambda ok: ratio_cost(ok, lambda r: r[3][3] - r[3][1])])
     satext_table(groups)
     corner_table(groups)
     emseg_table(groups)
+    emsplit_table(groups)
+
+
+def ratio_cost(rows, seconds, fmt="%.2f / %.2f"):
+    """median / max of seconds(row) per the row's point time."""
+    t = [seconds(r) / r[3][0] for r in rows if r[3][0] > 0]
+    return fmt % (statistics.median(t), max(t)) if t else "n/a"
+
+
+def side_table(groups, present, header, columns, costs, doc=None):
+    """One table over the systems: the rows where present(row), per system min / median / max
+    of each columns(row) share, then each cost(rows) text."""
+    if not any(present(r) for rows in groups.values() for r in rows):
+        return
+    print()
+    print("| system | points | " + " | ".join(header) + " |")
+    print("|" + " --- |" * (len(header) + 2))
+    for name, rows in groups.items():
+        ok = [r for r in rows if present(r)]
+        if not ok:
+            continue
+        cols = list(zip(*(columns(r) for r in ok)))
+        print("| %s | %d | %s |" % (name, len(rows), " | ".join([summary(list(c)) for c in cols] +
+                                                                 [cost(ok) for cost in costs])))
 
 
 def satext_table(groups):
     """The saturated certificate extended (certify_saturated with certify_extend) beside the
     larger of the extended unsaturated one and the saturated one alone, per side; its time
     per point time."""
-    if not any(r[5] is not None for rows in groups.values() for r in rows):
-        return
-    print()
-    print("| system | points | larger of extended and saturated L (min / median / max) | H "
-          "| saturated and extended L | saturated and extended H | its time / point time (median / max) |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
-    for name, rows in groups.items():
-        ok = [r for r in rows if r[1] is not None and r[4] is not None and r[5] is not None]
-        if not ok:
-            continue
-        cols = [[max(r[2][0], r[4][0]) for r in ok], [max(r[2][1], r[4][1]) for r in ok],
-                [r[5][0] for r in ok], [r[5][1] for r in ok]]
-        t = [r[5][2] / r[3][0] for r in ok if r[3][0] > 0]
-        cost = "%.2f / %.2f" % (statistics.median(t), max(t)) if t else "n/a"
-        print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost))
-
+    side_table(groups, lambda r: r[1] is not None and r[4] is not None and r[5] is not None,
+               ["larger of extended and saturated L (min / median / max)", "H", "saturated and extended L",
+                "saturated and extended H", "its time / point time (median / max)"],
+               lambda r: (max(r[2][0], r[4][0]), max(r[2][1], r[4][1]), r[5][0], r[5][1]),
+               [lambda ok: ratio_cost(ok, lambda r: r[5][2])])
 
 
 def corner_table(groups):
     """The saturated certificate extended with ball pieces beside the same with the affine set
-    model (certify_corner), per side; the latter's time per point time."""
-    if not any(r[6] is not None for rows in groups.values() for r in rows):
-        return
-    print()
-    print("| system | points | saturated and extended L (min / median / max) | H "
-          "| with the corner model L | with the corner model H | its time / point time (median / max) |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
-    for name, rows in groups.items():
-        ok = [r for r in rows if r[5] is not None and r[6] is not None]
-        if not ok:
-            continue
-        cols = [[r[5][0] for r in ok], [r[5][1] for r in ok], [r[6][0] for r in ok], [r[6][1] for r in ok]]
-        t = [r[6][2] / r[3][0] for r in ok if r[3][0] > 0]
-        cost = "%.2f / %.2f" % (statistics.median(t), max(t)) if t else "n/a"
-        print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost))
-    sharp_table(groups)
-
-
-def sharp_table(groups):
-    """The corner model as first built beside the same branch by branch with halving (the
-    default of certify_corner), per side; the times of both per point time."""
-    if not any(r[7] is not None for rows in groups.values() for r in rows):
-        return
-    print()
-    print("| system | points | corner model as first built L (min / median / max) | H "
-          "| branch by branch, halved L | H | first built time / point time (median / max) "
-          "| branch by branch time / point time (median / max) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for name, rows in groups.items():
-        ok = [r for r in rows if r[6] is not None and r[7] is not None]
-        if not ok:
-            continue
-        cols = [[r[6][0] for r in ok], [r[6][1] for r in ok], [r[7][0] for r in ok], [r[7][1] for r in ok]]
-        costs = []
-        for k in (6, 7):
-            t = [r[k][2] / r[3][0] for r in ok if r[3][0] > 0]
-            costs.append("%.1f / %.1f" % (statistics.median(t), max(t)) if t else "n/a")
-        print("| %s | %d | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), " | ".join(costs)))
+    model (certify_corner), per side; the latter's time per point time. Then the corner model
+    as first built beside the same branch by branch with halving (the default of
+    certify_corner), with the times of both."""
+    side_table(groups, lambda r: r[5] is not None and r[6] is not None,
+               ["saturated and extended L (min / median / max)", "H", "with the corner model L",
+                "with the corner model H", "its time / point time (median / max)"],
+               lambda r: (r[5][0], r[5][1], r[6][0], r[6][1]), [lambda ok: ratio_cost(ok, lambda r: r[6][2])])
+    side_table(groups, lambda r: r[6] is not None and r[7] is not None,
+               ["corner model as first built L (min / median / max)", "H", "branch by branch, halved L", "H",
+                "first built time / point time (median / max)", "branch by branch time / point time (median / max)"],
+               lambda r: (r[6][0], r[6][1], r[7][0], r[7][1]),
+               [lambda ok, k=k: ratio_cost(ok, lambda r: r[k][2], "%.1f / %.1f") for k in (6, 7)])
 
 
 def emseg_table(groups):
-    """The em and ce152 loops' cover alone (ce152 fl: no cover, the default certificate), extended by balls and by segments, and the default certificate
-    extended by segments, per side; the cover with its segment extension and the default one's
-    segment extension in time per point time."""
-    if not any(r[8] is not None for rows in groups.values() for r in rows):
-        return
-    print()
-    print("| system | points | cover L (min / median / max) | cover H | cover + balls L | cover + balls H "
-          "| cover + segments L | cover + segments H | default + segments L | default + segments H "
-          "| cover + segments time / point time (median / max) | default + segments time / point time |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for name, rows in groups.items():
-        ok = [r for r in rows if r[8] is not None]
-        if not ok:
+    """The em and ce152 loops' cover alone (ce152 fl: no cover, the default certificate),
+    extended by balls and by segments, and the default certificate extended by segments, per
+    side; the cover with its segment extension and the default one's segment extension in time
+    per point time."""
+    side_table(groups, lambda r: r[8] is not None and len(r[8]) == 4,
+               ["cover L (min / median / max)", "cover H", "cover + balls L", "cover + balls H",
+                "cover + segments L", "cover + segments H", "default + segments L", "default + segments H",
+                "cover + segments time / point time (median / max)", "default + segments time / point time"],
+               lambda r: tuple(r[8][k][side] for k in range(4) for side in (0, 1)),
+               [lambda ok: ratio_cost(ok, lambda r: r[8][0][2] + r[8][2][2], "%.0f / %.0f"),
+                lambda ok: ratio_cost(ok, lambda r: r[8][3][2], "%.0f / %.0f")])
+
+
+def parse_emsplit(lines):
+    """Rows of bench mode emsplit (| point | ROA' | point time | cover | its time | cover
+    extended by segments | its time |) as the other modes' rows: (label, None, None, [point
+    seconds], None, None, None, None, [cover, cover + segments] each (share L, H, seconds)),
+    the shares as the bench printed them."""
+    rows = []
+    for line in lines:
+        if not line.startswith("| ") or line.startswith("| point") or line.startswith("| ---"):
             continue
-        cols = [[r[8][k][side] for r in ok] for k in range(4) for side in (0, 1)]
-        cost = lambda v: "%.0f / %.0f" % (statistics.median(v), max(v)) if v else "n/a"
-        tc = [(r[8][0][2] + r[8][2][2]) / r[3][0] for r in ok if r[3][0] > 0]
-        td = [r[8][3][2] / r[3][0] for r in ok if r[3][0] > 0]
-        print("| %s | %d | %s | %s | %s |" % (name, len(rows), " | ".join(summary(c) for c in cols), cost(tc), cost(td)))
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        roa = INTERVAL.search(cells[1]) if len(cells) >= 7 else None
+        if roa is None:
+            continue
+        sec = lambda c: float(c.split()[0])
+        segs = []
+        for k in (3, 5):  # the shares as printed beside the interval (from unrounded bounds)
+            m = SHARES.search(cells[k])
+            segs.append((float(m.group(1)), float(m.group(2)), sec(cells[k + 1])) if m else (0.0, 0.0, sec(cells[k + 1])))
+        rows.append((cells[0], None, None, [sec(cells[2])], None, None, None, None, segs))
+    return rows
+
+
+def emsplit_table(groups):
+    """Bench mode emsplit: the em cover alone and extended by segments (certify_cover with
+    certify_corner), per side, and the extension's time per point time."""
+    side_table(groups, lambda r: r[1] is None and r[8] is not None and len(r[8]) == 2,
+               ["cover L (min / median / max)", "cover H", "cover + segments L", "cover + segments H",
+                "cover time / point time (median / max)", "segments time / point time (median / max)"],
+               lambda r: (r[8][0][0], r[8][0][1], r[8][1][0], r[8][1][1]),
+               [lambda ok: ratio_cost(ok, lambda r: r[8][0][2], "%.0f / %.0f"),
+                lambda ok: ratio_cost(ok, lambda r: r[8][1][2], "%.0f / %.0f")])
 
 
 if __name__ == "__main__":
