@@ -48,16 +48,6 @@ constexpr double kGrowth = 1.5;
 // `fl` at ρ = 3.16e-3: a displacement up (m) from which the plant does not converge.
 constexpr double kFlFar = 2.7e-3;
 
-Vec3 rk4(const validated::FlowModel& fm, Vec3 z, double h) {
-  auto f = [&](const Vec3& y) {
-    Vec3 r;
-    fm.f_point(y.data(), r.data());
-    return r;
-  };
-  const Vec3 k1 = f(z), k2 = f(z + 0.5 * h * k1), k3 = f(z + 0.5 * h * k2), k4 = f(z + h * k3);
-  return z + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
-}
-
 // A piece of `width` (m) at `factor` times the default certificate's bound on side `dir`: proven, and
 // the solutions from five points of it (fine-step RK4, 8 substeps per validated step) stay
 // within the proven ε of z~ + u s (in the P-norm) at every accepted step and end inside E_c.
@@ -101,10 +91,7 @@ bool expect_enclosure(const LqrCase& k, int dir, double factor, double width) {
     Vec3 z = Vec3::Zero();
     z(0) = (xm + u * rho) / sc0;
     for (std::size_t i = 0; i < nodes.size(); ++i) {
-      if (i > 0) {
-        const double h = (nodes[i].t - nodes[i - 1].t) / 8;
-        for (int j = 0; j < 8; ++j) z = rk4(fm, z, h);
-      }
+      if (i > 0) z = rk4_flow(fm, z, nodes[i].t - nodes[i - 1].t, 8);
       const Vec d = z - nodes[i].z - u * nodes[i].s;
       EXPECT_LE(std::sqrt(d.dot(P * d)), nodes[i].eps * (1 + 1e-6) + 1e-12) << "u " << u << " t " << nodes[i].t;
       const double un = pl.u_e - k.ll.gains().dot(Vec3(z.cwiseProduct(sc)));  // the linear law's voltage

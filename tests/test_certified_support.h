@@ -8,10 +8,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include "engine/care.h"
 #include "engine/ellipsoid_design.h"
@@ -65,18 +67,67 @@ inline void expect_certified_inside_roa(const ClosedLoop& loop, const ModelSpec&
 
 // Fixed-step RK4 of ζ̇ = f(ζ) (the flow model's floating-point right-hand side) over [0, t]
 // in n steps: the simulations the validated enclosures are checked against.
-inline Vec4 rk4_flow(const validated::FlowModel& fm, Vec4 z, double t, int n) {
-  auto f = [&](const Vec4& y) {
-    Vec4 r;
+template <class V>  // Vec3, Vec4
+V rk4_flow(const validated::FlowModel& fm, V z, double t, int n) {
+  auto f = [&](const V& y) {
+    V r;
     fm.f_point(y.data(), r.data());
     return r;
   };
   const double h = t / n;
   for (int i = 0; i < n; ++i) {
-    const Vec4 k1 = f(z), k2 = f(z + 0.5 * h * k1), k3 = f(z + 0.5 * h * k2), k4 = f(z + h * k3);
+    const V k1 = f(z), k2 = f(z + 0.5 * h * k1), k3 = f(z + 0.5 * h * k2), k4 = f(z + h * k3);
     z += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
   }
   return z;
 }
 
+
+// The nodes a segment proof reports (SegmentOptions::observe), each with the range of u of
+// the part carried (observe_part; [−1, 1] without halving), sorted by time after the proof.
+struct PartNode {
+  double t, u_lo, u_hi;
+  Vec z, s;
+  double eps;
+};
+struct PartNodes {
+  std::vector<PartNode> nodes;
+  double u_lo = -1, u_hi = 1;
+  void attach(validated::SegmentOptions& so) {
+    so.observe_part = [this](double a, double b) { u_lo = a, u_hi = b; };
+    so.observe = [this](double t, const Vec& z, const Vec& s, double e) { nodes.push_back({t, u_lo, u_hi, z, s, e}); };
+  }
+  void sort() {
+    std::stable_sort(nodes.begin(), nodes.end(), [](const PartNode& a, const PartNode& b) { return a.t < b.t; });
+  }
+};
+
+// The simulated states from 17 points u of [−1, 1] of the piece (start(u): its ζ0; fine-step
+// RK4 of fm, substeps(dt) steps between nodes dt apart) lie, at every node of every part
+// whose range holds u, within that part's ε of z̃ + u′ s (|·|_P, u′ the point's place in the
+// part). Returns the number of checks; stops at the first failure (reported).
+template <class Start, class Substeps>
+long check_parts(const validated::FlowModel& fm, const Mat& P, const std::vector<PartNode>& nodes, Start start,
+                 Substeps substeps) {
+  long checked = 0;
+  for (int i = 0; i <= 16; ++i) {
+    const double u = -1.0 + i / 8.0;
+    Vec4 z = start(u);
+    double t = 0;
+    for (const PartNode& nd : nodes) {
+      if (nd.t > t) z = rk4_flow(fm, z, nd.t - t, substeps(nd.t - t)), t = nd.t;
+      if (u < nd.u_lo || u > nd.u_hi) continue;
+      const double up = (2 * u - nd.u_lo - nd.u_hi) / (nd.u_hi - nd.u_lo);
+      const Vec d = z - nd.z - up * nd.s;
+      const double err = std::sqrt(d.dot(P * d));
+      ++checked;
+      if (!(err <= nd.eps * (1 + 1e-9) + 1e-15)) {
+        ADD_FAILURE() << "err " << err << " > eps " << nd.eps << " at u " << u << " t " << nd.t << " part ["
+                      << nd.u_lo << ", " << nd.u_hi << "]";
+        return checked;
+      }
+    }
+  }
+  return checked;
+}
 }  // namespace

@@ -64,38 +64,19 @@ TEST(CornerSplit, HalvesHoldSimulatedTrajectoriesOfThePiece) {
   const Interval X(0.090e-3, 0.092e-3);
   EXPECT_GT(c.fc.xi_point(c.fc.initial_zeta(X.lo)), c.fc.sat_limit());  // a saturated start
   EXPECT_FALSE(c.fc.prove_piece_corner(proof, X, c.options(0)).proven);
-  struct Node {
-    double t, u_lo, u_hi;
-    Vec z, s;
-    double eps;
-  };
-  std::vector<Node> nodes;
-  double u_lo = -1, u_hi = 1;
+  PartNodes rec;
   validated::SegmentOptions so = c.options(8);
-  so.observe_part = [&](double a, double b) { u_lo = a, u_hi = b; };
-  so.observe = [&](double t, const Vec& z, const Vec& s, double e) { nodes.push_back({t, u_lo, u_hi, z, s, e}); };
+  rec.attach(so);
   const auto fr = c.fc.prove_piece_corner(proof, X, so);
   ASSERT_TRUE(fr.proven) << fr.failed << " " << fr.steps;
   EXPECT_GT(fr.splits, 0);
-  std::stable_sort(nodes.begin(), nodes.end(), [](const Node& a, const Node& b) { return a.t < b.t; });
+  rec.sort();
+  const auto& nodes = rec.nodes;
   const double m = nodes[0].z(0), rho = nodes[0].s(0);
   const auto fm = c.fc.corner_flow_model(true);
-  long checked = 0;
-  for (int i = 0; i <= 16; ++i) {
-    const double u = -1.0 + i / 8.0;
-    Vec4 z = c.fc.initial_zeta(m + u * rho);
-    double t = 0;
-    for (const Node& nd : nodes) {
-      if (nd.t > t) z = rk4_flow(fm, z, nd.t - t, 32), t = nd.t;
-      if (u < nd.u_lo || u > nd.u_hi) continue;
-      const double up = (2 * u - nd.u_lo - nd.u_hi) / (nd.u_hi - nd.u_lo);
-      const Vec d = z - nd.z - up * nd.s;
-      const double err = std::sqrt(d.dot(proof.cert.P * d));
-      ++checked;
-      ASSERT_LE(err, nd.eps * (1 + 1e-9) + 1e-15) << "u " << u << " t " << nd.t << " part [" << nd.u_lo << ", "
-                                                  << nd.u_hi << "]";
-    }
-  }
+  const long checked = check_parts(
+      fm, proof.cert.P, nodes, [&](double u) { return c.fc.initial_zeta(m + u * rho); },
+      [](double) { return 32; });
   EXPECT_GT(checked, 1000);  // measured 2,545 (5,368 steps, 127 halvings; the largest err/ε 0.997)
   Integrator integ;
   const IntegratorOptions io;

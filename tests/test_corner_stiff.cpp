@@ -81,19 +81,13 @@ TEST(CornerStiff, LargeStepsHoldSimulatedTrajectoriesOfThePiece) {
   ASSERT_GT(c.rate, 300 * c.slow);
   const auto& proof = *c.res.high;
   const Interval X(proof.high, proof.high + 10e-6);
-  struct Node {
-    double t, u_lo, u_hi;
-    Vec z, s;
-    double eps;
-  };
-  std::vector<Node> nodes;
-  double u_lo = -1, u_hi = 1;
+  PartNodes rec;
   validated::SegmentOptions so = c.options();
-  so.observe_part = [&](double a, double b) { u_lo = a, u_hi = b; };
-  so.observe = [&](double t, const Vec& z, const Vec& s, double e) { nodes.push_back({t, u_lo, u_hi, z, s, e}); };
+  rec.attach(so);
   const auto fr = c.fc.prove_piece_corner(proof, X, so);
   ASSERT_TRUE(fr.proven) << fr.failed << " " << fr.steps;
-  std::stable_sort(nodes.begin(), nodes.end(), [](const Node& a, const Node& b) { return a.t < b.t; });
+  rec.sort();
+  const auto& nodes = rec.nodes;
   double h_max = 0;
   for (std::size_t i = 1; i < nodes.size(); ++i)
     if (nodes[i].u_lo == nodes[i - 1].u_lo && nodes[i].u_hi == nodes[i - 1].u_hi)
@@ -101,21 +95,9 @@ TEST(CornerStiff, LargeStepsHoldSimulatedTrajectoriesOfThePiece) {
   EXPECT_GT(h_max * c.rate, 2.8);  // past RK4's stability limit
   const double m = nodes[0].z(0), rho = nodes[0].s(0);
   const auto fm = c.fc.corner_flow_model(true);
-  long checked = 0;
-  for (int i = 0; i <= 16; ++i) {
-    const double u = -1.0 + i / 8.0;
-    Vec4 z = c.fc.initial_zeta(m + u * rho);
-    double t = 0;
-    for (const Node& nd : nodes) {
-      if (nd.t > t) z = rk4_flow(fm, z, nd.t - t, static_cast<int>(std::ceil((nd.t - t) * c.rate / 0.02))), t = nd.t;
-      if (u < nd.u_lo || u > nd.u_hi) continue;
-      const double up = (2 * u - nd.u_lo - nd.u_hi) / (nd.u_hi - nd.u_lo);
-      const Vec d = z - nd.z - up * nd.s;
-      ++checked;
-      ASSERT_LE(std::sqrt(d.dot(proof.cert.P * d)), nd.eps * (1 + 1e-9) + 1e-15)
-          << "u " << u << " t " << nd.t << " part [" << nd.u_lo << ", " << nd.u_hi << "]";
-    }
-  }
+  const long checked = check_parts(
+      fm, proof.cert.P, nodes, [&](double u) { return c.fc.initial_zeta(m + u * rho); },
+      [&](double dt) { return static_cast<int>(std::ceil(dt * c.rate / 0.02)); });
   EXPECT_GT(checked, 1000);
   Integrator integ;
   const IntegratorOptions io;
