@@ -97,27 +97,14 @@ std::optional<CertifiedInterval> FlCertifier::extend(const CertifiedInterval& ba
   if (!cert) return ext;
   const double c = ext->level_low;
   const validated::FlowModel fm = flow_model();
-  validated::FlowOptions fo;
-  fo.h = h;
-  fo.t_max = 5.0;
-  fo.check_every = 4;
-  const double start[2] = {ext->low, ext->high};
-  const double room[2] = {p.set_point_m - p.x_min_m, -p.set_point_m};
-  const LineExtension le =
-      extend_line(start, room, max_steps, fo,
-                  [&](const Interval& X, const validated::FlowOptions& f) { return prove_piece(fm, *cert, c, X, f); });
-  std::ostringstream os;
-  os.precision(4);
-  os << "; extended by validated integration of the exactly linear loop zeta' = M zeta, each piece of the line "
-        "carried as a segment z~ + u s + E (RK4 reference and secant sensitivity, defect and P-log-norm bounds) "
-        "with x_min < x < 0, N > c(x) i_floor^2"
-     << (std::isfinite(p.u_min_v) || std::isfinite(p.u_max_v) ? " and u_min <= u <= u_max" : "")
-     << " proven on every box of its tube, in outward-rounded interval arithmetic, until inside E_c: low "
-     << ext->low * 1e3 << " -> " << le.bound[0] * 1e3 << " mm, high " << ext->high * 1e3 << " -> " << le.bound[1] * 1e3
-     << " mm (" << le.pieces << " pieces, entry within " << le.t_enter << " s)";
-  ext->low = le.bound[0];
-  ext->high = le.bound[1];
-  ext->proof += os.str();
+  const std::string method =
+      std::string("the exactly linear loop zeta' = M zeta, each piece of the line carried as a segment z~ + u s + E "
+                  "(RK4 reference and secant sensitivity, defect and P-log-norm bounds) with x_min < x < 0, "
+                  "N > c(x) i_floor^2") +
+      (std::isfinite(p.u_min_v) || std::isfinite(p.u_max_v) ? " and u_min <= u <= u_max" : "") +
+      " proven on every box of its tube, in outward-rounded interval arithmetic,";
+  extend_certified(*ext, p.set_point_m, p.x_min_m, max_steps, h, method,
+                   [&](const Interval& X, const validated::FlowOptions& f) { return prove_piece(fm, *cert, c, X, f); });
   return ext;
 }
 

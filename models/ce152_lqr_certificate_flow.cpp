@@ -174,27 +174,12 @@ std::optional<CertifiedInterval> LqrLoop::extend(const CertifiedInterval& base, 
   if (!cert) return ext;
   const double c = ext->level_low;
   const validated::FlowModel fm = flow_model();
-  validated::FlowOptions fo;
-  fo.h = kSegmentStep / std::max(stiffness_, 1.0);
-  fo.t_max = 5.0;
-  fo.check_every = 4;
-  const double start[2] = {ext->low, ext->high};
-  const double room[2] = {p.set_point_m - p.x_min_m, -p.set_point_m};
-  const LineExtension le =
-      extend_line(start, room, max_steps, fo,
-                  [&](const Interval& X, const validated::FlowOptions& f) { return prove_piece(fm, *cert, c, X, f); });
-  std::ostringstream os;
-  os.precision(4);
-  os << "; extended by validated integration of the nonlinear loop (ODE (26), "
-     << (fm.jac_branches ? "amplifier saturation included, " : "")
-     << "each piece of the line carried as a segment z~ + u s + E, RK4 reference and secant sensitivity, "
-        "defect and P-log-norm bounds in outward-rounded interval arithmetic, inside the device range with "
-        "i > 0 on the tube) until inside E_c: low "
-     << ext->low * 1e3 << " -> " << le.bound[0] * 1e3 << " mm, high " << ext->high * 1e3 << " -> " << le.bound[1] * 1e3
-     << " mm (" << le.pieces << " pieces, entry within " << le.t_enter << " s)";
-  ext->low = le.bound[0];
-  ext->high = le.bound[1];
-  ext->proof += os.str();
+  const std::string method =
+      std::string("the nonlinear loop (ODE (26), ") + (fm.jac_branches ? "amplifier saturation included, " : "") +
+      "each piece of the line carried as a segment z~ + u s + E, RK4 reference and secant sensitivity, defect and "
+      "P-log-norm bounds in outward-rounded interval arithmetic, inside the device range with i > 0 on the tube)";
+  extend_certified(*ext, p.set_point_m, p.x_min_m, max_steps, kSegmentStep / std::max(stiffness_, 1.0), method,
+                   [&](const Interval& X, const validated::FlowOptions& f) { return prove_piece(fm, *cert, c, X, f); });
   return ext;
 }
 

@@ -4,7 +4,10 @@
 // halved after a failure, down to 1 µm, within max_steps validated steps per side.
 #pragma once
 #include <algorithm>
+#include <sstream>
+#include <string>
 
+#include "engine/closed_loop.h"
 #include "engine/interval.h"
 #include "engine/validated_flow.h"
 
@@ -44,6 +47,30 @@ LineExtension extend_line(const double start[2], const double room[2], long max_
     r.bound[side] = b;
   }
   return r;
+}
+
+// `ext` (a copy of the certified interval at level c > 0) extended on both sides by
+// extend_line within the device range (set point to x_min below, to 0 above), pieces proven
+// by `prove` with the loops' common flow options (step h, 5 s, entry tested every 4 steps);
+// the proof text gains "; extended by validated integration of " + `method` and the bounds.
+template <class Prove>
+void extend_certified(CertifiedInterval& ext, double set_point_m, double x_min_m, long max_steps, double h,
+                      const std::string& method, Prove&& prove) {
+  validated::FlowOptions fo;
+  fo.h = h;
+  fo.t_max = 5.0;
+  fo.check_every = 4;
+  const double start[2] = {ext.low, ext.high};
+  const double room[2] = {set_point_m - x_min_m, -set_point_m};
+  const LineExtension le = extend_line(start, room, max_steps, fo, prove);
+  std::ostringstream os;
+  os.precision(4);
+  os << "; extended by validated integration of " << method << " until inside E_c: low " << ext.low * 1e3 << " -> "
+     << le.bound[0] * 1e3 << " mm, high " << ext.high * 1e3 << " -> " << le.bound[1] * 1e3 << " mm (" << le.pieces
+     << " pieces, entry within " << le.t_enter << " s)";
+  ext.low = le.bound[0];
+  ext.high = le.bound[1];
+  ext.proof += os.str();
 }
 
 }  // namespace roasweep::ce152
